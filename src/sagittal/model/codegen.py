@@ -1,0 +1,250 @@
+"""Generate compiled kernels from the symbolic model: sympy CSE -> Python source -> numba.
+
+The generated modules (``sagittal/model/_generated/{reduced,full}.py``) are committed, so that a
+start pays no derivation cost; numba caches their machine code on disk (``cache=True``), so a
+second start pays no compilation either. ``scripts/regenerate_kernels.py`` rewrites them, and a
+test holds that they are current: each records a hash of the sources it was generated from.
+
+Every kernel is an ``@njit`` function of plain float64 arrays ``(q, [v | a | tau], p)``, callable
+from Python and from other compiled code (the closed-loop simulation compiles against them).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import textwrap
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import sympy as sp
+from sympy.printing.pycode import PythonCodePrinter
+
+from sagittal.model.symbolic import Derivation, PlanarSystem, derive
+
+__all__ = ["GENERATED_DIR", "generate_module", "source_hash", "write_module"]
+
+GENERATED_DIR = Path(__file__).resolve().parent / "_generated"
+_SOURCES = ("symbolic.py", "systems.py", "codegen.py")
+
+
+def source_hash() -> str:
+    """SHA-256 of the files the kernels are generated from (and the sympy version)."""
+    h = hashlib.sha256(sp.__version__.encode())
+    here = Path(__file__).resolve().parent
+    for name in _SOURCES:
+        h.update((here / name).read_bytes())
+    return h.hexdigest()
+
+
+class _Printer(PythonCodePrinter):
+    """Plain ``math`` calls, which numba compiles to intrinsics."""
+
+    def _print_Symbol(self, expr: sp.Symbol) -> str:
+        return str(expr.name)
+
+
+@dataclass
+class _Output:
+    name: str
+    shape: tuple[int, ...]
+    exprs: list[sp.Expr]  # flat, C order
+
+
+def _flat(m: sp.Matrix | Sequence[sp.Matrix]) -> list[sp.Expr]:
+    if isinstance(m, sp.MatrixBase):
+        return list(m)
+    return [e for mat in m for e in mat]
+
+
+def _kernel(name: str, args: list[tuple[str, list[sp.Symbol]]], outputs: list[_Output],
+            doc: str) -> str:
+    printer = _Printer({"fully_qualified_modules": True, "standard": "python3"})
+    exprs = [e for out in outputs for e in out.exprs]
+    subexprs, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("t"), order="none")
+    used = set().union(*(e.free_symbols for e in exprs)) if exprs else set()
+    lines = [f'"""{doc}"""']
+    for arg, symbols in args:
+        lines.append(f"if {arg}.shape[0] != {len(symbols)}:")
+        lines.append(f'    raise ValueError("{name}: {arg} must have {len(symbols)} entries")')
+        for i, s in enumerate(symbols):
+            if s in used:
+                lines.append(f"{s.name} = {arg}[{i}]")
+    for sym, sub in subexprs:
+        lines.append(f"{sym} = {printer.doprint(sub)}")
+    pos = 0
+    results = []
+    for out in outputs:
+        size = len(out.exprs)
+        values = reduced[pos:pos + size]
+        pos += size
+        if out.shape == ():
+            lines.append(f"{out.name} = {printer.doprint(values[0])}")
+        else:
+            lines.append(f"{out.name} = np.zeros({out.shape})")
+            index = list(_indices(out.shape))
+            for idx, value in zip(index, values, strict=True):
+                if value != 0:
+                    lines.append(f"{out.name}[{', '.join(map(str, idx))}] = {printer.doprint(value)}")
+        results.append(out.name)
+    lines.append(f"return {', '.join(results)}")
+    signature = ", ".join(arg for arg, _ in args)
+    body = textwrap.indent("\n".join(lines), "    ")
+    return f"@nb.njit(cache=True)\ndef {name}({signature}):\n{body}\n"
+
+
+def _indices(shape: tuple[int, ...]) -> list[tuple[int, ...]]:
+    if not shape:
+        return [()]
+    return [(i, *rest) for i in range(shape[0]) for rest in _indices(shape[1:])]
+
+
+def _array_literal(m: sp.Matrix) -> str:
+    rows = [", ".join(repr(float(m[i, j])) for j in range(m.cols)) for i in range(m.rows)]
+    return "np.array([\n" + "".join(f"    [{r}],\n" for r in rows) + "])"
+
+
+def generate_module(system: PlanarSystem, derivation: Derivation | None = None) -> str:
+    """Python source of the kernel module of one model."""
+    d = derivation or derive(system)
+    q, v, a, p = system.q, system.v, system.a, system.params
+    n, m = len(q), d.torque_distribution.cols
+    npts, nb = len(d.point_names), len(system.bodies)
+    tau = list(sp.symbols(f"u0:{m}"))
+    Q, V, A, P, T = ("q", q), ("v", v), ("a", a), ("p", p), ("tau", tau)
+    kernels = [
+        _kernel("mass_matrix", [Q, P], [_Output("M", (n, n), _flat(d.mass_matrix))],
+                "Mass matrix M(q), (n, n) [kg, kg·m, kg·m²]."),
+        _kernel("bias_forces", [Q, V, P], [_Output("b", (n,), _flat(d.bias))],
+                "Coriolis, centrifugal and gravity forces C(q, v) v + G(q), (n,); no friction."),
+        _kernel("dynamics_terms", [Q, V, P],
+                [_Output("M", (n, n), _flat(d.mass_matrix)), _Output("b", (n,), _flat(d.bias))],
+                "M(q) and C(q, v) v + G(q) in one pass (shared subexpressions)."),
+        _kernel("coriolis_matrix", [Q, V, P], [_Output("C", (n, n), _flat(d.coriolis_matrix))],
+                "Coriolis/centrifugal matrix C(q, v), (n, n), with M' - 2C skew-symmetric."),
+        _kernel("gravity_forces", [Q, P], [_Output("G", (n,), _flat(d.gravity))],
+                "Gravity vector G(q) = dV/dq, (n,)."),
+        _kernel("friction_matrix", [P], [_Output("B", (n, n), _flat(d.friction_matrix))],
+                "Viscous friction matrix B = d²R/dv² (constant in q), (n, n)."),
+        _kernel("potential_energy", [Q, P], [_Output("V", (), [d.potential_energy])],
+                "Gravitational potential energy V(q) [J]."),
+        _kernel("point_positions", [Q, P], [_Output("x", (npts, 2), _flat(d.point_positions))],
+                "World positions of the named points, (npts, 2) [m]."),
+        _kernel("point_jacobians", [Q, P], [_Output("J", (npts, 2, n), _flat(d.point_jacobians))],
+                "Jacobians of the named points, (npts, 2, n)."),
+        _kernel("point_drifts", [Q, V, P], [_Output("Jdv", (npts, 2), _flat(d.point_drifts))],
+                "Point accelerations at zero q-acceleration, J'(q, v) v, (npts, 2) [m/s²]."),
+        _kernel("body_coms", [Q, P], [_Output("x", (nb, 2), _flat(d.body_com))],
+                "Segment centre-of-mass positions, (nbodies, 2) [m]."),
+        _kernel("body_com_jacobians", [Q, P],
+                [_Output("J", (nb, 2, n), _flat(d.body_com_jacobians))],
+                "Segment centre-of-mass Jacobians, (nbodies, 2, n)."),
+        _kernel("body_com_drifts", [Q, V, P], [_Output("Jdv", (nb, 2), _flat(d.body_com_drifts))],
+                "Segment centre-of-mass accelerations at zero q-acceleration, (nbodies, 2)."),
+        _kernel("mass_matrix_derivative", [Q, P],
+                [_Output("dM", (n, n, n), _flat(d.mass_matrix_derivative))],
+                "dM[k, i, j] = dM_ij/dq_k, (n, n, n)."),
+        _kernel("bias_jacobians", [Q, V, P],
+                [_Output("db_dq", (n, n), _flat(d.bias_jacobian_q)),
+                 _Output("db_dv", (n, n), _flat(d.bias_jacobian_v))],
+                "d(C v + G)/dq and d(C v)/dv, each (n, n)."),
+        _kernel("inertia_jacobian", [Q, A, P],
+                [_Output("dMa_dq", (n, n), _flat(d.inertia_jacobian_q))],
+                "d(M(q) a)/dq, (n, n)."),
+    ]
+    del T  # torques enter only through the constant D
+    header = f'''"""Kernels of the {system.name} model. GENERATED by sagittal.model.codegen: do not edit.
+
+Regenerate with ``python scripts/regenerate_kernels.py``.
+"""
+# ruff: noqa
+# fmt: off
+import math
+
+import numba as nb
+import numpy as np
+
+from sagittal.model._linalg import cholesky_solve
+
+SOURCE_HASH = "{source_hash()}"
+NQ = {n}
+NU = {m}
+PARAMETER_NAMES = {tuple(s.name for s in p)!r}
+POINT_NAMES = {tuple(d.point_names)!r}
+BODY_NAMES = {tuple(b.name for b in system.bodies)!r}
+#: Generalized forces = TORQUE_DISTRIBUTION @ tau (eq. 12), (NQ, NU).
+TORQUE_DISTRIBUTION = {_array_literal(d.torque_distribution)}
+#: Absolute segment angles = SEGMENT_ANGLE_MAP @ q, (nbodies, NQ).
+SEGMENT_ANGLE_MAP = {_array_literal(d.segment_angle_map)}
+
+'''
+    return header + "\n\n".join(kernels) + "\n\n" + _DYNAMICS
+
+
+#: Dynamics built on the generated terms; the same text for every model.
+_DYNAMICS = '''@nb.njit(cache=True)
+def generalized_forces(tau):
+    """Generalized forces D tau of the joint torques (eq. 12), (NQ,)."""
+    if tau.shape[0] != NU:
+        raise ValueError("tau must have NU entries")
+    Q = np.zeros(NQ)
+    for i in range(NQ):
+        for j in range(NU):
+            Q[i] += TORQUE_DISTRIBUTION[i, j] * tau[j]
+    return Q
+
+
+@nb.njit(cache=True)
+def friction_forces(v, p):
+    """Viscous joint friction forces B v, (NQ,)."""
+    B = friction_matrix(p)
+    f = np.zeros(NQ)
+    for i in range(NQ):
+        for j in range(NQ):
+            f[i] += B[i, j] * v[j]
+    return f
+
+
+@nb.njit(cache=True)
+def inverse_dynamics_generalized(q, v, a, p):
+    """Generalized forces M a + C v + G + B v that produce acceleration a, (NQ,)."""
+    if a.shape[0] != NQ:
+        raise ValueError("a must have NQ entries")
+    M, b = dynamics_terms(q, v, p)
+    f = friction_forces(v, p)
+    for i in range(NQ):
+        s = b[i] + f[i]
+        for j in range(NQ):
+            s += M[i, j] * a[j]
+        b[i] = s
+    return b
+
+
+@nb.njit(cache=True)
+def forward_dynamics_generalized(q, v, Q, p):
+    """Acceleration M^-1 (Q - C v - G - B v) under generalized forces Q, (NQ,)."""
+    if Q.shape[0] != NQ:
+        raise ValueError("Q must have NQ entries")
+    M, b = dynamics_terms(q, v, p)
+    f = friction_forces(v, p)
+    rhs = np.empty(NQ)
+    for i in range(NQ):
+        rhs[i] = Q[i] - b[i] - f[i]
+    return cholesky_solve(M, rhs)
+
+
+@nb.njit(cache=True)
+def forward_dynamics(q, v, tau, p):
+    """Acceleration under joint torques tau, (NQ,)."""
+    return forward_dynamics_generalized(q, v, generalized_forces(tau), p)
+'''
+
+
+def write_module(system: PlanarSystem, directory: Path = GENERATED_DIR) -> Path:
+    """Generate and write ``<directory>/<system.name>.py``; returns the path."""
+    path = directory / f"{system.name}.py"
+    source = generate_module(system)
+    tmp = path.with_suffix(".py.tmp")
+    tmp.write_text(source, encoding="utf-8")
+    tmp.replace(path)
+    return path
