@@ -1,13 +1,16 @@
 """sagittal: planar bipedal walking robots, after Kljuno & Williams (2010), derived and checked."""
 
 from sagittal import presets
+from sagittal.model import FullModel, ReducedModel
 from sagittal.errors import ContactError, ParameterError, SagittalError
 from sagittal.params import BodyParameters, load_params, save_params
 
 __all__ = [
     "BodyParameters",
     "ContactError",
+    "FullModel",
     "ParameterError",
+    "ReducedModel",
     "SagittalError",
     "load_params",
     "presets",

@@ -1,0 +1,59 @@
+"""Shared test helpers: random valid bodies and random states."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+import sagittal as sg
+import sagittal.params
+from sagittal.params.body import BodyParameters, Foot, Segment
+
+#: Winter's tables; tests that need them skip with this reason when they are absent.
+WINTER_DIR = Path(__file__).resolve().parents[2] / "shared" / "data" / "winter2009"
+WINTER_MISSING = f"Winter (2009) tables not found at {WINTER_DIR} (../shared/data/winter2009)"
+
+
+def _scaled_segment(seg: Segment, rng: np.random.Generator) -> Segment:
+    length = seg.length_m * rng.uniform(0.7, 1.3)
+    return Segment(mass_kg=seg.mass_kg * rng.uniform(0.6, 1.4), length_m=length,
+                   com_from_proximal_m=length * rng.uniform(0.2, 0.8),
+                   inertia_com_kg_m2=seg.inertia_com_kg_m2 * rng.uniform(0.5, 1.5))
+
+
+def _scaled_foot(foot: Foot, rng: np.random.Generator) -> Foot:
+    return replace(foot, mass_kg=foot.mass_kg * rng.uniform(0.6, 1.4),
+                   inertia_com_kg_m2=foot.inertia_com_kg_m2 * rng.uniform(0.5, 1.5),
+                   com_forward_m=rng.uniform(-0.5, 0.9) * foot.heel_m,
+                   com_below_ankle_m=foot.ankle_height_m * rng.uniform(0.1, 0.9))
+
+
+def random_body(rng: np.random.Generator, symmetric: bool = False) -> BodyParameters:
+    """A valid body around the 70 kg, 1.75 m adult, every segment perturbed independently.
+
+    With ``symmetric`` both legs (and arms) are equal, as the reduced model requires.
+    """
+    base = sg.presets.adult(70.0, 1.75)
+    legs = []
+    for _ in range(2):
+        leg = base.right_leg
+        legs.append(replace(leg, thigh=_scaled_segment(leg.thigh, rng),
+                            shank=_scaled_segment(leg.shank, rng), foot=_scaled_foot(leg.foot, rng)))
+    arms = [replace(base.right_arm, upper_arm=_scaled_segment(base.right_arm.upper_arm, rng),
+                    forearm_hand=_scaled_segment(base.right_arm.forearm_hand, rng))
+            for _ in range(2)]
+    if symmetric:
+        legs[1], arms[1] = legs[0], arms[0]
+    friction = sg.params.JointFriction(*rng.uniform(0.0, 1.0, 5))
+    return replace(base, name="random", trunk=_scaled_segment(base.trunk, rng), right_leg=legs[0],
+                   left_leg=legs[1], right_arm=arms[0], left_arm=arms[1], friction=friction)
+
+
+def random_state(rng: np.random.Generator, nq: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(q, v, a): angles in [-π, π], base positions in [-1, 1] m, rates in [-5, 5]."""
+    q = rng.uniform(-np.pi, np.pi, nq)
+    if nq == 13:
+        q[:2] = rng.uniform(-1.0, 1.0, 2)
+    return q, rng.uniform(-5.0, 5.0, nq), rng.uniform(-20.0, 20.0, nq)
