@@ -57,3 +57,24 @@ def random_state(rng: np.random.Generator, nq: int) -> tuple[np.ndarray, np.ndar
     if nq == 13:
         q[:2] = rng.uniform(-1.0, 1.0, 2)
     return q, rng.uniform(-5.0, 5.0, nq), rng.uniform(-20.0, 20.0, nq)
+
+
+def double_stance_pose(model: sg.FullModel) -> np.ndarray:
+    """A crouched double-support configuration: both feet flat on the ground y = 0, right foot
+    ahead, knees bent (away from the straight-knee singularity of the closed chain)."""
+    from scipy.optimize import brentq
+
+    q = np.zeros(13)
+    q[3:6] = [0.3, -0.5, 0.2]
+    names = model.point_names
+
+    def height_gap(knee: float) -> float:
+        trial = q.copy()
+        trial[6:9] = [-0.15, knee, 0.15 - knee]
+        p = model.point_positions(trial)
+        return float(p[names.index("l_ankle"), 1] - p[names.index("r_ankle"), 1])
+
+    knee = brentq(height_gap, -1.0, 0.0, xtol=1e-15)
+    q[6:9] = [-0.15, knee, 0.15 - knee]
+    q[1] -= model.point_positions(q)[names.index("r_heel"), 1]
+    return q

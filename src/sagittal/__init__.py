@@ -1,8 +1,8 @@
 """sagittal: planar bipedal walking robots, after Kljuno & Williams (2010), derived and checked."""
 
 from sagittal import presets
-from sagittal.model import FullModel, ReducedModel
 from sagittal.errors import ContactError, ParameterError, SagittalError
+from sagittal.model import FullModel, ReducedModel
 from sagittal.params import BodyParameters, load_params, save_params
 
 __all__ = [

@@ -9,6 +9,7 @@ counter-clockwise (CCW) about z. ``docs/conventions.md`` explains the same with 
 from __future__ import annotations
 
 from enum import IntEnum
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -24,7 +25,8 @@ __all__ = [
     "ReducedSegment",
 ]
 
-FloatArray = npt.NDArray[np.float64]
+#: Arrays of floats (float64 throughout; typed loosely because numpy's linalg returns floating).
+FloatArray = npt.NDArray[np.floating[Any]]
 
 #: Gravitational acceleration [m/s²]. Winter (2009) normalises by body weight with 9.81, and the
 #: project follows him so that figures in body weights compare one to one.

@@ -14,7 +14,7 @@ __all__ = ["cholesky_solve", "cholesky_solve_matrix"]
 
 
 @nb.njit(cache=True)
-def _cholesky(A):  # type: ignore[no-untyped-def]
+def _cholesky(A):
     n = A.shape[0]
     L = np.zeros((n, n))
     for j in range(n):
@@ -34,7 +34,7 @@ def _cholesky(A):  # type: ignore[no-untyped-def]
 
 
 @nb.njit(cache=True)
-def _solve_factored(L, b):  # type: ignore[no-untyped-def]
+def _solve_factored(L, b):
     n = L.shape[0]
     y = np.empty(n)
     for i in range(n):
@@ -52,13 +52,13 @@ def _solve_factored(L, b):  # type: ignore[no-untyped-def]
 
 
 @nb.njit(cache=True)
-def cholesky_solve(A, b):  # type: ignore[no-untyped-def]
+def cholesky_solve(A, b):
     """Solve A x = b for symmetric positive-definite A (n, n) and b (n,)."""
     return _solve_factored(_cholesky(A), b)
 
 
 @nb.njit(cache=True)
-def cholesky_solve_matrix(A, B):  # type: ignore[no-untyped-def]
+def cholesky_solve_matrix(A, B):
     """Solve A X = B for symmetric positive-definite A (n, n) and B (n, m)."""
     L = _cholesky(A)
     X = np.empty_like(B)

@@ -112,19 +112,19 @@ class PlanarModel:
     # --- dynamics (eq. 5) --------------------------------------------------------------------
     def mass_matrix(self, q: FloatArray) -> FloatArray:
         """M(q), (nq, nq), symmetric positive definite (eq. 9 for the reduced model)."""
-        return self._kernels.mass_matrix(q, self._p)  # type: ignore[no-any-return]
+        return self._kernels.mass_matrix(q, self._p)
 
     def coriolis_matrix(self, q: FloatArray, v: FloatArray) -> FloatArray:
         """C(q, q̇), (nq, nq), friction excluded, with Ṁ − 2C skew-symmetric (eq. 10 less B)."""
-        return self._kernels.coriolis_matrix(q, v, self._p)  # type: ignore[no-any-return]
+        return self._kernels.coriolis_matrix(q, v, self._p)
 
     def gravity(self, q: FloatArray) -> FloatArray:
         """G(q) = ∂V/∂q, (nq,) [N·m or N] (eq. 11, with the sign corrected: ERRATA 8)."""
-        return self._kernels.gravity_forces(q, self._p)  # type: ignore[no-any-return]
+        return self._kernels.gravity_forces(q, self._p)
 
     def bias_forces(self, q: FloatArray, v: FloatArray) -> FloatArray:
         """C(q, q̇) q̇ + G(q), (nq,); Pinocchio's ``nonLinearEffects`` (friction excluded)."""
-        return self._kernels.bias_forces(q, v, self._p)  # type: ignore[no-any-return]
+        return self._kernels.bias_forces(q, v, self._p)
 
     def friction_matrix(self) -> FloatArray:
         """B = ∂²R/∂q̇² of the Rayleigh function (eq. 8), (nq, nq), constant."""
@@ -132,7 +132,7 @@ class PlanarModel:
 
     def friction(self, v: FloatArray) -> FloatArray:
         """Viscous friction forces B q̇, (nq,)."""
-        return self._kernels.friction_forces(v, self._p)  # type: ignore[no-any-return]
+        return self._kernels.friction_forces(v, self._p)
 
     def torque_distribution(self, q: FloatArray | None = None) -> FloatArray:
         """D (eq. 12), (nq, nu): generalized forces = D τ. Constant for both models."""
@@ -140,12 +140,12 @@ class PlanarModel:
 
     def forward_dynamics(self, q: FloatArray, v: FloatArray, tau: FloatArray) -> FloatArray:
         """q̈ = M⁻¹ (D τ − C q̇ − G − B q̇), (nq,), for joint torques τ (nu,)."""
-        return self._kernels.forward_dynamics(q, v, tau, self._p)  # type: ignore[no-any-return]
+        return self._kernels.forward_dynamics(q, v, tau, self._p)
 
     def generalized_inverse_dynamics(self, q: FloatArray, v: FloatArray,
                                      a: FloatArray) -> FloatArray:
         """Generalized forces M q̈ + C q̇ + G + B q̇ that give acceleration a, (nq,)."""
-        return self._kernels.inverse_dynamics_generalized(  # type: ignore[no-any-return]
+        return self._kernels.inverse_dynamics_generalized(
             q, v, a, self._p)
 
     # --- energy ------------------------------------------------------------------------------
@@ -164,15 +164,15 @@ class PlanarModel:
     # --- kinematics (eq. 2) ---------------------------------------------------------------------
     def segment_angles(self, q: FloatArray) -> FloatArray:
         """Absolute segment angles (CCW from each segment's neutral direction), (nsegments,)."""
-        return self._kernels.SEGMENT_ANGLE_MAP @ np.asarray(q, dtype=float)  # type: ignore[no-any-return]
+        return self._kernels.SEGMENT_ANGLE_MAP @ np.asarray(q, dtype=float)
 
     def point_positions(self, q: FloatArray) -> FloatArray:
         """Positions of :attr:`point_names`, (npoints, 2) [m]."""
-        return self._kernels.point_positions(q, self._p)  # type: ignore[no-any-return]
+        return self._kernels.point_positions(q, self._p)
 
     def point_jacobians(self, q: FloatArray) -> FloatArray:
         """∂x/∂q of :attr:`point_names`, (npoints, 2, nq)."""
-        return self._kernels.point_jacobians(q, self._p)  # type: ignore[no-any-return]
+        return self._kernels.point_jacobians(q, self._p)
 
     def kinematics(self, q: FloatArray, v: FloatArray | None = None,
                    a: FloatArray | None = None) -> Kinematics:
@@ -199,7 +199,7 @@ class PlanarModel:
     def center_of_mass(self, q: FloatArray) -> FloatArray:
         """Whole-body centre of mass, (2,) [m]."""
         w = self.segment_masses / self.total_mass_kg
-        return w @ self._kernels.body_coms(q, self._p)  # type: ignore[no-any-return]
+        return w @ self._kernels.body_coms(q, self._p)
 
     def center_of_mass_jacobian(self, q: FloatArray) -> FloatArray:
         """∂com/∂q, (2, nq)."""
@@ -208,14 +208,14 @@ class PlanarModel:
 
     def center_of_mass_velocity(self, q: FloatArray, v: FloatArray) -> FloatArray:
         """Whole-body centre-of-mass velocity, (2,) [m/s]."""
-        return self.center_of_mass_jacobian(q) @ np.asarray(v, dtype=float)  # type: ignore[no-any-return]
+        return self.center_of_mass_jacobian(q) @ np.asarray(v, dtype=float)
 
     def center_of_mass_acceleration(self, q: FloatArray, v: FloatArray,
                                     a: FloatArray) -> FloatArray:
         """Whole-body centre-of-mass acceleration, (2,) [m/s²]."""
         w = self.segment_masses / self.total_mass_kg
         drift = w @ self._kernels.body_com_drifts(q, v, self._p)
-        return self.center_of_mass_jacobian(q) @ np.asarray(a, dtype=float) + drift  # type: ignore[no-any-return]
+        return self.center_of_mass_jacobian(q) @ np.asarray(a, dtype=float) + drift
 
     # --- derivatives for linearisation (eqs. 20-24) --------------------------------------------
     def forward_dynamics_derivatives(self, q: FloatArray, v: FloatArray,
@@ -245,7 +245,7 @@ class PlanarModel:
         M = self._kernels.mass_matrix(q, self._p)
         dM = self._kernels.mass_matrix_derivative(q, self._p)
         Minv_D = np.linalg.solve(M, self._D)
-        return -np.linalg.solve(M, dM @ Minv_D)  # type: ignore[no-any-return]
+        return -np.linalg.solve(M, dM @ Minv_D)
 
 
 def _check_gravity(gravity_m_s2: float) -> float:
@@ -305,7 +305,7 @@ class ReducedModel(PlanarModel):
         model = cls.__new__(cls)
         model._paper = {n: float(values[n]) for n in names}
         model.stance = "right"
-        PlanarModel.__init__(model, None, np.array(list(model._paper.values())),  # type: ignore[arg-type]
+        PlanarModel.__init__(model, None, np.array(list(model._paper.values())),
                              model._paper["g"])
         model._D_inv = np.linalg.inv(model._D)
         return model
@@ -320,7 +320,7 @@ class ReducedModel(PlanarModel):
 
     def inverse_dynamics(self, q: FloatArray, v: FloatArray, a: FloatArray) -> FloatArray:
         """Joint torques τ (5,) that give acceleration a: τ = D⁻¹ (M a + C q̇ + G + B q̇)."""
-        return self._D_inv @ self._kernels.inverse_dynamics_generalized(q, v, a, self._p)  # type: ignore[no-any-return]
+        return self._D_inv @ self._kernels.inverse_dynamics_generalized(q, v, a, self._p)
 
 
 class FullModel(PlanarModel):
@@ -343,16 +343,16 @@ class FullModel(PlanarModel):
         return tuple(f"m_{n}" if n == "trunk" else f"m_{n[2:]}_{n[0]}" for n in self.segment_names)
 
     def inverse_dynamics(self, q: FloatArray, v: FloatArray, a: FloatArray) -> FloatArray:
-        """Generalized forces (13,) that give acceleration a, as Pinocchio's ``rnea``.
+        """Generalized forces (13,) that give acceleration a: Pinocchio's ``rnea`` plus friction B q̇.
 
         Rows 0–2 are the external force (x, y) [N] and moment [N·m] on the hip/trunk that the
         motion needs (zero for a motion possible in flight); rows 3–12 are the joint torques.
         With ground contact use :mod:`sagittal.model.contact`.
         """
-        return self._kernels.inverse_dynamics_generalized(q, v, a, self._p)  # type: ignore[no-any-return]
+        return self._kernels.inverse_dynamics_generalized(q, v, a, self._p)
 
     def forward_dynamics(self, q: FloatArray, v: FloatArray, tau: FloatArray) -> FloatArray:
         """q̈ (13,) in flight under joint torques τ (10,) or generalized forces (13,)."""
         if len(tau) == self.nq:
-            return self._kernels.forward_dynamics_generalized(q, v, tau, self._p)  # type: ignore[no-any-return]
-        return self._kernels.forward_dynamics(q, v, tau, self._p)  # type: ignore[no-any-return]
+            return self._kernels.forward_dynamics_generalized(q, v, tau, self._p)
+        return self._kernels.forward_dynamics(q, v, tau, self._p)

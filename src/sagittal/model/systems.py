@@ -71,9 +71,9 @@ def _side_parameters(side: str) -> tuple[str, ...]:
 #: Parameter order of the full model. c_* is the COM distance from the proximal joint, L_* the
 #: segment length; foot_com_x/y the foot COM ahead of / below the ankle; heel/toe the distances
 #: behind / ahead of the ankle; ankle_h the ankle height above the flat sole.
-FULL_PARAMETERS = (("m_trunk", "I_trunk", "c_trunk", "L_trunk")
-                   + _side_parameters("r") + _side_parameters("l")
-                   + ("b_ankle", "b_knee", "b_hip", "b_shoulder", "b_elbow", "g"))
+FULL_PARAMETERS = ("m_trunk", "I_trunk", "c_trunk", "L_trunk",
+                   *_side_parameters("r"), *_side_parameters("l"),
+                   "b_ankle", "b_knee", "b_hip", "b_shoulder", "b_elbow", "g")
 FULL_POINTS = ("hip", "shoulder",
                "r_knee", "r_ankle", "r_heel", "r_toe", "l_knee", "l_ankle", "l_heel", "l_toe",
                "r_elbow", "r_hand", "l_elbow", "l_hand")

@@ -11,7 +11,7 @@ import numpy as np
 
 from sagittal.model._linalg import cholesky_solve
 
-SOURCE_HASH = "3ffdcba61819e2bae668282108e8c7ba3bfd384c3076bfcda014ff7cbdcfd827"
+SOURCE_HASH = "290e4bd540e0084ebb62df880066d697e4b1a332d09925b415a83d90486d9acc"
 NQ = 5
 NU = 5
 PARAMETER_NAMES = ('m2', 'm2p', 'm3', 'm4', 'l1', 'l2', 'l1u', 'l1d', 'l2u', 'l2d', 'l3d', 'I2', 'I2p', 'I3', 'I4', 'b1', 'b2', 'b3', 'g')

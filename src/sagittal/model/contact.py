@@ -1,0 +1,405 @@
+"""Ground contact of the full model: flat (pinned) or rolling stance feet, single or double support.
+
+Each stance foot adds constraint rows to the equation of motion::
+
+    M q̈ + C q̇ + G + B q̇ = D τ + Jᵀ λ,        J q̈ + J̇ q̇ = 0,
+
+where λ holds the ground's force on the foot, world frame:
+
+* ``flat`` — the foot is pinned to the ground: 3 rows, λ = (Fx, Fy, M) with M the moment about
+  the ankle [N, N, N·m]; the centre of pressure follows from M.
+* ``rolling`` — the sole (two arcs or an ellipse, :mod:`sagittal.model.soles`) rolls without
+  slip: 2 rows, λ = (Fx, Fy) at the contact point, which is the centre of pressure.
+
+Two stance feet give the closed chain of double support. Constrained forward dynamics solves the
+KKT system (with optional Baumgarte stabilisation of the position-level constraints);
+constrained inverse dynamics returns joint torques and ground forces, and in double support,
+where they are not unique, chooses the least-squares torques subject to unilateral contact,
+a linearised friction cone and the centre of pressure on the sole (see
+:func:`constrained_inverse_dynamics`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+from scipy.optimize import minimize
+
+from sagittal.conventions import FloatArray, FullCoordinate, FullSegment
+from sagittal.errors import ContactError, ParameterError
+from sagittal.model.planar import FullModel
+from sagittal.model.soles import SoleGeometry
+
+__all__ = [
+    "ConstrainedDynamics",
+    "ContactInverseDynamics",
+    "FootContact",
+    "FootForce",
+    "constrained_forward_dynamics",
+    "constrained_inverse_dynamics",
+    "constraint_drift",
+    "constraint_jacobian",
+    "constraint_residual",
+    "ground_reaction",
+]
+
+Side = Literal["right", "left"]
+Kind = Literal["flat", "rolling"]
+_FOOT_SEGMENT = {"right": FullSegment.RIGHT_FOOT, "left": FullSegment.LEFT_FOOT}
+
+
+@dataclass(frozen=True)
+class FootContact:
+    """One stance foot and where it touches the ground.
+
+    Use :meth:`at` to place the contact where the foot is in a configuration q.
+
+    Parameters
+    ----------
+    side : {"right", "left"}
+    kind : {"flat", "rolling"}
+    reference : tuple of float
+        ``flat``: (ankle x [m], ankle y [m], foot angle [rad]) that the foot is pinned to;
+        ``rolling``: (x₀ [m], ground height [m]) with a_x + H(θ) = x₀ and a_y − h(θ) = ground.
+    friction_coefficient : float
+        Coulomb coefficient μ for the admissibility checks of inverse dynamics.
+    """
+
+    side: Side
+    kind: Kind
+    reference: tuple[float, ...]
+    friction_coefficient: float = 0.8
+
+    def __post_init__(self) -> None:
+        if self.side not in _FOOT_SEGMENT:
+            raise ParameterError("side", self.side, "'right' or 'left'")
+        if self.kind not in ("flat", "rolling"):
+            raise ParameterError("kind", self.kind, "'flat' or 'rolling'")
+        size = 3 if self.kind == "flat" else 2
+        if len(self.reference) != size or not all(math.isfinite(r) for r in self.reference):
+            raise ParameterError("reference", self.reference, f"{size} finite numbers")
+        if not (math.isfinite(self.friction_coefficient) and self.friction_coefficient > 0):
+            raise ParameterError("friction_coefficient", self.friction_coefficient, "a number > 0")
+
+    @property
+    def rows(self) -> int:
+        """Number of constraint rows (3 flat, 2 rolling)."""
+        return 3 if self.kind == "flat" else 2
+
+    @classmethod
+    def at(cls, model: FullModel, q: FloatArray, side: Side, kind: Kind,
+           friction_coefficient: float = 0.8) -> FootContact:
+        """The contact that holds the foot where it is in configuration q."""
+        probe = cls(side, kind, (0.0,) * (3 if kind == "flat" else 2), friction_coefficient)
+        ankle, theta = _ankle_and_angle(model, np.asarray(q, dtype=float), probe)
+        if kind == "flat":
+            ref: tuple[float, ...] = (float(ankle[0]), float(ankle[1]), theta)
+        else:
+            sole = _sole(model, probe)
+            sole.check_range(theta)
+            ref = (float(ankle[0] + sole.rolled(theta)), float(ankle[1] - sole.height(theta)[0]))
+        return cls(side, kind, ref, friction_coefficient)
+
+
+@dataclass(frozen=True)
+class FootForce:
+    """Ground reaction on one foot: force [N] (world x, y) and centre of pressure x [m]."""
+
+    side: Side
+    force: FloatArray
+    cop_x: float
+
+
+@dataclass(frozen=True)
+class ConstrainedDynamics:
+    """Result of :func:`constrained_forward_dynamics`.
+
+    Attributes
+    ----------
+    acceleration : ndarray, shape (13,)
+    multipliers : ndarray, shape (rows,)
+        λ stacked over the contacts, in their order.
+    feet : tuple of FootForce
+    """
+
+    acceleration: FloatArray
+    multipliers: FloatArray
+    feet: tuple[FootForce, ...]
+
+    @property
+    def ground_force(self) -> FloatArray:
+        """Total ground reaction force (2,) [N]."""
+        return np.sum([f.force for f in self.feet], axis=0)
+
+
+@dataclass(frozen=True)
+class ContactInverseDynamics:
+    """Result of :func:`constrained_inverse_dynamics`.
+
+    Attributes
+    ----------
+    tau : ndarray, shape (10,)
+        Joint torques [N·m].
+    multipliers : ndarray
+        λ stacked over the contacts.
+    feet : tuple of FootForce
+    residual : float
+        Largest equation-of-motion residual [N or N·m]; > 0 when the motion is not dynamically
+        consistent with the contacts (e.g. single rolling support is underactuated).
+    admissible : bool
+        Whether every foot pushes (Fy ≥ 0), within the friction cone, with the centre of
+        pressure on the sole.
+    message : str
+        Why not, when not admissible.
+    """
+
+    tau: FloatArray
+    multipliers: FloatArray
+    feet: tuple[FootForce, ...]
+    residual: float
+    admissible: bool
+    message: str = field(default="")
+
+
+# --- geometry of one contact ---------------------------------------------------------------
+def _ankle_index(model: FullModel, side: Side) -> int:
+    return model.point_names.index(f"{side[0]}_ankle")
+
+
+def _ankle_and_angle(model: FullModel, q: FloatArray, c: FootContact) -> tuple[FloatArray, float]:
+    ankle = model.point_positions(q)[_ankle_index(model, c.side)]
+    return ankle, float(model.segment_angles(q)[_FOOT_SEGMENT[c.side]])
+
+
+def _sole(model: FullModel, c: FootContact) -> SoleGeometry:
+    if model.body is None:
+        raise ParameterError("body", None, "a model built from BodyParameters")
+    leg = model.body.right_leg if c.side == "right" else model.body.left_leg
+    return SoleGeometry(leg.foot)
+
+
+def _angle_row(model: FullModel, c: FootContact) -> FloatArray:
+    return np.asarray(model._kernels.SEGMENT_ANGLE_MAP[_FOOT_SEGMENT[c.side]], dtype=float)
+
+
+def _terms(model: FullModel, q: FloatArray, v: FloatArray,
+           contacts: tuple[FootContact, ...] | list[FootContact]
+           ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """Residual c(q), Jacobian J, drift J̇ q̇ and constraint velocity J q̇, stacked."""
+    k, p = model._kernels, model.parameter_vector
+    P, Jp, Dp = k.point_positions(q, p), k.point_jacobians(q, p), k.point_drifts(q, v, p)
+    angles = model.segment_angles(q)
+    res, jac, drift = [], [], []
+    for c in contacts:
+        i = _ankle_index(model, c.side)
+        e = _angle_row(model, c)
+        theta = float(angles[_FOOT_SEGMENT[c.side]])
+        omega = float(e @ v)
+        if c.kind == "flat":
+            res.append(np.array([P[i, 0] - c.reference[0], P[i, 1] - c.reference[1],
+                                 theta - c.reference[2]]))
+            jac.append(np.vstack([Jp[i], e]))
+            drift.append(np.array([Dp[i, 0], Dp[i, 1], 0.0]))
+        else:
+            sole = _sole(model, c)
+            sole.check_range(theta)
+            h, dh, ddh = sole.height(theta)
+            res.append(np.array([P[i, 0] + sole.rolled(theta) - c.reference[0],
+                                 P[i, 1] - h - c.reference[1]]))
+            # Rows: velocity of the material point of the sole at the contact (x, then y).
+            jac.append(np.vstack([Jp[i, 0] + h * e, Jp[i, 1] - dh * e]))
+            drift.append(np.array([Dp[i, 0] + dh * omega**2, Dp[i, 1] - ddh * omega**2]))
+    J = np.vstack(jac)
+    return np.concatenate(res), J, np.concatenate(drift), J @ v
+
+
+def constraint_residual(model: FullModel, q: FloatArray, contacts: list[FootContact]) -> FloatArray:
+    """Position-level constraint error, stacked over the contacts [m, rad]."""
+    q = np.ascontiguousarray(q, dtype=float)
+    return _terms(model, q, np.zeros(model.nq), contacts)[0]
+
+
+def constraint_jacobian(model: FullModel, q: FloatArray, contacts: list[FootContact]) -> FloatArray:
+    """Constraint Jacobian J(q), (rows, 13); J q̇ is the contact velocity."""
+    q = np.ascontiguousarray(q, dtype=float)
+    return _terms(model, q, np.zeros(model.nq), contacts)[1]
+
+
+def constraint_drift(model: FullModel, q: FloatArray, v: FloatArray,
+                     contacts: list[FootContact]) -> FloatArray:
+    """J̇ q̇, (rows,): the constraint acceleration at zero q̈."""
+    q, v = np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(v, dtype=float)
+    return _terms(model, q, v, contacts)[2]
+
+
+def ground_reaction(model: FullModel, q: FloatArray, contacts: list[FootContact],
+                    multipliers: FloatArray) -> tuple[FootForce, ...]:
+    """Force and centre of pressure of each foot from the multipliers λ."""
+    q = np.ascontiguousarray(q, dtype=float)
+    P = model.point_positions(q)
+    angles = model.segment_angles(q)
+    out, start = [], 0
+    for c in contacts:
+        lam = multipliers[start:start + c.rows]
+        start += c.rows
+        ankle = P[_ankle_index(model, c.side)]
+        theta = float(angles[_FOOT_SEGMENT[c.side]])
+        if c.kind == "flat":
+            heel = P[model.point_names.index(f"{c.side[0]}_heel")]
+            ground_y = heel[1]
+            fx, fy, moment = lam
+            # Moment about the centre of pressure (x_c, ground_y) vanishes.
+            cop = ankle[0] + (moment - (ankle[1] - ground_y) * fx) / fy if fy != 0 else math.nan
+        else:
+            cop = ankle[0] - _sole(model, c).height(theta)[1]
+        out.append(FootForce(c.side, np.array(lam[:2], dtype=float), float(cop)))
+    return tuple(out)
+
+
+# --- dynamics ------------------------------------------------------------------------------------
+def constrained_forward_dynamics(model: FullModel, q: FloatArray, v: FloatArray, tau: FloatArray,
+                                 contacts: list[FootContact],
+                                 stabilisation: tuple[float, float] = (0.0, 0.0)
+                                 ) -> ConstrainedDynamics:
+    """Accelerations and ground forces with the given stance feet.
+
+    Solves M q̈ − Jᵀ λ = D τ − C q̇ − G − B q̇ with J q̈ = −J̇ q̇ − 2α J q̇ − β² c(q)
+    (Baumgarte; ``stabilisation = (α, β)`` in 1/s, zero for the exact constrained ODE).
+
+    Parameters
+    ----------
+    q, v : ndarray, shape (13,)
+    tau : ndarray, shape (10,)
+        Joint torques [N·m].
+    contacts : list of FootContact
+    """
+    q, v = np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(v, dtype=float)
+    k, p = model._kernels, model.parameter_vector
+    M, b = k.dynamics_terms(q, v, p)
+    rhs = k.generalized_forces(np.ascontiguousarray(tau, dtype=float)) - b - model.friction(v)
+    res, J, drift, jv = _terms(model, q, v, contacts)
+    alpha, beta = stabilisation
+    target = -drift - 2.0 * alpha * jv - beta * beta * res
+    a_free = np.linalg.solve(M, np.column_stack([rhs, J.T]))
+    schur, gap = J @ a_free[:, 1:], target - J @ a_free[:, 0]
+    try:
+        lam = np.linalg.solve(schur, gap)
+    except np.linalg.LinAlgError:
+        # Kinematically singular closed chain (e.g. both knees straight): the accelerations are
+        # still unique, the multipliers are not; take the least-norm ones.
+        lam = np.linalg.lstsq(schur, gap, rcond=None)[0]
+    acc = a_free[:, 0] + a_free[:, 1:] @ lam
+    return ConstrainedDynamics(acc, lam, ground_reaction(model, q, contacts, lam))
+
+
+def _admissibility(model: FullModel, q: FloatArray, contacts: list[FootContact]
+                   ) -> tuple[FloatArray, list[str]]:
+    """Linear inequalities G λ ≤ 0 of unilateral contact, friction cone and CoP on the sole."""
+    P = model.point_positions(q)
+    rows, labels = [], []
+    n = sum(c.rows for c in contacts)
+    start = 0
+    for c in contacts:
+        mu = c.friction_coefficient
+        ix, iy = start, start + 1
+
+        def row(entries: dict[int, float]) -> FloatArray:
+            r = np.zeros(n)
+            for j, val in entries.items():
+                r[j] = val
+            return r
+
+        rows += [row({iy: -1.0}), row({ix: 1.0, iy: -mu}), row({ix: -1.0, iy: -mu})]
+        labels += [f"{c.side} foot pulls on the ground (Fy < 0)",
+                   f"{c.side} foot slips forward (Fx > μ Fy)",
+                   f"{c.side} foot slips backward (Fx < −μ Fy)"]
+        if c.kind == "flat":
+            im = start + 2
+            ankle = P[_ankle_index(model, c.side)]
+            heel = P[model.point_names.index(f"{c.side[0]}_heel")]
+            toe = P[model.point_names.index(f"{c.side[0]}_toe")]
+            depth = ankle[1] - heel[1]
+            # x_cop − a_x = (M − depth Fx)/Fy within [heel − a_x, toe − a_x], times Fy ≥ 0.
+            rows += [row({im: 1.0, ix: -depth, iy: -(toe[0] - ankle[0])}),
+                     row({im: -1.0, ix: depth, iy: heel[0] - ankle[0]})]
+            labels += [f"{c.side} centre of pressure ahead of the toe",
+                       f"{c.side} centre of pressure behind the heel"]
+        # Rolling: the contact point is the centre of pressure and lies on the sole by
+        # construction (SoleGeometry.check_range).
+        start += c.rows
+    return np.array(rows), labels
+
+
+def constrained_inverse_dynamics(model: FullModel, q: FloatArray, v: FloatArray, a: FloatArray,
+                                 contacts: list[FootContact], strict: bool = False,
+                                 torque_weights: FloatArray | None = None,
+                                 ) -> ContactInverseDynamics:
+    """Joint torques and ground forces that realise the acceleration a with the given contacts.
+
+    With M a + C q̇ + G + B q̇ = D τ + Jᵀ λ and D = [0; I], the three base rows fix λ up to
+    the redundancy of the contacts, and the joint rows then give τ:
+
+    * fewer multipliers than 3 (single rolling support, which is underactuated): λ by least
+      squares; ``residual`` says how far a is from dynamically consistent;
+    * exactly 3 (single flat support): unique;
+    * more (double support, a closed chain): not unique. The resolution is the physically
+      motivated one: least weighted joint torques ‖W τ‖² subject to the base equations, every
+      foot pushing (Fy ≥ 0), a linearised friction cone |Fx| ≤ μ Fy and, for a flat foot, the
+      centre of pressure between heel and toe. It is a convex QP (solved with scipy's SLSQP).
+      If no admissible forces exist, the least-torque unconstrained solution is returned with
+      ``admissible=False`` and the violated condition in ``message`` (``strict=True`` raises
+      :class:`~sagittal.errors.ContactError` instead).
+
+    Parameters
+    ----------
+    q, v, a : ndarray, shape (13,)
+    contacts : list of FootContact
+    strict : bool
+    torque_weights : ndarray, shape (10,), optional
+        W in ‖W τ‖²; default 1 for every joint.
+    """
+    q, v = np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(v, dtype=float)
+    a = np.ascontiguousarray(a, dtype=float)
+    rhs = model.generalized_inverse_dynamics(q, v, a)
+    J = constraint_jacobian(model, q, contacts)
+    base = slice(0, FullCoordinate.RIGHT_HIP)
+    A_base, b_base = J.T[base], rhs[base]
+    A_joint, b_joint = J.T[base.stop:], rhs[base.stop:]
+    w = np.ones(model.nu) if torque_weights is None else np.asarray(torque_weights, dtype=float)
+    G, labels = _admissibility(model, q, contacts)
+    nlam = J.shape[0]
+
+    def torques(lam: FloatArray) -> FloatArray:
+        return b_joint - A_joint @ lam
+
+    if nlam <= 3:
+        lam = np.linalg.lstsq(A_base, b_base, rcond=None)[0]
+    else:
+        # Least ‖W τ‖² on the affine set A_base λ = b_base (closed form), then the QP.
+        WA, Wb = w[:, None] * A_joint, w * b_joint
+        kkt = np.block([[WA.T @ WA, A_base.T], [A_base, np.zeros((3, 3))]])
+        lam = np.linalg.lstsq(kkt, np.concatenate([WA.T @ Wb, b_base]), rcond=None)[0][:nlam]
+        if np.any(G @ lam > 1e-9 * max(1.0, float(np.abs(lam).max()))):
+            scale = max(1.0, float(np.abs(lam).max()))
+            sol = minimize(
+                lambda x: 0.5 * float(np.sum((w * torques(x * scale)) ** 2)) / scale**2,
+                lam / scale,
+                jac=lambda x: -(A_joint.T @ (w * w * torques(x * scale))) / scale,
+                constraints=[{"type": "eq", "fun": lambda x: (A_base @ x * scale - b_base) / scale,
+                              "jac": lambda x: A_base},
+                             {"type": "ineq", "fun": lambda x: -(G @ x), "jac": lambda x: -G}],
+                method="SLSQP", options={"ftol": 1e-14, "maxiter": 500})
+            if sol.success:
+                lam = sol.x * scale
+    tau = torques(lam)
+    residual = float(np.max(np.abs(A_base @ lam - b_base))) if nlam else float(np.abs(b_base).max())
+    violated = [label for label, g in zip(labels, G @ lam, strict=True)
+                if g > 1e-6 * max(1.0, float(np.abs(lam).max()))]
+    message = "; ".join(violated)
+    if violated and strict:
+        raise ContactError(f"no admissible ground forces for this motion: {message}")
+    return ContactInverseDynamics(tau, lam, ground_reaction(model, q, contacts, lam), residual,
+                                  not violated, message)

@@ -1,0 +1,217 @@
+"""Stance contact of the full model: flat (pinned) and rolling feet, single and double support."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+import sagittal as sg
+from sagittal.model.contact import (
+    FootContact,
+    constrained_forward_dynamics,
+    constrained_inverse_dynamics,
+    constraint_drift,
+    constraint_jacobian,
+    constraint_residual,
+)
+from sagittal.params import EllipseSole, JointFriction, TwoArcSole
+from tests.support import double_stance_pose
+
+FRICTIONLESS = JointFriction(0.0, 0.0, 0.0, 0.0, 0.0)
+BODY = sg.presets.winter_subject()
+MODEL = sg.FullModel(BODY)
+H = 1e-6
+
+
+def _rocker(sole: TwoArcSole | EllipseSole) -> sg.FullModel:
+    """Winter's subject, frictionless, on a long sole so round that standing on it is stable."""
+    legs = {side: replace(leg, foot=replace(leg.foot, heel_m=0.25, toe_m=0.3, sole=sole))
+            for side, leg in (("right_leg", BODY.right_leg), ("left_leg", BODY.left_leg))}
+    return sg.FullModel(replace(BODY, friction=FRICTIONLESS, **legs))
+
+
+ROCKERS = {
+    "two_arcs": _rocker(TwoArcSole(heel_radius_m=1.3, toe_radius_m=1.6, contact_forward_m=0.0)),
+    "ellipse": _rocker(EllipseSole(semi_axis_forward_m=1.3, semi_axis_vertical_m=1.0,
+                                   center_forward_m=0.0)),
+}
+
+
+def _standing(model: sg.FullModel, kind: str) -> tuple[np.ndarray, list[FootContact]]:
+    q = np.zeros(13)
+    q[6:9] = [0.15, -0.3, 0.15]  # left leg lifted
+    q[9:13] = [0.1, 0.2, -0.1, 0.2]
+    foot = model.body.right_leg.foot  # type: ignore[union-attr]
+    q[1] = BODY.right_leg.thigh.length_m + BODY.right_leg.shank.length_m + foot.ankle_height_m
+    return q, [FootContact.at(model, q, "right", kind)]  # type: ignore[arg-type]
+
+
+def _consistent_velocity(model: sg.FullModel, q: np.ndarray, contacts: list[FootContact],
+                         v: np.ndarray) -> np.ndarray:
+    J = constraint_jacobian(model, q, contacts)
+    return v - np.linalg.pinv(J) @ (J @ v)  # type: ignore[no-any-return]
+
+
+SPRING = 2000.0  # N·m/rad: stiffer than m g l, so the posture holds and the rocker stays on its sole
+
+
+def _simulate(model: sg.FullModel, q0: np.ndarray, v0: np.ndarray, contacts: list[FootContact],
+              spring: float, stabilisation: tuple[float, float], duration: float = 5.0):  # type: ignore[no-untyped-def]
+    theta0 = q0[3:].copy()
+
+    def rhs(_t: float, x: np.ndarray) -> np.ndarray:
+        q, v = x[:13], x[13:]
+        tau = -spring * (q[3:] - theta0)
+        r = constrained_forward_dynamics(model, q, v, tau, contacts, stabilisation)
+        return np.concatenate([v, r.acceleration])
+
+    sol = solve_ivp(rhs, (0.0, duration), np.concatenate([q0, v0]), method="DOP853",
+                    rtol=1e-11, atol=1e-11, t_eval=np.linspace(0.0, duration, 251))
+    assert sol.success, sol.message
+    energy = np.array([model.total_energy(x[:13], x[13:])
+                       + 0.5 * spring * np.sum((x[3:13] - theta0) ** 2) for x in sol.y.T])
+    return sol, energy
+
+
+def test_pinned_stance_passive_motion_conserves_energy() -> None:
+    model = sg.FullModel(replace(BODY, friction=FRICTIONLESS))
+    q0, contacts = _standing(model, "flat")
+    q0[2] = 0.05  # trunk leaning: the chain falls about the pinned foot
+    v0 = _consistent_velocity(model, q0, contacts, np.r_[0, 0, 0.3, np.full(10, 0.5)])
+    _, energy = _simulate(model, q0, v0, contacts, spring=0.0, stabilisation=(0.0, 0.0))
+    assert np.max(np.abs(energy - energy[0])) / abs(energy[0]) <= 1e-8
+
+
+@pytest.mark.parametrize("sole", list(ROCKERS))
+def test_rolling_stance_conserves_energy(sole: str) -> None:
+    """Joint springs (conservative) keep the posture; the body rocks on the rolling sole."""
+    model = ROCKERS[sole]
+    q0, contacts = _standing(model, "rolling")
+    v0 = _consistent_velocity(model, q0, contacts, np.r_[0.0, 0.0, 0.05, np.full(10, 0.2)])
+    sol, energy = _simulate(model, q0, v0, contacts, spring=SPRING, stabilisation=(0.0, 0.0))
+    assert np.max(np.abs(energy - energy[0])) / abs(energy[0]) <= 1e-8
+    foot_angles = [model.segment_angles(x[:13])[3] for x in sol.y.T]
+    assert np.ptp(foot_angles) > 1e-3  # it really rolled
+
+
+@pytest.mark.parametrize("kind", ["flat", "rolling"])
+def test_stabilised_stance_drift_and_ground_force(kind: str) -> None:
+    model = ROCKERS["two_arcs"] if kind == "rolling" else MODEL
+    q0, contacts = _standing(model, kind)
+    v0 = _consistent_velocity(model, q0, contacts, np.r_[0.0, 0.0, 0.05, np.full(10, 0.2)])
+    sol, _ = _simulate(model, q0, v0, contacts, spring=SPRING, stabilisation=(10.0, 10.0))
+    drift = max(np.max(np.abs(constraint_residual(model, x[:13], contacts))) for x in sol.y.T)
+    assert drift <= 1e-9
+    mass = model.total_mass_kg
+    gravity = np.array([0.0, -model.gravity_m_s2])
+    for x in sol.y.T[::10]:
+        q, v = x[:13], x[13:]
+        r = constrained_forward_dynamics(model, q, v, -SPRING * (q[3:] - q0[3:]), contacts,
+                                         (10.0, 10.0))
+        a_com = model.center_of_mass_acceleration(q, v, r.acceleration)
+        assert np.max(np.abs(r.ground_force - mass * (a_com - gravity))) <= 1e-8
+
+
+@pytest.mark.parametrize("kind", ["flat", "rolling"])
+@pytest.mark.parametrize("feet", [("right",), ("right", "left")])
+def test_constraint_jacobian_and_drift_match_finite_differences(kind: str, feet: tuple[str, ...]) -> None:
+    q = double_stance_pose(MODEL)
+    contacts = [FootContact.at(MODEL, q, s, kind) for s in feet]  # type: ignore[arg-type]
+    rng = np.random.default_rng(1)
+    for _ in range(5):
+        qs = q + rng.uniform(-0.05, 0.05, 13)
+        v = rng.uniform(-2.0, 2.0, 13)
+        J = constraint_jacobian(MODEL, qs, contacts)
+        fd = np.stack([(constraint_residual(MODEL, qs + H * e, contacts)
+                        - constraint_residual(MODEL, qs - H * e, contacts)) / (2 * H)
+                       for e in np.eye(13)], axis=1)
+        assert np.max(np.abs(J - fd)) < 1e-6 * np.max(np.abs(J))
+        jdot_v = (constraint_jacobian(MODEL, qs + H * v, contacts)
+                  - constraint_jacobian(MODEL, qs - H * v, contacts)) @ v / (2 * H)
+        drift = constraint_drift(MODEL, qs, v, contacts)
+        assert np.max(np.abs(drift - jdot_v)) < 1e-6 * max(1.0, np.max(np.abs(drift)))
+
+
+def _admissible(model: sg.FullModel, q: np.ndarray, feet: tuple, contacts: list) -> bool:  # type: ignore[type-arg]
+    """Every foot pushes, inside the cone, with its centre of pressure on the sole."""
+    names = model.point_names
+    p = model.point_positions(q)
+    for f, c in zip(feet, contacts, strict=True):
+        fx, fy = f.force
+        heel, toe = p[names.index(f"{c.side[0]}_heel"), 0], p[names.index(f"{c.side[0]}_toe"), 0]
+        if fy < 0 or abs(fx) > c.friction_coefficient * fy or not heel <= f.cop_x <= toe:
+            return False
+    return True
+
+
+@pytest.mark.parametrize("kind", ["flat", "rolling"])
+def test_double_support_inverse_then_forward_dynamics(kind: str) -> None:
+    q = double_stance_pose(MODEL)
+    contacts = [FootContact.at(MODEL, q, s, kind) for s in ("right", "left")]  # type: ignore[arg-type]
+    zero = np.zeros(13)
+    static = constrained_inverse_dynamics(MODEL, q, zero, zero, contacts).tau
+    rng = np.random.default_rng(2)
+    compared = 0
+    for _ in range(8):
+        v = _consistent_velocity(MODEL, q, contacts, rng.uniform(-0.5, 0.5, 13))
+        tau0 = static + rng.uniform(-5, 5, 10)
+        fwd0 = constrained_forward_dynamics(MODEL, q, v, tau0, contacts)
+        a = fwd0.acceleration
+        inv = constrained_inverse_dynamics(MODEL, q, v, a, contacts)
+        assert inv.residual < 1e-8
+        # The chosen torques reproduce the motion and its ground forces ...
+        fwd = constrained_forward_dynamics(MODEL, q, v, inv.tau, contacts)
+        assert np.max(np.abs(fwd.acceleration - a)) < 1e-8
+        assert np.allclose(fwd.multipliers, inv.multipliers, rtol=1e-7, atol=1e-7)
+        # ... and, where tau0 was admissible, are admissible and no larger than tau0.
+        if _admissible(MODEL, q, fwd0.feet, contacts):
+            compared += 1
+            assert inv.admissible, inv.message
+            assert np.linalg.norm(inv.tau) <= np.linalg.norm(tau0) + 1e-9
+    assert compared >= 4
+
+
+def test_single_flat_support_inverse_dynamics_is_unique() -> None:
+    q = double_stance_pose(MODEL)
+    contacts = [FootContact.at(MODEL, q, "right", "flat")]
+    v = _consistent_velocity(MODEL, q, contacts, np.full(13, 0.3))
+    tau0 = np.linspace(-10, 10, 10)
+    fwd = constrained_forward_dynamics(MODEL, q, v, tau0, contacts)
+    inv = constrained_inverse_dynamics(MODEL, q, v, fwd.acceleration, contacts)
+    np.testing.assert_allclose(inv.tau, tau0, atol=1e-8)
+    np.testing.assert_allclose(inv.multipliers, fwd.multipliers, atol=1e-8)
+
+
+def test_static_pose_ground_force_and_centre_of_pressure() -> None:
+    q = double_stance_pose(MODEL)
+    zero = np.zeros(13)
+    inv = constrained_inverse_dynamics(MODEL, q, zero, zero, [FootContact.at(MODEL, q, "right", "flat")])
+    weight = MODEL.total_mass_kg * MODEL.gravity_m_s2
+    assert inv.feet[0].force == pytest.approx([0.0, weight], abs=1e-9)
+    assert inv.feet[0].cop_x == pytest.approx(MODEL.center_of_mass(q)[0], abs=1e-12)
+
+
+def test_no_admissible_forces_is_reported() -> None:
+    q = double_stance_pose(MODEL)
+    contacts = [FootContact.at(MODEL, q, s, "flat") for s in ("right", "left")]  # type: ignore[arg-type]
+    v = np.zeros(13)
+    a = np.zeros(13)
+    a[[4, 7]] = -300.0  # both knees folding so fast that the body drops faster than gravity
+    J = constraint_jacobian(MODEL, q, contacts)
+    a = a - np.linalg.pinv(J) @ (J @ a + constraint_drift(MODEL, q, v, contacts))
+    assert MODEL.center_of_mass_acceleration(q, v, a)[1] < -MODEL.gravity_m_s2
+    inv = constrained_inverse_dynamics(MODEL, q, v, a, contacts)
+    assert not inv.admissible
+    assert "pulls on the ground" in inv.message
+    with pytest.raises(sg.ContactError, match="no admissible ground forces"):
+        constrained_inverse_dynamics(MODEL, q, v, a, contacts, strict=True)
+
+
+def test_rolling_past_the_toe_is_an_error() -> None:
+    q, _ = _standing(MODEL, "rolling")
+    q[5] = -1.2  # foot rotated heel-up far beyond the toe arc
+    with pytest.raises(sg.ContactError, match="left the sole at the toe"):
+        FootContact.at(MODEL, q, "right", "rolling")
