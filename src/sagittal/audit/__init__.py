@@ -1,0 +1,1 @@
+"""Audit of the paper's printed equations against the machine-derived model."""

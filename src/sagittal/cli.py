@@ -1,0 +1,183 @@
+"""The ``sagittal`` command line: thin shells over library calls.
+
+Every expected failure (bad parameters, missing file, unwritable output) ends with one line on
+stderr and exit status 2; nothing half-written is left behind (outputs are written atomically).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+from sagittal.errors import SagittalError
+from sagittal.params import BodyParameters, load_params, presets, save_params
+
+__all__ = ["main"]
+
+PRESETS: dict[str, Callable[[], BodyParameters]] = {
+    "winter_subject": presets.winter_subject,
+    "adult": lambda: presets.adult(70.0, 1.75),
+}
+
+
+class _UsageError(SagittalError):
+    pass
+
+
+def _body(args: argparse.Namespace) -> BodyParameters:
+    if args.params is not None:
+        return load_params(args.params)
+    if args.preset not in PRESETS:
+        raise _UsageError(f"--preset {args.preset!r}: expected one of {', '.join(PRESETS)}")
+    return PRESETS[args.preset]()
+
+
+def _add_body_options(p: argparse.ArgumentParser) -> None:
+    group = p.add_mutually_exclusive_group()
+    group.add_argument("--preset", default="winter_subject",
+                       help=f"built-in body: {', '.join(PRESETS)} (adult = 70 kg, 1.75 m); "
+                            "default winter_subject")
+    group.add_argument("--params", type=Path, metavar="FILE", help="body parameters (TOML)")
+
+
+def _write_text(path: Path, text: str) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _fmt(x: float | None) -> str:
+    return "not installed" if x is None else f"{x:.1e}"
+
+
+def _check_text(report: Any) -> str:
+    lines = [f"sagittal check: body '{report.body}', total mass {report.total_mass_kg:.3f} kg", "",
+             f"{'segment':<20}{'mass kg':>9}{'length m':>10}{'com m':>9}{'I kg m2':>10}"]
+    for s in report.segments:
+        lines.append(f"{s['segment']:<20}{s['mass_kg']:>9.4f}{s['length_m']:>10.4f}"
+                     f"{s['com_from_proximal_m']:>9.4f}{s['inertia_com_kg_m2']:>10.5f}")
+    lines += ["", "verification (largest relative difference over random states; computed now)"]
+    rows = [("vs Pinocchio: mass matrix", "pinocchio_mass_matrix"),
+            ("vs Pinocchio: C v + G", "pinocchio_bias"),
+            ("vs Pinocchio: inverse dynamics", "pinocchio_inverse_dynamics"),
+            ("vs Pinocchio: centre of mass", "pinocchio_center_of_mass"),
+            ("vs MuJoCo: mass matrix", "mujoco_mass_matrix"),
+            ("vs MuJoCo: bias forces", "mujoco_bias"),
+            ("skew-symmetry of M' - 2C", "skew_symmetry_residual"),
+            ("forward(inverse(a)) - a", "forward_inverse_identity"),
+            ("passive energy drift", "passive_energy_drift")]
+    header = f"{'':<34}" + "".join(f"{m.model + f' ({m.states})':>16}" for m in report.models)
+    lines.append(header)
+    for label, key in rows:
+        lines.append(f"{label:<34}" + "".join(f"{_fmt(getattr(m, key)):>16}" for m in report.models))
+    if report.models:
+        lines.append(f"(energy drift over {report.models[0].passive_energy_seconds:g} s of passive, "
+                     "frictionless motion: reduced model falling about the ankle, full model in flight)")
+    lines += [f"note: {n}" for n in report.notes]
+    lines.append(f"wall time {report.wall_time_s:.1f} s")
+    return "\n".join(lines)
+
+
+def _cmd_check(args: argparse.Namespace) -> int:
+    from sagittal.model.verification import verify_body
+
+    if args.states < 1:
+        raise _UsageError(f"--states {args.states}: expected an integer >= 1")
+    report = verify_body(_body(args), states=args.states, seed=args.seed)
+    print(json.dumps(report.to_dict(), indent=2) if args.json else _check_text(report))
+    return 0
+
+
+def _cmd_export(args: argparse.Namespace) -> int:
+    from sagittal.model import FullModel, ReducedModel
+    from sagittal.model.export import mjcf_string, urdf_string
+
+    body = _body(args)
+    model = FullModel(body) if args.model == "full" else ReducedModel(body)
+    text = urdf_string(model) if args.format == "urdf" else mjcf_string(model)
+    if args.output is None:
+        sys.stdout.write(text)
+    else:
+        _write_text(args.output, text)
+        print(f"wrote {args.output}")
+    return 0
+
+
+def _cmd_params(args: argparse.Namespace) -> int:
+    body = _body(args)
+    if args.output is None:
+        import tomli_w
+
+        from sagittal.params.io import body_to_dict
+
+        sys.stdout.write(tomli_w.dumps(body_to_dict(body)))
+    else:
+        save_params(body, args.output)
+        print(f"wrote {args.output}")
+    return 0
+
+
+def _cmd_audit(args: argparse.Namespace) -> int:
+    from sagittal.audit import run_audit
+
+    report = run_audit()
+    print(json.dumps(report.to_dict(), indent=2) if args.json else report.to_text())
+    return 0
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="sagittal",
+        description="Planar biped dynamics after Kljuno & Williams (2010), derived and checked.")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("check", help="body summary and live verification of both models")
+    _add_body_options(p)
+    p.add_argument("--json", action="store_true", help="print the report as JSON")
+    p.add_argument("--states", type=int, default=200, help="random states per model (default 200)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the random states (default 0)")
+    p.set_defaults(run=_cmd_check)
+
+    p = sub.add_parser("export", help="write the model as URDF or MJCF")
+    p.add_argument("format", choices=["urdf", "mjcf"])
+    _add_body_options(p)
+    p.add_argument("--model", choices=["full", "reduced"], default="full")
+    p.add_argument("-o", "--output", type=Path, metavar="FILE", help="output file (default stdout)")
+    p.set_defaults(run=_cmd_export)
+
+    p = sub.add_parser("params", help="write body parameters as TOML, to edit and load with --params")
+    _add_body_options(p)
+    p.add_argument("-o", "--output", type=Path, metavar="FILE", help="output file (default stdout)")
+    p.set_defaults(run=_cmd_params)
+
+    p = sub.add_parser("audit", help="check the paper's printed equations against the derivation")
+    p.add_argument("--json", action="store_true", help="print the report as JSON")
+    p.set_defaults(run=_cmd_audit)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``sagittal`` console script; returns the exit status."""
+    args = _parser().parse_args(argv)
+    try:
+        status: int = args.run(args)
+    except (SagittalError, OSError) as err:
+        print(f"sagittal {args.command}: error: {err}", file=sys.stderr)
+        return 2
+    return status
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

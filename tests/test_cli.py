@@ -1,0 +1,74 @@
+"""The command line: reports, exports, and one-line errors with exit status 2."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from sagittal.cli import main
+
+
+def _run(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "sagittal.cli", *args], capture_output=True,
+                          text=True, check=False)
+
+
+def test_check_json_reports_live_verification(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["check", "--json", "--states", "20"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["total_mass_kg"] == pytest.approx(56.7, abs=1e-3)
+    assert {m["model"] for m in report["models"]} == {"reduced", "full"}
+    for m in report["models"]:
+        assert m["skew_symmetry_residual"] < 1e-10
+        assert m["passive_energy_drift"] < 1e-8
+        if m["pinocchio_mass_matrix"] is not None:
+            assert m["pinocchio_mass_matrix"] < 1e-9
+
+
+def test_check_text_lists_segments(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["check", "--preset", "adult", "--states", "5"]) == 0
+    out = capsys.readouterr().out
+    assert "total mass 70.000 kg" in out and "right_foot" in out and "vs Pinocchio" in out
+
+
+@pytest.mark.parametrize("fmt", ["urdf", "mjcf"])
+def test_export_writes_a_file(tmp_path: Path, fmt: str, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / f"body.{fmt}"
+    assert main(["export", fmt, "--model", "reduced", "-o", str(out)]) == 0
+    assert out.read_text().lstrip().startswith("<")
+    assert [p.name for p in tmp_path.iterdir()] == [out.name]
+
+
+def test_params_then_check_with_the_edited_file(tmp_path: Path) -> None:
+    path = tmp_path / "me.toml"
+    assert main(["params", "--preset", "adult", "-o", str(path)]) == 0
+    text = path.read_text().replace('name = "adult_70kg_1.75m"', 'name = "me"')
+    path.write_text(text)
+    assert main(["check", "--params", str(path), "--states", "3"]) == 0
+
+
+@pytest.mark.parametrize(("args", "pattern"), [
+    (["check", "--preset", "giant"], "--preset 'giant': expected one of"),
+    (["check", "--params", "/no/such/file.toml"], "file.toml"),
+    (["check", "--states", "0"], "--states 0: expected an integer >= 1"),
+])
+def test_errors_are_one_line_and_exit_2(args: list[str], pattern: str) -> None:
+    result = _run(*args)
+    assert result.returncode == 2
+    assert result.stdout == ""
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and pattern in lines[0] and "Traceback" not in result.stderr
+
+
+def test_negative_mass_in_file_is_one_line(tmp_path: Path) -> None:
+    path = tmp_path / "b.toml"
+    assert main(["params", "-o", str(path)]) == 0
+    path.write_text(path.read_text().replace("mass_kg = 5.67", "mass_kg = -5.67", 1))
+    result = _run("check", "--params", str(path))
+    assert result.returncode == 2
+    assert result.stderr.strip() == (f"sagittal check: error: {path}: right_leg.thigh.mass_kg = -5.67: "
+                                     "expected a finite number > 0 (kg)")
