@@ -33,9 +33,11 @@ def test_invalid_segment_values_are_named(change: dict[str, object], pattern: st
 
 
 def test_foot_centre_of_mass_must_lie_between_heel_and_toe() -> None:
-    with pytest.raises(sg.ParameterError, match=r"com_forward_m = 0\.5: expected a value in \[-0\.0595, 0\.16"):
+    expected = r"com_forward_m = 0\.5: expected a value in \[-0\.0595, 0\.16"
+    with pytest.raises(sg.ParameterError, match=expected):
         replace(FOOT, com_forward_m=0.5)
-    with pytest.raises(sg.ParameterError, match=r"com_below_ankle_m = 0\.2: .*between the ankle and the sole"):
+    expected = r"com_below_ankle_m = 0\.2: .*between the ankle and the sole"
+    with pytest.raises(sg.ParameterError, match=expected):
         replace(FOOT, com_below_ankle_m=0.2)
 
 
