@@ -1,4 +1,8 @@
-"""Map body parameters to the numeric parameter vectors of the generated kernels."""
+"""Map body parameters to the numeric parameter vectors of the generated kernels.
+
+The parameter order is read from the generated modules, so that using a model never imports
+sympy (the derivation runs only when the kernels are regenerated).
+"""
 
 from __future__ import annotations
 
@@ -9,7 +13,8 @@ import numpy as np
 
 from sagittal.conventions import FloatArray
 from sagittal.errors import ParameterError
-from sagittal.model.systems import FULL_PARAMETERS, REDUCED_PARAMETERS
+from sagittal.model._generated.full import PARAMETER_NAMES as FULL_PARAMETERS
+from sagittal.model._generated.reduced import PARAMETER_NAMES as REDUCED_PARAMETERS
 from sagittal.params.body import Arm, BodyParameters, Leg, Segment
 
 __all__ = ["full_parameter_vector", "reduced_parameter_dict", "reduced_parameter_vector"]
