@@ -82,7 +82,9 @@ def test_pinned_stance_passive_motion_conserves_energy() -> None:
     q0[2] = 0.05  # trunk leaning: the chain falls about the pinned foot
     v0 = _consistent_velocity(model, q0, contacts, np.r_[0, 0, 0.3, np.full(10, 0.5)])
     _, energy = _simulate(model, q0, v0, contacts, spring=0.0, stabilisation=(0.0, 0.0))
-    assert np.max(np.abs(energy - energy[0])) / abs(energy[0]) <= 1e-8
+    drift = np.max(np.abs(energy - energy[0])) / abs(energy[0])
+    print(f"pinned stance, passive 5 s: relative energy drift {drift:.2e}")
+    assert drift <= 1e-8
 
 
 @pytest.mark.parametrize("sole", list(ROCKERS))
@@ -92,7 +94,9 @@ def test_rolling_stance_conserves_energy(sole: str) -> None:
     q0, contacts = _standing(model, "rolling")
     v0 = _consistent_velocity(model, q0, contacts, np.r_[0.0, 0.0, 0.05, np.full(10, 0.2)])
     sol, energy = _simulate(model, q0, v0, contacts, spring=SPRING, stabilisation=(0.0, 0.0))
-    assert np.max(np.abs(energy - energy[0])) / abs(energy[0]) <= 1e-8
+    drift = np.max(np.abs(energy - energy[0])) / abs(energy[0])
+    print(f"rolling stance ({sole}), 5 s: relative energy drift {drift:.2e}")
+    assert drift <= 1e-8
     foot_angles = [model.segment_angles(x[:13])[3] for x in sol.y.T]
     assert np.ptp(foot_angles) > 1e-3  # it really rolled
 
@@ -104,15 +108,19 @@ def test_stabilised_stance_drift_and_ground_force(kind: str) -> None:
     v0 = _consistent_velocity(model, q0, contacts, np.r_[0.0, 0.0, 0.05, np.full(10, 0.2)])
     sol, _ = _simulate(model, q0, v0, contacts, spring=SPRING, stabilisation=(10.0, 10.0))
     drift = max(np.max(np.abs(constraint_residual(model, x[:13], contacts))) for x in sol.y.T)
+    print(f"{kind} stance, 5 s, Baumgarte (10, 10): constraint drift {drift:.2e}")
     assert drift <= 1e-9
     mass = model.total_mass_kg
     gravity = np.array([0.0, -model.gravity_m_s2])
+    worst = 0.0
     for x in sol.y.T[::10]:
         q, v = x[:13], x[13:]
         r = constrained_forward_dynamics(model, q, v, -SPRING * (q[3:] - q0[3:]), contacts,
                                          (10.0, 10.0))
         a_com = model.center_of_mass_acceleration(q, v, r.acceleration)
-        assert np.max(np.abs(r.ground_force - mass * (a_com - gravity))) <= 1e-8
+        worst = max(worst, float(np.max(np.abs(r.ground_force - mass * (a_com - gravity)))))
+    print(f"{kind} stance: |GRF − m (a_com − g)| ≤ {worst:.1e} N")
+    assert worst <= 1e-8
 
 
 @pytest.mark.parametrize("kind", ["flat", "rolling"])

@@ -37,7 +37,9 @@ def test_reduced_passive_frictionless_motion_conserves_energy() -> None:
     model = sg.ReducedModel(sg.presets.adult(70.0, 1.75, friction=FRICTIONLESS))
     q0 = np.array([0.1, -0.05, 0.2, -0.3, 0.05])
     energy, _ = _simulate(model, q0, np.zeros(5), np.zeros(5))
-    assert np.max(np.abs(energy - energy[0])) / abs(energy[0]) <= 1e-8
+    drift = np.max(np.abs(energy - energy[0])) / abs(energy[0])
+    print(f"reduced model, passive 5 s: relative energy drift {drift:.2e}")
+    assert drift <= 1e-8
 
 
 def test_full_model_in_flight_conserves_energy() -> None:
@@ -46,7 +48,9 @@ def test_full_model_in_flight_conserves_energy() -> None:
     q0 = np.concatenate([[0.0, 1.0, 0.1], rng.uniform(-0.5, 0.5, 10)])
     v0 = np.concatenate([[1.0, 2.0, 0.5], rng.uniform(-3.0, 3.0, 10)])
     energy, _ = _simulate(model, q0, v0, np.zeros(10))
-    assert np.max(np.abs(energy - energy[0])) / abs(energy[0]) <= 1e-8
+    drift = np.max(np.abs(energy - energy[0])) / abs(energy[0])
+    print(f"full model in flight, 5 s: relative energy drift {drift:.2e}")
+    assert drift <= 1e-8
 
 
 def test_work_of_torques_minus_dissipation_equals_energy_change() -> None:
@@ -58,4 +62,7 @@ def test_work_of_torques_minus_dissipation_equals_energy_change() -> None:
         q0 = rng.uniform(-0.3, 0.3, model.nq)
         tau = rng.uniform(-5.0, 5.0, model.nu)
         energy, last = _simulate(model, q0, np.zeros(model.nq), tau)
-        assert abs(energy[-1] - energy[0] - last[-1]) <= 1e-6
+        gap = abs(energy[-1] - energy[0] - last[-1])
+        print(f"{type(model).__name__}: ΔE {energy[-1] - energy[0]:.6f} J, work − dissipation "
+              f"{last[-1]:.6f} J, difference {gap:.1e} J")
+        assert gap <= 1e-6
