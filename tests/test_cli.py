@@ -72,3 +72,9 @@ def test_negative_mass_in_file_is_one_line(tmp_path: Path) -> None:
     assert result.returncode == 2
     assert result.stderr.strip() == (f"sagittal check: error: {path}: right_leg.thigh.mass_kg = -5.67: "
                                      "expected a finite number > 0 (kg)")
+
+
+def test_audit_lists_the_errata(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["audit", "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert {1, 5, 8}.issubset(set(report["errata_items"]))

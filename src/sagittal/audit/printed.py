@@ -690,7 +690,8 @@ _CONCENTRATED = [
         "(15)", "ik_solution", "cos φ2 = …", (324, 330), lhs="cos(phi2)",
         expr=(f"1/(2*l3)*(r*cos(theta) - 1/r*(sin(theta)*sqrt{_DISCRIMINANT}"
               " + (l2**2 - l3**2)*cos(theta)))"),
-        reading="as for cos φ1"),
+        reading=("the extracted '\\right.' after 1/r closes a display line only; the bracket "
+                 "[r cos θ − (1/r)(…)] ends after the last cos θ")),
     PrintedEquation(
         "(17)", "nominal_torque", "τ_ankle = F_r l_P cos θ", (347, 350),
         lhs="tau_ankle", expr="Fr*lP*cos(theta)"),

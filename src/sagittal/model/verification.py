@@ -131,7 +131,7 @@ def _mujoco(model: PlanarModel, states: np.ndarray) -> tuple[float, float] | Non
     return err_m, err_b
 
 
-def _skew_and_identity(model: PlanarModel, states: np.ndarray) -> tuple[float, float]:
+def _skew_and_identity(model: ReducedModel | FullModel, states: np.ndarray) -> tuple[float, float]:
     k, p = model._kernels, model.parameter_vector
     skew = ident = 0.0
     for q, v, a in states:
@@ -178,11 +178,12 @@ def verify_body(body: BodyParameters, states: int = 200, seed: int = 0,
     rng = np.random.default_rng(seed)
     notes: list[str] = []
     frictionless = replace(body, friction=JointFriction(0.0, 0.0, 0.0, 0.0, 0.0))
-    builds: list[tuple[str, type[PlanarModel]]] = [("reduced", ReducedModel), ("full", FullModel)]
+    builds: list[tuple[str, type[ReducedModel] | type[FullModel]]] = [("reduced", ReducedModel),
+                                                                      ("full", FullModel)]
     results = []
     for name, cls in builds:
         try:
-            model = cls(body)  # type: ignore[call-arg]
+            model = cls(body)
         except ValueError as err:  # e.g. asymmetric legs for the reduced model
             notes.append(f"{name} model skipped: {err}")
             continue
@@ -190,7 +191,7 @@ def verify_body(body: BodyParameters, states: int = 200, seed: int = 0,
         pin_errs = _pinocchio(model, x)
         mj_errs = _mujoco(model, x)
         skew, ident = _skew_and_identity(model, x)
-        drift = _energy_drift(cls(frictionless), rng, energy_seconds)  # type: ignore[call-arg]
+        drift = _energy_drift(cls(frictionless), rng, energy_seconds)
         results.append(ModelVerification(
             model=name, states=states,
             pinocchio_mass_matrix=pin_errs[0] if pin_errs else None,
