@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-__all__ = ["ContactError", "ParameterError", "SagittalError"]
+__all__ = ["ContactError", "DataFileError", "ParameterError", "SagittalError"]
 
 
 class SagittalError(Exception):
@@ -40,3 +40,28 @@ class ParameterError(SagittalError, ValueError):
 
 class ContactError(SagittalError, RuntimeError):
     """A contact problem with no physically admissible solution (e.g. no force in the cone)."""
+
+
+class DataFileError(SagittalError, ValueError):
+    """A data file (gait angles, force plate) that cannot be used as it is.
+
+    Parameters
+    ----------
+    path : str
+        The file.
+    problem : str
+        What is wrong and what was expected, e.g. ``"time is not increasing (0.52 after 0.53)"``.
+    column : str, optional
+        The column concerned.
+    row : int, optional
+        The 1-based data row concerned (the first row after the header is 1).
+    """
+
+    def __init__(self, path: str, problem: str, column: str | None = None, row: int | None = None):
+        self.path = path
+        self.problem = problem
+        self.column = column
+        self.row = row
+        where = "".join([f", column {column!r}" if column is not None else "",
+                         f", row {row}" if row is not None else ""])
+        super().__init__(f"{path}{where}: {problem}")
