@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 
 .PHONY: check test lint bench regenerate clean
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml setup.py src/sagittal/model/_generated/_ckernels.c
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e ".[test]"
@@ -27,8 +27,12 @@ lint: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_dynamics.py
 
+## Regenerate the committed kernels from the symbolic models, then rebuild the C extension.
 regenerate: $(STAMP)
 	$(BIN)/python scripts/regenerate_kernels.py
+	$(BIN)/python -m pip install --quiet --no-deps -e .
+	touch $(STAMP)
 
 clean:
-	rm -rf $(VENV) .pytest_cache .mypy_cache .ruff_cache
+	rm -rf $(VENV) .pytest_cache .mypy_cache .ruff_cache build
+	find src -name '*.so' -delete

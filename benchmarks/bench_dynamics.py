@@ -9,9 +9,11 @@ full 13-DOF flight model -- and in the same run:
 
 1. **Per call from Python.** sagittal's public methods ``mass_matrix``, ``bias_forces``,
    ``mass_matrix`` followed by ``bias_forces``, ``inverse_dynamics`` and
-   ``forward_dynamics``, the fused private kernel ``_kernels.dynamics_terms`` (M and
-   C q̇ + G in one pass), and the raw compiled kernels called directly with the parameter
-   vector (which shows what the thin method wrapper costs). Against them: Pinocchio's
+   ``forward_dynamics`` (which call the generated C extension,
+   :mod:`sagittal.model.codegen_c`), the fused private C kernel ``_ck.dynamics_terms`` (M and
+   C q̇ + G in one pass), and the raw numba kernels called directly with the parameter vector
+   (what the methods cost without the C extension, less the method wrapper). Against them:
+   Pinocchio's
    ``crba``, ``nonLinearEffects``, ``crba`` followed by ``nonLinearEffects``, ``rnea`` and
    ``aba`` on the URDF that :func:`sagittal.model.export.urdf_string` writes, loaded with
    ``pinocchio.buildModelFromXML`` (one ``Data`` created once). Both sides get the same
@@ -32,14 +34,17 @@ full 13-DOF flight model -- and in the same run:
    result) show the fixed cost of a call through numba's dispatcher: type dispatch per
    argument and, mostly, boxing a freshly allocated result array into a NumPy array. Two
    what-if variants built on the real kernels (no source change) show what an API that
-   writes into a preallocated array would cost.
+   writes into a preallocated array would cost. The C extension's ``mass_matrix`` (bound
+   method, then through the model method) shows what the C path costs instead.
 
 Why
 ---
 At 5 and 13 degrees of freedom the arithmetic is tens to a few hundred nanoseconds, while
-crossing from Python into compiled code costs a few hundred: **the Python-call overhead
-dominates** both libraries' figures, so the targets measure call overhead as much as
-dynamics. The compiled-loop column is the kernel's own cost.
+crossing from Python into numba-compiled code costs a few hundred: **the Python-call overhead
+dominates**, so the targets measure call overhead as much as dynamics. That is why the model
+methods call a generated C extension (METH_FASTCALL, arguments read in place, one
+``PyArray_SimpleNew`` per result), while compiled loops call the numba kernels. The
+compiled-loop column is the numba kernel's own cost (compute plus allocation inside numba).
 
 Targets (reported, never enforced: the script always exits 0)
 ------------------------------------------------------------
@@ -110,6 +115,7 @@ class Case:
     AE: np.ndarray
     UE: np.ndarray  # exported generalized forces T⁻ᵀ D τ, (N_STATES, nq)
     agreement: dict[str, float] = field(default_factory=dict)
+    c_vs_numba: dict[str, float] = field(default_factory=dict)
 
     @property
     def kernels(self) -> Any:
@@ -170,6 +176,19 @@ def check_agreement(case: Case) -> None:
         rel("inverse_dynamics/rnea", m.inverse_dynamics(q, v, a), ref_id)
         rel("forward_dynamics/aba", m.forward_dynamics(q, v, u), Tinv @ pin.aba(pm, pd, qe, ve, ue))
     case.agreement = worst
+    # The methods (C extension) against the numba kernels the compiled loops use.
+    k, p = case.kernels, case.p
+    worst = {}
+    for i in range(N_STATES):
+        q, v, a, u = case.Q[i], case.V[i], case.A[i], case.U[i]
+        rel("mass_matrix", m.mass_matrix(q), k.mass_matrix(q, p))
+        rel("bias_forces", m.bias_forces(q, v), k.bias_forces(q, v, p))
+        rel("dynamics_terms", np.concatenate([x.ravel() for x in m._ck.dynamics_terms(q, v)]),
+            np.concatenate([x.ravel() for x in k.dynamics_terms(q, v, p)]))
+        rel("inverse_dynamics", m.generalized_inverse_dynamics(q, v, a),
+            k.inverse_dynamics_generalized(q, v, a, p))
+        rel("forward_dynamics", m.forward_dynamics(q, v, u), k.forward_dynamics(q, v, u, p))
+    case.c_vs_numba = worst
 
 
 # --- timing from Python -----------------------------------------------------------------------
@@ -250,7 +269,7 @@ def python_jobs(case: Case, calls: int) -> dict[str, dict[str, Job]]:
             "pinocchio": chained("crba + nonLinearEffects", calls,
                                  (pin.crba, p_q), (pin.nonLinearEffects, p_qv))},
         "M + (Cq̇+G) fused": {
-            "method": single("_kernels.dynamics_terms", k.dynamics_terms, k_qv, calls),
+            "method": single("_ck.dynamics_terms (C)", m._ck.dynamics_terms, s_qv, calls),
             "kernel": single("_kernels.dynamics_terms", k.dynamics_terms, k_qv, calls),
             "pinocchio": chained("crba + nonLinearEffects", calls,
                                  (pin.crba, p_q), (pin.nonLinearEffects, p_qv))},
@@ -421,7 +440,10 @@ def anatomy_jobs(case: Case, calls: int) -> list[Job]:
                [(x, p, out) for x in q], calls),
         single("  what-if: same with p frozen, f(q, out) -> None", mass_into_bound,
                [(x, out) for x in q], calls),
-        single("model.mass_matrix(q) (method)", case.model.mass_matrix, [(x,) for x in q], calls),
+        single("C extension: model._ck.mass_matrix(q)", case.model._ck.mass_matrix,
+               [(x,) for x in q], calls),
+        single("model.mass_matrix(q) (method, C extension)", case.model.mass_matrix,
+               [(x,) for x in q], calls),
     ]
 
 
@@ -478,12 +500,13 @@ def print_table(name: str, nq: int, rows: list[dict[str, Any]]) -> None:
               f"{_ns(r['pinocchio_python_ns']):>10} {r['ratio']:>6.2f}  {status}")
     for r in rows:
         print(f"  {r['quantity']}: sagittal {r['sagittal_call']}  |  Pinocchio {r['pinocchio_call']}")
-    print("  'kernel (Python)' = the raw numba kernel called with the parameter vector (no method "
+    print("  'sagittal (Python)' = the public method, which calls the generated C extension; "
+          "'kernel (Python)' = the raw numba kernel called with the parameter vector (no method "
           "wrapper)")
     if name == "reduced":
         print("  reduced inverse dynamics: the method returns joint torques D⁻¹(M a + C q̇ + G + B q̇) "
-              "(a NumPy product after the kernel); the kernel column is the generalized-force "
-              "kernel alone; the compiled loop includes the D⁻¹ product.")
+              "(the D⁻¹ product is in the C function); the kernel column is the numba "
+              "generalized-force kernel alone; the compiled loop includes the D⁻¹ product.")
     print("  compiled loop: an @numba.njit loop over the same states; Pinocchio has no "
           "compiled-loop API from Python, so its per-call-from-Python figure (same row) is its "
           "only measurable peer.")
@@ -561,13 +584,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         print_table(name, case.model.nq, rows)
         print(f"  agreement with Pinocchio (max relative difference over {N_STATES} states): "
               + ", ".join(f"{k} {v:.1e}" for k, v in case.agreement.items()))
+        print("  methods (C extension) vs numba kernels (max relative difference): "
+              + ", ".join(f"{k} {v:.1e}" for k, v in case.c_vs_numba.items()))
         print(f"\n  where the time goes ({name}, n = {case.model.nq}), ns per call from Python:")
         for job in anatomy:
             print(f"    {job.label:<62} {_ns(job.best_ns):>7}")
         print(f"    {'_kernels.mass_matrix inside a compiled loop (compute + alloc)':<62} "
               f"{_ns(loops['M(q)']):>7}")
         results[name] = {
-            "nq": case.model.nq, "nu": case.model.nu, "agreement": case.agreement, "rows": rows,
+            "nq": case.model.nq, "nu": case.model.nu, "agreement": case.agreement,
+            "c_vs_numba": case.c_vs_numba, "rows": rows,
             "anatomy_ns": {j.label.strip(): j.best_ns for j in anatomy}}
 
     print("\ntargets (per call from Python, sagittal / Pinocchio):")

@@ -25,11 +25,16 @@ from sagittal.model.symbolic import Derivation, PlanarSystem, derive
 __all__ = ["GENERATED_DIR", "generate_module", "source_hash", "write_module"]
 
 GENERATED_DIR = Path(__file__).resolve().parent / "_generated"
-_SOURCES = ("symbolic.py", "systems.py", "codegen.py")
+_SOURCES = ("symbolic.py", "systems.py", "codegen.py", "codegen_c.py")
 
 
 def source_hash() -> str:
-    """SHA-256 of the files the kernels are generated from (and the sympy version)."""
+    """SHA-256 of the files the kernels are generated from (and the sympy version).
+
+    One hash for the numba modules and the C extension source (:mod:`sagittal.model.codegen_c`),
+    so that a stale file of either kind, or a C extension built from other sources than the numba
+    kernels, shows.
+    """
     h = hashlib.sha256(sp.__version__.encode())
     here = Path(__file__).resolve().parent
     for name in _SOURCES:
@@ -240,10 +245,11 @@ def forward_dynamics(q, v, tau, p):
 '''
 
 
-def write_module(system: PlanarSystem, directory: Path = GENERATED_DIR) -> Path:
+def write_module(system: PlanarSystem, directory: Path = GENERATED_DIR,
+                 derivation: Derivation | None = None) -> Path:
     """Generate and write ``<directory>/<system.name>.py``; returns the path."""
     path = directory / f"{system.name}.py"
-    source = generate_module(system)
+    source = generate_module(system, derivation)
     tmp = path.with_suffix(".py.tmp")
     tmp.write_text(source, encoding="utf-8")
     tmp.replace(path)

@@ -1,8 +1,8 @@
 """The model objects users hold: :class:`ReducedModel` and :class:`FullModel`.
 
 A model is a body's parameters bound to the compiled kernels of one machine-derived system
-(:mod:`sagittal.model.codegen`). Methods are thin: each hot one is a single call into compiled
-code. Arrays follow the generalized-coordinate order of
+(:mod:`sagittal.model.codegen`, :mod:`sagittal.model.codegen_c`). Methods are thin: each hot one
+is a single call into compiled code. Arrays follow the generalized-coordinate order of
 :class:`~sagittal.conventions.ReducedCoordinate` or :class:`~sagittal.conventions.FullCoordinate`;
 the equation of motion is eq. (5) of the paper with friction as its own term::
 
@@ -11,9 +11,12 @@ the equation of motion is eq. (5) of the paper with friction as its own term::
 
 from __future__ import annotations
 
+import importlib
 import math
+import warnings
 from dataclasses import dataclass
 from types import ModuleType
+from typing import Any
 
 import numpy as np
 
@@ -28,6 +31,108 @@ from sagittal.model.parameters import (
 from sagittal.params.body import BodyParameters
 
 __all__ = ["FullModel", "Kinematics", "PlanarModel", "ReducedModel"]
+
+# Why the hot dynamics methods call a C extension and not the numba kernels: called from Python at
+# 5 and 13 degrees of freedom, numba's per-call dispatch (~200 ns + ~75 ns per array argument)
+# and the boxing of each returned array (~375 ns) cost more than the arithmetic (~90-300 ns), so
+# inverse dynamics of the reduced model could not get under ~450 ns (half of Pinocchio's rnea).
+# The extension (sagittal.model.codegen_c: the same derivation and CSE, so the same results to
+# rounding, bit for bit with GCC on x86-64) binds the parameter vector once and reads its
+# arguments in place. Everything else (kinematics, derivatives, contact) and compiled loops use
+# the numba kernels, ``model._kernels``.
+
+
+def _load_ckernels() -> tuple[Any, str | None]:
+    """The C extension module, or None and why not."""
+    try:
+        module = importlib.import_module("sagittal.model._generated._ckernels")
+    except ImportError as exc:
+        return None, f"it cannot be imported ({type(exc).__name__}: {exc})"
+    if getattr(module, "SOURCE_HASH", None) != _reduced_kernels.SOURCE_HASH:
+        return None, "it was built from other sources than the numba kernels (a stale build)"
+    return module, None
+
+
+_ckernels, _CKERNELS_PROBLEM = _load_ckernels()
+if _ckernels is None:
+    warnings.warn(
+        "sagittal: the C dynamics extension sagittal.model._generated._ckernels is not used: "
+        f"{_CKERNELS_PROBLEM}. The model methods fall back to the numba kernels (same results, "
+        "but about 0.5-1 µs more per call from Python); reinstall with a C compiler available "
+        "(pip install -e .) to build it.", RuntimeWarning, stacklevel=1)
+
+#: The extension's type of each numba kernel module.
+_C_TYPES = {_reduced_kernels.__name__: "ReducedKernels", _full_kernels.__name__: "FullKernels"}
+_FULL_NQ = int(_full_kernels.NQ)
+
+
+def _vector(x: Any) -> FloatArray:
+    return np.ascontiguousarray(x, dtype=float)
+
+
+class _NumbaKernels:
+    """The C extension's interface (``ReducedKernels(p)``/``FullKernels(p)``) on the numba
+    kernels: what the models use when the extension is unavailable."""
+
+    def __init__(self, kernels: ModuleType, p: FloatArray):
+        self._k, self._p = kernels, p
+        D = np.array(kernels.TORQUE_DISTRIBUTION)
+        self._D_inv = np.linalg.inv(D) if D.shape[0] == D.shape[1] else None
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return _numba_kernels, (self._k.__name__, self._p)
+
+    @property
+    def parameter_vector(self) -> FloatArray:
+        return np.array(self._p)
+
+    def mass_matrix(self, q: Any) -> FloatArray:
+        return self._k.mass_matrix(_vector(q), self._p)
+
+    def bias_forces(self, q: Any, v: Any) -> FloatArray:
+        return self._k.bias_forces(_vector(q), _vector(v), self._p)
+
+    def dynamics_terms(self, q: Any, v: Any) -> tuple[FloatArray, FloatArray]:
+        return self._k.dynamics_terms(_vector(q), _vector(v), self._p)
+
+    def coriolis_matrix(self, q: Any, v: Any) -> FloatArray:
+        return self._k.coriolis_matrix(_vector(q), _vector(v), self._p)
+
+    def gravity_forces(self, q: Any) -> FloatArray:
+        return self._k.gravity_forces(_vector(q), self._p)
+
+    def friction_matrix(self) -> FloatArray:
+        return self._k.friction_matrix(self._p)
+
+    def friction_forces(self, v: Any) -> FloatArray:
+        return self._k.friction_forces(_vector(v), self._p)
+
+    def generalized_forces(self, tau: Any) -> FloatArray:
+        return self._k.generalized_forces(_vector(tau))
+
+    def inverse_dynamics_generalized(self, q: Any, v: Any, a: Any) -> FloatArray:
+        return self._k.inverse_dynamics_generalized(_vector(q), _vector(v), _vector(a), self._p)
+
+    def inverse_dynamics(self, q: Any, v: Any, a: Any) -> FloatArray:
+        f = self.inverse_dynamics_generalized(q, v, a)
+        return f if self._D_inv is None else self._D_inv @ f
+
+    def forward_dynamics_generalized(self, q: Any, v: Any, Q: Any) -> FloatArray:
+        return self._k.forward_dynamics_generalized(_vector(q), _vector(v), _vector(Q), self._p)
+
+    def forward_dynamics(self, q: Any, v: Any, tau: Any) -> FloatArray:
+        return self._k.forward_dynamics(_vector(q), _vector(v), _vector(tau), self._p)
+
+
+def _numba_kernels(module_name: str, p: FloatArray) -> _NumbaKernels:
+    return _NumbaKernels(importlib.import_module(module_name), p)
+
+
+def _bind_kernels(kernels: ModuleType, p: FloatArray) -> Any:
+    """The hot dynamics kernels bound to the parameter vector p: the C extension's, else numba's."""
+    if _ckernels is not None:
+        return getattr(_ckernels, _C_TYPES[kernels.__name__])(p)
+    return _NumbaKernels(kernels, p)
 
 
 @dataclass(frozen=True)
@@ -62,7 +167,8 @@ class PlanarModel:
         self.gravity_m_s2 = float(gravity_m_s2)
         self._p = np.ascontiguousarray(parameters, dtype=float)
         self._p.setflags(write=False)
-        self._B = self._kernels.friction_matrix(self._p)
+        self._ck = _bind_kernels(self._kernels, self._p)  # hot methods: one call each, p bound
+        self._B = self._ck.friction_matrix()
         self._B.setflags(write=False)
         self._D = np.array(self._kernels.TORQUE_DISTRIBUTION)
         self._D.setflags(write=False)
@@ -112,19 +218,19 @@ class PlanarModel:
     # --- dynamics (eq. 5) --------------------------------------------------------------------
     def mass_matrix(self, q: FloatArray) -> FloatArray:
         """M(q), (nq, nq), symmetric positive definite (eq. 9 for the reduced model)."""
-        return self._kernels.mass_matrix(q, self._p)
+        return self._ck.mass_matrix(q)
 
     def coriolis_matrix(self, q: FloatArray, v: FloatArray) -> FloatArray:
         """C(q, q̇), (nq, nq), friction excluded, with Ṁ − 2C skew-symmetric (eq. 10 less B)."""
-        return self._kernels.coriolis_matrix(q, v, self._p)
+        return self._ck.coriolis_matrix(q, v)
 
     def gravity(self, q: FloatArray) -> FloatArray:
         """G(q) = ∂V/∂q, (nq,) [N·m or N] (eq. 11, with the sign corrected: ERRATA 8)."""
-        return self._kernels.gravity_forces(q, self._p)
+        return self._ck.gravity_forces(q)
 
     def bias_forces(self, q: FloatArray, v: FloatArray) -> FloatArray:
         """C(q, q̇) q̇ + G(q), (nq,); Pinocchio's ``nonLinearEffects`` (friction excluded)."""
-        return self._kernels.bias_forces(q, v, self._p)
+        return self._ck.bias_forces(q, v)
 
     def friction_matrix(self) -> FloatArray:
         """B = ∂²R/∂q̇² of the Rayleigh function (eq. 8), (nq, nq), constant."""
@@ -132,7 +238,7 @@ class PlanarModel:
 
     def friction(self, v: FloatArray) -> FloatArray:
         """Viscous friction forces B q̇, (nq,)."""
-        return self._kernels.friction_forces(v, self._p)
+        return self._ck.friction_forces(v)
 
     def torque_distribution(self, q: FloatArray | None = None) -> FloatArray:
         """D (eq. 12), (nq, nu): generalized forces = D τ. Constant for both models."""
@@ -140,13 +246,12 @@ class PlanarModel:
 
     def forward_dynamics(self, q: FloatArray, v: FloatArray, tau: FloatArray) -> FloatArray:
         """q̈ = M⁻¹ (D τ − C q̇ − G − B q̇), (nq,), for joint torques τ (nu,)."""
-        return self._kernels.forward_dynamics(q, v, tau, self._p)
+        return self._ck.forward_dynamics(q, v, tau)
 
     def generalized_inverse_dynamics(self, q: FloatArray, v: FloatArray,
                                      a: FloatArray) -> FloatArray:
         """Generalized forces M q̈ + C q̇ + G + B q̇ that give acceleration a, (nq,)."""
-        return self._kernels.inverse_dynamics_generalized(
-            q, v, a, self._p)
+        return self._ck.inverse_dynamics_generalized(q, v, a)
 
     # --- energy ------------------------------------------------------------------------------
     def kinetic_energy(self, q: FloatArray, v: FloatArray) -> float:
@@ -320,7 +425,7 @@ class ReducedModel(PlanarModel):
 
     def inverse_dynamics(self, q: FloatArray, v: FloatArray, a: FloatArray) -> FloatArray:
         """Joint torques τ (5,) that give acceleration a: τ = D⁻¹ (M a + C q̇ + G + B q̇)."""
-        return self._D_inv @ self._kernels.inverse_dynamics_generalized(q, v, a, self._p)
+        return self._ck.inverse_dynamics(q, v, a)
 
 
 class FullModel(PlanarModel):
@@ -349,10 +454,10 @@ class FullModel(PlanarModel):
         motion needs (zero for a motion possible in flight); rows 3–12 are the joint torques.
         With ground contact use :mod:`sagittal.model.contact`.
         """
-        return self._kernels.inverse_dynamics_generalized(q, v, a, self._p)
+        return self._ck.inverse_dynamics_generalized(q, v, a)
 
     def forward_dynamics(self, q: FloatArray, v: FloatArray, tau: FloatArray) -> FloatArray:
         """q̈ (13,) in flight under joint torques τ (10,) or generalized forces (13,)."""
-        if len(tau) == self.nq:
-            return self._kernels.forward_dynamics_generalized(q, v, tau, self._p)
-        return self._kernels.forward_dynamics(q, v, tau, self._p)
+        if len(tau) == _FULL_NQ:
+            return self._ck.forward_dynamics_generalized(q, v, tau)
+        return self._ck.forward_dynamics(q, v, tau)

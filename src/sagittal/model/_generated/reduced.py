@@ -11,7 +11,7 @@ import numpy as np
 
 from sagittal.model._linalg import cholesky_solve
 
-SOURCE_HASH = "290e4bd540e0084ebb62df880066d697e4b1a332d09925b415a83d90486d9acc"
+SOURCE_HASH = "3ac739edda46d0211641a20706c9c6d585ec90283240696309a3b35875bda9b7"
 NQ = 5
 NU = 5
 PARAMETER_NAMES = ('m2', 'm2p', 'm3', 'm4', 'l1', 'l2', 'l1u', 'l1d', 'l2u', 'l2d', 'l3d', 'I2', 'I2p', 'I3', 'I4', 'b1', 'b2', 'b3', 'g')
