@@ -223,3 +223,16 @@ def test_rolling_past_the_toe_is_an_error() -> None:
     q[5] = -1.2  # foot rotated heel-up far beyond the toe arc
     with pytest.raises(sg.ContactError, match="left the sole at the toe"):
         FootContact.at(MODEL, q, "right", "rolling")
+
+
+def test_full_model_contact_methods_delegate_to_the_contact_module() -> None:
+    q = double_stance_pose(MODEL)
+    contacts = [MODEL.foot_contact(q, "right", "flat"), MODEL.foot_contact(q, "left", "rolling")]
+    v, tau = np.full(13, 0.1), np.linspace(-5, 5, 10)
+    a = MODEL.constrained_forward_dynamics(q, v, tau, contacts).acceleration
+    np.testing.assert_array_equal(a, constrained_forward_dynamics(MODEL, q, v, tau, contacts).acceleration)
+    np.testing.assert_array_equal(MODEL.constraint_jacobian(q, contacts),
+                                  constraint_jacobian(MODEL, q, contacts))
+    assert np.max(np.abs(MODEL.constraint_residual(q, contacts))) < 1e-12
+    inv = MODEL.constrained_inverse_dynamics(q, v, a, contacts)
+    assert inv.residual < 1e-8
