@@ -8,14 +8,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
-import tempfile
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
 from sagittal.errors import SagittalError
+from sagittal.files import write_atomic
 from sagittal.params import BodyParameters, load_params, presets, save_params
 
 __all__ = ["main"]
@@ -44,18 +43,6 @@ def _add_body_options(p: argparse.ArgumentParser) -> None:
                        help=f"built-in body: {', '.join(PRESETS)} (adult = 70 kg, 1.75 m); "
                             "default winter_subject")
     group.add_argument("--params", type=Path, metavar="FILE", help="body parameters (TOML)")
-
-
-def _write_text(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def _fmt(x: float | None) -> str:
@@ -110,7 +97,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
     if args.output is None:
         sys.stdout.write(text)
     else:
-        _write_text(args.output, text)
+        write_atomic(args.output, text)
         print(f"wrote {args.output}")
     return 0
 

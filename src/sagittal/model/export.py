@@ -55,7 +55,6 @@ from __future__ import annotations
 
 import math
 import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import NoReturn
@@ -64,6 +63,7 @@ from xml.sax.saxutils import quoteattr
 import numpy as np
 
 from sagittal.conventions import FloatArray, FullCoordinate
+from sagittal.files import write_atomic
 from sagittal.model.planar import FullModel, PlanarModel, ReducedModel
 
 __all__ = [
@@ -443,20 +443,6 @@ def mjcf_string(model: PlanarModel) -> str:
             "</mujoco>\n")
 
 
-def _write(text: str, path: str | os.PathLike[str]) -> Path:
-    target = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.chmod(tmp, 0o644)  # mkstemp creates 0600; an exported model is an ordinary file
-        os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return target
-
-
 def write_urdf(model: PlanarModel, path: str | os.PathLike[str]) -> Path:
     """Write :func:`urdf_string` to ``path`` atomically (temporary file, then ``os.replace``).
 
@@ -464,14 +450,14 @@ def write_urdf(model: PlanarModel, path: str | os.PathLike[str]) -> Path:
     ----------
     model : FullModel or ReducedModel
     path : str or path-like
-        Target file; its folder must exist.
+        Target file (its folder is created if needed).
 
     Returns
     -------
     pathlib.Path
         The written file.
     """
-    return _write(urdf_string(model), path)
+    return write_atomic(path, urdf_string(model))
 
 
 def write_mjcf(model: PlanarModel, path: str | os.PathLike[str]) -> Path:
@@ -481,11 +467,11 @@ def write_mjcf(model: PlanarModel, path: str | os.PathLike[str]) -> Path:
     ----------
     model : FullModel or ReducedModel
     path : str or path-like
-        Target file; its folder must exist.
+        Target file (its folder is created if needed).
 
     Returns
     -------
     pathlib.Path
         The written file.
     """
-    return _write(mjcf_string(model), path)
+    return write_atomic(path, mjcf_string(model))

@@ -9,7 +9,6 @@ no other key is accepted, so a typo cannot silently fall back to a default.
 from __future__ import annotations
 
 import os
-import tempfile
 import tomllib
 import types
 import typing
@@ -20,6 +19,7 @@ from typing import Any
 import tomli_w
 
 from sagittal.errors import ParameterError
+from sagittal.files import write_atomic
 from sagittal.params.body import BodyParameters, EllipseSole, TwoArcSole
 
 __all__ = ["body_from_dict", "body_to_dict", "load_params", "save_params"]
@@ -115,14 +115,4 @@ def load_params(path: str | os.PathLike[str]) -> BodyParameters:
 
 def save_params(body: BodyParameters, path: str | os.PathLike[str]) -> Path:
     """Write body parameters to a TOML file atomically (write to a temporary file, then rename)."""
-    p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            tomli_w.dump(body_to_dict(body), fh)
-        os.replace(tmp, p)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return p
+    return write_atomic(path, tomli_w.dumps(body_to_dict(body)))
