@@ -78,3 +78,11 @@ def double_stance_pose(model: sg.FullModel) -> np.ndarray:
     q[6:9] = [-0.15, knee, 0.15 - knee]
     q[1] -= model.point_positions(q)[names.index("r_heel"), 1]
     return q
+
+
+def oracle_body(kind: str, name: str, seed_offset: int) -> BodyParameters:
+    """The bodies the oracle tests sweep: ``"winter"`` or ``"random<k>"`` (seeded; symmetric for
+    the reduced model, which needs equal legs)."""
+    if name == "winter":
+        return sg.presets.winter_subject()
+    return random_body(np.random.default_rng(int(name[-1]) + seed_offset), symmetric=kind == "reduced")

@@ -24,7 +24,7 @@ from sagittal.model.export import (
     mjcf_string,
     write_mjcf,
 )
-from tests.support import random_body, random_state
+from tests.support import oracle_body, random_state
 
 mujoco = pytest.importorskip("mujoco")
 
@@ -37,9 +37,7 @@ CASES = [(kind, body) for kind in KINDS for body in BODIES]
 
 
 def _body(kind: str, name: str) -> sg.BodyParameters:
-    if name == "winter":
-        return sg.presets.winter_subject()
-    return random_body(np.random.default_rng(int(name[-1]) + 200), symmetric=kind == "reduced")
+    return oracle_body(kind, name, seed_offset=200)
 
 
 @cache

@@ -23,7 +23,7 @@ from sagittal.model.export import (
     urdf_string,
     write_urdf,
 )
-from tests.support import random_body, random_state
+from tests.support import oracle_body, random_state
 
 pin = pytest.importorskip("pinocchio")
 
@@ -36,9 +36,7 @@ CASES = [(kind, body) for kind in KINDS for body in BODIES]
 
 
 def _body(kind: str, name: str) -> sg.BodyParameters:
-    if name == "winter":
-        return sg.presets.winter_subject()
-    return random_body(np.random.default_rng(int(name[-1]) + 100), symmetric=kind == "reduced")
+    return oracle_body(kind, name, seed_offset=100)
 
 
 @cache
