@@ -1,0 +1,54 @@
+"""Regenerate the built-in reference gait's coefficients from Winter's (2009) tables.
+
+Fits the right-side stride of Table A.4 (HCR frame 28 → HCR frame 97) with
+``sagittal.reference.builtin.BUILTIN_HARMONICS`` harmonics and writes
+``src/sagittal/reference/_winter_fourier.py``; ``tests/reference/test_builtin.py`` checks that the
+committed module equals a fresh fit.
+
+Usage::
+
+    python scripts/fit_builtin_gait.py [--data-dir ../shared/data/winter2009] [--check]
+
+``--check`` writes nothing and exits with status 1 when the committed module differs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from sagittal.reference import builtin
+from sagittal.reference.gait import default_winter_dir
+
+TARGET = Path(builtin.__file__).with_name("_winter_fourier.py")
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--data-dir", type=Path, default=None,
+                        help=f"folder of Winter's tables (default {default_winter_dir()})")
+    parser.add_argument("--check", action="store_true", help="compare with the committed module only")
+    args = parser.parse_args(argv)
+    series, toe_off = builtin.fit_winter_stride(args.data_dir)
+    if args.check:
+        from sagittal.reference import _winter_fourier
+
+        committed = np.vstack([np.asarray(_winter_fourier.OFFSET)[None], _winter_fourier.COSINE,
+                               _winter_fourier.SINE])
+        fresh = np.vstack([series.offset[None], series.cosine, series.sine])
+        worst = float(np.max(np.abs(committed - fresh))) if committed.shape == fresh.shape else float("inf")
+        print(f"largest coefficient difference: {worst:.3g} rad")
+        return 0 if worst <= 1e-12 else 1
+    text = builtin.generate_coefficient_module(series, toe_off)
+    temporary = TARGET.with_suffix(".py.tmp")
+    temporary.write_text(text, encoding="utf-8")
+    temporary.replace(TARGET)
+    print(f"wrote {TARGET} ({series.n_harmonics} harmonics, period {series.period_s:.4f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
