@@ -116,6 +116,32 @@ def _cmd_params(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_reference(args: argparse.Namespace) -> int:
+    from sagittal.analysis.reference_figures import (
+        plot_joint_accelerations,
+        plot_joint_angles,
+        plot_joint_velocities,
+        reference_series,
+    )
+    from sagittal.files import atomic_directory
+    from sagittal.reference.builtin import builtin_gait
+    from sagittal.reference.gait import default_winter_dir, load_winter_angles
+
+    gait = builtin_gait()
+    data_dir = args.data if args.data is not None else default_winter_dir()
+    winter = load_winter_angles(data_dir) if args.data is not None or data_dir.is_dir() else None
+    series = reference_series(gait, args.side)
+    with atomic_directory(args.output) as out:
+        (out / "reference_series.csv").write_text(series.to_csv(), encoding="utf-8")
+        for name, plot in (("fig09_joint_angles", plot_joint_angles),
+                           ("fig10_joint_velocities", plot_joint_velocities),
+                           ("fig11_joint_accelerations", plot_joint_accelerations)):
+            plot(series, winter).savefig(out / f"{name}.png", dpi=120)
+    source = f"with Winter's Table A.4 from {data_dir}" if winter else "built-in fit only (no data)"
+    print(f"wrote {args.output}: Figs. 9-11 and reference_series.csv ({source})")
+    return 0
+
+
 def _cmd_audit(args: argparse.Namespace) -> int:
     from sagittal.audit import run_audit
 
@@ -148,6 +174,14 @@ def _parser() -> argparse.ArgumentParser:
     _add_body_options(p)
     p.add_argument("-o", "--output", type=Path, metavar="FILE", help="output file (default stdout)")
     p.set_defaults(run=_cmd_params)
+
+    p = sub.add_parser("reference", help="the reference gait: Figs. 9-11 (PNG) and the series (CSV)")
+    p.add_argument("-o", "--output", type=Path, default=Path("out/reference"),
+                   help="output folder (default out/reference)")
+    p.add_argument("--data", type=Path, metavar="DIR",
+                   help="Winter's tables to overlay (default ../shared/data/winter2009 if present)")
+    p.add_argument("--side", choices=["right", "left"], default="right")
+    p.set_defaults(run=_cmd_reference)
 
     p = sub.add_parser("audit", help="check the paper's printed equations against the derivation")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
