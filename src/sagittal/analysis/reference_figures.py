@@ -107,7 +107,7 @@ def _plot(series: ReferenceSeries, which: int, scale: float, ylabel: str, title:
     ax.set_title(title)
     ax.legend(fontsize=8, loc="best")
     fig.tight_layout()
-    return fig  # type: ignore[return-value]
+    return fig
 
 
 def plot_joint_angles(series: ReferenceSeries, winter: WinterAngles | None = None,
