@@ -1,0 +1,279 @@
+"""Winter's (2009) force plate under the right foot (Appendix A, Table A.5): the MSIP's target.
+
+The paper compares the MSIP's vertical ground reaction force with force-plate measurements
+(Fig. 4, its reference [13]); :func:`load_winter_force_plate` reads the measurement this package
+fits (:mod:`sagittal.reference.msip_walk`).
+
+Data (``../shared/data/winter2009``, see its ``PROVENANCE.md``)
+----------------------------------------------------------------
+* ``winter2009_A5_grf_cop.csv``: 106 frames at ≈ 70 Hz, t = 0 … 1.501 s (times as printed,
+  rounded to 1 ms). The **ground's force on the right foot**: horizontal + forward (propulsive),
+  − braking, and vertical + up [N]; the centre of pressure x [m] in the lab frame (empty while the
+  foot is unloaded). The plate caught one step: the foot is loaded on frames 28–69 only (the next
+  heel contact, frame 97, is off the plate). There is no left-foot plate.
+* ``winter2009_events.csv``: right heel contacts (HCR, frames 28 and 97: 0.386 s and 1.373 s)
+  and toe offs (TOR, frames 1 and 70: 0 s and 0.987 s) from the source's STATE column, and the
+  left events estimated by half-stride symmetry (``TOL_est``, ``HCL_est``; flagged as
+  estimates: the source has no left-foot data).
+* Body mass 56.7 kg, so one body weight is 56.7 × 9.81 = 556.2 N (Winter normalises with 9.81).
+
+The folder is, in this order, the ``data_dir`` argument, ``$SAGITTAL_WINTER_DIR``, or
+``Path(__file__).resolve().parents[4] / "shared" / "data" / "winter2009"`` (beside the
+checkout). Every problem with a file raises :class:`~sagittal.errors.DataFileError` naming the
+file and, where it applies, the column and the 1-based data row.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+
+from sagittal.conventions import GRAVITY_M_S2, FloatArray
+from sagittal.errors import DataFileError
+from sagittal.reference.gait import WINTER_DIR_ENV, default_winter_dir
+
+__all__ = [
+    "WINTER_BODY_MASS_KG",
+    "WINTER_DIR_ENV",
+    "ForcePlate",
+    "GaitEvent",
+    "load_winter_force_plate",
+    "winter_data_dir",
+]
+
+#: Winter's (2009) Appendix A subject [kg] (PROVENANCE.md §3).
+WINTER_BODY_MASS_KG = 56.7
+#: Environment variable naming the folder of Winter's tables.
+
+_GRF_FILE = "winter2009_A5_grf_cop.csv"
+_EVENTS_FILE = "winter2009_events.csv"
+_GRF_COLUMNS = ("frame", "time_s", "grf_horizontal_N", "grf_vertical_N")
+_COP_COLUMN = "cop_x_m"
+
+
+@dataclass(frozen=True)
+class GaitEvent:
+    """One gait event of Winter's trial.
+
+    Attributes
+    ----------
+    name : str
+        ``"HCR"`` (right heel contact), ``"TOR"`` (right toe off), or an estimate such as
+        ``"TOL_est"``, ``"HCL_est"``.
+    frame : float
+        Frame number (1-based; estimates may fall between frames).
+    time_s : float
+        [s].
+    estimate : bool
+        True for events not in the source (the left foot's, by symmetry).
+    description : str
+    """
+
+    name: str
+    frame: float
+    time_s: float
+    estimate: bool
+    description: str
+
+
+@dataclass(frozen=True)
+class ForcePlate:
+    """Ground reaction force on the right foot over Winter's trial (Table A.5).
+
+    Attributes
+    ----------
+    time_s : ndarray, shape (n,)
+        Frame times as printed [s], strictly increasing.
+    frame : ndarray of int, shape (n,)
+        Frame numbers (1-based).
+    horizontal_N : ndarray, shape (n,)
+        Ground's force on the foot, + forward (propulsive) [N].
+    vertical_N : ndarray, shape (n,)
+        Ground's force on the foot, + up [N].
+    cop_x_m : ndarray, shape (n,)
+        Centre of pressure, lab x [m]; NaN where the foot is unloaded (vertical force 0).
+    body_weight_N : float
+        56.7 kg × 9.81 m/s² = 556.2 N.
+    events : tuple of GaitEvent
+        In the order of the events file.
+    source : str
+        The file read.
+    """
+
+    time_s: FloatArray
+    frame: npt.NDArray[np.int_]
+    horizontal_N: FloatArray
+    vertical_N: FloatArray
+    cop_x_m: FloatArray
+    body_weight_N: float
+    events: tuple[GaitEvent, ...]
+    source: str
+
+    @property
+    def horizontal_bw(self) -> FloatArray:
+        """Horizontal force in body weights, shape (n,)."""
+        return np.asarray(self.horizontal_N / self.body_weight_N)
+
+    @property
+    def vertical_bw(self) -> FloatArray:
+        """Vertical force in body weights, shape (n,)."""
+        return np.asarray(self.vertical_N / self.body_weight_N)
+
+    @property
+    def loaded(self) -> npt.NDArray[np.bool_]:
+        """Frames where the right foot carries load (vertical force > 0), shape (n,)."""
+        return np.asarray(self.vertical_N > 0.0)
+
+    def event_times(self, name: str) -> FloatArray:
+        """Times [s] of every event called ``name`` (e.g. ``"HCR"``), increasing."""
+        return np.array(sorted(e.time_s for e in self.events if e.name == name))
+
+    def stance_window(self, index: int = 0) -> tuple[float, float]:
+        """(heel contact, toe off) [s] of the index-th complete right stance: (0.386, 0.987) for 0."""
+        hcr, tor = self.event_times("HCR"), self.event_times("TOR")
+        windows = [(float(h), float(tor[tor > h][0])) for h in hcr if np.any(tor > h)]
+        if not 0 <= index < len(windows):
+            raise IndexError(f"stance {index} of {len(windows)} complete right stance(s)")
+        return windows[index]
+
+    def stance_mask(self, index: int = 0) -> npt.NDArray[np.bool_]:
+        """Frames within :meth:`stance_window` (both ends included), shape (n,)."""
+        t0, t1 = self.stance_window(index)
+        return np.asarray((self.time_s >= t0 - 1e-9) & (self.time_s <= t1 + 1e-9))
+
+
+def winter_data_dir(data_dir: str | os.PathLike[str] | None = None) -> Path:
+    """The folder of Winter's tables: ``data_dir``, else :func:`~.gait.default_winter_dir`."""
+    return Path(data_dir) if data_dir is not None else default_winter_dir()
+
+
+def _read(path: Path) -> tuple[list[str], list[list[str]]]:
+    if not path.is_file():
+        raise DataFileError(str(path), "file not found (pass data_dir= or set "
+                            f"{WINTER_DIR_ENV} to the folder of Winter's tables)")
+    try:
+        text = path.read_text(encoding="utf-8-sig")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise DataFileError(str(path), f"cannot be read as UTF-8 text ({exc})") from None
+    rows = [row for row in csv.reader(text.splitlines()) if row]
+    if not rows:
+        raise DataFileError(str(path), "empty file (no header line)")
+    return [c.strip() for c in rows[0]], rows[1:]
+
+
+def _index(path: Path, header: list[str], name: str) -> int:
+    if name not in header:
+        raise DataFileError(str(path), f"missing column (the header has: {', '.join(header)})", column=name)
+    return header.index(name)
+
+
+def _cell(path: Path, rows: list[list[str]], r: int, i: int, column: str, optional: bool = False) -> float:
+    row = rows[r]
+    text = row[i].strip() if i < len(row) else ""
+    if not text or text.lower() in ("nan", "na", "n/a"):
+        if optional:
+            return math.nan
+        raise DataFileError(str(path), f"missing or NaN value ({text!r})", column=column, row=r + 1)
+    try:
+        value = float(text)
+    except ValueError:
+        raise DataFileError(str(path), f"not a number: {text!r}", column=column, row=r + 1) from None
+    if not math.isfinite(value):
+        raise DataFileError(str(path), f"not a finite number: {text!r}", column=column, row=r + 1)
+    return value
+
+
+def _load_events(path: Path) -> tuple[GaitEvent, ...]:
+    header, rows = _read(path)
+    i_name, i_frame, i_time = (_index(path, header, c) for c in ("event", "frame", "time_s"))
+    i_desc = header.index("description") if "description" in header else None
+    events = []
+    for r, row in enumerate(rows):
+        name = row[i_name].strip() if i_name < len(row) else ""
+        if not name:
+            raise DataFileError(str(path), "missing event name", column="event", row=r + 1)
+        frame = _cell(path, rows, r, i_frame, "frame")
+        time_s = _cell(path, rows, r, i_time, "time_s")
+        desc = row[i_desc].strip() if i_desc is not None and i_desc < len(row) else ""
+        events.append(GaitEvent(name, frame, time_s, name.endswith("_est") or "ESTIMATE" in desc, desc))
+    return tuple(events)
+
+
+def load_winter_force_plate(data_dir: str | os.PathLike[str] | None = None) -> ForcePlate:
+    """Winter's (2009) Table A.5 ground reaction force and centre of pressure, right foot.
+
+    Parameters
+    ----------
+    data_dir : path, optional
+        Folder holding ``winter2009_A5_grf_cop.csv`` and ``winter2009_events.csv``; by default
+        ``$SAGITTAL_WINTER_DIR``, else ``../shared/data/winter2009`` beside the checkout
+        (:func:`winter_data_dir`).
+
+    Returns
+    -------
+    ForcePlate
+        106 frames; forces [N] (+ forward, + up), COP [m] (NaN when unloaded), BW = 556.2 N.
+
+    Raises
+    ------
+    DataFileError
+        A file is missing or unreadable, a column is missing, a force or time cell is empty, NaN or
+        not a number (naming column and 1-based data row), time is not strictly increasing, the
+        COP is missing while the foot is loaded, or a right heel contact / toe off of the events
+        file does not match the loading of the plate.
+    """
+    folder = winter_data_dir(data_dir)
+    path = folder / _GRF_FILE
+    header, rows = _read(path)
+    index = {c: _index(path, header, c) for c in (*_GRF_COLUMNS, _COP_COLUMN)}
+    if len(rows) < 2:
+        raise DataFileError(str(path), f"has {len(rows)} data row(s); at least 2 are needed")
+    cols = {c: np.array([_cell(path, rows, r, index[c], c) for r in range(len(rows))]) for c in _GRF_COLUMNS}
+    cop = np.array([_cell(path, rows, r, index[_COP_COLUMN], _COP_COLUMN, optional=True)
+                    for r in range(len(rows))])
+    time_s = cols["time_s"]
+    bad = np.flatnonzero(np.diff(time_s) <= 0.0)
+    if bad.size:
+        r = int(bad[0]) + 1
+        raise DataFileError(str(path), f"time is not increasing ({time_s[r]:g} after {time_s[r - 1]:g})",
+                            column="time_s", row=r + 1)
+    vertical = cols["grf_vertical_N"]
+    loaded = vertical > 0.0
+    missing = np.flatnonzero(loaded & np.isnan(cop))
+    if missing.size:
+        r = int(missing[0])
+        raise DataFileError(str(path), f"centre of pressure missing while the foot is loaded "
+                            f"(vertical force {vertical[r]:g} N)", column=_COP_COLUMN, row=r + 1)
+    cop = np.where(loaded, cop, np.nan)
+
+    events_path = folder / _EVENTS_FILE
+    events = _load_events(events_path)
+    frames = cols["frame"]
+    for r, e in enumerate(events):
+        if e.name not in ("HCR", "TOR"):
+            continue
+        hit = np.flatnonzero(frames == e.frame)
+        if hit.size == 0:
+            raise DataFileError(str(events_path), f"{e.name} at frame {e.frame:g}, which {path.name} does "
+                                "not hold", column="frame", row=r + 1)
+        j = int(hit[0])
+        # The plate caught one step: a heel contact must not fall inside a loaded stretch, a toe
+        # off must be unloaded (the second heel contact, frame 97, is off the plate).
+        ok = (j == 0 or not loaded[j - 1]) if e.name == "HCR" else not loaded[j]
+        if not ok:
+            raise DataFileError(str(events_path), f"{e.name} at frame {e.frame:g} does not match the loading "
+                                f"of the right foot in {path.name}", column="frame", row=r + 1)
+
+    for a in (time_s, cols["grf_horizontal_N"], vertical, cop):
+        a.setflags(write=False)
+    frame_int = frames.astype(int)
+    frame_int.setflags(write=False)
+    return ForcePlate(time_s=time_s, frame=frame_int, horizontal_N=cols["grf_horizontal_N"],
+                      vertical_N=vertical, cop_x_m=cop, body_weight_N=WINTER_BODY_MASS_KG * GRAVITY_M_S2,
+                      events=events, source=str(path))
