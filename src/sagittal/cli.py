@@ -13,6 +13,8 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from sagittal.errors import SagittalError
 from sagittal.files import write_atomic
 from sagittal.params import BodyParameters, load_params, presets, save_params
@@ -142,6 +144,63 @@ def _cmd_reference(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_msip(args: argparse.Namespace) -> int:
+    from sagittal.analysis.msip_figures import (
+        fit_series_csv,
+        plot_msip_energies,
+        plot_msip_ground_force,
+        samples_csv,
+    )
+    from sagittal.conventions import GRAVITY_M_S2
+    from sagittal.files import atomic_directory
+    from sagittal.reference.force_plate import load_winter_force_plate, winter_data_dir
+    from sagittal.reference.msip import MSIPParameters
+    from sagittal.reference.msip_walk import find_periodic_gait, fit_force_plate
+
+    mass = _body(args).total_mass_kg
+    walk = find_periodic_gait(MSIPParameters(mass, args.stiffness, 1.0), args.speed, args.step_length)
+    walk_samples = walk.stride.sample()
+    data_dir = winter_data_dir(args.data)
+    fit = None
+    if args.data is not None or data_dir.is_dir():
+        fit = fit_force_plate(load_winter_force_plate(data_dir), two_springs=not args.single_spring,
+                              left_weight=args.left_weight)
+    summary: dict[str, Any] = {
+        "periodic_walk": {
+            "mass_kg": mass, "speed_m_s": walk.speed_m_s, "step_length_m": walk.step_length_m,
+            "step_time_s": walk.step_time_s, "stiffness_N_per_m": walk.params.stiffness_N_per_m,
+            "rest_length_m": walk.params.rest_length_m, "angle_of_attack_rad": walk.angle_of_attack_rad,
+            "double_support_s": walk.double_support_s,
+            "stride_periodicity_error": walk.stride_periodicity_error},
+    }
+    if fit is not None:
+        summary["force_plate_fit"] = {
+            "two_springs": fit.two_springs, "left_weight": fit.left_weight,
+            "rms_vertical_bw": fit.rms_vertical_bw, "r_vertical": fit.r_vertical,
+            "rms_horizontal_bw": fit.rms_horizontal_bw, "r_horizontal": fit.r_horizontal,
+            "parameters": fit.values, "at_bound": list(fit.at_bound),
+            "rest_length_over_standing_com_height": fit.rest_length_ratio,
+            "both_springs_in_double_support": fit.both_springs_in_double_support,
+            "mean_speed_m_s": fit.mean_speed_m_s}
+    with atomic_directory(args.output) as out:
+        if fit is not None:
+            plot_msip_ground_force(fit).savefig(out / "fig04_msip_ground_force.png", dpi=120)
+            (out / "msip_fit.csv").write_text(fit_series_csv(fit), encoding="utf-8")
+        else:
+            plot_msip_ground_force(samples=walk_samples, body_weight_N=mass * GRAVITY_M_S2).savefig(
+                out / "fig04_msip_ground_force.png", dpi=120)
+        plot_msip_energies(walk_samples).savefig(out / "fig05_msip_energy.png", dpi=120)
+        (out / "msip_walk.csv").write_text(samples_csv(walk_samples), encoding="utf-8")
+        (out / "summary.json").write_text(json.dumps(summary, indent=2, default=float), encoding="utf-8")
+    print(f"periodic MSIP walk: {walk.speed_m_s:.3f} m/s, step {walk.step_length_m:.3f} m, "
+          f"l0 {walk.params.rest_length_m:.4f} m, angle of attack "
+          f"{np.degrees(walk.angle_of_attack_rad):.2f} deg, periodicity error "
+          f"{walk.stride_periodicity_error:.1e}")
+    print(fit.summary() if fit is not None else "no force plate data: Fig. 4 shows the periodic walk")
+    print(f"wrote {args.output}")
+    return 0
+
+
 def _cmd_audit(args: argparse.Namespace) -> int:
     from sagittal.audit import run_audit
 
@@ -182,6 +241,20 @@ def _parser() -> argparse.ArgumentParser:
                    help="Winter's tables to overlay (default ../shared/data/winter2009 if present)")
     p.add_argument("--side", choices=["right", "left"], default="right")
     p.set_defaults(run=_cmd_reference)
+
+    p = sub.add_parser("msip", help="the MSIP reference model: Figs. 4-5 (PNG), series (CSV), fit summary")
+    _add_body_options(p)
+    p.add_argument("-o", "--output", type=Path, default=Path("out/msip"),
+                   help="output folder (default out/msip)")
+    p.add_argument("--data", type=Path, metavar="DIR",
+                   help="Winter's tables to fit (default ../shared/data/winter2009 if present)")
+    p.add_argument("--speed", type=float, default=1.41, help="periodic walk speed [m/s] (default 1.41)")
+    p.add_argument("--step-length", type=float, default=0.707, help="step length [m] (default 0.707)")
+    p.add_argument("--stiffness", type=float, default=15000.0, help="leg stiffness [N/m] (default 15000)")
+    p.add_argument("--single-spring", action="store_true", help="fit one spring (Fig. 1a) instead of two")
+    p.add_argument("--left-weight", type=float, default=0.0,
+                   help="weight of the half-stride-shifted plate on the left spring in the fit (default 0)")
+    p.set_defaults(run=_cmd_msip)
 
     p = sub.add_parser("audit", help="check the paper's printed equations against the derivation")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
