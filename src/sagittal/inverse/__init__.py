@@ -1,0 +1,1 @@
+"""Inverse plant of the biped (paper §2.2.2, eq. 13)."""
