@@ -1,0 +1,100 @@
+"""The inverse plant (eq. 13) along the nominal motion: consistency, forces, peaks, Winter's plate."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import sagittal as sg
+from sagittal.inverse.inverse_plant import (
+    full_inverse_plant,
+    leg_length_m,
+    reduced_inverse_plant,
+)
+from sagittal.inverse.nominal_motion import DOUBLE_SUPPORT, nominal_motion
+from sagittal.model.contact import FootContact, constrained_forward_dynamics, constrained_inverse_dynamics
+from sagittal.reference.builtin import builtin_gait
+
+
+@pytest.fixture(scope="module")
+def model() -> sg.FullModel:
+    return sg.FullModel(sg.presets.winter_subject())
+
+
+@pytest.fixture(scope="module")
+def motion(model):  # type: ignore[no-untyped-def]
+    gait = builtin_gait()
+    return nominal_motion(model, gait, np.linspace(0.0, 2 * gait.period_s, 300, endpoint=False))
+
+
+@pytest.fixture(scope="module")
+def wrench(model, motion):  # type: ignore[no-untyped-def]
+    return full_inverse_plant(model, motion, "wrench")
+
+
+@pytest.fixture(scope="module")
+def rolling(model, motion):  # type: ignore[no-untyped-def]
+    return full_inverse_plant(model, motion, "rolling")
+
+
+def _single(plant) -> np.ndarray:  # type: ignore[no-untyped-def]
+    return np.array([p != DOUBLE_SUPPORT for p in plant.phase])
+
+
+def test_wrench_torques_reproduce_the_motion(model, motion, wrench) -> None:
+    assert wrench.residual.max() <= 1e-8
+    for i in range(0, len(motion), 7):
+        q, v, a = motion.state(i)
+        contacts = [FootContact.at(model, q, c.side, "flat") for c in motion.contacts[i]]
+        out = constrained_inverse_dynamics(model, q, v, a, contacts)
+        np.testing.assert_allclose(out.tau, wrench.tau_Nm[:, i], atol=1e-9)
+        J = model.constraint_jacobian(q, contacts)
+        generalized = model.torque_distribution() @ out.tau + J.T @ out.multipliers
+        acc = model.forward_dynamics(q, v, generalized)
+        np.testing.assert_allclose(acc, a, rtol=0, atol=1e-8 * max(1.0, np.abs(a).max()))
+
+
+def test_rolling_inverse_plant_inverts_constrained_forward_dynamics(model, motion, rolling) -> None:
+    single = _single(rolling)
+    # Along the nominal motion single rolling support is underactuated: a base residual remains
+    # (the ground moment about the contact point the motion would need), so the torques alone do
+    # not reproduce it. Recorded, not hidden:
+    assert rolling.residual[single].max() > 1.0
+    assert rolling.residual[~single].max() <= 1e-8
+    # Where the motion is dynamically consistent (the accelerations that constrained forward
+    # dynamics gives), the rolling inverse plant returns the torques it was given.
+    for i in np.flatnonzero(single)[::9]:
+        q, v, _ = motion.state(i)
+        contacts = list(motion.contacts[i])
+        tau = rolling.tau_Nm[:, i]
+        fd = constrained_forward_dynamics(model, q, v, tau, contacts)
+        back = constrained_inverse_dynamics(model, q, v, fd.acceleration, contacts)
+        assert back.residual <= 1e-8
+        np.testing.assert_allclose(back.tau, tau, rtol=0, atol=1e-8 * max(1.0, np.abs(tau).max()))
+
+
+def test_foot_forces_sum_to_the_com_law(wrench, rolling) -> None:
+    total = wrench.foot_force_N.sum(axis=0)
+    assert np.abs(total - wrench.com_force_N).max() <= 1e-8 * wrench.body_weight_N
+    ds = ~_single(rolling)
+    total = rolling.foot_force_N.sum(axis=0)[:, ds]
+    assert np.abs(total - rolling.com_force_N[:, ds]).max() <= 1e-8 * rolling.body_weight_N
+
+
+def test_normalisation(model, wrench) -> None:
+    body = model.body
+    assert wrench.leg_length_m == pytest.approx(body.right_leg.thigh.length_m
+                                                + body.right_leg.shank.length_m
+                                                + body.right_leg.foot.ankle_height_m)
+    assert leg_length_m(model) == wrench.leg_length_m
+    np.testing.assert_allclose(wrench.normalised_torques() * wrench.body_weight_N * wrench.leg_length_m,
+                               wrench.tau_Nm)
+
+
+def test_reduced_inverse_plant_signs(model, motion) -> None:
+    red = reduced_inverse_plant(model, motion)
+    assert red.tau_Nm.shape == (5, len(motion)) and np.all(np.isfinite(red.tau_Nm))
+    np.testing.assert_allclose(red.full_sign_torques()[[0, 2, 4]], -red.tau_Nm[[0, 2, 4]])
+    # Measured: the stance ankle carries the largest torque of the reduced model.
+    peak = np.abs(red.normalised_torques()).max(axis=1)
+    assert peak.argmax() == 0
