@@ -201,6 +201,76 @@ def _cmd_msip(args: argparse.Namespace) -> int:
     return 0
 
 
+def _desired_motion(args: argparse.Namespace) -> tuple[Any, Any]:
+    from sagittal.inverse.nominal_motion import nominal_motion
+    from sagittal.model import FullModel
+    from sagittal.reference.builtin import builtin_gait
+
+    if args.samples < 10:
+        raise _UsageError(f"--samples {args.samples}: expected an integer >= 10")
+    model = FullModel(_body(args))
+    gait = builtin_gait()
+    t = np.linspace(0.0, gait.period_s, args.samples, endpoint=False)
+    return model, nominal_motion(model, gait, t)
+
+
+def _cmd_torques(args: argparse.Namespace) -> int:
+    from sagittal.analysis.inverse_figures import plot_ground_force, plot_nominal_torques, torques_csv
+    from sagittal.conventions import FullJoint
+    from sagittal.files import atomic_directory
+    from sagittal.inverse.inverse_plant import compare_with_force_plate, full_inverse_plant
+    from sagittal.reference.builtin import builtin_gait as motion_gait
+    from sagittal.reference.force_plate import load_winter_force_plate, winter_data_dir
+
+    model, motion = _desired_motion(args)
+    plant = full_inverse_plant(model, motion)
+    data_dir = winter_data_dir(args.data)
+    plate = load_winter_force_plate(data_dir) if args.data is not None or data_dir.is_dir() else None
+    summary: dict[str, Any] = {
+        "samples": len(motion), "foot_model": plant.foot_model,
+        "admissible_fraction": float(np.mean(plant.admissible)),
+        "peaks_bw_ll": {j.name.lower(): {"max": plant.peak(j, 1.0), "min": plant.peak(j, -1.0)}
+                        for j in (FullJoint.RIGHT_HIP, FullJoint.RIGHT_KNEE, FullJoint.RIGHT_ANKLE)}}
+    if plate is not None:
+        from sagittal.inverse.nominal_motion import nominal_motion
+
+        stance_t = plate.time_s[plate.stance_mask()] - plate.stance_window()[0]
+        at_plate = full_inverse_plant(model, nominal_motion(model, motion_gait(), stance_t))
+        for source in ("right_foot", "com"):
+            c = compare_with_force_plate(model, at_plate, plate, source=source)
+            summary[f"grf_vs_plate_{source}"] = {"correlation": list(c.correlation), "rms_bw": list(c.rms_bw)}
+    with atomic_directory(args.output) as out:
+        plot_nominal_torques(plant).savefig(out / "fig15_nominal_torques.png", dpi=120)
+        plot_ground_force(plant, plate).savefig(out / "fig18_ground_force.png", dpi=120)
+        (out / "torques.csv").write_text(torques_csv(plant), encoding="utf-8")
+        (out / "summary.json").write_text(json.dumps(summary, indent=2, default=float), encoding="utf-8")
+    print(json.dumps(summary, indent=2, default=float))
+    print(f"wrote {args.output}")
+    return 0
+
+
+def _cmd_zmp(args: argparse.Namespace) -> int:
+    from sagittal.analysis.inverse_figures import plot_zmp, zmp_trace
+    from sagittal.files import atomic_directory
+
+    model, motion = _desired_motion(args)
+    trace = zmp_trace(model, motion)
+    defined = np.isfinite(trace.margin_m)
+    inside = float(np.mean(trace.margin_m[defined] >= 0.0)) if defined.any() else float("nan")
+    with atomic_directory(args.output) as out:
+        plot_zmp(trace).savefig(out / "fig14_zmp.png", dpi=120)
+        rows = ["gait_cycle_pct,zmp_x_m,support_min_m,support_max_m,margin_m"]
+        rows += [f"{c:.3f},{z:.6g},{lo:.6g},{hi:.6g},{m:.6g}" for c, z, lo, hi, m in zip(
+            trace.cycle_percent, trace.zmp_x_m, trace.support_min_m, trace.support_max_m, trace.margin_m,
+            strict=True)]
+        (out / "zmp.csv").write_text("\n".join(rows) + "\n", encoding="utf-8")
+    print(f"ZMP inside the support polygon in {100 * inside:.1f} % of the {int(defined.sum())} of "
+          f"{len(motion)} samples where it is defined; smallest margin "
+          f"{float(np.nanmin(trace.margin_m)):.4f} m")
+    print(f"wrote {args.output}")
+    return 0
+
+
 def _cmd_audit(args: argparse.Namespace) -> int:
     from sagittal.audit import run_audit
 
@@ -255,6 +325,22 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--left-weight", type=float, default=0.0,
                    help="weight of the half-stride-shifted plate on the left spring in the fit (default 0)")
     p.set_defaults(run=_cmd_msip)
+
+    for name, helptext, run, default in (
+            ("torques", "nominal torques of the desired motion: Figs. 15, 18 (PNG), CSV, summary",
+             _cmd_torques, "out/torques"),
+            ("zmp", "ZMP of the desired motion against the support polygon: Fig. 14, CSV", _cmd_zmp,
+             "out/zmp")):
+        p = sub.add_parser(name, help=helptext)
+        _add_body_options(p)
+        p.add_argument("-o", "--output", type=Path, default=Path(default),
+                       help=f"output folder (default {default})")
+        p.add_argument("--samples", type=int, default=200, help="samples over one cycle (default 200)")
+        if name == "torques":
+            p.add_argument("--data", type=Path, metavar="DIR",
+                           help="Winter's tables to compare with (default ../shared/data/winter2009 "
+                                "if present)")
+        p.set_defaults(run=run)
 
     p = sub.add_parser("audit", help="check the paper's printed equations against the derivation")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
