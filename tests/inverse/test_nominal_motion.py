@@ -126,3 +126,37 @@ def test_trunk_and_arms_are_held(model, gait) -> None:
     np.testing.assert_array_equal(m.q[FullCoordinate.RIGHT_SHOULDER:].T[0], [0.1, 0.2, -0.1, 0.3])
     assert not np.any(m.qd[FullCoordinate.TRUNK:FullCoordinate.RIGHT_HIP])
     assert not np.any(m.qdd[FullCoordinate.RIGHT_SHOULDER:])
+
+
+# --- the absolute segment-angle reference (Table A.3) ----------------------------------------------
+@pytest.fixture(scope="module")
+def segments():  # type: ignore[no-untyped-def]
+    from sagittal.reference.segment_reference import builtin_segment_reference
+
+    return builtin_segment_reference()
+
+
+def test_segment_reference_base_rolls_and_advances(model, segments) -> None:
+    t = np.linspace(0.0, segments.period_s, 240, endpoint=False)
+    m = nominal_motion(model, segments, t)
+    for i in range(0, len(m), 5):
+        base = [c for c in m.contacts[i] if c.side == m.base_side[i]]
+        assert np.abs(model.constraint_residual(m.state(i)[0], base)).max() <= 1e-9
+    # Measured (Winter subject): stride 1.29 m (joint-angle reference: 0.80 m; Winter 1.414 m),
+    # hip vx 1.04 … 1.76 m/s (joint-angle reference: −0.08 … 2.19 m/s).
+    assert 1.25 < m.stride_m < 1.35
+    assert 1.0 < m.qd[0].min() and m.qd[0].max() < 1.8
+    jumps = switch_jumps(model, segments)
+    assert all(abs(j.position_m[0]) <= 1e-9 and abs(j.position_m[1]) < 0.015 for j in jumps)
+
+
+def test_segment_reference_legs_ignore_the_trunk(model, segments) -> None:
+    t = np.linspace(0.0, 1.0, 9)
+    S = model._kernels.SEGMENT_ANGLE_MAP
+    upright = nominal_motion(model, segments, t)
+    leaning = nominal_motion(model, segments, t, trunk_rad=lambda s: (0.1 * np.sin(s), 0.1 * np.cos(s),
+                                                                      -0.1 * np.sin(s)))
+    legs = [FullSegment.RIGHT_THIGH, FullSegment.RIGHT_FOOT, FullSegment.LEFT_SHANK]
+    np.testing.assert_allclose((S @ leaning.q)[legs], (S @ upright.q)[legs], atol=1e-12)
+    np.testing.assert_allclose((S @ leaning.qdd)[legs], (S @ upright.qdd)[legs], atol=1e-12)
+    np.testing.assert_allclose(leaning.q[:2], upright.q[:2], atol=1e-12)

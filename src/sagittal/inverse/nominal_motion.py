@@ -4,7 +4,18 @@ The inverse plant (paper §2.2.2, eq. 13) turns a desired motion into nominal to
 full model (13 coordinates, :class:`~sagittal.model.planar.FullModel`) the gait reference gives
 only the six leg joints; this module completes the motion:
 
-* **legs** — ``q[3:9]`` from :meth:`GaitReference.full_joints` (exact q̇, q̈);
+* **legs** — ``q[3:9]`` from the leg reference ``gait`` (exact q̇, q̈), either
+
+  - a :class:`~sagittal.reference.builtin.GaitReference` (:func:`~sagittal.reference.builtin.
+    builtin_gait`, Table A.4 **joint** angles): the hip angle is Winter's thigh relative to his
+    ½HAT line, which sways ±9°, so with the model's trunk held upright the thighs turn by that
+    sway (measured along the built-in gait: stride 0.80 m instead of 1.414 m, hip vx −0.08 …
+    2.19 m/s); kept for compatibility; or
+  - a :class:`~sagittal.reference.segment_reference.SegmentReference` (:func:`~sagittal.
+    reference.segment_reference.builtin_segment_reference`, Table A.3 **absolute** segment
+    angles, the recommended input): the thighs, shanks and feet turn in space as Winter's, and
+    the hip joint takes up the trunk motion (hip = θ_thigh − θ_trunk). Measured with the Winter
+    subject: stride 1.29 m, hip vx 1.04 … 1.76 m/s (mean 1.31);
 * **trunk** — held at a constant angle, default 0 (upright). Winter's Table A.4 has no trunk
   angle; the paper's hip controller regulates the trunk to the vertical (§3, Fig. 19);
 * **arms** — held at constant shoulder and elbow angles, default 0 (hanging). The data hold no
@@ -62,6 +73,7 @@ from sagittal.model.planar import FullModel
 from sagittal.model.soles import SoleGeometry
 from sagittal.params.body import Leg
 from sagittal.reference.builtin import GaitReference
+from sagittal.reference.segment_reference import SegmentReference
 
 __all__ = [
     "DOUBLE_SUPPORT",
@@ -81,6 +93,8 @@ LEFT_SUPPORT: Phase = "left_support"
 DOUBLE_SUPPORT: Phase = "double_support"
 #: A constant trunk angle [rad], or t (n,) → (θ, θ̇, θ̈), each (n,) [rad, rad/s, rad/s²].
 TrunkMotion = float | Callable[[FloatArray], tuple[FloatArray, FloatArray, FloatArray]]
+#: What the legs follow: joint angles (Table A.4) or absolute segment angles (Table A.3).
+LegReference = GaitReference | SegmentReference
 _OTHER: dict[Side, Side] = {"right": "left", "left": "right"}
 _LEG_ROWS: dict[Side, slice] = {"right": slice(0, 3), "left": slice(3, 6)}
 
@@ -201,16 +215,21 @@ def _base_from_foot(model: FullModel, side: Side, q: FloatArray, qd: FloatArray,
     return pos, vel, acc
 
 
-def _full_state(model: FullModel, gait: GaitReference, t: FloatArray, trunk: TrunkMotion,
+def _full_state(model: FullModel, gait: LegReference, t: FloatArray, trunk: TrunkMotion,
                 arm_rad: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
     """q, q̇, q̈ (13, n) with the base at zero (filled in later)."""
-    legs = gait.full_joints(t)
     n = t.size
     q, qd, qdd = np.zeros((13, n)), np.zeros((13, n)), np.zeros((13, n))
     if callable(trunk):
         q[FullCoordinate.TRUNK], qd[FullCoordinate.TRUNK], qdd[FullCoordinate.TRUNK] = trunk(t)
     else:
         q[FullCoordinate.TRUNK] = trunk
+    if isinstance(gait, SegmentReference):
+        # Absolute leg segments: the hip joint takes up the trunk motion.
+        legs = gait.full_joints(t, (q[FullCoordinate.TRUNK], qd[FullCoordinate.TRUNK],
+                                    qdd[FullCoordinate.TRUNK]))
+    else:
+        legs = gait.full_joints(t)
     q[FullCoordinate.RIGHT_HIP:FullCoordinate.LEFT_ANKLE + 1] = legs.q
     qd[FullCoordinate.RIGHT_HIP:FullCoordinate.LEFT_ANKLE + 1] = legs.qd
     qdd[FullCoordinate.RIGHT_HIP:FullCoordinate.LEFT_ANKLE + 1] = legs.qdd
@@ -221,7 +240,7 @@ def _full_state(model: FullModel, gait: GaitReference, t: FloatArray, trunk: Tru
 class _Plan:
     """Which foot is the base at each time, and its rolling reference x₀ (level ground, y = 0)."""
 
-    def __init__(self, model: FullModel, gait: GaitReference, trunk_rad: TrunkMotion, arm_rad: FloatArray):
+    def __init__(self, model: FullModel, gait: LegReference, trunk_rad: TrunkMotion, arm_rad: FloatArray):
         self.T = gait.period_s
         self.hs = {s: gait.heel_strike_s(s) for s in ("right", "left")}
         self.to = {s: gait.toe_off_s(s) for s in ("right", "left")}
@@ -251,7 +270,7 @@ class _Plan:
         return np.asarray(since < np.mod(self.to[side] - self.hs[side], self.T))
 
 
-def nominal_motion(model: FullModel, gait: GaitReference, t: npt.ArrayLike, trunk_rad: TrunkMotion = 0.0,
+def nominal_motion(model: FullModel, gait: LegReference, t: npt.ArrayLike, trunk_rad: TrunkMotion = 0.0,
                    arm_rad: npt.ArrayLike = (0.0, 0.0, 0.0, 0.0)) -> NominalMotion:
     """The full model's desired motion along ``gait`` at times t (module docstring).
 
@@ -259,8 +278,11 @@ def nominal_motion(model: FullModel, gait: GaitReference, t: npt.ArrayLike, trun
     ----------
     model : FullModel
         Built from BodyParameters (its legs' lengths and soles are used).
-    gait : GaitReference
-        E.g. :func:`~sagittal.reference.builtin.builtin_gait`; t = 0 at a right heel strike.
+    gait : GaitReference or SegmentReference
+        The legs' reference (module docstring), t = 0 at a right heel strike: joint angles, e.g.
+        :func:`~sagittal.reference.builtin.builtin_gait`, or absolute segment angles, e.g.
+        :func:`~sagittal.reference.segment_reference.builtin_segment_reference` (recommended:
+        the legs then move in space as Winter's whatever ``trunk_rad`` is).
     t : float or array, shape (n,)
         Times [s]; any values (the motion repeats every period, translated by a stride).
     trunk_rad : float or callable
@@ -325,7 +347,7 @@ def nominal_motion(model: FullModel, gait: GaitReference, t: npt.ArrayLike, trun
                          violation, slip, plan.stride, plan.T)
 
 
-def switch_jumps(model: FullModel, gait: GaitReference, trunk_rad: TrunkMotion = 0.0,
+def switch_jumps(model: FullModel, gait: LegReference, trunk_rad: TrunkMotion = 0.0,
                  arm_rad: npt.ArrayLike = (0.0, 0.0, 0.0, 0.0)) -> tuple[SwitchJump, ...]:
     """The base's jumps at the two base switches of one cycle (right, then left heel strike).
 

@@ -1,0 +1,383 @@
+"""A reference of the legs' ABSOLUTE segment angles from Winter's (2009) Table A.3.
+
+Why
+---
+The built-in joint-angle reference (:mod:`sagittal.reference.builtin`, Table A.4) gives the hip
+angle relative to Winter's ½HAT line (greater trochanter → rib cage), which sways by ±9° over the
+stride (PROVENANCE §4; most likely a marker artefact, not a trunk rotation). Applied with the
+model's trunk held upright, the A.4 hip angle turns the thighs by that sway: the model's hip
+barely advances in mid stance and the stride shrinks from 1.414 m to 0.80 m. This module instead
+fits the **absolute** angles of the right thigh, shank and foot (Table A.3 lines, converted with
+:func:`~sagittal.reference.joint_mapping.lab_to_model_segment_angle`), so the legs move in space
+as Winter's did whatever the trunk does; the model's joint angles follow as differences.
+
+The data and the fit
+--------------------
+* Table A.3, right leg, segment angles of the lines MT5 → lateral malleolus (foot), malleolus →
+  lateral epicondyle (leg = shank), epicondyle → greater trochanter (thigh), over the same stride
+  as the built-in reference (HCR frame 28 … 96, T = 69 × 0.0143 s = 0.9867 s; right toe off at
+  frame 70, 60.9 %), fitted by least squares with the same :data:`~sagittal.reference.builtin.
+  BUILTIN_HARMONICS` = 9 harmonics (:meth:`FourierSeries.fit`).
+* Converted to the model's absolute angles: thigh, shank ``φ = θ − 90°`` (+ = distal end
+  forward); the foot line is not the sole, so ``φ_foot = θ_foot + δ_foot`` with
+  :attr:`SegmentReference.foot_offset_rad` = −149.5°, **measured** as minus the mean A.3 foot
+  angle over the right stance frames where the foot lies flat and still
+  (|ω_foot| < :data:`FLAT_FOOT_OMEGA_RAD_S` = 0.5 rad/s: frames 37–43, 149.0° … 149.7°), so the
+  model's foot is flat in mid stance (within 0.5° over those frames), as
+  :data:`~sagittal.reference.joint_mapping.WINTER_ANKLE_OFFSET_RAD` was measured for A.4.
+* The committed coefficients are in :mod:`sagittal.reference._winter_segment_fourier`, written
+  by ``scripts/fit_segment_reference.py`` with :func:`fit_winter_segments`; a test checks they
+  equal a fresh fit. Nothing here needs the data at run time.
+* The left leg is the right one half a cycle later (``left_phase_shift`` = 0.5; the data hold
+  the right side only). The trunk is upright (0) unless the caller prescribes it.
+
+Joint coordinates
+-----------------
+With the trunk angle θ_trunk (default 0) the full model's joint coordinates of a leg are
+``hip = φ_thigh − θ_trunk``, ``knee = φ_shank − φ_thigh``, ``ankle = φ_foot − φ_shank``, with
+exact rates and accelerations (the map is linear): :meth:`SegmentReference.full_joints` gives
+``q[3:9]``. The knee and ankle differ from A.4's: A.3's shank line uses the femoral epicondyle
+marker, A.4's the fibula head (PROVENANCE §4, up to 6.9°); the foot, thigh and shank in space
+are A.3's.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+import textwrap
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+
+from sagittal.conventions import FloatArray
+from sagittal.errors import DataFileError, ParameterError
+from sagittal.reference.builtin import (
+    BUILTIN_HARMONICS,
+    FULL_JOINT_ROWS,
+    WINTER_SPEED_M_S,
+    WINTER_STRIDE_FRAMES,
+    WINTER_STRIDE_LENGTH_M,
+)
+from sagittal.reference.gait import WINTER_FRAME_INTERVAL_S, default_winter_dir, load_winter_angles
+from sagittal.reference.joint_mapping import lab_to_model_segment_angle
+from sagittal.reference.periodic import FourierSeries, Trajectory
+
+__all__ = [
+    "FLAT_FOOT_OMEGA_RAD_S",
+    "FULL_JOINT_ROWS",
+    "SEGMENT_NAMES",
+    "SegmentReference",
+    "builtin_segment_reference",
+    "fit_winter_segments",
+    "generate_segment_module",
+]
+
+#: Rows of :attr:`SegmentReference.right`: the model's absolute angles [rad] (the foot's without
+#: its offset: the A.3 foot line, ``lab_to_model_segment_angle(θ, "foot")``).
+SEGMENT_NAMES = ("thigh", "shank", "foot_line")
+#: Trunk angle, rate and acceleration (θ, θ̇, θ̈) [rad, rad/s, rad/s²], scalars or arrays.
+TrunkState = tuple[npt.ArrayLike, npt.ArrayLike, npt.ArrayLike]
+#: Winter's Table A.3 file (segment kinematics) in the data folder.
+A3_FILE = "winter2009_A3_segment_kinematics.csv"
+_A3_COLUMNS = ("frame", "foot_angle_deg", "foot_omega_rad_s", "leg_angle_deg", "thigh_angle_deg")
+#: |ω_foot| below which a right-stance frame counts as foot flat and still [rad/s].
+FLAT_FOOT_OMEGA_RAD_S = 0.5
+
+CITATION = ("Winter DA (2009). Biomechanics and Motor Control of Human Movement, 4th ed. Wiley. "
+            "Appendix A, Table A.3: right thigh, leg and foot segment angles, stride HCR frame 28 to "
+            "HCR frame 97; periodic least-squares fit by sagittal (scripts/fit_segment_reference.py)")
+
+
+def _fraction(name: str, value: object) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float) or not 0.0 <= value < 1.0:
+        raise ParameterError(name, value, "a fraction of the cycle in [0, 1)")
+    return float(value)
+
+
+@dataclass(frozen=True)
+class SegmentReference:
+    """A periodic desired motion of both legs as absolute segment angles.
+
+    Offers the event interface of :class:`~sagittal.reference.builtin.GaitReference`
+    (``period_s``, ``heel_strike_s``, ``toe_off_s``) so that
+    :func:`~sagittal.inverse.nominal_motion.nominal_motion` accepts either.
+
+    Parameters
+    ----------
+    right : FourierSeries
+        The right leg's absolute angles [rad], rows :data:`SEGMENT_NAMES` (model convention:
+        thigh and shank from the downward vertical, the foot line from +x), t = 0 at right heel
+        contact.
+    speed_m_s, stride_length_m : float
+        Winter's mean speed [m/s] and stride length [m].
+    right_toe_off_fraction : float
+        Right toe off as a fraction of the cycle.
+    citation : str
+    foot_offset_rad : float
+        δ_foot added to the foot line's angle to give the sole's [rad].
+    left_phase_shift : float
+        Left heel contact as a fraction of the cycle: left(t) = right(t − shift·T).
+    """
+
+    right: FourierSeries
+    speed_m_s: float
+    stride_length_m: float
+    right_toe_off_fraction: float
+    citation: str
+    foot_offset_rad: float = 0.0
+    left_phase_shift: float = 0.5
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.right, FourierSeries) or self.right.n_signals != 3:
+            raise ParameterError("right", self.right, "a FourierSeries of 3 signals (thigh, shank, foot)")
+        for name in ("speed_m_s", "stride_length_m"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value) \
+                    or value <= 0:
+                raise ParameterError(name, value, "a finite number > 0")
+        _fraction("right_toe_off_fraction", self.right_toe_off_fraction)
+        _fraction("left_phase_shift", self.left_phase_shift)
+        if not math.isfinite(self.foot_offset_rad):
+            raise ParameterError("foot_offset_rad", self.foot_offset_rad, "a finite angle [rad]")
+
+    @property
+    def period_s(self) -> float:
+        """Stride time T [s]."""
+        return self.right.period_s
+
+    def _shift(self, side: str) -> float:
+        if side not in ("right", "left"):
+            raise ParameterError("side", side, "'right' or 'left'")
+        return self.left_phase_shift if side == "left" else 0.0
+
+    def heel_strike_s(self, side: str = "right") -> float:
+        """Heel contact of that foot within the cycle [s], in [0, T)."""
+        return self._shift(side) * self.period_s
+
+    def toe_off_s(self, side: str = "right") -> float:
+        """Toe off of that foot within the cycle [s], in [0, T)."""
+        return ((self.right_toe_off_fraction + self._shift(side)) % 1.0) * self.period_s
+
+    def segments(self, t: npt.ArrayLike, side: str = "right") -> Trajectory:
+        """Absolute thigh, shank and foot (sole) angles of one leg at time(s) t.
+
+        Parameters
+        ----------
+        t : float or array
+            Time [s] from a right heel contact; any value.
+        side : {"right", "left"}
+
+        Returns
+        -------
+        Trajectory
+            Rows thigh, shank (CCW from the downward vertical), foot (sole, CCW from +x; 0 = flat)
+            [rad, rad/s, rad/s²], each ``(3, *np.shape(t))``.
+        """
+        q, qd, qdd = self.right.evaluate(np.asarray(t, dtype=float) - self._shift(side) * self.period_s)
+        q = np.array(q)
+        q[2] = q[2] + self.foot_offset_rad
+        return Trajectory(q, qd, qdd)
+
+    def joints(self, t: npt.ArrayLike, side: str = "right",
+               trunk: TrunkState = (0.0, 0.0, 0.0)) -> Trajectory:
+        """The full model's (hip, knee, ankle) coordinates of one leg.
+
+        Parameters
+        ----------
+        t : float or array
+        side : {"right", "left"}
+        trunk : (θ, θ̇, θ̈)
+            Trunk angle from the upward vertical and its rates [rad, rad/s, rad/s²], scalars or
+            broadcastable to t; default upright and still.
+
+        Returns
+        -------
+        Trajectory
+            ``hip = φ_thigh − θ_trunk``, ``knee = φ_shank − φ_thigh``, ``ankle = φ_foot − φ_shank``
+            and their rates, each ``(3, *np.shape(t))``.
+        """
+        phi = self.segments(t, side)
+        out = []
+        for k, x in enumerate(phi):
+            trunk_k = np.asarray(trunk[k], dtype=float)
+            out.append(np.stack([x[0] - trunk_k, x[1] - x[0], x[2] - x[1]]))
+        return Trajectory(*out)
+
+    def full_joints(self, t: npt.ArrayLike,
+                    trunk: TrunkState = (0.0, 0.0, 0.0)) -> Trajectory:
+        """Both legs' joint coordinates: rows :data:`FULL_JOINT_ROWS` = ``q[3:9]`` of the full model.
+
+        Parameters
+        ----------
+        t : float or array
+        trunk : (θ, θ̇, θ̈)
+            As :meth:`joints`.
+
+        Returns
+        -------
+        Trajectory
+            Each ``(6, *np.shape(t))``: right hip, knee, ankle, left hip, knee, ankle.
+        """
+        right, left = self.joints(t, "right", trunk), self.joints(t, "left", trunk)
+        return Trajectory(*(np.concatenate([r, lft]) for r, lft in zip(right, left, strict=True)))
+
+
+def builtin_segment_reference() -> SegmentReference:
+    """Winter's (2009) stride as absolute segment angles (9 harmonics), without data files.
+
+    Returns
+    -------
+    SegmentReference
+        Period 0.9867 s, right toe off 60.9 %, left half a cycle later, trunk-independent legs,
+        foot offset −149.5° (module docstring).
+    """
+    from sagittal.reference import _winter_segment_fourier as g  # generated; imported late
+
+    series = FourierSeries(g.PERIOD_S, np.array(g.OFFSET), np.array(g.COSINE), np.array(g.SINE),
+                           tuple(g.SIGNALS))
+    return SegmentReference(series, WINTER_SPEED_M_S, WINTER_STRIDE_LENGTH_M, g.RIGHT_TOE_OFF_FRACTION,
+                            g.CITATION, g.FOOT_OFFSET_RAD, 0.5)
+
+
+def fit_winter_segments(data_dir: str | os.PathLike[str] | None = None,
+                        harmonics: int = BUILTIN_HARMONICS) -> tuple[FourierSeries, float, float]:
+    """Fit Winter's right thigh, shank and foot line angles (Table A.3, frames 28 … 96).
+
+    Parameters
+    ----------
+    data_dir : path, optional
+        Winter's folder (default :func:`~sagittal.reference.gait.default_winter_dir`).
+    harmonics : int
+        H (default 9, as the built-in joint-angle reference).
+
+    Returns
+    -------
+    series : FourierSeries
+        Rows :data:`SEGMENT_NAMES` [rad], t = 0 at HCR frame 28, T = 69 × 0.0143 s.
+    right_toe_off_fraction : float
+        (TOR frame − 28) / 69.
+    foot_offset_rad : float
+        −(mean A.3 foot angle over the right-stance frames with |ω_foot| < 0.5 rad/s) [rad].
+
+    Raises
+    ------
+    DataFileError
+        Missing or malformed files, or not the expected events.
+    """
+    winter = load_winter_angles(data_dir)
+    folder = Path(data_dir) if data_dir is not None else default_winter_dir()
+    table = _read_a3(folder / A3_FILE)
+    events = str(folder / "winter2009_events.csv")
+    first, last = WINTER_STRIDE_FRAMES
+    toe_offs = [f for f in winter.toe_off_frames if first < f < last]
+    if first not in winter.heel_strike_frames or last not in winter.heel_strike_frames or len(toe_offs) != 1:
+        raise DataFileError(events, f"expected HCR at frames {first}, {last} and one TOR between, found "
+                            f"HCR {winter.heel_strike_frames}, TOR {winter.toe_off_frames}", column="event")
+    frames = table["frame"].astype(int)
+    stride = (frames >= first) & (frames < last)
+    angles = np.array([lab_to_model_segment_angle(np.unwrap(np.radians(table[f"{name}_angle_deg"])), seg)
+                       for name, seg in (("thigh", "thigh"), ("leg", "shank"), ("foot", "foot"))])
+    angles = np.unwrap(angles, axis=1)
+    still = np.abs(table["foot_omega_rad_s"]) < FLAT_FOOT_OMEGA_RAD_S
+    flat = (frames >= first) & (frames < toe_offs[0]) & still
+    if not np.any(flat) or np.count_nonzero(stride) != last - first:
+        raise DataFileError(str(folder / A3_FILE), f"expected frames {first} … {last - 1} and a right-stance "
+                            "frame with the foot still", column="frame")
+    offset = -float(np.mean(angles[2, flat]))
+    time_s = (frames[stride] - first) * WINTER_FRAME_INTERVAL_S
+    period_s = (last - first) * WINTER_FRAME_INTERVAL_S
+    series = FourierSeries.fit(time_s, angles[:, stride], period_s, harmonics, names=SEGMENT_NAMES)
+    return series, (toe_offs[0] - first) / (last - first), offset
+
+
+def _read_a3(path: Path) -> dict[str, FloatArray]:
+    """The columns of Table A.3 this fit needs, as floats (checked: present, finite)."""
+    try:
+        with path.open(newline="", encoding="utf-8") as handle:
+            rows = [row for row in csv.reader(handle) if row and not row[0].startswith("#")]
+    except OSError as exc:
+        raise DataFileError(str(path), f"cannot read ({exc.strerror or exc})") from exc
+    if not rows:
+        raise DataFileError(str(path), "empty file")
+    header, body = [c.strip() for c in rows[0]], rows[1:]
+    out = {}
+    for name in _A3_COLUMNS:
+        if name not in header:
+            raise DataFileError(str(path), "missing column", column=name)
+        i = header.index(name)
+        values = []
+        for r, row in enumerate(body, start=1):
+            try:
+                value = float(row[i])
+            except (IndexError, ValueError):
+                raise DataFileError(str(path), "not a number", column=name, row=r) from None
+            if not math.isfinite(value):
+                raise DataFileError(str(path), "missing or NaN value", column=name, row=r)
+            values.append(value)
+        out[name] = np.array(values)
+    return out
+
+
+def _string_literal(text: str, width: int = 90) -> str:
+    chunks = []
+    while len(text) > width:
+        cut = text.rfind(" ", 0, width) + 1 or width
+        chunks.append(text[:cut])
+        text = text[cut:]
+    chunks.append(text)
+    return "(\n" + "".join(f"    {chunk!r}\n" for chunk in chunks) + ")"
+
+
+def _tuple(values: npt.ArrayLike) -> str:
+    return "(" + ", ".join(repr(float(v)) for v in np.ravel(values)) + ",)"
+
+
+def generate_segment_module(series: FourierSeries, right_toe_off_fraction: float,
+                            foot_offset_rad: float) -> str:
+    """Source text of :mod:`sagittal.reference._winter_segment_fourier` (floats by ``repr``).
+
+    Parameters
+    ----------
+    series, right_toe_off_fraction, foot_offset_rad
+        As returned by :func:`fit_winter_segments`.
+
+    Returns
+    -------
+    str
+    """
+    rows = ",\n".join(f"    {_tuple(row)}" for row in np.asarray(series.cosine))
+    sine_rows = ",\n".join(f"    {_tuple(row)}" for row in np.asarray(series.sine))
+    source = textwrap.fill(f"Source: {CITATION}.", width=100, break_on_hyphens=False)
+    return f'''"""GENERATED by scripts/fit_segment_reference.py from ../shared/data/winter2009: do not edit.
+
+{source}
+
+phi(t) = OFFSET + sum_k COSINE[k-1] cos(2 pi k t / PERIOD_S) + SINE[k-1] sin(2 pi k t / PERIOD_S),
+k = 1 ... {series.n_harmonics}; t [s] from right heel contact; phi [rad], rows as SIGNALS: the model's
+absolute thigh and shank angles (CCW from the downward vertical) and the A.3 foot line's angle from
++x; the sole's angle is foot_line + FOOT_OFFSET_RAD. Right side only (the data hold no left leg).
+"""
+
+CITATION = {_string_literal(CITATION)}
+SIGNALS = {tuple(series.names)!r}
+FRAME_INTERVAL_S = {WINTER_FRAME_INTERVAL_S!r}
+STRIDE_FRAMES = {WINTER_STRIDE_FRAMES!r}
+PERIOD_S = {series.period_s!r}
+RIGHT_TOE_OFF_FRACTION = {float(right_toe_off_fraction)!r}
+FOOT_OFFSET_RAD = {float(foot_offset_rad)!r}
+HARMONICS = {series.n_harmonics}
+
+OFFSET = {_tuple(series.offset)}
+
+COSINE = (
+{rows},
+)
+
+SINE = (
+{sine_rows},
+)
+'''

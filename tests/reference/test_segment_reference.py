@@ -1,0 +1,104 @@
+"""The absolute segment-angle reference (Table A.3): committed fit, joint map, rates, foot offset."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import sagittal as sg
+from sagittal.conventions import FullSegment
+from sagittal.reference import _winter_segment_fourier as committed
+from sagittal.reference.builtin import builtin_gait
+from sagittal.reference.joint_mapping import lab_to_model_segment_angle
+from sagittal.reference.segment_reference import (
+    SegmentReference,
+    builtin_segment_reference,
+    fit_winter_segments,
+    generate_segment_module,
+)
+from tests.support import WINTER_DIR, WINTER_MISSING
+
+needs_winter = pytest.mark.skipif(not (WINTER_DIR / "winter2009_A3_segment_kinematics.csv").is_file(),
+                                  reason=WINTER_MISSING)
+
+
+@pytest.fixture(scope="module")
+def ref() -> SegmentReference:
+    return builtin_segment_reference()
+
+
+def test_events_match_the_joint_reference(ref) -> None:
+    gait = builtin_gait()
+    assert ref.period_s == pytest.approx(gait.period_s, abs=1e-12)
+    for side in ("right", "left"):
+        assert ref.heel_strike_s(side) == pytest.approx(gait.heel_strike_s(side), abs=1e-12)
+        assert ref.toe_off_s(side) == pytest.approx(gait.toe_off_s(side), abs=1e-12)
+    assert ref.right.n_harmonics == gait.right.n_harmonics == 9
+    assert math.degrees(ref.foot_offset_rad) == pytest.approx(-149.5, abs=0.05)
+
+
+def test_joints_are_segment_differences_and_the_model_reproduces_the_segments(ref) -> None:
+    model = sg.FullModel(sg.presets.winter_subject())
+    t = np.linspace(-0.2, 2.0, 37)
+    trunk = (0.05 * np.sin(t), 0.05 * np.cos(t), -0.05 * np.sin(t))
+    joints = ref.full_joints(t, trunk)
+    S = np.asarray(model._kernels.SEGMENT_ANGLE_MAP)
+    rows = {"right": (FullSegment.RIGHT_THIGH, FullSegment.RIGHT_SHANK, FullSegment.RIGHT_FOOT),
+            "left": (FullSegment.LEFT_THIGH, FullSegment.LEFT_SHANK, FullSegment.LEFT_FOOT)}
+    for k in range(3):  # q, q̇, q̈: the map is linear
+        x = np.zeros((13, t.size))
+        x[2] = trunk[k]
+        x[3:9] = joints[k]
+        angles = S @ x
+        for side in ("right", "left"):
+            np.testing.assert_allclose(angles[list(rows[side])], ref.segments(t, side)[k], atol=1e-12)
+    # The left leg is the right one half a cycle later.
+    np.testing.assert_allclose(ref.segments(t, "left").q, ref.segments(t - 0.5 * ref.period_s).q, atol=1e-12)
+
+
+def test_rates_are_exact(ref) -> None:
+    t, h = np.linspace(0.0, ref.period_s, 23), 1e-6
+    plus, minus, mid = ref.full_joints(t + h), ref.full_joints(t - h), ref.full_joints(t)
+    np.testing.assert_allclose((plus.q - minus.q) / (2 * h), mid.qd, atol=1e-6)
+    np.testing.assert_allclose((plus.qd - minus.qd) / (2 * h), mid.qdd, atol=1e-4)
+
+
+def test_foot_is_flat_in_mid_stance(ref) -> None:
+    # Frames 37–43 (from HCR frame 28), where Winter's foot lies still.
+    t = (np.arange(37, 44) - 28) * committed.FRAME_INTERVAL_S
+    foot = ref.segments(t).q[2]
+    assert np.abs(np.degrees(foot)).max() < 0.5
+
+
+@needs_winter
+def test_committed_coefficients_equal_a_fresh_fit() -> None:
+    series, toe_off, offset = fit_winter_segments(WINTER_DIR)
+    fresh = np.vstack([series.offset[None], series.cosine, series.sine])
+    stored = np.vstack([np.asarray(committed.OFFSET)[None], committed.COSINE, committed.SINE])
+    np.testing.assert_array_equal(stored, fresh)
+    assert committed.RIGHT_TOE_OFF_FRACTION == toe_off and committed.FOOT_OFFSET_RAD == offset
+    source = Path(committed.__file__)
+    assert generate_segment_module(series, toe_off, offset) == source.read_text(encoding="utf-8")
+
+
+@needs_winter
+def test_fit_reproduces_table_a3() -> None:
+    from sagittal.inverse.human import load_winter_kinematics
+
+    ref = builtin_segment_reference()
+    k = load_winter_kinematics(WINTER_DIR)
+    frames = (k.frame >= 28) & (k.frame < 97)
+    t = (k.frame[frames] - 28) * committed.FRAME_INTERVAL_S
+    fitted = ref.right.evaluate(t)
+    by_name = {s.name: s for s in k.segments}
+    for row, (name, segment) in enumerate((("thigh", "thigh"), ("leg", "shank"), ("foot", "foot"))):
+        seg = by_name[name]
+        angle = lab_to_model_segment_angle(seg.angle_rad[frames], segment)
+        # Measured RMS (thigh, shank, foot): 0.07°, 0.10°, 0.14°; ω 0.07, 0.10, 0.17 rad/s;
+        # α 2.9, 4.0, 6.2 rad/s² (lab and model angles differ by a constant, so ω and α agree).
+        assert np.degrees(np.sqrt(np.mean((fitted.q[row] - angle) ** 2))) < 0.2
+        assert np.sqrt(np.mean((fitted.qd[row] - seg.omega_rad_s[frames]) ** 2)) < 0.2
+        assert np.sqrt(np.mean((fitted.qdd[row] - seg.alpha_rad_s2[frames]) ** 2)) < 7.0
