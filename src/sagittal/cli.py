@@ -204,12 +204,12 @@ def _cmd_msip(args: argparse.Namespace) -> int:
 def _desired_motion(args: argparse.Namespace) -> tuple[Any, Any]:
     from sagittal.inverse.nominal_motion import nominal_motion
     from sagittal.model import FullModel
-    from sagittal.reference.builtin import builtin_gait
+    from sagittal.reference.segment_reference import builtin_segment_reference
 
     if args.samples < 10:
         raise _UsageError(f"--samples {args.samples}: expected an integer >= 10")
     model = FullModel(_body(args))
-    gait = builtin_gait()
+    gait = builtin_segment_reference()  # absolute segment angles: the physical base motion
     t = np.linspace(0.0, gait.period_s, args.samples, endpoint=False)
     return model, nominal_motion(model, gait, t)
 
@@ -219,7 +219,7 @@ def _cmd_torques(args: argparse.Namespace) -> int:
     from sagittal.conventions import FullJoint
     from sagittal.files import atomic_directory
     from sagittal.inverse.inverse_plant import compare_with_force_plate, full_inverse_plant
-    from sagittal.reference.builtin import builtin_gait as motion_gait
+    from sagittal.reference.segment_reference import builtin_segment_reference as motion_gait
     from sagittal.reference.force_plate import load_winter_force_plate, winter_data_dir
 
     model, motion = _desired_motion(args)
