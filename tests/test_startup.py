@@ -10,7 +10,7 @@ from pathlib import Path
 SRC = Path(__file__).resolve().parents[1] / "src" / "sagittal"
 
 #: Lower layers never import higher ones (docs/architecture.md).
-LAYERS = ["conventions", "errors", "files", "params", "model", "reference", "balance", "inverse", "audit",
+LAYERS = ["conventions", "errors", "files", "tables", "params", "model", "reference", "balance", "inverse", "audit",
           "analysis", "cli"]
 
 

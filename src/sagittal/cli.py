@@ -219,8 +219,8 @@ def _cmd_torques(args: argparse.Namespace) -> int:
     from sagittal.conventions import FullJoint
     from sagittal.files import atomic_directory
     from sagittal.inverse.inverse_plant import compare_with_force_plate, full_inverse_plant
-    from sagittal.reference.segment_reference import builtin_segment_reference as motion_gait
     from sagittal.reference.force_plate import load_winter_force_plate, winter_data_dir
+    from sagittal.reference.segment_reference import builtin_segment_reference as motion_gait
 
     model, motion = _desired_motion(args)
     plant = full_inverse_plant(model, motion)

@@ -71,10 +71,8 @@ where it applies, the column and the 1-based data row.
 
 from __future__ import annotations
 
-import csv
 import math
 import os
-from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -85,6 +83,7 @@ from sagittal.conventions import GRAVITY_M_S2, FloatArray
 from sagittal.errors import DataFileError, ParameterError
 from sagittal.reference.force_plate import WINTER_BODY_MASS_KG, ForcePlate, load_winter_force_plate
 from sagittal.reference.gait import WINTER_DIR_ENV, WINTER_FRAME_INTERVAL_S, default_winter_dir
+from sagittal.tables import numeric_columns, parse_number, read_csv
 
 __all__ = [
     "CLINICAL_NAMES",
@@ -395,51 +394,6 @@ def _folder(data_dir: str | os.PathLike[str] | None) -> Path:
     return folder
 
 
-def _read_csv(path: Path) -> tuple[list[str], list[list[str]]]:
-    if not path.is_file():
-        raise DataFileError(str(path), "file not found (pass data_dir= or set "
-                            f"{WINTER_DIR_ENV} to the folder of Winter's tables)")
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise DataFileError(str(path), f"cannot be read as UTF-8 text ({exc})") from None
-    rows = [row for row in csv.reader(text.splitlines()) if any(cell.strip() for cell in row)]
-    if not rows:
-        raise DataFileError(str(path), "empty file (no header line)")
-    return [c.strip() for c in rows[0]], rows[1:]
-
-
-def _number(path: Path, text: str, column: str, row: int) -> float:
-    cell = text.strip()
-    if not cell or cell.lower() in ("nan", "+nan", "-nan", "na", "n/a"):
-        raise DataFileError(str(path), f"missing or NaN value ({text!r})", column=column, row=row)
-    try:
-        value = float(cell)
-    except ValueError:
-        raise DataFileError(str(path), f"not a number: {text!r}", column=column, row=row) from None
-    if not math.isfinite(value):
-        raise DataFileError(str(path), f"not a finite number: {text!r}", column=column, row=row)
-    return value
-
-
-def _columns(path: Path, header: Sequence[str], rows: Sequence[Sequence[str]],
-             names: Sequence[str]) -> dict[str, FloatArray]:
-    """The named columns as float arrays; a missing column, a short row, text or NaN is an error."""
-    index: dict[str, int] = {}
-    for name in names:
-        if name not in header:
-            raise DataFileError(str(path), f"missing column (the header has: {', '.join(header)})",
-                                column=name)
-        index[name] = list(header).index(name)
-    out: dict[str, FloatArray] = {name: np.empty(len(rows)) for name in names}
-    for r, row in enumerate(rows, start=1):
-        if len(row) < len(header):
-            raise DataFileError(str(path), f"has {len(row)} fields; the header has {len(header)}", row=r)
-        for name, i in index.items():
-            out[name][r - 1] = _number(path, row[i], name, r)
-    return out
-
-
 def _frames_and_time(path: Path, cols: dict[str, FloatArray]) -> tuple[npt.NDArray[np.int_], FloatArray]:
     frames = cols["frame"]
     if frames.size < 2:
@@ -486,18 +440,18 @@ def load_winter_kinematics(data_dir: str | os.PathLike[str] | None = None) -> Wi
     folder = _folder(data_dir)
 
     a3_path = folder / _A3_FILE
-    header, rows = _read_csv(a3_path)
+    header, rows = _read_table(a3_path)
     names = ["frame", "time_s"]
     for seg in _A3_SEGMENTS:
         names += [f"{seg}_angle_deg", f"{seg}_omega_rad_s", f"{seg}_alpha_rad_s2"]
         names += [f"{seg}_com_{q}" for q in ("x_m", "y_m", "vx_m_s", "vy_m_s", "ax_m_s2", "ay_m_s2")]
-    a3 = _columns(a3_path, header, rows, names)
+    a3 = numeric_columns(a3_path, header, rows, names, exact_width=False)
     frame, time_s = _frames_and_time(a3_path, a3)
 
     a2_path = folder / _A2_FILE
-    header, rows = _read_csv(a2_path)
+    header, rows = _read_table(a2_path)
     names = ["frame", "time_s"] + [f"{m}_{q}" for m in _JOINT_MARKERS for q in ("x_m", "y_m")]
-    a2 = _columns(a2_path, header, rows, names)
+    a2 = numeric_columns(a2_path, header, rows, names, exact_width=False)
     frame2, _ = _frames_and_time(a2_path, a2)
     if frame2.size != frame.size:
         raise DataFileError(str(a2_path), f"has {frame2.size} frames; {a3_path.name} has {frame.size}",
@@ -525,7 +479,7 @@ def load_winter_kinematics(data_dir: str | os.PathLike[str] | None = None) -> Wi
 
 
 def _rows_by_key(path: Path, key: str) -> tuple[list[str], dict[str, tuple[int, list[str]]]]:
-    header, rows = _read_csv(path)
+    header, rows = _read_table(path)
     if key not in header:
         raise DataFileError(str(path), f"missing column (the header has: {', '.join(header)})", column=key)
     i = header.index(key)
@@ -541,7 +495,7 @@ def _lookup(path: Path, header: list[str], table: dict[str, tuple[int, list[str]
         raise DataFileError(str(path), f"missing column (the header has: {', '.join(header)})", column=column)
     r, row = table[key]
     i = header.index(column)
-    value = _number(path, row[i] if i < len(row) else "", column, r)
+    value = parse_number(path, row[i] if i < len(row) else "", column, r)
     if value <= 0.0:
         raise DataFileError(str(path), f"{value:g} for {key}: expected a number > 0", column=column, row=r)
     return value
@@ -803,3 +757,9 @@ def clinical_peaks(result: HumanJointMoments, start_frame: int | None = None,
                                          time_s=float(result.time_s[k]),
                                          gait_cycle_pct=float(result.gait_cycle_pct[k])))
     return tuple(peaks)
+
+
+def _read_table(path: Path) -> tuple[list[str], list[list[str]]]:
+    hint = f"pass data_dir= or set {WINTER_DIR_ENV} to the folder of Winter's tables"
+    header, rows, _ = read_csv(path, hint)
+    return header, rows

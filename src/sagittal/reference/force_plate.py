@@ -25,7 +25,6 @@ file and, where it applies, the column and the 1-based data row.
 
 from __future__ import annotations
 
-import csv
 import math
 import os
 from dataclasses import dataclass
@@ -37,6 +36,7 @@ import numpy.typing as npt
 from sagittal.conventions import GRAVITY_M_S2, FloatArray
 from sagittal.errors import DataFileError
 from sagittal.reference.gait import WINTER_DIR_ENV, default_winter_dir
+from sagittal.tables import read_csv
 
 __all__ = [
     "WINTER_BODY_MASS_KG",
@@ -154,17 +154,9 @@ def winter_data_dir(data_dir: str | os.PathLike[str] | None = None) -> Path:
 
 
 def _read(path: Path) -> tuple[list[str], list[list[str]]]:
-    if not path.is_file():
-        raise DataFileError(str(path), "file not found (pass data_dir= or set "
-                            f"{WINTER_DIR_ENV} to the folder of Winter's tables)")
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise DataFileError(str(path), f"cannot be read as UTF-8 text ({exc})") from None
-    rows = [row for row in csv.reader(text.splitlines()) if row]
-    if not rows:
-        raise DataFileError(str(path), "empty file (no header line)")
-    return [c.strip() for c in rows[0]], rows[1:]
+    hint = f"pass data_dir= or set {WINTER_DIR_ENV} to the folder of Winter's tables"
+    header, rows, _ = read_csv(path, hint)
+    return header, rows
 
 
 def _index(path: Path, header: list[str], name: str) -> int:

@@ -59,7 +59,6 @@ unmeasured left side from the right by the half-cycle shift of a symmetric gait.
 
 from __future__ import annotations
 
-import csv
 import math
 import os
 import re
@@ -73,6 +72,7 @@ import numpy.typing as npt
 
 from sagittal.conventions import FloatArray
 from sagittal.errors import DataFileError, ParameterError
+from sagittal.tables import numeric_columns, parse_number, read_csv
 
 __all__ = [
     "JOINT_NAMES",
@@ -270,61 +270,6 @@ def _winter_dir(data_dir: str | os.PathLike[str] | None) -> Path:
 
 
 # --- reading tables ------------------------------------------------------------------------------
-def _read_csv(path: Path) -> tuple[list[str], list[list[str]], list[str]]:
-    """(header, data rows, comment lines) of a comma-separated file; '#' lines are comments."""
-    if not path.is_file():
-        raise DataFileError(str(path), "file not found")
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise DataFileError(str(path), f"cannot be read as UTF-8 text ({exc})") from None
-    comments: list[str] = []
-    lines: list[str] = []
-    for line in text.splitlines():
-        if line.lstrip().startswith("#"):
-            comments.append(line.lstrip()[1:].strip())
-        elif line.strip() or lines:  # blank lines before the header are skipped
-            lines.append(line)
-    while lines and not lines[-1].strip():
-        lines.pop()
-    rows = list(csv.reader(lines))
-    if not rows:
-        raise DataFileError(str(path), "no header line (the file is empty)")
-    header = [name.strip() for name in rows[0]]
-    return header, rows[1:], comments
-
-
-def _columns(path: Path, header: Sequence[str], rows: Sequence[Sequence[str]],
-             names: Sequence[str]) -> dict[str, FloatArray]:
-    """The named columns as float arrays; a missing column, a short row, text or NaN is an error."""
-    index: dict[str, int] = {}
-    for name in names:
-        if name not in header:
-            raise DataFileError(str(path), f"missing column (the header has: {', '.join(header)})",
-                                column=name)
-        index[name] = list(header).index(name)
-    out: dict[str, FloatArray] = {name: np.empty(len(rows)) for name in names}
-    for r, row in enumerate(rows, start=1):
-        if len(row) != len(header):
-            raise DataFileError(str(path), f"has {len(row)} fields; the header has {len(header)}", row=r)
-        for name, i in index.items():
-            out[name][r - 1] = _number(path, row[i], name, r)
-    return out
-
-
-def _number(path: Path, cell: str, column: str, row: int) -> float:
-    text = cell.strip()
-    if not text or text.lower() in ("nan", "+nan", "-nan", "na", "n/a"):
-        raise DataFileError(str(path), f"missing or NaN value ({cell!r})", column=column, row=row)
-    try:
-        value = float(text)
-    except ValueError:
-        raise DataFileError(str(path), f"not a number: {cell!r}", column=column, row=row) from None
-    if not math.isfinite(value):
-        raise DataFileError(str(path), f"not a finite number: {cell!r}", column=column, row=row)
-    return value
-
-
 def _check_time(path: Path, time_s: FloatArray, column: str) -> None:
     if time_s.size < 2:
         raise DataFileError(str(path), f"has {time_s.size} data row(s); at least 2 are needed")
@@ -381,11 +326,11 @@ def load_winter_angles(data_dir: str | os.PathLike[str] | None = None) -> Winter
     """
     folder = _winter_dir(data_dir)
     path = folder / _WINTER_FILES["angles"]
-    header, rows, _ = _read_csv(path)
+    header, rows, _ = read_csv(path)
     names = ["frame", "time_s"]
     for joint, stem in _WINTER_STEMS.items():
         names += [f"{joint}_deg", f"{stem}_omega_rad_s", f"{stem}_alpha_rad_s2"]
-    cols = _columns(path, header, rows, names)
+    cols = numeric_columns(path, header, rows, names)
     if len(rows) < 2:
         raise DataFileError(str(path), f"has {len(rows)} data row(s); at least 2 are needed")
     bad = np.flatnonzero(cols["frame"] != np.arange(1, len(rows) + 1))
@@ -408,7 +353,7 @@ def load_winter_angles(data_dir: str | os.PathLike[str] | None = None) -> Winter
         array.setflags(write=False)
 
     events_path = folder / _WINTER_FILES["events"]
-    header, rows, _ = _read_csv(events_path)
+    header, rows, _ = read_csv(events_path)
     for name in ("event", "frame"):
         if name not in header:
             raise DataFileError(str(events_path), f"missing column (the header has: {', '.join(header)})",
@@ -420,7 +365,7 @@ def load_winter_angles(data_dir: str | os.PathLike[str] | None = None) -> Winter
                                 row=r)
         kind = row[header.index("event")].strip()
         if kind in found:  # TOL_est / HCL_est are estimates, not events
-            frame = _number(events_path, row[header.index("frame")], "frame", r)
+            frame = parse_number(events_path, row[header.index("frame")], "frame", r)
             if frame != int(frame) or not 1 <= frame <= frames[-1]:
                 raise DataFileError(str(events_path), f"frame {frame:g} is not one of the table's frames "
                                     f"1…{frames[-1]}", column="frame", row=r)
@@ -458,7 +403,7 @@ def load_joint_angle_csv(path: str | os.PathLike[str], *, check_units: bool = Tr
         Naming file, column and row: see the module docstring.
     """
     file = Path(path)
-    header, rows, comments = _read_csv(file)
+    header, rows, comments = read_csv(file)
     side = "right"
     for comment in comments:
         match = re.fullmatch(r"side\s*[:=]\s*(\S+)", comment, flags=re.IGNORECASE)
@@ -479,7 +424,7 @@ def load_joint_angle_csv(path: str | os.PathLike[str], *, check_units: bool = Tr
                                 f"expected {joint}_deg or {joint}_rad)", column=f"{joint}_deg")
         columns[joint] = present[0]
         degrees[joint] = present[0].endswith("_deg")
-    cols = _columns(file, header, rows, list(columns.values()))
+    cols = numeric_columns(file, header, rows, list(columns.values()))
     time_s = cols["time_s"]
     _check_time(file, time_s, "time_s")
     values = {}
@@ -587,7 +532,7 @@ def load_opensim_motion(path: str | os.PathLike[str], side: str = "right", *, kn
             raise DataFileError(str(file), f"has {len(row)} fields; there are {len(labels)} column labels",
                                 row=r)
         for key, i in index.items():
-            data[key][r - 1] = _number(file, row[i], labels[i], r)
+            data[key][r - 1] = parse_number(file, row[i], labels[i], r)
     _check_time(file, data["time"], labels[index["time"]])
     values = {}
     for joint in JOINT_NAMES:

@@ -43,7 +43,6 @@ are A.3's.
 
 from __future__ import annotations
 
-import csv
 import math
 import os
 import textwrap
@@ -65,6 +64,7 @@ from sagittal.reference.builtin import (
 from sagittal.reference.gait import WINTER_FRAME_INTERVAL_S, default_winter_dir, load_winter_angles
 from sagittal.reference.joint_mapping import lab_to_model_segment_angle
 from sagittal.reference.periodic import FourierSeries, Trajectory
+from sagittal.tables import numeric_columns, read_csv
 
 __all__ = [
     "FLAT_FOOT_OMEGA_RAD_S",
@@ -296,30 +296,8 @@ def fit_winter_segments(data_dir: str | os.PathLike[str] | None = None,
 
 def _read_a3(path: Path) -> dict[str, FloatArray]:
     """The columns of Table A.3 this fit needs, as floats (checked: present, finite)."""
-    try:
-        with path.open(newline="", encoding="utf-8") as handle:
-            rows = [row for row in csv.reader(handle) if row and not row[0].startswith("#")]
-    except OSError as exc:
-        raise DataFileError(str(path), f"cannot read ({exc.strerror or exc})") from exc
-    if not rows:
-        raise DataFileError(str(path), "empty file")
-    header, body = [c.strip() for c in rows[0]], rows[1:]
-    out = {}
-    for name in _A3_COLUMNS:
-        if name not in header:
-            raise DataFileError(str(path), "missing column", column=name)
-        i = header.index(name)
-        values = []
-        for r, row in enumerate(body, start=1):
-            try:
-                value = float(row[i])
-            except (IndexError, ValueError):
-                raise DataFileError(str(path), "not a number", column=name, row=r) from None
-            if not math.isfinite(value):
-                raise DataFileError(str(path), "missing or NaN value", column=name, row=r)
-            values.append(value)
-        out[name] = np.array(values)
-    return out
+    header, rows, _ = read_csv(path)
+    return numeric_columns(path, header, rows, _A3_COLUMNS, exact_width=False)
 
 
 def _string_literal(text: str, width: int = 90) -> str:
