@@ -66,6 +66,8 @@ from typing import Literal
 import numpy as np
 import numpy.typing as npt
 
+from scipy.optimize import brentq
+
 from sagittal.conventions import FloatArray, FullCoordinate
 from sagittal.errors import ContactError, ParameterError
 from sagittal.model.contact import FootContact, constraint_residual
@@ -186,11 +188,58 @@ def _unit(theta: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
     return np.array([s, -c]), np.array([c, s]), np.array([-s, c])
 
 
+@dataclass(frozen=True)
+class _Edge:
+    """A sole edge: the foot angle where the rolling contact reaches it and the edge's foot-frame
+    vector from the ankle (the point the foot pivots on beyond that angle)."""
+
+    theta: float
+    p: tuple[float, float]
+    H: float
+
+
+def _edges(sole: SoleGeometry) -> tuple[_Edge, _Edge]:
+    """(toe edge, heel edge) of a sole: contact_forward(θ) decreases with θ."""
+    out = []
+    for target, bracket in ((sole.foot.toe_m, (-1.5, 0.0)), (-sole.foot.heel_m, (0.0, 1.5))):
+        theta = float(brentq(lambda th: sole.contact_forward(th) - target, *bracket, xtol=1e-14))
+        h, dh, _ = sole.height(theta)
+        s, c = math.sin(theta), math.cos(theta)
+        # World contact − ankle = (−h′, −h) = R(θ) p  ⇒  p = R(θ)ᵀ (−h′, −h).
+        p = (c * -dh + s * -h, -s * -dh + c * -h)
+        out.append(_Edge(theta, p, sole.rolled(theta)))
+    return out[0], out[1]
+
+
+def _height(sole: SoleGeometry, edges: tuple[_Edge, _Edge] | None,
+            theta: float) -> tuple[float, float, float, float]:
+    """h, h′, h″, H at θ; past a sole edge (``edges`` given) the foot pivots on that edge:
+    ankle = edge point − R(θ) p, continuous in position and rate with the rolling at the edge."""
+    if edges is not None:
+        toe, heel = edges
+        edge = toe if theta < toe.theta else heel if theta > heel.theta else None
+        if edge is not None:
+            s, c = math.sin(theta), math.cos(theta)
+            se, ce = math.sin(edge.theta), math.cos(edge.theta)
+            px, py = edge.p
+            return (-(s * px + c * py), -(c * px - s * py), s * px + c * py,
+                    edge.H + (c * px - s * py) - (ce * px - se * py))
+    sole.check_range(theta)
+    h, dh, ddh = sole.height(theta)
+    return h, dh, ddh, sole.rolled(theta)
+
+
 def _base_from_foot(model: FullModel, side: Side, q: FloatArray, qd: FloatArray, qdd: FloatArray,
-                    x0: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Hip (x, y) position, velocity, acceleration, each (2, n), with ``side`` rolling at x₀ (n,)."""
+                    x0: FloatArray, pivot: bool = False) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Hip (x, y) position, velocity, acceleration, each (2, n), with ``side`` rolling at x₀ (n,).
+
+    ``pivot``: past the sole's toe (heel) the foot pivots on that edge instead of raising
+    :class:`ContactError` (used for the trailing foot of double support, which leaves its sole at
+    the toe in late pre-swing).
+    """
     leg = _leg(model, side)
     sole = SoleGeometry(leg.foot)
+    edges = _edges(sole) if pivot else None
     first = FullCoordinate.RIGHT_HIP if side == "right" else FullCoordinate.LEFT_HIP
     rows = slice(first, first + 3)
     # Absolute thigh, shank and foot angles: trunk plus the cumulative joint angles.
@@ -200,9 +249,7 @@ def _base_from_foot(model: FullModel, side: Side, q: FloatArray, qd: FloatArray,
     n = th.shape[1]
     h, dh, ddh, H = (np.empty(n) for _ in range(4))
     for i, theta in enumerate(th[2]):
-        sole.check_range(float(theta))
-        h[i], dh[i], ddh[i] = sole.height(float(theta))
-        H[i] = sole.rolled(float(theta))
+        h[i], dh[i], ddh[i], H[i] = _height(sole, edges, float(theta))
     w, wd, wdd = thd[2], thdd[2], thd[2] ** 2
     pos = np.array([x0 - H, h])
     vel = np.array([-h * w, dh * w])
@@ -213,6 +260,14 @@ def _base_from_foot(model: FullModel, side: Side, q: FloatArray, qd: FloatArray,
         vel = vel - length * du * thd[k]
         acc = acc - length * (du * thdd[k] + ddu * thd[k] ** 2)
     return pos, vel, acc
+
+
+def smoothstep5(tau: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Quintic smoothstep s = 10τ³ − 15τ⁴ + 6τ⁵ on [0, 1] and its τ-derivatives s′, s″
+    (s′ = s″ = 0 at both ends: a C² blend weight)."""
+    x = np.clip(tau, 0.0, 1.0)
+    return (x ** 3 * (10.0 - 15.0 * x + 6.0 * x * x), 30.0 * x * x * (1.0 - x) ** 2,
+            60.0 * x * (1.0 - x) * (1.0 - 2.0 * x))
 
 
 def _full_state(model: FullModel, gait: LegReference, t: FloatArray, trunk: TrunkMotion,
