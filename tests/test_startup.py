@@ -10,8 +10,8 @@ from pathlib import Path
 SRC = Path(__file__).resolve().parents[1] / "src" / "sagittal"
 
 #: Lower layers never import higher ones (docs/architecture.md).
-LAYERS = ["conventions", "errors", "files", "tables", "params", "model", "reference", "balance", "inverse", "audit",
-          "analysis", "cli"]
+LAYERS = ["conventions", "errors", "files", "tables", "params", "model", "reference", "balance",
+          "inverse", "audit", "analysis", "cli"]
 
 
 def test_models_work_without_importing_sympy() -> None:

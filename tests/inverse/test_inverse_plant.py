@@ -14,6 +14,7 @@ from sagittal.inverse.inverse_plant import (
 from sagittal.inverse.nominal_motion import DOUBLE_SUPPORT, nominal_motion
 from sagittal.model.contact import FootContact, constrained_forward_dynamics, constrained_inverse_dynamics
 from sagittal.reference.builtin import builtin_gait
+from tests.support import WINTER_DIR, WINTER_MISSING
 
 
 @pytest.fixture(scope="module")
@@ -98,3 +99,28 @@ def test_reduced_inverse_plant_signs(model, motion) -> None:
     # Measured: the stance ankle carries the largest torque of the reduced model.
     peak = np.abs(red.normalised_torques()).max(axis=1)
     assert peak.argmax() == 0
+
+
+@pytest.mark.skipif(not WINTER_DIR.is_dir(), reason=WINTER_MISSING)
+def test_plate_comparison_splits_and_single_support(model) -> None:
+    from sagittal.inverse.inverse_plant import compare_with_force_plate
+    from sagittal.reference.force_plate import load_winter_force_plate
+    from sagittal.reference.segment_reference import builtin_segment_reference
+
+    plate = load_winter_force_plate()
+    t = plate.time_s[plate.stance_mask()] - plate.stance_window()[0]
+    plant = full_inverse_plant(model, nominal_motion(model, builtin_segment_reference(), t))
+    out = {s: compare_with_force_plate(model, plant, plate, source=s)
+           for s in ("right_foot", "com", "transfer")}
+    single = out["com"].single_support
+    assert 10 < single.sum() < single.size
+    # Single support needs no split: the three sources agree there, frame by frame and in metrics.
+    for s in ("right_foot", "transfer"):
+        np.testing.assert_allclose(out[s].model_bw[:, single], out["com"].model_bw[:, single], atol=1e-9)
+        np.testing.assert_allclose(out[s].single_rms_bw, out["com"].single_rms_bw, atol=1e-12)
+    # The transfer split is the timing weight times the whole-body force, in [0, 1] of it.
+    share = plant.load_share[0]
+    np.testing.assert_allclose(out["transfer"].model_bw, share * out["com"].model_bw, atol=1e-12)
+    assert np.all(np.isfinite(out["transfer"].correlation))
+    with pytest.raises(sg.errors.ParameterError):
+        compare_with_force_plate(model, plant, plate, source="plate")  # type: ignore[arg-type]

@@ -14,7 +14,6 @@ from sagittal.inverse.nominal_motion import (
     nominal_motion,
     switch_jumps,
 )
-from sagittal.model.contact import FootContact
 from sagittal.reference.builtin import builtin_gait
 
 
@@ -28,22 +27,25 @@ def gait():  # type: ignore[no-untyped-def]
     return builtin_gait()
 
 
-def test_base_foot_rolls_exactly(model, gait) -> None:
+def test_base_foot_rolls_exactly_in_single_support(model, gait) -> None:
     t = np.linspace(-0.3, 2.5 * gait.period_s, 601)
     motion = nominal_motion(model, gait, t)
-    worst_single = worst = 0.0
+    single = 0
     for i in range(len(motion)):
-        base = [c for c in motion.contacts[i] if c.side == motion.base_side[i]]
-        assert len(base) == 1 and base[0].kind == "rolling"
-        r = float(np.abs(model.constraint_residual(motion.state(i)[0], base)).max())
-        worst = max(worst, r)
-        if motion.phase[i] != DOUBLE_SUPPORT:
-            worst_single = max(worst_single, r)
+        q, v, _ = motion.state(i)
+        if motion.phase[i] == DOUBLE_SUPPORT:
+            # Double support: the hip blends the heel-strike jump away, so neither foot rolls
+            # exactly; the contacts handed to inverse dynamics hold both feet where they are.
+            assert len(motion.contacts[i]) == 2
+            assert np.abs(model.constraint_residual(q, list(motion.contacts[i]))).max() <= 1e-12
+            continue
+        (base,) = motion.contacts[i]
+        assert base.side == motion.base_side[i] and base.kind == "rolling"
+        assert np.abs(model.constraint_residual(q, [base])).max() <= 1e-9
         # Velocity level too: the contact point is at rest.
-        v = model.constraint_jacobian(motion.state(i)[0], base) @ motion.state(i)[1]
-        assert np.abs(v).max() <= 1e-9
-    assert worst_single <= 1e-9
-    assert worst <= 1e-9
+        assert np.abs(model.constraint_jacobian(q, [base]) @ v).max() <= 1e-9
+        single += 1
+    assert single > 300
 
 
 def test_phases_follow_the_gait_events(model, gait) -> None:
@@ -81,20 +83,37 @@ def test_derivatives_match_finite_differences(model, gait) -> None:
     assert checked >= 50
 
 
-def test_continuity_and_jumps_at_base_switches(model, gait) -> None:
+def _event_times(gait) -> list[float]:  # type: ignore[no-untyped-def]
+    T = gait.period_s
+    return [0.0, gait.toe_off_s("left"), gait.heel_strike_s("left"), gait.toe_off_s("right"), T]
+
+
+@pytest.mark.parametrize("which", ["joints", "segments"])
+def test_base_is_c2_across_every_event(model, gait, which) -> None:
+    from sagittal.reference.segment_reference import builtin_segment_reference
+
+    ref = gait if which == "joints" else builtin_segment_reference()
+    eps = 1e-8
+    for t0 in _event_times(ref):
+        m = nominal_motion(model, ref, np.array([t0 - eps, t0 + eps]))
+        # One-sided values differ by O(eps · next derivative) only: no jump in q, q̇ or q̈.
+        assert np.abs(np.diff(m.q[:2])).max() <= 1e-6
+        assert np.abs(np.diff(m.qd[:2])).max() <= 1e-5
+        assert np.abs(np.diff(m.qdd[:2])).max() <= 1e-3
+
+
+def test_switch_jumps_are_blended_over_double_support(model, gait) -> None:
     T = gait.period_s
     jumps = switch_jumps(model, gait)
     assert [j.side for j in jumps] == ["left", "right"]
-    eps = 1e-9
     for j in jumps:
-        before, after = nominal_motion(model, gait, np.array([j.time_s - eps, j.time_s + eps])).q[:2].T
-        # x continuous by construction; y jumps by the striking foot's height error (level ground).
-        assert abs(after[0] - before[0]) <= 1e-6
-        np.testing.assert_allclose(after - before, j.position_m, atol=1e-6)
-        assert abs(j.position_m[1]) <= 5e-3
-    # Measured (reported in the issue): |Δv| of the hip at each heel strike, m/s.
-    speed_jump = [float(np.linalg.norm(j.velocity_m_s)) for j in jumps]
-    assert all(0.0 < s < 1.0 for s in speed_jump)
+        # The two chains' difference at the strike (x continuous by the choice of x0, y the
+        # striking foot's height error) is what the double-support blend takes away.
+        assert abs(j.position_m[0]) <= 1e-9 and abs(j.position_m[1]) <= 5e-3
+        assert 0.0 < float(np.linalg.norm(j.velocity_m_s)) < 1.0
+        m = nominal_motion(model, gait, np.array([j.time_s + 1e-12]))
+        # Just after the strike the base foot is off by exactly minus the jump.
+        np.testing.assert_allclose(m.leading_violation[:, 0], -j.position_m, atol=1e-9)
     # The motion repeats every period, translated by one stride.
     t = np.linspace(0.0, T, 13, endpoint=False)
     a, b = nominal_motion(model, gait, t), nominal_motion(model, gait, t + T)
@@ -103,21 +122,20 @@ def test_continuity_and_jumps_at_base_switches(model, gait) -> None:
     np.testing.assert_allclose(b.qd, a.qd, atol=1e-12)
 
 
-def test_trailing_foot_violation_is_measured(model, gait) -> None:
+def test_double_support_violations_are_measured(model, gait) -> None:
     t = np.linspace(0.0, gait.period_s, 400, endpoint=False)
     m = nominal_motion(model, gait, t)
     ds = np.array([p == DOUBLE_SUPPORT for p in m.phase])
-    assert np.all(np.isnan(m.trailing_violation[:, ~ds]))
-    measured = np.isfinite(m.trailing_violation[0]) & ds
-    assert measured.any() and not measured[ds].all()  # the trailing contact leaves the sole
-    # Where it rolls, the trailing foot's rolling contact is not satisfied: measured, bounded.
-    worst = np.nanmax(np.abs(m.trailing_violation), axis=1)
-    assert 1e-4 < worst.max() < 0.05
-    # The trailing contact handed to inverse dynamics holds the foot where it is.
-    for i in np.flatnonzero(ds)[::10]:
-        trailing = [c for c in m.contacts[i] if c.side != m.base_side[i]]
-        assert isinstance(trailing[0], FootContact)
-        assert np.abs(model.constraint_residual(m.state(i)[0], trailing)).max() <= 1e-12
+    for v in (m.trailing_violation, m.leading_violation, m.trailing_slip_m_s):
+        assert np.all(np.isnan(v[:, ~ds])) and np.all(np.isfinite(v[:, ds]))
+    # Measured (joint-angle reference): trailing foot up to 0.12 m (x) / 0.064 m (y) from its
+    # rolling-then-toe-pivot reference, leading foot up to 0.010 / 0.011 m.
+    assert 1e-4 < np.abs(m.trailing_violation).max(initial=0.0, where=ds) < 0.15
+    assert np.abs(m.leading_violation).max(initial=0.0, where=ds) < 0.02
+    # Load transfer: the feet's shares sum to 1, in [0, 1], one foot only in single support.
+    np.testing.assert_allclose(m.load_share.sum(axis=0), 1.0, atol=1e-12)
+    assert np.all((m.load_share >= 0.0) & (m.load_share <= 1.0))
+    assert np.all(np.isin(m.load_share[:, ~ds], (0.0, 1.0)))
 
 
 def test_trunk_and_arms_are_held(model, gait) -> None:
@@ -140,12 +158,13 @@ def test_segment_reference_base_rolls_and_advances(model, segments) -> None:
     t = np.linspace(0.0, segments.period_s, 240, endpoint=False)
     m = nominal_motion(model, segments, t)
     for i in range(0, len(m), 5):
-        base = [c for c in m.contacts[i] if c.side == m.base_side[i]]
-        assert np.abs(model.constraint_residual(m.state(i)[0], base)).max() <= 1e-9
+        if m.phase[i] != DOUBLE_SUPPORT:
+            assert np.abs(model.constraint_residual(m.state(i)[0], list(m.contacts[i]))).max() <= 1e-9
     # Measured (Winter subject): stride 1.29 m (joint-angle reference: 0.80 m; Winter 1.414 m),
-    # hip vx 1.04 … 1.76 m/s (joint-angle reference: −0.08 … 2.19 m/s).
+    # hip vx 1.04 … 1.80 m/s with the double-support blend (1.76 with the former switch at heel
+    # strike; joint-angle reference: −0.08 … 2.19 m/s).
     assert 1.25 < m.stride_m < 1.35
-    assert 1.0 < m.qd[0].min() and m.qd[0].max() < 1.8
+    assert 1.0 < m.qd[0].min() and m.qd[0].max() < 1.85
     jumps = switch_jumps(model, segments)
     assert all(abs(j.position_m[0]) <= 1e-9 and abs(j.position_m[1]) < 0.015 for j in jumps)
 

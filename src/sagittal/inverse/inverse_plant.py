@@ -96,6 +96,9 @@ class InversePlant:
         m g of the model.
     leg_length_m : float
         LL, thigh + shank + ankle height [m].
+    load_share : ndarray, shape (2, n), optional
+        The motion's timing-based load-transfer weights of the [right, left] foot
+        (:attr:`~sagittal.inverse.nominal_motion.NominalMotion.load_share`).
     """
 
     time_s: FloatArray
@@ -111,6 +114,7 @@ class InversePlant:
     foot_model: str
     body_weight_N: float
     leg_length_m: float
+    load_share: FloatArray | None = None
 
     def normalised_torques(self) -> FloatArray:
         """τ / (BW · LL), shape (10, n) (Fig. 15's normalisation)."""
@@ -172,7 +176,8 @@ def full_inverse_plant(model: FullModel, motion: NominalMotion, foot_model: Foot
         messages.append(out.message)
     return InversePlant(motion.time_s, 100.0 * motion.cycle_fraction, tuple(motion.phase), tau, feet,
                         cop, com, residual, admissible, tuple(messages), foot_model,
-                        model.total_mass_kg * model.gravity_m_s2, leg_length_m(model))
+                        model.total_mass_kg * model.gravity_m_s2, leg_length_m(model),
+                        np.array(motion.load_share, dtype=float))
 
 
 # --- the reduced model -----------------------------------------------------------------------------
@@ -271,12 +276,15 @@ class GroundForceComparison:
     model_bw, plate_bw : ndarray, shape (2, m)
         Horizontal and vertical force on the right foot, in body weights (model: its own BW).
     correlation : ndarray, shape (2,)
-        Pearson correlation (horizontal, vertical).
+        Pearson correlation (horizontal, vertical) over the whole right stance.
     rms_bw : ndarray, shape (2,)
-        RMS difference (horizontal, vertical) [BW].
+        RMS difference (horizontal, vertical) [BW] over the whole right stance.
     source : str
-        ``"right_foot"`` (the inverse dynamics' per-foot split) or ``"com"`` (m (a_com − g), all
-        of it on the right foot).
+        How the model's right-foot force is taken (:func:`compare_with_force_plate`).
+    single_support : ndarray of bool, shape (m,)
+        The frames in the model's right single support.
+    single_correlation, single_rms_bw : ndarray, shape (2,)
+        The same metrics over the single-support frames alone (no split needed there).
     """
 
     time_s: FloatArray
@@ -285,25 +293,60 @@ class GroundForceComparison:
     correlation: FloatArray
     rms_bw: FloatArray
     source: str
+    single_support: npt.NDArray[np.bool_]
+    single_correlation: FloatArray
+    single_rms_bw: FloatArray
+
+
+def _metrics(model_bw: FloatArray, plate_bw: FloatArray) -> tuple[FloatArray, FloatArray]:
+    corr = np.array([np.corrcoef(model_bw[k], plate_bw[k])[0, 1] for k in range(2)])
+    return corr, np.sqrt(np.mean((model_bw - plate_bw) ** 2, axis=1))
 
 
 def compare_with_force_plate(model: FullModel, plant_of_times: InversePlant, plate: ForcePlate,
-                             source: Literal["right_foot", "com"] = "right_foot"
+                             source: Literal["right_foot", "com", "transfer"] = "right_foot"
                              ) -> GroundForceComparison:
     """Correlation and RMS of the model's right-foot force against Winter's plate (Fig. 18).
 
     ``plant_of_times`` must be the inverse plant evaluated at the plate's stance frames, shifted to
     the model's clock: ``plate.time_s[plate.stance_mask()] − plate.stance_window()[0]``.
+
+    The plate is under the right foot only; in double support the model's total ground force
+    m (a_com − g) is shared between the feet, and ``source`` says how the right foot's part is
+    taken:
+
+    * ``"right_foot"`` — the inverse dynamics' per-foot force (the least-torque admissible split
+      of two wrench feet; a property of the optimiser, not of a human);
+    * ``"com"`` — all of m (a_com − g) on the right foot (an upper bound in double support);
+    * ``"transfer"`` — the timing-based load transfer: the right share
+      :attr:`InversePlant.load_share` (the quintic smoothstep of the double-support phase, 0 → 1
+      in loading response and 1 → 0 in pre-swing, from the gait's heel strikes and toe offs only,
+      never from the plate) times m (a_com − g).
+
+    In single support the three agree (one foot carries everything); the single-support metrics
+    (:attr:`GroundForceComparison.single_correlation`) need no split at all.
     """
+    if source not in ("right_foot", "com", "transfer"):
+        raise ParameterError("source", source, "'right_foot', 'com' or 'transfer'")
     mask = plate.stance_mask()
     t = plate.time_s[mask] - plate.stance_window()[0]
     if plant_of_times.time_s.shape != t.shape or not np.allclose(plant_of_times.time_s, t):
         raise ParameterError("plant_of_times", "<InversePlant>",
                              "the inverse plant at the plate's right-stance frames")
-    force = plant_of_times.foot_force_N[0] if source == "right_foot" else plant_of_times.com_force_N
+    if source == "right_foot":
+        force = plant_of_times.foot_force_N[0]
+    elif source == "com":
+        force = plant_of_times.com_force_N
+    else:
+        if plant_of_times.load_share is None:
+            raise ParameterError("plant_of_times", "<InversePlant>", "an inverse plant with load_share")
+        force = plant_of_times.load_share[0] * plant_of_times.com_force_N
     model_bw = force / plant_of_times.body_weight_N
     plate_bw = np.array([plate.horizontal_bw[mask], plate.vertical_bw[mask]])
-    corr = np.array([np.corrcoef(model_bw[k], plate_bw[k])[0, 1] for k in range(2)])
-    rms = np.sqrt(np.mean((model_bw - plate_bw) ** 2, axis=1))
-    return GroundForceComparison(t, model_bw, plate_bw, corr, rms, source)
-
+    corr, rms = _metrics(model_bw, plate_bw)
+    single = np.array([p == "right_support" for p in plant_of_times.phase])
+    if single.sum() >= 3:
+        s_corr, s_rms = _metrics(model_bw[:, single], plate_bw[:, single])
+    else:
+        s_corr = s_rms = np.full(2, np.nan)
+    return GroundForceComparison(t, model_bw, plate_bw, corr, rms, source, single, s_corr, s_rms)

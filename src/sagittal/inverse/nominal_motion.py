@@ -41,16 +41,37 @@ to about −66° at toe off, while a rolling contact leaves the sole of the Fig.
 which a rolling contact cannot describe. The leading foot stays within its sole's range
 (+16° at heel strike, −15° at the other's heel strike).
 
-Consequences, measured by the tests and reported by :class:`NominalMotion`:
+The double-support blend (C² base)
+----------------------------------
+At each heel strike the single-foot solutions disagree: the new foot's rolling reference x₀ is
+chosen so that the hip's x agrees, but the ground is level (height 0 for every step), so the
+hips' y differ by the new foot's height error at strike, and their q̇, q̈ differ too (the swing
+foot does not land at rest in the model). :func:`switch_jumps` measures these differences
+(trailing minus leading chain at the strike, trailing through its toe pivot, below). Segment
+reference, Winter subject: Δy 10.9 mm, Δv (−0.21, +0.42) m/s, Δa (+13.2, −7.3) m/s².
 
-* In double support the base foot satisfies its contact exactly; the trailing foot does not
-  (human angles with model lengths): :attr:`NominalMotion.trailing_violation` is its rolling
-  constraint residual against where it rolled in its own single support [m], NaN where its
-  contact point has left the sole.
-* At each heel strike the base switches. The new foot's rolling reference x₀ is chosen so that
-  the hip's x is continuous; the ground stays level (height 0 for every step), so the hip's y
-  jumps by the new foot's height error at strike, and q̇, q̈ of the base jump (the swing foot
-  does not land at rest in the model). :func:`switch_jumps` measures them.
+The base does not jump: over the double support the strike opens, of duration D, the hip is
+the leading foot's solution plus the quintic c(t) that starts at the jump (c, ċ, c̈ = trailing −
+leading at the strike, τ = 0) and reaches 0 with zero rate and acceleration at the trailing
+foot's toe off (τ = 1, τ = (t − t_strike)/D): the quintic Hermite basis, exact q̇, q̈. So q, q̇, q̈
+of the base are continuous at every heel strike and toe off (C²), and single support, from
+τ = 1 on, is the leading foot's exact rolling solution.
+
+Why not a weighted blend of the two feet's full solutions: the trailing foot's chain (rolling,
+then pivoting on its toe edge once its contact point leaves the sole at ≈ −30°) drifts from the
+leading foot's by up to 64 mm in y by its toe off (segment reference), and s̈·(difference) of a
+quintic weight made the vertical hip acceleration swing by ±20 m/s² in double support (measured:
+plate vertical correlation 0.29 instead of 0.70). The fade uses the trailing foot only at the
+strike, where the two chains are closest.
+
+The price, measured and reported by :class:`NominalMotion`: in double support neither foot
+satisfies its rolling reference. :attr:`NominalMotion.leading_violation` is the leading foot's
+offset (= c, minus the jump at the strike, 0 at the toe off; segment reference ≤ 17 mm in y,
+2.2 mm in x); :attr:`NominalMotion.trailing_violation` the trailing foot's against its
+rolling-then-toe-pivot reference (segment reference ≤ 64 mm y, 14 mm x; joint-angle reference
+≤ 120 mm x). :attr:`NominalMotion.load_share` is the timing-based load transfer between the
+feet, s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ on the leading foot and 1 − s on the trailing, used for a fair
+single-plate comparison (:func:`~sagittal.inverse.inverse_plant.compare_with_force_plate`).
 
 Each cycle the motion repeats, translated by the model's stride (:attr:`NominalMotion.stride_m`,
 not Winter's 1.414 m: model lengths).
@@ -65,12 +86,11 @@ from typing import Literal
 
 import numpy as np
 import numpy.typing as npt
-
 from scipy.optimize import brentq
 
 from sagittal.conventions import FloatArray, FullCoordinate
 from sagittal.errors import ContactError, ParameterError
-from sagittal.model.contact import FootContact, constraint_residual
+from sagittal.model.contact import FootContact
 from sagittal.model.planar import FullModel
 from sagittal.model.soles import SoleGeometry
 from sagittal.params.body import Leg
@@ -119,18 +139,25 @@ class NominalMotion:
     base_side : tuple of str, length n
         The foot whose rolling contact defines the base.
     contacts : tuple of tuple of FootContact, length n
-        The stance feet, right first. The base foot's is its rolling reference of this step
-        (satisfied exactly). The trailing foot's, in double support, holds it where it is at
-        that time (``FootContact.at``): rolling while its contact point is on the sole, else
-        flat; it serves inverse dynamics (Jacobian and admissibility), not the kinematics.
+        The stance feet, right first. In single support the base foot's rolling reference of
+        this step (satisfied exactly). In double support both feet are held where they are at
+        that time (``FootContact.at``: rolling while the contact point is on the sole, else
+        flat); they serve inverse dynamics (Jacobian and admissibility), not the kinematics.
     trailing_violation : ndarray, shape (2, n)
-        Rolling constraint residual (x, y) [m] of the trailing foot against its own reference
-        of its previous step; NaN in single support and where its contact has left the sole.
+        Offset (x, y) [m] of the trailing foot from its own reference of its previous step
+        (rolling, then pivoting on its toe edge past the sole); NaN in single support.
     trailing_slip_m_s : ndarray, shape (2, n)
-        Velocity of the trailing foot's contact material point (x, y) [m/s]; NaN likewise.
+        The same offset's rate (x, y) [m/s]; NaN in single support.
     stride_m : float
         Base translation per cycle [m].
     period_s : float
+    leading_violation : ndarray, shape (2, n)
+        Offset (x, y) [m] of the leading (base) foot from its rolling reference of this step:
+        the fading quintic (module docstring); NaN in single support, where it is 0.
+    load_share : ndarray, shape (2, n)
+        Timing-based load transfer of the [right, left] foot: 1 / 0 in single support, the
+        quintic smoothstep of the double-support phase on the leading foot (1 − it on the
+        trailing) in double support; the columns sum to 1.
     """
 
     time_s: FloatArray
@@ -145,6 +172,8 @@ class NominalMotion:
     trailing_slip_m_s: FloatArray
     stride_m: float
     period_s: float
+    leading_violation: FloatArray
+    load_share: FloatArray
 
     def __len__(self) -> int:
         return int(self.time_s.size)
@@ -202,7 +231,7 @@ def _edges(sole: SoleGeometry) -> tuple[_Edge, _Edge]:
     """(toe edge, heel edge) of a sole: contact_forward(θ) decreases with θ."""
     out = []
     for target, bracket in ((sole.foot.toe_m, (-1.5, 0.0)), (-sole.foot.heel_m, (0.0, 1.5))):
-        theta = float(brentq(lambda th: sole.contact_forward(th) - target, *bracket, xtol=1e-14))
+        theta = float(brentq(lambda th, x=target: sole.contact_forward(th) - x, *bracket, xtol=1e-14))
         h, dh, _ = sole.height(theta)
         s, c = math.sin(theta), math.cos(theta)
         # World contact − ankle = (−h′, −h) = R(θ) p  ⇒  p = R(θ)ᵀ (−h′, −h).
@@ -320,9 +349,52 @@ class _Plan:
         trailing = np.where(right, x_left - self.stride, x_right)
         return right, base, trailing
 
+    def blend(self, t: FloatArray, leading_right: npt.NDArray[np.bool_]
+              ) -> tuple[FloatArray, FloatArray]:
+        """(τ, duration) of the double support the leading foot (the base) opened: τ = 0 at its
+        heel strike, 1 at the trailing foot's toe off; τ > 1 in single support."""
+        lead = np.where(leading_right, self.hs["right"], self.hs["left"])
+        trail_to = np.where(leading_right, self.to["left"], self.to["right"])
+        duration = np.mod(trail_to - lead, self.T)
+        return np.mod(t - lead, self.T) / duration, duration
+
     def in_stance(self, side: Side, t: FloatArray) -> npt.NDArray[np.bool_]:
         since = np.mod(t - self.hs[side], self.T)
         return np.asarray(since < np.mod(self.to[side] - self.hs[side], self.T))
+
+
+def _strike_jump(model: FullModel, gait: LegReference, plan: _Plan, side: Side, trunk: TrunkMotion,
+                 arms: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Trailing (old base) minus leading (new base, ``side``) chain at ``side``'s heel strike:
+    position, velocity, acceleration of the hip, each (2,)."""
+    t = np.array([plan.hs[side]])
+    _, x0, x0_trailing = plan.base(t + 1e-12 * plan.T)
+    q, qd, qdd = _full_state(model, gait, t, trunk, arms)
+    new = _base_from_foot(model, side, q, qd, qdd, x0)
+    old = _base_from_foot(model, _OTHER[side], q, qd, qdd, x0_trailing, pivot=True)
+    return old[0][:, 0] - new[0][:, 0], old[1][:, 0] - new[1][:, 0], old[2][:, 0] - new[2][:, 0]
+
+
+def _fade(jump: tuple[FloatArray, FloatArray, FloatArray], tau: FloatArray,
+          duration: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The quintic c(t) on τ ∈ [0, 1] (t = τ·D after the strike) with c, ċ, c̈ = the jump at
+    τ = 0 and 0 at τ = 1: c, ċ, c̈, each (2, n). Beyond τ = 1 it is 0."""
+    x = np.clip(tau, 0.0, 1.0)
+    D = duration
+    basis = (
+        (1 - 10 * x**3 + 15 * x**4 - 6 * x**5, -30 * x**2 + 60 * x**3 - 30 * x**4,
+         -60 * x + 180 * x**2 - 120 * x**3),
+        (x - 6 * x**3 + 8 * x**4 - 3 * x**5, 1 - 18 * x**2 + 32 * x**3 - 15 * x**4,
+         -36 * x + 96 * x**2 - 60 * x**3),
+        (0.5 * (x**2 - 3 * x**3 + 3 * x**4 - x**5), 0.5 * (2 * x - 9 * x**2 + 12 * x**3 - 5 * x**4),
+         0.5 * (2 - 18 * x + 36 * x**2 - 20 * x**3)),
+    )
+    scale = (np.ones_like(D), D, D**2)
+    out = []
+    for k in range(3):  # derivative order
+        total = sum(jump[j][:, None] * (scale[j] * basis[j][k])[None, :] for j in range(3))
+        out.append(np.asarray(total) / D**k)
+    return out[0], out[1], out[2]
 
 
 def nominal_motion(model: FullModel, gait: LegReference, t: npt.ArrayLike, trunk_rad: TrunkMotion = 0.0,
@@ -366,48 +438,65 @@ def nominal_motion(model: FullModel, gait: LegReference, t: npt.ArrayLike, trunk
     plan = _Plan(model, gait, trunk_rad, arms)
     q, qd, qdd = _full_state(model, gait, times, trunk_rad, arms)
     right_base, x0, x0_trailing = plan.base(times)
+    stance = {s: plan.in_stance(s, times) for s in ("right", "left")}
+    ds = stance["right"] & stance["left"]
+    tau, duration = plan.blend(times, right_base)
+    w = smoothstep5(np.where(ds, tau, 1.0))[0]
+    n = times.size
+    leading, trailing = np.full((2, n), np.nan), np.full((2, n), np.nan)
+    slip = np.full((2, n), np.nan)
     halves: tuple[tuple[Side, npt.NDArray[np.bool_]], ...] = (("right", right_base), ("left", ~right_base))
     for side, mask in halves:
         if np.any(mask):
             pos, vel, acc = _base_from_foot(model, side, q[:, mask], qd[:, mask], qdd[:, mask],
                                             x0[mask])
             q[:2, mask], qd[:2, mask], qdd[:2, mask] = pos, vel, acc
-    n = times.size
-    violation, slip = np.full((2, n), np.nan), np.full((2, n), np.nan)
+        both = mask & ds
+        if np.any(both):
+            # Double support opened by ``side``: the leading foot's solution plus the quintic that
+            # takes the heel-strike jump (trailing − leading: position, rate, acceleration) to 0.
+            jump = _strike_jump(model, gait, plan, side, trunk_rad, arms)
+            c = _fade(jump, tau[both], duration[both])
+            lead = (q[:2, both] + c[0], qd[:2, both] + c[1], qdd[:2, both] + c[2])
+            trail = _base_from_foot(model, _OTHER[side], q[:, both], qd[:, both], qdd[:, both],
+                                    x0_trailing[both], pivot=True)
+            leading[:, both] = c[0]
+            trailing[:, both] = lead[0] - trail[0]
+            slip[:, both] = lead[1] - trail[1]
+            q[:2, both], qd[:2, both], qdd[:2, both] = lead
+    share = np.array([np.where(ds, np.where(right_base, w, 1.0 - w), stance["right"]),
+                      np.where(ds, np.where(right_base, 1.0 - w, w), stance["left"])], dtype=float)
     phases: list[Phase] = []
     bases: list[Side] = []
     contacts: list[tuple[FootContact, ...]] = []
-    stance = {s: plan.in_stance(s, times) for s in ("right", "left")}
     for i in range(n):
         base: Side = "right" if right_base[i] else "left"
-        trail = _OTHER[base]
-        qi = np.ascontiguousarray(q[:, i])
-        own = FootContact(base, "rolling", (float(x0[i]), 0.0))
         bases.append(base)
-        if not stance[trail][i]:
+        if not ds[i]:
             phases.append(RIGHT_SUPPORT if base == "right" else LEFT_SUPPORT)
-            contacts.append((own,))
+            contacts.append((FootContact(base, "rolling", (float(x0[i]), 0.0)),))
             continue
         phases.append(DOUBLE_SUPPORT)
-        previous = FootContact(trail, "rolling", (float(x0_trailing[i]), 0.0))
-        try:
-            violation[:, i] = constraint_residual(model, qi, [previous])
-            slip[:, i] = model.constraint_jacobian(qi, [previous]) @ qd[:, i]
-            other = FootContact.at(model, qi, trail, "rolling")
-        except ContactError:
-            other = FootContact.at(model, qi, trail, "flat")
-        contacts.append((own, other) if base == "right" else (other, own))
+        qi = np.ascontiguousarray(q[:, i])
+        feet = []
+        for side in ("right", "left"):
+            try:
+                feet.append(FootContact.at(model, qi, side, "rolling"))
+            except ContactError:
+                feet.append(FootContact.at(model, qi, side, "flat"))
+        contacts.append(tuple(feet))
     fraction = np.mod(times - plan.hs["right"], plan.T) / plan.T
     return NominalMotion(times, fraction, q, qd, qdd, tuple(phases), tuple(bases), tuple(contacts),
-                         violation, slip, plan.stride, plan.T)
+                         trailing, slip, plan.stride, plan.T, leading, share)
 
 
 def switch_jumps(model: FullModel, gait: LegReference, trunk_rad: TrunkMotion = 0.0,
                  arm_rad: npt.ArrayLike = (0.0, 0.0, 0.0, 0.0)) -> tuple[SwitchJump, ...]:
-    """The base's jumps at the two base switches of one cycle (right, then left heel strike).
+    """The two feet's base solutions' differences at the two heel strikes of one cycle (left,
+    then right): the jumps the double-support blend takes away (module docstring).
 
     Each is the new foot's chain minus the old foot's chain at the heel strike, both evaluated
-    exactly at that instant (no finite differences).
+    exactly at that instant (no finite differences). The nominal motion itself is C² there.
     """
     arms = np.asarray(arm_rad, dtype=float)
     plan = _Plan(model, gait, trunk_rad, arms)
