@@ -236,9 +236,12 @@ def _cmd_torques(args: argparse.Namespace) -> int:
 
         stance_t = plate.time_s[plate.stance_mask()] - plate.stance_window()[0]
         at_plate = full_inverse_plant(model, nominal_motion(model, motion_gait(), stance_t))
-        for source in ("right_foot", "com"):
+        for source in ("right_foot", "com", "transfer"):
             c = compare_with_force_plate(model, at_plate, plate, source=source)
-            summary[f"grf_vs_plate_{source}"] = {"correlation": list(c.correlation), "rms_bw": list(c.rms_bw)}
+            summary[f"grf_vs_plate_{source}"] = {
+                "correlation_horizontal_vertical": list(c.correlation), "rms_bw": list(c.rms_bw),
+                "single_support_correlation": list(c.single_correlation),
+                "single_support_rms_bw": list(c.single_rms_bw)}
     with atomic_directory(args.output) as out:
         plot_nominal_torques(plant).savefig(out / "fig15_nominal_torques.png", dpi=120)
         plot_ground_force(plant, plate).savefig(out / "fig18_ground_force.png", dpi=120)
