@@ -242,6 +242,14 @@ def _cmd_torques(args: argparse.Namespace) -> int:
                 "correlation_horizontal_vertical": list(c.correlation), "rms_bw": list(c.rms_bw),
                 "single_support_correlation": list(c.single_correlation),
                 "single_support_rms_bw": list(c.single_rms_bw)}
+        from sagittal.inverse.human import winter_joint_moments
+        from sagittal.inverse.human_comparison import compare_with_human
+        from sagittal.reference.gait import WINTER_FRAME_INTERVAL_S as frame_s
+
+        at_frames = full_inverse_plant(model, nominal_motion(model, motion_gait(), np.arange(69) * frame_s))
+        human = compare_with_human(at_frames, winter_joint_moments(data_dir), 28, frame_s,  # HCR frame 28
+                                   model.total_mass_kg)
+        summary["vs_human_bottom_up_single_support"] = human.as_dict()
     with atomic_directory(args.output) as out:
         plot_nominal_torques(plant).savefig(out / "fig15_nominal_torques.png", dpi=120)
         plot_ground_force(plant, plate).savefig(out / "fig18_ground_force.png", dpi=120)
