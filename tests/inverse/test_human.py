@@ -525,6 +525,8 @@ def test_winter_peaks_have_the_normal_gait_shape(winter: HumanJointMoments) -> N
     13.0 %, flexor −0.60 at 0 % (late-swing deceleration carried into heel contact); hip extensor
     +0.97 at 0 %, flexor −0.66 at 49.3 %."""
     p = _peaks(winter)
+    print("\nbottom-up peaks, stride frames 28-96: " + "; ".join(
+        f"{k} {v.value_Nm_per_kg:+.3f} N·m/kg at {v.gait_cycle_pct:.1f} %" for k, v in p.items()))
     ankle = p["ankle_plantarflexor"]
     assert 1.2 < ankle.value_Nm_per_kg < 1.8 and 40.0 <= ankle.gait_cycle_pct <= 55.0
     assert -0.4 < p["ankle_dorsiflexor"].value_Nm_per_kg < 0.0 and p["ankle_dorsiflexor"].gait_cycle_pct < 15
