@@ -364,8 +364,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
         status: int = args.run(args)
-    except (SagittalError, OSError) as err:
+    except SagittalError as err:
         print(f"sagittal {args.command}: error: {err}", file=sys.stderr)
+        return 2
+    except OSError as err:  # a file or folder that cannot be read or written
+        where = f"{err.filename}: " if err.filename else ""
+        print(f"sagittal {args.command}: error: {where}{err.strerror or err}", file=sys.stderr)
         return 2
     return status
 
