@@ -1,7 +1,8 @@
 """Regenerate the segment-angle reference's coefficients from Winter's (2009) Table A.3.
 
-Fits the right thigh, shank and foot line angles of the stride HCR frame 28 → HCR frame 97 with
-``sagittal.reference.builtin.BUILTIN_HARMONICS`` harmonics and writes
+Fits the right thigh, shank and foot line angles and the ½HAT and whole-body centre-of-mass paths
+of the stride
+HCR frame 28 → HCR frame 97 with ``sagittal.reference.builtin.BUILTIN_HARMONICS`` harmonics and writes
 ``src/sagittal/reference/_winter_segment_fourier.py``; ``tests/reference/test_segment_reference.py``
 checks that the committed module equals a fresh fit.
 
@@ -34,6 +35,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--check", action="store_true", help="compare with the committed module only")
     args = parser.parse_args(argv)
     series, toe_off, offset = segment_reference.fit_winter_segments(args.data_dir)
+    hat, speed = segment_reference.fit_winter_hat_com(args.data_dir)
+    body, _ = segment_reference.fit_winter_body_com(args.data_dir)
     if args.check:
         from sagittal.reference import _winter_segment_fourier as g
 
@@ -41,9 +44,16 @@ def main(argv: list[str] | None = None) -> int:
         fresh = np.vstack([series.offset[None], series.cosine, series.sine])
         worst = float(np.max(np.abs(committed - fresh))) if committed.shape == fresh.shape else float("inf")
         worst = max(worst, abs(g.FOOT_OFFSET_RAD - offset))
-        print(f"largest coefficient difference: {worst:.3g} rad")
+        committed_hat = np.vstack([np.asarray(g.HAT_COM_OFFSET)[None], g.HAT_COM_COSINE, g.HAT_COM_SINE,
+                                   np.asarray(g.BODY_COM_OFFSET)[None], g.BODY_COM_COSINE, g.BODY_COM_SINE])
+        fresh_hat = np.vstack([hat.offset[None], hat.cosine, hat.sine, body.offset[None], body.cosine,
+                               body.sine])
+        worst = max(worst, float(np.max(np.abs(committed_hat - fresh_hat)))
+                    if committed_hat.shape == fresh_hat.shape else float("inf"),
+                    abs(g.HAT_COM_SPEED_M_S - speed))
+        print(f"largest coefficient difference: {worst:.3g} (rad, m)")
         return 0 if worst <= 1e-12 else 1
-    text = segment_reference.generate_segment_module(series, toe_off, offset)
+    text = segment_reference.generate_segment_module(series, toe_off, offset, hat, speed, body)
     temporary = TARGET.with_suffix(".py.tmp")
     temporary.write_text(text, encoding="utf-8")
     temporary.replace(TARGET)

@@ -124,3 +124,19 @@ def test_plate_comparison_splits_and_single_support(model) -> None:
     assert np.all(np.isfinite(out["transfer"].correlation))
     with pytest.raises(sg.errors.ParameterError):
         compare_with_force_plate(model, plant, plate, source="plate")  # type: ignore[arg-type]
+
+
+@pytest.mark.skipif(not WINTER_DIR.is_dir(), reason=WINTER_MISSING)
+def test_winter_body_com_base_matches_the_plate_in_single_support(model) -> None:
+    from sagittal.inverse.inverse_plant import compare_with_force_plate
+    from sagittal.reference.force_plate import load_winter_force_plate
+    from sagittal.reference.segment_reference import builtin_segment_reference
+
+    plate = load_winter_force_plate()
+    t = plate.time_s[plate.stance_mask()] - plate.stance_window()[0]
+    motion = nominal_motion(model, builtin_segment_reference(), t, base="winter_body_com")
+    plant = full_inverse_plant(model, motion)
+    c = compare_with_force_plate(model, plant, plate, source="com")
+    # Measured (Winter subject): single-support vertical correlation 0.963 (rolling-foot base
+    # 0.53), RMS 0.085 BW; horizontal 0.92, 0.056 BW.
+    assert c.single_correlation[1] >= 0.95

@@ -179,3 +179,40 @@ def test_segment_reference_legs_ignore_the_trunk(model, segments) -> None:
     np.testing.assert_allclose((S @ leaning.q)[legs], (S @ upright.q)[legs], atol=1e-12)
     np.testing.assert_allclose((S @ leaning.qdd)[legs], (S @ upright.qdd)[legs], atol=1e-12)
     np.testing.assert_allclose(leaning.q[:2], upright.q[:2], atol=1e-12)
+
+
+@pytest.mark.parametrize("base", ["winter_hat_com", "winter_body_com"])
+def test_com_path_bases_follow_winter(model, segments, base) -> None:
+    t = np.linspace(0.0, 2 * segments.period_s, 160, endpoint=False)
+    m = nominal_motion(model, segments, t, base=base)
+    rolling = nominal_motion(model, segments, t)
+    np.testing.assert_allclose(m.q[2:], rolling.q[2:], atol=1e-12)  # trunk, legs, arms unchanged
+    np.testing.assert_allclose(m.base_drift, m.q[:2] - rolling.q[:2], atol=1e-12)
+    assert np.all(rolling.base_drift == 0.0)
+    path = segments.hat_com if base == "winter_hat_com" else segments.body_com
+    point = "com_trunk" if base == "winter_hat_com" else "com"
+    want = path.evaluate(t)
+    speed = m.stride_m / m.period_s
+    got = np.array([[np.asarray(k) for k in model.kinematics(*m.state(i))[point]] for i in range(len(m))])
+    # The path's fluctuation about the model's mean speed, exactly (rates and accelerations).
+    fluct = got[:, 0, :].T - np.array([speed * t, 0 * t])
+    np.testing.assert_allclose(fluct - fluct.mean(axis=1, keepdims=True),
+                               want.q - want.q.mean(axis=1, keepdims=True), atol=1e-9)
+    np.testing.assert_allclose(got[:, 1, :].T - [[speed], [0.0]], want.qd, atol=1e-9)
+    np.testing.assert_allclose(got[:, 2, :].T, want.qdd, atol=1e-9)
+    # Every stance foot is held where it is (for wrench feet), consistent with q.
+    for i in range(0, len(m), 7):
+        feet = [c.side for c in m.contacts[i]]
+        assert feet == (["right", "left"] if m.phase[i] == DOUBLE_SUPPORT else [m.base_side[i]])
+        assert np.abs(model.constraint_residual(m.state(i)[0], list(m.contacts[i]))).max() <= 1e-9
+    # Measured single-support drift of the stance foot (x, y): ½HAT −21 … 27, −34 … 12 mm;
+    # whole body −8 … 11, −18 … 12 mm.
+    single = np.array([p != DOUBLE_SUPPORT for p in m.phase])
+    assert np.abs(m.base_drift[:, single]).max() < 0.04
+
+
+def test_com_path_base_needs_a_segment_reference_with_the_path(model, gait, segments) -> None:
+    with pytest.raises(sg.errors.ParameterError):
+        nominal_motion(model, gait, [0.1], base="winter_body_com")
+    with pytest.raises(sg.errors.ParameterError):
+        nominal_motion(model, segments, [0.1], base="hip")  # type: ignore[arg-type]

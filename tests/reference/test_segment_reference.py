@@ -16,6 +16,8 @@ from sagittal.reference.joint_mapping import lab_to_model_segment_angle
 from sagittal.reference.segment_reference import (
     SegmentReference,
     builtin_segment_reference,
+    fit_winter_body_com,
+    fit_winter_hat_com,
     fit_winter_segments,
     generate_segment_module,
 )
@@ -80,8 +82,58 @@ def test_committed_coefficients_equal_a_fresh_fit() -> None:
     stored = np.vstack([np.asarray(committed.OFFSET)[None], committed.COSINE, committed.SINE])
     np.testing.assert_array_equal(stored, fresh)
     assert committed.RIGHT_TOE_OFF_FRACTION == toe_off and committed.FOOT_OFFSET_RAD == offset
+    hat, speed = fit_winter_hat_com(WINTER_DIR)
+    body, _ = fit_winter_body_com(WINTER_DIR)
     source = Path(committed.__file__)
-    assert generate_segment_module(series, toe_off, offset) == source.read_text(encoding="utf-8")
+    assert generate_segment_module(series, toe_off, offset, hat, speed, body) == source.read_text(
+        encoding="utf-8")
+
+
+def test_com_paths_are_periodic_with_exact_rates(ref) -> None:
+    t = np.linspace(0.0, 2.0, 41)
+    assert ref.body_com is not None
+    for path in (ref.hat_com_path, ref.body_com.evaluate):
+        a, b = path(t), path(t + ref.period_s)
+        np.testing.assert_allclose(b.qd, a.qd, atol=1e-12)
+        np.testing.assert_allclose(b.qdd, a.qdd, atol=1e-12)
+        h = 1e-5
+        np.testing.assert_allclose((path(t + h).q - path(t - h).q) / (2 * h), a.qd, atol=1e-6)
+        np.testing.assert_allclose((path(t + h).qd - path(t - h).qd) / (2 * h), a.qdd, atol=1e-4)
+    x = ref.hat_com_path(np.array([0.0, ref.period_s])).q[0]
+    assert x[1] - x[0] == pytest.approx(ref.hat_com_speed_m_s * ref.period_s)
+    with pytest.raises(sg.errors.ParameterError):
+        SegmentReference(ref.right, 1.4, 1.4, 0.6, "x", hat_com=ref.right)
+
+
+@needs_winter
+def test_com_fits_reproduce_table_a3_and_the_plate() -> None:
+    from sagittal.reference.force_plate import load_winter_force_plate
+    from sagittal.tables import numeric_columns, read_csv
+
+    ref = builtin_segment_reference()
+    path = WINTER_DIR / "winter2009_A3_segment_kinematics.csv"
+    header, rows, _ = read_csv(path)
+    cols = ("frame", "half_hat_com_x_m", "half_hat_com_y_m", "half_hat_com_ax_m_s2", "half_hat_com_ay_m_s2")
+    table = numeric_columns(path, header, rows, cols, exact_width=False)
+    stride = (table["frame"] >= 28) & (table["frame"] < 97)
+    t = (table["frame"][stride] - 28) * committed.FRAME_INTERVAL_S
+    hat = ref.hat_com_path(t)
+    # Measured RMS: x, y 0.3, 0.7 mm (the table prints 1 mm); ẍ, ÿ 0.21, 0.31 m/s².
+    assert np.sqrt(np.mean((hat.q[0] - table["half_hat_com_x_m"][stride]) ** 2)) < 1e-3
+    assert np.sqrt(np.mean((hat.q[1] - table["half_hat_com_y_m"][stride]) ** 2)) < 1e-3
+    assert np.sqrt(np.mean((hat.qdd[0] - table["half_hat_com_ax_m_s2"][stride]) ** 2)) < 0.3
+    assert np.sqrt(np.mean((hat.qdd[1] - table["half_hat_com_ay_m_s2"][stride]) ** 2)) < 0.4
+    # Newton with the plate over right single support (frames 36 … 62, between TOL and HCL):
+    # the whole-body COM's ÿ against F_y/m − g, measured correlation 0.963, RMS 0.085 BW; the ½HAT
+    # COM alone 0.63, 0.135 BW (the legs matter).
+    plate = load_winter_force_plate(WINTER_DIR)
+    single = (plate.frame >= 36) & (plate.frame <= 62)
+    ts = (plate.frame[single] - 28) * committed.FRAME_INTERVAL_S
+    g = 9.81
+    force = plate.vertical_N[single] / plate.body_weight_N * g - g
+    assert ref.body_com is not None
+    body = ref.body_com.evaluate(ts).qdd[1]
+    assert np.corrcoef(body, force)[0, 1] > 0.95
 
 
 @needs_winter

@@ -26,6 +26,25 @@ only the six leg joints; this module completes the motion:
   ``hip = ankle − L_thigh·down(θ_thigh) − L_shank·down(θ_shank)``, with exact first and second
   derivatives (chain rule through h, h′, h″).
 
+Alternative bases: Winter's centre-of-mass paths (``base=...``)
+--------------------------------------------------------------
+With a :class:`~sagittal.reference.segment_reference.SegmentReference` the base can instead put a
+centre of mass on Winter's Table A.3 path (committed Fourier series, exact x, ẋ, ẍ, y, ẏ, ÿ): its
+fluctuation about a line at the model's mean speed (stride / T), placed to match the rolling
+base on average over single support; legs, trunk and arms as above. The feet then no longer
+satisfy their rolling references exactly (:attr:`NominalMotion.base_drift`) and every stance
+foot is held where it is (``FootContact.at``), for the wrench feet of the inverse plant.
+Measured, Winter subject, against the plate over right single support (vertical correlation,
+RMS; rolling foot 0.53, 0.21 BW):
+
+* ``"winter_hat_com"`` — the trunk COM on the ½HAT COM: 0.49, 0.16 BW; stance-foot drift x
+  −21 … 27 mm, y −34 … 12 mm. The HAT alone does not carry the vertical force: Winter's own ½HAT
+  ÿ against F_y/m − g correlates 0.63 (legs omitted);
+* ``"winter_body_com"`` — the whole-body COM on Winter's (A.3 segment COMs, left side = right
+  half a cycle later, :func:`~sagittal.reference.segment_reference.fit_winter_body_com`):
+  0.963, 0.085 BW (horizontal 0.92, 0.056 BW); drift x −8 … 11 mm, y −18 … 12 mm; 94 % of
+  samples admissible (rolling foot 57 %).
+
 Phases and the double-support resolution
 ----------------------------------------
 Phases come from the gait's events only (:meth:`GaitReference.heel_strike_s` and
@@ -117,6 +136,10 @@ DOUBLE_SUPPORT: Phase = "double_support"
 TrunkMotion = float | Callable[[FloatArray], tuple[FloatArray, FloatArray, FloatArray]]
 #: What the legs follow: joint angles (Table A.4) or absolute segment angles (Table A.3).
 LegReference = GaitReference | SegmentReference
+#: Where the base (hip x, y) comes from (:func:`nominal_motion`).
+BaseModel = Literal["rolling_foot", "winter_hat_com", "winter_body_com"]
+#: Samples of one cycle used to place the ½HAT COM path on the rolling base.
+_OFFSET_SAMPLES = 276
 _OTHER: dict[Side, Side] = {"right": "left", "left": "right"}
 _LEG_ROWS: dict[Side, slice] = {"right": slice(0, 3), "left": slice(3, 6)}
 
@@ -158,6 +181,10 @@ class NominalMotion:
         Timing-based load transfer of the [right, left] foot: 1 / 0 in single support, the
         quintic smoothstep of the double-support phase on the leading foot (1 − it on the
         trailing) in double support; the columns sum to 1.
+    base_drift : ndarray, shape (2, n)
+        The base (hip x, y) minus the rolling-foot base [m]: 0 for ``base="rolling_foot"``; for
+        ``"winter_hat_com"`` the stance foot's offset from its rolling reference in single
+        support (the leading and trailing violations include it in double support).
     """
 
     time_s: FloatArray
@@ -174,6 +201,7 @@ class NominalMotion:
     period_s: float
     leading_violation: FloatArray
     load_share: FloatArray
+    base_drift: FloatArray
 
     def __len__(self) -> int:
         return int(self.time_s.size)
@@ -397,46 +425,16 @@ def _fade(jump: tuple[FloatArray, FloatArray, FloatArray], tau: FloatArray,
     return out[0], out[1], out[2]
 
 
-def nominal_motion(model: FullModel, gait: LegReference, t: npt.ArrayLike, trunk_rad: TrunkMotion = 0.0,
-                   arm_rad: npt.ArrayLike = (0.0, 0.0, 0.0, 0.0)) -> NominalMotion:
-    """The full model's desired motion along ``gait`` at times t (module docstring).
+def _rolling_base(model: FullModel, gait: LegReference, plan: _Plan, times: FloatArray, q: FloatArray,
+                  qd: FloatArray, qdd: FloatArray, trunk_rad: TrunkMotion, arms: FloatArray
+                  ) -> tuple[FloatArray, FloatArray, FloatArray, npt.NDArray[np.bool_],
+                             dict[str, npt.NDArray[np.bool_]], FloatArray, npt.NDArray[np.bool_],
+                             FloatArray]:
+    """Fill q[:2], q̇[:2], q̈[:2] (in place) with the rolling-foot base (module docstring).
 
-    Parameters
-    ----------
-    model : FullModel
-        Built from BodyParameters (its legs' lengths and soles are used).
-    gait : GaitReference or SegmentReference
-        The legs' reference (module docstring), t = 0 at a right heel strike: joint angles, e.g.
-        :func:`~sagittal.reference.builtin.builtin_gait`, or absolute segment angles, e.g.
-        :func:`~sagittal.reference.segment_reference.builtin_segment_reference` (recommended:
-        the legs then move in space as Winter's whatever ``trunk_rad`` is).
-    t : float or array, shape (n,)
-        Times [s]; any values (the motion repeats every period, translated by a stride).
-    trunk_rad : float or callable
-        Trunk angle from the upward vertical [rad] (+ = leaning back): a constant (default 0,
-        upright), or ``t (n,) → (θ, θ̇, θ̈)``, each (n,), for a prescribed trunk motion.
-    arm_rad : array, shape (4,)
-        Constant right shoulder, right elbow, left shoulder, left elbow angles [rad].
-
-    Returns
-    -------
-    NominalMotion
-
-    Raises
-    ------
-    ContactError
-        If the base foot's contact point leaves its sole (not for the built-in gait).
+    Returns (leading_violation, trailing_violation, trailing_slip, right_base, stance, x0, double
+    support, load weight w); see :class:`NominalMotion`.
     """
-    times = np.atleast_1d(np.asarray(t, dtype=float))
-    if times.ndim != 1 or not np.all(np.isfinite(times)):
-        raise ParameterError("t", t, "finite times [s], a scalar or a 1-D array")
-    if not callable(trunk_rad) and not math.isfinite(trunk_rad):
-        raise ParameterError("trunk_rad", trunk_rad, "a finite angle [rad]")
-    arms = np.asarray(arm_rad, dtype=float)
-    if arms.shape != (4,) or not np.all(np.isfinite(arms)):
-        raise ParameterError("arm_rad", arm_rad, "4 finite angles [rad]")
-    plan = _Plan(model, gait, trunk_rad, arms)
-    q, qd, qdd = _full_state(model, gait, times, trunk_rad, arms)
     right_base, x0, x0_trailing = plan.base(times)
     stance = {s: plan.in_stance(s, times) for s in ("right", "left")}
     ds = stance["right"] & stance["left"]
@@ -464,22 +462,148 @@ def nominal_motion(model: FullModel, gait: LegReference, t: npt.ArrayLike, trunk
             trailing[:, both] = lead[0] - trail[0]
             slip[:, both] = lead[1] - trail[1]
             q[:2, both], qd[:2, both], qdd[:2, both] = lead
+    return leading, trailing, slip, right_base, stance, x0, ds, w
+
+
+def _up(theta: FloatArray, rate: FloatArray, acc: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """up(θ) = (−sin θ, cos θ) and its time derivatives, each (2, n)."""
+    s, c = np.sin(theta), np.cos(theta)
+    return (np.array([-s, c]), np.array([-c, -s]) * rate,
+            np.array([-c, -s]) * acc + np.array([s, -c]) * rate**2)
+
+
+def _com_offset(model: FullModel, q: FloatArray, qd: FloatArray, qdd: FloatArray
+                ) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Whole-body COM minus hip: position, velocity, acceleration (2, n) (exact, from the
+    model's kinematics with the base at rest at the origin)."""
+    out = np.zeros((3, 2, q.shape[1]))
+    for i in range(q.shape[1]):
+        qi, vi, ai = q[:, i].copy(), qd[:, i].copy(), qdd[:, i].copy()
+        qi[:2] = vi[:2] = ai[:2] = 0.0
+        k = model.kinematics(qi, vi, ai)["com"]
+        for j in range(3):
+            out[j, :, i] = k[j]
+    return out[0], out[1], out[2]
+
+
+def _com_path_base(model: FullModel, gait: SegmentReference, plan: _Plan, times: FloatArray,
+                   q: FloatArray, qd: FloatArray, qdd: FloatArray, trunk_rad: TrunkMotion,
+                   arms: FloatArray, base: BaseModel) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Hip (x, y) position, velocity, acceleration (2, n) with the trunk COM on Winter's ½HAT COM
+    path (``"winter_hat_com"``) or the whole-body COM on Winter's (``"winter_body_com"``): the
+    path's fluctuation (x − v·t, y) about a straight line at the model's mean speed
+    v = stride / T, placed so the rolling-foot base's single-support samples are matched on
+    average (least squares: the stance foot drifts about its rolling reference with zero mean)."""
+    path = gait.hat_com if base == "winter_hat_com" else gait.body_com
+    assert path is not None and model.body is not None
+    c = model.body.trunk.com_from_proximal_m
+    speed = plan.stride / plan.T
+
+    def raw(t: FloatArray, qt: FloatArray, qdt: FloatArray, qddt: FloatArray
+            ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        assert path is not None
+        p, v, a = (np.array(x) for x in path.evaluate(t))
+        p[0] = p[0] + speed * t
+        v[0] = v[0] + speed
+        if base == "winter_hat_com":
+            u, du, ddu = _up(qt[FullCoordinate.TRUNK], qdt[FullCoordinate.TRUNK],
+                             qddt[FullCoordinate.TRUNK])
+            return p - c * u, v - c * du, a - c * ddu
+        r, dr, ddr = _com_offset(model, qt, qdt, qddt)
+        return p - r, v - dr, a - ddr
+
+    grid = plan.hs["right"] + np.arange(_OFFSET_SAMPLES) * (plan.T / _OFFSET_SAMPLES)
+    gq, gqd, gqdd = _full_state(model, gait, grid, trunk_rad, arms)
+    ds = _rolling_base(model, gait, plan, grid, gq, gqd, gqdd, trunk_rad, arms)[6]
+    single = ~ds
+    offset = np.mean(gq[:2, single] - raw(grid, gq, gqd, gqdd)[0][:, single], axis=1)
+    p, v, a = raw(times, q, qd, qdd)
+    return p + offset[:, None], v, a
+
+
+def nominal_motion(model: FullModel, gait: LegReference, t: npt.ArrayLike, trunk_rad: TrunkMotion = 0.0,
+                   arm_rad: npt.ArrayLike = (0.0, 0.0, 0.0, 0.0), base: BaseModel = "rolling_foot"
+                   ) -> NominalMotion:
+    """The full model's desired motion along ``gait`` at times t (module docstring).
+
+    Parameters
+    ----------
+    model : FullModel
+        Built from BodyParameters (its legs' lengths and soles are used).
+    gait : GaitReference or SegmentReference
+        The legs' reference (module docstring), t = 0 at a right heel strike: joint angles, e.g.
+        :func:`~sagittal.reference.builtin.builtin_gait`, or absolute segment angles, e.g.
+        :func:`~sagittal.reference.segment_reference.builtin_segment_reference` (recommended:
+        the legs then move in space as Winter's whatever ``trunk_rad`` is).
+    t : float or array, shape (n,)
+        Times [s]; any values (the motion repeats every period, translated by a stride).
+    trunk_rad : float or callable
+        Trunk angle from the upward vertical [rad] (+ = leaning back): a constant (default 0,
+        upright), or ``t (n,) → (θ, θ̇, θ̈)``, each (n,), for a prescribed trunk motion.
+    arm_rad : array, shape (4,)
+        Constant right shoulder, right elbow, left shoulder, left elbow angles [rad].
+    base : {"rolling_foot", "winter_hat_com", "winter_body_com"}
+        ``"rolling_foot"`` (default): the base from the stance foot rolling on its sole (module
+        docstring). ``"winter_hat_com"``: the trunk COM follows Winter's ½HAT COM path
+        (:meth:`SegmentReference.hat_com_path`'s fluctuation about the model's mean speed, placed
+        to match the rolling base on average over single support); the feet then no longer
+        satisfy their rolling references (:attr:`NominalMotion.base_drift`) and every stance foot
+        is held where it is (``FootContact.at``), for wrench feet. Needs a SegmentReference with
+        :attr:`~SegmentReference.hat_com`. ``"winter_body_com"``: the same with the model's
+        whole-body COM on Winter's whole-body COM path (:attr:`~SegmentReference.body_com`).
+
+    Returns
+    -------
+    NominalMotion
+
+    Raises
+    ------
+    ContactError
+        If the base foot's contact point leaves its sole (not for the built-in gait).
+    """
+    times = np.atleast_1d(np.asarray(t, dtype=float))
+    if times.ndim != 1 or not np.all(np.isfinite(times)):
+        raise ParameterError("t", t, "finite times [s], a scalar or a 1-D array")
+    if not callable(trunk_rad) and not math.isfinite(trunk_rad):
+        raise ParameterError("trunk_rad", trunk_rad, "a finite angle [rad]")
+    arms = np.asarray(arm_rad, dtype=float)
+    if arms.shape != (4,) or not np.all(np.isfinite(arms)):
+        raise ParameterError("arm_rad", arm_rad, "4 finite angles [rad]")
+    if base not in ("rolling_foot", "winter_hat_com", "winter_body_com"):
+        raise ParameterError("base", base, "'rolling_foot', 'winter_hat_com' or 'winter_body_com'")
+    if base != "rolling_foot" and not (isinstance(gait, SegmentReference) and (
+            gait.hat_com if base == "winter_hat_com" else gait.body_com) is not None):
+        raise ParameterError("gait", gait, f"a SegmentReference with the COM path for base={base!r}")
+    plan = _Plan(model, gait, trunk_rad, arms)
+    q, qd, qdd = _full_state(model, gait, times, trunk_rad, arms)
+    leading, trailing, slip, right_base, stance, x0, ds, w = _rolling_base(
+        model, gait, plan, times, q, qd, qdd, trunk_rad, arms)
+    n = times.size
+    drift = np.zeros((2, n))
+    if base != "rolling_foot":
+        assert isinstance(gait, SegmentReference)
+        hip, hip_d, hip_dd = _com_path_base(model, gait, plan, times, q, qd, qdd, trunk_rad, arms, base)
+        drift, drift_rate = hip - q[:2], hip_d - qd[:2]
+        leading, trailing, slip = leading + drift, trailing + drift, slip + drift_rate
+        q[:2], qd[:2], qdd[:2] = hip, hip_d, hip_dd
     share = np.array([np.where(ds, np.where(right_base, w, 1.0 - w), stance["right"]),
                       np.where(ds, np.where(right_base, 1.0 - w, w), stance["left"])], dtype=float)
     phases: list[Phase] = []
     bases: list[Side] = []
     contacts: list[tuple[FootContact, ...]] = []
     for i in range(n):
-        base: Side = "right" if right_base[i] else "left"
-        bases.append(base)
+        side_i: Side = "right" if right_base[i] else "left"
+        bases.append(side_i)
         if not ds[i]:
-            phases.append(RIGHT_SUPPORT if base == "right" else LEFT_SUPPORT)
-            contacts.append((FootContact(base, "rolling", (float(x0[i]), 0.0)),))
-            continue
-        phases.append(DOUBLE_SUPPORT)
+            phases.append(RIGHT_SUPPORT if side_i == "right" else LEFT_SUPPORT)
+            if base == "rolling_foot":
+                contacts.append((FootContact(side_i, "rolling", (float(x0[i]), 0.0)),))
+                continue
+        else:
+            phases.append(DOUBLE_SUPPORT)
         qi = np.ascontiguousarray(q[:, i])
         feet = []
-        for side in ("right", "left"):
+        for side in ("right", "left") if ds[i] else (side_i,):
             try:
                 feet.append(FootContact.at(model, qi, side, "rolling"))
             except ContactError:
@@ -487,7 +611,7 @@ def nominal_motion(model: FullModel, gait: LegReference, t: npt.ArrayLike, trunk
         contacts.append(tuple(feet))
     fraction = np.mod(times - plan.hs["right"], plan.T) / plan.T
     return NominalMotion(times, fraction, q, qd, qdd, tuple(phases), tuple(bases), tuple(contacts),
-                         trailing, slip, plan.stride, plan.T, leading, share)
+                         trailing, slip, plan.stride, plan.T, leading, share, drift)
 
 
 def switch_jumps(model: FullModel, gait: LegReference, trunk_rad: TrunkMotion = 0.0,

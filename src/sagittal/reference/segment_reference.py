@@ -69,9 +69,12 @@ from sagittal.tables import numeric_columns, read_csv
 __all__ = [
     "FLAT_FOOT_OMEGA_RAD_S",
     "FULL_JOINT_ROWS",
+    "HAT_COM_NAMES",
     "SEGMENT_NAMES",
     "SegmentReference",
     "builtin_segment_reference",
+    "fit_winter_body_com",
+    "fit_winter_hat_com",
     "fit_winter_segments",
     "generate_segment_module",
 ]
@@ -84,6 +87,12 @@ TrunkState = tuple[npt.ArrayLike, npt.ArrayLike, npt.ArrayLike]
 #: Winter's Table A.3 file (segment kinematics) in the data folder.
 A3_FILE = "winter2009_A3_segment_kinematics.csv"
 _A3_COLUMNS = ("frame", "foot_angle_deg", "foot_omega_rad_s", "leg_angle_deg", "thigh_angle_deg")
+#: Rows of :attr:`SegmentReference.hat_com`: the ½HAT COM's x minus the mean speed times t, and y [m].
+HAT_COM_NAMES = ("x_minus_mean_speed_t", "y")
+_HAT_COLUMNS = tuple(f"half_hat_com_{c}" for c in ("x_m", "vx_m_s", "ax_m_s2", "y_m", "vy_m_s", "ay_m_s2"))
+#: Noise scales of the ½HAT COM's position, velocity and acceleration columns in the joint fit
+#: (:func:`fit_winter_hat_com`): the table prints positions to 1 mm [m, m/s, m/s²].
+HAT_COM_FIT_SCALES = (5e-4, 0.02, 0.3)
 #: |ω_foot| below which a right-stance frame counts as foot flat and still [rad/s].
 FLAT_FOOT_OMEGA_RAD_S = 0.5
 
@@ -121,6 +130,16 @@ class SegmentReference:
         δ_foot added to the foot line's angle to give the sole's [rad].
     left_phase_shift : float
         Left heel contact as a fraction of the cycle: left(t) = right(t − shift·T).
+    hat_com : FourierSeries, optional
+        Winter's ½HAT centre of mass, rows :data:`HAT_COM_NAMES` (x − ``hat_com_speed_m_s``·t, y)
+        [m], t = 0 at right heel contact, Winter's lab frame (floor y = 0); used by
+        ``nominal_motion(..., base="winter_hat_com")``.
+    hat_com_speed_m_s : float
+        The ½HAT COM's mean forward speed over the stride [m/s] (0 without ``hat_com``), also
+        the mean speed of ``body_com``.
+    body_com : FourierSeries, optional
+        Winter's whole-body COM (:func:`fit_winter_body_com`), rows as ``hat_com``; used by
+        ``nominal_motion(..., base="winter_body_com")``.
     """
 
     right: FourierSeries
@@ -130,8 +149,19 @@ class SegmentReference:
     citation: str
     foot_offset_rad: float = 0.0
     left_phase_shift: float = 0.5
+    hat_com: FourierSeries | None = None
+    hat_com_speed_m_s: float = 0.0
+    body_com: FourierSeries | None = None
 
     def __post_init__(self) -> None:
+        for name in ("hat_com", "body_com"):
+            path = getattr(self, name)
+            if path is not None and (not isinstance(path, FourierSeries) or path.n_signals != 2
+                                     or not math.isclose(path.period_s, self.right.period_s)):
+                raise ParameterError(name, path, "a FourierSeries of 2 signals (x − v·t, y) "
+                                     "with the legs' period")
+        if not math.isfinite(self.hat_com_speed_m_s):
+            raise ParameterError("hat_com_speed_m_s", self.hat_com_speed_m_s, "a finite speed [m/s]")
         if not isinstance(self.right, FourierSeries) or self.right.n_signals != 3:
             raise ParameterError("right", self.right, "a FourierSeries of 3 signals (thigh, shank, foot)")
         for name in ("speed_m_s", "stride_length_m"):
@@ -181,6 +211,29 @@ class SegmentReference:
         q = np.array(q)
         q[2] = q[2] + self.foot_offset_rad
         return Trajectory(q, qd, qdd)
+
+    def hat_com_path(self, t: npt.ArrayLike) -> Trajectory:
+        """Winter's ½HAT centre of mass (x, y) at time(s) t, Winter's lab frame.
+
+        Returns
+        -------
+        Trajectory
+            ``x = hat_com_speed_m_s·t + series_x(t)``, ``y = series_y(t)`` [m, m/s, m/s²], each
+            ``(2, *np.shape(t))``.
+
+        Raises
+        ------
+        ParameterError
+            Without :attr:`hat_com`.
+        """
+        if self.hat_com is None:
+            raise ParameterError("hat_com", None, "a reference with the ½HAT COM path")
+        times = np.asarray(t, dtype=float)
+        q, qd, qdd = self.hat_com.evaluate(times)
+        q, qd = np.array(q), np.array(qd)
+        q[0] = q[0] + self.hat_com_speed_m_s * times
+        qd[0] = qd[0] + self.hat_com_speed_m_s
+        return Trajectory(q, qd, np.array(qdd))
 
     def joints(self, t: npt.ArrayLike, side: str = "right",
                trunk: TrunkState = (0.0, 0.0, 0.0)) -> Trajectory:
@@ -239,8 +292,12 @@ def builtin_segment_reference() -> SegmentReference:
 
     series = FourierSeries(g.PERIOD_S, np.array(g.OFFSET), np.array(g.COSINE), np.array(g.SINE),
                            tuple(g.SIGNALS))
+    hat = FourierSeries(g.PERIOD_S, np.array(g.HAT_COM_OFFSET), np.array(g.HAT_COM_COSINE),
+                        np.array(g.HAT_COM_SINE), tuple(g.HAT_COM_SIGNALS))
+    body = FourierSeries(g.PERIOD_S, np.array(g.BODY_COM_OFFSET), np.array(g.BODY_COM_COSINE),
+                         np.array(g.BODY_COM_SINE), tuple(g.HAT_COM_SIGNALS))
     return SegmentReference(series, WINTER_SPEED_M_S, WINTER_STRIDE_LENGTH_M, g.RIGHT_TOE_OFF_FRACTION,
-                            g.CITATION, g.FOOT_OFFSET_RAD, 0.5)
+                            g.CITATION, g.FOOT_OFFSET_RAD, 0.5, hat, g.HAT_COM_SPEED_M_S, body)
 
 
 def fit_winter_segments(data_dir: str | os.PathLike[str] | None = None,
@@ -294,6 +351,127 @@ def fit_winter_segments(data_dir: str | os.PathLike[str] | None = None,
     return series, (toe_offs[0] - first) / (last - first), offset
 
 
+def _joint_fourier_fit(time_s: FloatArray, columns: tuple[FloatArray, FloatArray, FloatArray],
+                       period_s: float, harmonics: int) -> FloatArray:
+    """[c₀, a₁ … a_H, b₁ … b_H] of one signal fitted to its position, velocity and acceleration
+    columns at once (each row scaled by :data:`HAT_COM_FIT_SCALES`), so the series' derivatives
+    follow the table's filtered rates rather than the 1 mm rounding of its positions."""
+    w = 2.0 * np.pi * np.arange(1, harmonics + 1) / period_s
+    phase = np.outer(time_s, w)
+    c, s = np.cos(phase), np.sin(phase)
+    one, zero = np.ones((time_s.size, 1)), np.zeros((time_s.size, 1))
+    blocks = (np.hstack([one, c, s]), np.hstack([zero, -s * w, c * w]),
+              np.hstack([zero, -c * w**2, -s * w**2]))
+    a = np.vstack([b / k for b, k in zip(blocks, HAT_COM_FIT_SCALES, strict=True)])
+    rhs = np.concatenate([v / k for v, k in zip(columns, HAT_COM_FIT_SCALES, strict=True)])
+    return np.asarray(np.linalg.lstsq(a, rhs, rcond=None)[0])
+
+
+#: Winter's segments whose COM Table A.3 gives (right side; ``half_hat`` is half the HAT).
+_COM_SEGMENTS = ("foot", "leg", "thigh", "half_hat")
+#: The subject's segment masses (PROVENANCE: Winter's Table 4.1 fractions of 56.7 kg).
+SUBJECT_FILE = "winter2009_subject_segment_parameters.csv"
+
+
+def _com_columns(prefix: str) -> tuple[str, ...]:
+    return tuple(f"{prefix}_com_{c}" for c in ("x_m", "vx_m_s", "ax_m_s2", "y_m", "vy_m_s", "ay_m_s2"))
+
+
+def _fit_winter_coms(data_dir: str | os.PathLike[str] | None, harmonics: int
+                     ) -> tuple[dict[str, FloatArray], float, float]:
+    """Joint fits (:func:`_joint_fourier_fit`) of each A.3 segment COM's (x − v·t, y): coefficient
+    arrays (2, 1 + 2H) by segment, v from the ½HAT COM, and T."""
+    folder = Path(data_dir) if data_dir is not None else default_winter_dir()
+    path = folder / A3_FILE
+    header, rows, _ = read_csv(path)
+    columns = [c for seg in _COM_SEGMENTS for c in _com_columns(seg)]
+    table = numeric_columns(path, header, rows, ("frame", *columns), exact_width=False)
+    frames = table["frame"].astype(int)
+    first, last = WINTER_STRIDE_FRAMES
+    stride = (frames >= first) & (frames < last)
+    if np.count_nonzero(stride) != last - first or np.count_nonzero(frames == last) != 1:
+        raise DataFileError(str(path), f"expected frames {first} … {last}", column="frame")
+    period_s = (last - first) * WINTER_FRAME_INTERVAL_S
+    x = table["half_hat_com_x_m"]
+    speed = float((x[frames == last][0] - x[frames == first][0]) / period_s)
+    time_s = (frames[stride] - first) * WINTER_FRAME_INTERVAL_S
+    out = {}
+    for seg in _COM_SEGMENTS:
+        px, vx, ax, py, vy, ay = (table[c][stride] for c in _com_columns(seg))
+        out[seg] = np.array([
+            _joint_fourier_fit(time_s, (px - speed * time_s, vx - speed, ax), period_s, harmonics),
+            _joint_fourier_fit(time_s, (py, vy, ay), period_s, harmonics)])
+    return out, speed, period_s
+
+
+def _series(coef: FloatArray, period_s: float, harmonics: int) -> FourierSeries:
+    return FourierSeries(period_s, coef[:, 0], coef[:, 1:harmonics + 1].T, coef[:, harmonics + 1:].T,
+                         HAT_COM_NAMES)
+
+
+def fit_winter_hat_com(data_dir: str | os.PathLike[str] | None = None,
+                       harmonics: int = BUILTIN_HARMONICS) -> tuple[FourierSeries, float]:
+    """Fit Winter's ½HAT centre-of-mass path (Table A.3, frames 28 … 96) as a periodic series.
+
+    The mean speed v is the x advance from HCR frame 28 to HCR frame 97 over T; x − v·t and y are
+    each fitted (H harmonics) to their position, velocity and acceleration columns jointly
+    (:data:`HAT_COM_FIT_SCALES`), so x, ẋ, ẍ, y, ẏ, ÿ are exact derivatives of one periodic series.
+
+    Returns
+    -------
+    series : FourierSeries
+        Rows :data:`HAT_COM_NAMES` [m], t = 0 at HCR frame 28.
+    speed_m_s : float
+        v [m/s].
+
+    Raises
+    ------
+    DataFileError
+        Missing or malformed file.
+    """
+    coms, speed, period_s = _fit_winter_coms(data_dir, harmonics)
+    return _series(coms["half_hat"], period_s, harmonics), speed
+
+
+def fit_winter_body_com(data_dir: str | os.PathLike[str] | None = None,
+                        harmonics: int = BUILTIN_HARMONICS) -> tuple[FourierSeries, float]:
+    """Winter's whole-body centre-of-mass path: the mass-weighted sum of the A.3 COMs.
+
+    Each right segment (foot, leg, thigh) and the ½HAT is fitted as :func:`fit_winter_hat_com`;
+    the left side (leg and ½HAT) is the right one half a cycle later (harmonic k times (−1)^k:
+    odd harmonics cancel); weights are the subject's mass fractions (:data:`SUBJECT_FILE`,
+    summing to 1 over both sides). The ½HAT is treated as a right-side segment (Winter derives
+    it from the right greater trochanter and rib cage markers): its odd harmonics (a 3rd
+    harmonic of 6 mm in y, 2.4 m/s² in ÿ), which the symmetric left side cannot produce, cancel.
+    Measured against the plate over right single support: vertical correlation 0.96 with the
+    symmetric ½HAT, 0.76 with twice the right ½HAT.
+
+    Returns
+    -------
+    series : FourierSeries
+        Rows :data:`HAT_COM_NAMES` (x − v·t, y) [m].
+    speed_m_s : float
+        v [m/s] (the ½HAT's).
+    """
+    folder = Path(data_dir) if data_dir is not None else default_winter_dir()
+    path = folder / SUBJECT_FILE
+    header, rows, _ = read_csv(path)
+    if "segment" not in header or "mass_fraction" not in header:
+        raise DataFileError(str(path), "expected columns segment, mass_fraction", column="segment")
+    fraction = {r[header.index("segment")]: float(r[header.index("mass_fraction")]) for r in rows}
+    if any(seg not in fraction for seg in _COM_SEGMENTS):
+        raise DataFileError(str(path), f"expected segments {_COM_SEGMENTS}", column="segment")
+    coms, speed, period_s = _fit_winter_coms(data_dir, harmonics)
+    alternate = (-1.0) ** np.arange(1, harmonics + 1)
+    sign = np.concatenate([[1.0], alternate, alternate])  # the half-cycle shift of [c₀, a_k, b_k]
+    total = sum(fraction[seg] * coms[seg] * (1.0 + sign) for seg in _COM_SEGMENTS)
+    weight = 2.0 * sum(fraction.values())
+    if not math.isclose(weight, 1.0, abs_tol=1e-3):
+        raise DataFileError(str(path), f"mass fractions sum to {weight / 2:.4f} per side, expected 0.5",
+                            column="mass_fraction")
+    return _series(np.asarray(total) / weight, period_s, harmonics), speed
+
+
 def _read_a3(path: Path) -> dict[str, FloatArray]:
     """The columns of Table A.3 this fit needs, as floats (checked: present, finite)."""
     header, rows, _ = read_csv(path)
@@ -315,13 +493,18 @@ def _tuple(values: npt.ArrayLike) -> str:
 
 
 def generate_segment_module(series: FourierSeries, right_toe_off_fraction: float,
-                            foot_offset_rad: float) -> str:
+                            foot_offset_rad: float, hat_com: FourierSeries, hat_com_speed_m_s: float,
+                            body_com: FourierSeries) -> str:
     """Source text of :mod:`sagittal.reference._winter_segment_fourier` (floats by ``repr``).
 
     Parameters
     ----------
     series, right_toe_off_fraction, foot_offset_rad
         As returned by :func:`fit_winter_segments`.
+    hat_com, hat_com_speed_m_s
+        As returned by :func:`fit_winter_hat_com`.
+    body_com
+        As returned by :func:`fit_winter_body_com`.
 
     Returns
     -------
@@ -329,6 +512,10 @@ def generate_segment_module(series: FourierSeries, right_toe_off_fraction: float
     """
     rows = ",\n".join(f"    {_tuple(row)}" for row in np.asarray(series.cosine))
     sine_rows = ",\n".join(f"    {_tuple(row)}" for row in np.asarray(series.sine))
+    hat_rows = ",\n".join(f"    {_tuple(row)}" for row in np.asarray(hat_com.cosine))
+    hat_sine_rows = ",\n".join(f"    {_tuple(row)}" for row in np.asarray(hat_com.sine))
+    body_rows = ",\n".join(f"    {_tuple(row)}" for row in np.asarray(body_com.cosine))
+    body_sine_rows = ",\n".join(f"    {_tuple(row)}" for row in np.asarray(body_com.sine))
     source = textwrap.fill(f"Source: {CITATION}.", width=100, break_on_hyphens=False)
     return f'''"""GENERATED by scripts/fit_segment_reference.py from ../shared/data/winter2009: do not edit.
 
@@ -357,5 +544,30 @@ COSINE = (
 
 SINE = (
 {sine_rows},
+)
+
+# The ½HAT centre of mass (Table A.3): x = HAT_COM_SPEED_M_S * t + series row 0, y = row 1 [m],
+# fitted jointly to the position, velocity and acceleration columns (fit_winter_hat_com).
+HAT_COM_SIGNALS = {tuple(hat_com.names)!r}
+HAT_COM_SPEED_M_S = {float(hat_com_speed_m_s)!r}
+HAT_COM_OFFSET = {_tuple(hat_com.offset)}
+
+HAT_COM_COSINE = (
+{hat_rows},
+)
+
+HAT_COM_SINE = (
+{hat_sine_rows},
+)
+
+# The whole-body centre of mass (fit_winter_body_com), rows and speed as HAT_COM.
+BODY_COM_OFFSET = {_tuple(body_com.offset)}
+
+BODY_COM_COSINE = (
+{body_rows},
+)
+
+BODY_COM_SINE = (
+{body_sine_rows},
 )
 '''
