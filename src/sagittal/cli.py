@@ -211,7 +211,7 @@ def _desired_motion(args: argparse.Namespace) -> tuple[Any, Any]:
     model = FullModel(_body(args))
     gait = builtin_segment_reference()  # absolute segment angles: the physical base motion
     t = np.linspace(0.0, gait.period_s, args.samples, endpoint=False)
-    return model, nominal_motion(model, gait, t)
+    return model, nominal_motion(model, gait, t, base=args.base)
 
 
 def _cmd_torques(args: argparse.Namespace) -> int:
@@ -235,7 +235,7 @@ def _cmd_torques(args: argparse.Namespace) -> int:
         from sagittal.inverse.nominal_motion import nominal_motion
 
         stance_t = plate.time_s[plate.stance_mask()] - plate.stance_window()[0]
-        at_plate = full_inverse_plant(model, nominal_motion(model, motion_gait(), stance_t))
+        at_plate = full_inverse_plant(model, nominal_motion(model, motion_gait(), stance_t, base=args.base))
         for source in ("right_foot", "com", "transfer"):
             c = compare_with_force_plate(model, at_plate, plate, source=source)
             summary[f"grf_vs_plate_{source}"] = {
@@ -246,7 +246,8 @@ def _cmd_torques(args: argparse.Namespace) -> int:
         from sagittal.inverse.human_comparison import compare_with_human
         from sagittal.reference.gait import WINTER_FRAME_INTERVAL_S as frame_s
 
-        at_frames = full_inverse_plant(model, nominal_motion(model, motion_gait(), np.arange(69) * frame_s))
+        frames_t = np.arange(69) * frame_s
+        at_frames = full_inverse_plant(model, nominal_motion(model, motion_gait(), frames_t, base=args.base))
         human = compare_with_human(at_frames, winter_joint_moments(data_dir), 28, frame_s,  # HCR frame 28
                                    model.total_mass_kg)
         summary["vs_human_bottom_up_single_support"] = human.as_dict()
@@ -347,6 +348,10 @@ def _parser() -> argparse.ArgumentParser:
         p.add_argument("-o", "--output", type=Path, default=Path(default),
                        help=f"output folder (default {default})")
         p.add_argument("--samples", type=int, default=200, help="samples over one cycle (default 200)")
+        p.add_argument("--base", choices=["winter_body_com", "rolling_foot", "winter_hat_com"],
+                       default="winter_body_com",
+                       help="how the desired motion's hip moves: on Winter's whole-body COM path (default), "
+                            "from the rolling stance foot, or on Winter's HAT COM path")
         if name == "torques":
             p.add_argument("--data", type=Path, metavar="DIR",
                            help="Winter's tables to compare with (default ../shared/data/winter2009 "

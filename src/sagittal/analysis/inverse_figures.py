@@ -23,6 +23,7 @@ from sagittal.conventions import FloatArray, FullJoint
 from sagittal.errors import ContactError
 from sagittal.inverse.inverse_plant import InversePlant
 from sagittal.inverse.nominal_motion import NominalMotion
+from sagittal.model.contact import FootContact
 from sagittal.model.planar import FullModel
 from sagittal.reference.force_plate import ForcePlate
 
@@ -107,15 +108,19 @@ class ZmpTrace:
 def zmp_trace(model: FullModel, motion: NominalMotion) -> ZmpTrace:
     """Evaluate the ZMP (eq. 19) and the support polygon at every sample of a motion.
 
-    Where the stance feet do not stand on one ground line the polygon is NaN (undefined).
+    The support polygon spans the stance feet's soles from heel to toe (each foot as it stands);
+    where the stance feet do not stand on one ground line it is NaN (undefined).
     """
     n = len(motion)
     zmp, lo, hi = np.empty(n), np.empty(n), np.empty(n)
     for i in range(n):
         q, v, a = motion.state(i)
         zmp[i] = zero_moment_point(model, q, v, a).x
+        # The soles' extent (heel to toe) of the stance feet, whatever their contact model: a
+        # rolling contact's own polygon is a point, on which a desired ZMP never lies exactly.
+        feet = [FootContact.at(model, q, c.side, "flat") for c in motion.contacts[i]]
         try:
-            poly = support_polygon(model, q, list(motion.contacts[i]))
+            poly = support_polygon(model, q, feet)
             lo[i], hi[i] = poly.x_min, poly.x_max
         except ContactError:  # feet not on one ground line: no polygon defined at this sample
             lo[i] = hi[i] = np.nan
