@@ -100,8 +100,57 @@ def _fraction(name: str, value: object) -> float:
     return float(value)
 
 
+class PeriodicLegReference:
+    """Timing and checks shared by the periodic leg references (:class:`GaitReference`,
+    :class:`~sagittal.reference.segment_reference.SegmentReference`).
+
+    Subclasses are frozen dataclasses with the fields ``right`` (a 3-signal
+    :class:`FourierSeries`), ``speed_m_s``, ``stride_length_m``, ``right_toe_off_fraction`` and
+    ``left_phase_shift``; the left leg is the right one shifted by ``left_phase_shift`` cycles.
+    """
+
+    right: FourierSeries
+    speed_m_s: float
+    stride_length_m: float
+    right_toe_off_fraction: float
+    left_phase_shift: float
+
+    def _check_timing(self, signals: str, offset_name: str) -> None:
+        """Validate the shared fields and the finite angle offset ``offset_name``."""
+        if not isinstance(self.right, FourierSeries) or self.right.n_signals != 3:
+            raise ParameterError("right", self.right, f"a FourierSeries of 3 signals ({signals})")
+        for name in ("speed_m_s", "stride_length_m"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value) \
+                    or value <= 0:
+                raise ParameterError(name, value, "a finite number > 0")
+        _fraction("right_toe_off_fraction", self.right_toe_off_fraction)
+        _fraction("left_phase_shift", self.left_phase_shift)
+        offset = getattr(self, offset_name)
+        if not math.isfinite(offset):
+            raise ParameterError(offset_name, offset, "a finite angle [rad]")
+
+    @property
+    def period_s(self) -> float:
+        """Stride time T [s] (right heel contact to the next)."""
+        return self.right.period_s
+
+    def heel_strike_s(self, side: str = "right") -> float:
+        """Heel contact of that foot within the cycle [s], in [0, T)."""
+        return self._shift(side) * self.period_s
+
+    def toe_off_s(self, side: str = "right") -> float:
+        """Toe off of that foot within the cycle [s], in [0, T)."""
+        return ((self.right_toe_off_fraction + self._shift(side)) % 1.0) * self.period_s
+
+    def _shift(self, side: str) -> float:
+        if side not in ("right", "left"):
+            raise ParameterError("side", side, "'right' or 'left'")
+        return self.left_phase_shift if side == "left" else 0.0
+
+
 @dataclass(frozen=True)
-class GaitReference:
+class GaitReference(PeriodicLegReference):
     """A periodic desired motion of both legs (paper §2.2.1, Figs. 9–11).
 
     Parameters
@@ -133,35 +182,7 @@ class GaitReference:
     left_phase_shift: float = 0.5
 
     def __post_init__(self) -> None:
-        if not isinstance(self.right, FourierSeries) or self.right.n_signals != 3:
-            raise ParameterError("right", self.right, "a FourierSeries of 3 signals (hip, knee, ankle)")
-        for name in ("speed_m_s", "stride_length_m"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value) \
-                    or value <= 0:
-                raise ParameterError(name, value, "a finite number > 0")
-        _fraction("right_toe_off_fraction", self.right_toe_off_fraction)
-        _fraction("left_phase_shift", self.left_phase_shift)
-        if not math.isfinite(self.ankle_offset_rad):
-            raise ParameterError("ankle_offset_rad", self.ankle_offset_rad, "a finite angle [rad]")
-
-    @property
-    def period_s(self) -> float:
-        """Stride time T [s] (right heel contact to the next)."""
-        return self.right.period_s
-
-    def heel_strike_s(self, side: str = "right") -> float:
-        """Heel contact of that foot within the cycle [s], in [0, T)."""
-        return self._shift(side) * self.period_s
-
-    def toe_off_s(self, side: str = "right") -> float:
-        """Toe off of that foot within the cycle [s], in [0, T)."""
-        return ((self.right_toe_off_fraction + self._shift(side)) % 1.0) * self.period_s
-
-    def _shift(self, side: str) -> float:
-        if side not in ("right", "left"):
-            raise ParameterError("side", side, "'right' or 'left'")
-        return self.left_phase_shift if side == "left" else 0.0
+        self._check_timing("hip, knee, ankle", "ankle_offset_rad")
 
     def clinical(self, t: npt.ArrayLike, side: str = "right") -> Trajectory:
         """Clinical angles of one leg at time(s) t.

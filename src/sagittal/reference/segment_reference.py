@@ -60,6 +60,7 @@ from sagittal.reference.builtin import (
     WINTER_SPEED_M_S,
     WINTER_STRIDE_FRAMES,
     WINTER_STRIDE_LENGTH_M,
+    PeriodicLegReference,
 )
 from sagittal.reference.gait import WINTER_FRAME_INTERVAL_S, default_winter_dir, load_winter_angles
 from sagittal.reference.joint_mapping import lab_to_model_segment_angle
@@ -101,14 +102,8 @@ CITATION = ("Winter DA (2009). Biomechanics and Motor Control of Human Movement,
             "HCR frame 97; periodic least-squares fit by sagittal (scripts/fit_segment_reference.py)")
 
 
-def _fraction(name: str, value: object) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float) or not 0.0 <= value < 1.0:
-        raise ParameterError(name, value, "a fraction of the cycle in [0, 1)")
-    return float(value)
-
-
 @dataclass(frozen=True)
-class SegmentReference:
+class SegmentReference(PeriodicLegReference):
     """A periodic desired motion of both legs as absolute segment angles.
 
     Offers the event interface of :class:`~sagittal.reference.builtin.GaitReference`
@@ -154,6 +149,7 @@ class SegmentReference:
     body_com: FourierSeries | None = None
 
     def __post_init__(self) -> None:
+        self._check_timing("thigh, shank, foot", "foot_offset_rad")
         for name in ("hat_com", "body_com"):
             path = getattr(self, name)
             if path is not None and (not isinstance(path, FourierSeries) or path.n_signals != 2
@@ -162,35 +158,6 @@ class SegmentReference:
                                      "with the legs' period")
         if not math.isfinite(self.hat_com_speed_m_s):
             raise ParameterError("hat_com_speed_m_s", self.hat_com_speed_m_s, "a finite speed [m/s]")
-        if not isinstance(self.right, FourierSeries) or self.right.n_signals != 3:
-            raise ParameterError("right", self.right, "a FourierSeries of 3 signals (thigh, shank, foot)")
-        for name in ("speed_m_s", "stride_length_m"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value) \
-                    or value <= 0:
-                raise ParameterError(name, value, "a finite number > 0")
-        _fraction("right_toe_off_fraction", self.right_toe_off_fraction)
-        _fraction("left_phase_shift", self.left_phase_shift)
-        if not math.isfinite(self.foot_offset_rad):
-            raise ParameterError("foot_offset_rad", self.foot_offset_rad, "a finite angle [rad]")
-
-    @property
-    def period_s(self) -> float:
-        """Stride time T [s]."""
-        return self.right.period_s
-
-    def _shift(self, side: str) -> float:
-        if side not in ("right", "left"):
-            raise ParameterError("side", side, "'right' or 'left'")
-        return self.left_phase_shift if side == "left" else 0.0
-
-    def heel_strike_s(self, side: str = "right") -> float:
-        """Heel contact of that foot within the cycle [s], in [0, T)."""
-        return self._shift(side) * self.period_s
-
-    def toe_off_s(self, side: str = "right") -> float:
-        """Toe off of that foot within the cycle [s], in [0, T)."""
-        return ((self.right_toe_off_fraction + self._shift(side)) % 1.0) * self.period_s
 
     def segments(self, t: npt.ArrayLike, side: str = "right") -> Trajectory:
         """Absolute thigh, shank and foot (sole) angles of one leg at time(s) t.
