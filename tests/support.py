@@ -86,3 +86,27 @@ def oracle_body(kind: str, name: str, seed_offset: int) -> BodyParameters:
     if name == "winter":
         return sg.presets.winter_subject()
     return random_body(np.random.default_rng(int(name[-1]) + seed_offset), symmetric=kind == "reduced")
+
+
+def standing_on_right_foot(model: sg.FullModel, kind: str) -> tuple[np.ndarray, list]:  # type: ignore[type-arg]
+    """Right-leg single support with the left leg lifted and the arms a little apart; the right
+    sole touches y = 0 (straight stance leg), held by a ``kind`` ("flat" or "rolling") contact."""
+    from sagittal.model.contact import FootContact
+
+    body = model.body
+    assert body is not None
+    q = np.zeros(13)
+    q[6:9] = [0.15, -0.3, 0.15]
+    q[9:13] = [0.1, 0.2, -0.1, 0.2]
+    leg = body.right_leg
+    q[1] = leg.thigh.length_m + leg.shank.length_m + leg.foot.ankle_height_m
+    return q, [FootContact.at(model, q, "right", kind)]  # type: ignore[arg-type]
+
+
+def consistent_velocity(model: sg.FullModel, q: np.ndarray, contacts: list,  # type: ignore[type-arg]
+                        v: np.ndarray) -> np.ndarray:
+    """v projected onto the contacts' null space (J v = 0)."""
+    from sagittal.model.contact import constraint_jacobian
+
+    J = constraint_jacobian(model, q, contacts)
+    return v - np.linalg.pinv(J) @ (J @ v)  # type: ignore[no-any-return]

@@ -27,10 +27,15 @@ from sagittal.model.contact import (
     FootContact,
     constrained_forward_dynamics,
     constrained_inverse_dynamics,
-    constraint_jacobian,
 )
 from sagittal.params import JointFriction, TwoArcSole
-from tests.support import double_stance_pose, random_body, random_state
+from tests.support import (
+    consistent_velocity,
+    double_stance_pose,
+    random_body,
+    random_state,
+    standing_on_right_foot,
+)
 
 BODY = sg.presets.winter_subject()
 MODEL = sg.FullModel(BODY)
@@ -45,22 +50,6 @@ def _rocker() -> sg.FullModel:
     right, left = (replace(leg, foot=replace(leg.foot, heel_m=0.25, toe_m=0.3, sole=sole))
                    for leg in (BODY.right_leg, BODY.left_leg))
     return sg.FullModel(replace(BODY, friction=FRICTIONLESS, right_leg=right, left_leg=left))
-
-
-def _standing(model: sg.FullModel, kind: str) -> tuple[np.ndarray, list[FootContact]]:
-    """Right-leg single support, left leg lifted, the right sole on y = 0."""
-    q = np.zeros(13)
-    q[6:9] = [0.15, -0.3, 0.15]
-    q[9:13] = [0.1, 0.2, -0.1, 0.2]
-    foot = model.body.right_leg.foot  # type: ignore[union-attr]
-    q[1] = BODY.right_leg.thigh.length_m + BODY.right_leg.shank.length_m + foot.ankle_height_m
-    return q, [FootContact.at(model, q, "right", kind)]  # type: ignore[arg-type]
-
-
-def _consistent_velocity(model: sg.FullModel, q: np.ndarray, contacts: list[FootContact],
-                         v: np.ndarray) -> np.ndarray:
-    J = constraint_jacobian(model, q, contacts)
-    return v - np.linalg.pinv(J) @ (J @ v)
 
 
 def _simulate(model: sg.FullModel, q0: np.ndarray, v0: np.ndarray, contacts: list[FootContact],
@@ -163,9 +152,9 @@ def test_eq18_and_eq19_forms_agree_on_random_states() -> None:
 # --- ZMP = centre of pressure along simulated stances -----------------------------------------------
 def test_zmp_equals_cop_along_a_pinned_single_support_fall() -> None:
     model = sg.FullModel(replace(BODY, friction=FRICTIONLESS))
-    q0, contacts = _standing(model, "flat")
+    q0, contacts = standing_on_right_foot(model, "flat")
     q0[2] = 0.05  # trunk leaning: the chain falls about the pinned foot
-    v0 = _consistent_velocity(model, q0, contacts, np.r_[0, 0, 0.3, np.full(10, 0.5)])
+    v0 = consistent_velocity(model, q0, contacts, np.r_[0, 0, 0.3, np.full(10, 0.5)])
     worst, fri_worst, dynamic = 0.0, 0.0, 0.0
     for x in _simulate(model, q0, v0, contacts, spring=0.0, duration=0.8):
         q, v = x[:13], x[13:]
@@ -186,7 +175,7 @@ def test_zmp_equals_cop_along_a_pinned_single_support_fall() -> None:
 def test_zmp_equals_combined_cop_along_double_support() -> None:
     q0 = double_stance_pose(MODEL)
     contacts = [FootContact.at(MODEL, q0, s, "flat") for s in ("right", "left")]
-    v0 = _consistent_velocity(MODEL, q0, contacts, np.r_[0.0, 0.0, 0.3, np.full(10, 0.4)])
+    v0 = consistent_velocity(MODEL, q0, contacts, np.r_[0.0, 0.0, 0.3, np.full(10, 0.4)])
     worst, inside, dynamic = 0.0, 0, 0.0
     for x in _simulate(MODEL, q0, v0, contacts, spring=SPRING, duration=0.8):
         q, v = x[:13], x[13:]
@@ -207,8 +196,8 @@ def test_zmp_equals_combined_cop_along_double_support() -> None:
 
 def test_zmp_equals_cop_on_a_rolling_sole() -> None:
     model = _rocker()
-    q0, contacts = _standing(model, "rolling")
-    v0 = _consistent_velocity(model, q0, contacts, np.r_[0.0, 0.0, 0.05, np.full(10, 0.2)])
+    q0, contacts = standing_on_right_foot(model, "rolling")
+    v0 = consistent_velocity(model, q0, contacts, np.r_[0.0, 0.0, 0.05, np.full(10, 0.2)])
     worst, margins, dynamic = 0.0, [], 0.0
     for x in _simulate(model, q0, v0, contacts, spring=SPRING, duration=0.5, samples=26):
         q, v = x[:13], x[13:]
@@ -282,8 +271,8 @@ def test_zmp_margin_sign() -> None:
 
 # --- foot-rotation indicator ----------------------------------------------------------------------
 def test_fri_equals_cop_while_the_pinned_foot_holds_with_the_cop_inside() -> None:
-    q0, contacts = _standing(MODEL, "flat")
-    v0 = _consistent_velocity(MODEL, q0, contacts, np.r_[0.0, 0.0, 0.2, np.full(10, 0.3)])
+    q0, contacts = standing_on_right_foot(MODEL, "flat")
+    v0 = consistent_velocity(MODEL, q0, contacts, np.r_[0.0, 0.0, 0.2, np.full(10, 0.3)])
     worst, margins = 0.0, []
     for x in _simulate(MODEL, q0, v0, contacts, spring=SPRING, duration=0.6, samples=31):
         q, v = x[:13], x[13:]
@@ -313,7 +302,7 @@ def _toe_pivot_dynamics(model: sg.FullModel, q: np.ndarray, v: np.ndarray,
 
 
 def test_fri_leaves_the_polygon_when_the_foot_rotates_about_its_toe() -> None:
-    q, contacts = _standing(MODEL, "flat")
+    q, contacts = standing_on_right_foot(MODEL, "flat")
     zero = np.zeros(13)
     tau = constrained_inverse_dynamics(MODEL, q, zero, zero, contacts).tau  # holds the pose
     tau[sg.conventions.FullJoint.RIGHT_ANKLE] -= 150.0  # plus a strong plantarflexion push

@@ -18,7 +18,7 @@ from sagittal.model.contact import (
     constraint_residual,
 )
 from sagittal.params import EllipseSole, JointFriction, TwoArcSole
-from tests.support import double_stance_pose
+from tests.support import consistent_velocity, double_stance_pose, standing_on_right_foot
 
 FRICTIONLESS = JointFriction(0.0, 0.0, 0.0, 0.0, 0.0)
 BODY = sg.presets.winter_subject()
@@ -38,21 +38,6 @@ ROCKERS = {
     "ellipse": _rocker(EllipseSole(semi_axis_forward_m=1.3, semi_axis_vertical_m=1.0,
                                    center_forward_m=0.0)),
 }
-
-
-def _standing(model: sg.FullModel, kind: str) -> tuple[np.ndarray, list[FootContact]]:
-    q = np.zeros(13)
-    q[6:9] = [0.15, -0.3, 0.15]  # left leg lifted
-    q[9:13] = [0.1, 0.2, -0.1, 0.2]
-    foot = model.body.right_leg.foot  # type: ignore[union-attr]
-    q[1] = BODY.right_leg.thigh.length_m + BODY.right_leg.shank.length_m + foot.ankle_height_m
-    return q, [FootContact.at(model, q, "right", kind)]  # type: ignore[arg-type]
-
-
-def _consistent_velocity(model: sg.FullModel, q: np.ndarray, contacts: list[FootContact],
-                         v: np.ndarray) -> np.ndarray:
-    J = constraint_jacobian(model, q, contacts)
-    return v - np.linalg.pinv(J) @ (J @ v)  # type: ignore[no-any-return]
 
 
 SPRING = 2000.0  # N·m/rad: stiffer than m g l, so the posture holds and the rocker stays on its sole
@@ -78,9 +63,9 @@ def _simulate(model: sg.FullModel, q0: np.ndarray, v0: np.ndarray, contacts: lis
 
 def test_pinned_stance_passive_motion_conserves_energy() -> None:
     model = sg.FullModel(replace(BODY, friction=FRICTIONLESS))
-    q0, contacts = _standing(model, "flat")
+    q0, contacts = standing_on_right_foot(model, "flat")
     q0[2] = 0.05  # trunk leaning: the chain falls about the pinned foot
-    v0 = _consistent_velocity(model, q0, contacts, np.r_[0, 0, 0.3, np.full(10, 0.5)])
+    v0 = consistent_velocity(model, q0, contacts, np.r_[0, 0, 0.3, np.full(10, 0.5)])
     _, energy = _simulate(model, q0, v0, contacts, spring=0.0, stabilisation=(0.0, 0.0))
     drift = np.max(np.abs(energy - energy[0])) / abs(energy[0])
     print(f"pinned stance, passive 5 s: relative energy drift {drift:.2e}")
@@ -91,8 +76,8 @@ def test_pinned_stance_passive_motion_conserves_energy() -> None:
 def test_rolling_stance_conserves_energy(sole: str) -> None:
     """Joint springs (conservative) keep the posture; the body rocks on the rolling sole."""
     model = ROCKERS[sole]
-    q0, contacts = _standing(model, "rolling")
-    v0 = _consistent_velocity(model, q0, contacts, np.r_[0.0, 0.0, 0.05, np.full(10, 0.2)])
+    q0, contacts = standing_on_right_foot(model, "rolling")
+    v0 = consistent_velocity(model, q0, contacts, np.r_[0.0, 0.0, 0.05, np.full(10, 0.2)])
     sol, energy = _simulate(model, q0, v0, contacts, spring=SPRING, stabilisation=(0.0, 0.0))
     drift = np.max(np.abs(energy - energy[0])) / abs(energy[0])
     print(f"rolling stance ({sole}), 5 s: relative energy drift {drift:.2e}")
@@ -104,8 +89,8 @@ def test_rolling_stance_conserves_energy(sole: str) -> None:
 @pytest.mark.parametrize("kind", ["flat", "rolling"])
 def test_stabilised_stance_drift_and_ground_force(kind: str) -> None:
     model = ROCKERS["two_arcs"] if kind == "rolling" else MODEL
-    q0, contacts = _standing(model, kind)
-    v0 = _consistent_velocity(model, q0, contacts, np.r_[0.0, 0.0, 0.05, np.full(10, 0.2)])
+    q0, contacts = standing_on_right_foot(model, kind)
+    v0 = consistent_velocity(model, q0, contacts, np.r_[0.0, 0.0, 0.05, np.full(10, 0.2)])
     sol, _ = _simulate(model, q0, v0, contacts, spring=SPRING, stabilisation=(10.0, 10.0))
     drift = max(np.max(np.abs(constraint_residual(model, x[:13], contacts))) for x in sol.y.T)
     print(f"{kind} stance, 5 s, Baumgarte (10, 10): constraint drift {drift:.2e}")
@@ -164,7 +149,7 @@ def test_double_support_inverse_then_forward_dynamics(kind: str) -> None:
     rng = np.random.default_rng(2)
     compared = 0
     for _ in range(8):
-        v = _consistent_velocity(MODEL, q, contacts, rng.uniform(-0.5, 0.5, 13))
+        v = consistent_velocity(MODEL, q, contacts, rng.uniform(-0.5, 0.5, 13))
         tau0 = static + rng.uniform(-5, 5, 10)
         fwd0 = constrained_forward_dynamics(MODEL, q, v, tau0, contacts)
         a = fwd0.acceleration
@@ -185,7 +170,7 @@ def test_double_support_inverse_then_forward_dynamics(kind: str) -> None:
 def test_single_flat_support_inverse_dynamics_is_unique() -> None:
     q = double_stance_pose(MODEL)
     contacts = [FootContact.at(MODEL, q, "right", "flat")]
-    v = _consistent_velocity(MODEL, q, contacts, np.full(13, 0.3))
+    v = consistent_velocity(MODEL, q, contacts, np.full(13, 0.3))
     tau0 = np.linspace(-10, 10, 10)
     fwd = constrained_forward_dynamics(MODEL, q, v, tau0, contacts)
     inv = constrained_inverse_dynamics(MODEL, q, v, fwd.acceleration, contacts)
@@ -219,7 +204,7 @@ def test_no_admissible_forces_is_reported() -> None:
 
 
 def test_rolling_past_the_toe_is_an_error() -> None:
-    q, _ = _standing(MODEL, "rolling")
+    q, _ = standing_on_right_foot(MODEL, "rolling")
     q[5] = -1.2  # foot rotated heel-up far beyond the toe arc
     with pytest.raises(sg.ContactError, match="left the sole at the toe"):
         FootContact.at(MODEL, q, "right", "rolling")
