@@ -82,7 +82,7 @@ import numpy.typing as npt
 from sagittal.conventions import GRAVITY_M_S2, FloatArray
 from sagittal.errors import DataFileError, ParameterError
 from sagittal.reference.force_plate import WINTER_BODY_MASS_KG, ForcePlate, load_winter_force_plate
-from sagittal.reference.gait import WINTER_DIR_ENV, WINTER_FRAME_INTERVAL_S, default_winter_dir
+from sagittal.reference.gait import WINTER_DIR_ENV, WINTER_FRAME_INTERVAL_S, winter_folder
 from sagittal.tables import numeric_columns, parse_number, read_csv
 
 __all__ = [
@@ -384,16 +384,6 @@ def _readonly_bool(array: npt.ArrayLike) -> npt.NDArray[np.bool_]:
 
 
 # --- reading ---------------------------------------------------------------------------------------
-def _folder(data_dir: str | os.PathLike[str] | None) -> Path:
-    folder = Path(data_dir) if data_dir is not None else default_winter_dir()
-    if not folder.is_dir():
-        how = ("the data_dir argument" if data_dir is not None else
-               f"${WINTER_DIR_ENV}" if os.environ.get(WINTER_DIR_ENV) else "the default location")
-        raise DataFileError(str(folder), f"folder of Winter (2009) tables not found (from {how}); pass "
-                            f"data_dir= or set {WINTER_DIR_ENV} to the folder holding {_A3_FILE}")
-    return folder
-
-
 def _frames_and_time(path: Path, cols: dict[str, FloatArray]) -> tuple[npt.NDArray[np.int_], FloatArray]:
     frames = cols["frame"]
     if frames.size < 2:
@@ -437,7 +427,7 @@ def load_winter_kinematics(data_dir: str | os.PathLike[str] | None = None) -> Wi
         printed time differs from ``(frame − 1) × 0.0143 s`` by more than its 1 ms rounding, or
         the two tables hold different frames.
     """
-    folder = _folder(data_dir)
+    folder = winter_folder(data_dir, _A3_FILE)
 
     a3_path = folder / _A3_FILE
     header, rows = _read_table(a3_path)
@@ -534,7 +524,7 @@ def winter_leg_parameters(inertia: str = "table_4_1", data_dir: str | os.PathLik
         raise ParameterError("inertia", inertia, f"one of {', '.join(map(repr, INERTIA_SETS))}")
     if not (isinstance(body_mass_kg, int | float) and math.isfinite(body_mass_kg) and body_mass_kg > 0):
         raise ParameterError("body_mass_kg", body_mass_kg, "a finite number > 0 (kg)")
-    folder = _folder(data_dir)
+    folder = winter_folder(data_dir, _A3_FILE)
     t41_path, subject_path = folder / _TABLE_4_1_FILE, folder / _SUBJECT_FILE
     t41_header, t41 = _rows_by_key(t41_path, "segment")
     subj_header, subj = _rows_by_key(subject_path, "segment")
@@ -716,7 +706,7 @@ def winter_joint_moments(data_dir: str | os.PathLike[str] | None = None, inertia
     """
     parameters = winter_leg_parameters(inertia, data_dir)
     kinematics = load_winter_kinematics(data_dir)
-    plate = load_winter_force_plate(_folder(data_dir))
+    plate = load_winter_force_plate(winter_folder(data_dir, _A3_FILE))
     return leg_inverse_dynamics(kinematics, plate, parameters)
 
 

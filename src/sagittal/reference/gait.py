@@ -89,6 +89,7 @@ __all__ = [
     "load_opensim_motion",
     "load_winter_angles",
     "normalise_stride",
+    "winter_folder",
 ]
 
 #: The three clinical angles, in the row order every (3, n) array of this package uses.
@@ -258,14 +259,20 @@ def default_winter_dir() -> Path:
     return Path(__file__).resolve().parents[4] / "shared" / "data" / "winter2009"
 
 
-def _winter_dir(data_dir: str | os.PathLike[str] | None) -> Path:
+def winter_folder(data_dir: str | os.PathLike[str] | None, needed_file: str) -> Path:
+    """The folder of Winter's tables (``data_dir`` or :func:`default_winter_dir`), checked to exist.
+
+    Raises
+    ------
+    DataFileError
+        Naming the folder, where it came from and the file that was wanted from it.
+    """
     folder = Path(data_dir) if data_dir is not None else default_winter_dir()
     if not folder.is_dir():
         how = ("the data_dir argument" if data_dir is not None else
                f"${WINTER_DIR_ENV}" if os.environ.get(WINTER_DIR_ENV) else "the default location")
         raise DataFileError(str(folder), f"folder of Winter (2009) tables not found (from {how}); pass "
-                            f"data_dir= or set {WINTER_DIR_ENV} to the folder holding "
-                            f"{_WINTER_FILES['angles']}")
+                            f"data_dir= or set {WINTER_DIR_ENV} to the folder holding {needed_file}")
     return folder
 
 
@@ -324,7 +331,7 @@ def load_winter_angles(data_dir: str | os.PathLike[str] | None = None) -> Winter
         are not 1, 2, …, or a printed time differs from ``(frame − 1) × 0.0143 s`` by more than
         its 0.5 ms rounding.
     """
-    folder = _winter_dir(data_dir)
+    folder = winter_folder(data_dir, _WINTER_FILES["angles"])
     path = folder / _WINTER_FILES["angles"]
     header, rows, _ = read_csv(path)
     names = ["frame", "time_s"]
