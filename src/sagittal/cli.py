@@ -118,6 +118,17 @@ def _cmd_params(args: argparse.Namespace) -> int:
     return 0
 
 
+def _winter_data(args: argparse.Namespace) -> Path | None:
+    """Winter's tables to use: ``--data`` if given (its absence is then an error downstream),
+    else the default folder if it exists, else None (the command runs on built-in data)."""
+    from sagittal.reference.gait import default_winter_dir
+
+    if args.data is not None:
+        return Path(args.data)
+    folder = default_winter_dir()
+    return folder if folder.is_dir() else None
+
+
 def _cmd_reference(args: argparse.Namespace) -> int:
     from sagittal.analysis.reference_figures import (
         plot_joint_accelerations,
@@ -127,11 +138,11 @@ def _cmd_reference(args: argparse.Namespace) -> int:
     )
     from sagittal.files import atomic_directory
     from sagittal.reference.builtin import builtin_gait
-    from sagittal.reference.gait import default_winter_dir, load_winter_angles
+    from sagittal.reference.gait import load_winter_angles
 
     gait = builtin_gait()
-    data_dir = args.data if args.data is not None else default_winter_dir()
-    winter = load_winter_angles(data_dir) if args.data is not None or data_dir.is_dir() else None
+    data_dir = _winter_data(args)
+    winter = load_winter_angles(data_dir) if data_dir is not None else None
     series = reference_series(gait, args.side)
     with atomic_directory(args.output) as out:
         (out / "reference_series.csv").write_text(series.to_csv(), encoding="utf-8")
@@ -153,16 +164,16 @@ def _cmd_msip(args: argparse.Namespace) -> int:
     )
     from sagittal.conventions import GRAVITY_M_S2
     from sagittal.files import atomic_directory
-    from sagittal.reference.force_plate import load_winter_force_plate, winter_data_dir
+    from sagittal.reference.force_plate import load_winter_force_plate
     from sagittal.reference.msip import MSIPParameters
     from sagittal.reference.msip_walk import find_periodic_gait, fit_force_plate
 
     mass = _body(args).total_mass_kg
     walk = find_periodic_gait(MSIPParameters(mass, args.stiffness, 1.0), args.speed, args.step_length)
     walk_samples = walk.stride.sample()
-    data_dir = winter_data_dir(args.data)
+    data_dir = _winter_data(args)
     fit = None
-    if args.data is not None or data_dir.is_dir():
+    if data_dir is not None:
         fit = fit_force_plate(load_winter_force_plate(data_dir), two_springs=not args.single_spring,
                               left_weight=args.left_weight)
     summary: dict[str, Any] = {
@@ -219,13 +230,13 @@ def _cmd_torques(args: argparse.Namespace) -> int:
     from sagittal.conventions import FullJoint
     from sagittal.files import atomic_directory
     from sagittal.inverse.inverse_plant import compare_with_force_plate, full_inverse_plant
-    from sagittal.reference.force_plate import load_winter_force_plate, winter_data_dir
+    from sagittal.reference.force_plate import load_winter_force_plate
     from sagittal.reference.segment_reference import builtin_segment_reference as motion_gait
 
     model, motion = _desired_motion(args)
     plant = full_inverse_plant(model, motion)
-    data_dir = winter_data_dir(args.data)
-    plate = load_winter_force_plate(data_dir) if args.data is not None or data_dir.is_dir() else None
+    data_dir = _winter_data(args)
+    plate = load_winter_force_plate(data_dir) if data_dir is not None else None
     summary: dict[str, Any] = {
         "samples": len(motion), "foot_model": plant.foot_model,
         "admissible_fraction": float(np.mean(plant.admissible)),
