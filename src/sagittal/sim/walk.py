@@ -55,6 +55,7 @@ LIFT_STEPS = 3
 CLEARANCE_M = 0.002
 
 _SIDES: tuple[Side, Side] = ("right", "left")
+_OTHER = {"right": "left", "left": "right"}
 #: Walk controllers: (t, q_measured, v_measured, configuration) → (τ, τ_nominal).
 WalkControllerFn = Callable[[float, FloatArray, FloatArray, str], tuple[FloatArray, FloatArray]]
 
@@ -76,9 +77,16 @@ class WalkScenario:
     push : Push, optional
     contact_on, contact_off : float
         Hysteresis of the configuration switch [body weights].
+    switch_off_steps : int
+        A foot counts as unloaded once its force has stayed below ``contact_off`` this many steps
+        (a just-landed foot carries little load, and its force flickers after the impact).
     fall_trunk_rad, fall_hip_height_m : float
     stabilisation : (float, float)
         Baumgarte (α, β) [1/s].
+    foot : {"rolling", "flat"}
+        How a landed foot stands (module docstring): ``"rolling"`` on its sole throughout;
+        ``"flat"``: held flat where it landed (a welded contact, the paper's pinned stance ankle)
+        until the other foot lands, then rolling on its sole (pre-swing) until its toe off.
     """
 
     duration_s: float = 1.0
@@ -92,11 +100,15 @@ class WalkScenario:
     push: Push | None = None
     contact_on: float = 0.05
     contact_off: float = 0.02
+    switch_off_steps: int = 10
     fall_trunk_rad: float = math.radians(30.0)
     fall_hip_height_m: float = 0.45
     stabilisation: tuple[float, float] = DEFAULT_STABILISATION
+    foot: str = "rolling"
 
     def __post_init__(self) -> None:
+        if self.foot not in ("rolling", "flat"):
+            raise ParameterError("foot", self.foot, "'rolling' or 'flat'")
         if not (math.isfinite(self.duration_s) and self.duration_s > 0.0):
             raise ParameterError("duration_s", self.duration_s, "a duration > 0 [s]")
         if not (math.isfinite(self.dt_s) and 0.0 < self.dt_s <= 0.01):
@@ -185,6 +197,7 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
     measured_fy = {s: (body_weight if contacts[s] is not None else 0.0) for s in _SIDES}
     since = {s: -math.inf for s in _SIDES}
     pulling = {s: 0 for s in _SIDES}
+    unloaded = {s: 0 for s in _SIDES}
     armed = {s: contacts[s] is None for s in _SIDES}
     t = time_offset_s
     try:
@@ -197,7 +210,9 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
                 pushed = True
             # Configuration: switched by the measured normal forces, with hysteresis.
             on: dict[str, bool] = {s: measured_fy[s] > sc.contact_on * body_weight for s in _SIDES}
-            off: dict[str, bool] = {s: measured_fy[s] < sc.contact_off * body_weight for s in _SIDES}
+            for s in _SIDES:
+                unloaded[s] = unloaded[s] + 1 if measured_fy[s] < sc.contact_off * body_weight else 0
+            off: dict[str, bool] = {s: unloaded[s] >= sc.switch_off_steps for s in _SIDES}
             new = configuration
             if configuration.endswith("_support"):
                 stance = configuration.split("_")[0]
@@ -282,7 +297,14 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
                     armed[s] = True
                 if armed[s] and point[1] <= 0.0:
                     ankle = plant.point_positions(q)[plant.point_names.index(f"{s[0]}_ankle")]
-                    contacts[s] = FootContact(s, "rolling", (float(ankle[0] + H), 0.0))
+                    if sc.foot == "flat":
+                        # Held where it landed; the other stance foot now rolls on its sole (pre-swing).
+                        contacts[s] = FootContact.at(plant, q, s, "flat")
+                        other = _OTHER[s]
+                        if contacts[other] is not None:
+                            contacts[other] = FootContact.at(plant, q, other, "rolling")  # type: ignore[arg-type]
+                    else:
+                        contacts[s] = FootContact(s, "rolling", (float(ankle[0] + H), 0.0))
                     since[s], pulling[s] = t + sc.dt_s, 0
                     detail = ""
                     if sc.impacts:

@@ -42,6 +42,7 @@ from sagittal.control.walk_controller import (
     walk_channels,
 )
 from sagittal.errors import DataFileError, ParameterError
+from sagittal.inverse.flat_foot_motion import flat_foot_motion
 from sagittal.inverse.inverse_plant import full_inverse_plant
 from sagittal.inverse.nominal_motion import nominal_motion
 from sagittal.model.contact import FootContact, Side, constrained_inverse_dynamics
@@ -81,7 +82,11 @@ class WalkConfig:
     controller : str
         One of :data:`CONTROLLERS`.
     foot : str
-        ``"rolling"`` (the Fig. 7 soles; toe and heel edges pivot).
+        ``"flat"`` (default: the stance foot held flat where it landed, the paper's pinned
+        ankle, along the flat-footed desired motion of
+        :func:`~sagittal.inverse.flat_foot_motion.flat_foot_motion`; rolling on its sole in
+        pre-swing) or ``"rolling"`` (the Fig. 7 soles throughout, along Winter's rolling
+        ``winter_zmp`` motion: underactuated in single support).
     dt_ms : float
         Control period = plant step [ms].
     method : str
@@ -115,7 +120,7 @@ class WalkConfig:
     preset: str = "winter_subject"
     cycles: int = 10
     controller: str = "scheduled"
-    foot: str = "rolling"
+    foot: str = "flat"
     dt_ms: float = 1.0
     method: str = "semi_implicit_euler"
     impacts: bool = True
@@ -142,7 +147,7 @@ class WalkConfig:
         need(isinstance(self.cycles, int) and not isinstance(self.cycles, bool)
              and 1 <= self.cycles <= 1000, "cycles", "an integer in 1 … 1000")
         need(self.controller in CONTROLLERS, "controller", f"one of {CONTROLLERS}")
-        need(self.foot == "rolling", "foot", "'rolling'")
+        need(self.foot in ("flat", "rolling"), "foot", "'flat' or 'rolling'")
         need(isinstance(self.impacts, bool), "impacts", "true or false")
         need(self.start in ("single_support", "standing"), "start", "'single_support' or 'standing'")
         need(isinstance(self.seed, int) and not isinstance(self.seed, bool), "seed", "an integer")
@@ -193,14 +198,15 @@ def load_walk_config(path: str | os.PathLike[str]) -> WalkConfig:
         raise err.within(str(path)) from None
 
 
-def _cycle_table(model: FullModel, dt: float, torques: bool = True) -> CycleTable:
+def _cycle_table(model: FullModel, dt: float, torques: bool = True, foot: str = "flat") -> CycleTable:
     """The desired cycle at the control period; ``torques=False`` leaves the nominal torques zero
     (a table read only for its motion: the plant's own desired motion, recorded beside it)."""
     gait = builtin_segment_reference()
     T = gait.period_s
     samples = round(T / dt)
     t = np.arange(samples) * (T / samples)
-    motion = nominal_motion(model, gait, t, base="winter_zmp")
+    motion = (flat_foot_motion(model, gait, t) if foot == "flat"
+              else nominal_motion(model, gait, t, base="winter_zmp"))
     if not torques:
         return CycleTable(T, motion.stride_m, motion.q, motion.qd, motion.qdd, np.zeros((10, samples)),
                           tuple(motion.phase), tuple(motion.base_side))
@@ -210,8 +216,8 @@ def _cycle_table(model: FullModel, dt: float, torques: bool = True) -> CycleTabl
         out = np.empty_like(tau)
         for i in range(samples):
             q, v, a = motion.state(i)
-            foot = FootContact.at(model, q, side, "flat")
-            out[:, i] = constrained_inverse_dynamics(model, q, v, a, [foot]).tau
+            held = FootContact.at(model, q, side, "flat")
+            out[:, i] = constrained_inverse_dynamics(model, q, v, a, [held]).tau
         single[f"{side}_support"] = out
     return CycleTable(T, motion.stride_m, motion.q, motion.qd, motion.qdd, tau, tuple(motion.phase),
                       tuple(motion.base_side), single)
@@ -225,8 +231,8 @@ def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None
     design = (plant if config.mass_mismatch == 0.0
               else FullModel(body.with_masses_scaled(1.0 + config.mass_mismatch)))
     dt = config.dt_ms * 1e-3
-    table = _cycle_table(design, dt)
-    truth = table if design is plant else _cycle_table(plant, dt, torques=False)
+    table = _cycle_table(design, dt, foot=config.foot)
+    truth = table if design is plant else _cycle_table(plant, dt, torques=False, foot=config.foot)
     delay = round(config.sensor_delay_ms * 1e-3 / dt)
     controller: Callable[[float, np.ndarray, np.ndarray, str], tuple[np.ndarray, np.ndarray]]
     if config.controller == "scheduled":
@@ -256,6 +262,9 @@ def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None
     q0[1] -= point[1]  # the first stance foot on the ground, y = 0
     contacts = []
     for s in sides:
+        if config.foot == "flat":
+            contacts.append(FootContact.at(plant, q0, s, "flat"))
+            continue
         _, H = _lowest_point(plant, q0, s)
         ankle = plant.point_positions(q0)[plant.point_names.index(f"{s[0]}_ankle")]
         contacts.append(FootContact(s, "rolling", (float(ankle[0] + H), 0.0)))
@@ -264,7 +273,8 @@ def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None
     scenario = WalkScenario(duration_s=config.cycles * table.period_s, dt_s=dt, method=config.method,
                             impacts=config.impacts, sensor_delay_s=delay * dt,
                             angle_noise_rad=math.radians(config.noise_deg),
-                            rate_noise_rad_s=math.radians(config.noise_deg_s), seed=config.seed, push=push)
+                            rate_noise_rad_s=math.radians(config.noise_deg_s), seed=config.seed, push=push,
+                            foot=config.foot)
     legs = slice(3, 9)
 
     def rate(t: float) -> float:

@@ -1,0 +1,572 @@
+"""A desired motion on flat stance feet: the paper's pinned stance ankle, walkable by a plant.
+
+The paper's controller stands the robot on a *pinned* stance ankle with the foot flat (the
+reduced model, §2.1). A plant whose stance foot lies flat on the ground (a welded contact whose
+centre of pressure is checked to stay between heel and toe) is then fully actuated in single
+support, and the scheme can track every joint — but only along a motion that keeps that foot
+flat and still. Winter's joint angles do not: his feet roll from heel to toe, and a rolling
+foot is underactuated (its angle is set by where the centre of pressure must be, not by the
+ankle's tracking). This module builds, from the same gait (its timing, stride and COM height),
+a motion that a flat-footed plant can follow exactly:
+
+* **feet** — each foot lands on its heel at ``strike_foot_angle_rad`` toe-up, rolls on its heel
+  arc down to flat (:mod:`sagittal.model.soles`, the sole rolling without slip: ankle
+  ``(x₀ − H(θ), h(θ))``) by ``flat_before_toe_off_s`` before the other foot's toe off, stays flat
+  and still on its footprint through single support and its trailing double support, and lifts
+  off flat at its toe off. Footprints are half a stride apart. Swing: the ankle from the old
+  footprint to the next landing point, x by the quintic smoothstep, y by the same plus a
+  ``clearance_m`` bump (64 τ³(1 − τ)³) and a downward ``touchdown_speed_m_s`` at the strike
+  (a small designed impact: a foot aimed tangentially at the ground can hover and never land);
+  the foot turning from flat to its strike angle by the smoothstep;
+* **hip height** — the ``winter_zmp`` base's (Winter's COM height,
+  :func:`~sagittal.inverse.nominal_motion.nominal_motion`) lowered by a constant Δ so that each
+  flat foot is reached with the knee bent at least ``min_knee_flexion_rad``. A flat foot
+  carries the body over half a stride (Winter's ankle moves 0.19 m forward over his stance by
+  rolling): measured, Winter subject, Δ = 54 mm at 10° (``flat_foot_motion(...).base_drift``);
+* **hip forward motion** — solved so that the ZMP (eq. 19) follows a reference, as ZMP pattern
+  generators do: under the flat stance foot from ``zmp_start_m`` to ``zmp_end_m`` ahead of the
+  ankle (linear in time over single support), in double support from the trailing foot's point
+  to the leading foot's rolling contact point (linear load transfer,
+  :func:`~sagittal.inverse.nominal_motion.zmp_transfer_weight`). The ZMP is affine in the
+  hip's horizontal acceleration with everything else fixed; the acceleration is solved on
+  :data:`PLAN_SAMPLES` samples of a cycle, fitted with harmonics, integrated exactly about the
+  mean speed (stride / T), placed so its mean is zero (periodic), and the legs re-solved at the
+  new hip, to a fixed point (:data:`PLAN_ITERATIONS`);
+* **legs** — exact two-link inverse kinematics from hip to ankle, knee ahead of the hip–ankle
+  line (anatomical), rates and accelerations by the chain rule (θ̇ = J⁻¹ ḋ,
+  θ̈ = J⁻¹ (d̈ + Σ l e(θ) θ̇²)); trunk upright and arms hanging, as ``nominal_motion``.
+
+Phases (Winter's events), base foot (the foot that struck last) and the double-support load
+share are those of ``nominal_motion``. The contacts are exact: rolling on the heel while the
+foot turns down, then flat (:class:`~sagittal.model.contact.FootContact`). The motion is C²
+except for the swing foot's designed touchdown velocity at each heel strike.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+from scipy.optimize import linprog
+
+from sagittal.balance.zmp import zero_moment_point
+from sagittal.conventions import FloatArray, FullCoordinate
+from sagittal.errors import ParameterError
+from sagittal.inverse.nominal_motion import (
+    DOUBLE_SUPPORT,
+    LEFT_SUPPORT,
+    RIGHT_SUPPORT,
+    NominalMotion,
+    Phase,
+    Side,
+    nominal_motion,
+    zmp_transfer_weight,
+)
+from sagittal.model.contact import FootContact
+from sagittal.model.planar import FullModel
+from sagittal.model.soles import SoleGeometry, sole_geometry
+from sagittal.reference.periodic import FourierSeries
+from sagittal.reference.segment_reference import SegmentReference
+
+__all__ = ["PLAN_ITERATIONS", "PLAN_SAMPLES", "FlatFootGait", "flat_foot_motion"]
+
+_SIDES: tuple[Side, Side] = ("right", "left")
+_OTHER: dict[Side, Side] = {"right": "left", "left": "right"}
+_HIP = {"right": FullCoordinate.RIGHT_HIP, "left": FullCoordinate.LEFT_HIP}
+#: Samples of one cycle on which the hip's forward motion and drop are solved.
+PLAN_SAMPLES = 400
+#: Fixed-point iterations of the hip's forward motion (legs re-solved each time).
+PLAN_ITERATIONS = 12
+#: Harmonics of the hip's horizontal acceleration (the plan grid resolves up to 199).
+_HARMONICS = 80
+#: Harmonics of the hip's drop D(t), and the bound on its acceleration [m/s²].
+_DROP_HARMONICS = 4
+DROP_ACCELERATION_M_S2 = 2.0
+
+
+@dataclass(frozen=True)
+class FlatFootGait:
+    """Settings of the flat-footed motion (module docstring); SI units.
+
+    Attributes
+    ----------
+    min_knee_flexion_rad : float
+        The least knee bend of either leg [rad] (sets the hip's drop).
+    toe_off_foot_angle_rad : float
+        Foot angle at toe off, toe down (< 0) [rad]; the foot rolls on its toe arc in
+        pre-swing and must stay on it (above the toe edge's angle).
+    clearance_m : float
+        Peak lift of the swing foot above its Hermite path [m].
+    touchdown_speed_m_s : float
+        Downward speed of the swing foot at heel strike [m/s].
+    zmp_start_m : float
+        The designed ZMP ahead of the stance ankle at the start of single support [m]; it moves
+        linearly to the ankle (0) by the other foot's strike, where the foot starts to roll.
+    stride_scale : float
+        The stride as a fraction of the rolling-foot gait's (Winter's kinematics on the model's
+        legs), at Winter's cadence.
+    """
+
+    min_knee_flexion_rad: float = math.radians(10.0)
+    toe_off_foot_angle_rad: float = -0.45
+    clearance_m: float = 0.04
+    touchdown_speed_m_s: float = 0.1
+    zmp_start_m: float = 0.0
+    stride_scale: float = 0.6
+
+    def __post_init__(self) -> None:
+        for name, lo, hi, unit in (
+            ("min_knee_flexion_rad", 0.0, 1.2, "rad"),
+            ("toe_off_foot_angle_rad", -1.2, 0.0, "rad"),
+            ("clearance_m", 0.0, 0.3, "m"),
+            ("touchdown_speed_m_s", 0.0, 1.0, "m/s"),
+            ("zmp_start_m", -0.2, 0.3, "m"),
+            ("stride_scale", 0.1, 1.5, ""),
+        ):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and math.isfinite(value) and lo <= value <= hi):
+                raise ParameterError(name, value, f"a number in [{lo:g}, {hi:g}] {unit}")
+
+
+def _e(theta: FloatArray) -> FloatArray:
+    """The unit vector of a segment hanging at angle θ (CCW from the downward vertical), (2, ...)."""
+    return np.array([np.sin(theta), -np.cos(theta)])
+
+
+def _leg_ik(
+    d: FloatArray, dd: FloatArray, ddd: FloatArray, thigh: float, shank: float
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Thigh and shank angles (2, n), rates and accelerations with ``thigh e(θ_t) + shank e(θ_s) = d``
+    (hip → ankle), the knee ahead of the line."""
+    rho = np.hypot(d[0], d[1])
+    psi = np.arctan2(d[0], -d[1])
+    beta = np.arccos(np.clip((rho**2 + thigh**2 - shank**2) / (2.0 * rho * thigh), -1.0, 1.0))
+    alpha = np.arccos(np.clip((rho**2 + shank**2 - thigh**2) / (2.0 * rho * shank), -1.0, 1.0))
+    th = np.array([psi + beta, psi - alpha])
+    # J = ∂d/∂θ = [thigh e'(θ_t), shank e'(θ_s)], e' = (cos, sin); solved in closed form (2 × 2).
+    a11, a21 = thigh * np.cos(th[0]), thigh * np.sin(th[0])
+    a12, a22 = shank * np.cos(th[1]), shank * np.sin(th[1])
+    det = a11 * a22 - a12 * a21
+
+    def solve(b: FloatArray) -> FloatArray:
+        return np.array([(a22 * b[0] - a12 * b[1]) / det, (a11 * b[1] - a21 * b[0]) / det])
+
+    rate = solve(dd)
+    centripetal = thigh * _e(th[0]) * rate[0] ** 2 + shank * _e(th[1]) * rate[1] ** 2
+    return th, rate, solve(ddd + centripetal)
+
+
+#: Quintic Hermite: p(τ) = Σ_k c_k τᵏ from (p, p′, p″) at τ = 0 to (p, p′, p″) at τ = 1.
+_HERMITE = np.linalg.inv(
+    np.array(
+        [
+            [1, 0, 0, 0, 0, 0],
+            [0, 1, 0, 0, 0, 0],
+            [0, 0, 2, 0, 0, 0],
+            [1, 1, 1, 1, 1, 1],
+            [0, 1, 2, 3, 4, 5],
+            [0, 0, 2, 6, 12, 20],
+        ],
+        dtype=float,
+    )
+)
+
+
+def _polynomial(c: FloatArray, tau: float) -> tuple[float, float, float]:
+    """Σ c_k τᵏ and its first two τ-derivatives."""
+    k = np.arange(c.size)
+    return (
+        float(c @ tau**k),
+        float(c[1:] @ (k[1:] * tau ** (k[1:] - 1))),
+        float(c[2:] @ (k[2:] * (k[2:] - 1) * tau ** (k[2:] - 2))),
+    )
+
+
+@dataclass(frozen=True)
+class _Foot:
+    """One foot's cycle, in time after its heel strike: flat until the other foot's strike
+    (``roll_s``), rolling on its toe arc until its toe off (``stance_s``), then swing; footprints
+    ``footprint_x + k · stride``; the swing's Hermite coefficients (x relative to the footprint)."""
+
+    side: Side
+    T: float
+    strike_s: float
+    roll_s: float
+    stance_s: float
+    footprint_x: float
+    stride: float
+    sole: SoleGeometry
+    ankle_height: float
+    swing: FloatArray  # (3, 6): x, y, θ
+
+    def since(self, t: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """(time since this foot's last heel strike, that stance's index k)."""
+        rel = t - self.strike_s
+        k = np.floor(rel / self.T)
+        return rel - k * self.T, k
+
+    def rolling(self, theta: float, rate: float, acc: float) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Ankle (x − footprint, y), rate and acceleration (2,) rolling at foot angle θ (x₀ = the
+        footprint): a = (x₀ − H(θ), h(θ)), ȧ = (−h, h′) θ̇, ä = (−h, h′) θ̈ + (−h′, h″) θ̇²."""
+        h, dh, ddh, _, H = self.sole.support(theta)
+        return (
+            np.array([-H, h]),
+            np.array([-h, dh]) * rate,
+            np.array([-h, dh]) * acc + np.array([-dh, ddh]) * rate**2,
+        )
+
+
+def _roll_angle(foot: _Foot, since: float, settings: FlatFootGait) -> tuple[float, float, float]:
+    """Pre-swing foot angle θ_TO (2τ³ − τ⁴): from flat at rest, leaving at rate 2 θ_TO / D."""
+    d = foot.stance_s - foot.roll_s
+    tau = (since - foot.roll_s) / d
+    th = settings.toe_off_foot_angle_rad
+    return (
+        th * (2 * tau**3 - tau**4),
+        th * (6 * tau**2 - 4 * tau**3) / d,
+        th * (12 * tau - 12 * tau**2) / d**2,
+    )
+
+
+def _feet(
+    model: FullModel, gait: SegmentReference, stride: float, settings: FlatFootGait
+) -> dict[Side, _Foot]:
+    assert model.body is not None
+    T = gait.period_s
+    out = {}
+    for side in _SIDES:
+        hs, to, other_hs = gait.heel_strike_s(side), gait.toe_off_s(side), gait.heel_strike_s(_OTHER[side])
+        roll = math.fmod(other_hs - hs + 2.0 * T, T)
+        stance = math.fmod(to - hs + 2.0 * T, T)
+        if not 0.0 < roll < stance < T:
+            raise ParameterError("gait", gait, "each toe off after the other foot's heel strike")
+        leg = model.body.right_leg if side == "right" else model.body.left_leg
+        sole = sole_geometry(leg.foot)
+        if settings.toe_off_foot_angle_rad <= sole.edges[0].theta:
+            raise ParameterError(
+                "toe_off_foot_angle_rad",
+                settings.toe_off_foot_angle_rad,
+                f"an angle on the toe arc (above the toe edge's {sole.edges[0].theta:.3f} rad)",
+            )
+        probe = _Foot(side, T, hs, roll, stance, 0.0, stride, sole, leg.foot.ankle_height_m, np.zeros((3, 6)))
+        theta = _roll_angle(probe, stance, settings)
+        a, ad, add = probe.rolling(*theta)
+        d = T - stance
+        start = np.array(
+            [
+                [a[0], ad[0] * d, add[0] * d * d],
+                [a[1], ad[1] * d, add[1] * d * d],
+                [theta[0], theta[1] * d, theta[2] * d * d],
+            ]
+        )
+        end = np.array(
+            [
+                [stride, 0.0, 0.0],
+                [leg.foot.ankle_height_m, -settings.touchdown_speed_m_s * d, 0.0],
+                [0.0, 0.0, 0.0],
+            ]
+        )
+        swing = np.array([_HERMITE @ np.concatenate([start[i], end[i]]) for i in range(3)])
+        # Footprints: right at 0 + k·stride, left at the phase of its strike.
+        out[side] = _Foot(
+            side,
+            T,
+            hs,
+            roll,
+            stance,
+            stride * (math.fmod(hs + T, T) / T),
+            stride,
+            sole,
+            leg.foot.ankle_height_m,
+            swing,
+        )
+    return out
+
+
+def _ankle(
+    foot: _Foot, t: FloatArray, settings: FlatFootGait
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+    """Ankle (x, y) (2, n) and foot angle (n,), each with rate and acceleration: (a, ȧ, ä, θ, θ̇, θ̈)."""
+    since, k = foot.since(t)
+    n = since.size
+    a, ad, add = np.zeros((2, n)), np.zeros((2, n)), np.zeros((2, n))
+    th, thd, thdd = np.zeros(n), np.zeros(n), np.zeros(n)
+    x_fp = foot.footprint_x + k * foot.stride
+    d = foot.T - foot.stance_s
+    for i in range(n):
+        s_i = float(since[i])
+        if s_i < foot.roll_s:  # flat and still on the footprint
+            a[:, i] = (0.0, foot.ankle_height)
+        elif s_i < foot.stance_s:  # rolling on the toe arc about x₀ = the footprint
+            th[i], thd[i], thdd[i] = _roll_angle(foot, s_i, settings)
+            a[:, i], ad[:, i], add[:, i] = foot.rolling(th[i], thd[i], thdd[i])
+        else:  # swing to the next footprint: Hermite, plus the clearance bump on y
+            tau = (s_i - foot.stance_s) / d
+            (x, xd, xdd), (y, yd, ydd), (f, fd, fdd) = (_polynomial(c, tau) for c in foot.swing)
+            c = settings.clearance_m
+            y += c * 64.0 * tau**3 * (1.0 - tau) ** 3
+            yd += c * 192.0 * tau**2 * (1.0 - tau) ** 2 * (1.0 - 2.0 * tau)
+            ydd += c * 384.0 * tau * (1.0 - tau) * (1.0 - 5.0 * tau + 5.0 * tau**2)
+            a[:, i], ad[:, i], add[:, i] = (x, y), np.array([xd, yd]) / d, np.array([xdd, ydd]) / d**2
+            th[i], thd[i], thdd[i] = f, fd / d, fdd / d**2
+        a[0, i] += x_fp[i]
+    return a, ad, add, th, thd, thdd
+
+
+def _legs(
+    model: FullModel,
+    feet: dict[Side, _Foot],
+    t: FloatArray,
+    hip: tuple[FloatArray, FloatArray, FloatArray],
+    settings: FlatFootGait,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """q, q̇, q̈ (13, n) with the base at ``hip`` and the legs reaching their ankles (trunk, arms 0)."""
+    assert model.body is not None
+    n = t.size
+    q, qd, qdd = np.zeros((13, n)), np.zeros((13, n)), np.zeros((13, n))
+    q[:2], qd[:2], qdd[:2] = hip
+    for side in _SIDES:
+        leg = model.body.right_leg if side == "right" else model.body.left_leg
+        a, ad, add, f, fd, fdd = _ankle(feet[side], t, settings)
+        d = a - q[:2]
+        rho = np.hypot(d[0], d[1])
+        if np.any(rho >= leg.thigh.length_m + leg.shank.length_m):
+            i = int(np.argmax(rho))
+            raise ParameterError(
+                "gait",
+                f"t = {t[i]:.3f} s",
+                f"a pose the {side} leg reaches on flat feet (hip "
+                f"to ankle {rho[i]:.3f} m, the leg {leg.thigh.length_m + leg.shank.length_m:.3f} m)",
+            )
+        th, th_d, th_dd = _leg_ik(d, ad - qd[:2], add - qdd[:2], leg.thigh.length_m, leg.shank.length_m)
+        j = _HIP[side]
+        # hip = θ_thigh − θ_trunk (trunk 0), knee = θ_shank − θ_thigh, ankle = θ_foot − θ_shank.
+        for x, (thigh, shank), foot in ((q, th, f), (qd, th_d, fd), (qdd, th_dd, fdd)):
+            x[j], x[j + 1], x[j + 2] = thigh, shank - thigh, foot - shank
+    return q, qd, qdd
+
+
+def _hip_drop(
+    model: FullModel,
+    feet: dict[Side, _Foot],
+    t: FloatArray,
+    hip_x: FloatArray,
+    hip_y: FloatArray,
+    settings: FlatFootGait,
+) -> FourierSeries:
+    """D(t), the drop of ``hip_y`` with which both legs — on the ground and in swing — reach their
+    ankles with the knee bent at least ``min_knee_flexion_rad`` (the least on average with a
+    bounded vertical acceleration)."""
+    assert model.body is not None
+    leg = model.body.right_leg
+    a, b = leg.thigh.length_m, leg.shank.length_m
+    reach = math.sqrt(a * a + b * b + 2.0 * a * b * math.cos(settings.min_knee_flexion_rad))
+    need = np.zeros(t.size)
+    for side in _SIDES:
+        ankle = _ankle(feet[side], t, settings)[0]
+        dx = np.abs(hip_x - ankle[0])
+        if np.any(dx >= reach):
+            raise ParameterError(
+                "min_knee_flexion_rad",
+                settings.min_knee_flexion_rad,
+                f"a knee bend the stride can be walked with on flat feet (the hip passes "
+                f"{float(dx.max()):.3f} m from the ankle, the bent leg reaches {reach:.3f} m)",
+            )
+        need = np.maximum(need, hip_y - ankle[1] - np.sqrt(reach**2 - dx**2))
+    # The least mean drop D(t) = c₀ + Σ_k (a_k cos kωt + b_k sin kωt) that covers the need with its
+    # acceleration |D̈| ≤ DROP_ACCELERATION_M_S2 (a linear programme): a drop that follows the need
+    # closely (a 10-harmonic fit) swings the hip's vertical acceleration by ±25 m/s², beyond g.
+    T = feet["right"].T
+    w = 2.0 * math.pi / T
+    k = np.arange(1, _DROP_HARMONICS + 1)
+    cos, sin = np.cos(np.outer(t, k) * w), np.sin(np.outer(t, k) * w)
+    basis = np.hstack([np.ones((t.size, 1)), cos, sin])
+    accel = np.hstack([np.zeros((t.size, 1)), -((k * w) ** 2) * cos, -((k * w) ** 2) * sin])
+    cost = np.zeros(basis.shape[1])
+    cost[0] = 1.0
+    limit = np.full(t.size, DROP_ACCELERATION_M_S2)
+    lp = linprog(
+        cost,
+        A_ub=np.vstack([-basis, accel, -accel]),
+        b_ub=np.concatenate([-need, limit, limit]),
+        bounds=[(None, None)] * basis.shape[1],
+        method="highs",
+    )
+    if not lp.success:
+        raise ParameterError(
+            "min_knee_flexion_rad",
+            settings.min_knee_flexion_rad,
+            f"a hip drop the stride allows with |D̈| <= {DROP_ACCELERATION_M_S2} m/s² ({lp.message})",
+        )
+    c = lp.x
+    n = _DROP_HARMONICS
+    return FourierSeries(T, c[:1], c[1 : 1 + n, None], c[1 + n :, None], ("drop",))
+
+
+def _zmp_reference(
+    feet: dict[Side, _Foot], t: FloatArray, leading: list[Side], settings: FlatFootGait
+) -> FloatArray:
+    """The designed ZMP x (n,) [m] (module docstring)."""
+    z = np.empty(t.size)
+    ankles = {s: _ankle(feet[s], t, settings) for s in _SIDES}
+    for i in range(t.size):
+        lead, trail = leading[i], _OTHER[leading[i]]
+        f, g = feet[lead], feet[trail]
+        since = float(f.since(t[i : i + 1])[0][0])
+        double = math.fmod(g.strike_s + g.stance_s - f.strike_s + 2 * f.T, f.T)  # the trailing toe off
+        a_lead = float(ankles[lead][0][0, i])
+        if since < double:
+            theta = float(ankles[trail][3][i])
+            contact = float(ankles[trail][0][0, i]) - g.sole.support(theta)[1]  # a_x − h′(θ)
+            w = float(zmp_transfer_weight(np.array(since / double)))
+            z[i] = (1.0 - w) * contact + w * (a_lead + settings.zmp_start_m)
+        else:
+            r = (since - double) / (f.roll_s - double)
+            z[i] = a_lead + (1.0 - r) * settings.zmp_start_m
+    return z
+
+
+def _zmp_affine(
+    model: FullModel, q: FloatArray, qd: FloatArray, qdd: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """ZMP x with the hip's horizontal acceleration 0, and its slope in that acceleration (n,)."""
+    n = q.shape[1]
+    z0, slope = np.empty(n), np.empty(n)
+    for i in range(n):
+        qi, vi, ai = (np.ascontiguousarray(x[:, i]) for x in (q, qd, qdd))
+        ai[0] = 0.0
+        z0[i] = zero_moment_point(model, qi, vi, ai).x
+        ai[0] = 1.0
+        slope[i] = zero_moment_point(model, qi, vi, ai).x - z0[i]
+    return z0, slope
+
+
+def flat_foot_motion(
+    model: FullModel, gait: SegmentReference, t: npt.ArrayLike, settings: FlatFootGait | None = None
+) -> NominalMotion:
+    """The flat-footed desired motion at times t (module docstring).
+
+    Parameters
+    ----------
+    model : FullModel
+        Built from BodyParameters (leg lengths, ankle height, soles).
+    gait : SegmentReference
+        E.g. :func:`~sagittal.reference.segment_reference.builtin_segment_reference`: its events,
+        stride (through the ``winter_zmp`` base) and COM height.
+    t : float or array, shape (n,)
+        Times from a right heel strike [s]; any values (the motion repeats every period,
+        translated by a stride).
+    settings : FlatFootGait, optional
+
+    Returns
+    -------
+    NominalMotion
+        ``base_drift`` holds (hip x − the ``winter_zmp`` hip x, −Δ); ``zmp_reference_x_m`` the
+        designed ZMP; the violations and slip are 0 in double support (NaN in single support).
+
+    Raises
+    ------
+    ParameterError
+        For times that are not finite, a model without a body, or a stride the legs cannot walk
+        on flat feet with these settings.
+    """
+    settings = FlatFootGait() if settings is None else settings
+    times = np.atleast_1d(np.asarray(t, dtype=float))
+    if times.ndim != 1 or not np.all(np.isfinite(times)):
+        raise ParameterError("t", t, "finite times [s], a scalar or a 1-D array")
+    if model.body is None:
+        raise ParameterError("model", model, "a FullModel built from BodyParameters")
+    T = gait.period_s
+    grid = np.arange(PLAN_SAMPLES) * (T / PLAN_SAMPLES)
+    ref = nominal_motion(model, gait, grid, base="winter_zmp")
+    stride = ref.stride_m * settings.stride_scale
+    feet = _feet(model, gait, stride, settings)
+    speed = stride / T
+    leading = list(ref.base_side)
+    z_ref = _zmp_reference(feet, grid, leading, settings)
+    # Fixed point: hip x (a Fourier series about the mean speed, plus a placement) → legs → ZMP.
+    x_path = FourierSeries(T, np.zeros(1), np.zeros((_HARMONICS, 1)), np.zeros((_HARMONICS, 1)), ("x",))
+    place = float(np.mean(ref.q[FullCoordinate.HIP_X] - speed * grid))
+    for _ in range(PLAN_ITERATIONS):
+        xs = x_path.evaluate(grid)
+        hip_x = speed * grid + xs.q[0] + place
+        drop = _hip_drop(model, feet, grid, hip_x, ref.q[FullCoordinate.HIP_Y], settings).evaluate(grid)
+        hip = (
+            np.array([hip_x, ref.q[1] - drop.q[0]]),
+            np.array([speed + xs.qd[0], ref.qd[1] - drop.qd[0]]),
+            np.array([xs.qdd[0], ref.qdd[1] - drop.qdd[0]]),
+        )
+        q, qd, qdd = _legs(model, feet, grid, hip, settings)
+        z0, slope = _zmp_affine(model, q, qd, qdd)
+        # A placement shift s moves the ZMP by s (a translation); it makes the mean acceleration 0.
+        shift = float(np.mean((z_ref - z0) / slope) / np.mean(1.0 / slope))
+        accel = (z_ref - z0 - shift) / slope
+        fit = FourierSeries.fit(grid, accel[None, :], T, _HARMONICS)
+        w2 = (fit.fundamental_rad_s * np.arange(1, _HARMONICS + 1)) ** 2
+        x_path = FourierSeries(T, np.zeros(1), -fit.cosine / w2[:, None], -fit.sine / w2[:, None], ("x",))
+        place += shift
+    xs = x_path.evaluate(grid)
+    drop_path = _hip_drop(
+        model, feet, grid, speed * grid + xs.q[0] + place, ref.q[FullCoordinate.HIP_Y], settings
+    )
+    xs, dr = x_path.evaluate(times), drop_path.evaluate(times)
+    base = nominal_motion(model, gait, times, base="winter_zmp")
+    hip = (
+        np.array([speed * times + xs.q[0] + place, base.q[1] - dr.q[0]]),
+        np.array([speed + xs.qd[0], base.qd[1] - dr.qd[0]]),
+        np.array([xs.qdd[0], base.qdd[1] - dr.qdd[0]]),
+    )
+    q, qd, qdd = _legs(model, feet, times, hip, settings)
+    q[FullCoordinate.RIGHT_SHOULDER :] = base.q[FullCoordinate.RIGHT_SHOULDER :]
+    phases: list[Phase] = []
+    contacts: list[tuple[FootContact, ...]] = []
+    share = np.zeros((2, times.size))
+    zmp = _zmp_reference(feet, times, list(base.base_side), settings)
+    for i in range(times.size):
+        on: list[FootContact] = []
+        for side in _SIDES:
+            f = feet[side]
+            since, k = f.since(times[i : i + 1])
+            if since[0] >= f.stance_s:
+                continue
+            x_fp = float(f.footprint_x + k[0] * f.stride)
+            if since[0] < f.roll_s:
+                on.append(FootContact(side, "flat", (x_fp, f.ankle_height, 0.0)))
+            else:
+                on.append(FootContact(side, "rolling", (x_fp, 0.0)))
+        contacts.append(tuple(on))
+        if len(on) == 2:
+            phases.append(DOUBLE_SUPPORT)
+            lead = base.base_side[i]
+            f = feet[lead]
+            trail = feet[_OTHER[lead]]
+            duration = math.fmod(trail.strike_s + trail.stance_s - f.strike_s + 2 * f.T, f.T)
+            w = float(zmp_transfer_weight(np.array(f.since(times[i : i + 1])[0][0] / duration)))
+            share[_SIDES.index(lead), i], share[_SIDES.index(_OTHER[lead]), i] = w, 1.0 - w
+        else:
+            phases.append(RIGHT_SUPPORT if on[0].side == "right" else LEFT_SUPPORT)
+            share[_SIDES.index(on[0].side), i] = 1.0
+    ds = np.array([p == DOUBLE_SUPPORT for p in phases])
+    zero_ds = np.where(ds, 0.0, np.nan) * np.ones((2, 1))
+    drift = q[:2] - base.q[:2]
+    return NominalMotion(
+        times,
+        base.cycle_fraction,
+        q,
+        qd,
+        qdd,
+        tuple(phases),
+        base.base_side,
+        tuple(contacts),
+        zero_ds,
+        zero_ds.copy(),
+        stride,
+        T,
+        zero_ds.copy(),
+        share,
+        drift,
+        zmp,
+        0.0,
+    )
