@@ -104,6 +104,10 @@ class FlatFootGait:
     zmp_start_m : float
         The designed ZMP ahead of the stance ankle at the start of single support [m]; it moves
         linearly to the ankle (0) by the other foot's strike, where the foot starts to roll.
+    strike_load_share : float
+        The leading foot's share of the load (and of the ZMP's transfer) right after its heel
+        strike; it then grows linearly to 1 at the trailing foot's toe off. A share starting at
+        0 leaves a just-landed foot unloaded, below any contact sensor's threshold.
     stride_scale : float
         The stride as a fraction of the rolling-foot gait's (Winter's kinematics on the model's
         legs), at Winter's cadence.
@@ -114,6 +118,7 @@ class FlatFootGait:
     clearance_m: float = 0.04
     touchdown_speed_m_s: float = 0.1
     zmp_start_m: float = 0.0
+    strike_load_share: float = 0.2
     stride_scale: float = 0.6
 
     def __post_init__(self) -> None:
@@ -124,6 +129,7 @@ class FlatFootGait:
             ("touchdown_speed_m_s", 0.0, 1.0, "m/s"),
             ("zmp_start_m", -0.2, 0.3, "m"),
             ("stride_scale", 0.1, 1.5, ""),
+            ("strike_load_share", 0.0, 0.9, ""),
         ):
             value = getattr(self, name)
             if not (isinstance(value, int | float) and math.isfinite(value) and lo <= value <= hi):
@@ -405,6 +411,12 @@ def _hip_drop(
     return FourierSeries(T, c[:1], c[1 : 1 + n, None], c[1 + n :, None], ("drop",))
 
 
+def _transfer(tau: float, settings: FlatFootGait) -> float:
+    """The leading foot's share in double support at τ ∈ [0, 1] (strike → trailing toe off)."""
+    w0 = settings.strike_load_share
+    return w0 + (1.0 - w0) * float(zmp_transfer_weight(np.array(tau)))
+
+
 def _zmp_reference(
     feet: dict[Side, _Foot], t: FloatArray, leading: list[Side], settings: FlatFootGait
 ) -> FloatArray:
@@ -420,7 +432,7 @@ def _zmp_reference(
         if since < double:
             theta = float(ankles[trail][3][i])
             contact = float(ankles[trail][0][0, i]) - g.sole.support(theta)[1]  # a_x − h′(θ)
-            w = float(zmp_transfer_weight(np.array(since / double)))
+            w = _transfer(since / double, settings)
             z[i] = (1.0 - w) * contact + w * (a_lead + settings.zmp_start_m)
         else:
             r = (since - double) / (f.roll_s - double)
@@ -543,7 +555,7 @@ def flat_foot_motion(
             f = feet[lead]
             trail = feet[_OTHER[lead]]
             duration = math.fmod(trail.strike_s + trail.stance_s - f.strike_s + 2 * f.T, f.T)
-            w = float(zmp_transfer_weight(np.array(f.since(times[i : i + 1])[0][0] / duration)))
+            w = _transfer(float(f.since(times[i : i + 1])[0][0]) / duration, settings)
             share[_SIDES.index(lead), i], share[_SIDES.index(_OTHER[lead]), i] = w, 1.0 - w
         else:
             phases.append(RIGHT_SUPPORT if on[0].side == "right" else LEFT_SUPPORT)

@@ -131,7 +131,7 @@ def _wrench_contact(model: FullModel, q: FloatArray, c: FootContact) -> FootCont
 
 
 def full_inverse_plant(model: FullModel, motion: NominalMotion, foot_model: FootModel = "wrench",
-                       torque_weights: FloatArray | None = None) -> InversePlant:
+                       torque_weights: FloatArray | None = None, load_share: bool = False) -> InversePlant:
     """Eq. (13) for the full model along ``motion``: constrained inverse dynamics per sample.
 
     Parameters
@@ -143,6 +143,9 @@ def full_inverse_plant(model: FullModel, motion: NominalMotion, foot_model: Foot
         See the module docstring.
     torque_weights : ndarray, shape (10,), optional
         W of the double-support least-torque split.
+    load_share : bool
+        Impose the motion's :attr:`~sagittal.inverse.nominal_motion.NominalMotion.load_share` on
+        the double-support split (a designed transfer) instead of leaving it to least torque.
 
     Returns
     -------
@@ -164,7 +167,10 @@ def full_inverse_plant(model: FullModel, motion: NominalMotion, foot_model: Foot
         contacts = list(motion.contacts[i])
         if foot_model == "wrench":
             contacts = [_wrench_contact(model, q, c) for c in contacts]
-        out = constrained_inverse_dynamics(model, q, v, a, contacts, torque_weights=torque_weights)
+        share = ([float(motion.load_share[_SIDES.index(c.side), i]) for c in contacts]
+                 if load_share and len(contacts) == 2 else None)
+        out = constrained_inverse_dynamics(model, q, v, a, contacts, torque_weights=torque_weights,
+                                           normal_share=share)
         tau[:, i] = out.tau
         for f in out.feet:
             k = _SIDES.index(f.side)

@@ -25,6 +25,7 @@ a linearised friction cone and the centre of pressure on the sole (see
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -336,6 +337,7 @@ def _admissibility(model: FullModel, q: FloatArray, contacts: list[FootContact]
 def constrained_inverse_dynamics(model: FullModel, q: FloatArray, v: FloatArray, a: FloatArray,
                                  contacts: list[FootContact], strict: bool = False,
                                  torque_weights: FloatArray | None = None,
+                                 normal_share: Sequence[float] | None = None,
                                  ) -> ContactInverseDynamics:
     """Joint torques and ground forces that realise the acceleration a with the given contacts.
 
@@ -360,6 +362,10 @@ def constrained_inverse_dynamics(model: FullModel, q: FloatArray, v: FloatArray,
     strict : bool
     torque_weights : ndarray, shape (10,), optional
         W in ‖W τ‖²; default 1 for every joint.
+    normal_share : sequence of float, optional
+        Double support: each contact's share of the total normal force (summing to 1), imposed
+        as equality constraints of the split (a designed load transfer); None leaves the split
+        to the least-torque resolution.
     """
     q, v = np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(v, dtype=float)
     a = np.ascontiguousarray(a, dtype=float)
@@ -371,6 +377,16 @@ def constrained_inverse_dynamics(model: FullModel, q: FloatArray, v: FloatArray,
     w = np.ones(model.nu) if torque_weights is None else np.asarray(torque_weights, dtype=float)
     G, labels = _admissibility(model, q, contacts)
     nlam = J.shape[0]
+    A_eq, b_eq = A_base, b_base
+    if normal_share is not None and nlam > 3:
+        if len(normal_share) != len(contacts):
+            raise ParameterError("normal_share", normal_share, f"{len(contacts)} shares, one per contact")
+        normal_rows = np.cumsum([0, *[c.rows for c in contacts[:-1]]]) + 1
+        share_rows = np.zeros((len(contacts) - 1, nlam))
+        for k, (row, share) in enumerate(zip(normal_rows[:-1], normal_share[:-1], strict=True)):
+            share_rows[k, row] = 1.0
+            share_rows[k, normal_rows] -= float(share)
+        A_eq, b_eq = np.vstack([A_base, share_rows]), np.concatenate([b_base, np.zeros(len(contacts) - 1)])
 
     def torques(lam: FloatArray) -> FloatArray:
         return b_joint - A_joint @ lam
@@ -380,16 +396,17 @@ def constrained_inverse_dynamics(model: FullModel, q: FloatArray, v: FloatArray,
     else:
         # Least ‖W τ‖² on the affine set A_base λ = b_base (closed form), then the QP.
         WA, Wb = w[:, None] * A_joint, w * b_joint
-        kkt = np.block([[WA.T @ WA, A_base.T], [A_base, np.zeros((3, 3))]])
-        lam = np.linalg.lstsq(kkt, np.concatenate([WA.T @ Wb, b_base]), rcond=None)[0][:nlam]
+        n_eq = A_eq.shape[0]
+        kkt = np.block([[WA.T @ WA, A_eq.T], [A_eq, np.zeros((n_eq, n_eq))]])
+        lam = np.linalg.lstsq(kkt, np.concatenate([WA.T @ Wb, b_eq]), rcond=None)[0][:nlam]
         if np.any(G @ lam > 1e-9 * max(1.0, float(np.abs(lam).max()))):
             scale = max(1.0, float(np.abs(lam).max()))
             sol = minimize(
                 lambda x: 0.5 * float(np.sum((w * torques(x * scale)) ** 2)) / scale**2,
                 lam / scale,
                 jac=lambda x: -(A_joint.T @ (w * w * torques(x * scale))) / scale,
-                constraints=[{"type": "eq", "fun": lambda x: (A_base @ x * scale - b_base) / scale,
-                              "jac": lambda x: A_base},
+                constraints=[{"type": "eq", "fun": lambda x: (A_eq @ x * scale - b_eq) / scale,
+                              "jac": lambda x: A_eq},
                              {"type": "ineq", "fun": lambda x: -(G @ x), "jac": lambda x: -G}],
                 method="SLSQP", options={"ftol": 1e-14, "maxiter": 500})
             if sol.success:

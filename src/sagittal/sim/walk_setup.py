@@ -210,7 +210,9 @@ def _cycle_table(model: FullModel, dt: float, torques: bool = True, foot: str = 
     if not torques:
         return CycleTable(T, motion.stride_m, motion.q, motion.qd, motion.qdd, np.zeros((10, samples)),
                           tuple(motion.phase), tuple(motion.base_side))
-    tau = full_inverse_plant(model, motion).tau_Nm
+    # The flat-footed motion's contacts are exact (flat, then rolling in pre-swing): used as they are.
+    tau = (full_inverse_plant(model, motion, foot_model="rolling", load_share=True) if foot == "flat"
+           else full_inverse_plant(model, motion)).tau_Nm
     single = {}
     for side in ("right", "left"):
         out = np.empty_like(tau)
