@@ -21,6 +21,7 @@ nominal torques interpolated linearly, gains at the nearest sample).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
@@ -39,10 +40,53 @@ from sagittal.errors import ParameterError
 from sagittal.model.contact import FootContact
 from sagittal.model.planar import FullModel
 
-__all__ = ["CONFIGURATIONS", "CycleTable", "WalkController", "walk_channels"]
+__all__ = ["CONFIGURATIONS", "CycleTable", "StartBlend", "WalkController", "walk_channels"]
 
 #: The controller's configurations.
 CONFIGURATIONS = ("right_support", "left_support", "double_right_leading", "double_left_leading")
+
+
+@dataclass(frozen=True)
+class StartBlend:
+    """A desired motion that starts at the plant's initial state and joins the cycle.
+
+    The offset Δq H₀(τ) + Δq̇ D H₁(τ), τ = (t − t₀)/D, added to the cycle's desired motion for
+    t₀ ≤ t < t₀ + D (quintic Hermite: at t₀ the desired state is the initial state, at t₀ + D it is
+    the cycle's with zero offset rate and acceleration). The paper starts from standing at zero
+    angles; without a blend the first sample's error (tens of degrees in the swing leg) meets
+    the full loop gain.
+
+    Attributes
+    ----------
+    time_s : float
+        t₀ [s, gait clock].
+    dq, dv : ndarray, shape (13,)
+        Initial state minus the cycle's desired state at t₀.
+    duration_s : float
+        D [s], > 0.
+    """
+
+    time_s: float
+    dq: FloatArray
+    dv: FloatArray
+    duration_s: float
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.duration_s) and self.duration_s > 0.0):
+            raise ParameterError("duration_s", self.duration_s, "a blend duration > 0 [s]")
+
+    def offset(self, t: float) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """(Δq, Δq̇, Δq̈) (13,) at time t (zero outside the blend)."""
+        d = self.duration_s
+        tau = (t - self.time_s) / d
+        if not 0.0 <= tau < 1.0:
+            z = np.zeros_like(self.dq)
+            return z, z.copy(), z.copy()
+        h0 = (1 - 10 * tau**3 + 15 * tau**4 - 6 * tau**5, (-30 * tau**2 + 60 * tau**3 - 30 * tau**4) / d,
+              (-60 * tau + 180 * tau**2 - 120 * tau**3) / d**2)
+        h1 = (tau - 6 * tau**3 + 8 * tau**4 - 3 * tau**5, (1 - 18 * tau**2 + 32 * tau**3 - 15 * tau**4) / d,
+              (-36 * tau + 96 * tau**2 - 60 * tau**3) / d**2)
+        return tuple(self.dq * a + self.dv * d * b for a, b in zip(h0, h1, strict=True))  # type: ignore[return-value]
 
 
 @dataclass(frozen=True)
@@ -68,6 +112,8 @@ class CycleTable:
         double support (an early toe off) or the reverse, the nominal torques follow the
         *measured* configuration: a foot that has left the ground gets its swing torques, not its
         push-off.
+    start : StartBlend, optional
+        Added to :meth:`desired` (and to the channels' desired outputs by the controllers).
     """
 
     period_s: float
@@ -79,6 +125,7 @@ class CycleTable:
     phase: tuple[str, ...]
     leading: tuple[str, ...]
     tau_single: dict[str, FloatArray] | None = None
+    start: StartBlend | None = None
 
     @property
     def samples(self) -> int:
@@ -103,6 +150,8 @@ class CycleTable:
         if j == 0 and s > 0.0:  # interpolating across the cycle end: the next cycle's base x
             out[0][0] = (1.0 - s) * self.q[0, i] + s * (self.q[0, 0] + self.stride_m)
         out[0][0] += np.floor(t / self.period_s) * self.stride_m
+        if self.start is not None:
+            out = [x + o for x, o in zip(out, self.start.offset(t), strict=True)]
         return out[0], out[1], out[2]
 
     def nominal_torque(self, t: float, configuration: str | None = None) -> FloatArray:
@@ -176,9 +225,11 @@ class WalkController:
         i, j, s = self.table.position(past)
         k_now = self.table.position(t)[0]
         correction = np.zeros(10)
+        dq, dv, _ = (self.table.start.offset(past) if self.table.start is not None
+                     else (np.zeros(13), np.zeros(13), None))
         for c, zeta in zip(self.channels[configuration], self._zeta[configuration], strict=True):
-            y_d = (1.0 - s) * c.y_desired[:, i] + s * c.y_desired[:, j]
-            yd_d = (1.0 - s) * c.y_rate_desired[:, i] + s * c.y_rate_desired[:, j]
+            y_d = (1.0 - s) * c.y_desired[:, i] + s * c.y_desired[:, j] + c.output @ dq
+            yd_d = (1.0 - s) * c.y_rate_desired[:, i] + s * c.y_rate_desired[:, j] + c.output @ dv
             e = c.output @ q - y_d
             x = c.predict(np.concatenate([e, c.output @ v - yd_d, zeta]),
                           (((i + n) % self.table.samples, c.torque_map.T @ sent)

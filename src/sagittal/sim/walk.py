@@ -78,8 +78,9 @@ class WalkScenario:
     contact_on, contact_off : float
         Hysteresis of the configuration switch [body weights].
     switch_off_steps : int
-        A foot counts as unloaded once its force has stayed below ``contact_off`` this many steps
-        (a just-landed foot carries little load, and its force flickers after the impact).
+        A foot on the ground counts as unloaded once its force has stayed below ``contact_off``
+        this many steps (a just-landed foot carries little load, and its force flickers after
+        the impact); a foot in the air (its pad reads exactly 0) at once.
     fall_trunk_rad, fall_hip_height_m : float
     stabilisation : (float, float)
         Baumgarte (α, β) [1/s].
@@ -129,6 +130,12 @@ def _lowest_point(model: FullModel, q: FloatArray, side: str) -> tuple[FloatArra
     theta = float(model.segment_angles(q)[model.segment_names.index(f"{side[0]}_foot")])
     h, dh, _, _, H = sole_geometry(foot).support(theta)
     return np.array([ankle[0] - dh, ankle[1] - h]), H
+
+
+def _ankle_height(model: FullModel, side: str) -> float:
+    """The ankle's height above a level sole [m]."""
+    assert model.body is not None
+    return (model.body.right_leg if side == "right" else model.body.left_leg).foot.ankle_height_m
 
 
 def _impact(model: FullModel, q: FloatArray, v: FloatArray, contacts: list[FootContact]) -> FloatArray:
@@ -212,7 +219,9 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
             on: dict[str, bool] = {s: measured_fy[s] > sc.contact_on * body_weight for s in _SIDES}
             for s in _SIDES:
                 unloaded[s] = unloaded[s] + 1 if measured_fy[s] < sc.contact_off * body_weight else 0
-            off: dict[str, bool] = {s: unloaded[s] >= sc.switch_off_steps for s in _SIDES}
+            # A pad reads exactly 0 with its foot in the air: unloaded at once, no debounce.
+            off: dict[str, bool] = {s: unloaded[s] >= sc.switch_off_steps or measured_fy[s] == 0.0
+                                    for s in _SIDES}
             new = configuration
             if configuration.endswith("_support"):
                 stance = configuration.split("_")[0]
@@ -298,8 +307,9 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
                 if armed[s] and point[1] <= 0.0:
                     ankle = plant.point_positions(q)[plant.point_names.index(f"{s[0]}_ankle")]
                     if sc.foot == "flat":
-                        # Held where it landed; the other stance foot now rolls on its sole (pre-swing).
-                        contacts[s] = FootContact.at(plant, q, s, "flat")
+                        # Held flat (sole level, ankle at its height) where it landed: a foot that lands
+                        # slightly tilted slaps flat; the other stance foot now rolls on its sole (pre-swing).
+                        contacts[s] = FootContact(s, "flat", (float(ankle[0]), _ankle_height(plant, s), 0.0))
                         other = _OTHER[s]
                         if contacts[other] is not None:
                             contacts[other] = FootContact.at(plant, q, other, "rolling")  # type: ignore[arg-type]

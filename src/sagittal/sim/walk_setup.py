@@ -32,17 +32,19 @@ from typing import Any
 
 import numpy as np
 import tomli_w
+from scipy.optimize import brentq
 
 from sagittal.control.tracking import leg_joint_errors
 from sagittal.control.walk_controller import (
     CycleTable,
+    StartBlend,
     WalkComputedTorque,
     WalkController,
     WalkPid,
     walk_channels,
 )
 from sagittal.errors import DataFileError, ParameterError
-from sagittal.inverse.flat_foot_motion import flat_foot_motion
+from sagittal.inverse.flat_foot_motion import FlatFootGait, flat_foot_motion
 from sagittal.inverse.inverse_plant import full_inverse_plant
 from sagittal.inverse.nominal_motion import nominal_motion
 from sagittal.model.contact import FootContact, Side, constrained_inverse_dynamics
@@ -62,7 +64,7 @@ _PRESETS: dict[str, Callable[[], BodyParameters]] = {"winter_subject": winter_su
 
 
 #: Accepted ranges of the numeric settings.
-_RANGES = (("dt_ms", 0.05, 10.0), ("start_time_s", 0.0, 100.0), ("initial_error_deg", -30.0, 30.0),
+_RANGES = (("dt_ms", 0.05, 10.0), ("start_time_s", 0.0, 100.0), ("start_blend_s", 0.01, 10.0), ("initial_error_deg", -30.0, 30.0),
            ("mass_mismatch", -0.5, 1.0), ("sensor_delay_ms", 0.0, 100.0), ("noise_deg", 0.0, 10.0),
            ("noise_deg_s", 0.0, 1000.0), ("push_time_s", 0.0, 1e4), ("push_N_s", -1e3, 1e3),
            ("bandwidth_hz", 0.1, 100.0), ("mu_rad_s", 0.0, 1e3))
@@ -99,6 +101,9 @@ class WalkConfig:
         Phase of the gait at the start [s from right heel strike].
     initial_error_deg : float
         Added to every leg joint at the start.
+    start_blend_s : float
+        ``start="standing"``: the desired motion starts at the standing pose and joins the cycle
+        over this long [s] (:class:`~sagittal.control.walk_controller.StartBlend`).
     mass_mismatch : float
         The controller model's masses are (1 + this) × the plant's.
     sensor_delay_ms, noise_deg, noise_deg_s : float
@@ -109,7 +114,8 @@ class WalkConfig:
     push_N_s : float
         Forward impulse at the hip [N·s] (negative: backward).
     bandwidth_hz : float
-        Target loop bandwidth of the scheduled LQR (and of the baselines).
+        Target loop bandwidth of the scheduled LQR (and of the baselines). Default 8 Hz: at 5 Hz
+        the paper's scenario (10 % mass mismatch with a 5 ms delay) falls in its third cycle.
     mu_rad_s : float
         Eq. (28)'s frozen-time bound, monitored.
     stance_design : str
@@ -132,9 +138,10 @@ class WalkConfig:
     noise_deg: float = 0.0
     noise_deg_s: float = 0.0
     seed: int = 0
+    start_blend_s: float = 0.5
     push_time_s: float = 2.0
     push_N_s: float = 0.0
-    bandwidth_hz: float = 5.0
+    bandwidth_hz: float = 8.0
     mu_rad_s: float = 6.0
     stance_design: str = "reduced"
 
@@ -225,6 +232,24 @@ def _cycle_table(model: FullModel, dt: float, torques: bool = True, foot: str = 
                       tuple(motion.base_side), single)
 
 
+def _standing(body: BodyParameters) -> np.ndarray:
+    """Standing on both flat feet, trunk upright, arms hanging, each ankle under the hip with the
+    knees bent by the flat-footed gait's least knee flexion (zero angles otherwise, the paper's
+    start). Straight knees would make the two-footed stance a singular closed chain: the
+    vertical load split between two straight legs is then set by nothing but round-off."""
+    kappa = FlatFootGait().min_knee_flexion_rad
+    leg = body.right_leg
+    a, b = leg.thigh.length_m, leg.shank.length_m
+    # thigh at +α, shank at −β from the vertical, α + β = κ, the ankle under the hip: a sin α = b sin β.
+    alpha = float(brentq(lambda x: a * math.sin(x) - b * math.sin(kappa - x), 0.0, kappa))
+    beta = kappa - alpha
+    q = np.zeros(13)
+    q[1] = a * math.cos(alpha) + b * math.cos(beta) + leg.foot.ankle_height_m
+    for hip in (3, 6):
+        q[hip], q[hip + 1], q[hip + 2] = alpha, -kappa, beta
+    return q
+
+
 def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None) -> WalkRecord:
     """Simulate the walk ``config`` describes (module docstring)."""
     started = time.perf_counter()
@@ -236,24 +261,12 @@ def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None
     table = _cycle_table(design, dt, foot=config.foot)
     truth = table if design is plant else _cycle_table(plant, dt, torques=False, foot=config.foot)
     delay = round(config.sensor_delay_ms * 1e-3 / dt)
-    controller: Callable[[float, np.ndarray, np.ndarray, str], tuple[np.ndarray, np.ndarray]]
-    if config.controller == "scheduled":
-        controller = WalkController(table, walk_channels(design, table, sample_time_s=dt,
-                                                         bandwidth_hz=config.bandwidth_hz,
-                                                         stance_design=config.stance_design), dt, delay)
-    elif config.controller == "pid":
-        controller = WalkPid(table, np.diag(design.mass_matrix(table.q[:, 0]))[3:], dt, config.bandwidth_hz)
-    else:
-        controller = WalkComputedTorque(design, table, config.bandwidth_hz)
     t0 = config.start_time_s
     q0: np.ndarray
     v0: np.ndarray
     sides: list[Side]
     if config.start == "standing":
-        q0 = np.zeros(13)
-        leg = body.right_leg
-        q0[1] = leg.thigh.length_m + leg.shank.length_m + leg.foot.ankle_height_m
-        v0 = np.zeros(13)
+        q0, v0 = _standing(body), np.zeros(13)
         sides = ["right", "left"]
     else:
         q0, v0, _ = truth.desired(t0)
@@ -271,6 +284,21 @@ def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None
         ankle = plant.point_positions(q0)[plant.point_names.index(f"{s[0]}_ankle")]
         contacts.append(FootContact(s, "rolling", (float(ankle[0] + H), 0.0)))
     v0 = _impact(plant, q0, v0, contacts)
+    if config.start == "standing":
+        # The desired motion starts at the standing pose and joins the cycle (StartBlend).
+        q_d0, v_d0, _ = truth.desired(t0)
+        blend = StartBlend(t0, q0 - q_d0, v0 - v_d0, config.start_blend_s)
+        truth = dataclasses.replace(truth, start=blend)
+        table = truth if design is plant else dataclasses.replace(table, start=blend)
+    controller: Callable[[float, np.ndarray, np.ndarray, str], tuple[np.ndarray, np.ndarray]]
+    if config.controller == "scheduled":
+        controller = WalkController(table, walk_channels(design, table, sample_time_s=dt,
+                                                         bandwidth_hz=config.bandwidth_hz,
+                                                         stance_design=config.stance_design), dt, delay)
+    elif config.controller == "pid":
+        controller = WalkPid(table, np.diag(design.mass_matrix(table.q[:, 0]))[3:], dt, config.bandwidth_hz)
+    else:
+        controller = WalkComputedTorque(design, table, config.bandwidth_hz)
     push = Push(config.push_time_s, (config.push_N_s, 0.0)) if config.push_N_s else None
     scenario = WalkScenario(duration_s=config.cycles * table.period_s, dt_s=dt, method=config.method,
                             impacts=config.impacts, sensor_delay_s=delay * dt,
