@@ -64,7 +64,8 @@ _PRESETS: dict[str, Callable[[], BodyParameters]] = {"winter_subject": winter_su
 
 
 #: Accepted ranges of the numeric settings.
-_RANGES = (("dt_ms", 0.05, 10.0), ("start_time_s", 0.0, 100.0), ("start_blend_s", 0.01, 10.0), ("initial_error_deg", -30.0, 30.0),
+_RANGES = (("dt_ms", 0.05, 10.0), ("start_time_s", 0.0, 100.0), ("start_blend_s", 0.01, 10.0),
+           ("initial_error_deg", -30.0, 30.0),
            ("mass_mismatch", -0.5, 1.0), ("sensor_delay_ms", 0.0, 100.0), ("noise_deg", 0.0, 10.0),
            ("noise_deg_s", 0.0, 1000.0), ("push_time_s", 0.0, 1e4), ("push_N_s", -1e3, 1e3),
            ("bandwidth_hz", 0.1, 100.0), ("mu_rad_s", 0.0, 1e3))
