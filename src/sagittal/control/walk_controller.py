@@ -76,10 +76,10 @@ class StartBlend:
             raise ParameterError("duration_s", self.duration_s, "a blend duration > 0 [s]")
 
     def offset(self, t: float) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """(Δq, Δq̇, Δq̈) (13,) at time t (zero outside the blend)."""
+        """(Δq, Δq̇, Δq̈) (13,) at time t (zero after the blend, the initial offset before it)."""
         d = self.duration_s
-        tau = (t - self.time_s) / d
-        if not 0.0 <= tau < 1.0:
+        tau = max((t - self.time_s) / d, 0.0)  # before t₀ (a delayed measurement's time): held
+        if tau >= 1.0:
             z = np.zeros_like(self.dq)
             return z, z.copy(), z.copy()
         h0 = (1 - 10 * tau**3 + 15 * tau**4 - 6 * tau**5, (-30 * tau**2 + 60 * tau**3 - 30 * tau**4) / d,
@@ -114,6 +114,10 @@ class CycleTable:
         push-off.
     start : StartBlend, optional
         Added to :meth:`desired` (and to the channels' desired outputs by the controllers).
+    start_torques : ndarray, shape (10, K), optional
+        The nominal torques of the blended start on K samples at the table's spacing from
+        ``start.time_s`` (the inverse plant of the blended motion, which the cycle's torques are
+        not); :meth:`nominal_torque` reads them over the blend.
     """
 
     period_s: float
@@ -126,6 +130,7 @@ class CycleTable:
     leading: tuple[str, ...]
     tau_single: dict[str, FloatArray] | None = None
     start: StartBlend | None = None
+    start_torques: FloatArray | None = None
 
     @property
     def samples(self) -> int:
@@ -157,6 +162,12 @@ class CycleTable:
     def nominal_torque(self, t: float, configuration: str | None = None) -> FloatArray:
         """τ_nom (10,) at time t; for a single-support ``configuration`` that differs from the
         nominal one, the inverse plant with that foot alone (:attr:`tau_single`)."""
+        if self.start is not None and self.start_torques is not None:
+            x = (t - self.start.time_s) / (self.period_s / self.samples)
+            k = int(np.floor(x))
+            if 0 <= k < self.start_torques.shape[1] - 1:
+                f = x - k
+                return np.asarray((1.0 - f) * self.start_torques[:, k] + f * self.start_torques[:, k + 1])
         i, j, s = self.position(t)
         table = self.tau_nominal
         if (configuration is not None and self.tau_single is not None and configuration in self.tau_single

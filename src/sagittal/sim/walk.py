@@ -205,7 +205,9 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
     since = {s: -math.inf for s in _SIDES}
     pulling = {s: 0 for s in _SIDES}
     unloaded = {s: 0 for s in _SIDES}
-    armed = {s: contacts[s] is None for s in _SIDES}
+    # A foot in the air at the start lands only once it has cleared the ground (a foot resting on
+    # it unloaded, as in the standing start, first lifts).
+    armed = {s: contacts[s] is None and _lowest_point(plant, q, s)[0][1] > CLEARANCE_M for s in _SIDES}
     t = time_offset_s
     try:
         for k in range(n_steps + 1):

@@ -251,6 +251,19 @@ def _standing(body: BodyParameters) -> np.ndarray:
     return q
 
 
+def _start_torques(model: FullModel, table: CycleTable, stance: Side) -> np.ndarray:
+    """Nominal torques (10, K) of the blended start (``table.start``): the inverse plant of the
+    blended desired motion standing on the ``stance`` foot (held where the motion has it)."""
+    assert table.start is not None
+    step = table.period_s / table.samples
+    count = int(np.ceil(table.start.duration_s / step)) + 1
+    out = np.empty((10, count))
+    for k in range(count):
+        q, v, a = (np.ascontiguousarray(x) for x in table.desired(table.start.time_s + k * step))
+        out[:, k] = constrained_inverse_dynamics(model, q, v, a, [FootContact.at(model, q, stance, "flat")]).tau
+    return out
+
+
 def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None) -> WalkRecord:
     """Simulate the walk ``config`` describes (module docstring)."""
     started = time.perf_counter()
@@ -268,7 +281,9 @@ def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None
     sides: list[Side]
     if config.start == "standing":
         q0, v0 = _standing(body), np.zeros(13)
-        sides = ["right", "left"]
+        # Both soles on the ground, the body's weight on the right: the left foot, unloaded, is
+        # the first to lift (a sagittal model shifts weight by the load split alone, no sway).
+        sides = ["right"]
     else:
         q0, v0, _ = truth.desired(t0)
         q0 = q0.copy()
@@ -290,7 +305,8 @@ def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None
         q_d0, v_d0, _ = truth.desired(t0)
         blend = StartBlend(t0, q0 - q_d0, v0 - v_d0, config.start_blend_s)
         truth = dataclasses.replace(truth, start=blend)
-        table = truth if design is plant else dataclasses.replace(table, start=blend)
+        table = dataclasses.replace(table, start=blend)
+        table = dataclasses.replace(table, start_torques=_start_torques(design, table, sides[0]))
     controller: Callable[[float, np.ndarray, np.ndarray, str], tuple[np.ndarray, np.ndarray]]
     if config.controller == "scheduled":
         controller = WalkController(table, walk_channels(design, table, sample_time_s=dt,
