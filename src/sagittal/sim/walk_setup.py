@@ -260,7 +260,8 @@ def _start_torques(model: FullModel, table: CycleTable, stance: Side) -> np.ndar
     out = np.empty((10, count))
     for k in range(count):
         q, v, a = (np.ascontiguousarray(x) for x in table.desired(table.start.time_s + k * step))
-        out[:, k] = constrained_inverse_dynamics(model, q, v, a, [FootContact.at(model, q, stance, "flat")]).tau
+        held = FootContact.at(model, q, stance, "flat")
+        out[:, k] = constrained_inverse_dynamics(model, q, v, a, [held]).tau
     return out
 
 
