@@ -96,7 +96,8 @@ def test_walk_writes_a_complete_run_folder_and_reruns_from_its_config(tmp_path: 
 
 def test_walk_that_falls_still_writes_its_report_and_exits_1(tmp_path: Path) -> None:
     out = tmp_path / "fell"
-    assert main(["walk", "--cycles", "1", "-o", str(out)]) == 1  # the scheduled walk falls (issue 5)
+    # Independent-joint PID with a 5 ms sensor delay falls within the first step.
+    assert main(["walk", "--cycles", "1", "--controller", "pid", "--delay-ms", "5", "-o", str(out)]) == 1
     summary = json.loads((out / "summary.json").read_text())
     assert summary["status"] == "FALLEN"
     assert "FALLEN" in (out / "report.html").read_text()[:2000]

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
 import sagittal as sg
-from sagittal.control.walk_controller import CONFIGURATIONS, WalkController, walk_channels
+from sagittal.control.walk_controller import CONFIGURATIONS, StartBlend, WalkController, walk_channels
 from sagittal.sim.walk_setup import _cycle_table
 
 
@@ -52,3 +54,47 @@ def test_zero_error_gives_the_nominal_torque(setup) -> None:
         np.testing.assert_allclose(tau, tau_nom, atol=1e-6 * max(1.0, np.abs(tau_nom).max()))
     with pytest.raises(sg.errors.ParameterError):
         WalkController(table, {"right_support": channels["right_support"]}, 2e-3)
+
+
+def test_start_blend_begins_at_the_initial_state_and_joins_the_cycle(setup) -> None:
+    """StartBlend: the desired state at t₀ is the initial state, the cycle's from t₀ + D on, and
+    its rates and accelerations are the derivatives of its offset."""
+    _, table, _ = setup
+    t0, D = 0.25, 0.4
+    q_d, v_d, _ = table.desired(t0)
+    rng = np.random.default_rng(3)
+    q0, v0 = q_d + rng.normal(0.0, 0.2, 13), v_d + rng.normal(0.0, 0.5, 13)
+    blended = dataclasses.replace(table, start=StartBlend(t0, q0 - q_d, v0 - v_d, D))
+    q, v, _ = blended.desired(t0)
+    np.testing.assert_allclose(q, q0, atol=1e-12)
+    np.testing.assert_allclose(v, v0, atol=1e-12)
+    for t in (t0 + D, t0 + D + 0.1):
+        for a, b in zip(blended.desired(t), table.desired(t), strict=True):
+            np.testing.assert_allclose(a, b, atol=1e-12)
+    blend = blended.start
+    assert blend is not None
+    h = 1e-6
+    for t in (t0 + 0.05, t0 + 0.2, t0 + 0.37):
+        dq, dv, da = blend.offset(t)
+        np.testing.assert_allclose((blend.offset(t + h)[0] - blend.offset(t - h)[0]) / (2 * h), dv, atol=1e-6)
+        np.testing.assert_allclose((blend.offset(t + h)[1] - blend.offset(t - h)[1]) / (2 * h), da, atol=1e-4)
+    # Before t₀ (a delayed measurement's time) the initial offset is held.
+    np.testing.assert_allclose(blend.offset(t0 - 0.01)[0], q0 - q_d, atol=1e-12)
+    with pytest.raises(sg.errors.ParameterError):
+        StartBlend(t0, q0 - q_d, v0 - v_d, 0.0)
+
+
+def test_zero_error_from_a_blended_start_gives_the_start_torques(setup) -> None:
+    """With a blended start, zero error against the blended motion gives its own nominal torques."""
+    model, table, channels = setup
+    t0 = 0.25
+    q_d, v_d, _ = table.desired(t0)
+    blend = StartBlend(t0, np.full(13, 0.01), np.zeros(13), 0.2)
+    torques = np.random.default_rng(0).normal(0.0, 10.0, (10, 200))
+    blended = dataclasses.replace(table, start=blend, start_torques=torques)
+    ctrl = WalkController(blended, channels, 2e-3)
+    t = t0 + 10.5 * table.period_s / table.samples  # halfway between the start torques' samples 10, 11
+    q, v, _ = blended.desired(t)
+    tau, tau_nom = ctrl(t, q, v, "right_support")
+    np.testing.assert_allclose(tau_nom, 0.5 * (torques[:, 10] + torques[:, 11]), atol=1e-9)
+    np.testing.assert_allclose(tau, tau_nom, atol=1e-6 * max(1.0, np.abs(tau_nom).max()))

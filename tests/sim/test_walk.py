@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import itertools
-import math
 
 import numpy as np
 import pytest
 
 import sagittal as sg
 from sagittal.model.contact import FootContact
+from sagittal.model.planar import FullModel
 from sagittal.sim.walk import WalkScenario, _impact, _lowest_point, simulate_walk
 from sagittal.sim.walk_record import CONTACT_NAMES, PHASE_NAMES
 from sagittal.sim.walk_setup import WalkConfig, run_walk
@@ -100,10 +100,19 @@ def test_bad_scenario_is_named(field, value) -> None:
         WalkScenario(**{field: value})
 
 
-def test_start_from_standing_is_on_both_feet() -> None:
-    record = run_walk(WalkConfig(cycles=1, controller="computed_torque", start="standing"))
-    assert record.contact[:, 0].tolist() == [CONTACT_NAMES.index("rolling")] * 2
-    assert math.isfinite(record.q[0, -1])
+def test_start_from_standing_rests_both_soles_and_walks_off() -> None:
+    """The standing start: both soles on the ground, the weight on the right foot (held flat), the
+    unloaded left foot lifting first; the walk goes on through its first heel strikes."""
+    record = run_walk(WalkConfig(cycles=1, start="standing"))
+    assert record.contact[:, 0].tolist() == [CONTACT_NAMES.index("flat"), 0]
+    assert record.body is not None
+    model = FullModel(record.body)
+    P = model.point_positions(np.ascontiguousarray(record.q[:, 0]))
+    for side in "rl":
+        for point in ("heel", "toe"):
+            assert abs(P[model.point_names.index(f"{side}_{point}"), 1]) < 1e-9
+    assert record.status == "COMPLETED"
+    assert sum(e.kind == "heel_strike" for e in record.events) >= 2
 
 
 def test_a_step_that_cannot_be_taken_ends_failed_with_aligned_samples(plant) -> None:
