@@ -8,7 +8,16 @@ import numpy as np
 import pytest
 
 import sagittal as sg
-from sagittal.control.walk_controller import CONFIGURATIONS, StartBlend, WalkController, walk_channels
+from sagittal.control.walk_controller import (
+    CONFIGURATIONS,
+    SoleLimits,
+    StartBlend,
+    WalkController,
+    walk_channels,
+)
+from sagittal.inverse.flat_foot_motion import flat_foot_motion
+from sagittal.model.contact import constrained_inverse_dynamics
+from sagittal.reference.segment_reference import builtin_segment_reference
 from sagittal.sim.walk_setup import _cycle_table
 
 
@@ -75,7 +84,7 @@ def test_start_blend_begins_at_the_initial_state_and_joins_the_cycle(setup) -> N
     assert blend is not None
     h = 1e-6
     for t in (t0 + 0.05, t0 + 0.2, t0 + 0.37):
-        dq, dv, da = blend.offset(t)
+        _, dv, da = blend.offset(t)
         np.testing.assert_allclose((blend.offset(t + h)[0] - blend.offset(t - h)[0]) / (2 * h), dv, atol=1e-6)
         np.testing.assert_allclose((blend.offset(t + h)[1] - blend.offset(t - h)[1]) / (2 * h), da, atol=1e-4)
     # Before t₀ (a delayed measurement's time) the initial offset is held.
@@ -86,9 +95,8 @@ def test_start_blend_begins_at_the_initial_state_and_joins_the_cycle(setup) -> N
 
 def test_zero_error_from_a_blended_start_gives_the_start_torques(setup) -> None:
     """With a blended start, zero error against the blended motion gives its own nominal torques."""
-    model, table, channels = setup
+    _, table, channels = setup
     t0 = 0.25
-    q_d, v_d, _ = table.desired(t0)
     blend = StartBlend(t0, np.full(13, 0.01), np.zeros(13), 0.2)
     torques = np.random.default_rng(0).normal(0.0, 10.0, (10, 200))
     blended = dataclasses.replace(table, start=blend, start_torques=torques)
@@ -98,3 +106,26 @@ def test_zero_error_from_a_blended_start_gives_the_start_torques(setup) -> None:
     tau, tau_nom = ctrl(t, q, v, "right_support")
     np.testing.assert_allclose(tau_nom, 0.5 * (torques[:, 10] + torques[:, 11]), atol=1e-9)
     np.testing.assert_allclose(tau, tau_nom, atol=1e-6 * max(1.0, np.abs(tau_nom).max()))
+
+
+def test_sole_limits_bound_the_centre_of_pressure_of_a_flat_foot() -> None:
+    """SoleLimits: on a still flat foot, x_c − x_a = (w − τ − h Fx)/Fy against the constrained
+    inverse dynamics (2 mm: the foot's inertia is neglected), and its torque range puts the
+    centre of pressure at heel + margin and toe − margin."""
+    model = sg.FullModel(sg.presets.winter_subject())
+    gait = builtin_segment_reference()
+    motion = flat_foot_motion(model, gait, np.array([0.2, 0.3, 0.4]))
+    limits = SoleLimits.of(model, "right")
+    for i in range(3):
+        q, v, a = motion.state(i)
+        out = constrained_inverse_dynamics(model, q, v, a, list(motion.contacts[i]))
+        (fx, fy), cop = out.feet[0].force, out.feet[0].cop_x
+        ankle = model.point_positions(q)[model.point_names.index("r_ankle")][0]
+        tau = out.tau[2]
+        predicted = (limits.weight_moment_Nm - tau - limits.ankle_height_m * fx) / fy
+        assert abs(predicted - (cop - ankle)) < 2e-3
+        lo, hi = limits.ankle_torque_range(fx, fy, 0.01)
+        for torque, edge in ((lo, limits.toe_m - 0.01), (hi, limits.heel_m + 0.01)):
+            x = (limits.weight_moment_Nm - torque - limits.ankle_height_m * fx) / fy
+            assert abs(x - edge) < 1e-12
+    assert limits.ankle_torque_range(10.0, 0.0, 0.01) == (np.inf, -np.inf)

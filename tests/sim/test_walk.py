@@ -119,7 +119,7 @@ def test_a_step_that_cannot_be_taken_ends_failed_with_aligned_samples(plant) -> 
     q = double_stance_pose(plant)
     contacts = [FootContact.at(plant, q, "right", "rolling")]
 
-    def controller(t, q, v, c):  # type: ignore[no-untyped-def]
+    def controller(t, q, v, c, pads):  # type: ignore[no-untyped-def]
         if t > 0.01:
             raise sg.ContactError("no admissible ground forces for this motion (test)")
         return np.zeros(10), np.zeros(10)

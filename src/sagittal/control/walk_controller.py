@@ -40,10 +40,58 @@ from sagittal.errors import ParameterError
 from sagittal.model.contact import FootContact
 from sagittal.model.planar import FullModel
 
-__all__ = ["CONFIGURATIONS", "CycleTable", "StartBlend", "WalkController", "walk_channels"]
+__all__ = ["CONFIGURATIONS", "CycleTable", "SoleLimits", "StartBlend", "WalkController", "walk_channels"]
 
 #: The controller's configurations.
 CONFIGURATIONS = ("right_support", "left_support", "double_right_leading", "double_left_leading")
+
+
+#: The foot standing flat in each configuration (single support: the stance foot; double
+#: support: the leading foot, which lands flat; the trailing one rolls in pre-swing).
+_FLAT_STANCE = {"right_support": "right", "left_support": "left", "double_right_leading": "right",
+                "double_left_leading": "left"}
+_ANKLE = {"right": 2, "left": 5}
+_SIDE_ROW = {"right": 0, "left": 1}
+
+
+@dataclass(frozen=True)
+class SoleLimits:
+    """What a flat foot can pass to the ground: its heel and toe ahead of the ankle, the ankle's
+    height, and the moment of the foot's weight about the ankle.
+
+    A still, flat foot balances the ankle torque τ (on the foot), the ground force (Fx, Fy) at
+    the centre of pressure x_c and its weight: x_c − x_a = (w − τ − h Fx) / Fy with
+    w = m_f g c_f (checked against the constrained inverse dynamics to 2 mm, the foot's own
+    inertia neglected). Keeping x_c within [heel + margin, toe − margin] bounds τ.
+
+    Attributes
+    ----------
+    heel_m, toe_m : float
+        Heel (< 0) and toe (> 0) x relative to the ankle [m].
+    ankle_height_m : float
+    weight_moment_Nm : float
+        w = m_f g c_f [N·m].
+    """
+
+    heel_m: float
+    toe_m: float
+    ankle_height_m: float
+    weight_moment_Nm: float
+
+    @classmethod
+    def of(cls, model: FullModel, side: str) -> SoleLimits:
+        assert model.body is not None
+        foot = (model.body.right_leg if side == "right" else model.body.left_leg).foot
+        return cls(-foot.heel_m, foot.toe_m, foot.ankle_height_m,
+                   foot.mass_kg * model.gravity_m_s2 * foot.com_forward_m)
+
+    def ankle_torque_range(self, fx: float, fy: float, margin: float) -> tuple[float, float]:
+        """(lo, hi) of τ [N·m] with the centre of pressure inside by ``margin`` [m]; (inf, −inf)
+        (empty) for a foot that carries no load."""
+        if fy <= 0.0:
+            return math.inf, -math.inf
+        base = self.weight_moment_Nm - self.ankle_height_m * fx
+        return base - fy * (self.toe_m - margin), base - fy * (self.heel_m + margin)
 
 
 @dataclass(frozen=True)
@@ -206,12 +254,20 @@ class WalkController:
     dt_s : float
     delay_steps : int
         Measurement delay compensated by the predictor.
+    soles : dict, optional
+        ``"right"`` / ``"left"`` → :class:`SoleLimits`: the flat stance foot's ankle torque is then
+        held to what that foot can pass to the ground with its centre of pressure at least
+        ``cop_margin_m`` inside heel and toe, from the pads' measured force (module docstring of
+        :class:`SoleLimits`). The correction the predictor carries is the one applied.
+    cop_margin_m : float
     """
 
     table: CycleTable
     channels: Mapping[str, Sequence[TrackingChannel]]
     dt_s: float
     delay_steps: int = 0
+    soles: Mapping[str, SoleLimits] | None = None
+    cop_margin_m: float = 0.01
     _zeta: dict[str, list[FloatArray]] = field(init=False, repr=False)
     _sent: list[FloatArray] = field(init=False, repr=False)
 
@@ -226,9 +282,10 @@ class WalkController:
         self._zeta = {k: [np.zeros(c.output.shape[0]) for c in v] for k, v in self.channels.items()}
         self._sent = [np.zeros(10) for _ in range(self.delay_steps)]
 
-    def __call__(self, t: float, q: FloatArray, v: FloatArray,
-                 configuration: str) -> tuple[FloatArray, FloatArray]:
-        """(τ, τ_nom) (10,) [N·m] at time t from the measurement q, q̇ (of t − d·dt)."""
+    def __call__(self, t: float, q: FloatArray, v: FloatArray, configuration: str,
+                 pads: FloatArray | None = None) -> tuple[FloatArray, FloatArray]:
+        """(τ, τ_nom) (10,) [N·m] at time t from the measurement q, q̇ (of t − d·dt) and the pads'
+        (Fx, Fy) (2, 2) [N] of the last step."""
         tau_nom = self.table.nominal_torque(t, configuration)
         tau = tau_nom.copy()
         d = self.delay_steps
@@ -247,6 +304,13 @@ class WalkController:
                            for n, sent in enumerate(self._sent)))
             correction += c.torque_map @ (-(c.gains[k_now] @ x))
             zeta += self.dt_s * e
+        if self.soles is not None and pads is not None:
+            side = _FLAT_STANCE[configuration]
+            k = _ANKLE[side]
+            lo, hi = self.soles[side].ankle_torque_range(float(pads[_SIDE_ROW[side], 0]),
+                                                         float(pads[_SIDE_ROW[side], 1]), self.cop_margin_m)
+            if lo <= hi:
+                correction[k] = float(np.clip(tau[k] + correction[k], lo, hi)) - tau[k]
         if d:
             self._sent = [*self._sent[1:], correction]
         return tau + correction, tau_nom
@@ -271,8 +335,8 @@ class WalkPid:
     def reset(self) -> None:
         self._zeta = np.zeros(10)
 
-    def __call__(self, t: float, q: FloatArray, v: FloatArray,
-                 configuration: str) -> tuple[FloatArray, FloatArray]:
+    def __call__(self, t: float, q: FloatArray, v: FloatArray, configuration: str,
+                 pads: FloatArray | None = None) -> tuple[FloatArray, FloatArray]:
         q_d, v_d, _ = self.table.desired(t)
         tau = leg_pid_torques((self.kp, self.kd, self.ki), self._zeta, q, v, q_d, v_d, self.dt_s)
         return tau, np.zeros(10)
@@ -293,8 +357,8 @@ class WalkComputedTorque:
     def reset(self) -> None:
         """Stateless."""
 
-    def __call__(self, t: float, q: FloatArray, v: FloatArray,
-                 configuration: str) -> tuple[FloatArray, FloatArray]:
+    def __call__(self, t: float, q: FloatArray, v: FloatArray, configuration: str,
+                 pads: FloatArray | None = None) -> tuple[FloatArray, FloatArray]:
         q_d, v_d, a_d = self.table.desired(t)
         sides = ["right", "left"] if configuration.startswith("double") else [configuration.split("_")[0]]
         contacts = [FootContact.at(self.model, np.ascontiguousarray(q), s, "rolling")  # type: ignore[arg-type]

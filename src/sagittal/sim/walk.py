@@ -56,8 +56,9 @@ CLEARANCE_M = 0.002
 
 _SIDES: tuple[Side, Side] = ("right", "left")
 _OTHER = {"right": "left", "left": "right"}
-#: Walk controllers: (t, q_measured, v_measured, configuration) → (τ, τ_nominal).
-WalkControllerFn = Callable[[float, FloatArray, FloatArray, str], tuple[FloatArray, FloatArray]]
+#: Walk controllers: (t, q_measured, v_measured, configuration, pads) → (τ, τ_nominal); pads (2, 2)
+#: are the (Fx, Fy) [N] the (right, left) foot's pressure pads read at the last step.
+WalkControllerFn = Callable[[float, FloatArray, FloatArray, str, FloatArray], tuple[FloatArray, FloatArray]]
 
 
 @dataclass(frozen=True)
@@ -156,7 +157,8 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
     ----------
     plant : FullModel
     controller : callable
-        ``(t, q_meas, v_meas, configuration) → (τ, τ_nominal)``.
+        ``(t, q_meas, v_meas, configuration, pads) → (τ, τ_nominal)``; pads (2, 2): each foot's
+        measured (Fx, Fy) [N] of the last step.
     q0, v0 : ndarray, shape (13,)
     contacts0 : list of FootContact
         The stance feet at the start.
@@ -202,6 +204,7 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
     status, reason = "COMPLETED", ""
     pushed = sc.push is None
     measured_fy = {s: (body_weight if contacts[s] is not None else 0.0) for s in _SIDES}
+    pads = np.array([[0.0, measured_fy[s]] for s in _SIDES])
     since = {s: -math.inf for s in _SIDES}
     pulling = {s: 0 for s in _SIDES}
     unloaded = {s: 0 for s in _SIDES}
@@ -243,7 +246,7 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
             hq, hv = [*hq[1:], q.copy()], [*hv[1:], v.copy()]
             q_meas = hq[0] + sc.angle_noise_rad * rng.standard_normal(plant.nq)
             v_meas = hv[0] + sc.rate_noise_rad_s * rng.standard_normal(plant.nq)
-            tau, tau_nom = controller(t, q_meas, v_meas, configuration)
+            tau, tau_nom = controller(t, q_meas, v_meas, configuration, pads)
             tau = np.ascontiguousarray(tau, dtype=float)
             active = [c for c in contacts.values() if c is not None]
             arrays = contact_arrays(plant, active)
@@ -275,6 +278,7 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
                                ("rate", rate_norm(t))):
                 rec[key].append(value)
             measured_fy = {s: float(fy[i]) for i, s in enumerate(_SIDES)}
+            pads = np.array(forces[:, :2], dtype=float)
             if progress is not None and k % 500 == 0:
                 progress(k / max(n_steps, 1))
             if not np.all(np.isfinite(q)) or not np.all(np.isfinite(v)):

@@ -37,6 +37,7 @@ from scipy.optimize import brentq
 from sagittal.control.tracking import leg_joint_errors
 from sagittal.control.walk_controller import (
     CycleTable,
+    SoleLimits,
     StartBlend,
     WalkComputedTorque,
     WalkController,
@@ -122,6 +123,10 @@ class WalkConfig:
     stance_design : str
         The scheduled stance leg's design model: ``"reduced"`` (the paper's, pinned ankle) or
         ``"constrained"`` (the full model on its rolling foot).
+    ankle_limit : bool
+        ``foot="flat"``, scheduled controller: hold the flat stance foot's ankle torque to what
+        the foot can pass to the ground with its centre of pressure 10 mm inside heel and toe,
+        from the pads' measured force (:class:`~sagittal.control.walk_controller.SoleLimits`).
     """
 
     preset: str = "winter_subject"
@@ -145,6 +150,7 @@ class WalkConfig:
     bandwidth_hz: float = 8.0
     mu_rad_s: float = 6.0
     stance_design: str = "reduced"
+    ankle_limit: bool = True
 
     def __post_init__(self) -> None:
         def need(ok: bool, name: str, expected: str) -> None:
@@ -157,6 +163,7 @@ class WalkConfig:
         need(self.controller in CONTROLLERS, "controller", f"one of {CONTROLLERS}")
         need(self.foot in ("flat", "rolling"), "foot", "'flat' or 'rolling'")
         need(isinstance(self.impacts, bool), "impacts", "true or false")
+        need(isinstance(self.ankle_limit, bool), "ankle_limit", "true or false")
         need(self.start in ("single_support", "standing"), "start", "'single_support' or 'standing'")
         need(isinstance(self.seed, int) and not isinstance(self.seed, bool), "seed", "an integer")
         for name, lo, hi in _RANGES:
@@ -308,11 +315,14 @@ def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None
         truth = dataclasses.replace(truth, start=blend)
         table = dataclasses.replace(table, start=blend)
         table = dataclasses.replace(table, start_torques=_start_torques(design, table, sides[0]))
-    controller: Callable[[float, np.ndarray, np.ndarray, str], tuple[np.ndarray, np.ndarray]]
+    controller: Callable[[float, np.ndarray, np.ndarray, str, np.ndarray], tuple[np.ndarray, np.ndarray]]
     if config.controller == "scheduled":
+        soles = ({side: SoleLimits.of(design, side) for side in ("right", "left")}
+                 if config.foot == "flat" and config.ankle_limit else None)
         controller = WalkController(table, walk_channels(design, table, sample_time_s=dt,
                                                          bandwidth_hz=config.bandwidth_hz,
-                                                         stance_design=config.stance_design), dt, delay)
+                                                         stance_design=config.stance_design), dt, delay,
+                                    soles)
     elif config.controller == "pid":
         controller = WalkPid(table, np.diag(design.mass_matrix(table.q[:, 0]))[3:], dt, config.bandwidth_hz)
     else:
