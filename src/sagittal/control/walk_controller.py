@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from sagittal.control.estimation import ComplementaryFilter
 from sagittal.control.gain_design import LqrWeights
 from sagittal.control.tracking import (
     TrackingChannel,
@@ -260,6 +261,8 @@ class WalkController:
         ``cop_margin_m`` inside heel and toe, from the pads' measured force (module docstring of
         :class:`SoleLimits`). The correction the predictor carries is the one applied.
     cop_margin_m : float
+    estimator : ComplementaryFilter, optional
+        Applied to the measured angles before the tracking law (sensor noise).
     """
 
     table: CycleTable
@@ -268,6 +271,7 @@ class WalkController:
     delay_steps: int = 0
     soles: Mapping[str, SoleLimits] | None = None
     cop_margin_m: float = 0.01
+    estimator: ComplementaryFilter | None = None
     _zeta: dict[str, list[FloatArray]] = field(init=False, repr=False)
     _sent: list[FloatArray] = field(init=False, repr=False)
 
@@ -281,11 +285,15 @@ class WalkController:
         """Zero the integrators and the correction history."""
         self._zeta = {k: [np.zeros(c.output.shape[0]) for c in v] for k, v in self.channels.items()}
         self._sent = [np.zeros(10) for _ in range(self.delay_steps)]
+        if self.estimator is not None:
+            self.estimator.reset()
 
     def __call__(self, t: float, q: FloatArray, v: FloatArray, configuration: str,
                  pads: FloatArray | None = None) -> tuple[FloatArray, FloatArray]:
         """(τ, τ_nom) (10,) [N·m] at time t from the measurement q, q̇ (of t − d·dt) and the pads'
         (Fx, Fy) (2, 2) [N] of the last step."""
+        if self.estimator is not None:
+            q = self.estimator(q, v)
         tau_nom = self.table.nominal_torque(t, configuration)
         tau = tau_nom.copy()
         d = self.delay_steps

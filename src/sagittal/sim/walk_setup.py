@@ -34,6 +34,7 @@ import numpy as np
 import tomli_w
 from scipy.optimize import brentq
 
+from sagittal.control.estimation import ComplementaryFilter
 from sagittal.control.tracking import leg_joint_errors
 from sagittal.control.walk_controller import (
     CycleTable,
@@ -69,7 +70,7 @@ _RANGES = (("dt_ms", 0.05, 10.0), ("start_time_s", 0.0, 100.0), ("start_blend_s"
            ("initial_error_deg", -30.0, 30.0),
            ("mass_mismatch", -0.5, 1.0), ("sensor_delay_ms", 0.0, 100.0), ("noise_deg", 0.0, 10.0),
            ("noise_deg_s", 0.0, 1000.0), ("push_time_s", 0.0, 1e4), ("push_N_s", -1e3, 1e3),
-           ("bandwidth_hz", 0.1, 100.0), ("mu_rad_s", 0.0, 1e3))
+           ("bandwidth_hz", 0.1, 100.0), ("filter_hz", 0.0, 500.0), ("mu_rad_s", 0.0, 1e3))
 
 
 @dataclass(frozen=True)
@@ -127,6 +128,9 @@ class WalkConfig:
         ``foot="flat"``, scheduled controller: hold the flat stance foot's ankle torque to what
         the foot can pass to the ground with its centre of pressure 10 mm inside heel and toe,
         from the pads' measured force (:class:`~sagittal.control.walk_controller.SoleLimits`).
+    filter_hz : float
+        Scheduled controller: crossover of the complementary filter on the measured angles
+        (:class:`~sagittal.control.estimation.ComplementaryFilter`); 0 feeds them in unfiltered.
     """
 
     preset: str = "winter_subject"
@@ -151,6 +155,7 @@ class WalkConfig:
     mu_rad_s: float = 6.0
     stance_design: str = "reduced"
     ankle_limit: bool = True
+    filter_hz: float = 5.0
 
     def __post_init__(self) -> None:
         def need(ok: bool, name: str, expected: str) -> None:
@@ -322,7 +327,8 @@ def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None
         controller = WalkController(table, walk_channels(design, table, sample_time_s=dt,
                                                          bandwidth_hz=config.bandwidth_hz,
                                                          stance_design=config.stance_design), dt, delay,
-                                    soles)
+                                    soles, estimator=(ComplementaryFilter(dt, config.filter_hz)
+                                                      if config.filter_hz > 0.0 else None))
     elif config.controller == "pid":
         controller = WalkPid(table, np.diag(design.mass_matrix(table.q[:, 0]))[3:], dt, config.bandwidth_hz)
     else:
