@@ -6,7 +6,7 @@ scenario, 0.1° noise: the stance foot's centre of pressure off the sole in 12 %
 support samples). The complementary filter integrates the measured rate and pulls the result
 towards the measured angle at a crossover ω_c:
 
-    q̂⁻_k = q̂_{k−1} + h q̇_{k−1},   q̂_k = q̂⁻_k + α (q_k − q̂⁻_k),   α = 1 − exp(−ω_c h),
+    q̂⁻_k = q̂_{k−1} + h (q̇_{k−1} + q̇_k) / 2,   q̂_k = q̂⁻_k + α (q_k − q̂⁻_k),   α = 1 − exp(−ω_c h),
 
 so the angle noise reaches the estimate low-passed at ω_c (its standard deviation by about
 √(α / 2) at 1 kHz) while the true motion passes without lag (the rates carry it). Rate noise
@@ -55,12 +55,14 @@ class ComplementaryFilter:
         self._estimate = self._rate = None
 
     def __call__(self, q: FloatArray, v: FloatArray) -> FloatArray:
-        """The estimate q̂_k from this sample's measured q_k and the last sample's rate."""
+        """The estimate q̂_k from this sample's measured q_k, q̇_k and the last sample's rate."""
         q = np.asarray(q, dtype=float)
         if self._estimate is None or self._rate is None:
             estimate = q.copy()
         else:
-            predicted = self._estimate + self.dt_s * self._rate
+            # The trapezoid of the last and this sample's rates: the one-sided step would lag by
+            # h²q̈/α (2.6 mrad at 1 kHz, 5 Hz, q̈ = 80 rad/s²; measured 1.2 mrad).
+            predicted = self._estimate + 0.5 * self.dt_s * (self._rate + np.asarray(v, dtype=float))
             estimate = predicted + self.alpha * (q - predicted)
         self._estimate, self._rate = estimate, np.array(v, dtype=float)
         return estimate.copy()
