@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: check test lint bench regenerate clean
+.PHONY: walk check test lint bench regenerate clean
 
 $(STAMP): pyproject.toml setup.py src/sagittal/model/_generated/_ckernels.c
 	$(PYTHON) -m venv $(VENV)
@@ -12,7 +12,11 @@ $(STAMP): pyproject.toml setup.py src/sagittal/model/_generated/_ckernels.c
 	$(BIN)/python -m pip install --quiet -e ".[test]"
 	touch $(STAMP)
 
-## The main job on built-in defaults.
+## The main job on built-in defaults: the closed-loop walk, 10 cycles, into out/walk.
+walk: $(STAMP)
+	$(BIN)/sagittal walk
+
+## Live verification of both dynamic models against Pinocchio and MuJoCo.
 check: $(STAMP)
 	$(BIN)/sagittal check
 
