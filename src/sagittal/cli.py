@@ -412,8 +412,8 @@ def _parser() -> argparse.ArgumentParser:
                                 "if present)")
         p.set_defaults(run=run)
 
-    p = sub.add_parser("walk", help="closed-loop walk (work in progress, issue 5): run folder with "
-                                    "config, series, summary, Figs. 15-19, GIF and report")
+    p = sub.add_parser("walk", help="the main job: the closed-loop walk (10 cycles on built-in defaults) "
+                                    "into a run folder: config, series, summary, Figs. 15-19, GIF and report")
     p.add_argument("--config", type=Path, metavar="FILE",
                    help="a config.toml of an earlier run (its [walk] table); options below override it")
     p.add_argument("-o", "--output", type=Path, default=Path("out/walk"),
