@@ -250,3 +250,53 @@ def test_full_model_contact_methods_delegate_to_the_contact_module() -> None:
     assert np.max(np.abs(MODEL.constraint_residual(q, contacts))) < 1e-12
     inv = MODEL.constrained_inverse_dynamics(q, v, a, contacts)
     assert inv.residual < 1e-8
+
+
+def _double_support_motion(kinds: tuple[str, str]
+                           ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[FootContact]]:
+    """The crouched double stance moving: q, a consistent q̇, and the q̈ of some torques."""
+    q = double_stance_pose(MODEL)
+    contacts = [FootContact.at(MODEL, q, s, k) for s, k in zip(("right", "left"), kinds, strict=True)]  # type: ignore[arg-type]
+    rng = np.random.default_rng(3)
+    v = consistent_velocity(MODEL, q, contacts, rng.uniform(-0.5, 0.5, 13))
+    zero = np.zeros(13)
+    static = constrained_inverse_dynamics(MODEL, q, zero, zero, contacts).tau
+    a = constrained_forward_dynamics(MODEL, q, v, static + rng.uniform(-5, 5, 10), contacts).acceleration
+    return q, v, a, contacts
+
+
+@pytest.mark.parametrize("kinds", [("flat", "flat"), ("rolling", "flat"), ("flat", "rolling")])
+def test_double_support_normal_share_is_realised(kinds: tuple[str, str]) -> None:
+    """An imposed split (0.3, 0.7) of the normal force is realised exactly, with the base equations
+    holding and torques that reproduce the motion, unlike the least-torque split."""
+    q, v, a, contacts = _double_support_motion(kinds)
+    free = constrained_inverse_dynamics(MODEL, q, v, a, contacts)
+    shared = constrained_inverse_dynamics(MODEL, q, v, a, contacts, normal_share=(0.3, 0.7))
+    fy = np.array([f.force[1] for f in shared.feet])
+    fy_free = np.array([f.force[1] for f in free.feet])
+    print(f"{kinds}: right share {fy[0] / fy.sum():.15f} (least torque {fy_free[0] / fy_free.sum():.3f}), "
+          f"residual {shared.residual:.1e}, |Δτ| {np.linalg.norm(shared.tau - free.tau):.1f} N·m")
+    assert fy.min() > 0.0
+    np.testing.assert_allclose(fy / fy.sum(), [0.3, 0.7], rtol=0, atol=1e-12)  # measured 1e-16
+    # The multipliers' layout: Fy is the second entry of each contact's block.
+    assert [shared.multipliers[0 + 1], shared.multipliers[contacts[0].rows + 1]] == list(fy)
+    assert shared.residual < 1e-8  # measured ≤ 1.3e-12
+    # Least torque splits otherwise (measured right shares 0.60, 0.66, 0.73) with other torques
+    # (measured |Δτ| 30 to 48 N·m).
+    assert abs(fy_free[0] / fy_free.sum() - 0.3) > 0.05
+    assert np.linalg.norm(shared.tau - free.tau) > 1.0
+    if shared.admissible and free.admissible:
+        assert np.linalg.norm(shared.tau) >= np.linalg.norm(free.tau) - 1e-9
+    # The closed chain driven by these torques moves as asked, with these ground forces.
+    fwd = constrained_forward_dynamics(MODEL, q, v, shared.tau, contacts)
+    np.testing.assert_allclose(fwd.acceleration, a, rtol=0, atol=1e-8)
+    np.testing.assert_allclose(fwd.multipliers, shared.multipliers, rtol=1e-7, atol=1e-7)
+
+
+@pytest.mark.parametrize("share", [(1.0,), (0.2, 0.3, 0.5)])
+def test_normal_share_of_the_wrong_length_is_refused(share: tuple[float, ...]) -> None:
+    """A share that is not one number per contact raises ParameterError naming normal_share."""
+    q, v, a, contacts = _double_support_motion(("flat", "flat"))
+    with pytest.raises(sg.ParameterError) as err:
+        constrained_inverse_dynamics(MODEL, q, v, a, contacts, normal_share=share)
+    assert err.value.field == "normal_share"

@@ -51,7 +51,10 @@ def test_the_lowest_point_is_the_rolling_contact_or_the_edge(plant) -> None:
 def test_an_unheld_body_falls_and_says_so(plant) -> None:
     q, contacts = double_stance_pose(plant), []
     contacts = [FootContact.at(plant, q, "right", "rolling")]
-    record = simulate_walk(plant, lambda t, q, v, c: (np.zeros(10), np.zeros(10)), q, np.zeros(13), contacts,
+    def limp(t, q, v, c, pads):  # type: ignore[no-untyped-def]
+        return np.zeros(10), np.zeros(10)
+
+    record = simulate_walk(plant, limp, q, np.zeros(13), contacts,
                            WalkScenario(duration_s=3.0), lambda t: (q, np.zeros(13), np.zeros(13)),
                            lambda t: 0.0, 6.0, 1.0, "none")
     assert record.status == "FALLEN" and "fell at t" in record.reason
