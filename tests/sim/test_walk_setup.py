@@ -1,14 +1,17 @@
-"""The walk's configuration: TOML round trip, strict loading, checked values."""
+"""The walk's configuration (TOML round trip, strict loading, checked values) and the default
+walk it runs."""
 
 from __future__ import annotations
 
 import dataclasses
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import sagittal as sg
-from sagittal.sim.walk_setup import WalkConfig, load_walk_config, walk_config_toml
+from sagittal.control.tracking import leg_joint_errors
+from sagittal.sim.walk_setup import WalkConfig, load_walk_config, run_walk, walk_config_toml
 
 
 def test_toml_round_trip(tmp_path: Path) -> None:
@@ -43,3 +46,49 @@ def test_missing_and_broken_files(tmp_path: Path) -> None:
     (tmp_path / "bad.toml").write_text("[walk\n", encoding="utf-8")
     with pytest.raises(sg.errors.DataFileError, match="not valid TOML"):
         load_walk_config(tmp_path / "bad.toml")
+
+
+@pytest.fixture(scope="module")
+def default_walk():  # type: ignore[no-untyped-def]
+    """Two cycles of the default walk (flat feet, scheduled controller, no disturbance)."""
+    return run_walk(WalkConfig(cycles=2))
+
+
+def test_the_default_walk_completes_on_time_and_tracks(default_walk) -> None:
+    """No disturbance, controller model = plant: every heel strike within 2 ms of the designed
+    one, leg-joint RMS error from the second cycle below 0.3° (measured ≤ 0.18°), trunk within
+    ±0.2° (measured −0.08 … 0.01°), the ZMP inside the support polygon in 99 % of the samples."""
+    r = default_walk
+    assert r.status == "COMPLETED"
+    T = r.period_s
+    strikes = [e for e in r.events if e.kind == "heel_strike"]
+    assert len(strikes) == 4
+    for e in strikes:  # right strikes at k T, left ones at k T + T/2 (Winter's symmetric events)
+        designed = round((e.time_s - (0.5 * T if e.side == "left" else 0.0)) / T) * T + (
+            0.5 * T if e.side == "left" else 0.0)
+        assert abs(e.time_s - designed) < 2e-3
+    assert max(r.metrics["rms_error_deg_from_cycle_2"].values()) < 0.3
+    lo, hi = r.metrics["trunk_deg_range_from_cycle_2"]
+    assert -0.2 < lo <= hi < 0.2
+    defined = np.isfinite(r.zmp_x_m)
+    inside = (r.zmp_x_m >= r.support_min_m - 1e-9) & (r.zmp_x_m <= r.support_max_m + 1e-9)
+    assert inside[defined].mean() > 0.99
+
+
+def test_heel_strike_errors_report_each_strike_and_its_decay(default_walk) -> None:
+    """heel_strike_errors: one entry per strike; after the reported decay the error stays below
+    0.1° until the next strike, and just before it, it was not."""
+    r = default_walk
+    entries = r.metrics["heel_strike_errors"]
+    strikes = [e for e in r.events if e.kind == "heel_strike"]
+    assert [x["time_s"] for x in entries] == [e.time_s for e in strikes]
+    errors = np.degrees(np.abs(leg_joint_errors(r.q, r.q_desired))).max(axis=0)
+    for n, x in enumerate(entries):
+        end = entries[n + 1]["time_s"] if n + 1 < len(entries) else np.inf
+        window = (r.time_s >= x["time_s"]) & (r.time_s < end)
+        assert x["peak_error_deg"] == pytest.approx(errors[window].max())
+        if x["decay_s"] is not None and x["decay_s"] > 0:
+            settled = window & (r.time_s >= x["time_s"] + x["decay_s"] - 1e-12)
+            assert errors[settled].max() < 0.1
+            before = window & (r.time_s < x["time_s"] + x["decay_s"] - 1e-12)
+            assert errors[before][-1] >= 0.1

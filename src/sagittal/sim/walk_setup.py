@@ -58,7 +58,8 @@ from sagittal.sim.closed_loop import Push
 from sagittal.sim.walk import WalkScenario, _impact, _lowest_point, simulate_walk
 from sagittal.sim.walk_record import PHASE_NAMES, WalkRecord
 
-__all__ = ["CONTROLLERS", "WalkConfig", "load_walk_config", "run_walk", "walk_config_toml"]
+__all__ = ["CONTROLLERS", "WalkConfig", "heel_strike_errors", "load_walk_config", "run_walk",
+           "walk_config_toml"]
 
 CONTROLLERS = ("scheduled", "pid", "computed_torque")
 _PRESETS: dict[str, Callable[[], BodyParameters]] = {"winter_subject": winter_subject,
@@ -365,4 +366,41 @@ def _metrics(record: WalkRecord, wall_s: float) -> dict[str, Any]:
         "simulated_s": simulated,
         "wall_time_s": wall_s,
         "phases_visited": sorted({PHASE_NAMES[p] for p in record.phase.tolist()}),
+        "heel_strike_errors": heel_strike_errors(record),
     }
+
+
+def heel_strike_errors(record: WalkRecord, threshold_deg: float = 0.1) -> list[dict[str, Any]]:
+    """Per heel strike: the largest leg-joint tracking error until the next strike (or the end)
+    [deg], and how long after the strike it takes to stay below ``threshold_deg`` for the rest
+    of that window [s] (None if it does not).
+
+    Parameters
+    ----------
+    record : WalkRecord
+    threshold_deg : float
+
+    Returns
+    -------
+    list of dict
+        ``time_s``, ``side``, ``peak_error_deg``, ``decay_s``.
+    """
+    errors = np.degrees(np.abs(leg_joint_errors(record.q, record.q_desired))).max(axis=0)
+    strikes = [e for e in record.events if e.kind == "heel_strike"]
+    out = []
+    for n, strike in enumerate(strikes):
+        end = strikes[n + 1].time_s if n + 1 < len(strikes) else math.inf
+        window = (record.time_s >= strike.time_s - 1e-12) & (record.time_s < end - 1e-12)
+        if not window.any():
+            continue
+        t, e = record.time_s[window], errors[window]
+        above = np.flatnonzero(e >= threshold_deg)
+        if above.size == 0:
+            decay: float | None = 0.0
+        elif above[-1] + 1 < e.size:
+            decay = float(t[above[-1] + 1] - strike.time_s)
+        else:
+            decay = None
+        out.append({"time_s": float(strike.time_s), "side": strike.side, "peak_error_deg": float(e.max()),
+                    "decay_s": decay})
+    return out
