@@ -278,3 +278,13 @@ def test_stride_that_cannot_be_walked_is_refused(model: FullModel, gait: Segment
     with pytest.raises(ParameterError, match="bent leg reaches") as err:
         flat_foot_motion(model, gait, [0.0], settings)
     assert err.value.field == "min_knee_flexion_rad"
+
+
+@pytest.mark.parametrize("scale", [1.0, 1.4])
+def test_a_stride_too_long_for_flat_feet_is_refused(scale: float) -> None:
+    """Strides a flat foot cannot carry (Winter's full stride: its ZMP plan misses by 3.7 cm; 1.4:
+    the legs would fold past their limit) raise ParameterError naming stride_scale."""
+    model = FullModel(winter_subject())
+    with pytest.raises(ParameterError, match="stride_scale"):
+        flat_foot_motion(model, builtin_segment_reference(), np.array([0.1]),
+                         FlatFootGait(stride_scale=scale))

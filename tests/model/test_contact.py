@@ -300,3 +300,16 @@ def test_normal_share_of_the_wrong_length_is_refused(share: tuple[float, ...]) -
     with pytest.raises(sg.ParameterError) as err:
         constrained_inverse_dynamics(MODEL, q, v, a, contacts, normal_share=share)
     assert err.value.field == "normal_share"
+
+
+def test_a_normal_share_must_be_a_split_with_a_flat_foot() -> None:
+    """normal_share: shares outside [0, 1], not summing to 1, or on two rolling contacts (whose
+    split the moment balance alone fixes) raise ParameterError."""
+    model = sg.FullModel(sg.presets.winter_subject())
+    q = double_stance_pose(model)
+    flat = [FootContact.at(model, q, s, "flat") for s in ("right", "left")]
+    rolling = [FootContact.at(model, q, s, "rolling") for s in ("right", "left")]
+    zero = np.zeros(13)
+    for share, feet in (((0.3, 0.5), flat), ((1.2, -0.2), flat), ((0.5, 0.5), rolling)):
+        with pytest.raises(sg.errors.ParameterError, match="normal_share"):
+            constrained_inverse_dynamics(model, q, zero, zero, feet, normal_share=share)

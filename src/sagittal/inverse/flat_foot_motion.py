@@ -9,25 +9,34 @@ foot is underactuated (its angle is set by where the centre of pressure must be,
 ankle's tracking). This module builds, from the same gait (its timing, stride and COM height),
 a motion that a flat-footed plant can follow exactly:
 
-* **feet** — each foot lands on its heel at ``strike_foot_angle_rad`` toe-up, rolls on its heel
-  arc down to flat (:mod:`sagittal.model.soles`, the sole rolling without slip: ankle
-  ``(x₀ − H(θ), h(θ))``) by ``flat_before_toe_off_s`` before the other foot's toe off, stays flat
-  and still on its footprint through single support and its trailing double support, and lifts
-  off flat at its toe off. Footprints are half a stride apart. Swing: the ankle from the old
-  footprint to the next landing point, x by the quintic smoothstep, y by the same plus a
-  ``clearance_m`` bump (64 τ³(1 − τ)³) and a downward ``touchdown_speed_m_s`` at the strike
-  (a small designed impact: a foot aimed tangentially at the ground can hover and never land);
-  the foot turning from flat to its strike angle by the smoothstep;
+* **feet** — each foot lands flat (sole level) on its footprint, stays flat and still through
+  its loading double support and single support, and at the other foot's heel strike starts to
+  roll on its sole's toe arc (:mod:`sagittal.model.soles`, rolling without slip: ankle
+  ``(x₀ − H(θ), h(θ))``), the foot angle θ_TO (2τ³ − τ⁴) reaching ``toe_off_foot_angle_rad``
+  at its toe off with the rate that carries the ankle along. Footprints are half a stride
+  apart, the stride ``stride_scale`` × the rolling gait's (Winter's kinematics on the model's
+  legs) at Winter's cadence: a foot that stays flat must carry the body over the whole of its
+  single support, and at Winter's full stride that needs a crouch (hip 18 cm lower, measured).
+  Swing: the ankle and the foot angle by quintic Hermite curves from the toe-off state to the
+  next footprint, arriving level with a downward ``touchdown_speed_m_s`` (a small designed
+  impact: a foot aimed tangentially at the ground can hover and never land), the ankle lifted
+  by a ``clearance_m`` bump (64 τ³(1 − τ)³);
 * **hip height** — the ``winter_zmp`` base's (Winter's COM height,
-  :func:`~sagittal.inverse.nominal_motion.nominal_motion`) lowered by a constant Δ so that each
-  flat foot is reached with the knee bent at least ``min_knee_flexion_rad``. A flat foot
-  carries the body over half a stride (Winter's ankle moves 0.19 m forward over his stance by
-  rolling): measured, Winter subject, Δ = 54 mm at 10° (``flat_foot_motion(...).base_drift``);
+  :func:`~sagittal.inverse.nominal_motion.nominal_motion`) lowered by the least drop D(t) (a
+  four-harmonic series, |D̈| ≤ :data:`DROP_ACCELERATION_M_S2`, a linear programme) with which
+  both legs reach their ankles with the knee bent at least ``min_knee_flexion_rad``. Measured,
+  Winter subject, defaults: stride 0.776 m at 0.786 m/s, D from 0 to 23 mm
+  (``base_drift[1]``), stance knee 10.6° at mid-stance;
 * **hip forward motion** — solved so that the ZMP (eq. 19) follows a reference, as ZMP pattern
-  generators do: under the flat stance foot from ``zmp_start_m`` to ``zmp_end_m`` ahead of the
-  ankle (linear in time over single support), in double support from the trailing foot's point
-  to the leading foot's rolling contact point (linear load transfer,
-  :func:`~sagittal.inverse.nominal_motion.zmp_transfer_weight`). The ZMP is affine in the
+  generators do: under the flat stance foot from ``zmp_start_m`` ahead of the ankle at the
+  other foot's toe off linearly to the ankle at its heel strike (where this foot starts to
+  roll, its contact point under the ankle), in double support from the trailing foot's rolling
+  contact point to the leading foot's point, the leading foot's share jumping to
+  ``strike_load_share`` at its strike and growing linearly to 1
+  (:func:`~sagittal.inverse.nominal_motion.zmp_transfer_weight`); the same share is the
+  designed load transfer (``load_share``). On the plan's samples the ZMP follows the
+  reference to 1.5 mm, except in the last ~2 ms before a strike, where the reference steps
+  (up to 4 cm between samples: 80 harmonics cannot follow a step). The ZMP is affine in the
   hip's horizontal acceleration with everything else fixed; the acceleration is solved on
   :data:`PLAN_SAMPLES` samples of a cycle, fitted with harmonics, integrated exactly about the
   mean speed (stride / T), placed so its mean is zero (periodic), and the legs re-solved at the
@@ -36,10 +45,11 @@ a motion that a flat-footed plant can follow exactly:
   line (anatomical), rates and accelerations by the chain rule (θ̇ = J⁻¹ ḋ,
   θ̈ = J⁻¹ (d̈ + Σ l e(θ) θ̇²)); trunk upright and arms hanging, as ``nominal_motion``.
 
-Phases (Winter's events), base foot (the foot that struck last) and the double-support load
-share are those of ``nominal_motion``. The contacts are exact: rolling on the heel while the
-foot turns down, then flat (:class:`~sagittal.model.contact.FootContact`). The motion is C²
-except for the swing foot's designed touchdown velocity at each heel strike.
+Phases (Winter's events) and base foot (the foot that struck last) are those of
+``nominal_motion``. The contacts are exact (:class:`~sagittal.model.contact.FootContact`):
+flat from a foot's strike to the other's, then rolling until its toe off. The motion is C²
+except at each heel strike (the swing foot's designed touchdown velocity, and the ZMP
+reference's step).
 """
 
 from __future__ import annotations
@@ -70,7 +80,14 @@ from sagittal.model.soles import SoleGeometry, sole_geometry
 from sagittal.reference.periodic import FourierSeries
 from sagittal.reference.segment_reference import SegmentReference
 
-__all__ = ["PLAN_ITERATIONS", "PLAN_SAMPLES", "FlatFootGait", "flat_foot_motion"]
+__all__ = [
+    "DROP_ACCELERATION_M_S2",
+    "PLAN_ITERATIONS",
+    "PLAN_SAMPLES",
+    "PLAN_ZMP_TOLERANCE_M",
+    "FlatFootGait",
+    "flat_foot_motion",
+]
 
 _SIDES: tuple[Side, Side] = ("right", "left")
 _OTHER: dict[Side, Side] = {"right": "left", "left": "right"}
@@ -79,6 +96,9 @@ _HIP = {"right": FullCoordinate.RIGHT_HIP, "left": FullCoordinate.LEFT_HIP}
 PLAN_SAMPLES = 400
 #: Fixed-point iterations of the hip's forward motion (legs re-solved each time).
 PLAN_ITERATIONS = 12
+#: The planned ZMP may miss its reference by this much on the plan's samples [m] (measured,
+#: defaults: 16 mm on the last sample before a strike, where the reference steps; 1.5 mm else).
+PLAN_ZMP_TOLERANCE_M = 0.03
 #: Harmonics of the hip's horizontal acceleration (the plan grid resolves up to 199).
 _HARMONICS = 80
 #: Harmonics of the hip's drop D(t), and the bound on its acceleration [m/s²].
@@ -132,7 +152,9 @@ class FlatFootGait:
             ("strike_load_share", 0.0, 0.9, ""),
         ):
             value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and lo <= value <= hi):
+            if isinstance(value, bool) or not (
+                isinstance(value, int | float) and math.isfinite(value) and lo <= value <= hi
+            ):
                 raise ParameterError(name, value, f"a number in [{lo:g}, {hi:g}] {unit}")
 
 
@@ -341,10 +363,18 @@ def _legs(
         if np.any(rho >= leg.thigh.length_m + leg.shank.length_m):
             i = int(np.argmax(rho))
             raise ParameterError(
-                "gait",
-                f"t = {t[i]:.3f} s",
-                f"a pose the {side} leg reaches on flat feet (hip "
-                f"to ankle {rho[i]:.3f} m, the leg {leg.thigh.length_m + leg.shank.length_m:.3f} m)",
+                "stride_scale",
+                settings.stride_scale,
+                f"a gait the {side} leg reaches on flat feet (at t = {t[i]:.3f} s the hip is "
+                f"{rho[i]:.3f} m from the ankle, the leg {leg.thigh.length_m + leg.shank.length_m:.3f} m)",
+            )
+        if np.any(rho <= abs(leg.thigh.length_m - leg.shank.length_m)):
+            i = int(np.argmin(rho))
+            raise ParameterError(
+                "stride_scale",
+                settings.stride_scale,
+                f"a gait the {side} leg can fold to (at t = {t[i]:.3f} s the hip is {rho[i]:.3f} m "
+                "from the ankle)",
             )
         th, th_d, th_dd = _leg_ik(d, ad - qd[:2], add - qdd[:2], leg.thigh.length_m, leg.shank.length_m)
         j = _HIP[side]
@@ -523,6 +553,27 @@ def flat_foot_motion(
     drop_path = _hip_drop(
         model, feet, grid, speed * grid + xs.q[0] + place, ref.q[FullCoordinate.HIP_Y], settings
     )
+    # The plan must have converged: the ZMP of the final motion on the plan's samples.
+    dr = drop_path.evaluate(grid)
+    q, qd, qdd = _legs(
+        model,
+        feet,
+        grid,
+        (
+            np.array([speed * grid + xs.q[0] + place, ref.q[1] - dr.q[0]]),
+            np.array([speed + xs.qd[0], ref.qd[1] - dr.qd[0]]),
+            np.array([xs.qdd[0], ref.qdd[1] - dr.qdd[0]]),
+        ),
+        settings,
+    )
+    z0, slope = _zmp_affine(model, q, qd, qdd)
+    miss = float(np.abs(z0 + slope * qdd[FullCoordinate.HIP_X] - z_ref).max())
+    if miss > PLAN_ZMP_TOLERANCE_M:
+        raise ParameterError(
+            "stride_scale",
+            settings.stride_scale,
+            f"a gait whose ZMP plan converges (its ZMP misses the reference by {miss:.3f} m)",
+        )
     xs, dr = x_path.evaluate(times), drop_path.evaluate(times)
     base = nominal_motion(model, gait, times, base="winter_zmp")
     hip = (

@@ -363,9 +363,10 @@ def constrained_inverse_dynamics(model: FullModel, q: FloatArray, v: FloatArray,
     torque_weights : ndarray, shape (10,), optional
         W in ‖W τ‖²; default 1 for every joint.
     normal_share : sequence of float, optional
-        Double support: each contact's share of the total normal force (summing to 1), imposed
-        as equality constraints of the split (a designed load transfer); None leaves the split
-        to the least-torque resolution.
+        Double support: each contact's share of the total normal force (in [0, 1], summing to
+        1), imposed as equality constraints of the split (a designed load transfer); needs a
+        flat contact among the feet; ignored in single support. None leaves the split to the
+        least-torque resolution.
     """
     q, v = np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(v, dtype=float)
     a = np.ascontiguousarray(a, dtype=float)
@@ -379,8 +380,14 @@ def constrained_inverse_dynamics(model: FullModel, q: FloatArray, v: FloatArray,
     nlam = J.shape[0]
     A_eq, b_eq = A_base, b_base
     if normal_share is not None and nlam > 3:
-        if len(normal_share) != len(contacts):
-            raise ParameterError("normal_share", normal_share, f"{len(contacts)} shares, one per contact")
+        shares = np.asarray(normal_share, dtype=float)
+        if shares.shape != (len(contacts),) or np.any(shares < 0.0) or np.any(shares > 1.0) \
+                or abs(float(shares.sum()) - 1.0) > 1e-9:
+            raise ParameterError("normal_share", normal_share,
+                                 f"{len(contacts)} shares in [0, 1], one per contact, summing to 1")
+        if all(c.kind == "rolling" for c in contacts):
+            raise ParameterError("normal_share", normal_share, "a flat contact among the feet (two rolling "
+                                 "contact points leave the split to the moment balance alone)")
         normal_rows = np.cumsum([0, *[c.rows for c in contacts[:-1]]]) + 1
         share_rows = np.zeros((len(contacts) - 1, nlam))
         for k, (row, share) in enumerate(zip(normal_rows[:-1], normal_share[:-1], strict=True)):
