@@ -351,7 +351,8 @@ def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None
 
 
 def _metrics(record: WalkRecord, wall_s: float) -> dict[str, Any]:
-    """RMS tracking errors from the second cycle on (the paper's), trunk range, counts."""
+    """RMS and largest tracking errors from the second cycle on (the paper's), trunk range,
+    counts, each heel strike's error peak and decay."""
     errors = np.degrees(leg_joint_errors(record.q, record.q_desired))
     later = record.time_s >= record.time_s[0] + record.period_s
     window = later if later.sum() > 10 else np.ones_like(later, dtype=bool)
@@ -361,6 +362,8 @@ def _metrics(record: WalkRecord, wall_s: float) -> dict[str, Any]:
     simulated = float(record.time_s[-1] - record.time_s[0]) if len(record) > 1 else 0.0
     return {
         "rms_error_deg_from_cycle_2": dict(zip(names, rms.tolist(), strict=True)),
+        "max_error_deg_from_cycle_2": dict(zip(names, np.abs(errors[:, window]).max(axis=1).tolist(),
+                                               strict=True)),
         "trunk_deg_range_from_cycle_2": [float(trunk.min()), float(trunk.max())],
         "heel_strikes": sum(e.kind == "heel_strike" for e in record.events),
         "simulated_s": simulated,

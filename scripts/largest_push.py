@@ -1,0 +1,73 @@
+"""The largest push at the hip the walk survives, forward and backward (bisection).
+
+Each trial walks ``--cycles`` cycles of the default scenario (optionally with the paper's
+disturbances, ``--paper``) with one impulse at the hip ``--at`` seconds after the start (by
+default 1.75 s: the middle of a right single support). It survives when it ends COMPLETED
+*and*, from the push to the next heel strike, the stance foot neither pulls on the ground nor
+has its centre of pressure off its sole: the plant holds a flat foot welded, so a push it
+"survives" only by a glued foot or a moment no sole can carry is a fall.
+The bisection assumes survival is monotone in the impulse's size (checked only at the
+bracket's ends), and stops at ``--resolution`` N·s.
+
+    .venv/bin/python scripts/largest_push.py [--paper] [--cycles 4] [--at 1.75] [--resolution 1]
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+
+import numpy as np
+
+from sagittal.model.planar import FullModel
+from sagittal.params.presets import winter_subject
+from sagittal.sim.integrator import COP_OFF_SOLE, PULLS
+from sagittal.sim.walk_setup import WalkConfig, run_walk
+
+
+def survives(config: WalkConfig, impulse: float) -> bool:
+    """Whether the walk survives a push of ``impulse`` N·s (forward > 0) (module docstring)."""
+    record = run_walk(dataclasses.replace(config, push_N_s=impulse))
+    if record.status != "COMPLETED":
+        return False
+    push = record.time_s[0] + config.push_time_s
+    strikes = [e.time_s for e in record.events if e.kind == "heel_strike" and e.time_s > push]
+    window = (record.time_s >= push) & (record.time_s < (strikes[0] if strikes else np.inf))
+    return not np.any(record.flags[:, window] & (PULLS | COP_OFF_SOLE))
+
+
+def largest(config: WalkConfig, sign: float, high: float, resolution: float) -> tuple[float, float]:
+    """(largest survived, smallest fallen) impulse magnitude [N·s] in the direction ``sign``."""
+    low = 0.0
+    if survives(config, sign * high):
+        return high, float("inf")
+    while high - low > resolution:
+        mid = 0.5 * (low + high)
+        if survives(config, sign * mid):
+            low = mid
+        else:
+            high = mid
+    return low, high
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--paper", action="store_true",
+                        help="with 10 %% mass mismatch, 5 ms sensor delay and 0.1° noise")
+    parser.add_argument("--cycles", type=int, default=4)
+    parser.add_argument("--at", type=float, default=1.75, help="push time after the start [s]")
+    parser.add_argument("--resolution", type=float, default=1.0, help="[N·s]")
+    parser.add_argument("--max", type=float, default=80.0, help="largest impulse tried [N·s]")
+    args = parser.parse_args()
+    config = WalkConfig(cycles=args.cycles, push_time_s=args.at)
+    if args.paper:
+        config = dataclasses.replace(config, mass_mismatch=0.1, sensor_delay_ms=5.0, noise_deg=0.1)
+    mass = FullModel(winter_subject()).total_mass_kg
+    for name, sign in (("forward", 1.0), ("backward", -1.0)):
+        ok, fell = largest(config, sign, args.max, args.resolution)
+        print(f"{name}: survives {ok:.1f} N·s (the whole body's Δv {ok / mass:.3f} m/s), "
+              f"falls at {fell:.1f} N·s")
+
+
+if __name__ == "__main__":
+    main()
