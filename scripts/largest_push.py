@@ -2,14 +2,15 @@
 
 Each trial walks ``--cycles`` cycles of the default scenario (optionally with the paper's
 disturbances, ``--paper``) with one impulse at the hip ``--at`` seconds after the start (by
-default 1.75 s: the middle of a right single support). It survives when it ends COMPLETED
-*and*, from the push to the next heel strike, the stance foot neither pulls on the ground nor
-has its centre of pressure off its sole: the plant holds a flat foot welded, so a push it
-"survives" only by a glued foot or a moment no sole can carry is a fall.
+default 2.02 s: the start is at 0.25 s of the gait clock, so the push comes at 0.30 s of the
+third cycle, in right single support). It survives when it ends COMPLETED *and*, in single
+support from :data:`SETTLE_S` after the push to the next heel strike, the stance foot neither
+pulls on the ground nor has its centre of pressure off its sole: the plant holds a flat foot
+welded, so a push it "survives" only by a glued foot or a moment no sole can carry is a fall.
 The bisection assumes survival is monotone in the impulse's size (checked only at the
 bracket's ends), and stops at ``--resolution`` N·s.
 
-    .venv/bin/python scripts/largest_push.py [--paper] [--cycles 4] [--at 1.75] [--resolution 1]
+    .venv/bin/python scripts/largest_push.py [--paper] [--cycles 4] [--at 2.02] [--resolution 1]
 """
 
 from __future__ import annotations
@@ -22,7 +23,11 @@ import numpy as np
 from sagittal.model.planar import FullModel
 from sagittal.params.presets import winter_subject
 from sagittal.sim.integrator import COP_OFF_SOLE, PULLS
+from sagittal.sim.walk_record import PHASE_NAMES
 from sagittal.sim.walk_setup import WalkConfig, run_walk
+
+#: How long after the push the stance foot's checks start [s].
+SETTLE_S = 0.005
 
 
 def survives(config: WalkConfig, impulse: float) -> bool:
@@ -32,8 +37,14 @@ def survives(config: WalkConfig, impulse: float) -> bool:
         return False
     push = record.time_s[0] + config.push_time_s
     strikes = [e.time_s for e in record.events if e.kind == "heel_strike" and e.time_s > push]
-    window = (record.time_s >= push) & (record.time_s < (strikes[0] if strikes else np.inf))
-    return not np.any(record.flags[:, window] & (PULLS | COP_OFF_SOLE))
+    # The push's own instant and the next steps carry its reaction impulse through the stance foot
+    # (an impulsive contact force no step's force can show): the check starts SETTLE_S after it.
+    window = (record.time_s >= push + SETTLE_S) & (record.time_s < (strikes[0] if strikes else np.inf))
+    for side, phase in enumerate(("right_support", "left_support")):
+        stance = window & (record.phase == PHASE_NAMES.index(phase))
+        if np.any(record.flags[side, stance] & (PULLS | COP_OFF_SOLE)):
+            return False
+    return True
 
 
 def largest(config: WalkConfig, sign: float, high: float, resolution: float) -> tuple[float, float]:
@@ -55,7 +66,7 @@ def main() -> None:
     parser.add_argument("--paper", action="store_true",
                         help="with 10 %% mass mismatch, 5 ms sensor delay and 0.1° noise")
     parser.add_argument("--cycles", type=int, default=4)
-    parser.add_argument("--at", type=float, default=1.75, help="push time after the start [s]")
+    parser.add_argument("--at", type=float, default=2.02, help="push time after the start [s]")
     parser.add_argument("--resolution", type=float, default=1.0, help="[N·s]")
     parser.add_argument("--max", type=float, default=80.0, help="largest impulse tried [N·s]")
     args = parser.parse_args()
