@@ -87,6 +87,11 @@ def test_start_blend_begins_at_the_initial_state_and_joins_the_cycle(setup) -> N
         _, dv, da = blend.offset(t)
         np.testing.assert_allclose((blend.offset(t + h)[0] - blend.offset(t - h)[0]) / (2 * h), dv, atol=1e-6)
         np.testing.assert_allclose((blend.offset(t + h)[1] - blend.offset(t - h)[1]) / (2 * h), da, atol=1e-4)
+    # From rest: with da = −(the cycle's acceleration) the blended motion starts at rest.
+    a_d = table.desired(t0)[2]
+    at_rest = dataclasses.replace(table, start=StartBlend(t0, q0 - q_d, v0 - v_d, D, -a_d))
+    np.testing.assert_allclose(at_rest.desired(t0)[2], 0.0, atol=1e-9)
+    np.testing.assert_allclose(at_rest.desired(t0 + D)[0], table.desired(t0 + D)[0], atol=1e-12)
     # Before t₀ (a delayed measurement's time) the initial offset is held.
     np.testing.assert_allclose(blend.offset(t0 - 0.01)[0], q0 - q_d, atol=1e-12)
     with pytest.raises(sg.errors.ParameterError):

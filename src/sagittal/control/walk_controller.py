@@ -99,11 +99,12 @@ class SoleLimits:
 class StartBlend:
     """A desired motion that starts at the plant's initial state and joins the cycle.
 
-    The offset Δq H₀(τ) + Δq̇ D H₁(τ), τ = (t − t₀)/D, added to the cycle's desired motion for
-    t₀ ≤ t < t₀ + D (quintic Hermite: at t₀ the desired state is the initial state, at t₀ + D it is
-    the cycle's with zero offset rate and acceleration). The paper starts from standing at zero
-    angles; without a blend the first sample's error (tens of degrees in the swing leg) meets
-    the full loop gain.
+    The offset Δq H₀(τ) + Δq̇ D H₁(τ) + Δq̈ D² H₂(τ), τ = (t − t₀)/D, added to the cycle's
+    desired motion for t₀ ≤ t < t₀ + D (quintic Hermite: at t₀ the desired state and
+    acceleration are the initial ones, at t₀ + D the cycle's with zero offset rate and
+    acceleration). The paper starts from standing at zero angles; without a blend the first
+    sample's error (tens of degrees in the swing leg) meets the full loop gain, and a blend that
+    kept the cycle's accelerations at t₀ would ask a body at rest for them at once.
 
     Attributes
     ----------
@@ -113,12 +114,15 @@ class StartBlend:
         Initial state minus the cycle's desired state at t₀.
     duration_s : float
         D [s], > 0.
+    da : ndarray, shape (13,), optional
+        Initial acceleration minus the cycle's at t₀ (default 0: the cycle's).
     """
 
     time_s: float
     dq: FloatArray
     dv: FloatArray
     duration_s: float
+    da: FloatArray | None = None
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.duration_s) and self.duration_s > 0.0):
@@ -135,7 +139,12 @@ class StartBlend:
               (-60 * tau + 180 * tau**2 - 120 * tau**3) / d**2)
         h1 = (tau - 6 * tau**3 + 8 * tau**4 - 3 * tau**5, (1 - 18 * tau**2 + 32 * tau**3 - 15 * tau**4) / d,
               (-36 * tau + 96 * tau**2 - 60 * tau**3) / d**2)
-        return tuple(self.dq * a + self.dv * d * b for a, b in zip(h0, h1, strict=True))  # type: ignore[return-value]
+        h2 = (0.5 * tau**2 - 1.5 * tau**3 + 1.5 * tau**4 - 0.5 * tau**5,
+              (tau - 4.5 * tau**2 + 6 * tau**3 - 2.5 * tau**4) / d,
+              (1 - 9 * tau + 18 * tau**2 - 10 * tau**3) / d**2)
+        da = np.zeros_like(self.dq) if self.da is None else self.da
+        q, v, a = (self.dq * x + self.dv * d * y + da * d * d * z for x, y, z in zip(h0, h1, h2, strict=True))
+        return q, v, a
 
 
 @dataclass(frozen=True)

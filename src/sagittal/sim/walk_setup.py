@@ -316,8 +316,8 @@ def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None
     v0 = _impact(plant, q0, v0, contacts)
     if config.start == "standing":
         # The desired motion starts at the standing pose and joins the cycle (StartBlend).
-        q_d0, v_d0, _ = truth.desired(t0)
-        blend = StartBlend(t0, q0 - q_d0, v0 - v_d0, config.start_blend_s)
+        q_d0, v_d0, a_d0 = truth.desired(t0)
+        blend = StartBlend(t0, q0 - q_d0, v0 - v_d0, config.start_blend_s, -a_d0)  # from rest
         truth = dataclasses.replace(truth, start=blend)
         table = dataclasses.replace(table, start=blend)
         table = dataclasses.replace(table, start_torques=_start_torques(design, table, sides[0]))
