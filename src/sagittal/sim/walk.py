@@ -1,12 +1,15 @@
 """The closed-loop walk: the full model on the ground, heel strikes, double support, toe offs.
 
-The plant is the full model with its stance feet as contact constraints (rolling soles by
-default, :mod:`sagittal.sim.compiled_contact`), advanced one control period per step. Between
-steps the contact set changes by events the plant's own state decides — never a clock:
+The plant is the full model with its stance feet as contact constraints
+(:mod:`sagittal.sim.compiled_contact`), advanced one control period per step. Between steps the
+contact set changes by events the plant's own state decides — never a clock:
 
 * **heel strike** — a foot in the air whose sole reaches the ground (its lowest point, the
   rolling contact point a − (h′, h) of :mod:`sagittal.model.soles`, at y ≤ 0 while descending)
-  gets a rolling contact at x₀ = a_x + H(θ), where it touched. With impacts on, the velocity
+  takes a contact where it touched: with ``foot="rolling"`` a rolling contact at
+  x₀ = a_x + H(θ); with ``foot="flat"`` it is held level (sole flat, ankle at its height) where
+  it landed, the paper's pinned stance ankle, and the other stance foot, if any, now rolls on
+  its sole (pre-swing) until its toe off. With impacts on, the velocity
   jumps as a perfectly plastic impact with every active contact: M (q̇⁺ − q̇⁻) = Jᵀ Λ, J q̇⁺ = 0;
   off, the foot takes the contact with the velocity it has (Baumgarte absorbs it);
 * **toe off** — a stance foot whose ground force would pull (F_y < 0) leaves the ground (past
@@ -21,10 +24,11 @@ The controller (:class:`~sagittal.control.walk_controller.WalkController` or a b
 the state delayed and noisy (as :mod:`sagittal.sim.closed_loop`) and the support configuration,
 which switches on the *measured* normal forces with hysteresis (the paper's pressure pads):
 double support once the swing foot carries more than ``contact_on`` body weights, single support
-once the trailing foot carries less than ``contact_off``. A run ends FALLEN when the trunk leaves
-±``fall_trunk_rad`` or the hip drops below ``fall_hip_height_m``, FAILED when the integration
-produces non-finite numbers or a step cannot be taken (an unreachable pose, a singular contact):
-the record then holds the samples so far and the reason.
+once the trailing foot carries less than ``contact_off`` (for ``switch_off_steps`` steps, or at
+once when its pad reads 0: in the air); it also receives the pads' (Fx, Fy). A run ends
+FALLEN when the trunk leaves ±``fall_trunk_rad`` or the hip drops below ``fall_hip_height_m``,
+FAILED when the integration produces non-finite numbers or a step cannot be taken (an
+unreachable pose, a singular contact): the record then holds the samples so far and the reason.
 """
 
 from __future__ import annotations
