@@ -6,15 +6,22 @@ numerics), is written to and read from TOML strictly (every key known, nothing m
 
 1. the controller's model: the body with its masses scaled by 1 + ``mass_mismatch`` (the plant
    keeps the true body);
-2. the desired motion on one cycle (:func:`~sagittal.inverse.nominal_motion.nominal_motion`,
-   ``base="winter_zmp"``) and its nominal torques (the exact inverse plant, eq. 13), tabled at
-   the control period (:class:`~sagittal.control.walk_controller.CycleTable`);
+2. the desired motion on one cycle — with ``foot="flat"`` (the default) the flat-footed motion
+   (:func:`~sagittal.inverse.flat_foot_motion.flat_foot_motion`), with ``foot="rolling"``
+   Winter's rolling-foot one (:func:`~sagittal.inverse.nominal_motion.nominal_motion`,
+   ``base="winter_zmp"``) — and its nominal torques (the exact inverse plant, eq. 13, with the
+   motion's own contacts and designed load transfer for flat feet), tabled at the control period
+   (:class:`~sagittal.control.walk_controller.CycleTable`);
 3. the controller: the paper's scheme (:func:`~sagittal.control.walk_controller.walk_channels`,
-   sampled LQR, delay predictor for ``sensor_delay_ms``), or a baseline (PID, computed torque);
+   sampled LQR, delay predictor for ``sensor_delay_ms``, the flat stance foot's ankle torque held
+   to its sole, a complementary filter on the measured angles), or a baseline (PID, computed
+   torque);
 4. the start: the desired state at ``start_time_s`` (default in right single support), the
    stance foot set on the ground, its velocity made consistent with the contact, plus
-   ``initial_error_deg`` on every leg joint; or ``start="standing"``: all joint angles zero
-   (the paper's start), standing on both feet;
+   ``initial_error_deg`` on every leg joint; or ``start="standing"``: the paper's start,
+   standing on both soles at zero angles (the knees bent by the gait's least flexion, 10°), the
+   weight on the right foot, the desired motion blending from that pose, at rest, into the cycle
+   over ``start_blend_s``;
 5. :func:`~sagittal.sim.walk.simulate_walk` for ``cycles`` gait cycles, and the metrics.
 """
 
