@@ -2,15 +2,16 @@
 
 Joint encoders and the trunk's inclinometer read angles with noise; rate gyros read rates.
 Fed straight into a stiff tracking law, angle noise becomes torque noise (measured, paper
-scenario, 0.1° noise: the stance foot's centre of pressure off the sole in 12 % of the single
-support samples). The complementary filter integrates the measured rate and pulls the result
-towards the measured angle at a crossover ω_c:
+scenario, 0.1° noise, the ankle torque held to the sole: the stance foot's centre of pressure
+off the sole on 10.4 % of the single-support samples; through this filter at 5 Hz, 0.1 %).
+The complementary filter integrates the measured rate and pulls the result towards the
+measured angle at a crossover ω_c:
 
     q̂⁻_k = q̂_{k−1} + h (q̇_{k−1} + q̇_k) / 2,   q̂_k = q̂⁻_k + α (q_k − q̂⁻_k),   α = 1 − exp(−ω_c h),
 
-so the angle noise reaches the estimate low-passed at ω_c (its standard deviation by about
-√(α / 2) at 1 kHz) while the true motion passes without lag (the rates carry it). Rate noise
-integrates into a bounded wander (a random walk leaked at ω_c).
+so the angle noise reaches the estimate low-passed at ω_c (its standard deviation times
+√(α / (2 − α)), 0.125 at 1 kHz and 5 Hz) while the true motion passes without lag (the rates
+carry it). Rate noise integrates into a bounded wander (a random walk leaked at ω_c).
 """
 
 from __future__ import annotations
