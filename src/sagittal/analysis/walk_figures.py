@@ -328,6 +328,10 @@ def zmp_inside(record: WalkRecord) -> tuple[npt.NDArray[np.bool_], npt.NDArray[n
     return np.asarray(defined), np.asarray(inside)
 
 
+#: How far beyond the support interval the ZMP figure looks [m].
+ZMP_VIEW_MARGIN_M = 0.3
+
+
 def plot_zmp(record: WalkRecord) -> Figure:
     """The ZMP and the support interval against time, relative to the hip x [m], and the margin.
 
@@ -340,11 +344,17 @@ def plot_zmp(record: WalkRecord) -> Figure:
     hip = record.q[FullCoordinate.HIP_X]
     top.fill_between(t, record.support_min_m - hip, record.support_max_m - hip, color="0.82", lw=0,
                      label="support interval")
-    top.plot(t, record.zmp_x_m - hip, color="tab:red", lw=1.2, label="ZMP")
+    # The axes show the support interval and a band around it: the ZMP of a step where the feet
+    # pull or flicker can lie hundreds of metres away; those samples are drawn at the band's edge.
+    lo_view = float(np.nanmin(record.support_min_m - hip)) - ZMP_VIEW_MARGIN_M
+    hi_view = float(np.nanmax(record.support_max_m - hip)) + ZMP_VIEW_MARGIN_M
+    rel = record.zmp_x_m - hip
+    top.plot(t, np.clip(rel, lo_view, hi_view), color="tab:red", lw=1.2, label="ZMP")
     defined, inside = zmp_inside(record)
     out = defined & ~inside
     if np.any(out):
-        top.plot(t[out], (record.zmp_x_m - hip)[out], "x", color="black", ms=3, label="ZMP outside")
+        top.plot(t[out], np.clip(rel, lo_view, hi_view)[out], "x", color="black", ms=3, label="ZMP outside")
+    top.set_ylim(lo_view, hi_view)
     frac = float(inside.sum() / defined.sum()) if np.any(defined) else float("nan")
     top.text(0.99, 0.02, f"inside the support interval: {100.0 * frac:.1f} % of {int(defined.sum())} "
              "defined samples", transform=top.transAxes, ha="right", va="bottom", fontsize=8)
@@ -354,9 +364,15 @@ def plot_zmp(record: WalkRecord) -> Figure:
     top.legend(fontsize=7, loc="upper right")
     with np.errstate(invalid="ignore"):
         margin = np.minimum(record.zmp_x_m - record.support_min_m, record.support_max_m - record.zmp_x_m)
-    bottom.plot(t, 1000.0 * margin, color="tab:red", lw=1.0)
+    shown = 1000.0 * ZMP_VIEW_MARGIN_M
+    bottom.plot(t, np.clip(1000.0 * margin, -shown, shown), color="tab:red", lw=1.0)
+    bottom.set_ylim(-shown, shown)
     bottom.axhline(0.0, color="black", lw=0.8)
     bottom.set_ylabel("margin [mm]")
+    off = int(np.sum(np.abs(np.nan_to_num(margin)) > ZMP_VIEW_MARGIN_M))
+    if off:
+        bottom.text(0.99, 0.04, f"{off} samples beyond ±{shown:.0f} mm drawn at the edge",
+                    transform=bottom.transAxes, ha="right", va="bottom", fontsize=7)
     bottom.set_xlabel("time [s]")
     if record.status != "COMPLETED":
         _note(top, f"{record.status}: {record.reason}")

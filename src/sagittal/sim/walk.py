@@ -49,7 +49,7 @@ from sagittal.sim.compiled_contact import MAX_ROWS, WORK_SIZE, _foot_forces_from
 from sagittal.sim.integrator import _METHODS, DEFAULT_STABILISATION, contact_flags, step
 from sagittal.sim.walk_record import CONTACT_NAMES, PHASE_NAMES, WalkEvent, WalkRecord
 
-__all__ = ["CLEARANCE_M", "LIFT_STEPS", "MIN_STANCE_S", "WalkScenario", "simulate_walk"]
+__all__ = ["CLEARANCE_M", "LIFT_STEPS", "MIN_STANCE_S", "ZMP_MIN_LOAD", "WalkScenario", "simulate_walk"]
 
 #: A foot lifts off only after standing this long [s] (no bounce right after its heel strike).
 MIN_STANCE_S = 0.05
@@ -57,6 +57,8 @@ MIN_STANCE_S = 0.05
 LIFT_STEPS = 3
 #: A foot that left the ground lands again only after its sole has cleared it by this much [m].
 CLEARANCE_M = 0.002
+#: The ZMP is recorded only while the ground carries more than this [body weights].
+ZMP_MIN_LOAD = 0.05
 
 _SIDES: tuple[Side, Side] = ("right", "left")
 _OTHER = {"right": "left", "left": "right"}
@@ -267,7 +269,9 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
             fy = forces[:, 1]
             total = float(fy.sum())
             loaded = np.where(fy > 0, fy * np.nan_to_num(cop), 0.0)
-            zmp = float(np.nansum(loaded) / total) if total > 0 else math.nan
+            # The ZMP of a body the ground hardly carries (a flicker of force, a pull) is no point
+            # of the floor worth drawing: undefined below ZMP_MIN_LOAD body weights.
+            zmp = float(np.nansum(loaded) / total) if total > ZMP_MIN_LOAD * body_weight else math.nan
             P0 = plant.point_positions(q_start)
             stance_x = [P0[plant.point_names.index(f"{c.side[0]}_{pt}"), 0]
                         for c in active for pt in ("heel", "toe")]
