@@ -134,3 +134,27 @@ def test_sole_limits_bound_the_centre_of_pressure_of_a_flat_foot() -> None:
             x = (limits.weight_moment_Nm - torque - limits.ankle_height_m * fx) / fy
             assert abs(x - edge) < 1e-12
     assert limits.ankle_torque_range(10.0, 0.0, 0.01) == (np.inf, -np.inf)
+
+
+def test_the_shared_integral_carries_across_configuration_switches(setup) -> None:
+    """With a constant joint error, the shared integral grows as n h δ, and after a switch the
+    new configuration's channels act on it at once (per-configuration integrators start at 0)."""
+    _, table, channels = setup
+    h = table.period_s / table.samples
+    delta = np.zeros(13)
+    delta[3:9] = np.radians(0.2)
+    shared, separate = (WalkController(table, channels, h, shared_integral=flag) for flag in (True, False))
+    t = 0.25
+    for k in range(50):
+        q, v, _ = table.desired(t + k * h)
+        for ctrl in (shared, separate):
+            ctrl(t + k * h, q + delta, v, "right_support")
+    np.testing.assert_allclose(shared._integral[3:9], 50 * h * delta[3:9], rtol=1e-9)
+    t_switch = t + 50 * h
+    q, v, _ = table.desired(t_switch)
+    fresh = WalkController(table, channels, h)
+    tau_fresh = fresh(t_switch, q + delta, v, "double_left_leading")[0]
+    tau_separate = separate(t_switch, q + delta, v, "double_left_leading")[0]
+    tau_shared = shared(t_switch, q + delta, v, "double_left_leading")[0]
+    np.testing.assert_allclose(tau_separate, tau_fresh, atol=1e-9)  # its own integrators: still 0
+    assert np.abs(tau_shared - tau_fresh).max() > 1e-3

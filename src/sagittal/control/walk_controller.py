@@ -272,6 +272,12 @@ class WalkController:
     cop_margin_m : float
     estimator : ComplementaryFilter, optional
         Applied to the measured angles before the tracking law (sensor noise).
+    shared_integral : bool
+        One integral Z = ∫ (q − q_d) dt of the whole error, each channel's integrator state its
+        projection C Z (its outputs are linear in q): integral action carries across the
+        configuration switches. False: each configuration's channels integrate only while that
+        configuration is active (measured, paper scenario: a 0.3° forward trunk lean left, trunk
+        −0.70 … +0.12° against −0.35 … +0.15° shared, knee RMS 0.43° against 0.33°).
     """
 
     table: CycleTable
@@ -281,6 +287,7 @@ class WalkController:
     soles: Mapping[str, SoleLimits] | None = None
     cop_margin_m: float = 0.01
     estimator: ComplementaryFilter | None = None
+    shared_integral: bool = True
     _zeta: dict[str, list[FloatArray]] = field(init=False, repr=False)
     _sent: list[FloatArray] = field(init=False, repr=False)
 
@@ -293,6 +300,7 @@ class WalkController:
     def reset(self) -> None:
         """Zero the integrators and the correction history."""
         self._zeta = {k: [np.zeros(c.output.shape[0]) for c in v] for k, v in self.channels.items()}
+        self._integral = np.zeros(13)
         self._sent = [np.zeros(10) for _ in range(self.delay_steps)]
         if self.estimator is not None:
             self.estimator.reset()
@@ -316,11 +324,14 @@ class WalkController:
             y_d = (1.0 - s) * c.y_desired[:, i] + s * c.y_desired[:, j] + c.output @ dq
             yd_d = (1.0 - s) * c.y_rate_desired[:, i] + s * c.y_rate_desired[:, j] + c.output @ dv
             e = c.output @ q - y_d
-            x = c.predict(np.concatenate([e, c.output @ v - yd_d, zeta]),
+            integral = c.output @ self._integral if self.shared_integral else zeta
+            x = c.predict(np.concatenate([e, c.output @ v - yd_d, integral]),
                           (((i + n) % self.table.samples, c.torque_map.T @ sent)
                            for n, sent in enumerate(self._sent)))
             correction += c.torque_map @ (-(c.gains[k_now] @ x))
             zeta += self.dt_s * e
+        if self.shared_integral:
+            self._integral += self.dt_s * (q - self.table.desired(past)[0])
         if self.soles is not None and pads is not None:
             side = _FLAT_STANCE[configuration]
             k = _ANKLE[side]
