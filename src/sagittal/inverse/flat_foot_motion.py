@@ -16,7 +16,8 @@ a motion that a flat-footed plant can follow exactly:
   at its toe off with the rate that carries the ankle along. Footprints are half a stride
   apart, the stride ``stride_scale`` × the rolling gait's (Winter's kinematics on the model's
   legs) at Winter's cadence: a foot that stays flat must carry the body over the whole of its
-  single support, and at Winter's full stride that needs a crouch (hip 18 cm lower, measured).
+  single support, and at Winter's full stride that needs a crouch (hip 18 cm lower, measured
+  with the foot flat until its toe off; with the pre-swing roll the ZMP plan fails instead).
   Swing: the ankle and the foot angle by quintic Hermite curves from the toe-off state to the
   next footprint, arriving level with a downward ``touchdown_speed_m_s`` (a small designed
   impact: a foot aimed tangentially at the ground can hover and never land), the ankle lifted
