@@ -46,7 +46,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from sagittal.control.error_dynamics import linearise, linearise_joints
+from sagittal.control.error_dynamics import linearise_along
 from sagittal.control.gain_design import LqrDesign, LqrWeights, design_lqr
 from sagittal.conventions import FloatArray
 from sagittal.errors import ParameterError
@@ -279,21 +279,9 @@ def design_schedule(model: PlanarModel, q: FloatArray, v: FloatArray, tau: Float
     GainSchedule
         With the designs kept (:attr:`GainSchedule.designs`).
     """
-    q, v, tau = (np.asarray(x, dtype=float) for x in (q, v, tau))
-    if q.ndim != 2 or q.shape[0] != model.nq or q.shape[1] < 1:
-        raise ParameterError("q", q.shape, f"an array of shape ({model.nq}, N), N >= 1")
-    n = q.shape[1]
-    if v.shape != q.shape:
-        raise ParameterError("v", v.shape, f"shape {q.shape}, as q")
-    if tau.shape != (model.nu, n):
-        raise ParameterError("tau", tau.shape, f"shape ({model.nu}, {n})")
-    designs, points = [], []
-    for i in range(n):
-        ed = (linearise(model, q[:, i], v[:, i], tau[:, i]) if joints is None
-              else linearise_joints(model, q[:, i], v[:, i], tau[:, i], joints))
-        designs.append(design_lqr(ed, weights, sample_time_s))
-        points.append(ed.scheduling)
-    return GainSchedule(np.stack(points, axis=1), np.stack([d.K for d in designs]), np.asarray(phase, float),
+    trajectory = linearise_along(model, q, v, tau, joints)
+    designs = [design_lqr(trajectory[i], weights, sample_time_s) for i in range(len(trajectory))]
+    return GainSchedule(trajectory.scheduling, np.stack([d.K for d in designs]), np.asarray(phase, float),
                         closed, period, tuple(designs), max_distance_rad)
 
 
