@@ -35,14 +35,13 @@ always exits 0.
 from __future__ import annotations
 
 import argparse
-import os
-import platform
 import sys
 import time
 from collections.abc import Callable
 
 import mujoco
 import numpy as np
+from _timing import best_time, machine_line
 from mujoco import rollout
 
 import sagittal as sg
@@ -65,16 +64,6 @@ MODES = {"full": (30, 7), "quick": (6, 3)}
 TARGET_REDUCED, TARGET_FULL, TARGET_VS_MUJOCO = 1000.0, 100.0, 2.0
 METHODS = {"semi-implicit Euler": SEMI_IMPLICIT_EULER, "RK4": RK4}
 FALL_TRUNK, FALL_HIP = np.radians(30.0), 0.4
-
-
-def _best(run: Callable[[], None], repeats: int) -> float:
-    run()  # warm-up (compilation, caches)
-    best = float("inf")
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        run()
-        best = min(best, time.perf_counter() - t0)
-    return best
 
 
 def _desired(model: sg.FullModel) -> tuple[object, np.ndarray]:
@@ -158,10 +147,6 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true", help="fewer runs and repeats")
     args = parser.parse_args(argv)
     phases, repeats = MODES["quick" if args.quick else "full"]
-    try:
-        usable = len(os.sched_getaffinity(0))
-    except AttributeError:  # pragma: no cover
-        usable = os.cpu_count() or 1
     t_start = time.perf_counter()
     setup = Setup()
     n = setup.n
@@ -169,8 +154,7 @@ def main(argv: list[str] | None = None) -> int:
     simulated = steps * DT
     print("sagittal compiled closed loop (scheduled controller at 1 kHz + plant) vs MuJoCo mj_step, "
           "dt = 1 ms")
-    print(f"machine: {platform.platform()} | {platform.processor() or platform.machine()} | "
-          f"{os.cpu_count()} CPUs ({usable} usable); one thread")
+    print(machine_line())
     print(f"mujoco {mujoco.__version__}; {phases} × {n} steps ({simulated:g} s simulated) per timing, "
           f"best of {repeats}; set-up {time.perf_counter() - t_start:.1f} s")
     print("scenario: winter_subject, built-in gait's right single support 0.13 … 0.47 s; controller = plant "
@@ -184,7 +168,7 @@ def main(argv: list[str] | None = None) -> int:
                 label = (f"sagittal {model_name} closed loop, {method_name}"
                          + (", 5 ms delay + predictor" if delay else ""))
                 run, fell = _loop_runner(loop, make(method, delay), phases)
-                rows.append((label, _best(run, repeats), "FALLEN" if fell else ""))
+                rows.append((label, best_time(run, repeats), "FALLEN" if fell else ""))
     c, zero = setup.contact, np.zeros(10)
     plant_args = (np.ascontiguousarray(setup.desired.q[:, 0]),  # type: ignore[attr-defined]
                   np.ascontiguousarray(setup.desired.qd[:, 0]),  # type: ignore[attr-defined]
@@ -196,18 +180,18 @@ def main(argv: list[str] | None = None) -> int:
             simulate(*plant_args)
 
     rows.append(("sagittal full plant alone (integrator.simulate, nominal τ), SIE",
-                 _best(plant_alone, repeats), "open loop"))
+                 best_time(plant_alone, repeats), "open loop"))
     for model_name, model, q0 in (("reduced", setup.reduced, setup.phi[:, 0]),
                                   ("full", setup.full, setup.desired.q[:, 0])):  # type: ignore[attr-defined]
         rows.append((f"MuJoCo bare mj_step, {model_name} body (rollout, C loop)",
-                     _best(_mujoco_runner(model, q0, steps), repeats), ""))
+                     best_time(_mujoco_runner(model, q0, steps), repeats), ""))
 
     def python_loop() -> None:
         ctrl = ScheduledController(setup.tau, setup.full_channels, DT)
         run_phase(setup.full, ctrl, setup.desired.q[:, 0], setup.desired.qd[:, 0],  # type: ignore[attr-defined]
                   [setup.desired.contact], n, PhaseScenario(method="semi_implicit_euler"))  # type: ignore[attr-defined]
 
-    python_wall = _best(python_loop, max(1, repeats // 2))
+    python_wall = best_time(python_loop, max(1, repeats // 2))
     print(f"\n{'':<72} {'× real time':>12} {'µs/step':>9}")
     for label, wall, note in rows:
         print(f"{label:<72} {simulated / wall:>12,.0f} {wall / steps * 1e6:>9.2f}  {note}")

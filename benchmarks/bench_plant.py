@@ -25,15 +25,13 @@ run). A report, not a test: the script always exits 0.
 from __future__ import annotations
 
 import argparse
-import os
-import platform
 import sys
-import time
 from collections.abc import Callable
 from dataclasses import replace
 
 import mujoco
 import numpy as np
+from _timing import best_time, machine_line
 from mujoco import rollout
 
 import sagittal as sg
@@ -48,16 +46,6 @@ DT = 1e-3
 #: stays near the pose over the run instead of falling (constant torques alone cannot balance).
 SPRINGS = np.array([1000.0, 1000.0, 1000.0, 60.0, 30.0, 3.0, 30.0, 10.0, 30.0, 10.0])
 MODES = {"full": (10_000, 7), "quick": (2_000, 3)}
-
-
-def _best(run: Callable[[], None], repeats: int) -> float:
-    run()  # warm-up (compilation, caches)
-    best = float("inf")
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        run()
-        best = min(best, time.perf_counter() - t0)
-    return best
 
 
 def _stance(model: sg.FullModel) -> tuple[np.ndarray, list[FootContact]]:
@@ -120,13 +108,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true", help="fewer steps and repeats")
     args = parser.parse_args(argv)
     n, repeats = MODES["quick" if args.quick else "full"]
-    try:
-        usable = len(os.sched_getaffinity(0))
-    except AttributeError:  # pragma: no cover
-        usable = os.cpu_count() or 1
     print("sagittal compiled plant vs MuJoCo mj_step, single flat stance, dt = 1 ms")
-    print(f"machine: {platform.platform()} | {platform.processor() or platform.machine()} | "
-          f"{os.cpu_count()} CPUs ({usable} usable); one thread")
+    print(machine_line())
     print(f"mujoco {mujoco.__version__}; {n:,} steps ({n * DT:g} s simulated), best of {repeats}")
     # Friction kept (MuJoCo applies the same joint damping as passive forces).
     model = sg.FullModel(replace(sg.presets.winter_subject(), friction=JointFriction(0.1, 0.1, 0.1,
@@ -137,11 +120,11 @@ def main(argv: list[str] | None = None) -> int:
     for label, method in (("sagittal semi-implicit Euler (default)", SEMI_IMPLICIT_EULER),
                           ("sagittal RK4", RK4)):
         run, drifts[label] = sagittal_runner(model, method, n)
-        rows.append((label, _best(run, repeats)))
+        rows.append((label, best_time(run, repeats)))
     for welded in (False, True):
         for label, run in mujoco_runners(model, n, welded).items():
             name = f"MuJoCo {'weld-stance' if welded else 'bare'} {label}"
-            rows.append((name, _best(run, repeats)))
+            rows.append((name, best_time(run, repeats)))
     print(f"\n{'':<50} {'× real time':>12} {'µs/step':>9}")
     for label, wall in rows:
         print(f"{label:<50} {simulated / wall:>12,.0f} {wall / n * 1e6:>9.2f}")
