@@ -230,6 +230,10 @@ class _Foot:
     ankle_height: float
     swing: FloatArray  # (3, 6): x, y, θ
 
+    def double_support_s(self, trailing: _Foot) -> float:
+        """From this foot's heel strike to the ``trailing`` foot's toe off [s]."""
+        return math.fmod(trailing.strike_s + trailing.stance_s - self.strike_s + 2 * self.T, self.T)
+
     def since(self, t: FloatArray) -> tuple[FloatArray, FloatArray]:
         """(time since this foot's last heel strike, that stance's index k)."""
         rel = t - self.strike_s
@@ -458,7 +462,7 @@ def _zmp_reference(
         lead, trail = leading[i], _OTHER[leading[i]]
         f, g = feet[lead], feet[trail]
         since = float(f.since(t[i : i + 1])[0][0])
-        double = math.fmod(g.strike_s + g.stance_s - f.strike_s + 2 * f.T, f.T)  # the trailing toe off
+        double = f.double_support_s(g)
         a_lead = float(ankles[lead][0][0, i])
         if since < double:
             theta = float(ankles[trail][3][i])
@@ -469,6 +473,25 @@ def _zmp_reference(
             r = (since - double) / (f.roll_s - double)
             z[i] = a_lead + (1.0 - r) * settings.zmp_start_m
     return z
+
+
+def _hip(
+    t: FloatArray,
+    speed: float,
+    place: float,
+    x_path: FourierSeries,
+    height: NominalMotion,
+    drop: FourierSeries,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Hip (x, y) (2, n), rates and accelerations at ``t``: x = speed t + the path + the placement,
+    y = the ``height`` motion's hip (sampled at ``t``) minus the drop."""
+    xs, dr = x_path.evaluate(t), drop.evaluate(t)
+    y = FullCoordinate.HIP_Y
+    return (
+        np.array([speed * t + xs.q[0] + place, height.q[y] - dr.q[0]]),
+        np.array([speed + xs.qd[0], height.qd[y] - dr.qd[0]]),
+        np.array([xs.qdd[0], height.qdd[y] - dr.qdd[0]]),
+    )
 
 
 def _zmp_affine(
@@ -534,13 +557,10 @@ def flat_foot_motion(
     place = float(np.mean(ref.q[FullCoordinate.HIP_X] - speed * grid))
     for _ in range(PLAN_ITERATIONS):
         xs = x_path.evaluate(grid)
-        hip_x = speed * grid + xs.q[0] + place
-        drop = _hip_drop(model, feet, grid, hip_x, ref.q[FullCoordinate.HIP_Y], settings).evaluate(grid)
-        hip = (
-            np.array([hip_x, ref.q[1] - drop.q[0]]),
-            np.array([speed + xs.qd[0], ref.qd[1] - drop.qd[0]]),
-            np.array([xs.qdd[0], ref.qdd[1] - drop.qdd[0]]),
+        drop = _hip_drop(
+            model, feet, grid, speed * grid + xs.q[0] + place, ref.q[FullCoordinate.HIP_Y], settings
         )
+        hip = _hip(grid, speed, place, x_path, ref, drop)
         q, qd, qdd = _legs(model, feet, grid, hip, settings)
         z0, slope = _zmp_affine(model, q, qd, qdd)
         # A placement shift s moves the ZMP by s (a translation); it makes the mean acceleration 0.
@@ -555,18 +575,7 @@ def flat_foot_motion(
         model, feet, grid, speed * grid + xs.q[0] + place, ref.q[FullCoordinate.HIP_Y], settings
     )
     # The plan must have converged: the ZMP of the final motion on the plan's samples.
-    dr = drop_path.evaluate(grid)
-    q, qd, qdd = _legs(
-        model,
-        feet,
-        grid,
-        (
-            np.array([speed * grid + xs.q[0] + place, ref.q[1] - dr.q[0]]),
-            np.array([speed + xs.qd[0], ref.qd[1] - dr.qd[0]]),
-            np.array([xs.qdd[0], ref.qdd[1] - dr.qdd[0]]),
-        ),
-        settings,
-    )
+    q, qd, qdd = _legs(model, feet, grid, _hip(grid, speed, place, x_path, ref, drop_path), settings)
     z0, slope = _zmp_affine(model, q, qd, qdd)
     miss = float(np.abs(z0 + slope * qdd[FullCoordinate.HIP_X] - z_ref).max())
     if miss > PLAN_ZMP_TOLERANCE_M:
@@ -575,14 +584,8 @@ def flat_foot_motion(
             settings.stride_scale,
             f"a gait whose ZMP plan converges (its ZMP misses the reference by {miss:.3f} m)",
         )
-    xs, dr = x_path.evaluate(times), drop_path.evaluate(times)
     base = nominal_motion(model, gait, times, base="winter_zmp")
-    hip = (
-        np.array([speed * times + xs.q[0] + place, base.q[1] - dr.q[0]]),
-        np.array([speed + xs.qd[0], base.qd[1] - dr.qd[0]]),
-        np.array([xs.qdd[0], base.qdd[1] - dr.qdd[0]]),
-    )
-    q, qd, qdd = _legs(model, feet, times, hip, settings)
+    q, qd, qdd = _legs(model, feet, times, _hip(times, speed, place, x_path, base, drop_path), settings)
     q[FullCoordinate.RIGHT_SHOULDER :] = base.q[FullCoordinate.RIGHT_SHOULDER :]
     phases: list[Phase] = []
     contacts: list[tuple[FootContact, ...]] = []
@@ -606,8 +609,7 @@ def flat_foot_motion(
             lead = base.base_side[i]
             f = feet[lead]
             trail = feet[_OTHER[lead]]
-            duration = math.fmod(trail.strike_s + trail.stance_s - f.strike_s + 2 * f.T, f.T)
-            w = _transfer(float(f.since(times[i : i + 1])[0][0]) / duration, settings)
+            w = _transfer(float(f.since(times[i : i + 1])[0][0]) / f.double_support_s(trail), settings)
             share[_SIDES.index(lead), i], share[_SIDES.index(_OTHER[lead]), i] = w, 1.0 - w
         else:
             phases.append(RIGHT_SUPPORT if on[0].side == "right" else LEFT_SUPPORT)
