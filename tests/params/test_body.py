@@ -87,3 +87,10 @@ def test_masses_scale_and_lengths_stay() -> None:
     assert heavier.trunk.length_m == body.trunk.length_m
     with pytest.raises(sg.errors.ParameterError, match="factor"):
         body.with_masses_scaled(0.0)
+
+
+def test_leg_by_side() -> None:
+    body = sg.presets.adult(70.0, 1.75)
+    assert body.leg("right") is body.right_leg and body.leg("left") is body.left_leg
+    with pytest.raises(sg.errors.ParameterError, match="side"):
+        body.leg("middle")

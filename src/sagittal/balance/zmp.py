@@ -331,7 +331,7 @@ def support_polygon(model: FullModel, q: FloatArray, contacts: Sequence[FootCont
         else:
             if model.body is None:
                 raise ParameterError("body", None, "a model built from BodyParameters")
-            leg = model.body.right_leg if c.side == "right" else model.body.left_leg
+            leg = model.body.leg(c.side)
             theta = float(angles[_FOOT_SEGMENT[c.side]])
             # The contact point: on the sole, or on its toe or heel edge while the foot pivots.
             lo = hi = float(P[names.index(f"{s}_ankle"), 0] - sole_geometry(leg.foot).support(theta)[1])

@@ -213,7 +213,7 @@ def _check_stabilisation(stabilisation: tuple[float, float]) -> tuple[float, flo
 # --- constraint geometry ---------------------------------------------------------------------
 def _sole(model: FullModel, side: str) -> SoleGeometry:
     assert model.body is not None
-    leg = model.body.right_leg if side == "right" else model.body.left_leg
+    leg = model.body.leg(side)
     return sole_geometry(leg.foot)
 
 

@@ -82,7 +82,7 @@ class SoleLimits:
     @classmethod
     def of(cls, model: FullModel, side: str) -> SoleLimits:
         assert model.body is not None
-        foot = (model.body.right_leg if side == "right" else model.body.left_leg).foot
+        foot = model.body.leg(side).foot
         return cls(-foot.heel_m, foot.toe_m, foot.ankle_height_m,
                    foot.mass_kg * model.gravity_m_s2 * foot.com_forward_m)
 

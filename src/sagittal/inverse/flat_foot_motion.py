@@ -275,7 +275,7 @@ def _feet(
         stance = math.fmod(to - hs + 2.0 * T, T)
         if not 0.0 < roll < stance < T:
             raise ParameterError("gait", gait, "each toe off after the other foot's heel strike")
-        leg = model.body.right_leg if side == "right" else model.body.left_leg
+        leg = model.body.leg(side)
         sole = sole_geometry(leg.foot)
         if settings.toe_off_foot_angle_rad <= sole.edges[0].theta:
             raise ParameterError(
@@ -361,7 +361,7 @@ def _legs(
     q, qd, qdd = np.zeros((13, n)), np.zeros((13, n)), np.zeros((13, n))
     q[:2], qd[:2], qdd[:2] = hip
     for side in _SIDES:
-        leg = model.body.right_leg if side == "right" else model.body.left_leg
+        leg = model.body.leg(side)
         a, ad, add, f, fd, fdd = _ankle(feet[side], t, settings)
         d = a - q[:2]
         rho = np.hypot(d[0], d[1])

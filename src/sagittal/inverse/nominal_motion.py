@@ -275,7 +275,7 @@ class SwitchJump:
 def _leg(model: FullModel, side: Side) -> Leg:
     if model.body is None:
         raise ParameterError("model", model, "a FullModel built from BodyParameters")
-    return model.body.right_leg if side == "right" else model.body.left_leg
+    return model.body.leg(side)
 
 
 def _unit(theta: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:

@@ -101,7 +101,7 @@ def pinned_stance_motion(model: FullModel, motion: NominalMotion, side: Side = "
     thigh_row, shank_row = (S[s] for s in _SEGMENTS[side])
     th = [np.array([thigh_row @ x, shank_row @ x]) for x in (motion.q, motion.qd, motion.qdd)]
     trunk = [x[FullCoordinate.TRUNK] for x in (motion.q, motion.qd, motion.qdd)]
-    leg = model.body.right_leg if side == "right" else model.body.left_leg
+    leg = model.body.leg(side)
     ankle_index = model.point_names.index(f"{side[0]}_ankle")
     if ankle_x_m is None:
         ankle_x_m = float(np.mean([model.point_positions(motion.state(i)[0])[ankle_index, 0]

@@ -180,7 +180,7 @@ def _ankle_and_angle(model: FullModel, q: FloatArray, c: FootContact) -> tuple[F
 def _sole(model: FullModel, c: FootContact) -> SoleGeometry:
     if model.body is None:
         raise ParameterError("body", None, "a model built from BodyParameters")
-    leg = model.body.right_leg if c.side == "right" else model.body.left_leg
+    leg = model.body.leg(c.side)
     return sole_geometry(leg.foot)
 
 

@@ -294,6 +294,14 @@ class BodyParameters:
         leg = self.right_leg
         return leg.thigh.length_m + leg.shank.length_m + leg.foot.ankle_height_m
 
+    def leg(self, side: str) -> Leg:
+        """The ``"right"`` or ``"left"`` leg."""
+        if side == "right":
+            return self.right_leg
+        if side == "left":
+            return self.left_leg
+        raise ParameterError("side", side, "'right' or 'left'")
+
     def with_masses_scaled(self, factor: float) -> BodyParameters:
         """The same body with every segment's mass and inertia times ``factor`` (a controller
         model's mass mismatch: lengths and centres of mass unchanged).

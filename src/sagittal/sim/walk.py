@@ -132,7 +132,7 @@ def _lowest_point(model: FullModel, q: FloatArray, side: str) -> tuple[FloatArra
     """The sole's lowest point (x, y) at q (on the sole, or its toe or heel edge past it) and
     H(θ) there (:meth:`~sagittal.model.soles.SoleGeometry.support`)."""
     assert model.body is not None
-    foot = (model.body.right_leg if side == "right" else model.body.left_leg).foot
+    foot = model.body.leg(side).foot
     ankle = model.point_positions(q)[model.point_names.index(f"{side[0]}_ankle")]
     theta = float(model.segment_angles(q)[model.segment_names.index(f"{side[0]}_foot")])
     h, dh, _, _, H = sole_geometry(foot).support(theta)
@@ -142,7 +142,7 @@ def _lowest_point(model: FullModel, q: FloatArray, side: str) -> tuple[FloatArra
 def _ankle_height(model: FullModel, side: str) -> float:
     """The ankle's height above a level sole [m]."""
     assert model.body is not None
-    return (model.body.right_leg if side == "right" else model.body.left_leg).foot.ankle_height_m
+    return model.body.leg(side).foot.ankle_height_m
 
 
 def _impact(model: FullModel, q: FloatArray, v: FloatArray, contacts: list[FootContact]) -> FloatArray:
