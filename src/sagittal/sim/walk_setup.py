@@ -32,7 +32,7 @@ import math
 import os
 import time
 import tomllib
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
@@ -244,14 +244,8 @@ def _cycle_table(model: FullModel, dt: float, torques: bool = True, foot: str = 
     # The flat-footed motion's contacts are exact (flat, then rolling in pre-swing): used as they are.
     tau = (full_inverse_plant(model, motion, foot_model="rolling", load_share=True) if foot == "flat"
            else full_inverse_plant(model, motion)).tau_Nm
-    single = {}
-    for side in ("right", "left"):
-        out = np.empty_like(tau)
-        for i in range(samples):
-            q, v, a = motion.state(i)
-            held = FootContact.at(model, q, side, "flat")
-            out[:, i] = constrained_inverse_dynamics(model, q, v, a, [held]).tau
-        single[f"{side}_support"] = out
+    states = [motion.state(i) for i in range(samples)]
+    single = {f"{side}_support": _torques_on_one_foot(model, states, side) for side in ("right", "left")}
     return CycleTable(T, motion.stride_m, motion.q, motion.qd, motion.qdd, tau, tuple(motion.phase),
                       tuple(motion.base_side), single)
 
@@ -274,18 +268,25 @@ def _standing(body: BodyParameters) -> np.ndarray:
     return q
 
 
+def _torques_on_one_foot(model: FullModel, states: Sequence[tuple[np.ndarray, ...]], side: str) -> np.ndarray:
+    """τ (10, n): constrained inverse dynamics of each (q, q̇, q̈) on the ``side`` foot alone,
+    held where the state has it."""
+    out = np.empty((model.nu, len(states)))
+    for i, (q, v, a) in enumerate(states):
+        held = FootContact.at(model, q, side, "flat")  # type: ignore[arg-type]
+        out[:, i] = constrained_inverse_dynamics(model, q, v, a, [held]).tau
+    return out
+
+
 def _start_torques(model: FullModel, table: CycleTable, stance: Side) -> np.ndarray:
     """Nominal torques (10, K) of the blended start (``table.start``): the inverse plant of the
     blended desired motion standing on the ``stance`` foot (held where the motion has it)."""
     assert table.start is not None
     step = table.period_s / table.samples
     count = int(np.ceil(table.start.duration_s / step)) + 1
-    out = np.empty((10, count))
-    for k in range(count):
-        q, v, a = (np.ascontiguousarray(x) for x in table.desired(table.start.time_s + k * step))
-        held = FootContact.at(model, q, stance, "flat")
-        out[:, k] = constrained_inverse_dynamics(model, q, v, a, [held]).tau
-    return out
+    states = [tuple(np.ascontiguousarray(x) for x in table.desired(table.start.time_s + k * step))
+              for k in range(count)]
+    return _torques_on_one_foot(model, states, stance)
 
 
 def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None) -> WalkRecord:
