@@ -4,7 +4,7 @@ share, periodicity and its settings."""
 from __future__ import annotations
 
 import itertools
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass
 
 import numpy as np
 import pytest
@@ -39,19 +39,6 @@ class Runs:
     strike: dict[str, NominalMotion]  # per side: t_hs − PROBE ∓ H, then t_hs + PROBE ∓ H
 
 
-def _take(motion: NominalMotion, s: slice) -> NominalMotion:
-    """The samples ``s`` of a motion (every per-sample field sliced, the scalars kept)."""
-    n = len(motion)
-    parts: dict[str, object] = {}
-    for f in fields(motion):
-        x = getattr(motion, f.name)
-        if isinstance(x, np.ndarray) and x.shape[-1] == n:
-            parts[f.name] = x[..., s]
-        elif isinstance(x, tuple) and len(x) == n:
-            parts[f.name] = x[s]
-    return replace(motion, **parts)  # type: ignore[arg-type]
-
-
 @pytest.fixture(scope="module")
 def model() -> FullModel:
     return FullModel(winter_subject())
@@ -74,7 +61,7 @@ def runs(model: FullModel, gait: SegmentReference) -> Runs:
     blocks = [t, t + T / (2 * N), t + H, t - H, t + T, *strikes]
     motion = flat_foot_motion(model, gait, np.concatenate(blocks))
     edges = np.cumsum([0, *[b.size for b in blocks]])
-    grid, mid, plus, minus, next_period, *strike = (_take(motion, slice(int(a), int(b)))
+    grid, mid, plus, minus, next_period, *strike = (motion.samples(slice(int(a), int(b)))
                                                     for a, b in itertools.pairwise(edges))
     return Runs(grid, mid, plus, minus, next_period, dict(zip(SIDES, strike, strict=True)))
 

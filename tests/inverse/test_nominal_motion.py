@@ -15,6 +15,7 @@ from sagittal.inverse.nominal_motion import (
     switch_jumps,
 )
 from sagittal.reference.builtin import builtin_gait
+from sagittal.reference.segment_reference import builtin_segment_reference
 
 
 @pytest.fixture(scope="module")
@@ -265,3 +266,17 @@ def test_zmp_base_needs_the_centre_of_pressure(model, segments) -> None:
 
     with pytest.raises(sg.errors.ParameterError, match="centre of pressure"):
         nominal_motion(model, dataclasses.replace(segments, cop_from_ankle=None), [0.1], base="winter_zmp")
+
+
+def test_samples_are_the_motion_at_those_times(model) -> None:
+    """NominalMotion.samples: a slice of one call equals a call at the sliced times, field by field."""
+    gait = builtin_segment_reference()
+    t = np.linspace(0.0, 1.2, 13)
+    whole = nominal_motion(model, gait, t, base="winter_zmp")
+    part, alone = whole.samples(slice(4, 9)), nominal_motion(model, gait, t[4:9], base="winter_zmp")
+    for name in ("time_s", "cycle_fraction", "q", "qd", "qdd", "load_share", "base_drift",
+                 "zmp_reference_x_m"):
+        np.testing.assert_allclose(getattr(part, name), getattr(alone, name), atol=1e-12, err_msg=name)
+    assert part.phase == alone.phase and part.base_side == alone.base_side and part.contacts == alone.contacts
+    np.testing.assert_array_equal(np.isnan(part.trailing_violation), np.isnan(alone.trailing_violation))
+    assert part.stride_m == whole.stride_m and len(part) == 5

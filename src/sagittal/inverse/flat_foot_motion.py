@@ -546,7 +546,9 @@ def flat_foot_motion(
         raise ParameterError("model", model, "a FullModel built from BodyParameters")
     T = gait.period_s
     grid = np.arange(PLAN_SAMPLES) * (T / PLAN_SAMPLES)
-    ref = nominal_motion(model, gait, grid, base="winter_zmp")
+    # One call for the plan's samples and the asked times (each call re-solves the ZMP base).
+    both = nominal_motion(model, gait, np.concatenate([grid, times]), base="winter_zmp")
+    ref, base = both.samples(slice(0, PLAN_SAMPLES)), both.samples(slice(PLAN_SAMPLES, None))
     stride = ref.stride_m * settings.stride_scale
     feet = _feet(model, gait, stride, settings)
     speed = stride / T
@@ -584,7 +586,6 @@ def flat_foot_motion(
             settings.stride_scale,
             f"a gait whose ZMP plan converges (its ZMP misses the reference by {miss:.3f} m)",
         )
-    base = nominal_motion(model, gait, times, base="winter_zmp")
     q, qd, qdd = _legs(model, feet, times, _hip(times, speed, place, x_path, base, drop_path), settings)
     q[FullCoordinate.RIGHT_SHOULDER :] = base.q[FullCoordinate.RIGHT_SHOULDER :]
     phases: list[Phase] = []

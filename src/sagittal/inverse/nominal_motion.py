@@ -123,7 +123,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Literal
 
 import numpy as np
@@ -244,6 +244,17 @@ class NominalMotion:
 
     def __len__(self) -> int:
         return int(self.time_s.size)
+
+    def samples(self, s: slice) -> NominalMotion:
+        """The motion at the samples ``s`` (every per-sample field sliced; stride, period and
+        shift kept)."""
+        zmp = None if self.zmp_reference_x_m is None else self.zmp_reference_x_m[s]
+        return replace(self, time_s=self.time_s[s], cycle_fraction=self.cycle_fraction[s], q=self.q[:, s],
+                       qd=self.qd[:, s], qdd=self.qdd[:, s], phase=self.phase[s], base_side=self.base_side[s],
+                       contacts=self.contacts[s], trailing_violation=self.trailing_violation[:, s],
+                       trailing_slip_m_s=self.trailing_slip_m_s[:, s],
+                       leading_violation=self.leading_violation[:, s], load_share=self.load_share[:, s],
+                       base_drift=self.base_drift[:, s], zmp_reference_x_m=zmp)
 
     def state(self, i: int) -> tuple[FloatArray, FloatArray, FloatArray]:
         """(q, q̇, q̈) at sample i, each (13,), contiguous."""
