@@ -106,7 +106,8 @@ def test_zero_error_from_a_blended_start_gives_the_start_torques(setup) -> None:
     torques = np.random.default_rng(0).normal(0.0, 10.0, (10, 200))
     blended = dataclasses.replace(table, start=blend, start_torques=torques)
     ctrl = WalkController(blended, channels, 2e-3)
-    t = t0 + 10.5 * table.period_s / table.samples  # halfway between the start torques' samples 10, 11
+    # The nominal torque is read at the hold's midpoint t + dt/2: halfway between samples 10 and 11.
+    t = t0 + 10.5 * table.period_s / table.samples - 0.5 * ctrl.dt_s
     q, v, _ = blended.desired(t)
     tau, tau_nom = ctrl(t, q, v, "right_support")
     np.testing.assert_allclose(tau_nom, 0.5 * (torques[:, 10] + torques[:, 11]), atol=1e-9)

@@ -16,7 +16,11 @@ switch follows the measured contact force, not the clock) still has defined gain
 
 The desired motion, its nominal torques, gains and the predictor's sampled models are tabled on
 M samples of one cycle; at time t the controller reads them at t mod T (desired outputs and
-nominal torques interpolated linearly, gains at the nearest sample).
+nominal torques interpolated linearly, gains at the nearest sample). The torque is held over the
+control period (zero-order hold), so the nominal torque is read at the period's midpoint
+t + dt/2, the hold's average of τ_nom to O(dt²): read at t, the hold lags the nominal torque by
+dt/2 (measured, ideal single support at 1 kHz: largest error 4.9e-4 rad, against 2.3e-5 rad at
+the midpoint, falling as dt²).
 """
 
 from __future__ import annotations
@@ -311,7 +315,7 @@ class WalkController:
         (Fx, Fy) (2, 2) [N] of the last step."""
         if self.estimator is not None:
             q = self.estimator(q, v)
-        tau_nom = self.table.nominal_torque(t, configuration)
+        tau_nom = self.table.nominal_torque(t + 0.5 * self.dt_s, configuration)  # held: module docstring
         tau = tau_nom.copy()
         d = self.delay_steps
         past = t - d * self.dt_s
