@@ -88,6 +88,9 @@ __all__ = [
     "PLAN_ZMP_TOLERANCE_M",
     "FlatFootGait",
     "flat_foot_motion",
+    "quintic_hermite",
+    "transfer_share",
+    "two_link_ik",
 ]
 
 _SIDES: tuple[Side, Side] = ("right", "left")
@@ -164,7 +167,7 @@ def _e(theta: FloatArray) -> FloatArray:
     return np.array([np.sin(theta), -np.cos(theta)])
 
 
-def _leg_ik(
+def two_link_ik(
     d: FloatArray, dd: FloatArray, ddd: FloatArray, thigh: float, shank: float
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Thigh and shank angles (2, n), rates and accelerations with ``thigh e(θ_t) + shank e(θ_s) = d``
@@ -201,6 +204,20 @@ _HERMITE = np.linalg.inv(
         dtype=float,
     )
 )
+
+
+def quintic_hermite(boundary: FloatArray, tau: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """p(τ), p′(τ), p″(τ) (τ's shape) of the quintic with (p, p′, p″) = ``boundary[:3]`` at τ = 0
+    and ``boundary[3:]`` at τ = 1 (derivatives in τ)."""
+    c = _HERMITE @ np.asarray(boundary, dtype=float)
+    tau = np.asarray(tau, dtype=float)
+    k = np.arange(6)
+    powers = tau[..., None] ** k
+    return (
+        powers @ c,
+        powers[..., :5] @ (k[1:] * c[1:]),
+        powers[..., :4] @ (k[2:] * (k[2:] - 1) * c[2:]),
+    )
 
 
 def _polynomial(c: FloatArray, tau: float) -> tuple[float, float, float]:
@@ -381,7 +398,7 @@ def _legs(
                 f"a gait the {side} leg can fold to (at t = {t[i]:.3f} s the hip is {rho[i]:.3f} m "
                 "from the ankle)",
             )
-        th, th_d, th_dd = _leg_ik(d, ad - qd[:2], add - qdd[:2], leg.thigh.length_m, leg.shank.length_m)
+        th, th_d, th_dd = two_link_ik(d, ad - qd[:2], add - qdd[:2], leg.thigh.length_m, leg.shank.length_m)
         j = _HIP[side]
         # hip = θ_thigh − θ_trunk (trunk 0), knee = θ_shank − θ_thigh, ankle = θ_foot − θ_shank.
         for x, (thigh, shank), foot in ((q, th, f), (qd, th_d, fd), (qdd, th_dd, fdd)):
@@ -446,7 +463,7 @@ def _hip_drop(
     return FourierSeries(T, c[:1], c[1 : 1 + n, None], c[1 + n :, None], ("drop",))
 
 
-def _transfer(tau: float, settings: FlatFootGait) -> float:
+def transfer_share(tau: float, settings: FlatFootGait) -> float:
     """The leading foot's share in double support at τ ∈ [0, 1] (strike → trailing toe off)."""
     w0 = settings.strike_load_share
     return w0 + (1.0 - w0) * float(zmp_transfer_weight(np.array(tau)))
@@ -467,7 +484,7 @@ def _zmp_reference(
         if since < double:
             theta = float(ankles[trail][3][i])
             contact = float(ankles[trail][0][0, i]) - g.sole.support(theta)[1]  # a_x − h′(θ)
-            w = _transfer(since / double, settings)
+            w = transfer_share(since / double, settings)
             z[i] = (1.0 - w) * contact + w * (a_lead + settings.zmp_start_m)
         else:
             r = (since - double) / (f.roll_s - double)
@@ -610,7 +627,7 @@ def flat_foot_motion(
             lead = base.base_side[i]
             f = feet[lead]
             trail = feet[_OTHER[lead]]
-            w = _transfer(float(f.since(times[i : i + 1])[0][0]) / f.double_support_s(trail), settings)
+            w = transfer_share(float(f.since(times[i : i + 1])[0][0]) / f.double_support_s(trail), settings)
             share[_SIDES.index(lead), i], share[_SIDES.index(_OTHER[lead]), i] = w, 1.0 - w
         else:
             phases.append(RIGHT_SUPPORT if on[0].side == "right" else LEFT_SUPPORT)
