@@ -11,7 +11,7 @@ import sagittal as sg
 from sagittal.control.walk_controller import (
     CONFIGURATIONS,
     SoleLimits,
-    StartBlend,
+    StartMotion,
     WalkController,
     walk_channels,
 )
@@ -65,53 +65,62 @@ def test_zero_error_gives_the_nominal_torque(setup) -> None:
         WalkController(table, {"right_support": channels["right_support"]}, 2e-3)
 
 
-def test_start_blend_begins_at_the_initial_state_and_joins_the_cycle(setup) -> None:
-    """StartBlend: the desired state at t₀ is the initial state, the cycle's from t₀ + D on, and
-    its rates and accelerations are the derivatives of its offset."""
+def _start(table, t0: float, samples: int = 200):  # type: ignore[no-untyped-def]
+    """A start motion on the table's spacing: the cycle plus smooth offsets that vanish at its end."""
+    step = table.period_s / table.samples
+    times = t0 + np.arange(samples) * step
+    fade = np.cos(0.5 * np.pi * (times - t0) / (times[-1] - t0)) ** 2
+    rows = [np.array(x).T for x in zip(*(table.desired(float(t)) for t in times), strict=True)]
+    offset = np.random.default_rng(3).normal(0.0, 0.05, (13, 1)) * fade
+    return times, rows[0] + offset, rows[1], rows[2], StartMotion.of(times, rows[0] + offset, rows[1],
+                                                                     rows[2], table.desired)
+
+
+def test_start_motion_is_the_start_on_its_samples_and_the_cycle_after(setup) -> None:
+    """StartMotion: the desired motion is the start's at its samples, interpolated between, the
+    cycle's after its last sample; a delayed measurement's time before it holds the first."""
     _, table, _ = setup
-    t0, D = 0.25, 0.4
-    q_d, v_d, _ = table.desired(t0)
-    rng = np.random.default_rng(3)
-    q0, v0 = q_d + rng.normal(0.0, 0.2, 13), v_d + rng.normal(0.0, 0.5, 13)
-    blended = dataclasses.replace(table, start=StartBlend(t0, q0 - q_d, v0 - v_d, D))
-    q, v, _ = blended.desired(t0)
-    np.testing.assert_allclose(q, q0, atol=1e-12)
-    np.testing.assert_allclose(v, v0, atol=1e-12)
-    for t in (t0 + D, t0 + D + 0.1):
-        for a, b in zip(blended.desired(t), table.desired(t), strict=True):
-            np.testing.assert_allclose(a, b, atol=1e-12)
-    blend = blended.start
-    assert blend is not None
-    h = 1e-6
-    for t in (t0 + 0.05, t0 + 0.2, t0 + 0.37):
-        _, dv, da = blend.offset(t)
-        np.testing.assert_allclose((blend.offset(t + h)[0] - blend.offset(t - h)[0]) / (2 * h), dv, atol=1e-6)
-        np.testing.assert_allclose((blend.offset(t + h)[1] - blend.offset(t - h)[1]) / (2 * h), da, atol=1e-4)
-    # From rest: with da = −(the cycle's acceleration) the blended motion starts at rest.
-    a_d = table.desired(t0)[2]
-    at_rest = dataclasses.replace(table, start=StartBlend(t0, q0 - q_d, v0 - v_d, D, -a_d))
-    np.testing.assert_allclose(at_rest.desired(t0)[2], 0.0, atol=1e-9)
-    np.testing.assert_allclose(at_rest.desired(t0 + D)[0], table.desired(t0 + D)[0], atol=1e-12)
-    # Before t₀ (a delayed measurement's time) the initial offset is held.
-    np.testing.assert_allclose(blend.offset(t0 - 0.01)[0], q0 - q_d, atol=1e-12)
-    with pytest.raises(sg.errors.ParameterError):
-        StartBlend(t0, q0 - q_d, v0 - v_d, 0.0)
-
-
-def test_zero_error_from_a_blended_start_gives_the_start_torques(setup) -> None:
-    """With a blended start, zero error against the blended motion gives its own nominal torques."""
-    _, table, channels = setup
     t0 = 0.25
-    blend = StartBlend(t0, np.full(13, 0.01), np.zeros(13), 0.2)
-    torques = np.random.default_rng(0).normal(0.0, 10.0, (10, 200))
-    blended = dataclasses.replace(table, start=blend, start_torques=torques)
-    ctrl = WalkController(blended, channels, 2e-3)
-    # The nominal torque is read at the hold's midpoint t + dt/2: halfway between samples 10 and 11.
-    t = t0 + 10.5 * table.period_s / table.samples - 0.5 * ctrl.dt_s
-    q, v, _ = blended.desired(t)
-    tau, tau_nom = ctrl(t, q, v, "right_support")
-    np.testing.assert_allclose(tau_nom, 0.5 * (torques[:, 10] + torques[:, 11]), atol=1e-9)
-    np.testing.assert_allclose(tau, tau_nom, atol=1e-6 * max(1.0, np.abs(tau_nom).max()))
+    times, q, qd, qdd, start = _start(table, t0)
+    started = dataclasses.replace(table, start=start)
+    for k in (0, 7, 123, times.size - 1):
+        got = started.desired(float(times[k]))
+        for a, b in zip(got, (q[:, k], qd[:, k], qdd[:, k]), strict=True):
+            np.testing.assert_allclose(a, b, atol=1e-12)
+    middle = 0.5 * (times[10] + times[11])
+    np.testing.assert_allclose(started.desired(middle)[0] - table.desired(middle)[0],
+                               0.5 * (start.dq[:, 10] + start.dq[:, 11]), atol=1e-12)
+    after = times[-1] + 0.01
+    for a, b in zip(started.desired(after), table.desired(after), strict=True):
+        np.testing.assert_allclose(a, b, atol=1e-12)
+    np.testing.assert_allclose(start.offset(t0 - 0.01)[0], start.dq[:, 0], atol=1e-12)
+    assert start.duration_s == pytest.approx((times.size - 1) * (times[1] - times[0]))
+    with pytest.raises(sg.errors.ParameterError):
+        StartMotion(t0, 0.0, start.dq, start.dv, start.da)
+    with pytest.raises(sg.errors.ParameterError):
+        StartMotion(t0, 1e-3, start.dq, start.dv[:, :5], start.da)
+
+
+def test_zero_error_along_a_start_gives_the_start_torques(setup) -> None:
+    """With a start, zero error against its motion gives its own nominal torques, with the cycle's
+    channels and with channels designed along the start (``start_channels``)."""
+    model, table, channels = setup
+    t0 = 125 * table.period_s / table.samples  # on the cycle's samples: both interpolate alike
+    times, *_, start = _start(table, t0, table.samples + 20)  # a whole cycle: every configuration
+    torques = np.random.default_rng(0).normal(0.0, 10.0, (10, times.size))
+    at = [table.position(float(t))[0] for t in times]
+    started = dataclasses.replace(table, start=start, start_torques=torques,
+                                  start_phase=tuple(table.phase[i] for i in at),
+                                  start_leading=tuple(table.leading[i] for i in at))
+    own = walk_channels(model, started.start_table(), sample_time_s=2e-3, grid_points=4)
+    for ctrl in (WalkController(started, channels, 2e-3), WalkController(started, channels, 2e-3,
+                                                                         start_channels=own)):
+        # The nominal torque is read at the hold's midpoint t + dt/2: halfway between samples 10 and 11.
+        t = float(times[10] + 0.5 * (times[11] - times[10])) - 0.5 * ctrl.dt_s
+        q, v, _ = started.desired(t)
+        tau, tau_nom = ctrl(t, q, v, table.configuration(table.position(t)[0]))
+        np.testing.assert_allclose(tau_nom, 0.5 * (torques[:, 10] + torques[:, 11]), atol=1e-9)
+        np.testing.assert_allclose(tau, tau_nom, atol=1e-6 * max(1.0, np.abs(tau_nom).max()))
 
 
 def test_sole_limits_bound_the_centre_of_pressure_of_a_flat_foot() -> None:

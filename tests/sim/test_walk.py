@@ -8,10 +8,12 @@ import numpy as np
 import pytest
 
 import sagittal as sg
+from sagittal.inverse.gait_initiation import GaitInitiation, StartTimes
 from sagittal.model.contact import FootContact
 from sagittal.model.planar import FullModel
 from sagittal.sim.walk import WalkScenario, _impact, _lowest_point, simulate_walk
 from sagittal.sim.walk_record import CONTACT_NAMES, PHASE_NAMES
+from sagittal.reference.segment_reference import builtin_segment_reference
 from sagittal.sim.walk_setup import WalkConfig, run_walk
 from tests.support import double_stance_pose, random_state
 
@@ -103,11 +105,15 @@ def test_bad_scenario_is_named(field, value) -> None:
         WalkScenario(**{field: value})
 
 
-def test_start_from_standing_rests_both_soles_and_lifts_the_left_foot_first() -> None:
-    """The standing start: both soles on the ground, the weight on the right foot (held flat), the
-    unloaded left foot lifting and landing first. (Walking on from it is an open item of issue 5:
-    the blended start falls within its first cycles; the single-support start walks.)"""
-    record = run_walk(WalkConfig(cycles=1, start="standing"))
+@pytest.mark.parametrize("disturbed", [False, True])
+def test_the_walk_starts_from_standing_and_takes_its_planned_steps(disturbed: bool) -> None:
+    """The standing start: both soles on the ground at rest, the weight on the right foot (held
+    flat); the planned first steps strike on time and the walk goes on into the cycle — also with
+    the paper's disturbances (10 % mass mismatch, 5 ms delay, 0.1° noise), whose delay line once
+    compared the standing body with the cycle's motion 5 ms earlier."""
+    extra = {"mass_mismatch": 0.1, "sensor_delay_ms": 5.0, "noise_deg": 0.1} if disturbed else {}
+    record = run_walk(WalkConfig(cycles=2, start="standing", **extra))  # type: ignore[arg-type]
+    assert record.status == "COMPLETED", record.reason
     assert record.contact[:, 0].tolist() == [CONTACT_NAMES.index("flat"), 0]
     assert record.body is not None
     model = FullModel(record.body)
@@ -115,9 +121,16 @@ def test_start_from_standing_rests_both_soles_and_lifts_the_left_foot_first() ->
     for side in "rl":
         for point in ("heel", "toe"):
             assert abs(P[model.point_names.index(f"{side}_{point}"), 1]) < 1e-9
+    np.testing.assert_allclose(record.v[:, 0], 0.0, atol=1e-12)
+    planned = StartTimes.of(builtin_segment_reference(), GaitInitiation())
+    assert record.time_s[0] == pytest.approx(planned.start)
     strikes = [e for e in record.events if e.kind == "heel_strike"]
-    assert strikes and strikes[0].side == "left"
-    assert record.status in ("COMPLETED", "FALLEN")  # a run, not an exception
+    assert [e.side for e in strikes[:3]] == ["left", "right", "left"]
+    for strike, when in zip(strikes, (planned.left_strike, planned.right_strike, planned.join), strict=False):
+        assert abs(strike.time_s - when) < (0.03 if disturbed else 0.005)  # measured: 22 ms, 1 ms
+    errors = np.degrees(np.abs(record.q[3:9] - record.q_desired[3:9]))
+    assert errors.max() < (5.0 if disturbed else 1.0)  # measured: 3.5° (at a strike), 0.6°
+    assert np.degrees(np.abs(record.q[2])).max() < 1.0
 
 
 def test_a_step_that_cannot_be_taken_ends_failed_with_aligned_samples(plant) -> None:

@@ -26,8 +26,8 @@ the midpoint, falling as dt²).
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -45,7 +45,7 @@ from sagittal.errors import ParameterError
 from sagittal.model.contact import FootContact
 from sagittal.model.planar import FullModel
 
-__all__ = ["CONFIGURATIONS", "CycleTable", "SoleLimits", "StartBlend", "WalkController", "walk_channels"]
+__all__ = ["CONFIGURATIONS", "CycleTable", "SoleLimits", "StartMotion", "WalkController", "walk_channels"]
 
 #: The controller's configurations.
 CONFIGURATIONS = ("right_support", "left_support", "double_right_leading", "double_left_leading")
@@ -100,55 +100,57 @@ class SoleLimits:
 
 
 @dataclass(frozen=True)
-class StartBlend:
-    """A desired motion that starts at the plant's initial state and joins the cycle.
+class StartMotion:
+    """A desired motion that starts the walk and joins the cycle, as offsets from the cycle.
 
-    The offset Δq H₀(τ) + Δq̇ D H₁(τ) + Δq̈ D² H₂(τ), τ = (t − t₀)/D, added to the cycle's
-    desired motion for t₀ ≤ t < t₀ + D (quintic Hermite: at t₀ the desired state and
-    acceleration are the initial ones, at t₀ + D the cycle's with zero offset rate and
-    acceleration). The paper starts from standing at zero angles; without a blend the first
-    sample's error (tens of degrees in the swing leg) meets the full loop gain, and a blend that
-    kept the cycle's accelerations at t₀ would ask a body at rest for them at once.
+    Tabled on K samples ``spacing_s`` apart from ``time_s``: (q, q̇, q̈) of the start minus the
+    cycle's, interpolated linearly; before ``time_s`` (a delayed measurement's time) the first
+    sample's, after the last sample zero (the start has joined the cycle). Made from a planned
+    start (:func:`~sagittal.inverse.gait_initiation.initiation_motion`) by :meth:`of`.
 
     Attributes
     ----------
     time_s : float
-        t₀ [s, gait clock].
-    dq, dv : ndarray, shape (13,)
-        Initial state minus the cycle's desired state at t₀.
-    duration_s : float
-        D [s], > 0.
-    da : ndarray, shape (13,), optional
-        Initial acceleration minus the cycle's at t₀ (default 0: the cycle's).
+        The start [s, gait clock].
+    spacing_s : float
+    dq, dv, da : ndarray, shape (13, K)
     """
 
     time_s: float
+    spacing_s: float
     dq: FloatArray
     dv: FloatArray
-    duration_s: float
-    da: FloatArray | None = None
+    da: FloatArray
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.duration_s) and self.duration_s > 0.0):
-            raise ParameterError("duration_s", self.duration_s, "a blend duration > 0 [s]")
+        if not (math.isfinite(self.spacing_s) and self.spacing_s > 0.0):
+            raise ParameterError("spacing_s", self.spacing_s, "a sample spacing > 0 [s]")
+        if not self.dq.shape == self.dv.shape == self.da.shape or self.dq.ndim != 2 or self.dq.shape[1] < 2:
+            raise ParameterError("dq", self.dq.shape, "offsets (13, K), K ≥ 2, the same for dq, dv, da")
+
+    @classmethod
+    def of(cls, times: FloatArray, q: FloatArray, qd: FloatArray, qdd: FloatArray,
+           cycle: Callable[[float], tuple[FloatArray, FloatArray, FloatArray]]) -> StartMotion:
+        """The offsets of the start (q, q̇, q̈) (13, K) at evenly spaced ``times`` from ``cycle``."""
+        rows = [np.array(x).T for x in zip(*(cycle(float(t)) for t in times), strict=True)]
+        return cls(float(times[0]), float(times[1] - times[0]), q - rows[0], qd - rows[1], qdd - rows[2])
+
+    @property
+    def duration_s(self) -> float:
+        """From ``time_s`` to the last sample [s]."""
+        return self.spacing_s * (self.dq.shape[1] - 1)
 
     def offset(self, t: float) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """(Δq, Δq̇, Δq̈) (13,) at time t (zero after the blend, the initial offset before it)."""
-        d = self.duration_s
-        tau = max((t - self.time_s) / d, 0.0)  # before t₀ (a delayed measurement's time): held
-        if tau >= 1.0:
-            z = np.zeros_like(self.dq)
+        """(Δq, Δq̇, Δq̈) (13,) at time t."""
+        x = max((t - self.time_s) / self.spacing_s, 0.0)
+        k = int(np.floor(x))
+        if k >= self.dq.shape[1] - 1:
+            if k == self.dq.shape[1] - 1 and x - k < 1e-9:
+                return self.dq[:, -1].copy(), self.dv[:, -1].copy(), self.da[:, -1].copy()
+            z = np.zeros(self.dq.shape[0])
             return z, z.copy(), z.copy()
-        h0 = (1 - 10 * tau**3 + 15 * tau**4 - 6 * tau**5, (-30 * tau**2 + 60 * tau**3 - 30 * tau**4) / d,
-              (-60 * tau + 180 * tau**2 - 120 * tau**3) / d**2)
-        h1 = (tau - 6 * tau**3 + 8 * tau**4 - 3 * tau**5, (1 - 18 * tau**2 + 32 * tau**3 - 15 * tau**4) / d,
-              (-36 * tau + 96 * tau**2 - 60 * tau**3) / d**2)
-        h2 = (0.5 * tau**2 - 1.5 * tau**3 + 1.5 * tau**4 - 0.5 * tau**5,
-              (tau - 4.5 * tau**2 + 6 * tau**3 - 2.5 * tau**4) / d,
-              (1 - 9 * tau + 18 * tau**2 - 10 * tau**3) / d**2)
-        da = np.zeros_like(self.dq) if self.da is None else self.da
-        q, v, a = (self.dq * x + self.dv * d * y + da * d * d * z for x, y, z in zip(h0, h1, h2, strict=True))
-        return q, v, a
+        f = x - k
+        return tuple((1.0 - f) * y[:, k] + f * y[:, k + 1] for y in (self.dq, self.dv, self.da))  # type: ignore[return-value]
 
 
 @dataclass(frozen=True)
@@ -174,12 +176,14 @@ class CycleTable:
         double support (an early toe off) or the reverse, the nominal torques follow the
         *measured* configuration: a foot that has left the ground gets its swing torques, not its
         push-off.
-    start : StartBlend, optional
+    start : StartMotion, optional
         Added to :meth:`desired` (and to the channels' desired outputs by the controllers).
     start_torques : ndarray, shape (10, K), optional
-        The nominal torques of the blended start on K samples at the table's spacing from
-        ``start.time_s`` (the inverse plant of the blended motion, which the cycle's torques are
-        not); :meth:`nominal_torque` reads them over the blend.
+        The nominal torques of the start on its K samples (the inverse plant of the start's
+        motion, which the cycle's torques are not); :meth:`nominal_torque` reads them over the
+        start.
+    start_phase, start_leading : tuple of str, length K, optional
+        The start's phase labels and leading feet (:meth:`start_table`).
     """
 
     period_s: float
@@ -191,8 +195,10 @@ class CycleTable:
     phase: tuple[str, ...]
     leading: tuple[str, ...]
     tau_single: dict[str, FloatArray] | None = None
-    start: StartBlend | None = None
+    start: StartMotion | None = None
     start_torques: FloatArray | None = None
+    start_phase: tuple[str, ...] | None = None
+    start_leading: tuple[str, ...] | None = None
 
     @property
     def samples(self) -> int:
@@ -221,11 +227,24 @@ class CycleTable:
             out = [x + o for x, o in zip(out, self.start.offset(t), strict=True)]
         return out[0], out[1], out[2]
 
+    def start_table(self) -> CycleTable:
+        """The start (:attr:`start`, :attr:`start_torques`) as a table of its own samples: its
+        desired motion, nominal torques and configurations (for :func:`walk_channels`)."""
+        if self.start is None or self.start_torques is None or self.start_phase is None:
+            raise ParameterError("start", self.start, "a start with its torques and phases")
+        start = self.start
+        times = start.time_s + np.arange(start.dq.shape[1]) * start.spacing_s
+        rows = [np.array(x).T for x in zip(*(replace(self, start=None).desired(float(t)) for t in times),
+                                           strict=True)]
+        return CycleTable(self.period_s, self.stride_m, rows[0] + start.dq, rows[1] + start.dv,
+                          rows[2] + start.da,
+                          self.start_torques, self.start_phase, self.start_leading or self.start_phase)
+
     def nominal_torque(self, t: float, configuration: str | None = None) -> FloatArray:
         """τ_nom (10,) at time t; for a single-support ``configuration`` that differs from the
         nominal one, the inverse plant with that foot alone (:attr:`tau_single`)."""
         if self.start is not None and self.start_torques is not None:
-            x = (t - self.start.time_s) / (self.period_s / self.samples)
+            x = (t - self.start.time_s) / self.start.spacing_s
             k = int(np.floor(x))
             if 0 <= k < self.start_torques.shape[1] - 1:
                 f = x - k
@@ -276,6 +295,11 @@ class WalkController:
     cop_margin_m : float
     estimator : ComplementaryFilter, optional
         Applied to the measured angles before the tracking law (sensor noise).
+    start_channels : dict, optional
+        Configuration → channels designed along the table's start motion (:func:`walk_channels`
+        on :meth:`CycleTable.start_table`), used while the start lasts: the cycle's schedules,
+        looked up at the cycle's angles, fit a body that stands and takes its first steps
+        poorly (measured, 5 ms delay from standing: the first stance diverged within 0.1 s).
     shared_integral : bool
         One integral Z = ∫ (q − q_d) dt of the whole error, each channel's integrator state its
         projection C Z (its outputs are linear in q): integral action carries across the
@@ -292,6 +316,7 @@ class WalkController:
     cop_margin_m: float = 0.01
     estimator: ComplementaryFilter | None = None
     shared_integral: bool = True
+    start_channels: Mapping[str, Sequence[TrackingChannel]] | None = None
     _zeta: dict[str, list[FloatArray]] = field(init=False, repr=False)
     _sent: list[FloatArray] = field(init=False, repr=False)
 
@@ -304,10 +329,34 @@ class WalkController:
     def reset(self) -> None:
         """Zero the integrators and the correction history."""
         self._zeta = {k: [np.zeros(c.output.shape[0]) for c in v] for k, v in self.channels.items()}
+        starts = self.start_channels or {}
+        self._start_zeta: dict[str, list[FloatArray]] = {k: [np.zeros(c.output.shape[0]) for c in v]
+                                                         for k, v in starts.items()}
         self._integral = np.zeros(13)
         self._sent = [np.zeros(10) for _ in range(self.delay_steps)]
         if self.estimator is not None:
             self.estimator.reset()
+
+    def _where(self, t: float, past: float, configuration: str) -> tuple[
+            Sequence[TrackingChannel], list[FloatArray], tuple[int, int, float], int,
+            tuple[FloatArray, FloatArray], Callable[[int], int]]:
+        """The channels and integrators in use, the measurement's (sample, next, fraction), the
+        gains' sample now, the desired outputs' offsets (Δq, Δq̇) and the predictor's sample n
+        steps ahead: along the start its own channels on its samples (their desired outputs are
+        the start's), else the cycle's, offset by the start's motion while it lasts."""
+        start = self.table.start
+        if self.start_channels is not None and start is not None and past < start.time_s + start.duration_s:
+            samples = start.dq.shape[1]
+            x = (past - start.time_s) / start.spacing_s
+            i = min(int(np.floor(x)), samples - 2)
+            zero = np.zeros(13)
+            return (self.start_channels[configuration], self._start_zeta[configuration],
+                    (i, i + 1, float(x - i)), min(round((t - start.time_s) / start.spacing_s), samples - 1),
+                    (zero, zero.copy()), lambda n: min(i + n, samples - 1))
+        i, j, s = self.table.position(past)
+        dq, dv, _ = start.offset(past) if start is not None else (np.zeros(13), np.zeros(13), None)
+        return (self.channels[configuration], self._zeta[configuration], (i, j, s), self.table.position(t)[0],
+                (dq, dv), lambda n: (i + n) % self.table.samples)
 
     def __call__(self, t: float, q: FloatArray, v: FloatArray, configuration: str,
                  pads: FloatArray | None = None) -> tuple[FloatArray, FloatArray]:
@@ -315,23 +364,25 @@ class WalkController:
         (Fx, Fy) (2, 2) [N] of the last step."""
         if self.estimator is not None:
             q = self.estimator(q, v)
-        tau_nom = self.table.nominal_torque(t + 0.5 * self.dt_s, configuration)  # held: module docstring
+        tau_nom = self.table.nominal_torque(t + 0.5 * self.dt_s,  # held: module docstring
+                                            _torque_configuration(configuration, pads))
         tau = tau_nom.copy()
         d = self.delay_steps
         past = t - d * self.dt_s
-        i, j, s = self.table.position(past)
-        k_now = self.table.position(t)[0]
+        if self.table.start is not None:
+            # A measurement from before the start is of the plant at rest in the start's first
+            # state (the delay line is filled with it): compare it with that state, not with the
+            # cycle's motion d steps earlier.
+            past = max(past, self.table.start.time_s)
+        channels, zetas, (i, j, s), k_now, (dq, dv), ahead = self._where(t, past, configuration)
         correction = np.zeros(10)
-        dq, dv, _ = (self.table.start.offset(past) if self.table.start is not None
-                     else (np.zeros(13), np.zeros(13), None))
-        for c, zeta in zip(self.channels[configuration], self._zeta[configuration], strict=True):
+        for c, zeta in zip(channels, zetas, strict=True):
             y_d = (1.0 - s) * c.y_desired[:, i] + s * c.y_desired[:, j] + c.output @ dq
             yd_d = (1.0 - s) * c.y_rate_desired[:, i] + s * c.y_rate_desired[:, j] + c.output @ dv
             e = c.output @ q - y_d
             integral = c.output @ self._integral if self.shared_integral else zeta
             x = c.predict(np.concatenate([e, c.output @ v - yd_d, integral]),
-                          (((i + n) % self.table.samples, c.torque_map.T @ sent)
-                           for n, sent in enumerate(self._sent)))
+                          ((ahead(n), c.torque_map.T @ sent) for n, sent in enumerate(self._sent)))
             correction += c.torque_map @ (-(c.gains[k_now] @ x))
             zeta += self.dt_s * e
         if self.shared_integral:
@@ -346,6 +397,18 @@ class WalkController:
         if d:
             self._sent = [*self._sent[1:], correction]
         return tau + correction, tau_nom
+
+
+def _torque_configuration(configuration: str, pads: FloatArray | None) -> str | None:
+    """The configuration whose nominal torques to feed (:meth:`CycleTable.nominal_torque`): a
+    single-support ``configuration`` only while the other foot's pad reads nothing (exactly 0:
+    in the air), else the nominal one (None). A foot that has landed but carries less than the
+    switch's threshold is on the ground: the single-support torques, which load the stance foot
+    alone, would ask the other foot — rolling in pre-swing — for a moment it cannot take."""
+    if pads is None or not configuration.endswith("_support"):
+        return configuration
+    other = "left" if configuration.startswith("right") else "right"
+    return configuration if pads[_SIDE_ROW[other], 1] == 0.0 else None
 
 
 @dataclass

@@ -19,9 +19,11 @@ numerics), is written to and read from TOML strictly (every key known, nothing m
 4. the start: the desired state at ``start_time_s`` (default in right single support), the
    stance foot set on the ground, its velocity made consistent with the contact, plus
    ``initial_error_deg`` on every leg joint; or ``start="standing"``: the paper's start,
-   standing on both soles at zero angles (the knees bent by the gait's least flexion, 10°), the
-   weight on the right foot, the desired motion blending from that pose, at rest, into the cycle
-   over ``start_blend_s``;
+   standing on both soles at zero angles (the knees bent by the gait's least flexion, 10°), at
+   rest, the weight on the right foot, along a planned gait initiation — two steps whose ZMP
+   stays on the soles, into the cycle at its left heel strike
+   (:func:`~sagittal.inverse.gait_initiation.initiation_motion`; its nominal torques by the
+   inverse plant with its contacts), from the gait-clock time that plan starts at;
 5. :func:`~sagittal.sim.walk.simulate_walk` for ``cycles`` gait cycles, and the metrics.
 """
 
@@ -39,21 +41,21 @@ from typing import Any
 
 import numpy as np
 import tomli_w
-from scipy.optimize import brentq
 
 from sagittal.control.estimation import ComplementaryFilter
-from sagittal.control.tracking import leg_joint_errors
+from sagittal.control.tracking import TrackingChannel, leg_joint_errors
 from sagittal.control.walk_controller import (
     CycleTable,
     SoleLimits,
-    StartBlend,
+    StartMotion,
     WalkComputedTorque,
     WalkController,
     WalkPid,
     walk_channels,
 )
 from sagittal.errors import DataFileError, ParameterError
-from sagittal.inverse.flat_foot_motion import FlatFootGait, flat_foot_motion
+from sagittal.inverse.flat_foot_motion import flat_foot_motion
+from sagittal.inverse.gait_initiation import GaitInitiation, StartTimes, initiation_motion
 from sagittal.inverse.inverse_plant import full_inverse_plant
 from sagittal.inverse.nominal_motion import nominal_motion
 from sagittal.model.contact import FootContact, Side, constrained_inverse_dynamics
@@ -74,7 +76,7 @@ _PRESETS: dict[str, Callable[[], BodyParameters]] = {"winter_subject": winter_su
 
 
 #: Accepted ranges of the numeric settings.
-_RANGES = (("dt_ms", 0.05, 10.0), ("start_time_s", 0.0, 100.0), ("start_blend_s", 0.01, 10.0),
+_RANGES = (("dt_ms", 0.05, 10.0), ("start_time_s", 0.0, 100.0),
            ("initial_error_deg", -30.0, 30.0),
            ("mass_mismatch", -0.5, 1.0), ("sensor_delay_ms", 0.0, 100.0), ("noise_deg", 0.0, 10.0),
            ("noise_deg_s", 0.0, 1000.0), ("push_time_s", 0.0, 1e4), ("push_N_s", -1e3, 1e3),
@@ -110,14 +112,12 @@ class WalkConfig:
     impacts : bool
         Plastic heel-strike impacts.
     start : str
-        ``"single_support"`` (the desired state at ``start_time_s``) or ``"standing"``.
+        ``"single_support"`` (the desired state at ``start_time_s``) or ``"standing"`` (the
+        planned gait initiation, flat feet only; module docstring).
     start_time_s : float
-        Phase of the gait at the start [s from right heel strike].
+        Phase of the gait at a single-support start [s from right heel strike].
     initial_error_deg : float
         Added to every leg joint at the start.
-    start_blend_s : float
-        ``start="standing"``: the desired motion starts at the standing pose and joins the cycle
-        over this long [s] (:class:`~sagittal.control.walk_controller.StartBlend`).
     mass_mismatch : float
         The controller model's masses are (1 + this) × the plant's.
     sensor_delay_ms, noise_deg, noise_deg_s : float
@@ -159,7 +159,6 @@ class WalkConfig:
     noise_deg: float = 0.0
     noise_deg_s: float = 0.0
     seed: int = 0
-    start_blend_s: float = 0.5
     push_time_s: float = 2.0
     push_N_s: float = 0.0
     bandwidth_hz: float = 8.0
@@ -250,24 +249,6 @@ def _cycle_table(model: FullModel, dt: float, torques: bool = True, foot: str = 
                       tuple(motion.base_side), single)
 
 
-def _standing(body: BodyParameters) -> np.ndarray:
-    """Standing on both flat feet, trunk upright, arms hanging, each ankle under the hip with the
-    knees bent by the flat-footed gait's least knee flexion (zero angles otherwise, the paper's
-    start). Straight knees would make the two-footed stance a singular closed chain: the
-    vertical load split between two straight legs is then set by nothing but round-off."""
-    kappa = FlatFootGait().min_knee_flexion_rad
-    leg = body.right_leg
-    a, b = leg.thigh.length_m, leg.shank.length_m
-    # thigh at +α, shank at −β from the vertical, α + β = κ, the ankle under the hip: a sin α = b sin β.
-    alpha = float(brentq(lambda x: a * math.sin(x) - b * math.sin(kappa - x), 0.0, kappa))
-    beta = kappa - alpha
-    q = np.zeros(13)
-    q[1] = a * math.cos(alpha) + b * math.cos(beta) + leg.foot.ankle_height_m
-    for hip in (3, 6):
-        q[hip], q[hip + 1], q[hip + 2] = alpha, -kappa, beta
-    return q
-
-
 def _torques_on_one_foot(model: FullModel, states: Sequence[tuple[np.ndarray, ...]], side: str) -> np.ndarray:
     """τ (10, n): constrained inverse dynamics of each (q, q̇, q̈) on the ``side`` foot alone,
     held where the state has it."""
@@ -278,15 +259,22 @@ def _torques_on_one_foot(model: FullModel, states: Sequence[tuple[np.ndarray, ..
     return out
 
 
-def _start_torques(model: FullModel, table: CycleTable, stance: Side) -> np.ndarray:
-    """Nominal torques (10, K) of the blended start (``table.start``): the inverse plant of the
-    blended desired motion standing on the ``stance`` foot (held where the motion has it)."""
-    assert table.start is not None
+def _planned_start(model: FullModel, table: CycleTable) -> tuple[CycleTable, np.ndarray]:
+    """The table with the planned start from standing
+    (:func:`~sagittal.inverse.gait_initiation.initiation_motion`): its offsets on its samples,
+    their nominal torques (the inverse plant of the start with its exact contacts and designed
+    load transfer) and phases; and the standing pose (13,)."""
+    gait = builtin_segment_reference()
+    settings = GaitInitiation()
+    events = StartTimes.of(gait, settings)
     step = table.period_s / table.samples
-    count = int(np.ceil(table.start.duration_s / step)) + 1
-    states = [tuple(np.ascontiguousarray(x) for x in table.desired(table.start.time_s + k * step))
-              for k in range(count)]
-    return _torques_on_one_foot(model, states, stance)
+    times = events.start + np.arange(int(np.floor((events.join - events.start) / step)) + 1) * step
+    motion = initiation_motion(model, gait, table.desired, table.stride_m, times, settings=settings)
+    torques = full_inverse_plant(model, motion, foot_model="rolling", load_share=True).tau_Nm
+    start = StartMotion.of(times, motion.q, motion.qd, motion.qdd, table.desired)
+    with_start = dataclasses.replace(table, start=start, start_torques=torques,
+                                     start_phase=tuple(motion.phase), start_leading=tuple(motion.base_side))
+    return with_start, motion.q[:, 0].copy()
 
 
 def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None) -> WalkRecord:
@@ -305,7 +293,12 @@ def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None
     v0: np.ndarray
     sides: list[Side]
     if config.start == "standing":
-        q0, v0 = _standing(body), np.zeros(13)
+        if config.foot != "flat":
+            raise ParameterError("start", config.start, "'single_support' with foot = 'rolling' (the planned "
+                                 "start from standing is flat-footed)")
+        table, q0 = _planned_start(design, table)
+        assert table.start is not None
+        t0, v0 = table.start.time_s, np.zeros(13)
         # Both soles on the ground, the body's weight on the right: the left foot, unloaded, is
         # the first to lift (a sagittal model shifts weight by the load split alone, no sway).
         sides = ["right"]
@@ -326,21 +319,20 @@ def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None
         contacts.append(FootContact(s, "rolling", (float(ankle[0] + H), 0.0)))
     v0 = _impact(plant, q0, v0, contacts)
     if config.start == "standing":
-        # The desired motion starts at the standing pose and joins the cycle (StartBlend).
-        q_d0, v_d0, a_d0 = truth.desired(t0)
-        blend = StartBlend(t0, q0 - q_d0, v0 - v_d0, config.start_blend_s, -a_d0)  # from rest
-        truth = dataclasses.replace(truth, start=blend)
-        table = dataclasses.replace(table, start=blend)
-        table = dataclasses.replace(table, start_torques=_start_torques(design, table, sides[0]))
+        # The desired motion is the planned start until it joins the cycle (StartMotion).
+        truth = dataclasses.replace(truth, start=table.start)
     controller: Callable[[float, np.ndarray, np.ndarray, str, np.ndarray], tuple[np.ndarray, np.ndarray]]
     if config.controller == "scheduled":
         soles = ({side: SoleLimits.of(design, side) for side in ("right", "left")}
                  if config.foot == "flat" and config.ankle_limit else None)
-        controller = WalkController(table, walk_channels(design, table, sample_time_s=dt,
-                                                         bandwidth_hz=config.bandwidth_hz,
-                                                         stance_design=config.stance_design), dt, delay,
-                                    soles, estimator=(ComplementaryFilter(dt, config.filter_hz)
-                                                      if config.filter_hz > 0.0 else None))
+        def channels(of: CycleTable) -> dict[str, tuple[TrackingChannel, TrackingChannel]]:
+            return walk_channels(design, of, sample_time_s=dt, bandwidth_hz=config.bandwidth_hz,
+                                 stance_design=config.stance_design)
+
+        controller = WalkController(table, channels(table), dt, delay, soles,
+                                    estimator=(ComplementaryFilter(dt, config.filter_hz)
+                                               if config.filter_hz > 0.0 else None),
+                                    start_channels=channels(table.start_table()) if table.start else None)
     elif config.controller == "pid":
         controller = WalkPid(table, np.diag(design.mass_matrix(table.q[:, 0]))[3:], dt, config.bandwidth_hz)
     else:
