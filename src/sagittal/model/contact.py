@@ -25,12 +25,12 @@ a linearised friction cone and the centre of pressure on the sole (see
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
-from scipy.optimize import minimize
+from scipy.optimize import linprog, minimize
 
 from sagittal.conventions import FloatArray, FullCoordinate, FullSegment
 from sagittal.errors import ContactError, ParameterError
@@ -334,6 +334,31 @@ def _admissibility(model: FullModel, q: FloatArray, contacts: list[FootContact]
     return np.array(rows), labels
 
 
+def _least_violation(A_eq: FloatArray, b_eq: FloatArray, G: FloatArray, A_joint: FloatArray,
+                     w: FloatArray, torques: Callable[[FloatArray], FloatArray], lam: FloatArray,
+                     scale: float) -> FloatArray:
+    """λ that violates the admissibility conditions G λ ≤ 0 least, then of least ‖W τ‖²: the
+    least total violation s* = min Σ s, G λ ≤ s, s ≥ 0 on the equality constraints (a linear
+    programme), then the least-torque QP with G λ ≤ s*; ``lam`` if either fails."""
+    n, k = lam.size, G.shape[0]
+    lp = linprog(np.concatenate([np.zeros(n), np.ones(k)]),
+                 A_ub=np.hstack([G, -np.eye(k)]), b_ub=np.zeros(k),
+                 A_eq=np.hstack([A_eq, np.zeros((A_eq.shape[0], k))]), b_eq=b_eq / scale,
+                 bounds=[(None, None)] * n + [(0.0, None)] * k, method="highs")
+    if not lp.success:
+        return lam
+    slack = lp.x[n:] + 1e-9
+    sol = minimize(
+        lambda x: 0.5 * float(np.sum((w * torques(x * scale)) ** 2)) / scale**2,
+        lp.x[:n],
+        jac=lambda x: -(A_joint.T @ (w * w * torques(x * scale))) / scale,
+        constraints=[{"type": "eq", "fun": lambda x: (A_eq @ x * scale - b_eq) / scale,
+                      "jac": lambda x: A_eq},
+                     {"type": "ineq", "fun": lambda x: slack - G @ x, "jac": lambda x: -G}],
+        method="SLSQP", options={"ftol": 1e-14, "maxiter": 500})
+    return sol.x * scale if sol.success else lp.x[:n] * scale
+
+
 def constrained_inverse_dynamics(model: FullModel, q: FloatArray, v: FloatArray, a: FloatArray,
                                  contacts: list[FootContact], strict: bool = False,
                                  torque_weights: FloatArray | None = None,
@@ -351,9 +376,14 @@ def constrained_inverse_dynamics(model: FullModel, q: FloatArray, v: FloatArray,
       motivated one: least weighted joint torques ‖W τ‖² subject to the base equations, every
       foot pushing (Fy ≥ 0), a linearised friction cone |Fx| ≤ μ Fy and, for a flat foot, the
       centre of pressure between heel and toe. It is a convex QP (solved with scipy's SLSQP).
-      If no admissible forces exist, the least-torque unconstrained solution is returned with
-      ``admissible=False`` and the violated condition in ``message`` (``strict=True`` raises
-      :class:`~sagittal.errors.ContactError` instead).
+      If no admissible forces exist, the forces that violate the conditions least (a penalty
+      on the violations, :func:`_least_violation`; the least-torque unconstrained solution if
+      that fails too) are returned with ``admissible=False`` and the violated condition in
+      ``message`` (``strict=True`` raises :class:`~sagittal.errors.ContactError` instead). The
+      least violation joins the admissible solutions continuously where they cease to exist
+      (a just-landed foot whose designed load starts from 0 cannot take the horizontal force
+      the least-torque split gives it: measured, the unconstrained fallback's torques jump by
+      40 N·m there for 0.8 ms).
 
     Parameters
     ----------
@@ -418,6 +448,8 @@ def constrained_inverse_dynamics(model: FullModel, q: FloatArray, v: FloatArray,
                 method="SLSQP", options={"ftol": 1e-14, "maxiter": 500})
             if sol.success:
                 lam = sol.x * scale
+            else:
+                lam = _least_violation(A_eq, b_eq, G, A_joint, w, torques, lam, scale)
     tau = torques(lam)
     residual = float(np.max(np.abs(A_base @ lam - b_base))) if nlam else float(np.abs(b_base).max())
     violated = [label for label, g in zip(labels, G @ lam, strict=True)
