@@ -5,13 +5,15 @@ The plant is the full model with its stance feet as contact constraints
 contact set changes by events the plant's own state decides — never a clock:
 
 * **heel strike** — a foot in the air whose sole reaches the ground (its lowest point, the
-  rolling contact point a − (h′, h) of :mod:`sagittal.model.soles`, at y ≤ 0 while descending)
-  takes a contact where it touched: with ``foot="rolling"`` a rolling contact at
-  x₀ = a_x + H(θ); with ``foot="flat"`` it is held level (sole flat, ankle at its height) where
-  it landed, the paper's pinned stance ankle, and the other stance foot, if any, now rolls on
-  its sole (pre-swing) until its toe off. With impacts on, the velocity
-  jumps as a perfectly plastic impact with every active contact: M (q̇⁺ − q̇⁻) = Jᵀ Λ, J q̇⁺ = 0;
-  off, the foot takes the contact with the velocity it has (Baumgarte absorbs it);
+  rolling contact point a − (h′, h) of :mod:`sagittal.model.soles`, at y ≤ 0; or a soft,
+  tangential landing: within :data:`LANDING_TOLERANCE_M` of the ground and moving by less than
+  :data:`LANDING_SPEED_M_S`, see below) takes a contact where it touched: with
+  ``foot="rolling"`` a rolling contact at x₀ = a_x + H(θ); with ``foot="flat"`` it is held
+  level (sole flat, ankle at its height) where it landed, the paper's pinned stance ankle, and
+  the other stance foot, if any, now rolls on its sole (pre-swing) until its toe off. With
+  impacts on, the velocity jumps as a perfectly plastic impact with every active contact:
+  M (q̇⁺ − q̇⁻) = Jᵀ Λ, J q̇⁺ = 0; off, the foot takes the contact with the velocity it has
+  (Baumgarte absorbs it);
 * **toe off** — a stance foot whose ground force would pull (F_y < 0) leaves the ground (past
   the toe of its sole the foot pivots on the toe edge until then; :mod:`sagittal.model.soles`).
   To keep the event logic from chattering (a plastic impact can leave the new contact pulling
@@ -19,6 +21,13 @@ contact set changes by events the plant's own state decides — never a clock:
   :data:`MIN_STANCE_S` with the force pulling for :data:`LIFT_STEPS` steps, never the last
   stance foot, and lands again only after its sole has cleared the ground by
   :data:`CLEARANCE_M`.
+
+A foot aimed tangentially at the ground (touchdown speed 0, the motion an impact-free walk
+needs) approaches it as (t* − t)³ and, tracked to a few 1e-7 m, may hover above it for ever or
+touch it between two steps: it lands once it is within :data:`LANDING_TOLERANCE_M` and at rest
+to :data:`LANDING_SPEED_M_S` (a foot that is still moving towards the ground is left to reach
+it: welded while moving, without an impact, the contact's stabilisation alone stops it, a
+disturbance of ~speed/α on the foot).
 
 The controller (:class:`~sagittal.control.walk_controller.WalkController` or a baseline) sees
 the state delayed and noisy (as :mod:`sagittal.sim.closed_loop`) and the support configuration,
@@ -49,7 +58,8 @@ from sagittal.sim.compiled_contact import MAX_ROWS, WORK_SIZE, _foot_forces_from
 from sagittal.sim.integrator import _METHODS, DEFAULT_STABILISATION, contact_flags, step
 from sagittal.sim.walk_record import CONTACT_NAMES, PHASE_NAMES, WalkEvent, WalkRecord
 
-__all__ = ["CLEARANCE_M", "LIFT_STEPS", "MIN_STANCE_S", "ZMP_MIN_LOAD", "WalkScenario", "simulate_walk"]
+__all__ = ["CLEARANCE_M", "LANDING_SPEED_M_S", "LANDING_TOLERANCE_M", "LIFT_STEPS", "MIN_STANCE_S",
+           "ZMP_MIN_LOAD", "WalkScenario", "simulate_walk"]
 
 #: A foot lifts off only after standing this long [s] (no bounce right after its heel strike).
 MIN_STANCE_S = 0.05
@@ -57,6 +67,10 @@ MIN_STANCE_S = 0.05
 LIFT_STEPS = 3
 #: A foot that left the ground lands again only after its sole has cleared it by this much [m].
 CLEARANCE_M = 0.002
+#: A soft landing (module docstring): a sole this close to the ground [m] ...
+LANDING_TOLERANCE_M = 1e-6
+#: ... and moving up or down slower than this [m/s] lands.
+LANDING_SPEED_M_S = 1e-4
 #: The ZMP is recorded only while the ground carries more than this [body weights].
 ZMP_MIN_LOAD = 0.05
 
@@ -137,6 +151,17 @@ def _lowest_point(model: FullModel, q: FloatArray, side: str) -> tuple[FloatArra
     theta = float(model.segment_angles(q)[model.segment_names.index(f"{side[0]}_foot")])
     h, dh, _, _, H = sole_geometry(foot).support(theta)
     return np.array([ankle[0] - dh, ankle[1] - h]), H
+
+
+def _lowest_point_rate(model: FullModel, q: FloatArray, v: FloatArray, side: str) -> float:
+    """d/dt of the sole's lowest height (:func:`_lowest_point`), a_y − h(θ): ȧ_y − h′(θ) θ̇ [m/s]."""
+    assert model.body is not None
+    foot = model.body.leg(side).foot
+    k = model.point_names.index(f"{side[0]}_ankle")
+    ankle_rate = model.point_jacobians(q)[k, 1] @ v
+    row = model.segment_names.index(f"{side[0]}_foot")
+    theta, theta_rate = (float(model.segment_angles(x)[row]) for x in (q, v))  # angles linear in q
+    return float(ankle_rate - sole_geometry(foot).support(theta)[1] * theta_rate)
 
 
 def _ankle_height(model: FullModel, side: str) -> float:
@@ -318,7 +343,9 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
                 point, H = _lowest_point(plant, q, s)
                 if point[1] > CLEARANCE_M:
                     armed[s] = True
-                if armed[s] and point[1] <= 0.0:
+                soft = (point[1] <= LANDING_TOLERANCE_M
+                        and abs(_lowest_point_rate(plant, q, v, s)) <= LANDING_SPEED_M_S)
+                if armed[s] and (point[1] <= 0.0 or soft):
                     ankle = plant.point_positions(q)[plant.point_names.index(f"{s[0]}_ankle")]
                     if sc.foot == "flat":
                         # Held flat (sole level, ankle at its height) where it landed: a foot that lands
