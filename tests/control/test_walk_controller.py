@@ -59,6 +59,7 @@ def test_zero_error_gives_the_nominal_torque(setup) -> None:
     ctrl = WalkController(table, channels, 2e-3)
     for t in (0.05, 0.3, 0.55, 0.8):
         q, v, _ = table.desired(t)
+        v = v + table.velocity_offset(t, 2e-3)  # on the ZOH-consistent reference
         tau, tau_nom = ctrl(t, q, v, table.configuration(table.position(t)[0]))
         np.testing.assert_allclose(tau, tau_nom, atol=1e-6 * max(1.0, np.abs(tau_nom).max()))
     with pytest.raises(sg.errors.ParameterError):
@@ -109,6 +110,7 @@ def test_zero_error_from_a_blended_start_gives_the_start_torques(setup) -> None:
     # The nominal torque is read at the hold's midpoint t + dt/2: halfway between samples 10 and 11.
     t = t0 + 10.5 * table.period_s / table.samples - 0.5 * ctrl.dt_s
     q, v, _ = blended.desired(t)
+    v = v + blended.velocity_offset(t, ctrl.dt_s)  # on the ZOH-consistent reference
     tau, tau_nom = ctrl(t, q, v, "right_support")
     np.testing.assert_allclose(tau_nom, 0.5 * (torques[:, 10] + torques[:, 11]), atol=1e-9)
     np.testing.assert_allclose(tau, tau_nom, atol=1e-6 * max(1.0, np.abs(tau_nom).max()))

@@ -15,12 +15,31 @@ of the cycle, clamped and flagged outside it: so a configuration entered early o
 switch follows the measured contact force, not the clock) still has defined gains.
 
 The desired motion, its nominal torques, gains and the predictor's sampled models are tabled on
-M samples of one cycle; at time t the controller reads them at t mod T (desired outputs and
-nominal torques interpolated linearly, gains at the nearest sample). The torque is held over the
-control period (zero-order hold), so the nominal torque is read at the period's midpoint
-t + dt/2, the hold's average of τ_nom to O(dt²): read at t, the hold lags the nominal torque by
-dt/2 (measured, ideal single support at 1 kHz: largest error 4.9e-4 rad, against 2.3e-5 rad at
-the midpoint, falling as dt²).
+M samples of one cycle; at time t the controller reads them at t mod T (gains at the nearest
+sample). The desired motion is interpolated by quintic Hermite from (q, q̇, q̈) at the samples
+(:meth:`CycleTable.desired`): linear interpolation misses q by up to Δ² q̈ / 8, ~6e-6 rad at
+1 kHz in swing — the table's spacing is T / round(T / dt), not dt, so the controller's times
+drift across the samples.
+
+The torque is held over the control period (zero-order hold, ZOH), and a held torque cannot
+follow a time-varying τ_nom: the plant's sampled state cannot be (q_d, q̇_d) at every sample.
+With B = ∂q̈/∂τ (the constrained model's, the motion's contacts), a torque τ_k held over
+[t_k, t_k + h] from (q_d, q̇_d + ε_k) gives, to O(h⁴) (Taylor in s of τ_nom(t_k + s)):
+
+    q_{k+1} − q_d(t_{k+1}) = h ε_k + B [h²/2 (τ_k − τ̄_k) + h³/12 τ̇ + h⁴/24 τ̈],
+    ε_{k+1} = ε_k + B h (τ_k − τ̄_k),   τ̄_k = τ(t_k + h/2) + h²/24 τ̈ (the step's mean).
+
+Holding the mean (ε = 0, the velocity kept) leaves the position B τ̇ h³/12 off per step,
+which the feedback meets as an O(h²) tracking floor (measured, ideal single support at 1 kHz:
+2.8e-5 rad; 4.9e-4 rad reading τ_nom at t, the hold lagging by h/2). The positions are exact at
+every sample with
+
+    ε_k = −h²/12 B τ̇(t_k),   τ_k = τ(t_k + h/2) − h²/24 τ̈,
+
+the ZOH-consistent reference: the controller tracks q_d and q̇_d + ε
+(:meth:`CycleTable.velocity_offset`) and feeds the torque of :meth:`CycleTable.nominal_torque`
+with ``hold_s = h``. τ̇, τ̈ are the table's finite differences within each configuration (the
+torques jump at contact changes) and τ between samples is cubic Hermite from (τ, τ̇).
 """
 
 from __future__ import annotations
@@ -45,7 +64,8 @@ from sagittal.errors import ParameterError
 from sagittal.model.contact import FootContact
 from sagittal.model.planar import FullModel
 
-__all__ = ["CONFIGURATIONS", "CycleTable", "SoleLimits", "StartBlend", "WalkController", "walk_channels"]
+__all__ = ["CONFIGURATIONS", "CycleTable", "SoleLimits", "StartBlend", "WalkController", "torque_rates",
+           "walk_channels"]
 
 #: The controller's configurations.
 CONFIGURATIONS = ("right_support", "left_support", "double_right_leading", "double_left_leading")
@@ -180,6 +200,13 @@ class CycleTable:
         The nominal torques of the blended start on K samples at the table's spacing from
         ``start.time_s`` (the inverse plant of the blended motion, which the cycle's torques are
         not); :meth:`nominal_torque` reads them over the blend.
+    torque_rates : dict, optional
+        ``"nominal"`` and the keys of :attr:`tau_single` → (τ̇, τ̈), each (10, M): the tables'
+        time derivatives (:func:`torque_rates`), for the ZOH-consistent torque (module
+        docstring). Without them :meth:`nominal_torque` interpolates linearly.
+    driven_jerk : ndarray, shape (13, M), optional
+        B τ̇_nom: the rate of the desired acceleration the nominal torque's rate drives (B the
+        constrained ∂q̈/∂τ with the motion's contacts), for :meth:`velocity_offset`.
     """
 
     period_s: float
@@ -193,6 +220,8 @@ class CycleTable:
     tau_single: dict[str, FloatArray] | None = None
     start: StartBlend | None = None
     start_torques: FloatArray | None = None
+    torque_rates: dict[str, tuple[FloatArray, FloatArray]] | None = None
+    driven_jerk: FloatArray | None = None
 
     @property
     def samples(self) -> int:
@@ -211,19 +240,43 @@ class CycleTable:
         return i, (i + 1) % self.samples, float(x - np.floor(x))
 
     def desired(self, t: float) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """q, q̇, q̈ (13,) of the desired motion at time t (base x advanced by the cycles)."""
+        """q, q̇, q̈ (13,) of the desired motion at time t (base x advanced by the cycles): quintic
+        Hermite between the samples from their (q, q̇, q̈), exact to O(Δ⁶) where the motion is
+        smooth (module docstring)."""
         i, j, s = self.position(t)
-        out = [(1.0 - s) * x[:, i] + s * x[:, j] for x in (self.q, self.qd, self.qdd)]
-        if j == 0 and s > 0.0:  # interpolating across the cycle end: the next cycle's base x
-            out[0][0] = (1.0 - s) * self.q[0, i] + s * (self.q[0, 0] + self.stride_m)
-        out[0][0] += np.floor(t / self.period_s) * self.stride_m
+        step = self.period_s / self.samples
+        ends = np.stack([self.q[:, i], step * self.qd[:, i], step**2 * self.qdd[:, i],
+                         self.q[:, j], step * self.qd[:, j], step**2 * self.qdd[:, j]])
+        if j == 0:  # across the cycle end: the next cycle's base x
+            ends[3, 0] += self.stride_m
+        c = _QUINTIC @ ends  # (6, 13): Σ_k c_k sᵏ
+        powers = s ** np.arange(6)
+        k = np.arange(6)
+        q = powers @ c
+        qd = (k[1:] * powers[:5]) @ c[1:] / step
+        qdd = (k[2:] * (k[2:] - 1) * powers[:4]) @ c[2:] / step**2
+        q[0] += np.floor(t / self.period_s) * self.stride_m
+        out = [q, qd, qdd]
         if self.start is not None:
             out = [x + o for x, o in zip(out, self.start.offset(t), strict=True)]
         return out[0], out[1], out[2]
 
-    def nominal_torque(self, t: float, configuration: str | None = None) -> FloatArray:
+    def velocity_offset(self, t: float, hold_s: float) -> FloatArray:
+        """ε (13,) = −h²/12 B τ̇_nom at time t, h = ``hold_s``: the ZOH-consistent reference
+        velocity is q̇_d + ε (module docstring); zero without :attr:`driven_jerk`."""
+        if self.driven_jerk is None or hold_s == 0.0:
+            return np.zeros(self.q.shape[0])
+        i, j, s = self.position(t)
+        return -(hold_s**2 / 12.0) * ((1.0 - s) * self.driven_jerk[:, i] + s * self.driven_jerk[:, j])
+
+    def nominal_torque(self, t: float, configuration: str | None = None, hold_s: float = 0.0) -> FloatArray:
         """τ_nom (10,) at time t; for a single-support ``configuration`` that differs from the
-        nominal one, the inverse plant with that foot alone (:attr:`tau_single`)."""
+        nominal one, the inverse plant with that foot alone (:attr:`tau_single`).
+
+        ``hold_s`` = h > 0: the torque to hold over [t, t + h], τ(t + h/2) − h²/24 τ̈ (the
+        ZOH-consistent torque of the module docstring; with :attr:`torque_rates`, τ by cubic
+        Hermite between the samples; without, linearly at t + h/2)."""
+        t = t + 0.5 * hold_s
         if self.start is not None and self.start_torques is not None:
             x = (t - self.start.time_s) / (self.period_s / self.samples)
             k = int(np.floor(x))
@@ -231,11 +284,57 @@ class CycleTable:
                 f = x - k
                 return np.asarray((1.0 - f) * self.start_torques[:, k] + f * self.start_torques[:, k + 1])
         i, j, s = self.position(t)
-        table = self.tau_nominal
+        table, key = self.tau_nominal, "nominal"
         if (configuration is not None and self.tau_single is not None and configuration in self.tau_single
                 and configuration != self.configuration(i)):
-            table = self.tau_single[configuration]
-        return np.asarray((1.0 - s) * table[:, i] + s * table[:, j])
+            table, key = self.tau_single[configuration], configuration
+        if self.torque_rates is None or key not in self.torque_rates:
+            return np.asarray((1.0 - s) * table[:, i] + s * table[:, j])
+        rate, acc = self.torque_rates[key]
+        step = self.period_s / self.samples
+        # Cubic Hermite from (τ, τ̇) at samples i and j (the rates one-sided inside a configuration).
+        h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, 3 * s**2 - 2 * s**3, s**3 - s**2
+        tau = h00 * table[:, i] + h10 * step * rate[:, i] + h01 * table[:, j] + h11 * step * rate[:, j]
+        return np.asarray(tau - (hold_s**2 / 24.0) * ((1.0 - s) * acc[:, i] + s * acc[:, j]))
+
+
+#: Quintic Hermite on [0, 1]: coefficients of Σ c_k sᵏ from (p, p′, p″) at 0 and at 1.
+_QUINTIC = np.linalg.inv(np.array([[1, 0, 0, 0, 0, 0], [0, 1, 0, 0, 0, 0], [0, 0, 2, 0, 0, 0],
+                                   [1, 1, 1, 1, 1, 1], [0, 1, 2, 3, 4, 5], [0, 0, 2, 6, 12, 20]],
+                                  dtype=float))
+
+
+def torque_rates(tau: FloatArray, segments: Sequence[str], step_s: float,
+                 stencil: int = 5) -> tuple[FloatArray, FloatArray]:
+    """τ̇, τ̈ (each like ``tau``, (n, M)) of a periodic table sampled every ``step_s``, by
+    finite differences inside each run of equal ``segments`` labels (the configurations: the
+    torques jump where the contacts change): at each sample the Lagrange polynomial through the
+    ``stencil`` nearest samples of its run (centred where it can be, one-sided at the run's ends;
+    error O(Δ^(stencil − 1)) for τ̇)."""
+    n = tau.shape[1]
+    labels = list(segments)
+    rate, acc = np.zeros_like(tau), np.zeros_like(tau)
+    # Runs of equal labels on the cycle (a run may wrap around the cycle end).
+    starts = [j for j in range(n) if labels[j] != labels[j - 1]] or [0]
+    for r, a in enumerate(starts):
+        b = starts[(r + 1) % len(starts)] if len(starts) > 1 else a + n
+        length = (b - a) % n or n
+        idx = (a + np.arange(length)) % n
+        m = min(stencil, length)
+        for p in range(length):
+            lo = min(max(p - m // 2, 0), length - m)
+            x = (np.arange(lo, lo + m) - p) * step_s
+            # Weights of the first and second derivatives at 0 from the samples at x.
+            V = np.vander(x, m, increasing=True).T  # V[k, i] = x_i^k
+            e1, e2 = np.zeros(m), np.zeros(m)
+            e1[1] = 1.0
+            if m > 2:
+                e2[2] = 2.0
+            w1, w2 = np.linalg.solve(V, e1), np.linalg.solve(V, e2)
+            cols = idx[lo:lo + m]
+            rate[:, idx[p]] = tau[:, cols] @ w1
+            acc[:, idx[p]] = tau[:, cols] @ w2
+    return rate, acc
 
 
 def walk_channels(design: FullModel, table: CycleTable, weights: LqrWeights | None = None,
@@ -309,24 +408,40 @@ class WalkController:
         if self.estimator is not None:
             self.estimator.reset()
 
+    @staticmethod
+    def _torque_configuration(configuration: str, pads: FloatArray | None) -> str | None:
+        """The configuration whose nominal torques to feed (:meth:`CycleTable.nominal_torque`):
+        a single-support ``configuration`` only while the other foot's pad reads nothing (exactly
+        0: in the air), else the nominal one (None). A foot that has landed but carries less than
+        the switch's threshold — a soft landing, whose designed load starts from 0 — is on the
+        ground: the single-support torques, which load only the stance foot, would hold it
+        unloaded (the switch to double support would then wait for ever) and ask the trailing
+        foot, which rolls in pre-swing, for a moment it cannot take."""
+        if pads is None or not configuration.endswith("_support"):
+            return configuration
+        other = "left" if configuration.startswith("right") else "right"
+        return configuration if pads[_SIDE_ROW[other], 1] == 0.0 else None
+
     def __call__(self, t: float, q: FloatArray, v: FloatArray, configuration: str,
                  pads: FloatArray | None = None) -> tuple[FloatArray, FloatArray]:
         """(τ, τ_nom) (10,) [N·m] at time t from the measurement q, q̇ (of t − d·dt) and the pads'
         (Fx, Fy) (2, 2) [N] of the last step."""
         if self.estimator is not None:
             q = self.estimator(q, v)
-        tau_nom = self.table.nominal_torque(t + 0.5 * self.dt_s, configuration)  # held: module docstring
+        # Held over the period: the ZOH-consistent torque and reference (module docstring).
+        tau_nom = self.table.nominal_torque(t, self._torque_configuration(configuration, pads),
+                                            hold_s=self.dt_s)
         tau = tau_nom.copy()
         d = self.delay_steps
         past = t - d * self.dt_s
-        i, j, s = self.table.position(past)
+        i = self.table.position(past)[0]
         k_now = self.table.position(t)[0]
         correction = np.zeros(10)
-        dq, dv, _ = (self.table.start.offset(past) if self.table.start is not None
-                     else (np.zeros(13), np.zeros(13), None))
+        q_d, v_d, _ = self.table.desired(past)  # the outputs are linear in q: y_d = C q_d
+        v_d = v_d + self.table.velocity_offset(past, self.dt_s)
         for c, zeta in zip(self.channels[configuration], self._zeta[configuration], strict=True):
-            y_d = (1.0 - s) * c.y_desired[:, i] + s * c.y_desired[:, j] + c.output @ dq
-            yd_d = (1.0 - s) * c.y_rate_desired[:, i] + s * c.y_rate_desired[:, j] + c.output @ dv
+            y_d = c.output @ q_d
+            yd_d = c.output @ v_d
             e = c.output @ q - y_d
             integral = c.output @ self._integral if self.shared_integral else zeta
             x = c.predict(np.concatenate([e, c.output @ v - yd_d, integral]),
@@ -335,7 +450,7 @@ class WalkController:
             correction += c.torque_map @ (-(c.gains[k_now] @ x))
             zeta += self.dt_s * e
         if self.shared_integral:
-            self._integral += self.dt_s * (q - self.table.desired(past)[0])
+            self._integral += self.dt_s * (q - q_d)
         if self.soles is not None and pads is not None:
             side = _FLAT_STANCE[configuration]
             k = _ANKLE[side]

@@ -50,13 +50,14 @@ from sagittal.control.walk_controller import (
     WalkComputedTorque,
     WalkController,
     WalkPid,
+    torque_rates,
     walk_channels,
 )
 from sagittal.errors import DataFileError, ParameterError
 from sagittal.inverse.flat_foot_motion import FlatFootGait, flat_foot_motion
 from sagittal.inverse.inverse_plant import full_inverse_plant
 from sagittal.inverse.nominal_motion import nominal_motion
-from sagittal.model.contact import FootContact, Side, constrained_inverse_dynamics
+from sagittal.model.contact import FootContact, Side, constrained_inverse_dynamics, constraint_jacobian
 from sagittal.model.planar import FullModel
 from sagittal.params.body import BodyParameters
 from sagittal.params.presets import adult, winter_subject
@@ -189,6 +190,19 @@ class WalkConfig:
         need(self.method in ("semi_implicit_euler", "rk4"), "method", "'semi_implicit_euler' or 'rk4'")
         need(self.stance_design in ("reduced", "constrained"), "stance_design", "'reduced' or 'constrained'")
 
+    @property
+    def flat_foot_gait(self) -> FlatFootGait:
+        """The flat-footed desired motion's settings: with impacts, :class:`FlatFootGait`'s
+        (each foot lands at ``touchdown_speed_m_s``, the plastic impact of :mod:`sagittal.sim.walk`
+        stops it, and the new foot takes ``strike_load_share`` at once); without, a soft landing
+        (touchdown speed 0 and the load transfer starting from 0): a rigid foot that reaches the
+        ground moving, with no impact to stop it, is stopped by the contact's stabilisation
+        alone (huge constraint forces), and a nominal load that jumps at a landing without an
+        impact is a torque step no plant follows."""
+        if self.impacts:
+            return FlatFootGait()
+        return FlatFootGait(touchdown_speed_m_s=0.0, strike_load_share=0.0)
+
 
 def walk_config_toml(config: WalkConfig) -> str:
     """The configuration as TOML (``[walk]`` table, every key), re-runnable with ``--config``."""
@@ -229,14 +243,16 @@ def load_walk_config(path: str | os.PathLike[str]) -> WalkConfig:
         raise err.within(str(path)) from None
 
 
-def _cycle_table(model: FullModel, dt: float, torques: bool = True, foot: str = "flat") -> CycleTable:
+def _cycle_table(model: FullModel, dt: float, torques: bool = True, foot: str = "flat",
+                 gait_settings: FlatFootGait | None = None) -> CycleTable:
     """The desired cycle at the control period; ``torques=False`` leaves the nominal torques zero
-    (a table read only for its motion: the plant's own desired motion, recorded beside it)."""
+    (a table read only for its motion: the plant's own desired motion, recorded beside it);
+    ``gait_settings``: the flat-footed motion's (:attr:`WalkConfig.flat_foot_gait`)."""
     gait = builtin_segment_reference()
     T = gait.period_s
     samples = round(T / dt)
     t = np.arange(samples) * (T / samples)
-    motion = (flat_foot_motion(model, gait, t) if foot == "flat"
+    motion = (flat_foot_motion(model, gait, t, gait_settings) if foot == "flat"
               else nominal_motion(model, gait, t, base="winter_zmp"))
     if not torques:
         return CycleTable(T, motion.stride_m, motion.q, motion.qd, motion.qdd, np.zeros((10, samples)),
@@ -246,8 +262,22 @@ def _cycle_table(model: FullModel, dt: float, torques: bool = True, foot: str = 
            else full_inverse_plant(model, motion)).tau_Nm
     states = [motion.state(i) for i in range(samples)]
     single = {f"{side}_support": _torques_on_one_foot(model, states, side) for side in ("right", "left")}
-    return CycleTable(T, motion.stride_m, motion.q, motion.qd, motion.qdd, tau, tuple(motion.phase),
-                      tuple(motion.base_side), single)
+    table = CycleTable(T, motion.stride_m, motion.q, motion.qd, motion.qdd, tau, tuple(motion.phase),
+                       tuple(motion.base_side), single)
+    # The ZOH-consistent torque and reference (walk_controller's module docstring): the tables'
+    # rates inside each configuration, and B τ̇ with the motion's own contacts.
+    configurations = [table.configuration(j) for j in range(samples)]
+    rates = {key: torque_rates(x, configurations, T / samples)
+             for key, x in (("nominal", tau), *single.items())}
+    D = model.torque_distribution()
+    jerk = np.empty((model.nq, samples))
+    for i, (q, _, _) in enumerate(states):
+        J = constraint_jacobian(model, q, list(motion.contacts[i]))
+        r = J.shape[0]
+        K = np.block([[model.mass_matrix(q), -J.T], [J, np.zeros((r, r))]])
+        rhs = np.concatenate([D @ rates["nominal"][0][:, i], np.zeros(r)])
+        jerk[:, i] = np.linalg.solve(K, rhs)[:model.nq]
+    return dataclasses.replace(table, torque_rates=rates, driven_jerk=jerk)
 
 
 def _standing(body: BodyParameters) -> np.ndarray:
@@ -297,8 +327,9 @@ def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None
     design = (plant if config.mass_mismatch == 0.0
               else FullModel(body.with_masses_scaled(1.0 + config.mass_mismatch)))
     dt = config.dt_ms * 1e-3
-    table = _cycle_table(design, dt, foot=config.foot)
-    truth = table if design is plant else _cycle_table(plant, dt, torques=False, foot=config.foot)
+    table = _cycle_table(design, dt, foot=config.foot, gait_settings=config.flat_foot_gait)
+    truth = (table if design is plant else _cycle_table(plant, dt, torques=False, foot=config.foot,
+                                                        gait_settings=config.flat_foot_gait))
     delay = round(config.sensor_delay_ms * 1e-3 / dt)
     t0 = config.start_time_s
     q0: np.ndarray
@@ -311,7 +342,8 @@ def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None
         sides = ["right"]
     else:
         q0, v0, _ = truth.desired(t0)
-        q0 = q0.copy()
+        # On the controller's ZOH-consistent reference (walk_controller's module docstring).
+        q0, v0 = q0.copy(), v0 + table.velocity_offset(t0, dt)
         q0[3:9] += math.radians(config.initial_error_deg)
         sides = ["right" if truth.phase[truth.position(t0)[0]] != "left_support" else "left"]
     point, _ = _lowest_point(plant, q0, sides[0])
