@@ -59,6 +59,7 @@ def test_zero_error_gives_the_nominal_torque(setup) -> None:
     ctrl = WalkController(table, channels, 2e-3)
     for t in (0.05, 0.3, 0.55, 0.8):
         q, v, _ = table.desired(t)
+        v = v + table.velocity_offset(t, 2e-3)  # on the ZOH-consistent reference
         tau, tau_nom = ctrl(t, q, v, table.configuration(table.position(t)[0]))
         np.testing.assert_allclose(tau, tau_nom, atol=1e-6 * max(1.0, np.abs(tau_nom).max()))
     with pytest.raises(sg.errors.ParameterError):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -22,9 +23,12 @@ MODEL = sg.FullModel(sg.presets.winter_subject())
 def planned():  # type: ignore[no-untyped-def]
     table = _cycle_table(MODEL, 2e-3, torques=False)
     events = StartTimes.of(GAIT, GaitInitiation())
+    # On the table's samples to its last before the join (as the walk plans it), from the start.
     step = table.period_s / table.samples
-    times = events.start + np.arange(int((events.join - events.start) / step) + 1) * step
-    return table, events, initiation_motion(MODEL, GAIT, table.desired, table.stride_m, times)
+    grid = np.arange(math.ceil(events.start / step), math.floor(events.join / step - 1e-9) + 1) * step
+    times = np.concatenate([[events.start], grid])
+    motion = initiation_motion(MODEL, GAIT, table.desired, table.stride_m, times, join_s=grid[-1])
+    return table, events, motion
 
 
 def _ankle_x(q: np.ndarray, side: str) -> np.ndarray:
@@ -36,7 +40,7 @@ def _ankle_x(q: np.ndarray, side: str) -> np.ndarray:
 def test_the_events_are_in_order_and_on_the_cycle_clock() -> None:
     e = StartTimes.of(GAIT, GaitInitiation())
     times = [e.start, e.left_lift, e.left_strike, e.right_toe_off, e.right_strike, e.left_toe_off, e.join]
-    assert all(a < b for a, b in zip(times, times[1:], strict=False))
+    assert all(a < b for a, b in itertools.pairwise(times))
     assert e.start >= 0.0
     T = GAIT.period_s
     assert math.fmod(e.left_strike, T) == pytest.approx(GAIT.heel_strike_s("left"))
@@ -54,8 +58,8 @@ def test_it_starts_standing_at_rest(planned) -> None:  # type: ignore[no-untyped
     assert motion.time_s[0] == pytest.approx(events.start)
     # Both soles on the ground side by side, the ankle under the hip.
     for side in ("right", "left"):
-        np.testing.assert_allclose(_ankle_x(motion.q[:, :1], side)[0], [x0, MODEL.body.leg(side).foot.ankle_height_m],
-                                   atol=1e-12)
+        ankle = _ankle_x(motion.q[:, :1], side)[0]
+        np.testing.assert_allclose(ankle, [x0, MODEL.body.leg(side).foot.ankle_height_m], atol=1e-12)
 
 
 def test_it_joins_the_cycle(planned) -> None:  # type: ignore[no-untyped-def]
@@ -85,11 +89,11 @@ def test_the_right_foot_stands_still_until_the_first_strike(planned) -> None:  #
 def test_rates_and_accelerations_are_the_derivatives(planned) -> None:  # type: ignore[no-untyped-def]
     """Central differences at a few times of the first stance, where every curve is the plan's own
     (the plan is deterministic: a second call gives the same motion at other times)."""
-    table, events, _ = planned
+    table, events, motion = planned
     delta = 1e-5
     centres = np.linspace(events.start + 0.05, events.left_strike - 0.02, 5)
     times = np.sort(np.concatenate([centres - delta, centres, centres + delta]))
-    m = initiation_motion(MODEL, GAIT, table.desired, table.stride_m, times)
+    m = initiation_motion(MODEL, GAIT, table.desired, table.stride_m, times, join_s=float(motion.time_s[-1]))
     for k in range(1, times.size, 3):
         np.testing.assert_allclose((m.q[:, k + 1] - m.q[:, k - 1]) / (2 * delta), m.qd[:, k], atol=1e-6)
         np.testing.assert_allclose((m.qd[:, k + 1] - m.qd[:, k - 1]) / (2 * delta), m.qdd[:, k], atol=1e-4)
@@ -123,14 +127,14 @@ def test_an_unplannable_start_is_refused_naming_its_setting() -> None:
     settings = GaitInitiation(first_stance_s=0.3, first_swing_s=0.25, step_m=0.6)
     events = StartTimes.of(GAIT, settings)
     times = np.linspace(events.start, events.join, 50)
-    with pytest.raises(sg.errors.ParameterError, match="first_stance_s|step_m"):
+    with pytest.raises(sg.errors.ParameterError, match=r"first_stance_s|step_m"):
         initiation_motion(MODEL, GAIT, table.desired, table.stride_m, times, settings=settings)
     with pytest.raises(sg.errors.ParameterError, match="times"):
         initiation_motion(MODEL, GAIT, table.desired, table.stride_m, times + 1.0)
 
 
-@pytest.mark.parametrize(("field", "value"), [("first_stance_s", 0.0), ("step_m", -0.1), ("margin_m", math.nan),
-                                              ("first_swing_s", 2.0)])
+@pytest.mark.parametrize(("field", "value"), [("first_stance_s", 0.0), ("step_m", -0.1),
+                                              ("margin_m", math.nan), ("first_swing_s", 2.0)])
 def test_settings_are_checked(field: str, value: float) -> None:
     with pytest.raises(sg.errors.ParameterError, match=field):
         GaitInitiation(**{field: value})

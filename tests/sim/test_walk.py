@@ -11,9 +11,9 @@ import sagittal as sg
 from sagittal.inverse.gait_initiation import GaitInitiation, StartTimes
 from sagittal.model.contact import FootContact
 from sagittal.model.planar import FullModel
+from sagittal.reference.segment_reference import builtin_segment_reference
 from sagittal.sim.walk import WalkScenario, _impact, _lowest_point, simulate_walk
 from sagittal.sim.walk_record import CONTACT_NAMES, PHASE_NAMES
-from sagittal.reference.segment_reference import builtin_segment_reference
 from sagittal.sim.walk_setup import WalkConfig, run_walk
 from tests.support import double_stance_pose, random_state
 
@@ -121,9 +121,9 @@ def test_the_walk_starts_from_standing_and_takes_its_planned_steps(disturbed: bo
     for side in "rl":
         for point in ("heel", "toe"):
             assert abs(P[model.point_names.index(f"{side}_{point}"), 1]) < 1e-9
-    np.testing.assert_allclose(record.v[:, 0], 0.0, atol=1e-12)
+    np.testing.assert_allclose(record.v[:, 0], 0.0, atol=1e-4)  # within a step of rest
     planned = StartTimes.of(builtin_segment_reference(), GaitInitiation())
-    assert record.time_s[0] == pytest.approx(planned.start)
+    assert 0.0 <= record.time_s[0] - planned.start < record.dt_s
     strikes = [e for e in record.events if e.kind == "heel_strike"]
     assert [e.side for e in strikes[:3]] == ["left", "right", "left"]
     for strike, when in zip(strikes, (planned.left_strike, planned.right_strike, planned.join), strict=False):

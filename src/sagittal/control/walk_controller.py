@@ -15,12 +15,31 @@ of the cycle, clamped and flagged outside it: so a configuration entered early o
 switch follows the measured contact force, not the clock) still has defined gains.
 
 The desired motion, its nominal torques, gains and the predictor's sampled models are tabled on
-M samples of one cycle; at time t the controller reads them at t mod T (desired outputs and
-nominal torques interpolated linearly, gains at the nearest sample). The torque is held over the
-control period (zero-order hold), so the nominal torque is read at the period's midpoint
-t + dt/2, the hold's average of τ_nom to O(dt²): read at t, the hold lags the nominal torque by
-dt/2 (measured, ideal single support at 1 kHz: largest error 4.9e-4 rad, against 2.3e-5 rad at
-the midpoint, falling as dt²).
+M samples of one cycle; at time t the controller reads them at t mod T (gains at the nearest
+sample). The desired motion is interpolated by quintic Hermite from (q, q̇, q̈) at the samples
+(:meth:`CycleTable.desired`): linear interpolation misses q by up to Δ² q̈ / 8, ~6e-6 rad at
+1 kHz in swing — the table's spacing is T / round(T / dt), not dt, so the controller's times
+drift across the samples.
+
+The torque is held over the control period (zero-order hold, ZOH), and a held torque cannot
+follow a time-varying τ_nom: the plant's sampled state cannot be (q_d, q̇_d) at every sample.
+With B = ∂q̈/∂τ (the constrained model's, the motion's contacts), a torque τ_k held over
+[t_k, t_k + h] from (q_d, q̇_d + ε_k) gives, to O(h⁴) (Taylor in s of τ_nom(t_k + s)):
+
+    q_{k+1} − q_d(t_{k+1}) = h ε_k + B [h²/2 (τ_k − τ̄_k) + h³/12 τ̇ + h⁴/24 τ̈],
+    ε_{k+1} = ε_k + B h (τ_k − τ̄_k),   τ̄_k = τ(t_k + h/2) + h²/24 τ̈ (the step's mean).
+
+Holding the mean (ε = 0, the velocity kept) leaves the position B τ̇ h³/12 off per step,
+which the feedback meets as an O(h²) tracking floor (measured, ideal single support at 1 kHz:
+2.8e-5 rad; 4.9e-4 rad reading τ_nom at t, the hold lagging by h/2). The positions are exact at
+every sample with
+
+    ε_k = −h²/12 B τ̇(t_k),   τ_k = τ(t_k + h/2) − h²/24 τ̈,
+
+the ZOH-consistent reference: the controller tracks q_d and q̇_d + ε
+(:meth:`CycleTable.velocity_offset`) and feeds the torque of :meth:`CycleTable.nominal_torque`
+with ``hold_s = h``. τ̇, τ̈ are the table's finite differences within each configuration (the
+torques jump at contact changes) and τ between samples is cubic Hermite from (τ, τ̇).
 """
 
 from __future__ import annotations
@@ -45,7 +64,8 @@ from sagittal.errors import ParameterError
 from sagittal.model.contact import FootContact
 from sagittal.model.planar import FullModel
 
-__all__ = ["CONFIGURATIONS", "CycleTable", "SoleLimits", "StartMotion", "WalkController", "walk_channels"]
+__all__ = ["CONFIGURATIONS", "CycleTable", "SoleLimits", "StartMotion", "WalkController", "torque_rates",
+           "walk_channels"]
 
 #: The controller's configurations.
 CONFIGURATIONS = ("right_support", "left_support", "double_right_leading", "double_left_leading")
@@ -184,6 +204,13 @@ class CycleTable:
         start.
     start_phase, start_leading : tuple of str, length K, optional
         The start's phase labels and leading feet (:meth:`start_table`).
+    torque_rates : dict, optional
+        ``"nominal"`` and the keys of :attr:`tau_single` → (τ̇, τ̈), each (10, M): the tables'
+        time derivatives (:func:`torque_rates`), for the ZOH-consistent torque (module
+        docstring). Without them :meth:`nominal_torque` interpolates linearly.
+    driven_jerk : ndarray, shape (13, M), optional
+        B τ̇_nom: the rate of the desired acceleration the nominal torque's rate drives (B the
+        constrained ∂q̈/∂τ with the motion's contacts), for :meth:`velocity_offset`.
     """
 
     period_s: float
@@ -199,6 +226,8 @@ class CycleTable:
     start_torques: FloatArray | None = None
     start_phase: tuple[str, ...] | None = None
     start_leading: tuple[str, ...] | None = None
+    torque_rates: dict[str, tuple[FloatArray, FloatArray]] | None = None
+    driven_jerk: FloatArray | None = None
 
     @property
     def samples(self) -> int:
@@ -217,12 +246,23 @@ class CycleTable:
         return i, (i + 1) % self.samples, float(x - np.floor(x))
 
     def desired(self, t: float) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """q, q̇, q̈ (13,) of the desired motion at time t (base x advanced by the cycles)."""
+        """q, q̇, q̈ (13,) of the desired motion at time t (base x advanced by the cycles): quintic
+        Hermite between the samples from their (q, q̇, q̈), exact to O(Δ⁶) where the motion is
+        smooth (module docstring)."""
         i, j, s = self.position(t)
-        out = [(1.0 - s) * x[:, i] + s * x[:, j] for x in (self.q, self.qd, self.qdd)]
-        if j == 0 and s > 0.0:  # interpolating across the cycle end: the next cycle's base x
-            out[0][0] = (1.0 - s) * self.q[0, i] + s * (self.q[0, 0] + self.stride_m)
-        out[0][0] += np.floor(t / self.period_s) * self.stride_m
+        step = self.period_s / self.samples
+        ends = np.stack([self.q[:, i], step * self.qd[:, i], step**2 * self.qdd[:, i],
+                         self.q[:, j], step * self.qd[:, j], step**2 * self.qdd[:, j]])
+        if j == 0:  # across the cycle end: the next cycle's base x
+            ends[3, 0] += self.stride_m
+        c = _QUINTIC @ ends  # (6, 13): Σ_k c_k sᵏ
+        powers = s ** np.arange(6)
+        k = np.arange(6)
+        q = powers @ c
+        qd = (k[1:] * powers[:5]) @ c[1:] / step
+        qdd = (k[2:] * (k[2:] - 1) * powers[:4]) @ c[2:] / step**2
+        q[0] += np.floor(t / self.period_s) * self.stride_m
+        out = [q, qd, qdd]
         if self.start is not None:
             out = [x + o for x, o in zip(out, self.start.offset(t), strict=True)]
         return out[0], out[1], out[2]
@@ -240,9 +280,25 @@ class CycleTable:
                           rows[2] + start.da,
                           self.start_torques, self.start_phase, self.start_leading or self.start_phase)
 
-    def nominal_torque(self, t: float, configuration: str | None = None) -> FloatArray:
+    def velocity_offset(self, t: float, hold_s: float) -> FloatArray:
+        """ε (13,) = −h²/12 B τ̇_nom at time t, h = ``hold_s``: the ZOH-consistent reference
+        velocity is q̇_d + ε (module docstring); zero without :attr:`driven_jerk`, and while the
+        start lasts (its own B τ̇ is not tabled; the cycle's is not its)."""
+        start = self.start
+        if (self.driven_jerk is None or hold_s == 0.0
+                or (start is not None and t < start.time_s + start.duration_s)):
+            return np.zeros(self.q.shape[0])
+        i, j, s = self.position(t)
+        return -(hold_s**2 / 12.0) * ((1.0 - s) * self.driven_jerk[:, i] + s * self.driven_jerk[:, j])
+
+    def nominal_torque(self, t: float, configuration: str | None = None, hold_s: float = 0.0) -> FloatArray:
         """τ_nom (10,) at time t; for a single-support ``configuration`` that differs from the
-        nominal one, the inverse plant with that foot alone (:attr:`tau_single`)."""
+        nominal one, the inverse plant with that foot alone (:attr:`tau_single`).
+
+        ``hold_s`` = h > 0: the torque to hold over [t, t + h], τ(t + h/2) − h²/24 τ̈ (the
+        ZOH-consistent torque of the module docstring; with :attr:`torque_rates`, τ by cubic
+        Hermite between the samples; without, linearly at t + h/2)."""
+        t = t + 0.5 * hold_s
         if self.start is not None and self.start_torques is not None:
             x = (t - self.start.time_s) / self.start.spacing_s
             k = int(np.floor(x))
@@ -250,11 +306,57 @@ class CycleTable:
                 f = x - k
                 return np.asarray((1.0 - f) * self.start_torques[:, k] + f * self.start_torques[:, k + 1])
         i, j, s = self.position(t)
-        table = self.tau_nominal
+        table, key = self.tau_nominal, "nominal"
         if (configuration is not None and self.tau_single is not None and configuration in self.tau_single
                 and configuration != self.configuration(i)):
-            table = self.tau_single[configuration]
-        return np.asarray((1.0 - s) * table[:, i] + s * table[:, j])
+            table, key = self.tau_single[configuration], configuration
+        if self.torque_rates is None or key not in self.torque_rates:
+            return np.asarray((1.0 - s) * table[:, i] + s * table[:, j])
+        rate, acc = self.torque_rates[key]
+        step = self.period_s / self.samples
+        # Cubic Hermite from (τ, τ̇) at samples i and j (the rates one-sided inside a configuration).
+        h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, 3 * s**2 - 2 * s**3, s**3 - s**2
+        tau = h00 * table[:, i] + h10 * step * rate[:, i] + h01 * table[:, j] + h11 * step * rate[:, j]
+        return np.asarray(tau - (hold_s**2 / 24.0) * ((1.0 - s) * acc[:, i] + s * acc[:, j]))
+
+
+#: Quintic Hermite on [0, 1]: coefficients of Σ c_k sᵏ from (p, p′, p″) at 0 and at 1.
+_QUINTIC = np.linalg.inv(np.array([[1, 0, 0, 0, 0, 0], [0, 1, 0, 0, 0, 0], [0, 0, 2, 0, 0, 0],
+                                   [1, 1, 1, 1, 1, 1], [0, 1, 2, 3, 4, 5], [0, 0, 2, 6, 12, 20]],
+                                  dtype=float))
+
+
+def torque_rates(tau: FloatArray, segments: Sequence[str], step_s: float,
+                 stencil: int = 5) -> tuple[FloatArray, FloatArray]:
+    """τ̇, τ̈ (each like ``tau``, (n, M)) of a periodic table sampled every ``step_s``, by
+    finite differences inside each run of equal ``segments`` labels (the configurations: the
+    torques jump where the contacts change): at each sample the Lagrange polynomial through the
+    ``stencil`` nearest samples of its run (centred where it can be, one-sided at the run's ends;
+    error O(Δ^(stencil − 1)) for τ̇)."""
+    n = tau.shape[1]
+    labels = list(segments)
+    rate, acc = np.zeros_like(tau), np.zeros_like(tau)
+    # Runs of equal labels on the cycle (a run may wrap around the cycle end).
+    starts = [j for j in range(n) if labels[j] != labels[j - 1]] or [0]
+    for r, a in enumerate(starts):
+        b = starts[(r + 1) % len(starts)] if len(starts) > 1 else a + n
+        length = (b - a) % n or n
+        idx = (a + np.arange(length)) % n
+        m = min(stencil, length)
+        for p in range(length):
+            lo = min(max(p - m // 2, 0), length - m)
+            x = (np.arange(lo, lo + m) - p) * step_s
+            # Weights of the first and second derivatives at 0 from the samples at x.
+            V = np.vander(x, m, increasing=True).T  # V[k, i] = x_i^k
+            e1, e2 = np.zeros(m), np.zeros(m)
+            e1[1] = 1.0
+            if m > 2:
+                e2[2] = 2.0
+            w1, w2 = np.linalg.solve(V, e1), np.linalg.solve(V, e2)
+            cols = idx[lo:lo + m]
+            rate[:, idx[p]] = tau[:, cols] @ w1
+            acc[:, idx[p]] = tau[:, cols] @ w2
+    return rate, acc
 
 
 def walk_channels(design: FullModel, table: CycleTable, weights: LqrWeights | None = None,
@@ -338,25 +440,19 @@ class WalkController:
             self.estimator.reset()
 
     def _where(self, t: float, past: float, configuration: str) -> tuple[
-            Sequence[TrackingChannel], list[FloatArray], tuple[int, int, float], int,
-            tuple[FloatArray, FloatArray], Callable[[int], int]]:
-        """The channels and integrators in use, the measurement's (sample, next, fraction), the
-        gains' sample now, the desired outputs' offsets (Δq, Δq̇) and the predictor's sample n
-        steps ahead: along the start its own channels on its samples (their desired outputs are
-        the start's), else the cycle's, offset by the start's motion while it lasts."""
+            Sequence[TrackingChannel], list[FloatArray], int, Callable[[int], int]]:
+        """The channels and integrators in use, the gains' sample now and the predictor's sample n
+        steps ahead: along the start its own channels on its samples, else the cycle's."""
         start = self.table.start
         if self.start_channels is not None and start is not None and past < start.time_s + start.duration_s:
             samples = start.dq.shape[1]
-            x = (past - start.time_s) / start.spacing_s
-            i = min(int(np.floor(x)), samples - 2)
-            zero = np.zeros(13)
+            i = min(int(np.floor((past - start.time_s) / start.spacing_s)), samples - 2)
             return (self.start_channels[configuration], self._start_zeta[configuration],
-                    (i, i + 1, float(x - i)), min(round((t - start.time_s) / start.spacing_s), samples - 1),
-                    (zero, zero.copy()), lambda n: min(i + n, samples - 1))
-        i, j, s = self.table.position(past)
-        dq, dv, _ = start.offset(past) if start is not None else (np.zeros(13), np.zeros(13), None)
-        return (self.channels[configuration], self._zeta[configuration], (i, j, s), self.table.position(t)[0],
-                (dq, dv), lambda n: (i + n) % self.table.samples)
+                    min(round((t - start.time_s) / start.spacing_s), samples - 1),
+                    lambda n: min(i + n, samples - 1))
+        i = self.table.position(past)[0]
+        return (self.channels[configuration], self._zeta[configuration], self.table.position(t)[0],
+                lambda n: (i + n) % self.table.samples)
 
     def __call__(self, t: float, q: FloatArray, v: FloatArray, configuration: str,
                  pads: FloatArray | None = None) -> tuple[FloatArray, FloatArray]:
@@ -364,8 +460,8 @@ class WalkController:
         (Fx, Fy) (2, 2) [N] of the last step."""
         if self.estimator is not None:
             q = self.estimator(q, v)
-        tau_nom = self.table.nominal_torque(t + 0.5 * self.dt_s,  # held: module docstring
-                                            _torque_configuration(configuration, pads))
+        # Held over the period: the ZOH-consistent torque and reference (module docstring).
+        tau_nom = self.table.nominal_torque(t, _torque_configuration(configuration, pads), hold_s=self.dt_s)
         tau = tau_nom.copy()
         d = self.delay_steps
         past = t - d * self.dt_s
@@ -374,11 +470,13 @@ class WalkController:
             # state (the delay line is filled with it): compare it with that state, not with the
             # cycle's motion d steps earlier.
             past = max(past, self.table.start.time_s)
-        channels, zetas, (i, j, s), k_now, (dq, dv), ahead = self._where(t, past, configuration)
+        channels, zetas, k_now, ahead = self._where(t, past, configuration)
         correction = np.zeros(10)
+        q_d, v_d, _ = self.table.desired(past)  # the outputs are linear in q: y_d = C q_d
+        v_d = v_d + self.table.velocity_offset(past, self.dt_s)
         for c, zeta in zip(channels, zetas, strict=True):
-            y_d = (1.0 - s) * c.y_desired[:, i] + s * c.y_desired[:, j] + c.output @ dq
-            yd_d = (1.0 - s) * c.y_rate_desired[:, i] + s * c.y_rate_desired[:, j] + c.output @ dv
+            y_d = c.output @ q_d
+            yd_d = c.output @ v_d
             e = c.output @ q - y_d
             integral = c.output @ self._integral if self.shared_integral else zeta
             x = c.predict(np.concatenate([e, c.output @ v - yd_d, integral]),
@@ -386,7 +484,7 @@ class WalkController:
             correction += c.torque_map @ (-(c.gains[k_now] @ x))
             zeta += self.dt_s * e
         if self.shared_integral:
-            self._integral += self.dt_s * (q - self.table.desired(past)[0])
+            self._integral += self.dt_s * (q - q_d)
         if self.soles is not None and pads is not None:
             side = _FLAT_STANCE[configuration]
             k = _ANKLE[side]

@@ -295,7 +295,8 @@ _ROWS = [FullCoordinate.HIP_Y, *range(FullCoordinate.RIGHT_SHOULDER, 13)]
 
 
 def _frame(model: FullModel, cycle: Cycle, e: StartTimes, standing: FloatArray, fp: dict[str, float],
-           stride: float, flat: FlatFootGait, settings: GaitInitiation, times: FloatArray) -> _Frame:
+           stride: float, flat: FlatFootGait, settings: GaitInitiation, times: FloatArray,
+           end: float) -> _Frame:
     """The start's feet, hip height, arms and support at ``times`` (module docstring)."""
     assert model.body is not None
     n = times.size
@@ -326,9 +327,9 @@ def _frame(model: FullModel, cycle: Cycle, e: StartTimes, standing: FloatArray, 
         x[:, swinging] = y[:, swinging]
     # Hip height and arms: a Hermite curve from standing at rest to the cycle's at t_L1.
     rows = [x[_ROWS] for x in states]
-    end = tuple(x[_ROWS] for x in cycle(e.left_strike))
-    blend = _hermite((standing[_ROWS], np.zeros(5), np.zeros(5)), end, times - e.start,  # type: ignore[arg-type]
-                     e.left_strike - e.start)
+    at_strike = tuple(x[_ROWS] for x in cycle(e.left_strike))
+    blend = _hermite((standing[_ROWS], np.zeros(5), np.zeros(5)), at_strike,  # type: ignore[arg-type]
+                     times - e.start, e.left_strike - e.start)
     for x, y in zip(rows, blend, strict=True):
         x[:, early] = y[:, early]
     ankles = {"right": (right[0], right[1], right[2]), "left": (left[0], left[1], left[2])}
@@ -369,7 +370,7 @@ def _frame(model: FullModel, cycle: Cycle, e: StartTimes, standing: FloatArray, 
         contacts.append(tuple(sorted(on, key=lambda c: c.side != "right")))
         leading.append(lead)
     return _Frame(times, ankles, (rows[0], rows[1], rows[2]), lo, hi, tuple(contacts), share, tuple(leading),
-                  _drop_basis(times, e.start, e.join))
+                  _drop_basis(times, e.start, end))
 
 
 def _state(model: FullModel, frame: _Frame, hip_x: Triple, drop: FloatArray, strict: bool, field: str,
@@ -447,7 +448,7 @@ def _footprint(model: FullModel, cycle: Cycle, side: str, t: float) -> float:
 
 def initiation_motion(model: FullModel, gait: SegmentReference, cycle: Cycle, stride_m: float,
                       times: FloatArray, flat: FlatFootGait | None = None,
-                      settings: GaitInitiation | None = None) -> NominalMotion:
+                      settings: GaitInitiation | None = None, join_s: float | None = None) -> NominalMotion:
     """The planned start from standing into the cycle (module docstring).
 
     Parameters
@@ -463,11 +464,15 @@ def initiation_motion(model: FullModel, gait: SegmentReference, cycle: Cycle, st
     stride_m : float
         The cycle's stride [m].
     times : ndarray, shape (n,)
-        Gait-clock times in [``StartTimes.start``, ``StartTimes.join``] [s].
+        Gait-clock times in [``StartTimes.start``, ``join_s``] [s].
     flat : FlatFootGait, optional
         The cycle's settings (the standing pose's knee flexion, touchdown speed, clearance, load
         transfer).
     settings : GaitInitiation, optional
+    join_s : float, optional
+        Where the plan ends on the cycle's state, after the left toe off and at or before
+        ``StartTimes.join`` (the default) [s]. A cycle read from a table should end at its last
+        sample before the join: the table interpolates across the strike's jump.
 
     Returns
     -------
@@ -487,24 +492,27 @@ def initiation_motion(model: FullModel, gait: SegmentReference, cycle: Cycle, st
     assert model.body is not None
     e = StartTimes.of(gait, settings)
     times = np.asarray(times, dtype=float)
-    if times.ndim != 1 or np.any(times < e.start - 1e-9) or np.any(times > e.join + 1e-9):
-        raise ParameterError("times", times, f"times in [{e.start:.4f}, {e.join:.4f}] s (the start)")
+    end = e.join if join_s is None else float(join_s)
+    if not e.left_toe_off < end <= e.join + 1e-12:
+        raise ParameterError("join_s", join_s, f"a time in ({e.left_toe_off:.4f}, {e.join:.4f}] s")
+    if times.ndim != 1 or np.any(times < e.start - 1e-9) or np.any(times > end + 1e-9):
+        raise ParameterError("times", times, f"times in [{e.start:.4f}, {end:.4f}] s (the start)")
     # Footprints, read where each foot of the cycle stands flat and still.
     l1 = _footprint(model, cycle, "left", 0.5 * (e.left_strike + e.right_toe_off))
     r2 = _footprint(model, cycle, "right", 0.5 * (e.right_strike + e.left_toe_off))
     fp = {"R0": l1 - settings.step_m, "L1": l1, "R2": r2}
     standing = standing_pose(model.body, fp["R0"], flat.min_knee_flexion_rad)
-    S = e.join - e.start
+    S = end - e.start
     n = max(math.ceil(S / PLAN_SPACING_S) + 1, 8)
     h = S / (n - 1)
     nodes = e.start + np.arange(n) * h
-    plan = _frame(model, cycle, e, standing, fp, stride_m, flat, settings, nodes)
+    plan = _frame(model, cycle, e, standing, fp, stride_m, flat, settings, nodes, end)
     gv, gx = _integration_matrices(h, n)
-    q_j, qd_j, qdd_j = cycle(e.join)
+    q_j, qd_j, qdd_j = cycle(end)
     x0 = float(standing[0])
     # First guess: a quintic from rest to the join's hip state.
-    end = (np.array([q_j[0] - x0]), np.array([qd_j[0]]), np.array([qdd_j[0]]))
-    accel = _hermite((np.zeros(1), np.zeros(1), np.zeros(1)), end, nodes - e.start, S)[2][0]
+    hip_end = (np.array([q_j[0] - x0]), np.array([qd_j[0]]), np.array([qdd_j[0]]))
+    accel = _hermite((np.zeros(1), np.zeros(1), np.zeros(1)), hip_end, nodes - e.start, S)[2][0]
     accel[0], accel[-1] = 0.0, qdd_j[0]
     # Equalities: a(start) = 0 (at rest), a(join), and the join's hip speed and position.
     C = np.vstack([np.eye(n)[0], np.eye(n)[-1], gv[-1], gx[-1]])
@@ -528,7 +536,7 @@ def initiation_motion(model: FullModel, gait: SegmentReference, cycle: Cycle, st
         bounds = np.concatenate([c - plan.lo, plan.hi - c])
         accel = _quadratic_programme(H, f, C, d, np.vstack([Z, -Z]), bounds, accel)
     drop = _hip_drop(model, plan, x0 + gx @ accel, flat, settings)
-    frame = _frame(model, cycle, e, standing, fp, stride_m, flat, settings, times)
+    frame = _frame(model, cycle, e, standing, fp, stride_m, flat, settings, times, end)
     q, qd, qdd = _state(model, frame, tuple(x0 + y if k == 0 else y for k, y in  # type: ignore[arg-type]
                                             enumerate(_between(accel, h, times - e.start, gv, gx))),
                         drop, True, "step_m", settings.step_m)
