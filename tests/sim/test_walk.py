@@ -149,3 +149,17 @@ def test_a_step_that_cannot_be_taken_ends_failed_with_aligned_samples(plant) -> 
     n = len(record)
     assert 5 < n < 20
     assert record.q.shape == (13, n) and record.tau_Nm.shape == (10, n) and record.phase.shape == (n,)
+
+
+def test_a_foot_leaves_the_ground_in_the_step_its_force_would_pull() -> None:
+    """Toe off is an active-set step: the trailing foot whose force would pull at a step's start
+    is off the ground in that very step (the step taken again without it), so the record never
+    holds a pulling trailing foot (the landing foot's first MIN_STANCE_S excepted)."""
+    record = run_walk(WalkConfig(cycles=1))
+    offs = [e for e in record.events if e.kind == "toe_off"]
+    assert offs
+    for e in offs:
+        i = int(np.argmin(np.abs(record.time_s - e.time_s)))
+        row = 0 if e.side == "right" else 1
+        assert record.contact[row, i] == 0 and record.foot_forces_N[row, 1, i] == 0.0
+        assert record.contact[row, i - 1] != 0 and record.foot_forces_N[row, 1, i - 1] >= 0.0

@@ -14,13 +14,15 @@ contact set changes by events the plant's own state decides — never a clock:
   impacts on, the velocity jumps as a perfectly plastic impact with every active contact:
   M (q̇⁺ − q̇⁻) = Jᵀ Λ, J q̇⁺ = 0; off, the foot takes the contact with the velocity it has
   (Baumgarte absorbs it);
-* **toe off** — a stance foot whose ground force would pull (F_y < 0) leaves the ground (past
-  the toe of its sole the foot pivots on the toe edge until then; :mod:`sagittal.model.soles`).
-  To keep the event logic from chattering (a plastic impact can leave the new contact pulling
-  for a step, a lifted foot still touches), a foot lifts only after standing
-  :data:`MIN_STANCE_S` with the force pulling for :data:`LIFT_STEPS` steps, never the last
-  stance foot, and lands again only after its sole has cleared the ground by
-  :data:`CLEARANCE_M`.
+* **toe off** — one of two stance feet whose ground force pulls (F_y < 0) at a step's start
+  leaves the ground then: the step is taken again without its contact (an active-set step, so
+  the ground never pulls on a foot about to leave it; past the toe of its sole the foot pivots
+  on the toe edge until then; :mod:`sagittal.model.soles`). To keep the event logic from
+  chattering (a plastic impact can leave the new contact pulling for a step, a lifted foot still
+  touches), a foot lifts only when both feet have stood :data:`MIN_STANCE_S`, never the last stance foot,
+  and lands again only after its sole has cleared the ground by :data:`CLEARANCE_M`. (Until
+  2026-12 a foot lifted after pulling for 3 steps: the ground held it down 3 ms, and the ZMP
+  of those steps, weighted by a pulling force, lay metres off the feet.)
 
 A foot aimed tangentially at the ground (touchdown speed 0, the motion an impact-free walk
 needs) approaches it as (t* − t)³ and, tracked to a few 1e-7 m, may hover above it for ever or
@@ -54,17 +56,21 @@ from sagittal.model.contact import FootContact, Side, constraint_jacobian
 from sagittal.model.planar import FullModel
 from sagittal.model.soles import sole_geometry
 from sagittal.sim.closed_loop import Push, _push_jump, velocity_jump
-from sagittal.sim.compiled_contact import MAX_ROWS, WORK_SIZE, _foot_forces_from, contact_arrays
+from sagittal.sim.compiled_contact import (
+    MAX_ROWS,
+    WORK_SIZE,
+    ContactArrays,
+    _foot_forces_from,
+    contact_arrays,
+)
 from sagittal.sim.integrator import _METHODS, DEFAULT_STABILISATION, contact_flags, step
 from sagittal.sim.walk_record import CONTACT_NAMES, PHASE_NAMES, WalkEvent, WalkRecord
 
-__all__ = ["CLEARANCE_M", "LANDING_SPEED_M_S", "LANDING_TOLERANCE_M", "LIFT_STEPS", "MIN_STANCE_S",
+__all__ = ["CLEARANCE_M", "LANDING_SPEED_M_S", "LANDING_TOLERANCE_M", "MIN_STANCE_S",
            "ZMP_MIN_LOAD", "WalkScenario", "simulate_walk"]
 
 #: A foot lifts off only after standing this long [s] (no bounce right after its heel strike).
 MIN_STANCE_S = 0.05
-#: ... and after its ground force has pulled for this many consecutive steps.
-LIFT_STEPS = 3
 #: A foot that left the ground lands again only after its sole has cleared it by this much [m].
 CLEARANCE_M = 0.002
 #: A soft landing (module docstring): a sole this close to the ground [m] ...
@@ -237,12 +243,21 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
     measured_fy = {s: (body_weight if contacts[s] is not None else 0.0) for s in _SIDES}
     pads = np.array([[0.0, measured_fy[s]] for s in _SIDES])
     since = {s: -math.inf for s in _SIDES}
-    pulling = {s: 0 for s in _SIDES}
     unloaded = {s: 0 for s in _SIDES}
     # A foot in the air at the start lands only once it has cleared the ground (a foot resting on
     # it unloaded, as in the standing start, first lifts).
     armed = {s: contacts[s] is None and _lowest_point(plant, q, s)[0][1] > CLEARANCE_M for s in _SIDES}
     t = time_offset_s
+
+    def _take_step(q: FloatArray, v: FloatArray, tau: FloatArray, arrays: ContactArrays,
+                   q_start: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Advance (q, v) in place by one step on ``arrays``' contacts; the feet's (Fx, Fy) (2, 2)
+        [N] and centres of pressure (2,) [m] at the step's start."""
+        _, P = step(q, v, tau, zeros, zeros, arrays.kinds, arrays.references, arrays.soles, p, sc.dt_s, alpha,
+                    beta, method, work, lam, stage)
+        forces, cop = _foot_forces_from(P, q_start, lam, arrays.kinds, arrays.soles)
+        return np.array(forces), np.array(cop)
+
     try:
         for k in range(n_steps + 1):
             t = time_offset_s + k * sc.dt_s
@@ -283,10 +298,20 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
             arrays = contact_arrays(plant, active)
             q_start, v_start = q.copy(), v.copy()
             if k < n_steps:
-                _, P = step(q, v, tau, zeros, zeros, arrays.kinds, arrays.references, arrays.soles, p,
-                            sc.dt_s, alpha, beta, method, work, lam, stage)
-                forces, cop = _foot_forces_from(P, q_start, lam, arrays.kinds, arrays.soles)
-                forces, cop = np.array(forces), np.array(cop)
+                forces, cop = _take_step(q, v, tau, arrays, q_start)
+                # Toe off (module docstring): one of two feet whose ground force pulls at the step's
+                # start leaves the ground now, and the step is taken again without it — not within
+                # MIN_STANCE_S of either foot's strike (the impact's transient).
+                settled = all(t - since[x] >= MIN_STANCE_S - 1e-12 for x in _SIDES)
+                lifting = [s for i, s in enumerate(_SIDES) if contacts[s] is not None and forces[i, 1] < 0.0]
+                if len(active) == 2 and settled and lifting:
+                    s = min(lifting, key=lambda x: forces[_SIDES.index(x), 1])
+                    events.append(WalkEvent(t, "toe_off", s, f"F_y {forces[_SIDES.index(s), 1]:.1f} N"))
+                    contacts[s], armed[s] = None, False
+                    q[:], v[:] = q_start, v_start
+                    active = [c for c in contacts.values() if c is not None]
+                    arrays = contact_arrays(plant, active)
+                    forces, cop = _take_step(q, v, tau, arrays, q_start)
             else:
                 forces, cop = rec["F"][-1], rec["cop"][-1]
             flags = np.array(contact_flags(q_start, arrays.kinds, arrays.friction, arrays.soles, forces, cop,
@@ -327,18 +352,10 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
                 break
             if k == n_steps:
                 break
-            # Contact events at the new state (module docstring): lift-off when the force has pulled
-            # for LIFT_STEPS steps on a foot that has stood MIN_STANCE_S (never the last foot); a
-            # landing once the sole reaches the ground after it has cleared it by CLEARANCE_M.
-            for i, s in enumerate(_SIDES):
+            # Landings at the new state (module docstring): once the sole reaches the ground after
+            # it has cleared it by CLEARANCE_M.
+            for s in _SIDES:
                 if contacts[s] is not None:
-                    pulling[s] = pulling[s] + 1 if fy[i] < 0.0 else 0
-                    stood = t + sc.dt_s - since[s] >= MIN_STANCE_S
-                    both = sum(x is not None for x in contacts.values()) == 2
-                    if pulling[s] >= LIFT_STEPS and stood and both:
-                        contacts[s] = None
-                        armed[s] = False
-                        events.append(WalkEvent(t + sc.dt_s, "toe_off", s, f"F_y {fy[i]:.1f} N"))
                     continue
                 point, H = _lowest_point(plant, q, s)
                 if point[1] > CLEARANCE_M:
@@ -356,7 +373,7 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
                             contacts[other] = FootContact.at(plant, q, other, "rolling")  # type: ignore[arg-type]
                     else:
                         contacts[s] = FootContact(s, "rolling", (float(ankle[0] + H), 0.0))
-                    since[s], pulling[s] = t + sc.dt_s, 0
+                    since[s] = t + sc.dt_s
                     detail = ""
                     if sc.impacts:
                         before = v.copy()

@@ -77,7 +77,8 @@ _PRESETS: dict[str, Callable[[], BodyParameters]] = {"winter_subject": winter_su
 
 
 #: Accepted ranges of the numeric settings.
-_RANGES = (("dt_ms", 0.05, 10.0), ("start_time_s", 0.0, 100.0),
+_RANGES = (("dt_ms", 0.05, 10.0), ("start_time_s", 0.0, 100.0), ("first_stance_s", 0.2, 5.0),
+           ("first_step_m", 0.0, 1.0),
            ("initial_error_deg", -30.0, 30.0),
            ("mass_mismatch", -0.5, 1.0), ("sensor_delay_ms", 0.0, 100.0), ("noise_deg", 0.0, 10.0),
            ("noise_deg_s", 0.0, 1000.0), ("push_time_s", 0.0, 1e4), ("push_N_s", -1e3, 1e3),
@@ -117,6 +118,9 @@ class WalkConfig:
         planned gait initiation, flat feet only; module docstring).
     start_time_s : float
         Phase of the gait at a single-support start [s from right heel strike].
+    first_stance_s, first_step_m : float
+        ``start="standing"``: from standing still to the first heel strike [s], and the first
+        step's length [m] (:class:`~sagittal.inverse.gait_initiation.GaitInitiation`).
     initial_error_deg : float
         Added to every leg joint at the start.
     mass_mismatch : float
@@ -154,6 +158,8 @@ class WalkConfig:
     impacts: bool = True
     start: str = "single_support"
     start_time_s: float = 0.25
+    first_stance_s: float = GaitInitiation.first_stance_s
+    first_step_m: float = GaitInitiation.step_m
     initial_error_deg: float = 0.0
     mass_mismatch: float = 0.0
     sensor_delay_ms: float = 0.0
@@ -289,13 +295,13 @@ def _torques_on_one_foot(model: FullModel, states: Sequence[tuple[np.ndarray, ..
     return out
 
 
-def _planned_start(model: FullModel, table: CycleTable, flat: FlatFootGait) -> tuple[CycleTable, np.ndarray]:
+def _planned_start(model: FullModel, table: CycleTable, flat: FlatFootGait,
+                   settings: GaitInitiation) -> tuple[CycleTable, np.ndarray]:
     """The table with the planned start from standing
     (:func:`~sagittal.inverse.gait_initiation.initiation_motion`): its offsets on its samples,
     their nominal torques (the inverse plant of the start with its exact contacts and designed
     load transfer) and phases; and the standing pose (13,)."""
     gait = builtin_segment_reference()
-    settings = GaitInitiation()
     events = StartTimes.of(gait, settings)
     # On the table's own samples, to its last before the join's heel strike: the table
     # interpolates across the strike's jump (and the first sample is within a step of standing).
@@ -329,7 +335,9 @@ def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None
         if config.foot != "flat":
             raise ParameterError("start", config.start, "'single_support' with foot = 'rolling' (the planned "
                                  "start from standing is flat-footed)")
-        table, q0 = _planned_start(design, table, config.flat_foot_gait)
+        initiation = GaitInitiation(first_stance_s=config.first_stance_s, step_m=config.first_step_m,
+                                    first_swing_s=min(GaitInitiation.first_swing_s, config.first_stance_s))
+        table, q0 = _planned_start(design, table, config.flat_foot_gait, initiation)
         assert table.start is not None
         t0, v0 = table.start.time_s, table.desired(table.start.time_s)[1]  # within a step of rest
         # Both soles on the ground, the body's weight on the right: the left foot, unloaded, is
