@@ -5,8 +5,9 @@ Measured floors (dt = 1 ms, RK4), which these tests hold:
 * single support, before any contact event: 4.7e-8 rad with the ZOH-consistent torque and
   reference of :mod:`sagittal.control.walk_controller` (2.8e-5 rad holding the mean torque);
 * through the first soft landing and its double support: 3.2e-4 rad (the landing's first step,
-  the configuration switch's latency); the first toe off then costs ~2e-2 rad (the trailing
-  foot is held on the ground until the measured configuration switches and pulls it off).
+  the configuration switch's latency); the first toe off then costs ~2e-2 rad: the trailing
+  foot's force stays ≥ 0 past its nominal toe off (it leaves at 0.609 s, nominally 0.6006 s),
+  so the ground holds it while the desired motion lifts it.
 """
 
 from __future__ import annotations
