@@ -163,3 +163,10 @@ def test_a_foot_leaves_the_ground_in_the_step_its_force_would_pull() -> None:
         row = 0 if e.side == "right" else 1
         assert record.contact[row, i] == 0 and record.foot_forces_N[row, 1, i] == 0.0
         assert record.contact[row, i - 1] != 0 and record.foot_forces_N[row, 1, i - 1] >= 0.0
+
+
+def test_a_start_that_cannot_be_planned_names_its_setting() -> None:
+    with pytest.raises(sg.errors.ParameterError, match=r"first_step_m = 0\.9"):
+        run_walk(WalkConfig(cycles=1, start="standing", first_step_m=0.9))
+    with pytest.raises(sg.errors.ParameterError, match="start = 'standing'"):
+        run_walk(WalkConfig(cycles=1, start="standing", foot="rolling"))

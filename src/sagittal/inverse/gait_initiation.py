@@ -425,8 +425,10 @@ def _hip_drop(model: FullModel, frame: _Frame, hip_x: FloatArray, flat: FlatFoot
     lp = linprog(B.sum(axis=0), A_ub=np.vstack([-B, B2, -B2]), b_ub=np.concatenate([-need, limit, limit]),
                  bounds=[(None, None)] * B.shape[1], method="highs")
     if not lp.success:
-        raise ParameterError("first_stance_s", settings.first_stance_s,
-                             f"a start whose hip can drop enough for the legs ({lp.message})")
+        raise ParameterError("step_m", settings.step_m,
+                             f"a first step the legs reach with the knees bent at least "
+                             f"{math.degrees(flat.min_knee_flexion_rad):.0f}° (no hip drop does it: "
+                             f"{lp.message})")
     return np.asarray(lp.x)
 
 

@@ -307,7 +307,12 @@ def _planned_start(model: FullModel, table: CycleTable, flat: FlatFootGait,
     # interpolates across the strike's jump (and the first sample is within a step of standing).
     step = table.period_s / table.samples
     times = np.arange(math.ceil(events.start / step - 1e-9), math.floor(events.join / step - 1e-9) + 1) * step
-    motion = initiation_motion(model, gait, table.desired, table.stride_m, times, flat, settings, times[-1])
+    try:
+        motion = initiation_motion(model, gait, table.desired, table.stride_m, times, flat, settings,
+                                   times[-1])
+    except ParameterError as err:  # named as the configuration names it
+        field = {"step_m": "first_step_m"}.get(err.field, err.field)
+        raise ParameterError(field, err.value, err.expected) from None
     torques = full_inverse_plant(model, motion, foot_model="rolling", load_share=True).tau_Nm
     start = StartMotion.of(times, motion.q, motion.qd, motion.qdd, table.desired)
     with_start = dataclasses.replace(table, start=start, start_torques=torques,
