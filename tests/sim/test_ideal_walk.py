@@ -5,9 +5,11 @@ Measured floors (dt = 1 ms, RK4), which these tests hold:
 * single support, before any contact event: 4.7e-8 rad with the ZOH-consistent torque and
   reference of :mod:`sagittal.control.walk_controller` (2.8e-5 rad holding the mean torque);
 * through the first soft landing and its double support: 3.2e-4 rad (the landing's first step,
-  the configuration switch's latency); the first toe off then costs ~2e-2 rad: the trailing
-  foot's force stays ≥ 0 past its nominal toe off (it leaves at 0.609 s, nominally 0.6006 s),
-  so the ground holds it while the desired motion lifts it.
+  the configuration switch's latency); the first toe off is then on time (the swing's lift
+  acceleration, :class:`~sagittal.inverse.flat_foot_motion.FlatFootGait`), 8.4e-5 rad after
+  it. Without the lift the trailing foot's force stayed ≥ 0 past its nominal toe off (it left
+  at 0.609 s, nominally 0.6006 s) and the error grew to ~2e-2 rad. Over two cycles the largest
+  error is 2.2e-3 rad, in the double support after the right heel strike (not asserted here).
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ import numpy as np
 import pytest
 
 import sagittal.sim.walk_setup as walk_setup
+from sagittal.reference.segment_reference import builtin_segment_reference
 from sagittal.sim.walk_record import WalkRecord
 from sagittal.sim.walk_setup import WalkConfig, run_walk
 
@@ -73,4 +76,7 @@ def test_landing_and_double_support(record: WalkRecord) -> None:
     window = record.time_s < toe_off - 0.005
     assert leg[window].max() < 5e-4
     assert trunk[window].max() < 5e-5
-    assert leg.max() < 5e-2 and trunk.max() < 5e-3
+    assert leg.max() < 1e-3 and trunk.max() < 1e-4
+    toe = next(e for e in record.events if e.kind == "toe_off")
+    nominal = builtin_segment_reference().toe_off_s(toe.side)
+    assert abs(toe.time_s - nominal) < 2e-3  # on time, not held down

@@ -18,7 +18,8 @@ a motion that a flat-footed plant can follow exactly:
   legs) at Winter's cadence: a foot that stays flat must carry the body over the whole of its
   single support, and at Winter's full stride that needs a crouch (hip 18 cm lower, measured
   with the foot flat until its toe off; with the pre-swing roll the ZMP plan fails instead).
-  Swing: the ankle and the foot angle by quintic Hermite curves from the toe-off state to the
+  Swing: the ankle and the foot angle by quintic Hermite curves from the toe-off state (the
+  ankle's acceleration raised by ``lift_acceleration_m_s2``, so the foot leaves the ground) to the
   next footprint, arriving level with a downward ``touchdown_speed_m_s`` (a small designed
   impact: a foot aimed tangentially at the ground can hover and never land), the ankle lifted
   by a ``clearance_m`` bump (64 τ³(1 − τ)³);
@@ -50,7 +51,7 @@ Phases (Winter's events) and base foot (the foot that struck last) are those of
 ``nominal_motion``. The contacts are exact (:class:`~sagittal.model.contact.FootContact`):
 flat from a foot's strike to the other's, then rolling until its toe off. The motion is C²
 except at each heel strike (the swing foot's designed touchdown velocity, and the ZMP
-reference's step).
+reference's step) and C¹ at each toe off (the lift's acceleration step).
 """
 
 from __future__ import annotations
@@ -135,6 +136,12 @@ class FlatFootGait:
     stride_scale : float
         The stride as a fraction of the rolling-foot gait's (Winter's kinematics on the model's
         legs), at Winter's cadence.
+    lift_acceleration_m_s2 : float
+        Upward acceleration the swing adds to the ankle's at toe off [m/s²]. With the swing's
+        acceleration continuous (C²) the trailing foot's force only creeps back from 0 after its
+        designed toe off, and the ground held it (measured, ideal walk: 9 ms late, the error
+        growing to 2e-2 rad); with the step, its force turns negative at the toe off and it
+        leaves then (ideal walk over 2 cycles: 2.2e-3 rad).
     """
 
     min_knee_flexion_rad: float = math.radians(10.0)
@@ -144,6 +151,7 @@ class FlatFootGait:
     zmp_start_m: float = 0.0
     strike_load_share: float = 0.2
     stride_scale: float = 0.6
+    lift_acceleration_m_s2: float = 2.0
 
     def __post_init__(self) -> None:
         for name, lo, hi, unit in (
@@ -154,6 +162,7 @@ class FlatFootGait:
             ("zmp_start_m", -0.2, 0.3, "m"),
             ("stride_scale", 0.1, 1.5, ""),
             ("strike_load_share", 0.0, 0.9, ""),
+            ("lift_acceleration_m_s2", 0.0, 20.0, "m/s²"),
         ):
             value = getattr(self, name)
             if isinstance(value, bool) or not (
@@ -307,7 +316,7 @@ def _feet(
         start = np.array(
             [
                 [a[0], ad[0] * d, add[0] * d * d],
-                [a[1], ad[1] * d, add[1] * d * d],
+                [a[1], ad[1] * d, (add[1] + settings.lift_acceleration_m_s2) * d * d],
                 [theta[0], theta[1] * d, theta[2] * d * d],
             ]
         )

@@ -315,7 +315,8 @@ def _frame(model: FullModel, cycle: Cycle, e: StartTimes, standing: FloatArray, 
     right = [np.array(x) for x in _ankles(model, "right", *states)]
     shift = np.array([[fp["R0"] - (fp["R2"] - stride)], [0.0], [0.0]])
     off = _ankles(model, "right", *(x[:, None] for x in cycle(e.right_toe_off)))
-    swing = _swing((off[0][:, 0] + shift[:, 0], off[1][:, 0], off[2][:, 0]),
+    lift = np.array([0.0, flat.lift_acceleration_m_s2, 0.0])  # as the cycle's swings leave
+    swing = _swing((off[0][:, 0] + shift[:, 0], off[1][:, 0], off[2][:, 0] + lift),
                    (np.array([fp["R2"], h, 0.0]), landing, np.zeros(3)), times - e.right_toe_off,
                    e.right_strike - e.right_toe_off, flat.clearance_m)
     still = times < e.left_strike
