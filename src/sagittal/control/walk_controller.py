@@ -270,15 +270,16 @@ class CycleTable:
     def start_table(self) -> CycleTable:
         """The start (:attr:`start`, :attr:`start_torques`) as a table of its own samples: its
         desired motion, nominal torques and configurations (for :func:`walk_channels`)."""
-        if self.start is None or self.start_torques is None or self.start_phase is None:
-            raise ParameterError("start", self.start, "a start with its torques and phases")
+        if (self.start is None or self.start_torques is None or self.start_phase is None
+                or self.start_leading is None):
+            raise ParameterError("start", self.start, "a start with its torques, phases and leading feet")
         start = self.start
         times = start.time_s + np.arange(start.dq.shape[1]) * start.spacing_s
         rows = [np.array(x).T for x in zip(*(replace(self, start=None).desired(float(t)) for t in times),
                                            strict=True)]
         return CycleTable(self.period_s, self.stride_m, rows[0] + start.dq, rows[1] + start.dv,
                           rows[2] + start.da,
-                          self.start_torques, self.start_phase, self.start_leading or self.start_phase)
+                          self.start_torques, self.start_phase, self.start_leading)
 
     def velocity_offset(self, t: float, hold_s: float) -> FloatArray:
         """ε (13,) = −h²/12 B τ̇_nom at time t, h = ``hold_s``: the ZOH-consistent reference

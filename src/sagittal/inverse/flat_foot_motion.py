@@ -88,10 +88,12 @@ __all__ = [
     "PLAN_SAMPLES",
     "PLAN_ZMP_TOLERANCE_M",
     "FlatFootGait",
+    "clearance_bump",
     "flat_foot_motion",
     "quintic_hermite",
     "transfer_share",
     "two_link_ik",
+    "zmp_affine_in_hip_acceleration",
 ]
 
 _SIDES: tuple[Side, Side] = ("right", "left")
@@ -226,6 +228,17 @@ def quintic_hermite(boundary: FloatArray, tau: FloatArray) -> tuple[FloatArray, 
         powers @ c,
         powers[..., :5] @ (k[1:] * c[1:]),
         powers[..., :4] @ (k[2:] * (k[2:] - 1) * c[2:]),
+    )
+
+
+def clearance_bump(clearance: float, tau: npt.ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The swing's lift c · 64 τ³ (1 − τ)³ (``clearance`` at τ = ½, zero with its rate and
+    acceleration at both ends) and its first two τ-derivatives."""
+    tau = np.asarray(tau, dtype=float)
+    return (
+        clearance * 64.0 * tau**3 * (1.0 - tau) ** 3,
+        clearance * 192.0 * tau**2 * (1.0 - tau) ** 2 * (1.0 - 2.0 * tau),
+        clearance * 384.0 * tau * (1.0 - tau) * (1.0 - 5.0 * tau + 5.0 * tau**2),
     )
 
 
@@ -364,10 +377,8 @@ def _ankle(
         else:  # swing to the next footprint: Hermite, plus the clearance bump on y
             tau = (s_i - foot.stance_s) / d
             (x, xd, xdd), (y, yd, ydd), (f, fd, fdd) = (_polynomial(c, tau) for c in foot.swing)
-            c = settings.clearance_m
-            y += c * 64.0 * tau**3 * (1.0 - tau) ** 3
-            yd += c * 192.0 * tau**2 * (1.0 - tau) ** 2 * (1.0 - 2.0 * tau)
-            ydd += c * 384.0 * tau * (1.0 - tau) * (1.0 - 5.0 * tau + 5.0 * tau**2)
+            b, bd, bdd = clearance_bump(settings.clearance_m, tau)
+            y, yd, ydd = y + float(b), yd + float(bd), ydd + float(bdd)
             a[:, i], ad[:, i], add[:, i] = (x, y), np.array([xd, yd]) / d, np.array([xdd, ydd]) / d**2
             th[i], thd[i], thdd[i] = f, fd / d, fdd / d**2
         a[0, i] += x_fp[i]
@@ -520,10 +531,11 @@ def _hip(
     )
 
 
-def _zmp_affine(
+def zmp_affine_in_hip_acceleration(
     model: FullModel, q: FloatArray, qd: FloatArray, qdd: FloatArray
 ) -> tuple[FloatArray, FloatArray]:
-    """ZMP x with the hip's horizontal acceleration 0, and its slope in that acceleration (n,)."""
+    """ZMP x (eq. 19) of states (13, n) with the hip's horizontal acceleration 0, and its slope
+    in that acceleration (n,): everything else fixed, the ZMP is affine in it."""
     n = q.shape[1]
     z0, slope = np.empty(n), np.empty(n)
     for i in range(n):
@@ -590,7 +602,7 @@ def flat_foot_motion(
         )
         hip = _hip(grid, speed, place, x_path, ref, drop)
         q, qd, qdd = _legs(model, feet, grid, hip, settings)
-        z0, slope = _zmp_affine(model, q, qd, qdd)
+        z0, slope = zmp_affine_in_hip_acceleration(model, q, qd, qdd)
         # A placement shift s moves the ZMP by s (a translation); it makes the mean acceleration 0.
         shift = float(np.mean((z_ref - z0) / slope) / np.mean(1.0 / slope))
         accel = (z_ref - z0 - shift) / slope
@@ -604,7 +616,7 @@ def flat_foot_motion(
     )
     # The plan must have converged: the ZMP of the final motion on the plan's samples.
     q, qd, qdd = _legs(model, feet, grid, _hip(grid, speed, place, x_path, ref, drop_path), settings)
-    z0, slope = _zmp_affine(model, q, qd, qdd)
+    z0, slope = zmp_affine_in_hip_acceleration(model, q, qd, qdd)
     miss = float(np.abs(z0 + slope * qdd[FullCoordinate.HIP_X] - z_ref).max())
     if miss > PLAN_ZMP_TOLERANCE_M:
         raise ParameterError(

@@ -58,9 +58,11 @@ from sagittal.errors import ParameterError
 from sagittal.inverse.flat_foot_motion import (
     DROP_ACCELERATION_M_S2,
     FlatFootGait,
+    clearance_bump,
     quintic_hermite,
     transfer_share,
     two_link_ik,
+    zmp_affine_in_hip_acceleration,
 )
 from sagittal.inverse.nominal_motion import DOUBLE_SUPPORT, LEFT_SUPPORT, RIGHT_SUPPORT, NominalMotion, Phase
 from sagittal.model.contact import FootContact
@@ -205,11 +207,10 @@ def _swing(start: Triple, end: Triple, s: FloatArray, duration: float, clearance
     """A swing (3, n): Hermite curves of (x, y, foot angle), y lifted by the cycle's clearance
     bump c · 64 τ³ (1 − τ)³."""
     x, xd, xdd = _hermite(start, end, s, duration)
-    tau = np.clip(s / duration, 0.0, 1.0)
-    d = duration
-    x[1] += clearance * 64.0 * tau**3 * (1.0 - tau) ** 3
-    xd[1] += clearance * 192.0 * tau**2 * (1.0 - tau) ** 2 * (1.0 - 2.0 * tau) / d
-    xdd[1] += clearance * 384.0 * tau * (1.0 - tau) * (1.0 - 5.0 * tau + 5.0 * tau**2) / d**2
+    b, bd, bdd = clearance_bump(clearance, np.clip(s / duration, 0.0, 1.0))
+    x[1] += b
+    xd[1] += bd / duration
+    xdd[1] += bdd / duration**2
     return x, xd, xdd
 
 
@@ -256,20 +257,6 @@ def _between(a: FloatArray, h: float, s: FloatArray, gv: FloatArray, gx: FloatAr
     v_k, x_k = gv[k] @ a, gx[k] @ a
     return (x_k + v_k * u + a[k] * u**2 / 2.0 + slope * u**3 / 6.0, v_k + a[k] * u + slope * u**2 / 2.0,
             a[k] + slope * u)
-
-
-def _zmp_affine(model: FullModel, q: FloatArray, qd: FloatArray, qdd: FloatArray
-                ) -> tuple[FloatArray, FloatArray]:
-    """ZMP x (n,) with the hip's forward acceleration 0, and its slope in that acceleration."""
-    n = q.shape[1]
-    z0, slope = np.empty(n), np.empty(n)
-    for i in range(n):
-        qi, vi, ai = (np.ascontiguousarray(x[:, i]) for x in (q, qd, qdd))
-        ai[0] = 0.0
-        z0[i] = zero_moment_point(model, qi, vi, ai).x
-        ai[0] = 1.0
-        slope[i] = zero_moment_point(model, qi, vi, ai).x - z0[i]
-    return z0, slope
 
 
 @dataclass(frozen=True)
@@ -530,7 +517,7 @@ def initiation_motion(model: FullModel, gait: SegmentReference, cycle: Cycle, st
         x = gx @ accel
         drop = _hip_drop(model, plan, x0 + x, flat, settings)
         q, qd, qdd = _state(model, plan, (x0 + x, gv @ accel, accel), drop, False, "step_m", settings.step_m)
-        z0, slope = _zmp_affine(model, q, qd, qdd)
+        z0, slope = zmp_affine_in_hip_acceleration(model, q, qd, qdd)
         # z(a′) = z₀ − x + Gx a′ + s a′: a translation of the body moves the ZMP by as much.
         c = z0 - x
         Z = gx + np.diag(slope)
