@@ -59,7 +59,12 @@ from sagittal.inverse.flat_foot_motion import FlatFootGait, flat_foot_motion
 from sagittal.inverse.gait_initiation import GaitInitiation, StartTimes, initiation_motion
 from sagittal.inverse.inverse_plant import full_inverse_plant
 from sagittal.inverse.nominal_motion import nominal_motion
-from sagittal.model.contact import FootContact, Side, constrained_inverse_dynamics, constraint_jacobian
+from sagittal.model.contact import (
+    FootContact,
+    Side,
+    constrained_forward_dynamics,
+    constrained_inverse_dynamics,
+)
 from sagittal.model.planar import FullModel
 from sagittal.params.body import BodyParameters
 from sagittal.params.presets import adult, winter_subject
@@ -274,14 +279,13 @@ def _cycle_table(model: FullModel, dt: float, torques: bool = True, foot: str = 
     configurations = [table.configuration(j) for j in range(samples)]
     rates = {key: torque_rates(x, configurations, T / samples)
              for key, x in (("nominal", tau), *single.items())}
-    D = model.torque_distribution()
+    # The constrained accelerations are affine in τ: B τ̇ = q̈(τ̇) − q̈(0).
     jerk = np.empty((model.nq, samples))
-    for i, (q, _, _) in enumerate(states):
-        J = constraint_jacobian(model, q, list(motion.contacts[i]))
-        r = J.shape[0]
-        K = np.block([[model.mass_matrix(q), -J.T], [J, np.zeros((r, r))]])
-        rhs = np.concatenate([D @ rates["nominal"][0][:, i], np.zeros(r)])
-        jerk[:, i] = np.linalg.solve(K, rhs)[:model.nq]
+    zero = np.zeros(model.nu)
+    for i, (q, v, _) in enumerate(states):
+        contacts = list(motion.contacts[i])
+        driven = constrained_forward_dynamics(model, q, v, rates["nominal"][0][:, i], contacts).acceleration
+        jerk[:, i] = driven - constrained_forward_dynamics(model, q, v, zero, contacts).acceleration
     return dataclasses.replace(table, torque_rates=rates, driven_jerk=jerk)
 
 
