@@ -90,6 +90,7 @@ __all__ = [
     "FlatFootGait",
     "clearance_bump",
     "flat_foot_motion",
+    "place_leg",
     "quintic_hermite",
     "transfer_share",
     "two_link_ik",
@@ -418,12 +419,31 @@ def _legs(
                 f"a gait the {side} leg can fold to (at t = {t[i]:.3f} s the hip is {rho[i]:.3f} m "
                 "from the ankle)",
             )
-        th, th_d, th_dd = two_link_ik(d, ad - qd[:2], add - qdd[:2], leg.thigh.length_m, leg.shank.length_m)
-        j = _HIP[side]
-        # hip = θ_thigh − θ_trunk (trunk 0), knee = θ_shank − θ_thigh, ankle = θ_foot − θ_shank.
-        for x, (thigh, shank), foot in ((q, th, f), (qd, th_d, fd), (qdd, th_dd, fdd)):
-            x[j], x[j + 1], x[j + 2] = thigh, shank - thigh, foot - shank
+        place_leg(model, side, (q, qd, qdd), d, (ad, add), (f, fd, fdd))
     return q, qd, qdd
+
+
+def place_leg(
+    model: FullModel,
+    side: str,
+    state: tuple[FloatArray, FloatArray, FloatArray],
+    reach: FloatArray,
+    ankle_rates: tuple[FloatArray, FloatArray],
+    foot: tuple[FloatArray, FloatArray, FloatArray],
+) -> None:
+    """Fill the ``side`` leg's joints of ``state`` (q, q̇, q̈, each (13, n), base set, trunk 0)
+    in place: two-link IK to the ankle at ``reach`` (hip → ankle, (2, n)) moving at
+    ``ankle_rates`` (ȧ, ä (2, n)), the foot at angles ``foot`` (θ, θ̇, θ̈ (n,))."""
+    assert model.body is not None
+    leg = model.body.leg(side)
+    q, qd, qdd = state
+    th, th_d, th_dd = two_link_ik(
+        reach, ankle_rates[0] - qd[:2], ankle_rates[1] - qdd[:2], leg.thigh.length_m, leg.shank.length_m
+    )
+    j = _HIP[side]
+    # hip = θ_thigh − θ_trunk (trunk 0), knee = θ_shank − θ_thigh, ankle = θ_foot − θ_shank.
+    for x, (thigh, shank), f in ((q, th, foot[0]), (qd, th_d, foot[1]), (qdd, th_dd, foot[2])):
+        x[j], x[j + 1], x[j + 2] = thigh, shank - thigh, f - shank
 
 
 def _hip_drop(

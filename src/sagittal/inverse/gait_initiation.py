@@ -37,7 +37,7 @@ first steps catch it. This module plans two steps from standing to the cycle of
   ``strike_load_share``) — as near the support's middle as ``smoothing`` × the hip's jerk allows;
   the legs are re-solved at the new hip, to a fixed point (:data:`PLAN_ITERATIONS`);
 * **legs** — exact two-link inverse kinematics to the ankles
-  (:func:`~sagittal.inverse.flat_foot_motion.two_link_ik`).
+  (:func:`~sagittal.inverse.flat_foot_motion.place_leg`).
 
 A start that cannot be planned (the ZMP cannot stay on the soles, a leg cannot reach) is
 refused with a :class:`~sagittal.errors.ParameterError` naming the setting.
@@ -59,9 +59,9 @@ from sagittal.inverse.flat_foot_motion import (
     DROP_ACCELERATION_M_S2,
     FlatFootGait,
     clearance_bump,
+    place_leg,
     quintic_hermite,
     transfer_share,
-    two_link_ik,
     zmp_affine_in_hip_acceleration,
 )
 from sagittal.inverse.nominal_motion import DOUBLE_SUPPORT, LEFT_SUPPORT, RIGHT_SUPPORT, NominalMotion, Phase
@@ -385,12 +385,7 @@ def _state(model: FullModel, frame: _Frame, hip_x: Triple, drop: FloatArray, str
             raise ParameterError(field, value, f"a start the {side} leg reaches (at t = "
                                  f"{frame.times[i]:.3f} s the hip is {rho[i]:.3f} m from the ankle, the "
                                  f"leg {reach:.3f} m)")
-        th, th_d, th_dd = two_link_ik(d, ad[:2] - qd[:2], add[:2] - qdd[:2], leg.thigh.length_m,
-                                      leg.shank.length_m)
-        j = _HIP[side]
-        # hip = θ_thigh − θ_trunk (trunk 0), knee = θ_shank − θ_thigh, ankle = θ_foot − θ_shank.
-        for x, (thigh, shank), foot in ((q, th, a[2]), (qd, th_d, ad[2]), (qdd, th_dd, add[2])):
-            x[j], x[j + 1], x[j + 2] = thigh, shank - thigh, foot - shank
+        place_leg(model, side, (q, qd, qdd), d, (ad[:2], add[:2]), (a[2], ad[2], add[2]))
     return q, qd, qdd
 
 
