@@ -250,7 +250,7 @@ def load_walk_config(path: str | os.PathLike[str]) -> WalkConfig:
     try:
         return WalkConfig(**table)
     except ParameterError as err:
-        raise err.within(str(path)) from None
+        raise err.within("walk", source=str(path)) from None
 
 
 def _cycle_table(model: FullModel, dt: float, torques: bool = True, foot: str = "flat",
