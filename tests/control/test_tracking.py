@@ -8,12 +8,14 @@ import numpy as np
 import pytest
 
 import sagittal as sg
+from sagittal.control.gain_design import LqrWeights
 from sagittal.control.tracking import (
     ComputedTorqueController,
     PidController,
     ScheduledController,
     leg_joint_errors,
     single_support_channels,
+    single_support_weights,
 )
 from sagittal.inverse.pinned_stance import pinned_stance_run
 from sagittal.reference.segment_reference import builtin_segment_reference
@@ -133,3 +135,22 @@ def test_constrained_stance_design_is_stable_at_its_grid_points() -> None:
     assert worst < 1.0
     with pytest.raises(sg.errors.ParameterError, match="stance_design"):
         single_support_channels(model, m.q, m.qd, m.qdd, tau, "right", grid_points=8, stance_design="magic")
+
+
+def test_default_weights_are_single_support_weights_and_a_pair_sets_each_design(plant) -> None:
+    """Without weights the channels use single_support_weights (each design's torque scale at its
+    first scheduling point); a (stance, swing) pair sets each design's alone."""
+    desired, tau = _desired(plant, 2e-3)
+    args = (plant, desired.q, desired.qd, desired.qdd, tau, "right")
+    stance_w, swing_w = single_support_weights(*args, bandwidth_hz=5.0)
+    default = single_support_channels(*args, grid_points=4, sample_time_s=2e-3)
+    given = single_support_channels(*args, (stance_w, swing_w), grid_points=4, sample_time_s=2e-3)
+    for a, b in zip(default, given, strict=True):
+        np.testing.assert_array_equal(a.gains, b.gains)
+    # A heavier torque weight on the swing design only: softer swing gains, the stance's unchanged.
+    softer = LqrWeights(swing_w.angle, swing_w.rate, swing_w.integral, 4.0 * np.asarray(swing_w.torque))
+    stance, swing = single_support_channels(*args, (stance_w, softer), grid_points=4, sample_time_s=2e-3)
+    np.testing.assert_array_equal(stance.gains, default[0].gains)
+    assert np.abs(swing.gains).max() < np.abs(default[1].gains).max()
+    with pytest.raises(sg.errors.ParameterError, match="weights"):
+        single_support_channels(*args, (stance_w,), grid_points=4)  # type: ignore[arg-type]

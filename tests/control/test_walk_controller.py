@@ -14,6 +14,7 @@ from sagittal.control.walk_controller import (
     StartMotion,
     WalkController,
     walk_channels,
+    walk_weights,
 )
 from sagittal.inverse.flat_foot_motion import flat_foot_motion
 from sagittal.model.contact import constrained_inverse_dynamics
@@ -169,3 +170,38 @@ def test_the_shared_integral_carries_across_configuration_switches(setup) -> Non
     tau_shared = shared(t_switch, q + delta, v, "double_left_leading")[0]
     np.testing.assert_allclose(tau_separate, tau_fresh, atol=1e-9)  # its own integrators: still 0
     assert np.abs(tau_shared - tau_fresh).max() > 1e-3
+
+
+def test_a_start_designed_with_the_cycles_weights_gets_the_cycles_gains(setup) -> None:
+    """A start that is the cycle itself, begun in mid right single support: with the cycle's
+    weights (walk_weights) its channels have the cycle's gains where it is in the cycle's
+    posture; with its own default weights, whose torque scale is read at its first sample of each
+    configuration (mid stance for right support), the stance gains there are not the cycle's."""
+    model, table, channels = setup
+    step = table.period_s / table.samples
+    j0 = 125  # mid right single support
+    t0 = j0 * step
+    n = table.samples + 100  # every configuration, and the right support again from its start
+    times = t0 + np.arange(n) * step
+    rows = [np.array(x).T for x in zip(*(table.desired(float(t)) for t in times), strict=True)]
+    at = [table.position(float(t))[0] for t in times]
+    started = dataclasses.replace(table, start=StartMotion.of(times, *rows, table.desired),
+                                  start_torques=table.tau_nominal[:, at],
+                                  start_phase=tuple(table.phase[i] for i in at),
+                                  start_leading=tuple(table.leading[i] for i in at))
+    start = started.start_table()
+    weights = walk_weights(model, table, 5.0)
+    own, shared = (walk_channels(model, start, w, sample_time_s=2e-3) for w in (None, weights))
+    # The start's second right support, on the cycle's samples 60 … 120 (the cycle's own right
+    # support, from shortly after its start).
+    k = np.array([i for i in range(n) if table.samples <= i + j0 < table.samples + j0 and
+                  table.configuration(at[i]) == "right_support"])
+    assert k.size > 40
+
+    def stance_gains(chs, ks):  # type: ignore[no-untyped-def]
+        return chs["right_support"][0].gains[ks][:, :, :3]  # on the angle errors
+
+    cycle = stance_gains(channels, np.array(at)[k])
+    scale = np.abs(cycle).max()
+    assert np.abs(stance_gains(shared, k) - cycle).max() < 0.03 * scale  # measured 1 %
+    assert np.abs(stance_gains(own, k) - cycle).max() > 0.3 * scale  # measured 84 %

@@ -40,7 +40,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sagittal.control.error_dynamics import leg_joints, linearise_joints
+from sagittal.control.error_dynamics import ErrorDynamics, leg_joints, linearise_joints
 from sagittal.control.gain_design import LqrWeights, bandwidth_weights, discretise
 from sagittal.control.schedule import GainSchedule, design_schedule
 from sagittal.conventions import FloatArray, FullJoint, FullSegment
@@ -59,6 +59,7 @@ __all__ = [
     "pid_gains",
     "reduced_angle_map",
     "single_support_channels",
+    "single_support_weights",
 ]
 
 _LEG_JOINTS = {"right": (FullJoint.RIGHT_ANKLE, FullJoint.RIGHT_KNEE, FullJoint.RIGHT_HIP),
@@ -146,23 +147,28 @@ def _channel_tracks(schedule: GainSchedule, y: FloatArray, y_rate: FloatArray, h
     return gains, y, y_rate, outside, Ad, Bd
 
 
-def _reduced_stance_channel(design: FullModel, q: FloatArray, qd: FloatArray, qdd: FloatArray,
-                            stance: str, grid: np.ndarray, phase: FloatArray, weights: LqrWeights | None,
-                            bandwidth_hz: float, sample_time_s: float | None, h: float) -> TrackingChannel:
-    """The stance leg on the reduced model (pinned ankle), joints τ1, τ2, τ4."""
+def _reduced_stance(design: FullModel, q: FloatArray, qd: FloatArray, qdd: FloatArray, stance: str,
+                    grid: np.ndarray) -> tuple[ReducedModel, FloatArray, FloatArray, FloatArray, FloatArray]:
+    """The reduced model, Φ, and its φ, φ̇ and inverse-dynamics torques (3, len(grid)) at ``grid``."""
     assert design.body is not None
     reduced = ReducedModel(design.body, design.gravity_m_s2, stance=stance)
     Phi = reduced_angle_map(design, stance)
-    phi, phid, phidd = Phi @ q, Phi @ qd, Phi @ qdd
-    tau_red = np.column_stack([reduced.inverse_dynamics(np.ascontiguousarray(phi[:, i]),
-                                                        np.ascontiguousarray(phid[:, i]),
-                                                        np.ascontiguousarray(phidd[:, i]))
-                               for i in grid])
+    phi, phid, phidd = (x[:, grid] for x in (Phi @ q, Phi @ qd, Phi @ qdd))
+    tau_red = np.column_stack([reduced.inverse_dynamics(np.ascontiguousarray(phi[:, k]),
+                                                        np.ascontiguousarray(phid[:, k]),
+                                                        np.ascontiguousarray(phidd[:, k]))
+                               for k in range(len(grid))])
+    return reduced, Phi, phi, phid, tau_red
+
+
+def _reduced_stance_channel(design: FullModel, q: FloatArray, qd: FloatArray, qdd: FloatArray,
+                            stance: str, grid: np.ndarray, phase: FloatArray, weights: LqrWeights,
+                            sample_time_s: float | None, h: float) -> TrackingChannel:
+    """The stance leg on the reduced model (pinned ankle), joints τ1, τ2, τ4."""
+    reduced, Phi, phi, phid, tau_red = _reduced_stance(design, q, qd, qdd, stance, grid)
     joints_red = leg_joints(reduced, "stance")
-    w_red = weights if weights is not None else bandwidth_weights(
-        linearise_joints(reduced, phi[:, grid[0]], phid[:, grid[0]], tau_red[:, 0], joints_red), bandwidth_hz)
-    schedule_red = design_schedule(reduced, phi[:, grid], phid[:, grid], tau_red, phase, joints_red,
-                                   w_red, sample_time_s=sample_time_s)
+    schedule_red = design_schedule(reduced, phi, phid, tau_red, phase, joints_red, weights,
+                                   sample_time_s=sample_time_s)
     D_red = np.asarray(reduced.torque_distribution(), dtype=float)
     C_stance = D_red.T[list(joints_red)] @ Phi
     E_stance = np.zeros((_NU, 3))
@@ -174,28 +180,30 @@ def _reduced_stance_channel(design: FullModel, q: FloatArray, qd: FloatArray, qd
                            *_channel_tracks(schedule_red, y, C_stance @ qd, h))
 
 
+def _constrained_stance_point(design: FullModel, q: FloatArray, qd: FloatArray, tau: FloatArray,
+                              stance: str, i: int) -> ErrorDynamics:
+    """The stance leg's linearisation on its rolling foot at sample i (minimal coordinates)."""
+    from sagittal.control.constrained_dynamics import linearise_minimal
+
+    qi = np.ascontiguousarray(q[:, i])
+    foot = FootContact.at(design, qi, stance, "rolling")  # type: ignore[arg-type]
+    J = design.constraint_jacobian(qi, [foot])
+    # The desired motion's stance foot drifts by mm/s: its velocity projected on the contact.
+    vi = qd[:, i] - np.linalg.pinv(J) @ (J @ qd[:, i])
+    return linearise_minimal(design, qi, vi, tau[:, i], [foot], joints=leg_joints(design, stance))
+
+
 def _constrained_stance_channel(design: FullModel, q: FloatArray, qd: FloatArray, tau: FloatArray,
-                                stance: str, grid: np.ndarray, phase: FloatArray,
-                                weights: LqrWeights | None, bandwidth_hz: float,
+                                stance: str, grid: np.ndarray, phase: FloatArray, weights: LqrWeights,
                                 sample_time_s: float | None, h: float) -> TrackingChannel:
     """The stance leg on the full model standing on its rolling foot (minimal coordinates)."""
-    from sagittal.control.constrained_dynamics import linearise_minimal
     from sagittal.control.gain_design import design_lqr
-    from sagittal.model.contact import FootContact
 
     joints = leg_joints(design, stance)
     designs, points = [], []
-    w = weights
     for i in grid:
-        qi = np.ascontiguousarray(q[:, i])
-        foot = FootContact.at(design, qi, stance, "rolling")  # type: ignore[arg-type]
-        J = design.constraint_jacobian(qi, [foot])
-        # The desired motion's stance foot drifts by mm/s: its velocity projected on the contact.
-        vi = qd[:, i] - np.linalg.pinv(J) @ (J @ qd[:, i])
-        ed = linearise_minimal(design, qi, vi, tau[:, i], [foot], joints=joints)
-        if w is None:
-            w = bandwidth_weights(ed, bandwidth_hz)
-        designs.append(design_lqr(ed, w, sample_time_s))
+        ed = _constrained_stance_point(design, q, qd, tau, stance, int(i))
+        designs.append(design_lqr(ed, weights, sample_time_s))
         points.append(ed.scheduling)
     schedule = GainSchedule(np.stack(points, axis=1), np.stack([d.K for d in designs]), phase, False,
                             float("nan"), tuple(designs))
@@ -208,9 +216,59 @@ def _constrained_stance_channel(design: FullModel, q: FloatArray, qd: FloatArray
                            *_channel_tracks(schedule, C @ q, C @ qd, h))
 
 
+#: Weights of the stance and the swing design (:func:`single_support_channels`).
+WeightPair = tuple[LqrWeights, LqrWeights]
+
+
+def _design_steps(design: FullModel, stance: str, n: int, design_mask: np.ndarray | None) -> np.ndarray:
+    """The steps the schedules are designed on (all N, or those of ``design_mask``), checked."""
+    if design.body is None:
+        raise ParameterError("design", design, "a FullModel built from BodyParameters")
+    if stance not in _LEG_JOINTS:
+        raise ParameterError("stance", stance, "'right' or 'left'")
+    return np.arange(n) if design_mask is None else np.flatnonzero(np.asarray(design_mask, dtype=bool))
+
+
+def single_support_weights(design: FullModel, q: FloatArray, qd: FloatArray, qdd: FloatArray,
+                           tau_nominal: FloatArray, stance: str = "right", bandwidth_hz: float = 5.0,
+                           design_mask: np.ndarray | None = None, stance_design: str = "reduced"
+                           ) -> WeightPair:
+    """The default weights of :func:`single_support_channels`' two designs: each design's
+    :func:`~sagittal.control.gain_design.bandwidth_weights` at ``bandwidth_hz``, its torque scale
+    read at the first scheduling point (the first step of ``design_mask``) and kept along the
+    schedule.
+
+    Parameters are those of :func:`single_support_channels`.
+
+    Returns
+    -------
+    (LqrWeights, LqrWeights)
+        Stance design, swing design; the torque weights [(N·m)⁻²] on the diagonal.
+    """
+    q, qd, qdd, tau_nominal = (np.asarray(x, dtype=float) for x in (q, qd, qdd, tau_nominal))
+    steps = _design_steps(design, stance, q.shape[1], design_mask)
+    if steps.size == 0:
+        raise ParameterError("design_mask", design_mask, "at least one step to design on")
+    first = steps[:1]
+    if stance_design == "constrained":
+        stance_w = bandwidth_weights(_constrained_stance_point(design, q, qd, tau_nominal, stance,
+                                                               int(first[0])), bandwidth_hz)
+    elif stance_design == "reduced":
+        reduced, _, phi, phid, tau_red = _reduced_stance(design, q, qd, qdd, stance, first)
+        stance_w = bandwidth_weights(linearise_joints(reduced, phi[:, 0], phid[:, 0], tau_red[:, 0],
+                                                      leg_joints(reduced, "stance")), bandwidth_hz)
+    else:
+        raise ParameterError("stance_design", stance_design, "'reduced' or 'constrained'")
+    swing = "left" if stance == "right" else "right"
+    i = int(first[0])
+    swing_w = bandwidth_weights(linearise_joints(design, q[:, i], qd[:, i], tau_nominal[:, i],
+                                                 leg_joints(design, swing)), bandwidth_hz)
+    return stance_w, swing_w
+
+
 def single_support_channels(design: FullModel, q: FloatArray, qd: FloatArray, qdd: FloatArray,
                             tau_nominal: FloatArray, stance: str = "right",
-                            weights: LqrWeights | None = None, grid_points: int = 34,
+                            weights: LqrWeights | WeightPair | None = None, grid_points: int = 34,
                             sample_time_s: float | None = 1e-3, bandwidth_hz: float = 5.0,
                             design_mask: np.ndarray | None = None, stance_design: str = "reduced"
                             ) -> tuple[TrackingChannel, TrackingChannel]:
@@ -226,9 +284,10 @@ def single_support_channels(design: FullModel, q: FloatArray, qd: FloatArray, qd
     tau_nominal : ndarray, shape (10, N)
         The nominal torques there (the swing channel's linearisation point) [N·m].
     stance : {"right", "left"}
-    weights : LqrWeights, optional
-        Of both designs; default :func:`~sagittal.control.gain_design.bandwidth_weights` at
-        ``bandwidth_hz`` on each channel (read at its first scheduling point).
+    weights : LqrWeights or (LqrWeights, LqrWeights), optional
+        Of both designs, or of the stance and the swing design; default
+        :func:`single_support_weights` (:func:`~sagittal.control.gain_design.bandwidth_weights`
+        at ``bandwidth_hz`` on each channel, read at its first scheduling point).
     grid_points : int
         Scheduling points, spread evenly over the N steps (>= 2), or over the steps of
         ``design_mask``.
@@ -252,34 +311,36 @@ def single_support_channels(design: FullModel, q: FloatArray, qd: FloatArray, qd
     (TrackingChannel, TrackingChannel)
         Stance leg, swing leg.
     """
-    if design.body is None:
-        raise ParameterError("design", design, "a FullModel built from BodyParameters")
-    if stance not in _LEG_JOINTS:
-        raise ParameterError("stance", stance, "'right' or 'left'")
     q, qd, qdd, tau_nominal = (np.asarray(x, dtype=float) for x in (q, qd, qdd, tau_nominal))
-    n = q.shape[1]
-    candidates = np.arange(n) if design_mask is None else np.flatnonzero(np.asarray(design_mask, dtype=bool))
+    candidates = _design_steps(design, stance, q.shape[1], design_mask)
     if grid_points < 2 or grid_points > candidates.size:
         raise ParameterError("grid_points", grid_points, f"an integer in 2 … {candidates.size}")
+    if stance_design not in ("reduced", "constrained"):
+        raise ParameterError("stance_design", stance_design, "'reduced' or 'constrained'")
     grid = candidates[np.unique(np.linspace(0, candidates.size - 1, grid_points).round().astype(int))]
+    if weights is None:
+        stance_w, swing_w = single_support_weights(design, q, qd, qdd, tau_nominal, stance, bandwidth_hz,
+                                                   design_mask, stance_design)
+    elif isinstance(weights, LqrWeights):
+        stance_w = swing_w = weights
+    elif (isinstance(weights, tuple) and len(weights) == 2
+          and all(isinstance(w, LqrWeights) for w in weights)):
+        stance_w, swing_w = weights
+    else:
+        raise ParameterError("weights", weights, "LqrWeights, or a (stance, swing) pair of them")
     h = 1e-3 if sample_time_s is None else float(sample_time_s)
     phase = grid.astype(float)
     swing = "left" if stance == "right" else "right"
     if stance_design == "constrained":
         stance_channel = _constrained_stance_channel(design, q, qd, tau_nominal, stance, grid, phase,
-                                                     weights, bandwidth_hz, sample_time_s, h)
-    elif stance_design == "reduced":
-        stance_channel = _reduced_stance_channel(design, q, qd, qdd, stance, grid, phase, weights,
-                                                 bandwidth_hz, sample_time_s, h)
+                                                     stance_w, sample_time_s, h)
     else:
-        raise ParameterError("stance_design", stance_design, "'reduced' or 'constrained'")
+        stance_channel = _reduced_stance_channel(design, q, qd, qdd, stance, grid, phase, stance_w,
+                                                 sample_time_s, h)
     # Swing leg: the full model's rows of that leg.
     joints_full = leg_joints(design, swing)
-    w_full = weights if weights is not None else bandwidth_weights(
-        linearise_joints(design, q[:, grid[0]], qd[:, grid[0]], tau_nominal[:, grid[0]], joints_full),
-        bandwidth_hz)
     schedule_full = design_schedule(design, q[:, grid], qd[:, grid], tau_nominal[:, grid], phase,
-                                    joints_full, w_full, sample_time_s=sample_time_s)
+                                    joints_full, swing_w, sample_time_s=sample_time_s)
     C_swing = np.zeros((3, _NQ))
     E_swing = np.zeros((_NU, 3))
     for col, index in enumerate(joints_full):

@@ -54,10 +54,12 @@ from sagittal.control.estimation import ComplementaryFilter
 from sagittal.control.gain_design import LqrWeights
 from sagittal.control.tracking import (
     TrackingChannel,
+    WeightPair,
     computed_torques,
     leg_pid_torques,
     pid_gains,
     single_support_channels,
+    single_support_weights,
 )
 from sagittal.conventions import FloatArray
 from sagittal.errors import ParameterError
@@ -65,7 +67,7 @@ from sagittal.model.contact import FootContact
 from sagittal.model.planar import FullModel
 
 __all__ = ["CONFIGURATIONS", "CycleTable", "SoleLimits", "StartMotion", "WalkController", "torque_rates",
-           "walk_channels"]
+           "walk_channels", "walk_weights"]
 
 #: The controller's configurations.
 CONFIGURATIONS = ("right_support", "left_support", "double_right_leading", "double_left_leading")
@@ -360,20 +362,99 @@ def torque_rates(tau: FloatArray, segments: Sequence[str], step_s: float,
     return rate, acc
 
 
-def walk_channels(design: FullModel, table: CycleTable, weights: LqrWeights | None = None,
+def _configuration_masks(table: CycleTable) -> dict[str, np.ndarray]:
+    """Each configuration's samples (bool (M,)) on the table."""
+    configs = np.array([table.configuration(j) for j in range(table.samples)])
+    return {name: configs == name for name in CONFIGURATIONS}
+
+
+def _stance_side(configuration: str) -> str:
+    return "left" if configuration in ("left_support", "double_left_leading") else "right"
+
+
+def walk_weights(design: FullModel, table: CycleTable, bandwidth_hz: float = 5.0,
+                 stance_design: str = "reduced") -> dict[str, WeightPair]:
+    """The default weights of :func:`walk_channels`: per configuration, the (stance, swing)
+    designs' :func:`~sagittal.control.tracking.single_support_weights`, the torque scale read at
+    the configuration's first sample on ``table``.
+
+    Parameters
+    ----------
+    design : FullModel
+    table : CycleTable
+    bandwidth_hz : float
+        The loops' target bandwidth [Hz].
+    stance_design : {"reduced", "constrained"}
+
+    Returns
+    -------
+    dict
+        Configuration → (stance LqrWeights, swing LqrWeights).
+
+    Raises
+    ------
+    ParameterError
+        A configuration absent from the table.
+    """
+    out: dict[str, WeightPair] = {}
+    for name, mask in _configuration_masks(table).items():
+        if not mask.any():
+            raise ParameterError("table", name, "samples of each configuration")
+        out[name] = single_support_weights(design, table.q, table.qd, table.qdd, table.tau_nominal,
+                                           _stance_side(name), bandwidth_hz, mask, stance_design)
+    return out
+
+
+def walk_channels(design: FullModel, table: CycleTable,
+                  weights: LqrWeights | Mapping[str, WeightPair] | None = None,
                   sample_time_s: float = 1e-3, bandwidth_hz: float = 5.0, grid_points: int = 24,
                   stance_design: str = "reduced") -> dict[str, tuple[TrackingChannel, TrackingChannel]]:
-    """The channel sets of the four configurations along the cycle (module docstring)."""
-    configs = np.array([table.configuration(j) for j in range(table.samples)])
+    """The channel sets of the four configurations along the table (module docstring).
+
+    Parameters
+    ----------
+    design : FullModel
+        The controller's model.
+    table : CycleTable
+        The cycle, or a start's own samples (:meth:`CycleTable.start_table`).
+    weights : LqrWeights or dict, optional
+        Of every design, or per configuration the (stance, swing) pair (:func:`walk_weights`);
+        default :func:`walk_weights` of ``table`` itself. A start's channels take the cycle's
+        (``walk_weights(design, cycle)``), one cost for the whole walk. The default's torque
+        scale, read at each configuration's first sample, would be read at the standing pose for
+        the start's right support (its first stance and its second, walking one, are one
+        configuration), where the stance joints' effective inertias 1/b_jj are about three times
+        smaller than in walking (reduced model, ankle 0.82 against 2.4 kg·m² after the double
+        support). Measured, start from standing with a 10 % heavier model: R 7–12 times the
+        cycle's, and the second stance got a third to a half of the stance gains a walking
+        torque scale gives it; the trunk, the sum of the stance joints' errors, leaned to −0.55°
+        there (−0.42° with the cycle's weights).
+    sample_time_s : float
+        The control period the gains are designed for [s].
+    bandwidth_hz : float
+        For the default weights [Hz].
+    grid_points : int
+        Scheduling points per configuration.
+    stance_design : {"reduced", "constrained"}
+
+    Returns
+    -------
+    dict
+        Configuration → (stance channel, swing channel).
+    """
     out: dict[str, tuple[TrackingChannel, TrackingChannel]] = {}
-    for name in CONFIGURATIONS:
-        stance = "left" if name in ("left_support", "double_left_leading") else "right"
-        mask = configs == name
+    for name, mask in _configuration_masks(table).items():
         if mask.sum() < grid_points:
             raise ParameterError("table", name, f"at least {grid_points} samples of each configuration")
-        out[name] = single_support_channels(design, table.q, table.qd, table.qdd, table.tau_nominal, stance,
-                                            weights, grid_points, sample_time_s, bandwidth_hz, mask,
-                                            stance_design)
+        if weights is None or isinstance(weights, LqrWeights):
+            chosen: LqrWeights | WeightPair | None = weights
+        elif name in weights:
+            chosen = weights[name]
+        else:
+            raise ParameterError("weights", sorted(weights), f"weights for each of {CONFIGURATIONS}")
+        out[name] = single_support_channels(design, table.q, table.qd, table.qdd, table.tau_nominal,
+                                            _stance_side(name), chosen, grid_points, sample_time_s,
+                                            bandwidth_hz, mask, stance_design)
     return out
 
 
@@ -400,9 +481,10 @@ class WalkController:
         Applied to the measured angles before the tracking law (sensor noise).
     start_channels : dict, optional
         Configuration → channels designed along the table's start motion (:func:`walk_channels`
-        on :meth:`CycleTable.start_table`), used while the start lasts: the cycle's schedules,
-        looked up at the cycle's angles, fit a body that stands and takes its first steps
-        poorly (measured, 5 ms delay from standing: the first stance diverged within 0.1 s).
+        on :meth:`CycleTable.start_table`, with the cycle's weights: :func:`walk_weights`), used
+        while the start lasts: the cycle's schedules, looked up at the cycle's angles, fit a body
+        that stands and takes its first steps poorly (measured, 5 ms delay from standing: the
+        first stance diverged within 0.1 s).
     shared_integral : bool
         One integral Z = ∫ (q − q_d) dt of the whole error, each channel's integrator state its
         projection C Z (its outputs are linear in q): integral action carries across the

@@ -53,6 +53,7 @@ from sagittal.control.walk_controller import (
     WalkPid,
     torque_rates,
     walk_channels,
+    walk_weights,
 )
 from sagittal.errors import DataFileError, ParameterError
 from sagittal.inverse.flat_foot_motion import FlatFootGait, flat_foot_motion
@@ -376,8 +377,12 @@ def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None
     if config.controller == "scheduled":
         soles = ({side: SoleLimits.of(design, side) for side in ("right", "left")}
                  if config.foot == "flat" and config.ankle_limit else None)
+        # One cost for the whole walk: the start's channels take the cycle's weights (their torque
+        # scale read in the walking configurations, not at the standing pose: walk_channels).
+        weights = walk_weights(design, table, config.bandwidth_hz, config.stance_design)
+
         def channels(of: CycleTable) -> dict[str, tuple[TrackingChannel, TrackingChannel]]:
-            return walk_channels(design, of, sample_time_s=dt, bandwidth_hz=config.bandwidth_hz,
+            return walk_channels(design, of, weights, sample_time_s=dt, bandwidth_hz=config.bandwidth_hz,
                                  stance_design=config.stance_design)
 
         controller = WalkController(table, channels(table), dt, delay, soles,
