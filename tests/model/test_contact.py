@@ -11,8 +11,10 @@ from scipy.integrate import solve_ivp
 import sagittal as sg
 from sagittal.model.contact import (
     FootContact,
+    admissibility,
     constrained_forward_dynamics,
     constrained_inverse_dynamics,
+    constrained_torque_maps,
     constraint_drift,
     constraint_jacobian,
     constraint_residual,
@@ -313,3 +315,39 @@ def test_a_normal_share_must_be_a_split_with_a_flat_foot() -> None:
     for share, feet in (((0.3, 0.5), flat), ((1.2, -0.2), flat), ((0.5, 0.5), rolling)):
         with pytest.raises(sg.errors.ParameterError, match="normal_share"):
             constrained_inverse_dynamics(model, q, zero, zero, feet, normal_share=share)
+
+
+@pytest.mark.parametrize("feet", [("right",), ("right", "left")])
+def test_torque_maps_are_the_forward_dynamics_affine_in_tau(feet: tuple[str, ...]) -> None:
+    q = double_stance_pose(MODEL)
+    kinds = ("flat", "rolling")
+    contacts = [FootContact.at(MODEL, q, s, kinds[i]) for i, s in enumerate(feet)]  # type: ignore[arg-type]
+    rng = np.random.default_rng(7)
+    v = consistent_velocity(MODEL, q, contacts, rng.uniform(-0.5, 0.5, 13))
+    for stabilisation in ((0.0, 0.0), (10.0, 20.0)):
+        maps = constrained_torque_maps(MODEL, q, v, contacts, stabilisation)
+        for _ in range(3):
+            tau = rng.uniform(-40.0, 40.0, 10)
+            ref = constrained_forward_dynamics(MODEL, q, v, tau, contacts, stabilisation)
+            np.testing.assert_allclose(maps.acceleration + maps.acceleration_map @ tau, ref.acceleration,
+                                       atol=1e-9)
+            np.testing.assert_allclose(maps.multipliers + maps.multiplier_map @ tau, ref.multipliers,
+                                       atol=1e-8)
+
+
+def test_admissibility_margin_moves_the_sole_edges_inward() -> None:
+    """A flat foot with its centre of pressure 5 mm inside the toe: admissible without a margin,
+    not with a 10 mm one (and the rows' labels say so)."""
+    q = double_stance_pose(MODEL)
+    contact = FootContact.at(MODEL, q, "right", "flat")
+    P = MODEL.point_positions(q)
+    ankle, heel, toe = (P[MODEL.point_names.index(f"r_{n}")] for n in ("ankle", "heel", "toe"))
+    fx, fy = 30.0, 400.0
+    x_cop = toe[0] - 0.005
+    # (M − depth Fx)/Fy = x_cop − a_x (the flat contact's moment about the ankle).
+    lam = np.array([fx, fy, (x_cop - ankle[0]) * fy + (ankle[1] - heel[1]) * fx])
+    G0, labels = admissibility(MODEL, q, [contact])
+    G1, _ = admissibility(MODEL, q, [contact], cop_margin_m=0.01)
+    assert np.all(G0 @ lam <= 1e-9)
+    violated = [label for label, g in zip(labels, G1 @ lam, strict=True) if g > 1e-9]
+    assert violated == ["right centre of pressure ahead of the toe"]

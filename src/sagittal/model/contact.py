@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
+from scipy.linalg import cho_factor, cho_solve
 from scipy.optimize import linprog, minimize
 
 from sagittal.conventions import FloatArray, FullCoordinate, FullSegment
@@ -42,8 +43,11 @@ __all__ = [
     "ContactInverseDynamics",
     "FootContact",
     "FootForce",
+    "TorqueMaps",
+    "admissibility",
     "constrained_forward_dynamics",
     "constrained_inverse_dynamics",
+    "constrained_torque_maps",
     "constraint_drift",
     "constraint_jacobian",
     "constraint_residual",
@@ -296,10 +300,89 @@ def constrained_forward_dynamics(model: FullModel, q: FloatArray, v: FloatArray,
     return ConstrainedDynamics(acc, lam, ground_reaction(model, q, contacts, lam))
 
 
-def _admissibility(model: FullModel, q: FloatArray, contacts: list[FootContact]
-                   ) -> tuple[FloatArray, list[str]]:
-    """Linear inequalities G λ ≤ 0 of unilateral contact, friction cone and CoP on the sole."""
-    P = model.point_positions(q)
+@dataclass(frozen=True)
+class TorqueMaps:
+    """The constrained dynamics at one state as affine maps of the joint torques τ (10,):
+    q̈ = a₀ + B τ and λ = λ₀ + Λ τ (:func:`constrained_torque_maps`).
+
+    Attributes
+    ----------
+    acceleration : ndarray, shape (13,)
+        a₀, the accelerations at τ = 0 [m/s², rad/s²].
+    acceleration_map : ndarray, shape (13, 10)
+        B = ∂q̈/∂τ.
+    multipliers : ndarray, shape (rows,)
+        λ₀ [N, N·m].
+    multiplier_map : ndarray, shape (rows, 10)
+        Λ = ∂λ/∂τ.
+    """
+
+    acceleration: FloatArray
+    acceleration_map: FloatArray
+    multipliers: FloatArray
+    multiplier_map: FloatArray
+
+
+def constrained_torque_maps(model: FullModel, q: FloatArray, v: FloatArray, contacts: Sequence[FootContact],
+                            stabilisation: tuple[float, float] = (0.0, 0.0)) -> TorqueMaps:
+    """:func:`constrained_forward_dynamics` as affine maps of τ, from one factorisation of M.
+
+    The KKT solution is affine in τ: with S = J M⁻¹ Jᵀ, Λ = −S⁻¹ J M⁻¹ D and B = M⁻¹ (D + Jᵀ Λ)
+    (D the torques' generalised-force map); a₀, λ₀ are the solution at τ = 0.
+
+    Parameters
+    ----------
+    q, v : ndarray, shape (13,)
+    contacts : sequence of FootContact
+    stabilisation : (float, float)
+        Baumgarte (α, β) [1/s], as :func:`constrained_forward_dynamics`.
+
+    Returns
+    -------
+    TorqueMaps
+    """
+    q, v = np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(v, dtype=float)
+    k, p = model._kernels, model.parameter_vector
+    M, b = k.dynamics_terms(q, v, p)
+    D = model.torque_distribution()
+    res, J, drift, jv = _terms(model, q, v, list(contacts))
+    alpha, beta = stabilisation
+    target = -drift - 2.0 * alpha * jv - beta * beta * res
+    factor = cho_factor(M)
+    free = cho_solve(factor, np.column_stack([-b - model.friction(v), D, J.T]))  # M⁻¹ [rhs₀, D, Jᵀ]
+    a_rhs, a_tau, a_lam = free[:, 0], free[:, 1:1 + model.nu], free[:, 1 + model.nu:]
+    schur, gaps = J @ a_lam, np.column_stack([target - J @ a_rhs, -J @ a_tau])
+    try:
+        solved = np.linalg.solve(schur, gaps)
+    except np.linalg.LinAlgError:  # a kinematically singular closed chain, as above
+        solved = np.linalg.lstsq(schur, gaps, rcond=None)[0]
+    lam0, lam_map = solved[:, 0], solved[:, 1:]
+    return TorqueMaps(a_rhs + a_lam @ lam0, a_tau + a_lam @ lam_map, lam0, lam_map)
+
+
+def admissibility(model: FullModel, q: FloatArray, contacts: Sequence[FootContact],
+                  cop_margin_m: float = 0.0) -> tuple[FloatArray, list[str]]:
+    """The linear inequalities G λ ≤ 0 of admissible ground forces at q.
+
+    Per foot: unilateral contact (F_y ≥ 0), the friction cone |F_x| ≤ μ F_y and, for a flat
+    foot, the centre of pressure on the sole at least ``cop_margin_m`` inside its heel and toe
+    (a rolling contact point is on the sole by construction).
+
+    Parameters
+    ----------
+    q : ndarray, shape (13,)
+    contacts : sequence of FootContact
+        The multipliers λ are stacked in this order (as :func:`constrained_forward_dynamics`).
+    cop_margin_m : float
+        [m]; 0 allows the centre of pressure on the edges.
+
+    Returns
+    -------
+    G : ndarray, shape (k, rows)
+    labels : list of str, length k
+        What each row's violation means ("left foot pulls on the ground (Fy < 0)", ...).
+    """
+    P = model.point_positions(np.ascontiguousarray(q, dtype=float))
     rows, labels = [], []
     n = sum(c.rows for c in contacts)
     start = 0
@@ -324,8 +407,8 @@ def _admissibility(model: FullModel, q: FloatArray, contacts: list[FootContact]
             toe = P[model.point_names.index(f"{c.side[0]}_toe")]
             depth = ankle[1] - heel[1]
             # x_cop − a_x = (M − depth Fx)/Fy within [heel − a_x, toe − a_x], times Fy ≥ 0.
-            rows += [row({im: 1.0, ix: -depth, iy: -(toe[0] - ankle[0])}),
-                     row({im: -1.0, ix: depth, iy: heel[0] - ankle[0]})]
+            rows += [row({im: 1.0, ix: -depth, iy: -(toe[0] - cop_margin_m - ankle[0])}),
+                     row({im: -1.0, ix: depth, iy: heel[0] + cop_margin_m - ankle[0]})]
             labels += [f"{c.side} centre of pressure ahead of the toe",
                        f"{c.side} centre of pressure behind the heel"]
         # Rolling: the contact point is the centre of pressure and lies on the sole (or on its
@@ -406,7 +489,7 @@ def constrained_inverse_dynamics(model: FullModel, q: FloatArray, v: FloatArray,
     A_base, b_base = J.T[base], rhs[base]
     A_joint, b_joint = J.T[base.stop:], rhs[base.stop:]
     w = np.ones(model.nu) if torque_weights is None else np.asarray(torque_weights, dtype=float)
-    G, labels = _admissibility(model, q, contacts)
+    G, labels = admissibility(model, q, contacts)
     nlam = J.shape[0]
     A_eq, b_eq = A_base, b_base
     if normal_share is not None and nlam > 3:
