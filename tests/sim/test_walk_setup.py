@@ -57,7 +57,9 @@ def default_walk():  # type: ignore[no-untyped-def]
 def test_the_default_walk_completes_on_time_and_tracks(default_walk) -> None:
     """No disturbance, controller model = plant: every heel strike within 2 ms of the designed
     one, leg-joint RMS error from the second cycle below 0.3° (measured ≤ 0.18°), trunk within
-    ±0.2° (measured −0.08 … 0.01°), the ZMP inside the support polygon in 99 % of the samples."""
+    ±0.3° (measured −0.08 … 0.01° before the support limit, −0.20 … +0.19° over 10 cycles with
+    it), the ZMP inside the support polygon on every sample where it is defined (the support
+    limit, :mod:`sagittal.control.support_limits`; without it, 99.55 % over 10 cycles)."""
     r = default_walk
     assert r.status == "COMPLETED"
     T = r.period_s
@@ -69,10 +71,23 @@ def test_the_default_walk_completes_on_time_and_tracks(default_walk) -> None:
         assert abs(e.time_s - designed) < 2e-3
     assert max(r.metrics["rms_error_deg_from_cycle_2"].values()) < 0.3
     lo, hi = r.metrics["trunk_deg_range_from_cycle_2"]
-    assert -0.2 < lo <= hi < 0.2
-    defined = np.isfinite(r.zmp_x_m)
-    inside = (r.zmp_x_m >= r.support_min_m - 1e-9) & (r.zmp_x_m <= r.support_max_m + 1e-9)
-    assert inside[defined].mean() > 0.99
+    assert -0.3 < lo <= hi < 0.3
+    assert _zmp_outside(r) == 0
+
+
+def _zmp_outside(record) -> int:  # type: ignore[no-untyped-def]
+    defined = np.isfinite(record.zmp_x_m)
+    inside = (record.zmp_x_m >= record.support_min_m - 1e-9) & (record.zmp_x_m <= record.support_max_m + 1e-9)
+    return int((defined & ~inside).sum())
+
+
+def test_without_the_support_limit_a_landing_foot_pulls() -> None:
+    """The same walk without the double-support projection: right after a heel strike the new
+    foot pulls (the corrections answer the impact's velocity jump) and the ZMP leaves the feet."""
+    r = run_walk(WalkConfig(cycles=1, support_limit=False))
+    assert r.status == "COMPLETED"
+    assert _zmp_outside(r) > 0
+    assert r.foot_forces_N[:, 1, :].min() < -50.0
 
 
 def test_heel_strike_errors_report_each_strike_and_its_decay(default_walk) -> None:

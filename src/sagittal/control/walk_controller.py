@@ -52,6 +52,7 @@ import numpy as np
 
 from sagittal.control.estimation import ComplementaryFilter
 from sagittal.control.gain_design import LqrWeights
+from sagittal.control.support_limits import SupportLimits
 from sagittal.control.tracking import (
     TrackingChannel,
     WeightPair,
@@ -79,6 +80,7 @@ _FLAT_STANCE = {"right_support": "right", "left_support": "left", "double_right_
                 "double_left_leading": "left"}
 _ANKLE = {"right": 2, "left": 5}
 _SIDE_ROW = {"right": 0, "left": 1}
+_OTHER = {"right": "left", "left": "right"}
 
 
 @dataclass(frozen=True)
@@ -485,6 +487,12 @@ class WalkController:
         while the start lasts: the cycle's schedules, looked up at the cycle's angles, fit a body
         that stands and takes its first steps poorly (measured, 5 ms delay from standing: the
         first stance diverged within 0.1 s).
+    support_limits : SupportLimits, optional
+        While both pads read a load, the command (nominal torque plus corrections) is projected
+        onto torques whose ground forces both feet can take (:mod:`~sagittal.control.support_limits`,
+        the model's forces corrected by the pads' reading against its prediction of the last
+        step); ``soles`` then applies in single support only. The delay predictor carries the
+        channels' correction before this projection (comment in :meth:`__call__`).
     shared_integral : bool
         One integral Z = ∫ (q − q_d) dt of the whole error, each channel's integrator state its
         projection C Z (its outputs are linear in q): integral action carries across the
@@ -502,6 +510,7 @@ class WalkController:
     estimator: ComplementaryFilter | None = None
     shared_integral: bool = True
     start_channels: Mapping[str, Sequence[TrackingChannel]] | None = None
+    support_limits: SupportLimits | None = None
     _zeta: dict[str, list[FloatArray]] = field(init=False, repr=False)
     _sent: list[FloatArray] = field(init=False, repr=False)
 
@@ -518,6 +527,9 @@ class WalkController:
         self._start_zeta: dict[str, list[FloatArray]] = {k: [np.zeros(c.output.shape[0]) for c in v]
                                                          for k, v in starts.items()}
         self._integral = np.zeros(13)
+        self._both_since: float | None = None
+        # The model's (Fx, Fy) (2, 2) of the feet under the last command projected in double support.
+        self._predicted: FloatArray | None = None
         self._sent = [np.zeros(10) for _ in range(self.delay_steps)]
         if self.estimator is not None:
             self.estimator.reset()
@@ -568,15 +580,39 @@ class WalkController:
             zeta += self.dt_s * e
         if self.shared_integral:
             self._integral += self.dt_s * (q - q_d)
-        if self.soles is not None and pads is not None:
-            side = _FLAT_STANCE[configuration]
-            k = _ANKLE[side]
-            lo, hi = self.soles[side].ankle_torque_range(float(pads[_SIDE_ROW[side], 0]),
-                                                         float(pads[_SIDE_ROW[side], 1]), self.cop_margin_m)
-            if lo <= hi:
-                correction[k] = float(np.clip(tau[k] + correction[k], lo, hi)) - tau[k]
+        on_both = pads is not None and pads[0, 1] != 0.0 and pads[1, 1] != 0.0
+        if not on_both:
+            self._both_since = None
+        elif self._both_since is None:
+            self._both_since = t
+        carried = correction.copy()  # what the delay predictor carries (below)
+        if self.support_limits is not None and pads is not None and on_both:
+            # The leading foot struck last: the configuration's, or the one that has just landed
+            # while the switch still reads single support.
+            leading = (configuration.split("_")[1] if configuration.startswith("double")
+                       else _OTHER[_FLAT_STANCE[configuration]])
+            since = t - (self._both_since if self._both_since is not None else t)
+            bias = None if self._predicted is None else pads - self._predicted
+            result = self.support_limits.project(q, v, tau + correction, leading, pads, since, bias)
+            correction = result.tau - tau
+            self._predicted = result.predicted
+        else:
+            self._predicted = None
+            if self.soles is not None and pads is not None:
+                side = _FLAT_STANCE[configuration]
+                k = _ANKLE[side]
+                fx, fy = (float(x) for x in pads[_SIDE_ROW[side]])
+                lo, hi = self.soles[side].ankle_torque_range(fx, fy, self.cop_margin_m)
+                if lo <= hi:
+                    correction[k] = float(np.clip(tau[k] + correction[k], lo, hi)) - tau[k]
+            carried = correction
         if d:
-            self._sent = [*self._sent[1:], correction]
+            # The predictor carries what the channels' own models respond to: in single support
+            # the clipped correction; in double support the channels' correction before the
+            # support projection, whose change is mostly the closed chain's internal forces,
+            # which move no joint (measured, paper scenario from standing: carrying the projected
+            # correction it fell at 8.5 s).
+            self._sent = [*self._sent[1:], carried]
         return tau + correction, tau_nom
 
 

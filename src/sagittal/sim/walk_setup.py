@@ -43,6 +43,7 @@ import numpy as np
 import tomli_w
 
 from sagittal.control.estimation import ComplementaryFilter
+from sagittal.control.support_limits import SupportLimits
 from sagittal.control.tracking import TrackingChannel, leg_joint_errors
 from sagittal.control.walk_controller import (
     CycleTable,
@@ -150,6 +151,13 @@ class WalkConfig:
         ``foot="flat"``, scheduled controller: hold the flat stance foot's ankle torque to what
         the foot can pass to the ground with its centre of pressure 10 mm inside heel and toe,
         from the pads' measured force (:class:`~sagittal.control.walk_controller.SoleLimits`).
+    support_limit : bool
+        ``foot="flat"``, scheduled controller: with both feet loaded, project the torques onto
+        those whose ground forces both feet can take — no pull, inside the friction cone, the
+        leading foot's centre of pressure 10 mm inside its sole
+        (:class:`~sagittal.control.support_limits.SupportLimits`). Measured, default
+        walk over 3 cycles: the zero-moment point outside the feet on 0 samples against 7
+        (a just-landed foot pulled up to 440 N), ankle RMS 0.13–0.17° against 0.11°.
     filter_hz : float
         Scheduled controller: crossover of the complementary filter on the measured angles
         (:class:`~sagittal.control.estimation.ComplementaryFilter`); 0 feeds them in unfiltered.
@@ -178,6 +186,7 @@ class WalkConfig:
     mu_rad_s: float = 6.0
     stance_design: str = "reduced"
     ankle_limit: bool = True
+    support_limit: bool = True
     filter_hz: float = 5.0
 
     def __post_init__(self) -> None:
@@ -192,6 +201,7 @@ class WalkConfig:
         need(self.foot in ("flat", "rolling"), "foot", "'flat' or 'rolling'")
         need(isinstance(self.impacts, bool), "impacts", "true or false")
         need(isinstance(self.ankle_limit, bool), "ankle_limit", "true or false")
+        need(isinstance(self.support_limit, bool), "support_limit", "true or false")
         need(self.start in ("single_support", "standing"), "start", "'single_support' or 'standing'")
         need(isinstance(self.seed, int) and not isinstance(self.seed, bool), "seed", "an integer")
         for name, lo, hi in _RANGES:
@@ -388,7 +398,9 @@ def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None
         controller = WalkController(table, channels(table), dt, delay, soles,
                                     estimator=(ComplementaryFilter(dt, config.filter_hz)
                                                if config.filter_hz > 0.0 else None),
-                                    start_channels=channels(table.start_table()) if table.start else None)
+                                    start_channels=channels(table.start_table()) if table.start else None,
+                                    support_limits=(SupportLimits(design) if config.foot == "flat"
+                                                    and config.support_limit else None))
     elif config.controller == "pid":
         controller = WalkPid(table, np.diag(design.mass_matrix(table.q[:, 0]))[3:], dt, config.bandwidth_hz)
     else:
