@@ -55,3 +55,30 @@ def test_source_hash_covers_the_c_generator() -> None:
 def test_regenerating_reproduces_the_committed_c_source_exactly() -> None:
     models = [_derived(name) for name in BUILDS]
     assert codegen_c.generate_c_source(models) == _committed_c_source()
+
+
+def test_step_terms_match_the_separate_kernels() -> None:
+    """The fused, allocation-free ``step_terms`` against M, C q̇ + G and the point kinematics
+    generated one by one (different CSE, so to rounding)."""
+    import numpy as np
+
+    import sagittal as sg
+
+    assert full.CONTACT_POINTS == ("r_ankle", "l_ankle") and reduced.CONTACT_POINTS == ()
+    assert not hasattr(reduced, "step_terms")
+    p = sg.FullModel(sg.presets.winter_subject()).parameter_vector
+    rows = [full.POINT_NAMES.index(name) for name in full.CONTACT_POINTS]
+    rng = np.random.default_rng(7)
+    M, b, x = np.full((13, 13), np.nan), np.full(13, np.nan), np.full((14, 2), np.nan)
+    J, Jdv = np.full((4, 13), np.nan), np.full((2, 2), np.nan)
+    for _ in range(5):
+        q, v = rng.uniform(-1.0, 1.0, 13), rng.uniform(-3.0, 3.0, 13)
+        full.step_terms(q, v, p, M, b, x, J, Jdv)
+        M0, b0 = full.dynamics_terms(q, v, p)
+        np.testing.assert_allclose(M, M0, rtol=0, atol=1e-13 * np.abs(M0).max())
+        np.testing.assert_allclose(b, b0, rtol=0, atol=1e-13 * np.abs(b0).max())
+        np.testing.assert_array_equal(x, full.point_positions(q, p))
+        np.testing.assert_allclose(J, full.point_jacobians(q, p)[rows].reshape(4, 13), rtol=0, atol=1e-15)
+        np.testing.assert_allclose(Jdv, full.point_drifts(q, v, p)[rows], rtol=0, atol=1e-13)
+    with pytest.raises(ValueError, match="step_terms: J must have shape"):
+        full.step_terms(q, v, p, M, b, x, np.empty((2, 2, 13)), Jdv)

@@ -74,6 +74,11 @@ class PlanarSystem:
     points : dict of str to sympy.Matrix
         Named points (joints, contact references) whose kinematics are generated.
     gravity : sympy.Symbol
+    contact_points : tuple of str
+        The points of ``points`` that contacts constrain (the full model's ankles): a compiled
+        contact step needs their Jacobians and drifts at every step, so the generated
+        ``step_terms`` kernel fuses them with M, C q̇ + G and the point positions
+        (:mod:`sagittal.model.codegen`). Empty: no such kernel.
     """
 
     name: str
@@ -84,10 +89,14 @@ class PlanarSystem:
     joint_friction: list[sp.Symbol]
     points: dict[str, sp.Matrix]
     gravity: sp.Symbol
+    contact_points: tuple[str, ...] = ()
     v: list[sp.Symbol] = field(init=False)
     a: list[sp.Symbol] = field(init=False)
 
     def __post_init__(self) -> None:
+        unknown = [name for name in self.contact_points if name not in self.points]
+        if unknown:
+            raise ValueError(f"contact points {unknown} are not among the named points")
         self.v = [sp.Symbol(f"v{i}") for i in range(len(self.q))]
         self.a = [sp.Symbol(f"a{i}") for i in range(len(self.q))]
 

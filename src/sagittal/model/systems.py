@@ -134,4 +134,6 @@ def full_system() -> PlanarSystem:
     joints = list(q[3:])
     b = [p["b_hip"], p["b_knee"], p["b_ankle"]] * 2 + [p["b_shoulder"], p["b_elbow"]] * 2
     ordered_points = {name: points[name] for name in FULL_POINTS}
-    return PlanarSystem("full", q, list(p.values()), bodies, joints, b, ordered_points, p["g"])
+    # The ankles are what flat and rolling foot contacts constrain (sagittal.sim.compiled_contact).
+    return PlanarSystem("full", q, list(p.values()), bodies, joints, b, ordered_points, p["g"],
+                        contact_points=("r_ankle", "l_ankle"))

@@ -17,7 +17,7 @@
 #include <math.h>
 #include <string.h>
 
-#define SOURCE_HASH "3ac739edda46d0211641a20706c9c6d585ec90283240696309a3b35875bda9b7"
+#define SOURCE_HASH "5a81caa19a90e790e0fa7ae402a2bab3cebf4c4b4b552dbd9cdef73c80b667a0"
 
 static PyObject *LinAlgError = NULL; /* numpy.linalg.LinAlgError */
 

@@ -11,11 +11,13 @@ import numpy as np
 
 from sagittal.model._linalg import cholesky_solve
 
-SOURCE_HASH = "3ac739edda46d0211641a20706c9c6d585ec90283240696309a3b35875bda9b7"
+SOURCE_HASH = "5a81caa19a90e790e0fa7ae402a2bab3cebf4c4b4b552dbd9cdef73c80b667a0"
 NQ = 5
 NU = 5
 PARAMETER_NAMES = ('m2', 'm2p', 'm3', 'm4', 'l1', 'l2', 'l1u', 'l1d', 'l2u', 'l2d', 'l3d', 'I2', 'I2p', 'I3', 'I4', 'b1', 'b2', 'b3', 'g')
 POINT_NAMES = ('stance_ankle', 'stance_knee', 'hip', 'swing_knee', 'swing_ankle')
+#: The points whose Jacobians and drifts ``step_terms`` writes (none: no such kernel).
+CONTACT_POINTS = ()
 BODY_NAMES = ('stance_shank', 'stance_thigh', 'trunk', 'swing_thigh', 'swing_shank')
 #: Generalized forces = TORQUE_DISTRIBUTION @ tau (eq. 12), (NQ, NU).
 TORQUE_DISTRIBUTION = np.array([
