@@ -202,3 +202,28 @@ def test_singular_closed_chain_keeps_unique_accelerations() -> None:
         assert _rel(got.acceleration, ref.acceleration) < 1e-8
         J = model.constraint_jacobian(q, contacts)
         assert np.max(np.abs(J @ got.acceleration)) < 1e-9
+
+
+def test_tree_factorisation_reproduces_the_mass_matrix() -> None:
+    """M = Lᵀ D L by the branch-structured factorisation (L unit lower triangular at each row's
+    ancestors only), on random states of every body; and a non-positive pivot is reported."""
+    from sagittal.sim.compiled_contact import _PARENT, _tree_ltdl
+
+    np.testing.assert_array_equal(_PARENT, [-1, 0, 1, 2, 3, 4, 2, 6, 7, 2, 9, 2, 11])
+    ancestors = np.zeros((13, 13), dtype=bool)
+    for k in range(13):
+        i = _PARENT[k]
+        while i >= 0:
+            ancestors[k, i] = True
+            i = _PARENT[i]
+    rng = np.random.default_rng(9)
+    for model in MODELS.values():
+        for _ in range(5):
+            M = model.mass_matrix(random_state(rng, 13)[0])
+            assert not np.any(M[~(ancestors | ancestors.T | np.eye(13, dtype=bool))])
+            H, inv_d = M.copy(), np.empty(13)
+            assert _tree_ltdl(H, 13, _PARENT, inv_d)
+            L = np.where(ancestors, H, 0.0) + np.eye(13)
+            LDL = L.T @ np.diag(1.0 / inv_d) @ L
+            np.testing.assert_allclose(LDL, M, rtol=0, atol=1e-13 * np.abs(M).max())
+    assert not _tree_ltdl(-np.eye(13), 13, _PARENT, np.empty(13))

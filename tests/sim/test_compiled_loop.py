@@ -73,7 +73,11 @@ def test_full_model_loop_reproduces_run_phase(plant, scenario, case) -> None:
     np.testing.assert_array_equal(got.time_s, ref.time_s)
     np.testing.assert_array_equal(got.flags, ref.flags)
     worst = {name: _close(getattr(got, name), getattr(ref, name))
-             for name in ("q", "v", "tau_Nm", "foot_forces", "cop_x_m")}
+             for name in ("q", "v", "tau_Nm", "foot_forces")}
+    # The CoP x = (moment)/Fy is ill-conditioned where Fy is small against its range (the
+    # uncompensated delay swings Fy over ±3e4 N: a 1e-14 relative force error moves a CoP at
+    # Fy = −37 N by 1e-11 m); compared as the normal force's moment about x = 0, Fy · x.
+    worst["Fy cop"] = _close(got.cop_x_m * got.foot_forces[:, 1], ref.cop_x_m * ref.foot_forces[:, 1])
     print(f"\n{case}: relative differences " + ", ".join(f"{k} {v:.1e}" for k, v in worst.items()))
     assert max(worst.values()) <= TOL
     # The compiled run leaves the controller it was given as it was (reset).

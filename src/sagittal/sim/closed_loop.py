@@ -26,7 +26,7 @@ from sagittal.conventions import FloatArray, FullCoordinate
 from sagittal.errors import ParameterError
 from sagittal.model.contact import FootContact, constraint_jacobian
 from sagittal.model.planar import FullModel
-from sagittal.sim.compiled_contact import MAX_ROWS, WORK_SIZE, _foot_forces_from, contact_arrays
+from sagittal.sim.compiled_contact import MAX_ROWS, WORK_SHAPE, _foot_forces_from, contact_arrays
 from sagittal.sim.integrator import _METHODS, DEFAULT_STABILISATION, contact_flags, step
 
 __all__ = ["PhaseRun", "PhaseScenario", "Push", "run_phase", "velocity_jump"]
@@ -199,7 +199,7 @@ def run_phase(plant: FullModel, controller: Controller, q0: FloatArray, v0: Floa
     history_v = [v.copy()] * (delay + 1)
     rng = np.random.default_rng(sc.seed)
     zeros = np.zeros(plant.nu)
-    work, lam, stage = np.empty(WORK_SIZE), np.zeros(MAX_ROWS), np.empty((7, plant.nq))
+    work, lam, stage = np.empty(WORK_SHAPE), np.zeros(MAX_ROWS), np.empty((7, plant.nq))
     method = _METHODS[sc.method]
     alpha, beta = sc.stabilisation
     T: list[float] = []

@@ -35,18 +35,26 @@ centre of pressure x [m] (NaN in the air or when a flat foot carries Fy = 0).
 
 KKT solution
 ------------
-With M = Uᵀ U (Cholesky), the free acceleration a₀ = M⁻¹ (D τ − C q̇ − G − B q̇) and
-Y = U⁻ᵀ Jᵀ, the multipliers solve the Schur complement system S λ = target − J a₀ with
-S = J M⁻¹ Jᵀ = Yᵀ Y (symmetric by construction, positive definite when J has full row rank), by
-a second Cholesky; q̈ = a₀ + M⁻¹ Jᵀ λ. One forward substitution serves all 1 + m right-hand
-sides [rhs | Jᵀ] and one backward substitution gives q̈ (:func:`kkt_into`). When S is
+M is factorised as M = Lᵀ D L (L unit lower triangular, D diagonal) from the last coordinate up,
+along the branch structure of the mass matrix: M_kj ≠ 0 only when j is an ancestor or a
+descendant of k in the kinematic tree (base, then each limb's chain), so L has no entry outside
+each row's ancestors (Featherstone's LTDL: ~100 multiply-adds and no square root for the
+13-coordinate model, against ~360 and 13 for a dense Cholesky). With the free acceleration
+a₀ = M⁻¹ (D τ − C q̇ − G − B q̇) and Y = L⁻ᵀ Jᵀ, the multipliers solve the Schur complement system
+S λ = target − J a₀ with S = J M⁻¹ Jᵀ = Yᵀ D⁻¹ Y (symmetric by construction, positive definite
+when J has full row rank), by a Cholesky of S; q̈ = a₀ + M⁻¹ Jᵀ λ. One substitution serves all
+1 + m right-hand sides [rhs | Jᵀ] and one more gives q̈ (:func:`kkt_into`). When S is
 numerically singular (a pivot below 1e-12 of its largest diagonal: a kinematically singular
 closed chain, e.g. both knees straight in double support) the accelerations are still unique
 but λ is not: as the reference, the least-norm λ is taken (``np.linalg.lstsq``).
 
-The factorisation is the same algorithm as :mod:`sagittal.model._linalg`'s, written in place
-(outer-product order, upper triangle) so that a step allocates nothing beyond the generated
-kernels' results, and with a pivot tolerance that reports rank deficiency instead of raising.
+A step allocates nothing: the generated ``step_terms`` writes M, C q̇ + G, the point positions
+and the ankles' Jacobians and drifts, in one pass, into a caller-owned workspace
+(:data:`KKT_WORK_SHAPE`, :data:`WORK_SHAPE`), and the solve works in place there. The helpers of
+a step are inlined into their callers (``inline="always"``), as are :func:`kkt_into` and
+:func:`sagittal.sim.integrator.step` into the compiled loops: a numba call boundary takes and
+drops a reference count per array argument (~10 ns each), which over the ~10 arrays of each
+of the half-dozen calls of a step cost as much as the arithmetic.
 
 The ellipse's rolled integral
 -----------------------------
@@ -79,12 +87,14 @@ from sagittal.params.body import EllipseSole, Foot, TwoArcSole
 __all__ = [
     "ELLIPSE",
     "FLAT",
+    "KKT_WORK_SHAPE",
     "MAX_ROWS",
     "NONE",
     "ROLLING",
     "SOLE_COLUMNS",
     "TWO_ARCS",
-    "WORK_SIZE",
+    "WORK_COLUMNS",
+    "WORK_SHAPE",
     "CompiledDynamics",
     "ContactArrays",
     "constrained_dynamics",
@@ -251,8 +261,39 @@ def sole_contact_forward(sole, theta):
     return sole[3] - a * a * s / math.sqrt(a * a * s * s + b * b * c * c)
 
 
+#: Most constraint rows (two flat feet).
+MAX_ROWS = 6
+_NPTS = len(_POINTS)
+#: Columns of the workspace: a row holds a coordinate vector.
+WORK_COLUMNS = _NQ
+# Rows of kkt_into's workspace (see there): M; b = C q̇ + G; D⁻¹; the ankles' J (rows 2f, 2f + 1
+# of foot f); their J̇ q̇ (2 rows, 2 columns); P (npts rows, 2 columns); the columns of
+# [rhs | Jᵀ] (1 + MAX_ROWS rows); S and its copy (MAX_ROWS rows each); the constraint's
+# right-hand side, error c(q) and drift J̇ q̇ (a row each).
+_R_B = _NQ
+_R_INV_D = _R_B + 1
+_R_J = _R_INV_D + 1
+_R_DRIFT = _R_J + 4
+_R_P = _R_DRIFT + 2
+_R_W = _R_P + _NPTS
+_R_S = _R_W + 1 + MAX_ROWS
+_R_S0 = _R_S + MAX_ROWS
+_R_GAP = _R_S0 + MAX_ROWS
+_R_RES = _R_GAP + 1
+_R_CDRIFT = _R_RES + 1
+#: Shape of the float workspace :func:`kkt_into` uses. Two-dimensional and NQ wide, so that M,
+#: b and J are blocks of whole rows, C-contiguous views (the generated ``step_terms`` writes them
+#: ~2× faster than strided ones), with no reshape (a reshaped view of a flat buffer costs ~30 ns).
+KKT_WORK_SHAPE = (_R_CDRIFT + 1, WORK_COLUMNS)
+#: Shape of the float workspace of a contact step: :func:`kkt_into` takes the first
+#: KKT_WORK_SHAPE[0] rows; :func:`sagittal.sim.integrator.step` gives its RK4 stages a second
+#: block (so that the positions it returns, those of the step's start, survive them) and a last
+#: row for their λ.
+WORK_SHAPE = (2 * KKT_WORK_SHAPE[0] + 1, WORK_COLUMNS)
+
+
 # --- constraint terms ----------------------------------------------------------------------------
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _rows(kinds):
     m = 0
     for f in range(2):
@@ -263,45 +304,56 @@ def _rows(kinds):
     return m
 
 
-@nb.njit(cache=True)
-def _fill_terms(P, Jp, Dp, q, v, kinds, references, soles, res, JT, drift):
-    """Write c(q) into res (m,), Jᵀ into JT (13, m) and J̇ q̇ into drift (m,)."""
+@nb.njit(cache=True, inline="always")
+def _fill_terms(work, P, q, v, kinds, references, soles):
+    """From the point positions P (npts, 2) and the ankles' J and J̇ q̇ in ``work``, write the
+    rows of J (m, 13), c(q) and J̇ q̇ (m,) into ``work`` (layout of :func:`kkt_into`)."""
     r = 0
     for f in range(2):
         kind = kinds[f]
         if kind == NONE:
             continue
         i = _ANKLE[f]
+        jx, jy = _R_J + 2 * f, _R_J + 2 * f + 1
         theta = 0.0
         omega = 0.0
         for j in range(_NQ):
             theta += _FOOT_ANGLE[f, j] * q[j]
             omega += _FOOT_ANGLE[f, j] * v[j]
         ref = references[f]
+        row = _R_W + 1 + r
         if kind == FLAT:
-            res[r] = P[i, 0] - ref[0]
-            res[r + 1] = P[i, 1] - ref[1]
-            res[r + 2] = theta - ref[2]
+            work[_R_RES, r] = P[i, 0] - ref[0]
+            work[_R_RES, r + 1] = P[i, 1] - ref[1]
+            work[_R_RES, r + 2] = theta - ref[2]
             for j in range(_NQ):
-                JT[j, r] = Jp[i, 0, j]
-                JT[j, r + 1] = Jp[i, 1, j]
-                JT[j, r + 2] = _FOOT_ANGLE[f, j]
-            drift[r] = Dp[i, 0]
-            drift[r + 1] = Dp[i, 1]
-            drift[r + 2] = 0.0
+                work[row, j] = work[jx, j]
+                work[row + 1, j] = work[jy, j]
+                work[row + 2, j] = _FOOT_ANGLE[f, j]
+            work[_R_CDRIFT, r] = work[_R_DRIFT + f, 0]
+            work[_R_CDRIFT, r + 1] = work[_R_DRIFT + f, 1]
+            work[_R_CDRIFT, r + 2] = 0.0
             r += 3
         else:
             sole = soles[f]
             h, dh, ddh = sole_height(sole, theta)
-            res[r] = P[i, 0] + sole_rolled(sole, theta) - ref[0]
-            res[r + 1] = P[i, 1] - h - ref[1]
+            work[_R_RES, r] = P[i, 0] + sole_rolled(sole, theta) - ref[0]
+            work[_R_RES, r + 1] = P[i, 1] - h - ref[1]
             # Rows: velocity of the sole's material point at the contact (x, then y).
             for j in range(_NQ):
-                JT[j, r] = Jp[i, 0, j] + h * _FOOT_ANGLE[f, j]
-                JT[j, r + 1] = Jp[i, 1, j] - dh * _FOOT_ANGLE[f, j]
-            drift[r] = Dp[i, 0] + dh * omega * omega
-            drift[r + 1] = Dp[i, 1] - ddh * omega * omega
+                work[row, j] = work[jx, j] + h * _FOOT_ANGLE[f, j]
+                work[row + 1, j] = work[jy, j] - dh * _FOOT_ANGLE[f, j]
+            work[_R_CDRIFT, r] = work[_R_DRIFT + f, 0] + dh * omega * omega
+            work[_R_CDRIFT, r + 1] = work[_R_DRIFT + f, 1] - ddh * omega * omega
             r += 2
+
+
+@nb.njit(cache=True, inline="always")
+def _step_terms_into(q, v, p, work):
+    """The generated ``step_terms`` into ``work`` (M, b, P, the ankles' J and J̇ q̇); returns P."""
+    P = work[_R_P:_R_P + _NPTS, :2]
+    _k.step_terms(q, v, p, work[:_NQ], work[_R_B], P, work[_R_J:_R_J + 4], work[_R_DRIFT:_R_DRIFT + 2, :2])
+    return P
 
 
 @nb.njit(cache=True)
@@ -326,22 +378,102 @@ def constraint_terms(q, v, kinds, references, soles, p):
         J̇ q̇ [m/s², rad/s²].
     """
     m = _rows(kinds)
-    res = np.zeros(m)
-    JT = np.zeros((_NQ, m))
-    drift = np.zeros(m)
-    _fill_terms(_k.point_positions(q, p), _k.point_jacobians(q, p), _k.point_drifts(q, v, p),
-                q, v, kinds, references, soles, res, JT, drift)
-    return res, np.ascontiguousarray(JT.T), drift
+    work = np.empty(KKT_WORK_SHAPE)
+    _fill_terms(work, _step_terms_into(q, v, p, work), q, v, kinds, references, soles)
+    return work[_R_RES, :m].copy(), work[_R_W + 1:_R_W + 1 + m].copy(), work[_R_CDRIFT, :m].copy()
 
 
 # --- dynamics ----------------------------------------------------------------------------------
-#: Most constraint rows (two flat feet).
-MAX_ROWS = 6
-#: Size of the float workspace of :func:`kkt_into` (see there).
-WORK_SIZE = _NQ * (1 + MAX_ROWS) + 2 * MAX_ROWS * MAX_ROWS + 3 * MAX_ROWS
+if tuple(_k.CONTACT_POINTS) != ("r_ankle", "l_ankle"):  # pragma: no cover - generated code changed
+    raise RuntimeError("the generated step_terms no longer gives the ankles' terms, right then left")
 
 
-@nb.njit(cache=True)
+def _tree_parents() -> np.ndarray:
+    """Per coordinate k, its parent λ(k) < k in the branch structure of M (−1: the root).
+
+    M_kj ≠ 0 only when j is an ancestor or a descendant of k in the kinematic tree (base x, y,
+    trunk, then each limb's chain), so M = Lᵀ D L factorises from the last coordinate up with
+    no fill-in outside that pattern (Featherstone's LTDL). λ(k) is the nearest j < k with
+    M_kj ≠ 0 (or k − 1: the base's x and y are independent, chained anyway); checked on the
+    generated M at random states, so a model without that structure fails at import.
+    """
+    rng = np.random.default_rng(0)
+    pattern = np.zeros((_NQ, _NQ), dtype=bool)
+    for _ in range(3):
+        M = _k.mass_matrix(rng.uniform(-np.pi, np.pi, _NQ), rng.uniform(0.5, 1.5, len(_k.PARAMETER_NAMES)))
+        pattern |= np.asarray(M) != 0.0
+    parent = np.full(_NQ, -1, dtype=np.int64)
+    for k in range(1, _NQ):
+        below = np.flatnonzero(pattern[k, :k])
+        parent[k] = below[-1] if below.size else k - 1
+    for k in range(_NQ):
+        ancestors = set()
+        i = parent[k]
+        while i >= 0:
+            ancestors.add(int(i))
+            i = parent[i]
+        if not {int(j) for j in np.flatnonzero(pattern[k, :k])} <= ancestors:  # pragma: no cover
+            raise RuntimeError("the generated mass matrix has lost the branch structure of a tree")
+    return parent
+
+
+#: λ(k) of :func:`_tree_parents`.
+_PARENT = _tree_parents()
+
+
+@nb.njit(cache=True, inline="always")
+def _tree_ltdl(H, n, parent, inv_d):
+    """M = Lᵀ D L in place on the lower triangle of H[:n, :n] (L unit lower triangular, only at
+    the ancestors λ(k), λ(λ(k)), … of each row; D on the diagonal; the upper triangle left
+    alone), and D⁻¹ into inv_d. Returns False when a pivot is ≤ 0 (not positive definite).
+
+    Featherstone's algorithm: about 100 multiply-adds for the 13-coordinate model instead of the
+    ~360 of a dense Cholesky, and no square roots.
+    """
+    for k in range(n - 1, -1, -1):
+        d = H[k, k]
+        if not d > 0.0:
+            return False
+        inv = 1.0 / d
+        inv_d[k] = inv
+        i = parent[k]
+        while i >= 0:
+            a = H[k, i] * inv
+            j = i
+            while j >= 0:
+                H[i, j] -= a * H[k, j]
+                j = parent[j]
+            H[k, i] = a
+            i = parent[i]
+    return True
+
+
+@nb.njit(cache=True, inline="always")
+def _tree_solve_transposed(L, n, parent, W, row, ncols):
+    """Columns stored as the rows W[row:row + ncols, :n] ← L⁻ᵀ columns (Lᵀ unit upper
+    triangular: from the last coordinate up)."""
+    for k in range(n - 1, -1, -1):
+        i = parent[k]
+        while i >= 0:
+            a = L[k, i]
+            for c in range(row, row + ncols):
+                W[c, i] -= a * W[c, k]
+            i = parent[i]
+
+
+@nb.njit(cache=True, inline="always")
+def _tree_solve(L, n, parent, x):
+    """x ← L⁻¹ x (unit lower triangular: from the first row down)."""
+    for k in range(n):
+        s = x[k]
+        i = parent[k]
+        while i >= 0:
+            s -= L[k, i] * x[i]
+            i = parent[i]
+        x[k] = s
+
+
+@nb.njit(cache=True, inline="always")
 def _cholesky_upper(A, n, tol):
     """Cholesky A = Uᵀ U of the leading n × n block of symmetric A, U written over its upper
     triangle (row operations, contiguous in C order; the lower triangle is left alone).
@@ -371,7 +503,7 @@ def _cholesky_upper(A, n, tol):
     return True
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _forward_upper(U, W, n, ncols):
     """W[:n, :ncols] ← U⁻ᵀ W (= L⁻¹ W with L = Uᵀ)."""
     for i in range(n):
@@ -384,7 +516,16 @@ def _forward_upper(U, W, n, ncols):
                 W[k, c] -= uik * W[i, c]
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
+def _forward_upper_vector(U, x, n):
+    """x[:n] ← U⁻ᵀ x: :func:`_forward_upper` of one column, without reshaping x into one."""
+    for i in range(n):
+        x[i] *= 1.0 / U[i, i]
+        for k in range(i + 1, n):
+            x[k] -= U[i, k] * x[i]
+
+
+@nb.njit(cache=True, inline="always")
 def _backward_upper(U, x, n):
     """x[:n] ← U⁻¹ x (= L⁻ᵀ x)."""
     for i in range(n - 1, -1, -1):
@@ -394,20 +535,23 @@ def _backward_upper(U, x, n):
         x[i] = s / U[i, i]
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def kkt_into(q, v, tau, kinds, references, soles, p, alpha, beta, work, acc, lam):
-    """The KKT solve, writing into caller-owned buffers (no allocation of its own).
+    """The KKT solve, writing into caller-owned buffers (no allocation).
 
-    One Cholesky M = Uᵀ U, one forward substitution of all 1 + m columns
-    W = U⁻ᵀ [rhs | Jᵀ] = [z | Y], S = Yᵀ Y and J a₀ = Yᵀ z, λ from S (Cholesky, or least-norm
-    when S is singular), and one backward substitution q̈ = U⁻¹ (z + Y λ).
+    The generated ``step_terms`` gives M, C q̇ + G, the point positions and the ankles' J and
+    J̇ q̇ in one pass; M = Lᵀ D L (:func:`_tree_ltdl`); one substitution of all 1 + m columns
+    W = L⁻ᵀ [rhs | Jᵀ] = [z | Y], S = Yᵀ D⁻¹ Y and J a₀ = Yᵀ D⁻¹ z, λ from S (Cholesky, or
+    least-norm when S is singular), and q̈ = L⁻¹ D⁻¹ (z + Y λ). Inlined into its callers (the
+    compiled loops), so that its arguments cost no reference counting per step.
 
     Parameters
     ----------
     q, v, tau, kinds, references, soles, p, alpha, beta
         As :func:`constrained_forward_dynamics`.
-    work : ndarray, shape (WORK_SIZE,)
-        Scratch space.
+    work : ndarray, shape KKT_WORK_SHAPE (or more rows)
+        Scratch space, indexed in place (the ``_R_*`` rows); the returned P is a view of it
+        (valid until the next call with it).
     acc : ndarray, shape (13,)
         Receives q̈.
     lam : ndarray, shape (MAX_ROWS,)
@@ -420,66 +564,55 @@ def kkt_into(q, v, tau, kinds, references, soles, p, alpha, beta, work, acc, lam
     P : ndarray, shape (npts, 2)
         Point positions at q [m] (for centres of pressure and checks).
     """
-    M, b = _k.dynamics_terms(q, v, p)
-    P = _k.point_positions(q, p)
     m = _rows(kinds)
-    o = 0
-    W = work[o:o + _NQ * (1 + m)].reshape((_NQ, 1 + m))
-    o += _NQ * (1 + MAX_ROWS)
-    S = work[o:o + m * m].reshape((m, m))
-    o += MAX_ROWS * MAX_ROWS
-    S0 = work[o:o + m * m].reshape((m, m))
-    o += MAX_ROWS * MAX_ROWS
-    gap = work[o:o + m]
-    res = work[o + MAX_ROWS:o + MAX_ROWS + m]
-    drift = work[o + 2 * MAX_ROWS:o + 2 * MAX_ROWS + m]
+    P = _step_terms_into(q, v, p, work)
     nfree = _NQ - tau.shape[0]
     for i in range(_NQ):
         fi = _FRICTION_INDEX[i]
-        W[i, 0] = -b[i] - (p[fi] * v[i] if fi >= 0 else 0.0)
+        work[_R_W, i] = -work[_R_B, i] - (p[fi] * v[i] if fi >= 0 else 0.0)
     for j in range(tau.shape[0]):
-        W[nfree + j, 0] += tau[j]
+        work[_R_W, nfree + j] += tau[j]
     if m > 0:
-        _fill_terms(P, _k.point_jacobians(q, p), _k.point_drifts(q, v, p), q, v, kinds, references,
-                    soles, res, W[:, 1:], drift)
+        _fill_terms(work, P, q, v, kinds, references, soles)
         for r in range(m):
             jv = 0.0
             for j in range(_NQ):
-                jv += W[j, 1 + r] * v[j]
-            gap[r] = -drift[r] - 2.0 * alpha * jv - beta * beta * res[r]
-    if not _cholesky_upper(M, _NQ, 0.0):
+                jv += work[_R_W + 1 + r, j] * v[j]
+            work[_R_GAP, r] = -work[_R_CDRIFT, r] - 2.0 * alpha * jv - beta * beta * work[_R_RES, r]
+    inv_d = work[_R_INV_D]
+    if not _tree_ltdl(work, _NQ, _PARENT, inv_d):
         raise np.linalg.LinAlgError("mass matrix is not positive definite")
-    _forward_upper(M, W, _NQ, 1 + m)
-    for i in range(_NQ):
-        acc[i] = W[i, 0]
+    _tree_solve_transposed(work, _NQ, _PARENT, work, _R_W, 1 + m)
     if m > 0:
         for r in range(m):
+            y = _R_W + 1 + r
             s = 0.0
             for j in range(_NQ):
-                s += W[j, 1 + r] * W[j, 0]
-            gap[r] -= s  # J a₀ = Yᵀ z
+                s += work[y, j] * inv_d[j] * work[_R_W, j]
+            work[_R_GAP, r] -= s  # J a₀ = Yᵀ D⁻¹ z
             for c in range(r, m):
                 s = 0.0
                 for j in range(_NQ):
-                    s += W[j, 1 + r] * W[j, 1 + c]
-                S[r, c] = s
-                S[c, r] = s
-                S0[r, c] = s
-                S0[c, r] = s
+                    s += work[y, j] * inv_d[j] * work[_R_W + 1 + c, j]
+                work[_R_S + r, c] = s
+                work[_R_S + c, r] = s
+                work[_R_S0 + r, c] = s
+                work[_R_S0 + c, r] = s
+        S = work[_R_S:_R_S + m, :m]
         if _cholesky_upper(S, m, 1e-12):
             for i in range(m):
-                lam[i] = gap[i]
-            _forward_upper(S, lam.reshape((lam.shape[0], 1)), m, 1)
+                lam[i] = work[_R_GAP, i]
+            _forward_upper_vector(S, lam, m)
             _backward_upper(S, lam, m)
         else:
             # Kinematically singular closed chain: q̈ is unique, λ is not; least-norm λ.
-            lam[:m] = np.linalg.lstsq(S0, gap.copy())[0]
-        for i in range(_NQ):
-            s = acc[i]
-            for r in range(m):
-                s += W[i, 1 + r] * lam[r]
-            acc[i] = s
-    _backward_upper(M, acc, _NQ)
+            lam[:m] = np.linalg.lstsq(work[_R_S0:_R_S0 + m, :m].copy(), work[_R_GAP, :m].copy())[0]
+    for i in range(_NQ):
+        s = work[_R_W, i]
+        for r in range(m):
+            s += work[_R_W + 1 + r, i] * lam[r]
+        acc[i] = s * inv_d[i]
+    _tree_solve(work, _NQ, _PARENT, acc)
     return m, P
 
 
@@ -488,17 +621,19 @@ def _kkt(q, v, tau, kinds, references, soles, p, alpha, beta):
     """(q̈ (13,), λ (m,), P (npts, 2)) with freshly allocated buffers."""
     acc = np.empty(_NQ)
     lam = np.zeros(MAX_ROWS)
-    m, P = kkt_into(q, v, tau, kinds, references, soles, p, alpha, beta, np.empty(WORK_SIZE), acc,
-                    lam)
+    m, P = kkt_into(q, v, tau, kinds, references, soles, p, alpha, beta, np.empty(KKT_WORK_SHAPE),
+                    acc, lam)
     return acc, lam[:m].copy(), P
 
 
-@nb.njit(cache=True)
-def _foot_forces_from(P, q, lam, kinds, soles):
-    forces = np.zeros((2, 3))
-    cop = np.full(2, np.nan)
+@nb.njit(cache=True, inline="always")
+def _foot_forces_into(P, q, lam, kinds, soles, forces, cop):
+    """:func:`foot_forces` from the point positions P, into forces (2, 3) and cop (2,) (in a
+    compiled loop, the rows of its records)."""
     r = 0
     for f in range(2):
+        forces[f, 0], forces[f, 1], forces[f, 2] = 0.0, 0.0, 0.0
+        cop[f] = np.nan
         kind = kinds[f]
         if kind == NONE:
             continue
@@ -517,6 +652,13 @@ def _foot_forces_from(P, q, lam, kinds, soles):
             forces[f, 0], forces[f, 1] = lam[r], lam[r + 1]
             cop[f] = P[ankle, 0] - sole_height(soles[f], theta)[1]
             r += 2
+
+
+@nb.njit(cache=True)
+def _foot_forces_from(P, q, lam, kinds, soles):
+    forces = np.zeros((2, 3))
+    cop = np.full(2, np.nan)
+    _foot_forces_into(P, q, lam, kinds, soles, forces, cop)
     return forces, cop
 
 

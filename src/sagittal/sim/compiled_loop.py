@@ -63,13 +63,13 @@ from sagittal.model.planar import FullModel, ReducedModel
 from sagittal.sim.closed_loop import PhaseRun, PhaseScenario
 from sagittal.sim.compiled_contact import (
     MAX_ROWS,
-    WORK_SIZE,
+    WORK_SHAPE,
     _backward_upper,
     _cholesky_upper,
-    _foot_forces_from,
+    _foot_forces_into,
     contact_arrays,
 )
-from sagittal.sim.integrator import _METHODS, SEMI_IMPLICIT_EULER, _flags_from, step
+from sagittal.sim.integrator import _METHODS, SEMI_IMPLICIT_EULER, _flags_into, step
 
 __all__ = [
     "ControllerArrays",
@@ -217,7 +217,7 @@ def stack_controller(controller: ScheduledController) -> ControllerArrays:
 
 
 # --- compiled pieces ---------------------------------------------------------------------------
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _control_into(k, q, v, tau_nominal, sizes, C, E, yd, yr, K, Phi, Gamma, dt, d, zeta, sent, x, e, u,
                   tau):
     """One call of the scheduled controller at step k (ScheduledController.__call__), into tau.
@@ -284,7 +284,7 @@ def _control_into(k, q, v, tau_nominal, sizes, C, E, yd, yr, K, Phi, Gamma, dt, 
                 sc[(d - 1) * mb + i] = u[i] if i < m else 0.0
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _measure(k, q, v, ring_q, ring_v, d, noise_q, noise_v, qm, vm):
     """Store (q, v) as step k's state and write the measurement of step k (state at k − d)."""
     nq = q.shape[0]
@@ -377,7 +377,7 @@ def full_loop(q0, v0, n_steps, sensor_delay, noise_q, noise_v, tau_nominal, size
     u = np.empty(mb)
     tau = np.empty(nu)
     zeros = np.zeros(nu)
-    work = np.empty(WORK_SIZE)
+    work = np.empty(WORK_SHAPE)
     lam = np.zeros(MAX_ROWS)
     stage = np.empty((7, nq))
     count = 0
@@ -392,14 +392,12 @@ def full_loop(q0, v0, n_steps, sensor_delay, noise_q, noise_v, tau_nominal, size
         if k < n_steps:
             _, P = step(q, v, tau, zeros, zeros, kinds, references, soles, p, dt, alpha, beta, method,
                         work, lam, stage)
-            forces, cop = _foot_forces_from(P, Q[k], lam, kinds, soles)
-            F[k] = forces
-            COP[k] = cop
+            _foot_forces_into(P, Q[k], lam, kinds, soles, F[k], COP[k])
         else:
             P = _flags_points(Q[k], p)
             F[k] = F[k - 1]
             COP[k] = COP[k - 1]
-        FLAGS[k] = _flags_from(P, Q[k], kinds, friction, soles, F[k], COP[k])
+        _flags_into(P, kinds, friction, F[k], COP[k], FLAGS[k])
         count = k + 1
         finite = True
         for i in range(nq):

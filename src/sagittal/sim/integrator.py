@@ -10,7 +10,7 @@ Two schemes (``method``):
 
 * :data:`SEMI_IMPLICIT_EULER` (default): q̇ₖ₊₁ = q̇ₖ + dt q̈(qₖ, q̇ₖ), qₖ₊₁ = qₖ + dt q̇ₖ₊₁. One
   KKT solve per step, which is what makes the plant cheaper per step than MuJoCo's own
-  (semi-implicit Euler) ``mj_step`` on the same body (1.4× its bare step, 2.4× its step with
+  (semi-implicit Euler) ``mj_step`` on the same body (2.7× its bare step, 4.9× its step with
   the stance foot welded, in ``benchmarks/bench_plant.py``); the velocity update uses the forces of
   the step's start, the position update the new velocity, so that, unlike explicit Euler, it
   does not pump energy into oscillations (the energy error stays bounded, ~1e-5 relative over
@@ -52,10 +52,11 @@ from sagittal.sim.compiled_contact import (
     _HEEL,
     _TOE,
     FLAT,
+    KKT_WORK_SHAPE,
     MAX_ROWS,
     NONE,
-    WORK_SIZE,
-    _foot_forces_from,
+    WORK_SHAPE,
+    _foot_forces_into,
     contact_arrays,
     kkt_into,
 )
@@ -87,13 +88,16 @@ _FLAG_TEXT = {PULLS: "pulls on the ground (Fy < 0)", SLIPS: "slips (|Fx| > μ Fy
               COP_OFF_SOLE: "centre of pressure off the sole"}
 _NQ = int(_k.NQ)
 _NU = int(_k.NU)
+_KKT_ROWS = KKT_WORK_SHAPE[0]
 
 
 # --- contact checks ------------------------------------------------------------------------------
-@nb.njit(cache=True)
-def _flags_from(P, q, kinds, friction, soles, forces, cop):
-    flags = np.zeros(2, dtype=np.int64)
+@nb.njit(cache=True, inline="always")
+def _flags_into(P, kinds, friction, forces, cop, flags):
+    """:func:`contact_flags` from the point positions P, into flags (2,) (in a compiled loop, a
+    row of its record)."""
     for f in range(2):
+        flags[f] = 0
         kind = kinds[f]
         if kind == NONE:
             continue
@@ -107,6 +111,12 @@ def _flags_from(P, q, kinds, friction, soles, forces, cop):
             if not (P[_HEEL[f], 0] <= cop[f] <= P[_TOE[f], 0]):
                 flags[f] |= COP_OFF_SOLE
         # A rolling foot's contact point is on its sole, or on the toe or heel edge it pivots on.
+
+
+@nb.njit(cache=True)
+def _flags_from(P, q, kinds, friction, soles, forces, cop):
+    flags = np.zeros(2, dtype=np.int64)
+    _flags_into(P, kinds, friction, forces, cop, flags)
     return flags
 
 
@@ -144,17 +154,21 @@ def describe_flags(flags: int) -> list[str]:
 
 
 # --- one step ---------------------------------------------------------------------------------
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _stage_torque(q, tau, stiffness, rest, u):
     nfree = _NQ - _NU
     for j in range(_NU):
         u[j] = tau[j] - stiffness[j] * (q[nfree + j] - rest[j])
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def step(q, v, tau, stiffness, rest, kinds, references, soles, p, dt, alpha, beta, method, work, lam,
          stage):
     """Advance (q, v) by one fixed step dt, in place.
+
+    Inlined into compiled callers (the loops of :func:`simulate` and
+    :mod:`sagittal.sim.compiled_loop`), so that its array arguments cost no reference counting
+    per step; called from Python (the walk) it is an ordinary compiled function.
 
     The joint torque is ``tau`` held over the step (zero-order hold, a controller's output) plus
     a passive joint spring −stiffness ⊙ (q[3:] − rest), which is part of the mechanics and so is
@@ -176,8 +190,9 @@ def step(q, v, tau, stiffness, rest, kinds, references, soles, p, dt, alpha, bet
         Baumgarte gains [1/s].
     method : int
         :data:`SEMI_IMPLICIT_EULER` or :data:`RK4`.
-    work : ndarray, shape (WORK_SIZE,)
-        Scratch for the KKT solve.
+    work : ndarray, shape WORK_SHAPE
+        Scratch for the KKT solves (:data:`~sagittal.sim.compiled_contact.WORK_SHAPE`); the
+        returned P is a view of it, valid until the next step with it.
     lam : ndarray, shape (MAX_ROWS,)
         Receives λ at the start of the step (right foot rows first).
     stage : ndarray, shape (7, 13)
@@ -192,7 +207,7 @@ def step(q, v, tau, stiffness, rest, kinds, references, soles, p, dt, alpha, bet
     """
     acc, u = stage[0], stage[6, :_NU]
     _stage_torque(q, tau, stiffness, rest, u)
-    m, P = kkt_into(q, v, u, kinds, references, soles, p, alpha, beta, work, acc, lam)
+    m, P = kkt_into(q, v, u, kinds, references, soles, p, alpha, beta, work[:_KKT_ROWS], acc, lam)
     if method == SEMI_IMPLICIT_EULER:
         for i in range(_NQ):
             v[i] += dt * acc[i]
@@ -200,7 +215,9 @@ def step(q, v, tau, stiffness, rest, kinds, references, soles, p, dt, alpha, bet
         return m, P
     # Classical RK4 on x = (q, v): rates (v_s, a(q_s, v_s)) at the stages.
     qs, vs, sq, sv, ac = stage[1], stage[2], stage[3], stage[4], stage[5]
-    scratch = np.empty(MAX_ROWS)
+    # The stages' own scratch, so that P (in the first block) stays the step's start.
+    stage_work = work[_KKT_ROWS:2 * _KKT_ROWS]
+    scratch = work[2 * _KKT_ROWS, :MAX_ROWS]
     for i in range(_NQ):
         sq[i] = v[i]
         sv[i] = acc[i]
@@ -208,7 +225,7 @@ def step(q, v, tau, stiffness, rest, kinds, references, soles, p, dt, alpha, bet
         vs[i] = v[i] + 0.5 * dt * acc[i]
     for s in range(3):
         _stage_torque(qs, tau, stiffness, rest, u)
-        kkt_into(qs, vs, u, kinds, references, soles, p, alpha, beta, work, ac, scratch)
+        kkt_into(qs, vs, u, kinds, references, soles, p, alpha, beta, stage_work, ac, scratch)
         w = 2.0 if s < 2 else 1.0
         h = 0.5 * dt if s == 0 else dt
         for i in range(_NQ):
@@ -273,7 +290,7 @@ def simulate(q0, v0, tau, kinds, references, friction, soles, p, dt, n_steps, al
     v = v0.copy()
     Q[0] = q
     V[0] = v
-    work = np.empty(WORK_SIZE)
+    work = np.empty(WORK_SHAPE)
     lam = np.zeros(MAX_ROWS)
     stage = np.empty((7, _NQ))
     for k in range(n_steps):
@@ -281,10 +298,8 @@ def simulate(q0, v0, tau, kinds, references, friction, soles, p, dt, n_steps, al
         q_start = Q[k]
         m, P = step(q, v, row, stiffness, rest, kinds, references, soles, p, dt, alpha, beta, method,
                     work, lam, stage)
-        forces, cop = _foot_forces_from(P, q_start, lam[:m], kinds, soles)
-        F[k] = forces
-        COP[k] = cop
-        FLAGS[k] = _flags_from(P, q_start, kinds, friction, soles, forces, cop)
+        _foot_forces_into(P, q_start, lam[:m], kinds, soles, F[k], COP[k])
+        _flags_into(P, kinds, friction, F[k], COP[k], FLAGS[k])
         Q[k + 1] = q
         V[k + 1] = v
     return Q, V, F, COP, FLAGS

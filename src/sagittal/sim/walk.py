@@ -58,7 +58,7 @@ from sagittal.model.soles import sole_geometry
 from sagittal.sim.closed_loop import Push, _push_jump, velocity_jump
 from sagittal.sim.compiled_contact import (
     MAX_ROWS,
-    WORK_SIZE,
+    WORK_SHAPE,
     ContactArrays,
     _foot_forces_from,
     contact_arrays,
@@ -232,7 +232,7 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
     hq, hv = [q.copy()] * (delay + 1), [v.copy()] * (delay + 1)
     rng = np.random.default_rng(sc.seed)
     zeros = np.zeros(plant.nu)
-    work, lam, stage = np.empty(WORK_SIZE), np.zeros(MAX_ROWS), np.empty((7, plant.nq))
+    work, lam, stage = np.empty(WORK_SHAPE), np.zeros(MAX_ROWS), np.empty((7, plant.nq))
     alpha, beta = sc.stabilisation
     method = _METHODS[sc.method]
     rec: dict[str, list] = {k: [] for k in ("t", "q", "v", "qd", "vd", "tau", "tnom", "F", "cop", "zmp", "lo",
