@@ -223,7 +223,8 @@ def _control_into(k, q, v, tau_nominal, sizes, C, E, yd, yr, K, Phi, Gamma, dt, 
     """One call of the scheduled controller at step k (ScheduledController.__call__), into tau.
 
     zeta (n_c, m̄) and the corrections sent, a shift register (n_c, max(d, 1) m̄) oldest first,
-    are updated. x (3 m̄,), e, u (m̄,) are scratch.
+    are updated. x (3 m̄,), e, u (m̄,) are scratch. The stacked arrays are indexed in place (no
+    per-channel views: in a compiled loop each costs a reference count taken and dropped).
     """
     nq = q.shape[0]
     nu = tau.shape[0]
@@ -233,55 +234,48 @@ def _control_into(k, q, v, tau_nominal, sizes, C, E, yd, yr, K, Phi, Gamma, dt, 
         tau[r] = tau_nominal[k, r]
     for c in range(sizes.shape[0]):
         m = sizes[c]
-        Cc = C[c]
         for i in range(m):
             s = 0.0
             w = 0.0
             for j in range(nq):
-                s += Cc[i, j] * q[j]
-                w += Cc[i, j] * v[j]
+                s += C[c, i, j] * q[j]
+                w += C[c, i, j] * v[j]
             e[i] = s - yd[c, i, past]
             x[i] = e[i]
             x[m + i] = w - yr[c, i, past]
             x[2 * m + i] = zeta[c, i]
-        Kc = K[c, k]
         if d > 0:  # u = −K (Φ x + Γ s): predict, then the gains
-            P = Phi[c, k]
-            G = Gamma[c, k]
-            sc = sent[c]
             ns = d * mb
             for i in range(m):
                 u[i] = 0.0
             for r in range(3 * m):
                 s = 0.0
                 for col in range(3 * m):
-                    s += P[r, col] * x[col]
+                    s += Phi[c, k, r, col] * x[col]
                 w = 0.0
                 for col in range(ns):
-                    w += G[r, col] * sc[col]
+                    w += Gamma[c, k, r, col] * sent[c, col]
                 xr = s + w
                 for i in range(m):
-                    u[i] -= Kc[i, r] * xr
+                    u[i] -= K[c, k, i, r] * xr
         else:
             for i in range(m):
                 s = 0.0
                 for col in range(3 * m):
-                    s += Kc[i, col] * x[col]
+                    s += K[c, k, i, col] * x[col]
                 u[i] = -s
-        Ec = E[c]
         for r in range(nu):
             s = 0.0
             for i in range(m):
-                s += Ec[r, i] * u[i]
+                s += E[c, r, i] * u[i]
             tau[r] += s
         for i in range(m):
             zeta[c, i] += dt * e[i]
         if d > 0:
-            sc = sent[c]
             for i in range((d - 1) * mb):
-                sc[i] = sc[i + mb]
+                sent[c, i] = sent[c, i + mb]
             for i in range(mb):
-                sc[(d - 1) * mb + i] = u[i] if i < m else 0.0
+                sent[c, (d - 1) * mb + i] = u[i] if i < m else 0.0
 
 
 @nb.njit(cache=True, inline="always")
