@@ -232,9 +232,10 @@ def main(argv: list[str] | None = None) -> int:
     for text, value, target in informative:
         print(f"    {_verdict(value >= target)}: {text}: {value:,.2f}")
     plant = times["sagittal full plant alone (integrator.simulate, nominal τ), SIE"]
-    print(f"  the full plant step alone is {mj_full / plant:.2f}× MuJoCo's bare step; the controller and "
+    print(f"  the full plant step alone is {mj_full / plant:.2f}× MuJoCo's bare step "
+          f"({plant / steps * 1e6:.2f} µs/step, its KKT step with the records); the controller and "
           f"measurement add {(full - plant) / steps * 1e6:.2f} µs/step ({(full_d - plant) / steps * 1e6:.2f} "
-          "with the predictor): the 2× target is bounded by the plant's KKT step")
+          "with the predictor)")
     print(f"total runtime: {time.perf_counter() - t_start:.1f} s (a report, not a test: exit status 0)")
     return 0
 
