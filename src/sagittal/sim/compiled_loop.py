@@ -63,13 +63,13 @@ from sagittal.model.planar import FullModel, ReducedModel
 from sagittal.sim.closed_loop import PhaseRun, PhaseScenario
 from sagittal.sim.compiled_contact import (
     MAX_ROWS,
-    WORK_SIZE,
+    WORK_SHAPE,
     _backward_upper,
     _cholesky_upper,
-    _foot_forces_from,
+    _foot_forces_into,
     contact_arrays,
 )
-from sagittal.sim.integrator import _METHODS, SEMI_IMPLICIT_EULER, _flags_from, step
+from sagittal.sim.integrator import _METHODS, SEMI_IMPLICIT_EULER, _flags_into, step
 
 __all__ = [
     "ControllerArrays",
@@ -217,13 +217,14 @@ def stack_controller(controller: ScheduledController) -> ControllerArrays:
 
 
 # --- compiled pieces ---------------------------------------------------------------------------
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _control_into(k, q, v, tau_nominal, sizes, C, E, yd, yr, K, Phi, Gamma, dt, d, zeta, sent, x, e, u,
                   tau):
     """One call of the scheduled controller at step k (ScheduledController.__call__), into tau.
 
     zeta (n_c, m̄) and the corrections sent, a shift register (n_c, max(d, 1) m̄) oldest first,
-    are updated. x (3 m̄,), e, u (m̄,) are scratch.
+    are updated. x (3 m̄,), e, u (m̄,) are scratch. The stacked arrays are indexed in place (no
+    per-channel views: in a compiled loop each costs a reference count taken and dropped).
     """
     nq = q.shape[0]
     nu = tau.shape[0]
@@ -233,58 +234,51 @@ def _control_into(k, q, v, tau_nominal, sizes, C, E, yd, yr, K, Phi, Gamma, dt, 
         tau[r] = tau_nominal[k, r]
     for c in range(sizes.shape[0]):
         m = sizes[c]
-        Cc = C[c]
         for i in range(m):
             s = 0.0
             w = 0.0
             for j in range(nq):
-                s += Cc[i, j] * q[j]
-                w += Cc[i, j] * v[j]
+                s += C[c, i, j] * q[j]
+                w += C[c, i, j] * v[j]
             e[i] = s - yd[c, i, past]
             x[i] = e[i]
             x[m + i] = w - yr[c, i, past]
             x[2 * m + i] = zeta[c, i]
-        Kc = K[c, k]
         if d > 0:  # u = −K (Φ x + Γ s): predict, then the gains
-            P = Phi[c, k]
-            G = Gamma[c, k]
-            sc = sent[c]
             ns = d * mb
             for i in range(m):
                 u[i] = 0.0
             for r in range(3 * m):
                 s = 0.0
                 for col in range(3 * m):
-                    s += P[r, col] * x[col]
+                    s += Phi[c, k, r, col] * x[col]
                 w = 0.0
                 for col in range(ns):
-                    w += G[r, col] * sc[col]
+                    w += Gamma[c, k, r, col] * sent[c, col]
                 xr = s + w
                 for i in range(m):
-                    u[i] -= Kc[i, r] * xr
+                    u[i] -= K[c, k, i, r] * xr
         else:
             for i in range(m):
                 s = 0.0
                 for col in range(3 * m):
-                    s += Kc[i, col] * x[col]
+                    s += K[c, k, i, col] * x[col]
                 u[i] = -s
-        Ec = E[c]
         for r in range(nu):
             s = 0.0
             for i in range(m):
-                s += Ec[r, i] * u[i]
+                s += E[c, r, i] * u[i]
             tau[r] += s
         for i in range(m):
             zeta[c, i] += dt * e[i]
         if d > 0:
-            sc = sent[c]
             for i in range((d - 1) * mb):
-                sc[i] = sc[i + mb]
+                sent[c, i] = sent[c, i + mb]
             for i in range(mb):
-                sc[(d - 1) * mb + i] = u[i] if i < m else 0.0
+                sent[c, (d - 1) * mb + i] = u[i] if i < m else 0.0
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _measure(k, q, v, ring_q, ring_v, d, noise_q, noise_v, qm, vm):
     """Store (q, v) as step k's state and write the measurement of step k (state at k − d)."""
     nq = q.shape[0]
@@ -377,7 +371,7 @@ def full_loop(q0, v0, n_steps, sensor_delay, noise_q, noise_v, tau_nominal, size
     u = np.empty(mb)
     tau = np.empty(nu)
     zeros = np.zeros(nu)
-    work = np.empty(WORK_SIZE)
+    work = np.empty(WORK_SHAPE)
     lam = np.zeros(MAX_ROWS)
     stage = np.empty((7, nq))
     count = 0
@@ -392,14 +386,12 @@ def full_loop(q0, v0, n_steps, sensor_delay, noise_q, noise_v, tau_nominal, size
         if k < n_steps:
             _, P = step(q, v, tau, zeros, zeros, kinds, references, soles, p, dt, alpha, beta, method,
                         work, lam, stage)
-            forces, cop = _foot_forces_from(P, Q[k], lam, kinds, soles)
-            F[k] = forces
-            COP[k] = cop
+            _foot_forces_into(P, Q[k], lam, kinds, soles, F[k], COP[k])
         else:
             P = _flags_points(Q[k], p)
             F[k] = F[k - 1]
             COP[k] = COP[k - 1]
-        FLAGS[k] = _flags_from(P, Q[k], kinds, friction, soles, F[k], COP[k])
+        _flags_into(P, kinds, friction, F[k], COP[k], FLAGS[k])
         count = k + 1
         finite = True
         for i in range(nq):
