@@ -152,12 +152,12 @@ class WalkConfig:
         the foot can pass to the ground with its centre of pressure 10 mm inside heel and toe,
         from the pads' measured force (:class:`~sagittal.control.walk_controller.SoleLimits`).
     support_limit : bool
-        ``foot="flat"``, scheduled controller: with both feet loaded, project the torques onto
-        those whose ground forces both feet can take — no pull, inside the friction cone, the
-        leading foot's centre of pressure 10 mm inside its sole
-        (:class:`~sagittal.control.support_limits.SupportLimits`). Measured, default
-        walk over 3 cycles: the zero-moment point outside the feet on 0 samples against 7
-        (a just-landed foot pulled up to 440 N), ankle RMS 0.13–0.17° against 0.11°.
+        ``foot="flat"``, scheduled controller: in double support, keep the torques within what
+        both feet can pass to the ground — no pull, inside the friction cone, the leading foot's
+        centre of pressure 10 mm inside its sole (:class:`~sagittal.control.support_limits.SupportLimits`).
+        Measured over 10 cycles, the ZMP inside the support on all samples of the default walk
+        (99.55 % without), 99.95 % and 99.87 % in the paper's scenario from single support and
+        from standing (99.64 % and 99.61 % without).
     filter_hz : float
         Scheduled controller: crossover of the complementary filter on the measured angles
         (:class:`~sagittal.control.estimation.ComplementaryFilter`); 0 feeds them in unfiltered.
