@@ -170,3 +170,25 @@ def test_a_start_that_cannot_be_planned_names_its_setting() -> None:
         run_walk(WalkConfig(cycles=1, start="standing", first_step_m=0.9))
     with pytest.raises(sg.errors.ParameterError, match="start = 'standing'"):
         run_walk(WalkConfig(cycles=1, start="standing", foot="rolling"))
+
+
+def test_the_landing_foot_pad_reads_the_impact(monkeypatch: pytest.MonkeyPatch) -> None:
+    """With impacts on, the controller's first step after a heel strike sees the landing foot's
+    pad loaded (the impact's impulse over the step), not the 0 of the step before it landed."""
+    import sagittal.control.walk_controller as wc
+
+    seen: dict[float, np.ndarray] = {}
+    call = wc.WalkController.__call__
+
+    def spy(self, t, q, v, configuration, pads=None):  # type: ignore[no-untyped-def]
+        seen[round(t, 9)] = np.array(pads, dtype=float)
+        return call(self, t, q, v, configuration, pads)
+
+    monkeypatch.setattr(wc.WalkController, "__call__", spy)
+    record = run_walk(WalkConfig(cycles=1))
+    weight = record.body.total_mass_kg * 9.81 if record.body is not None else 0.0
+    strikes = [e for e in record.events if e.kind == "heel_strike"]
+    assert len(strikes) == 2
+    for e in strikes:
+        pads = seen[round(e.time_s, 9)]
+        assert pads[0 if e.side == "right" else 1, 1] > 0.05 * weight, (e, pads)

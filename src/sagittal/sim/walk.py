@@ -12,8 +12,9 @@ contact set changes by events the plant's own state decides — never a clock:
   level (sole flat, ankle at its height) where it landed, the paper's pinned stance ankle, and
   the other stance foot, if any, now rolls on its sole (pre-swing) until its toe off. With
   impacts on, the velocity jumps as a perfectly plastic impact with every active contact:
-  M (q̇⁺ − q̇⁻) = Jᵀ Λ, J q̇⁺ = 0; off, the foot takes the contact with the velocity it has
-  (Baumgarte absorbs it);
+  M (q̇⁺ − q̇⁻) = Jᵀ Λ, J q̇⁺ = 0, and the landing foot's pad reads Λ / dt, the impact's mean
+  force over its step; off, the foot takes the contact with the velocity it has (Baumgarte
+  absorbs it);
 * **toe off** — one of two stance feet whose ground force pulls (F_y < 0) at a step's start
   leaves the ground then: the step is taken again without its contact (an active-set step, so
   the ground never pulls on a foot about to leave it; past the toe of its sole the foot pivots
@@ -377,8 +378,19 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
                     detail = ""
                     if sc.impacts:
                         before = v.copy()
-                        v = _impact(plant, q, v, [x for x in contacts.values() if x is not None])
+                        held = [x for x in contacts.values() if x is not None]
+                        v = _impact(plant, q, v, held)
                         detail = f"|Δq̇| {float(np.abs(v - before).max()):.3f}"
+                        # The landing foot's pad reads the impact: its impulse Λ (M Δq̇ = Jᵀ Λ)
+                        # over the step it falls in, the sample's mean force, so the controller's
+                        # next step knows both feet are down (measured, paper scenario: read as
+                        # 0, that step's single-support torques made the trailing foot pull
+                        # 60-260 N at every strike, the ZMP off the feet on 5 samples of 9865).
+                        J = constraint_jacobian(plant, q, held)
+                        impulse = np.linalg.lstsq(J.T, plant.mass_matrix(q) @ (v - before), rcond=None)[0]
+                        row = sum(c.rows for c in held[:[c.side for c in held].index(s)])
+                        pads[_SIDES.index(s)] = impulse[row:row + 2] / sc.dt_s
+                        measured_fy[s] = float(pads[_SIDES.index(s), 1])
                     events.append(WalkEvent(t + sc.dt_s, "heel_strike", s, detail))
     except (SagittalError, np.linalg.LinAlgError, FloatingPointError, ValueError) as exc:
         # A scenario that cannot be walked (an unreachable pose, a singular contact, a diverging
