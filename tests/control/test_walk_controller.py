@@ -89,13 +89,16 @@ def test_start_motion_is_the_start_on_its_samples_and_the_cycle_after(setup) -> 
         got = started.desired(float(times[k]))
         for a, b in zip(got, (q[:, k], qd[:, k], qdd[:, k]), strict=True):
             np.testing.assert_allclose(a, b, atol=1e-12)
+    # Between its samples the start's own (q, q̇, q̈) by quintic Hermite: with these smooth
+    # offsets, the cycle plus the mean offset to O(Δ² Δq″) (~4e-7 rad here).
     middle = 0.5 * (times[10] + times[11])
     np.testing.assert_allclose(started.desired(middle)[0] - table.desired(middle)[0],
-                               0.5 * (start.dq[:, 10] + start.dq[:, 11]), atol=1e-12)
+                               0.5 * (start.dq[:, 10] + start.dq[:, 11]), atol=1e-6)
     after = times[-1] + 0.01
     for a, b in zip(started.desired(after), table.desired(after), strict=True):
         np.testing.assert_allclose(a, b, atol=1e-12)
-    np.testing.assert_allclose(start.offset(t0 - 0.01)[0], start.dq[:, 0], atol=1e-12)
+    for a, b in zip(started.desired(t0 - 0.01), (q[:, 0], qd[:, 0], qdd[:, 0]), strict=True):
+        np.testing.assert_allclose(a, b, atol=1e-12)
     assert start.duration_s == pytest.approx((times.size - 1) * (times[1] - times[0]))
     with pytest.raises(sg.errors.ParameterError):
         StartMotion(t0, 0.0, start.dq, start.dv, start.da)

@@ -128,9 +128,10 @@ class StartMotion:
     """A desired motion that starts the walk and joins the cycle, as offsets from the cycle.
 
     Tabled on K samples ``spacing_s`` apart from ``time_s``: (q, q̇, q̈) of the start minus the
-    cycle's, interpolated linearly; before ``time_s`` (a delayed measurement's time) the first
-    sample's, after the last sample zero (the start has joined the cycle). Made from a planned
-    start (:func:`~sagittal.inverse.gait_initiation.initiation_motion`) by :meth:`of`.
+    cycle's. :meth:`CycleTable.desired` interpolates the start's own states (cycle plus offset
+    at the samples) between them; before ``time_s`` (a delayed measurement's time) it holds the
+    first, after the last sample the start has joined the cycle. Made from a planned start
+    (:func:`~sagittal.inverse.gait_initiation.initiation_motion`) by :meth:`of`.
 
     Attributes
     ----------
@@ -163,18 +164,6 @@ class StartMotion:
     def duration_s(self) -> float:
         """From ``time_s`` to the last sample [s]."""
         return self.spacing_s * (self.dq.shape[1] - 1)
-
-    def offset(self, t: float) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """(Δq, Δq̇, Δq̈) (13,) at time t."""
-        x = max((t - self.time_s) / self.spacing_s, 0.0)
-        k = int(np.floor(x))
-        if k >= self.dq.shape[1] - 1:
-            if k == self.dq.shape[1] - 1 and x - k < 1e-9:
-                return self.dq[:, -1].copy(), self.dv[:, -1].copy(), self.da[:, -1].copy()
-            z = np.zeros(self.dq.shape[0])
-            return z, z.copy(), z.copy()
-        f = x - k
-        return tuple((1.0 - f) * y[:, k] + f * y[:, k + 1] for y in (self.dq, self.dv, self.da))  # type: ignore[return-value]
 
 
 @dataclass(frozen=True)
@@ -252,24 +241,35 @@ class CycleTable:
     def desired(self, t: float) -> tuple[FloatArray, FloatArray, FloatArray]:
         """q, q̇, q̈ (13,) of the desired motion at time t (base x advanced by the cycles): quintic
         Hermite between the samples from their (q, q̇, q̈), exact to O(Δ⁶) where the motion is
-        smooth (module docstring)."""
+        smooth (module docstring). While the start lasts, between the start's own samples (the
+        cycle's plus the start's offsets there); before it, the start's first state."""
+        start = self.start
+        if start is not None:
+            x = (t - start.time_s) / start.spacing_s
+            if abs(x - round(x)) < 1e-9:  # on a sample: that sample's own state, not its interval's end
+                x = float(round(x))
+            last = start.dq.shape[1] - 1
+            if x < last:
+                # Not the cycle plus interpolated offsets: the cycle's own jumps (its heel strikes'
+                # velocity, its toe offs' acceleration) would leak into the start between two of
+                # its samples (measured, from standing: a 60 N·m ankle spike at the cycle's right
+                # heel strike, 0.99 s, in the start's first stance).
+                k = min(max(int(np.floor(x)), 0), last - 1)
+                f = min(max(x - k, 0.0), 1.0)
+                cycle = replace(self, start=None)
+                a, b = ([y + d[:, n] for y, d in zip(cycle.desired(start.time_s + n * start.spacing_s),
+                                                     (start.dq, start.dv, start.da), strict=True)]
+                        for n in (k, k + 1))
+                return _quintic(a, b, f, start.spacing_s)
         i, j, s = self.position(t)
         step = self.period_s / self.samples
-        ends = np.stack([self.q[:, i], step * self.qd[:, i], step**2 * self.qdd[:, i],
-                         self.q[:, j], step * self.qd[:, j], step**2 * self.qdd[:, j]])
+        q_j = self.q[:, j].copy()
         if j == 0:  # across the cycle end: the next cycle's base x
-            ends[3, 0] += self.stride_m
-        c = _QUINTIC @ ends  # (6, 13): Σ_k c_k sᵏ
-        powers = s ** np.arange(6)
-        k = np.arange(6)
-        q = powers @ c
-        qd = (k[1:] * powers[:5]) @ c[1:] / step
-        qdd = (k[2:] * (k[2:] - 1) * powers[:4]) @ c[2:] / step**2
+            q_j[0] += self.stride_m
+        q, qd, qdd = _quintic((self.q[:, i], self.qd[:, i], self.qdd[:, i]),
+                              (q_j, self.qd[:, j], self.qdd[:, j]), s, step)
         q[0] += np.floor(t / self.period_s) * self.stride_m
-        out = [q, qd, qdd]
-        if self.start is not None:
-            out = [x + o for x, o in zip(out, self.start.offset(t), strict=True)]
-        return out[0], out[1], out[2]
+        return q, qd, qdd
 
     def start_table(self) -> CycleTable:
         """The start (:attr:`start`, :attr:`start_torques`) as a table of its own samples: its
@@ -323,6 +323,18 @@ class CycleTable:
         h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, 3 * s**2 - 2 * s**3, s**3 - s**2
         tau = h00 * table[:, i] + h10 * step * rate[:, i] + h01 * table[:, j] + h11 * step * rate[:, j]
         return np.asarray(tau - (hold_s**2 / 24.0) * ((1.0 - s) * acc[:, i] + s * acc[:, j]))
+
+
+def _quintic(a: Sequence[FloatArray], b: Sequence[FloatArray], s: float, step: float
+             ) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """(q, q̇, q̈) at fraction s of a ``step`` [s] long interval from (q, q̇, q̈) ``a`` at its start
+    and ``b`` at its end: quintic Hermite."""
+    ends = np.stack([a[0], step * a[1], step**2 * a[2], b[0], step * b[1], step**2 * b[2]])
+    c = _QUINTIC @ ends  # (6, n): Σ_k c_k sᵏ
+    powers = s ** np.arange(6)
+    k = np.arange(6)
+    return (powers @ c, (k[1:] * powers[:5]) @ c[1:] / step,
+            (k[2:] * (k[2:] - 1) * powers[:4]) @ c[2:] / step**2)
 
 
 #: Quintic Hermite on [0, 1]: coefficients of Σ c_k sᵏ from (p, p′, p″) at 0 and at 1.
