@@ -116,14 +116,15 @@ class SupportLimits:
         unloads it for a moment).
     min_load : float
         The feet's normal forces are held at least this large [body weights]: the prediction is
-        of the controller's model, from a measurement that may be old.
+        of the controller's model, from a measurement that may be old (measured, paper scenario
+        from standing: at 0.02 a just-landed foot still pulled 34–38 N on 2 samples of 9868).
     """
 
     model: FullModel
     cop_margin_m: float = 0.01
     release: float = 0.1
     hold_s: float = 0.05
-    min_load: float = 0.02
+    min_load: float = 0.05
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.cop_margin_m < 0.05:

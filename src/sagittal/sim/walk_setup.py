@@ -156,8 +156,8 @@ class WalkConfig:
         both feet can pass to the ground — no pull, inside the friction cone, the leading foot's
         centre of pressure 10 mm inside its sole (:class:`~sagittal.control.support_limits.SupportLimits`).
         Measured over 10 cycles, with the pads reading the impacts (:mod:`sagittal.sim.walk`),
-        the ZMP inside the support on all samples of the default walk and of the paper's
-        scenario from single support, 99.97 % from standing (99.55 %, 99.64 %, 99.61 % without
+        the ZMP inside the support on every sample of the default walk and of the paper's
+        scenario from single support and from standing (99.55 %, 99.64 % and 99.61 % without
         either).
     filter_hz : float
         Scheduled controller: crossover of the complementary filter on the measured angles
