@@ -25,7 +25,10 @@ from sagittal.reference.segment_reference import builtin_segment_reference
 from sagittal.sim.walk_record import WalkRecord
 from sagittal.sim.walk_setup import WalkConfig, run_walk
 
-IDEAL = WalkConfig(impacts=False, cycles=1, filter_hz=0.0, ankle_limit=False)
+# The sole and support limits off: they guard a plant that differs from the model, and the support
+# limit's load floor presses a soft landing whose designed load grows from 0 (measured over two
+# cycles: largest error 3.2e-2 rad with it, 2.2e-3 without).
+IDEAL = WalkConfig(impacts=False, cycles=1, filter_hz=0.0, ankle_limit=False, support_limit=False)
 
 
 @pytest.fixture(scope="module")

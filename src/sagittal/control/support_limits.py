@@ -174,7 +174,10 @@ class SupportLimits:
             keep = [i for i, label in enumerate(labels) if not label.startswith(f"{other} ")]
             G, labels = G[keep], [labels[i] for i in keep]
         # Normal forces held at min_load body weights or more: the model's prediction is a step
-        # old and of the controller's model, not the plant's.
+        # old and of the controller's model, not the plant's. (Capped at what the pads read, or at
+        # the pads' error against the last prediction, so as not to press a soft landing whose
+        # load is designed to grow from 0: measured, paper scenario from standing, 2 and 3
+        # samples of 9868 with the ZMP off the feet; an ideal walk wants no limit at all.)
         floor = np.array([self.min_load * weight if "pulls" in label else 0.0 for label in labels])
         maps = constrained_torque_maps(model, q, v, contacts)
         lam0 = maps.multipliers.copy()
