@@ -57,7 +57,7 @@ def default_walk():  # type: ignore[no-untyped-def]
 def test_the_default_walk_completes_on_time_and_tracks(default_walk) -> None:
     """No disturbance, controller model = plant: every heel strike within 2 ms of the designed
     one, leg-joint RMS error from the second cycle below 0.3° (measured ≤ 0.18°), trunk within
-    ±0.3° (measured −0.08 … 0.01° before the support limit, −0.20 … +0.16° over 10 cycles with
+    ±0.3° (measured −0.08 … 0.01° before the support limit, −0.21 … +0.16° over 10 cycles with
     it), the ZMP inside the support polygon on every sample where it is defined (the support
     limit, :mod:`sagittal.control.support_limits`; without it, 99.55 % over 10 cycles)."""
     r = default_walk
