@@ -64,6 +64,7 @@ from sagittal.control.tracking import (
 )
 from sagittal.conventions import FloatArray
 from sagittal.errors import ParameterError
+from sagittal.interpolation import quintic_hermite
 from sagittal.model.contact import FootContact
 from sagittal.model.planar import FullModel
 
@@ -328,19 +329,10 @@ class CycleTable:
 def _quintic(a: Sequence[FloatArray], b: Sequence[FloatArray], s: float, step: float
              ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """(q, q̇, q̈) at fraction s of a ``step`` [s] long interval from (q, q̇, q̈) ``a`` at its start
-    and ``b`` at its end: quintic Hermite."""
+    and ``b`` at its end (:func:`~sagittal.interpolation.quintic_hermite`)."""
     ends = np.stack([a[0], step * a[1], step**2 * a[2], b[0], step * b[1], step**2 * b[2]])
-    c = _QUINTIC @ ends  # (6, n): Σ_k c_k sᵏ
-    powers = s ** np.arange(6)
-    k = np.arange(6)
-    return (powers @ c, (k[1:] * powers[:5]) @ c[1:] / step,
-            (k[2:] * (k[2:] - 1) * powers[:4]) @ c[2:] / step**2)
-
-
-#: Quintic Hermite on [0, 1]: coefficients of Σ c_k sᵏ from (p, p′, p″) at 0 and at 1.
-_QUINTIC = np.linalg.inv(np.array([[1, 0, 0, 0, 0, 0], [0, 1, 0, 0, 0, 0], [0, 0, 2, 0, 0, 0],
-                                   [1, 1, 1, 1, 1, 1], [0, 1, 2, 3, 4, 5], [0, 0, 2, 6, 12, 20]],
-                                  dtype=float))
+    p, dp, ddp = quintic_hermite(ends, s)
+    return p, dp / step, ddp / step**2
 
 
 def torque_rates(tau: FloatArray, segments: Sequence[str], step_s: float,

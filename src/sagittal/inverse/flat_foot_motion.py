@@ -66,6 +66,7 @@ from scipy.optimize import linprog
 from sagittal.balance.zmp import zero_moment_point
 from sagittal.conventions import FloatArray, FullCoordinate
 from sagittal.errors import ParameterError
+from sagittal.interpolation import QUINTIC_HERMITE
 from sagittal.inverse.nominal_motion import (
     DOUBLE_SUPPORT,
     LEFT_SUPPORT,
@@ -91,7 +92,6 @@ __all__ = [
     "clearance_bump",
     "flat_foot_motion",
     "place_leg",
-    "quintic_hermite",
     "transfer_share",
     "two_link_ik",
     "zmp_affine_in_hip_acceleration",
@@ -200,36 +200,6 @@ def two_link_ik(
     rate = solve(dd)
     centripetal = thigh * _e(th[0]) * rate[0] ** 2 + shank * _e(th[1]) * rate[1] ** 2
     return th, rate, solve(ddd + centripetal)
-
-
-#: Quintic Hermite: p(τ) = Σ_k c_k τᵏ from (p, p′, p″) at τ = 0 to (p, p′, p″) at τ = 1.
-_HERMITE = np.linalg.inv(
-    np.array(
-        [
-            [1, 0, 0, 0, 0, 0],
-            [0, 1, 0, 0, 0, 0],
-            [0, 0, 2, 0, 0, 0],
-            [1, 1, 1, 1, 1, 1],
-            [0, 1, 2, 3, 4, 5],
-            [0, 0, 2, 6, 12, 20],
-        ],
-        dtype=float,
-    )
-)
-
-
-def quintic_hermite(boundary: FloatArray, tau: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """p(τ), p′(τ), p″(τ) (τ's shape) of the quintic with (p, p′, p″) = ``boundary[:3]`` at τ = 0
-    and ``boundary[3:]`` at τ = 1 (derivatives in τ)."""
-    c = _HERMITE @ np.asarray(boundary, dtype=float)
-    tau = np.asarray(tau, dtype=float)
-    k = np.arange(6)
-    powers = tau[..., None] ** k
-    return (
-        powers @ c,
-        powers[..., :5] @ (k[1:] * c[1:]),
-        powers[..., :4] @ (k[2:] * (k[2:] - 1) * c[2:]),
-    )
 
 
 def clearance_bump(clearance: float, tau: npt.ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -341,7 +311,7 @@ def _feet(
                 [0.0, 0.0, 0.0],
             ]
         )
-        swing = np.array([_HERMITE @ np.concatenate([start[i], end[i]]) for i in range(3)])
+        swing = np.array([QUINTIC_HERMITE @ np.concatenate([start[i], end[i]]) for i in range(3)])
         # Footprints: right at 0 + k·stride, left at the phase of its strike.
         out[side] = _Foot(
             side,

@@ -55,12 +55,12 @@ from scipy.optimize import brentq, linprog, minimize
 from sagittal.balance.zmp import zero_moment_point
 from sagittal.conventions import FloatArray, FullCoordinate
 from sagittal.errors import ParameterError
+from sagittal.interpolation import quintic_hermite
 from sagittal.inverse.flat_foot_motion import (
     DROP_ACCELERATION_M_S2,
     FlatFootGait,
     clearance_bump,
     place_leg,
-    quintic_hermite,
     transfer_share,
     zmp_affine_in_hip_acceleration,
 )
