@@ -29,7 +29,7 @@ from sagittal.model.planar import FullModel
 from sagittal.sim.compiled_contact import MAX_ROWS, WORK_SHAPE, _foot_forces_from, contact_arrays
 from sagittal.sim.integrator import _METHODS, DEFAULT_STABILISATION, contact_flags, step
 
-__all__ = ["PhaseRun", "PhaseScenario", "Push", "run_phase", "velocity_jump"]
+__all__ = ["PhaseRun", "PhaseScenario", "Push", "impulsive_event", "run_phase", "velocity_jump"]
 
 Controller = Callable[[int, FloatArray, FloatArray], FloatArray]
 
@@ -149,13 +149,23 @@ def velocity_jump(model: FullModel, q: FloatArray, contacts: list[FootContact],
     contact_velocity_change : ndarray, shape (rows,), optional
         c; default zero.
     """
+    return impulsive_event(model, q, contacts, generalized_impulse, contact_velocity_change)[0]
+
+
+def impulsive_event(model: FullModel, q: FloatArray, contacts: list[FootContact],
+                    generalized_impulse: FloatArray, contact_velocity_change: FloatArray | None = None
+                    ) -> tuple[FloatArray, FloatArray]:
+    """(Δq̇ (13,), Λ (rows,)) of :func:`velocity_jump`'s event: the velocity jump and the
+    contacts' impulses [N·s, N·m·s] (stacked in ``contacts``' order; least-norm where the
+    closed chain leaves them not unique)."""
     M = model.mass_matrix(q)
     J = constraint_jacobian(model, q, contacts) if contacts else np.zeros((0, model.nq))
     m = J.shape[0]
     kkt = np.block([[M, -J.T], [J, np.zeros((m, m))]])
     c = np.zeros(m) if contact_velocity_change is None else np.asarray(contact_velocity_change, dtype=float)
     rhs = np.concatenate([np.asarray(generalized_impulse, dtype=float), c])
-    return np.asarray(np.linalg.lstsq(kkt, rhs, rcond=None)[0][:model.nq])
+    solution = np.linalg.lstsq(kkt, rhs, rcond=None)[0]
+    return np.asarray(solution[:model.nq]), np.asarray(solution[model.nq:])
 
 
 def _push_jump(model: FullModel, q: FloatArray, contacts: list[FootContact],

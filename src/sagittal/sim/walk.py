@@ -56,7 +56,7 @@ from sagittal.errors import ParameterError, SagittalError
 from sagittal.model.contact import FootContact, Side, constraint_jacobian
 from sagittal.model.planar import FullModel
 from sagittal.model.soles import sole_geometry
-from sagittal.sim.closed_loop import Push, _push_jump, velocity_jump
+from sagittal.sim.closed_loop import Push, _push_jump, impulsive_event
 from sagittal.sim.compiled_contact import (
     MAX_ROWS,
     WORK_SHAPE,
@@ -179,8 +179,15 @@ def _ankle_height(model: FullModel, side: str) -> float:
 
 def _impact(model: FullModel, q: FloatArray, v: FloatArray, contacts: list[FootContact]) -> FloatArray:
     """q̇⁺ of a perfectly plastic impact with every active contact (module docstring)."""
+    return _plastic_impact(model, q, v, contacts)[0]
+
+
+def _plastic_impact(model: FullModel, q: FloatArray, v: FloatArray, contacts: list[FootContact]
+                    ) -> tuple[FloatArray, FloatArray]:
+    """(q̇⁺, the contacts' impulses Λ) of :func:`_impact`'s impact."""
     J = constraint_jacobian(model, q, contacts)
-    return v + velocity_jump(model, q, contacts, np.zeros(model.nq), -(J @ v))
+    jump, impulses = impulsive_event(model, q, contacts, np.zeros(model.nq), -(J @ v))
+    return v + jump, impulses
 
 
 def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray, v0: FloatArray,
@@ -379,17 +386,19 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
                     if sc.impacts:
                         before = v.copy()
                         held = [x for x in contacts.values() if x is not None]
-                        v = _impact(plant, q, v, held)
+                        v, impulses = _plastic_impact(plant, q, v, held)
                         detail = f"|Δq̇| {float(np.abs(v - before).max()):.3f}"
-                        # The landing foot's pad reads the impact: its impulse Λ (M Δq̇ = Jᵀ Λ)
-                        # over the step it falls in, the sample's mean force, so the controller's
-                        # next step knows both feet are down (measured, paper scenario: read as
-                        # 0, that step's single-support torques made the trailing foot pull
-                        # 60-260 N at every strike, the ZMP off the feet on 5 samples of 9865).
-                        J = constraint_jacobian(plant, q, held)
-                        impulse = np.linalg.lstsq(J.T, plant.mass_matrix(q) @ (v - before), rcond=None)[0]
-                        row = sum(c.rows for c in held[:[c.side for c in held].index(s)])
-                        pads[_SIDES.index(s)] = impulse[row:row + 2] / sc.dt_s
+                        # The landing foot's pad reads the impact: its impulse over the step it
+                        # falls in, the sample's mean force, so the controller's next step knows
+                        # both feet are down (measured, paper scenario: read as 0, that step's
+                        # single-support torques made the trailing foot pull 60-260 N at every
+                        # strike, the ZMP off the feet on 5 samples of 9865).
+                        row = 0
+                        for c in held:  # the landing foot's rows among the stacked impulses
+                            if c.side == s:
+                                break
+                            row += c.rows
+                        pads[_SIDES.index(s)] = impulses[row:row + 2] / sc.dt_s
                         measured_fy[s] = float(pads[_SIDES.index(s), 1])
                     events.append(WalkEvent(t + sc.dt_s, "heel_strike", s, detail))
     except (SagittalError, np.linalg.LinAlgError, FloatingPointError, ValueError) as exc:
