@@ -64,8 +64,8 @@ from sagittal.inverse.nominal_motion import nominal_motion
 from sagittal.model.contact import (
     FootContact,
     Side,
-    constrained_forward_dynamics,
     constrained_inverse_dynamics,
+    constrained_torque_maps,
 )
 from sagittal.model.planar import FullModel
 from sagittal.params.body import BodyParameters
@@ -291,13 +291,8 @@ def _cycle_table(model: FullModel, dt: float, torques: bool = True, foot: str = 
     configurations = [table.configuration(j) for j in range(samples)]
     rates = {key: torque_rates(x, configurations, T / samples)
              for key, x in (("nominal", tau), *single.items())}
-    # The constrained accelerations are affine in τ: B τ̇ = q̈(τ̇) − q̈(0).
-    jerk = np.empty((model.nq, samples))
-    zero = np.zeros(model.nu)
-    for i, (q, v, _) in enumerate(states):
-        contacts = list(motion.contacts[i])
-        driven = constrained_forward_dynamics(model, q, v, rates["nominal"][0][:, i], contacts).acceleration
-        jerk[:, i] = driven - constrained_forward_dynamics(model, q, v, zero, contacts).acceleration
+    jerk = np.column_stack([constrained_torque_maps(model, q, v, motion.contacts[i]).acceleration_map
+                            @ rates["nominal"][0][:, i] for i, (q, v, _) in enumerate(states)])
     return dataclasses.replace(table, torque_rates=rates, driven_jerk=jerk)
 
 
