@@ -47,6 +47,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 
 import numpy as np
 
@@ -257,11 +258,8 @@ class CycleTable:
                 # heel strike, 0.99 s, in the start's first stance).
                 k = min(max(int(np.floor(x)), 0), last - 1)
                 f = min(max(x - k, 0.0), 1.0)
-                cycle = replace(self, start=None)
-                a, b = ([y + d[:, n] for y, d in zip(cycle.desired(start.time_s + n * start.spacing_s),
-                                                     (start.dq, start.dv, start.da), strict=True)]
-                        for n in (k, k + 1))
-                return _quintic(a, b, f, start.spacing_s)
+                states = self._start_states
+                return _quintic([y[:, k] for y in states], [y[:, k + 1] for y in states], f, start.spacing_s)
         i, j, s = self.position(t)
         step = self.period_s / self.samples
         q_j = self.q[:, j].copy()
@@ -278,13 +276,19 @@ class CycleTable:
         if (self.start is None or self.start_torques is None or self.start_phase is None
                 or self.start_leading is None):
             raise ParameterError("start", self.start, "a start with its torques, phases and leading feet")
+        q, qd, qdd = self._start_states
+        return CycleTable(self.period_s, self.stride_m, q, qd, qdd, self.start_torques, self.start_phase,
+                          self.start_leading)
+
+    @cached_property
+    def _start_states(self) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """(q, q̇, q̈) (13, K) of the start at its samples: the cycle's there plus the offsets."""
         start = self.start
+        assert start is not None
         times = start.time_s + np.arange(start.dq.shape[1]) * start.spacing_s
         rows = [np.array(x).T for x in zip(*(replace(self, start=None).desired(float(t)) for t in times),
                                            strict=True)]
-        return CycleTable(self.period_s, self.stride_m, rows[0] + start.dq, rows[1] + start.dv,
-                          rows[2] + start.da,
-                          self.start_torques, self.start_phase, self.start_leading)
+        return rows[0] + start.dq, rows[1] + start.dv, rows[2] + start.da
 
     def velocity_offset(self, t: float, hold_s: float) -> FloatArray:
         """ε (13,) = −h²/12 B τ̇_nom at time t, h = ``hold_s``: the ZOH-consistent reference
