@@ -12,10 +12,9 @@ import sagittal as sg
 from sagittal.inverse.flat_foot_motion import FlatFootGait
 from sagittal.inverse.gait_initiation import GaitInitiation, StartTimes, initiation_motion, standing_pose
 from sagittal.inverse.inverse_plant import full_inverse_plant
-from sagittal.reference.segment_reference import builtin_segment_reference
-from sagittal.sim.walk_setup import _cycle_table
+from sagittal.sim.walk_setup import _cycle_table, walk_gait
 
-GAIT = builtin_segment_reference()
+GAIT = walk_gait(2e-3)  # the gait of the 2 ms tables below: the walks' retimed onto their grid
 MODEL = sg.FullModel(sg.presets.winter_subject())
 
 
@@ -123,14 +122,14 @@ def test_the_inverse_plant_puts_the_centre_of_pressure_on_the_soles(planned) -> 
 
 
 def test_an_unplannable_start_is_refused_naming_its_setting() -> None:
-    table = _cycle_table(MODEL, 5e-3, torques=False)
+    table, gait = _cycle_table(MODEL, 5e-3, torques=False), walk_gait(5e-3)
     settings = GaitInitiation(first_stance_s=0.3, first_swing_s=0.25, step_m=0.6)
-    events = StartTimes.of(GAIT, settings)
+    events = StartTimes.of(gait, settings)
     times = np.linspace(events.start, events.join, 50)
     with pytest.raises(sg.errors.ParameterError, match=r"first_stance_s|step_m"):
-        initiation_motion(MODEL, GAIT, table.desired, table.stride_m, times, settings=settings)
+        initiation_motion(MODEL, gait, table.desired, table.stride_m, times, settings=settings)
     with pytest.raises(sg.errors.ParameterError, match="times"):
-        initiation_motion(MODEL, GAIT, table.desired, table.stride_m, times + 1.0)
+        initiation_motion(MODEL, gait, table.desired, table.stride_m, times + 1.0)
 
 
 @pytest.mark.parametrize(("field", "value"), [("first_stance_s", 0.0), ("step_m", -0.1),

@@ -181,3 +181,31 @@ def test_centre_of_pressure_ahead_of_the_ankle_follows_winter() -> None:
     assert ref.cop_ahead_of_ankle(1.5) == ref.cop_ahead_of_ankle(1.0)
     with pytest.raises(sg.errors.ParameterError, match="cop_from_ankle"):
         SegmentReference(ref.right, 1.0, 1.0, 0.6, "", cop_from_ankle=(float("nan"),))
+
+
+@pytest.mark.parametrize("step", [1e-3, 5e-3, 2.5e-4, 0.03])
+def test_on_grid_puts_the_period_and_every_event_on_whole_steps(ref, step: float) -> None:
+    grid = ref.on_grid(step)
+    T, T0 = grid.period_s, ref.period_s
+    n = T / step
+    assert abs(n - round(n)) < 1e-9 and round(n) % 2 == 0  # the half-cycle shift whole too
+    assert abs(T - T0) <= step  # the nearest even count of steps
+    for side in ("right", "left"):
+        for event in (grid.heel_strike_s(side), grid.toe_off_s(side)):
+            assert abs(event / step - round(event / step)) < 1e-9
+        # Each event within half a step of the retimed original's.
+        assert abs(grid.toe_off_s(side) - ref.toe_off_s(side) * T / T0) <= 0.5 * step + 1e-12
+    # The same motion, time-scaled: at the same phase the same angles, the rates scaled by T0 / T.
+    phase = np.linspace(0.0, 1.0, 7)
+    a, b = ref.segments(phase * T0), grid.segments(phase * T)
+    np.testing.assert_allclose(b.q, a.q, atol=1e-12)
+    np.testing.assert_allclose(b.qd, a.qd * T0 / T, rtol=1e-12, atol=1e-12)
+    assert grid.speed_m_s == pytest.approx(ref.speed_m_s * T0 / T)
+    assert grid.stride_length_m == ref.stride_length_m
+    assert grid.hat_com is not None and grid.hat_com.period_s == T
+
+
+@pytest.mark.parametrize("step", [0.0, -1e-3, math.nan, 0.2, True])
+def test_on_grid_refuses_a_bad_step(ref, step: float) -> None:
+    with pytest.raises(sg.errors.ParameterError, match="step_s"):
+        ref.on_grid(step)

@@ -69,6 +69,7 @@ from sagittal.errors import ParameterError
 from sagittal.interpolation import QUINTIC_HERMITE
 from sagittal.inverse.nominal_motion import (
     DOUBLE_SUPPORT,
+    EVENT_TOLERANCE_S,
     LEFT_SUPPORT,
     RIGHT_SUPPORT,
     NominalMotion,
@@ -104,14 +105,20 @@ _HIP = {"right": FullCoordinate.RIGHT_HIP, "left": FullCoordinate.LEFT_HIP}
 PLAN_SAMPLES = 400
 #: Fixed-point iterations of the hip's forward motion (legs re-solved each time).
 PLAN_ITERATIONS = 12
-#: The planned ZMP may miss its reference by this much on the plan's samples [m] (measured,
-#: defaults: 16 mm on the last sample before a strike, where the reference steps; 1.5 mm else).
-PLAN_ZMP_TOLERANCE_M = 0.03
+#: The planned ZMP may miss its reference by this much on the plan's samples [m]. Measured, the
+#: largest misses are on a strike's sample and the one before, where the reference steps:
+#: defaults 16 mm (10 mm elsewhere); the gait retimed onto a 5 ms control grid (period 0.99 s,
+#: :meth:`~sagittal.reference.segment_reference.SegmentReference.on_grid`) 32 mm; Winter's full
+#: stride (``stride_scale`` 1) 37 mm, refused.
+PLAN_ZMP_TOLERANCE_M = 0.035
 #: Harmonics of the hip's horizontal acceleration (the plan grid resolves up to 199).
 _HARMONICS = 80
 #: Harmonics of the hip's drop D(t), and the bound on its acceleration [m/s²].
 _DROP_HARMONICS = 4
 DROP_ACCELERATION_M_S2 = 2.0
+#: Weight of the drop's harmonic amplitudes against its mean in the drop's programme (a tie-break
+#: among the least-mean drops; measured: the same plan at 1e-3 and 1e-2).
+_DROP_TIE_BREAK = 1e-3
 
 
 @dataclass(frozen=True)
@@ -247,7 +254,7 @@ class _Foot:
     def since(self, t: FloatArray) -> tuple[FloatArray, FloatArray]:
         """(time since this foot's last heel strike, that stance's index k)."""
         rel = t - self.strike_s
-        k = np.floor(rel / self.T)
+        k = np.floor((rel + EVENT_TOLERANCE_S) / self.T)
         return rel - k * self.T, k
 
     def rolling(self, theta: float, rate: float, acc: float) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -340,9 +347,9 @@ def _ankle(
     d = foot.T - foot.stance_s
     for i in range(n):
         s_i = float(since[i])
-        if s_i < foot.roll_s:  # flat and still on the footprint
+        if s_i < foot.roll_s - EVENT_TOLERANCE_S:  # flat and still on the footprint
             a[:, i] = (0.0, foot.ankle_height)
-        elif s_i < foot.stance_s:  # rolling on the toe arc about x₀ = the footprint
+        elif s_i < foot.stance_s - EVENT_TOLERANCE_S:  # rolling on the toe arc about x₀ = the footprint
             th[i], thd[i], thdd[i] = _roll_angle(foot, s_i, settings)
             a[:, i], ad[:, i], add[:, i] = foot.rolling(th[i], thd[i], thdd[i])
         else:  # swing to the next footprint: Hermite, plus the clearance bump on y
@@ -446,20 +453,30 @@ def _hip_drop(
     # The least mean drop D(t) = c₀ + Σ_k (a_k cos kωt + b_k sin kωt) that covers the need with its
     # acceleration |D̈| ≤ DROP_ACCELERATION_M_S2 (a linear programme): a drop that follows the need
     # closely (a 10-harmonic fit) swings the hip's vertical acceleration by ±25 m/s², beyond g.
+    # The least mean alone leaves the harmonics a face of optima, and the solver's vertex on it
+    # jumped between the plan's iterations, which then cycled (measured: toe off moved by 0.2 ms,
+    # the ZMP missed by 10 mm in mid single support against 1 mm): Σ |a_k| + |b_k| (slacks s_k),
+    # weighted _DROP_TIE_BREAK, picks one.
     T = feet["right"].T
     w = 2.0 * math.pi / T
     k = np.arange(1, _DROP_HARMONICS + 1)
     cos, sin = np.cos(np.outer(t, k) * w), np.sin(np.outer(t, k) * w)
     basis = np.hstack([np.ones((t.size, 1)), cos, sin])
     accel = np.hstack([np.zeros((t.size, 1)), -((k * w) ** 2) * cos, -((k * w) ** 2) * sin])
-    cost = np.zeros(basis.shape[1])
+    nc = basis.shape[1]
+    cost = np.zeros(2 * nc - 1)
     cost[0] = 1.0
+    cost[nc:] = _DROP_TIE_BREAK
     limit = np.full(t.size, DROP_ACCELERATION_M_S2)
+    pad = np.zeros((t.size, nc - 1))
+    eye = np.eye(nc - 1)
+    split = np.hstack([np.zeros((nc - 1, 1)), eye])
     lp = linprog(
         cost,
-        A_ub=np.vstack([-basis, accel, -accel]),
-        b_ub=np.concatenate([-need, limit, limit]),
-        bounds=[(None, None)] * basis.shape[1],
+        A_ub=np.vstack([np.hstack([-basis, pad]), np.hstack([accel, pad]), np.hstack([-accel, pad]),
+                        np.hstack([split, -eye]), np.hstack([-split, -eye])]),
+        b_ub=np.concatenate([-need, limit, limit, np.zeros(2 * (nc - 1))]),
+        bounds=[(None, None)] * nc + [(0, None)] * (nc - 1),
         method="highs",
     )
     if not lp.success:
@@ -468,7 +485,7 @@ def _hip_drop(
             settings.min_knee_flexion_rad,
             f"a hip drop the stride allows with |D̈| <= {DROP_ACCELERATION_M_S2} m/s² ({lp.message})",
         )
-    c = lp.x
+    c = lp.x[:nc]
     n = _DROP_HARMONICS
     return FourierSeries(T, c[:1], c[1 : 1 + n, None], c[1 + n :, None], ("drop",))
 
@@ -491,7 +508,7 @@ def _zmp_reference(
         since = float(f.since(t[i : i + 1])[0][0])
         double = f.double_support_s(g)
         a_lead = float(ankles[lead][0][0, i])
-        if since < double:
+        if since < double - EVENT_TOLERANCE_S:
             theta = float(ankles[trail][3][i])
             contact = float(ankles[trail][0][0, i]) - g.sole.support(theta)[1]  # a_x − h′(θ)
             w = transfer_share(since / double, settings)
@@ -625,10 +642,10 @@ def flat_foot_motion(
         for side in _SIDES:
             f = feet[side]
             since, k = f.since(times[i : i + 1])
-            if since[0] >= f.stance_s:
+            if since[0] >= f.stance_s - EVENT_TOLERANCE_S:
                 continue
             x_fp = float(f.footprint_x + k[0] * f.stride)
-            if since[0] < f.roll_s:
+            if since[0] < f.roll_s - EVENT_TOLERANCE_S:
                 on.append(FootContact(side, "flat", (x_fp, f.ankle_height, 0.0)))
             else:
                 on.append(FootContact(side, "rolling", (x_fp, 0.0)))

@@ -64,7 +64,14 @@ from sagittal.inverse.flat_foot_motion import (
     transfer_share,
     zmp_affine_in_hip_acceleration,
 )
-from sagittal.inverse.nominal_motion import DOUBLE_SUPPORT, LEFT_SUPPORT, RIGHT_SUPPORT, NominalMotion, Phase
+from sagittal.inverse.nominal_motion import (
+    DOUBLE_SUPPORT,
+    EVENT_TOLERANCE_S,
+    LEFT_SUPPORT,
+    RIGHT_SUPPORT,
+    NominalMotion,
+    Phase,
+)
 from sagittal.model.contact import FootContact
 from sagittal.model.planar import FullModel
 from sagittal.model.soles import sole_geometry
@@ -198,7 +205,9 @@ def _hermite(start: Triple, end: Triple, s: FloatArray, duration: float) -> Trip
     rows = [quintic_hermite(np.array([start[0][i], start[1][i] * duration, start[2][i] * duration**2,
                                       end[0][i], end[1][i] * duration, end[2][i] * duration**2]), tau)
             for i in range(len(start[0]))]
-    inside = (s > 0.0) & (s < duration)
+    # From the curve's first instant on: its start state at s = 0 (measured: zeroed there, the
+    # right swing's first sample — the toe off, on the control grid — had its rates at rest).
+    inside = (s >= 0.0) & (s < duration)
     return (np.array([r[0] for r in rows]), np.array([r[1] for r in rows]) / duration * inside,
             np.array([r[2] for r in rows]) / duration**2 * inside)
 
@@ -295,7 +304,9 @@ def _frame(model: FullModel, cycle: Cycle, e: StartTimes, standing: FloatArray, 
     left = [np.array(x) for x in _ankles(model, "left", *states)]
     swing = _swing(rest, (np.array([fp["L1"], h, 0.0]), landing, np.zeros(3)), times - e.left_lift,
                    e.left_strike - e.left_lift, flat.clearance_m)
-    early = times < e.left_strike
+    # An event's own sample opens the phase after it, whichever way the event time rounded.
+    tol = EVENT_TOLERANCE_S
+    early = times < e.left_strike - tol
     for x, y in zip(left, swing, strict=True):
         x[:, early] = y[:, early]
     # Right: still at R0; the cycle's roll moved to R0; a swing to R2; the cycle's from its strike.
@@ -306,9 +317,9 @@ def _frame(model: FullModel, cycle: Cycle, e: StartTimes, standing: FloatArray, 
     swing = _swing((off[0][:, 0] + shift[:, 0], off[1][:, 0], off[2][:, 0] + lift),
                    (np.array([fp["R2"], h, 0.0]), landing, np.zeros(3)), times - e.right_toe_off,
                    e.right_strike - e.right_toe_off, flat.clearance_m)
-    still = times < e.left_strike
-    rolling = (times >= e.left_strike) & (times < e.right_toe_off)
-    swinging = (times >= e.right_toe_off) & (times < e.right_strike)
+    still = times < e.left_strike - tol
+    rolling = (times >= e.left_strike - tol) & (times < e.right_toe_off - tol)
+    swinging = (times >= e.right_toe_off - tol) & (times < e.right_strike - tol)
     right[0][:, rolling] += shift
     for x, y, r in zip(right, swing, rest, strict=True):
         x[:, still] = r[:, None]
@@ -328,16 +339,16 @@ def _frame(model: FullModel, cycle: Cycle, e: StartTimes, standing: FloatArray, 
     contacts, leading = [], []
     soles = {s: sole_geometry(model.body.leg(s).foot) for s in ("right", "left")}
     for i, t in enumerate(times):
-        if t < e.left_strike:
+        if t < e.left_strike - tol:
             stance, trail, tau, on = "R0", None, 0.0, [FootContact("right", "flat", (fp["R0"], h, 0.0))]
-        elif t < e.right_toe_off:
+        elif t < e.right_toe_off - tol:
             tau = (t - e.left_strike) / (e.right_toe_off - e.left_strike)
             stance, trail = "L1", "right"
             on = [FootContact("right", "rolling", (fp["R0"], 0.0)),
                   FootContact("left", "flat", (fp["L1"], h, 0.0))]
-        elif t < e.right_strike:
+        elif t < e.right_strike - tol:
             stance, trail, tau, on = "L1", None, 0.0, [FootContact("left", "flat", (fp["L1"], h, 0.0))]
-        elif t < e.left_toe_off:
+        elif t < e.left_toe_off - tol:
             tau = (t - e.right_strike) / (e.left_toe_off - e.right_strike)
             stance, trail = "R2", "left"
             on = [FootContact("right", "flat", (fp["R2"], h, 0.0)),

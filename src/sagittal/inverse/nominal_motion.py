@@ -142,6 +142,7 @@ from sagittal.reference.segment_reference import SegmentReference
 
 __all__ = [
     "DOUBLE_SUPPORT",
+    "EVENT_TOLERANCE_S",
     "LEFT_SUPPORT",
     "RIGHT_SUPPORT",
     "NominalMotion",
@@ -156,6 +157,11 @@ Phase = Literal["right_support", "left_support", "double_support"]
 RIGHT_SUPPORT: Phase = "right_support"
 LEFT_SUPPORT: Phase = "left_support"
 DOUBLE_SUPPORT: Phase = "double_support"
+#: A sample this close to a contact event [s] is after it (the event's sample opens the new
+#: phase), whichever way the event time rounded: a gait on the control grid
+#: (:meth:`~sagittal.reference.segment_reference.SegmentReference.on_grid`) has its events on
+#: samples, as fractions × period, and 600/986 × 0.986 s is 0.6000000000000001 s.
+EVENT_TOLERANCE_S = 1e-9
 #: A constant trunk angle [rad], or t (n,) → (θ, θ̇, θ̈), each (n,) [rad, rad/s, rad/s²].
 TrunkMotion = float | Callable[[FloatArray], tuple[FloatArray, FloatArray, FloatArray]]
 #: What the legs follow: joint angles (Table A.4) or absolute segment angles (Table A.3).
@@ -406,8 +412,8 @@ class _Plan:
         return np.mod(t - lead, self.T) / duration, duration
 
     def in_stance(self, side: Side, t: FloatArray) -> npt.NDArray[np.bool_]:
-        since = np.mod(t - self.hs[side], self.T)
-        return np.asarray(since < np.mod(self.to[side] - self.hs[side], self.T))
+        since = np.mod(t - self.hs[side] + EVENT_TOLERANCE_S, self.T) - EVENT_TOLERANCE_S
+        return np.asarray(since < np.mod(self.to[side] - self.hs[side], self.T) - EVENT_TOLERANCE_S)
 
 
 def _strike_jump(model: FullModel, gait: LegReference, plan: _Plan, side: Side, trunk: TrunkMotion,

@@ -46,7 +46,7 @@ from __future__ import annotations
 import math
 import os
 import textwrap
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -178,6 +178,52 @@ class SegmentReference(PeriodicLegReference):
                 len(self.cop_from_ankle) < 1 or not all(math.isfinite(c) for c in self.cop_from_ankle)):
             raise ParameterError("cop_from_ankle", self.cop_from_ankle,
                                  "finite polynomial coefficients [m] (increasing powers)")
+
+    def on_grid(self, step_s: float) -> SegmentReference:
+        """This gait retimed so that its period and its events fall on a grid of ``step_s``.
+
+        A controller that holds its torque over each step of ``step_s`` (zero-order hold) can
+        meet a contact event exactly only at a step boundary: an event inside a step gets one
+        torque for both sides of it. The period becomes the nearest N·``step_s`` with
+        N·``left_phase_shift`` whole (N even for the half-cycle shift), the toe off and the
+        shift the nearest whole steps; the motion is Winter's, time-scaled by T′/T (mean speeds
+        scaled by T/T′, stride kept). At 1 ms the built-in gait's period goes from 0.9867 to
+        0.986 s.
+
+        Parameters
+        ----------
+        step_s : float
+            The grid's step [s], at most a tenth of the period.
+
+        Returns
+        -------
+        SegmentReference
+
+        Raises
+        ------
+        ParameterError
+            A step that is not a positive number ≤ T / 10.
+        """
+        T = self.period_s
+        if isinstance(step_s, bool) or not isinstance(step_s, int | float) or not (
+                math.isfinite(step_s) and 0.0 < step_s <= T / 10.0):
+            raise ParameterError("step_s", step_s, f"a grid step in (0, {T / 10.0:g}] s")
+        shift = self.left_phase_shift
+        # The smallest multiple m with m·shift whole, within a millionth (0.5 → 2; 0 → 1).
+        m = next((k for k in range(1, 1001) if abs(k * shift - round(k * shift)) < 1e-6), 1)
+        n = max(m, m * round(T / (m * step_s)))
+        period = n * step_s
+        scale = T / period
+
+        def retimed(series: FourierSeries | None) -> FourierSeries | None:
+            return None if series is None else replace(series, period_s=period)
+
+        right = retimed(self.right)
+        assert right is not None
+        return replace(self, right=right, speed_m_s=self.speed_m_s * scale,
+                       right_toe_off_fraction=(round(self.right_toe_off_fraction * n) % n) / n,
+                       left_phase_shift=(round(shift * n) % n) / n, hat_com=retimed(self.hat_com),
+                       hat_com_speed_m_s=self.hat_com_speed_m_s * scale, body_com=retimed(self.body_com))
 
     def cop_ahead_of_ankle(self, stance_fraction: npt.ArrayLike) -> FloatArray:
         """Winter's centre of pressure ahead of the stance ankle [m] at stance fractions s.
