@@ -52,6 +52,8 @@ __all__ = [
     "constraint_jacobian",
     "constraint_residual",
     "ground_reaction",
+    "lowest_sole_point",
+    "lowest_sole_point_rate",
 ]
 
 Side = Literal["right", "left"]
@@ -190,6 +192,28 @@ def _sole(model: FullModel, c: FootContact) -> SoleGeometry:
 
 def _angle_row(model: FullModel, c: FootContact) -> FloatArray:
     return np.asarray(model._kernels.SEGMENT_ANGLE_MAP[_FOOT_SEGMENT[c.side]], dtype=float)
+
+
+def lowest_sole_point(model: FullModel, q: FloatArray, side: Side) -> tuple[FloatArray, float]:
+    """The ``side`` sole's lowest point (x, y) [m] at q (on the sole, or its toe or heel edge
+    past it) and H(θ) there [m] (:meth:`~sagittal.model.soles.SoleGeometry.support`): y is the
+    foot's clearance above level ground at y = 0."""
+    if model.body is None:
+        raise ParameterError("body", None, "a model built from BodyParameters")
+    ankle = model.point_positions(q)[_ankle_index(model, side)]
+    theta = float(model.segment_angles(q)[_FOOT_SEGMENT[side]])
+    h, dh, _, _, H = sole_geometry(model.body.leg(side).foot).support(theta)
+    return np.array([ankle[0] - dh, ankle[1] - h]), H
+
+
+def lowest_sole_point_rate(model: FullModel, q: FloatArray, v: FloatArray, side: Side) -> float:
+    """d/dt of :func:`lowest_sole_point`'s height, a_y − h(θ): ȧ_y − h′(θ) θ̇ [m/s]."""
+    if model.body is None:
+        raise ParameterError("body", None, "a model built from BodyParameters")
+    ankle_rate = model.point_jacobians(q)[_ankle_index(model, side), 1] @ v
+    row = _FOOT_SEGMENT[side]
+    theta, theta_rate = (float(model.segment_angles(x)[row]) for x in (q, v))  # angles linear in q
+    return float(ankle_rate - sole_geometry(model.body.leg(side).foot).support(theta)[1] * theta_rate)
 
 
 def _terms(model: FullModel, q: FloatArray, v: FloatArray,

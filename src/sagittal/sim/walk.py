@@ -6,8 +6,9 @@ contact set changes by events the plant's own state decides — never a clock:
 
 * **heel strike** — a foot in the air whose sole reaches the ground (its lowest point, the
   rolling contact point a − (h′, h) of :mod:`sagittal.model.soles`, at y ≤ 0; or a soft,
-  tangential landing: within :data:`LANDING_TOLERANCE_M` of the ground and moving by less than
-  :data:`LANDING_SPEED_M_S`, see below) takes a contact where it touched: with
+  tangential landing: within :data:`LANDING_TOLERANCE_M` of the ground, moving by less than
+  :data:`LANDING_SPEED_M_S` and loaded by the step it lands in, see below) takes a contact where
+  it touched: with
   ``foot="rolling"`` a rolling contact at x₀ = a_x + H(θ); with ``foot="flat"`` it is held
   level (sole flat, ankle at its height) where it landed, the paper's pinned stance ankle, and
   the other stance foot, if any, now rolls on its sole (pre-swing) until its toe off. With
@@ -26,11 +27,18 @@ contact set changes by events the plant's own state decides — never a clock:
   of those steps, weighted by a pulling force, lay metres off the feet.)
 
 A foot aimed tangentially at the ground (touchdown speed 0, the motion an impact-free walk
-needs) approaches it as (t* − t)³ and, tracked to a few 1e-7 m, may hover above it for ever or
-touch it between two steps: it lands once it is within :data:`LANDING_TOLERANCE_M` and at rest
-to :data:`LANDING_SPEED_M_S` (a foot that is still moving towards the ground is left to reach
-it: welded while moving, without an impact, the contact's stabilisation alone stops it, a
-disturbance of ~speed/α on the foot).
+needs) approaches it as (t* − t)³ (95 m/s³ · (t* − t)³ for the built-in gait) and, tracked to a
+few 1e-6 m, may hover above it or reach it a step early: no step boundary is its touchdown,
+and a foot welded where it first touches hits the ground at ~3 c^(1/3) e^(2/3) for a tracking
+error e (2e-3 m/s for 2 µm), an impact an impact-free walk does not have. A foot within
+:data:`LANDING_TOLERANCE_M` of the ground (above or below) and slower than
+:data:`LANDING_SPEED_M_S` lands as the unilateral contact's complementarity decides: the next
+step is taken with its contact, and kept if the ground pushes on it (F_y ≥ 0 at the step's
+start), else taken again without it (the foot still decelerating onto the ground would need a
+pull; its contact is tried again at the next step). A foot that reaches the ground faster or
+deeper lands at once (with impacts, plastically). The controller senses the touch of a foot
+its pad cannot tell from one in the air
+(:class:`~sagittal.control.walk_controller.TouchSensing`).
 
 The controller (:class:`~sagittal.control.walk_controller.WalkController` or a baseline) sees
 the state delayed and noisy (as :mod:`sagittal.sim.closed_loop`) and the support configuration,
@@ -53,9 +61,14 @@ import numpy as np
 
 from sagittal.conventions import FloatArray, FullCoordinate
 from sagittal.errors import ParameterError, SagittalError
-from sagittal.model.contact import FootContact, Side, constraint_jacobian
+from sagittal.model.contact import (
+    FootContact,
+    Side,
+    constraint_jacobian,
+    lowest_sole_point,
+    lowest_sole_point_rate,
+)
 from sagittal.model.planar import FullModel
-from sagittal.model.soles import sole_geometry
 from sagittal.sim.closed_loop import Push, _push_jump, impulsive_event
 from sagittal.sim.compiled_contact import (
     MAX_ROWS,
@@ -74,10 +87,11 @@ __all__ = ["CLEARANCE_M", "LANDING_SPEED_M_S", "LANDING_TOLERANCE_M", "MIN_STANC
 MIN_STANCE_S = 0.05
 #: A foot that left the ground lands again only after its sole has cleared it by this much [m].
 CLEARANCE_M = 0.002
-#: A soft landing (module docstring): a sole this close to the ground [m] ...
-LANDING_TOLERANCE_M = 1e-6
-#: ... and moving up or down slower than this [m/s] lands.
-LANDING_SPEED_M_S = 1e-4
+#: A tangential landing (module docstring): a sole this close to the ground [m], above or below ...
+LANDING_TOLERANCE_M = 1e-5
+#: ... and moving up or down slower than this [m/s] (a tenth of the designed impacts' touchdown
+#: speed) lands if the ground pushes on it.
+LANDING_SPEED_M_S = 1e-2
 #: The ZMP is recorded only while the ground carries more than this [body weights].
 ZMP_MIN_LOAD = 0.05
 
@@ -149,26 +163,23 @@ class WalkScenario:
                                  "0 <= contact_off < contact_on < 1 body weight")
 
 
-def _lowest_point(model: FullModel, q: FloatArray, side: str) -> tuple[FloatArray, float]:
-    """The sole's lowest point (x, y) at q (on the sole, or its toe or heel edge past it) and
-    H(θ) there (:meth:`~sagittal.model.soles.SoleGeometry.support`)."""
-    assert model.body is not None
-    foot = model.body.leg(side).foot
+def _landed(model: FullModel, q: FloatArray, contacts: dict[str, FootContact | None], side: Side,
+            foot: str) -> dict[str, FootContact | None]:
+    """The contacts once the ``side`` foot has landed at q (module docstring): with ``foot="flat"``
+    held flat (sole level, ankle at its height) where it landed — a foot that lands slightly
+    tilted slaps flat — and the other stance foot, if any, now rolling on its sole (pre-swing);
+    with ``"rolling"`` on its sole at x₀ = a_x + H(θ)."""
+    out = dict(contacts)
     ankle = model.point_positions(q)[model.point_names.index(f"{side[0]}_ankle")]
-    theta = float(model.segment_angles(q)[model.segment_names.index(f"{side[0]}_foot")])
-    h, dh, _, _, H = sole_geometry(foot).support(theta)
-    return np.array([ankle[0] - dh, ankle[1] - h]), H
-
-
-def _lowest_point_rate(model: FullModel, q: FloatArray, v: FloatArray, side: str) -> float:
-    """d/dt of the sole's lowest height (:func:`_lowest_point`), a_y − h(θ): ȧ_y − h′(θ) θ̇ [m/s]."""
-    assert model.body is not None
-    foot = model.body.leg(side).foot
-    k = model.point_names.index(f"{side[0]}_ankle")
-    ankle_rate = model.point_jacobians(q)[k, 1] @ v
-    row = model.segment_names.index(f"{side[0]}_foot")
-    theta, theta_rate = (float(model.segment_angles(x)[row]) for x in (q, v))  # angles linear in q
-    return float(ankle_rate - sole_geometry(foot).support(theta)[1] * theta_rate)
+    if foot == "flat":
+        out[side] = FootContact(side, "flat", (float(ankle[0]), _ankle_height(model, side), 0.0))
+        other = _OTHER[side]
+        if out[other] is not None:
+            out[other] = FootContact.at(model, q, other, "rolling")  # type: ignore[arg-type]
+    else:
+        _, H = lowest_sole_point(model, q, side)
+        out[side] = FootContact(side, "rolling", (float(ankle[0] + H), 0.0))
+    return out
 
 
 def _ankle_height(model: FullModel, side: str) -> float:
@@ -254,8 +265,9 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
     unloaded = {s: 0 for s in _SIDES}
     # A foot in the air at the start lands only once it has cleared the ground (a foot resting on
     # it unloaded, as in the standing start, first lifts).
-    armed = {s: contacts[s] is None and _lowest_point(plant, q, s)[0][1] > CLEARANCE_M for s in _SIDES}
+    armed = {s: contacts[s] is None and lowest_sole_point(plant, q, s)[0][1] > CLEARANCE_M for s in _SIDES}
     t = time_offset_s
+    soft: list[Side] = []  # feet at the ground and at rest on it, landing if the next step loads them
 
     def _take_step(q: FloatArray, v: FloatArray, tau: FloatArray, arrays: ContactArrays,
                    q_start: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -307,6 +319,21 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
             q_start, v_start = q.copy(), v.copy()
             if k < n_steps:
                 forces, cop = _take_step(q, v, tau, arrays, q_start)
+                # A tangential landing (module docstring) holds if the ground pushes on the foot
+                # through the step with its contact: tried, kept or taken again without.
+                for s in soft:
+                    trial = _landed(plant, q_start, contacts, s, sc.foot)
+                    trial_arrays = contact_arrays(plant, [c for c in trial.values() if c is not None])
+                    # The residual approach speed (the held torques' O(h²), ~1e-4 m/s) stopped by
+                    # the contact's impulse, not left to its stabilisation's 50 ms.
+                    q_try = q_start.copy()
+                    v_try = _impact(plant, q_start, v_start, [c for c in trial.values() if c is not None])
+                    trial_forces, trial_cop = _take_step(q_try, v_try, tau, trial_arrays, q_start)
+                    if trial_forces[_SIDES.index(s), 1] >= 0.0:
+                        contacts, arrays, since[s] = trial, trial_arrays, t
+                        q[:], v[:], forces, cop = q_try, v_try, trial_forces, trial_cop
+                        active = [c for c in contacts.values() if c is not None]
+                        events.append(WalkEvent(t, "heel_strike", s, "tangential"))
                 # Toe off (module docstring): one of two feet whose ground force pulls at the step's
                 # start leaves the ground now, and the step is taken again without it — not within
                 # MIN_STANCE_S of either foot's strike (the impact's transient).
@@ -361,26 +388,21 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
             if k == n_steps:
                 break
             # Landings at the new state (module docstring): once the sole reaches the ground after
-            # it has cleared it by CLEARANCE_M.
+            # it has cleared it by CLEARANCE_M; a tangential one is tried with the next step.
+            soft = []
             for s in _SIDES:
                 if contacts[s] is not None:
                     continue
-                point, H = _lowest_point(plant, q, s)
+                point, _ = lowest_sole_point(plant, q, s)
                 if point[1] > CLEARANCE_M:
                     armed[s] = True
-                soft = (point[1] <= LANDING_TOLERANCE_M
-                        and abs(_lowest_point_rate(plant, q, v, s)) <= LANDING_SPEED_M_S)
-                if armed[s] and (point[1] <= 0.0 or soft):
-                    ankle = plant.point_positions(q)[plant.point_names.index(f"{s[0]}_ankle")]
-                    if sc.foot == "flat":
-                        # Held flat (sole level, ankle at its height) where it landed: a foot that lands
-                        # slightly tilted slaps flat; the other stance foot now rolls on its sole (pre-swing).
-                        contacts[s] = FootContact(s, "flat", (float(ankle[0]), _ankle_height(plant, s), 0.0))
-                        other = _OTHER[s]
-                        if contacts[other] is not None:
-                            contacts[other] = FootContact.at(plant, q, other, "rolling")  # type: ignore[arg-type]
-                    else:
-                        contacts[s] = FootContact(s, "rolling", (float(ankle[0] + H), 0.0))
+                if not armed[s]:
+                    continue
+                slow = abs(lowest_sole_point_rate(plant, q, v, s)) <= LANDING_SPEED_M_S
+                if slow and abs(point[1]) <= LANDING_TOLERANCE_M:
+                    soft.append(s)
+                elif point[1] <= 0.0:
+                    contacts = _landed(plant, q, contacts, s, sc.foot)
                     since[s] = t + sc.dt_s
                     detail = ""
                     if sc.impacts:
