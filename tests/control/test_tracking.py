@@ -13,13 +13,16 @@ from sagittal.control.tracking import (
     ComputedTorqueController,
     PidController,
     ScheduledController,
+    computed_torques,
     leg_joint_errors,
     single_support_channels,
     single_support_weights,
 )
 from sagittal.inverse.pinned_stance import pinned_stance_run
+from sagittal.model.contact import FootContact, constrained_forward_dynamics
 from sagittal.reference.segment_reference import builtin_segment_reference
 from sagittal.sim.closed_loop import PhaseScenario, Push, run_phase
+from tests.support import double_stance_pose
 
 
 def _desired(model: sg.FullModel, dt: float):  # type: ignore[no-untyped-def]
@@ -154,3 +157,34 @@ def test_default_weights_are_single_support_weights_and_a_pair_sets_each_design(
     assert np.abs(swing.gains).max() < np.abs(default[1].gains).max()
     with pytest.raises(sg.errors.ParameterError, match="weights"):
         single_support_channels(*args, (stance_w,), grid_points=4)  # type: ignore[arg-type]
+
+
+def test_computed_torque_commands_the_legs_through_the_constrained_dynamics_arms_passive(plant) -> None:
+    """On one flat foot the leg accelerations are the commanded ones exactly, the arms at zero torque;
+    on a flat and a rolling foot (a closed chain) the nearest the chain allows: no other torque
+    brings the legs closer."""
+    rng = np.random.default_rng(11)
+    q = double_stance_pose(plant)
+    v = np.zeros(13)
+    q_d, v_d, a_d = q + rng.normal(0.0, 0.01, 13), rng.normal(0.0, 0.1, 13), rng.normal(0.0, 1.0, 13)
+    w = 2.0 * math.pi * 5.0
+    rows = list(range(3, 9))
+    commanded = a_d[rows] + 2.0 * w * (v_d[rows] - v[rows]) + w * w * (q_d[rows] - q[rows])
+    flat = [FootContact.at(plant, q, "right", "flat")]
+    tau = computed_torques(plant, q, v, q_d, v_d, a_d, flat, 5.0, 1.0)
+    np.testing.assert_array_equal(tau[6:], 0.0)
+    a = constrained_forward_dynamics(plant, q, v, tau, flat).acceleration
+    np.testing.assert_allclose(a[rows], commanded, rtol=1e-8, atol=1e-8)
+    chain = [*flat, FootContact.at(plant, q, "left", "rolling")]
+    tau = computed_torques(plant, q, v, q_d, v_d, a_d, chain, 5.0, 1.0)
+
+    def miss(t: np.ndarray) -> float:
+        return float(np.sum((constrained_forward_dynamics(plant, q, v, t, chain).acceleration[rows]
+                             - commanded) ** 2))
+
+    best = miss(tau)
+    assert best > 1.0  # the commanded accelerations are not the chain's
+    for _ in range(20):
+        change = np.zeros(10)
+        change[:6] = rng.normal(0.0, 1.0, 6)
+        assert miss(tau + change) >= best - 1e-9 * best

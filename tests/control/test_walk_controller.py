@@ -10,9 +10,12 @@ import pytest
 import sagittal as sg
 from sagittal.control.walk_controller import (
     CONFIGURATIONS,
+    CycleTable,
     SoleLimits,
     StartMotion,
+    TouchSensing,
     WalkController,
+    torque_rates,
     walk_channels,
     walk_weights,
 )
@@ -208,3 +211,83 @@ def test_a_start_designed_with_the_cycles_weights_gets_the_cycles_gains(setup) -
     scale = np.abs(cycle).max()
     assert np.abs(stance_gains(shared, k) - cycle).max() < 0.03 * scale  # measured 1 %
     assert np.abs(stance_gains(own, k) - cycle).max() > 0.3 * scale  # measured 84 %
+
+
+def _two_run_table(n: int = 40, h: float = 1e-3):  # type: ignore[no-untyped-def]
+    """A synthetic periodic table: single support on samples 0 … n/2 − 1, double support after,
+    the torques a different cubic in each (jumping at both run boundaries)."""
+    t = np.arange(n) * h
+    poly_a = np.polynomial.Polynomial([1.0, 40.0, -300.0, 2e4])
+    poly_b = np.polynomial.Polynomial([-2.0, 5.0, 800.0, -1e4])
+    half = n // 2
+    tau = np.where(t < half * h - 1e-12, poly_a(t), poly_b(t))[None, :] * np.ones((10, 1))
+    phase = tuple(["right_support"] * half + ["double_support"] * (n - half))
+    zeros = np.zeros((13, n))
+    leading = tuple(["right"] * half + ["left"] * (n - half))
+    table = CycleTable(n * h, 0.0, zeros, zeros, zeros, tau, phase, leading)
+    return table, t, poly_a, poly_b
+
+
+def test_torque_rates_are_one_sided_and_give_the_left_limits_at_a_configuration_change() -> None:
+    table, t, poly_a, poly_b = _two_run_table()
+    n, half, h = table.samples, table.samples // 2, t[1]
+    rate, acc, limits = torque_rates(table.tau_nominal, [table.configuration(j) for j in range(n)], h)
+    inside_a, inside_b = np.arange(half), np.arange(half, n)
+    for idx, p in ((inside_a, poly_a), (inside_b, poly_b)):  # a cubic: exact from 5 samples of its run
+        np.testing.assert_allclose(rate[0, idx], p.deriv()(t[idx]), rtol=1e-8, atol=1e-6)
+        np.testing.assert_allclose(acc[0, idx], p.deriv(2)(t[idx]), rtol=1e-7, atol=1e-3)
+    # At the double support's first sample: the single support's cubic there, not the sample's own.
+    np.testing.assert_allclose(limits[:, 0, half], [poly_a(t[half]), poly_a.deriv()(t[half]),
+                                                    poly_a.deriv(2)(t[half])], rtol=1e-7)
+    # At the cycle's first sample (the wrap): the double support's cubic one step past its end.
+    end = n * h
+    np.testing.assert_allclose(limits[:, 0, 0], [poly_b(end), poly_b.deriv()(end), poly_b.deriv(2)(end)],
+                               rtol=1e-7)
+    # Elsewhere the sample's own.
+    np.testing.assert_array_equal(limits[0, :, 5], table.tau_nominal[:, 5])
+    np.testing.assert_array_equal(limits[1, :, 25], rate[:, 25])
+
+
+def test_a_step_ending_on_a_contact_event_holds_the_configuration_before_it() -> None:
+    table, t, poly_a, poly_b = _two_run_table()
+    n, half, h = table.samples, table.samples // 2, t[1]
+    configurations = [table.configuration(j) for j in range(n)]
+    rates = torque_rates(table.tau_nominal, configurations, h)
+    table = dataclasses.replace(table, torque_rates={"nominal": rates})
+    for j, p in ((half - 1, poly_a), (half, poly_b), (half - 5, poly_a)):
+        mid = t[j] + h / 2  # the ZOH-consistent torque of a cubic: τ(t + h/2) − h²/24 τ̈
+        expected = p(mid) - h**2 / 24 * p.deriv(2)(mid)
+        np.testing.assert_allclose(table.nominal_torque(float(t[j]), hold_s=h)[0], expected, rtol=1e-9)
+
+
+def test_a_contact_events_first_step_moves_the_velocity_offset() -> None:
+    table, t, _, _ = _two_run_table()
+    n, half, h = table.samples, table.samples // 2, t[1]
+    rng = np.random.default_rng(5)
+    jerk, arriving, moved = rng.normal(size=(13, n)), rng.normal(size=13), rng.normal(size=10)
+    table = dataclasses.replace(table, driven_jerk=jerk, event_offsets={half: (arriving, moved)})
+    # On the event's sample: the offset the held torques bring in, and the one-step torque −h/12 D.
+    np.testing.assert_allclose(table.velocity_offset(float(t[half]), h), -h**2 / 12 * arriving)
+    np.testing.assert_allclose(table.velocity_offset(float(t[half + 1]), h), -h**2 / 12 * jerk[:, half + 1])
+    without = dataclasses.replace(table, event_offsets=None)
+    np.testing.assert_allclose(table.nominal_torque(float(t[half]), hold_s=h)
+                               - without.nominal_torque(float(t[half]), hold_s=h), -h / 12 * moved)
+    for other in (float(t[half + 1]), float(t[half]) + 0.3 * h):
+        np.testing.assert_array_equal(table.nominal_torque(other, hold_s=h),
+                                      without.nominal_torque(other, hold_s=h))
+    # Not while the single-support torques are fed (the event has not happened for the plant).
+    single = dataclasses.replace(table, tau_single={"right_support": table.tau_nominal})
+    np.testing.assert_array_equal(single.nominal_torque(float(t[half]), "right_support", h),
+                                  dataclasses.replace(single, event_offsets=None).nominal_torque(
+                                      float(t[half]), "right_support", h))
+
+
+def test_touch_sensing_reads_a_sole_on_the_floor(setup) -> None:
+    model, table, _ = setup
+    touch = TouchSensing(model)
+    j = next(j for j in range(table.samples) if table.phase[j] == "double_support")
+    q = np.ascontiguousarray(table.q[:, j])
+    assert touch.touching(q, "right") and touch.touching(q, "left")
+    lifted = q.copy()
+    lifted[1] += 2.0 * touch.tolerance_m
+    assert not touch.touching(lifted, "right") and not touch.touching(lifted, "left")

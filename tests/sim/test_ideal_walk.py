@@ -1,50 +1,39 @@
 """The ideal walk: no disturbance, controller model = plant, impacts off (soft landings).
 
-Measured floors (dt = 1 ms, RK4), which these tests hold:
+The issue's criterion: the tracking error stays below 1e-6 rad. Measured (dt = 1 ms, RK4, the
+default gait retimed onto the control grid): 2.7e-7 rad on the leg joints and 2.5e-8 rad on the
+trunk over 10 cycles (2.7e-7 over the two held here); single support before the first contact
+event 3.4e-8 rad. What it took, each step measured on two cycles (largest leg error):
 
-* single support, before any contact event: 4.7e-8 rad with the ZOH-consistent torque and
-  reference of :mod:`sagittal.control.walk_controller` (2.8e-5 rad holding the mean torque);
-* through the first soft landing and its double support: 3.2e-4 rad (the landing's first step,
-  the configuration switch's latency); the first toe off is then on time (the swing's lift
-  acceleration, :class:`~sagittal.inverse.flat_foot_motion.FlatFootGait`), 8.4e-5 rad after
-  it. Without the lift the trailing foot's force stayed ≥ 0 past its nominal toe off (it left
-  at 0.609 s, nominally 0.6006 s) and the error grew to ~2e-2 rad. Over two cycles the largest
-  error is 2.2e-3 rad, in the double support after the right heel strike (not asserted here).
+* before: 2.2e-3 rad, events inside control steps and a foot welded where it first came within
+  1 µm of the floor;
+* the gait's period and contact events on the control grid (``walk_gait``): 1.5e-3 rad;
+* a tangential landing decided by the contact force of the step it lands in
+  (:mod:`sagittal.sim.walk`), the controller sensing the touch (``TouchSensing``): 1.0e-5 rad;
+* at each contact event, the held torques' velocity offset moved to the new configuration's
+  in one step (``CycleTable.event_offsets``), the landing's residual speed stopped by its
+  impulse: 2.7e-7 rad (without the offsets, 1.9e-5 rad by the first toe off: the last test).
 """
 
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Iterator
 
 import numpy as np
 import pytest
 
 import sagittal.sim.walk_setup as walk_setup
-from sagittal.reference.segment_reference import builtin_segment_reference
 from sagittal.sim.walk_record import WalkRecord
-from sagittal.sim.walk_setup import WalkConfig, run_walk
+from sagittal.sim.walk_setup import WalkConfig, run_walk, walk_gait
 
 # The sole and support limits off: they guard a plant that differs from the model, and the support
-# limit's load floor presses a soft landing whose designed load grows from 0 (measured over two
-# cycles: largest error 3.2e-2 rad with it, 2.2e-3 without).
-IDEAL = WalkConfig(impacts=False, cycles=1, filter_hz=0.0, ankle_limit=False, support_limit=False)
+# limit's load floor presses a soft landing whose designed load grows from 0.
+IDEAL = WalkConfig(impacts=False, cycles=2, filter_hz=0.0, ankle_limit=False, support_limit=False)
 
 
 @pytest.fixture(scope="module")
-def record(monkeypatch_module: pytest.MonkeyPatch) -> WalkRecord:
-    # Up to just past the first toe off (0.60 s on the gait clock): a landing, double support, a toe off.
-    scenario = walk_setup.WalkScenario
-    monkeypatch_module.setattr(walk_setup, "WalkScenario",
-                               lambda **k: scenario(**{**k, "duration_s": 0.40}))
+def record() -> WalkRecord:
     return run_walk(IDEAL)
-
-
-@pytest.fixture(scope="module")
-def monkeypatch_module() -> Iterator[pytest.MonkeyPatch]:
-    mp = pytest.MonkeyPatch()
-    yield mp
-    mp.undo()
 
 
 def _errors(record: WalkRecord) -> tuple[np.ndarray, np.ndarray]:
@@ -58,10 +47,26 @@ def test_soft_landing_settings() -> None:
     assert dataclasses.replace(IDEAL, impacts=True).flat_foot_gait.touchdown_speed_m_s > 0.0
 
 
-def test_ideal_walk_crosses_every_contact_event(record: WalkRecord) -> None:
+def test_the_ideal_walk_tracks_to_a_micro_radian(record: WalkRecord) -> None:
     assert record.status == "COMPLETED", record.reason
-    kinds = {(e.kind, e.side) for e in record.events}
-    assert {("heel_strike", "left"), ("toe_off", "right")} <= kinds
+    leg, trunk = _errors(record)
+    print(f"largest error: legs {leg.max():.2e} rad, trunk {trunk.max():.2e} rad")
+    assert leg.max() < 1e-6
+    assert trunk.max() < 1e-7
+
+
+def test_every_contact_event_falls_on_its_nominal_sample(record: WalkRecord) -> None:
+    gait = walk_gait(record.dt_s)
+    T = gait.period_s
+    strikes = [e for e in record.events if e.kind == "heel_strike"]
+    toe_offs = [e for e in record.events if e.kind == "toe_off"]
+    assert [e.side for e in strikes] == ["left", "right", "left", "right"]
+    assert [e.side for e in toe_offs] == ["right", "left", "right", "left"]
+    assert all(e.detail == "tangential" for e in strikes)  # decided by the contact force
+    for events, nominal in ((strikes, gait.heel_strike_s), (toe_offs, gait.toe_off_s)):
+        for e in events:
+            phase = (e.time_s - nominal(e.side)) % T
+            assert min(phase, T - phase) < 1e-9, (e, nominal(e.side))
 
 
 def test_single_support_floor(record: WalkRecord) -> None:
@@ -73,13 +78,12 @@ def test_single_support_floor(record: WalkRecord) -> None:
     assert trunk[before].max() < 1e-8
 
 
-def test_landing_and_double_support(record: WalkRecord) -> None:
-    leg, trunk = _errors(record)
-    toe_off = min(e.time_s for e in record.events if e.kind == "toe_off")
-    window = record.time_s < toe_off - 0.005
-    assert leg[window].max() < 5e-4
-    assert trunk[window].max() < 5e-5
-    assert leg.max() < 1e-3 and trunk.max() < 1e-4
-    toe = next(e for e in record.events if e.kind == "toe_off")
-    nominal = builtin_segment_reference().toe_off_s(toe.side)
-    assert abs(toe.time_s - nominal) < 2e-3  # on time, not held down
+def test_without_the_event_offsets_a_landing_leaves_micro_radians(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The event offsets are what holds the error through the landings (to the first toe off)."""
+    scenario, table = walk_setup.WalkScenario, walk_setup._cycle_table
+    monkeypatch.setattr(walk_setup, "WalkScenario", lambda **k: scenario(**{**k, "duration_s": 0.36}))
+    monkeypatch.setattr(walk_setup, "_cycle_table",
+                               lambda *a, **k: dataclasses.replace(table(*a, **k), event_offsets=None))
+    leg, _ = _errors(run_walk(dataclasses.replace(IDEAL, cycles=1)))
+    print(f"without the event offsets: {leg.max():.2e} rad")
+    assert leg.max() > 2e-6

@@ -9,12 +9,11 @@ import pytest
 
 import sagittal as sg
 from sagittal.inverse.gait_initiation import GaitInitiation, StartTimes
-from sagittal.model.contact import FootContact
+from sagittal.model.contact import FootContact, lowest_sole_point
 from sagittal.model.planar import FullModel
-from sagittal.reference.segment_reference import builtin_segment_reference
-from sagittal.sim.walk import WalkScenario, _impact, _lowest_point, simulate_walk
+from sagittal.sim.walk import WalkScenario, _impact, simulate_walk
 from sagittal.sim.walk_record import CONTACT_NAMES, PHASE_NAMES
-from sagittal.sim.walk_setup import WalkConfig, run_walk
+from sagittal.sim.walk_setup import WalkConfig, run_walk, walk_gait
 from tests.support import double_stance_pose, random_state
 
 
@@ -44,7 +43,7 @@ def test_the_lowest_point_is_the_rolling_contact_or_the_edge(plant) -> None:
     q = double_stance_pose(plant)
     for side in ("right", "left"):
         contact = FootContact.at(plant, q, side, "rolling")
-        point, H = _lowest_point(plant, q, side)
+        point, H = lowest_sole_point(plant, q, side)
         assert point[1] == pytest.approx(contact.reference[1], abs=1e-15)
         ankle = plant.point_positions(q)[plant.point_names.index(f"{side[0]}_ankle")]
         assert ankle[0] + H == pytest.approx(contact.reference[0], abs=1e-15)
@@ -122,7 +121,7 @@ def test_the_walk_starts_from_standing_and_takes_its_planned_steps(disturbed: bo
         for point in ("heel", "toe"):
             assert abs(P[model.point_names.index(f"{side}_{point}"), 1]) < 1e-9
     np.testing.assert_allclose(record.v[:, 0], 0.0, atol=1e-4)  # within a step of rest
-    planned = StartTimes.of(builtin_segment_reference(), GaitInitiation())
+    planned = StartTimes.of(walk_gait(record.dt_s), GaitInitiation())
     assert 0.0 <= record.time_s[0] - planned.start < record.dt_s
     strikes = [e for e in record.events if e.kind == "heel_strike"]
     assert [e.side for e in strikes[:3]] == ["left", "right", "left"]

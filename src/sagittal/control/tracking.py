@@ -45,7 +45,10 @@ from sagittal.control.gain_design import LqrWeights, bandwidth_weights, discreti
 from sagittal.control.schedule import GainSchedule, design_schedule
 from sagittal.conventions import FloatArray, FullJoint, FullSegment
 from sagittal.errors import ParameterError
-from sagittal.model.contact import FootContact, constrained_inverse_dynamics, constraint_drift
+from sagittal.model.contact import (
+    FootContact,
+    constrained_torque_maps,
+)
 from sagittal.model.planar import FullModel, ReducedModel
 
 __all__ = [
@@ -453,21 +456,26 @@ def computed_torques(model: FullModel, q: FloatArray, v: FloatArray, q_desired: 
                      bandwidth_hz: float, damping_ratio: float) -> FloatArray:
     """τ (10,) of computed-torque PD on ``model`` with the stance ``contacts`` (arms not driven).
 
-    The commanded joint accelerations q̈_d + K_d (q̇_d − q̇) + K_p (q_d − q) (K_p = ω², K_d = 2 ζ ω)
-    and the base accelerations that keep the contacts (J a = −J̇ q̇; least squares when the stance
-    leaves the base underdetermined, a rolling single support), through constrained inverse
-    dynamics at the measured state.
+    The commanded leg accelerations a_c = q̈_d + K_d (q̇_d − q̇) + K_p (q_d − q) (K_p = ω²,
+    K_d = 2 ζ ω) through the constrained dynamics at the measured state, the arms passive
+    (zero torque): with q̈ = a₀ + B τ (:func:`~sagittal.model.contact.constrained_torque_maps`),
+    the leg torques solve B_legs τ_legs = a_c − a₀,legs — exactly on one flat foot; on two feet,
+    a closed chain, the leg accelerations nearest a_c the chain allows, by the least torques
+    (least squares, least norm). Commanding the arms' desired accelerations too, as inverse
+    dynamics of a whole desired acceleration does, the torques were computed for arm motions the
+    undriven arms do not make (measured, default gait from single support: the swing foot landed
+    10 ms early and the walk fell within its first cycle).
     """
     q, v = np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(v, dtype=float)
     w = 2.0 * np.pi * bandwidth_hz
-    a = np.zeros(_NQ)
-    a[_FREE:] = (a_desired[_FREE:] + 2.0 * damping_ratio * w * (v_desired[_FREE:] - v[_FREE:])
-                 + w * w * (q_desired[_FREE:] - q[_FREE:]))
-    J = model.constraint_jacobian(q, contacts)
-    drift = constraint_drift(model, q, v, contacts)  # J̇ q̇
-    a[:_FREE] = np.linalg.lstsq(J[:, :_FREE], -drift - J[:, _FREE:] @ a[_FREE:], rcond=None)[0]
-    tau = np.asarray(constrained_inverse_dynamics(model, q, v, a, contacts).tau)
-    tau[list(_ARMS)] = 0.0
+    joints, rows = list(_LEGS), [_FREE + j for j in _LEGS]
+    commanded = (a_desired[rows] + 2.0 * damping_ratio * w * (v_desired[rows] - v[rows])
+                 + w * w * (q_desired[rows] - q[rows]))
+    maps = constrained_torque_maps(model, q, v, contacts)
+    tau = np.zeros(_NU)
+    # The closed chain's B_legs has rank 4 of 6: its rounding-level singular values cut, not inverted.
+    tau[joints] = np.linalg.lstsq(maps.acceleration_map[np.ix_(rows, joints)],
+                                  commanded - maps.acceleration[rows], rcond=1e-9)[0]
     return tau
 
 

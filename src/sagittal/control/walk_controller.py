@@ -40,6 +40,17 @@ the ZOH-consistent reference: the controller tracks q_d and q̇_d + ε
 (:meth:`CycleTable.velocity_offset`) and feeds the torque of :meth:`CycleTable.nominal_torque`
 with ``hold_s = h``. τ̇, τ̈ are the table's finite differences within each configuration (the
 torques jump at contact changes) and τ between samples is cubic Hermite from (τ, τ̇).
+
+Contact events lie on samples (the walks' gait is retimed onto the control grid,
+:meth:`~sagittal.reference.segment_reference.SegmentReference.on_grid`), so each held step lies
+within one configuration: the step that ends on an event holds the old configuration's torque,
+from its left limits there (:func:`torque_rates`). The offset ε changes at an event: the plant
+arrives with the old one, ε⁻ = −h²/12 B⁻ τ̇⁻ (projected onto the new contacts P ε⁻ where a foot
+lands: the impact, or the tangential landing's impulse, stops the foot's share of it), and the
+new configuration needs ε⁺ = −h²/12 B τ̇. The event's first step carries Δτ = B⁺ (ε⁺ − P ε⁻) / h,
+which moves the offset in one step at a cost of (h/2) |ε⁺ − P ε⁻| in position
+(:attr:`CycleTable.event_offsets`; measured, ideal walk: 1.9e-5 rad by the first toe off without
+it, 2.7e-7 rad over 10 cycles with it).
 """
 
 from __future__ import annotations
@@ -66,11 +77,11 @@ from sagittal.control.tracking import (
 from sagittal.conventions import FloatArray
 from sagittal.errors import ParameterError
 from sagittal.interpolation import quintic_hermite
-from sagittal.model.contact import FootContact
+from sagittal.model.contact import FootContact, lowest_sole_point
 from sagittal.model.planar import FullModel
 
-__all__ = ["CONFIGURATIONS", "CycleTable", "SoleLimits", "StartMotion", "WalkController", "torque_rates",
-           "walk_channels", "walk_weights"]
+__all__ = ["CONFIGURATIONS", "CycleTable", "SoleLimits", "StartMotion", "TouchSensing", "WalkController",
+           "torque_rates", "walk_channels", "walk_weights"]
 
 #: The controller's configurations.
 CONFIGURATIONS = ("right_support", "left_support", "double_right_leading", "double_left_leading")
@@ -123,6 +134,34 @@ class SoleLimits:
             return math.inf, -math.inf
         base = self.weight_moment_Nm - self.ankle_height_m * fx
         return base - fy * (self.toe_m - margin), base - fy * (self.heel_m + margin)
+
+
+@dataclass(frozen=True)
+class TouchSensing:
+    """Whether a foot whose pad reads nothing touches the floor: its sole's lowest point, by the
+    measured angles and the controller's model, within ``tolerance_m`` of it.
+
+    A foot set down tangentially, at rest (an impact-free walk's landing), touches the floor
+    carrying nothing: its pad reads 0 as in the air, and the single-support torques, which fit
+    it in the air as well (they hold it where it is), would never load it. Touching, it gets
+    the nominal configuration's torques, which put the designed load on it.
+
+    Attributes
+    ----------
+    model : FullModel
+    tolerance_m : float
+        [m]; default :data:`~sagittal.sim.walk.LANDING_TOLERANCE_M`'s 10 µm, far below a
+        measured pose's noise (0.1° on a leg is ~1 mm at the sole): a touch sensed this way
+        needs a clean measurement.
+    """
+
+    model: FullModel
+    tolerance_m: float = 1e-5
+
+    def touching(self, q: FloatArray, side: str) -> bool:
+        """Whether the ``side`` sole lies within the tolerance of the floor at q (13,)."""
+        point, _ = lowest_sole_point(self.model, q, side)  # type: ignore[arg-type]
+        return abs(float(point[1])) <= self.tolerance_m
 
 
 @dataclass(frozen=True)
@@ -200,12 +239,19 @@ class CycleTable:
     start_phase, start_leading : tuple of str, length K, optional
         The start's phase labels and leading feet (:meth:`start_table`).
     torque_rates : dict, optional
-        ``"nominal"`` and the keys of :attr:`tau_single` → (τ̇, τ̈), each (10, M): the tables'
-        time derivatives (:func:`torque_rates`), for the ZOH-consistent torque (module
-        docstring). Without them :meth:`nominal_torque` interpolates linearly.
+        ``"nominal"`` and the keys of :attr:`tau_single` → (τ̇, τ̈, left limits): the tables'
+        time derivatives, each (10, M), and (τ, τ̇, τ̈) (3, 10, M) of the configuration before
+        each sample (:func:`torque_rates`), for the ZOH-consistent torque (module docstring).
+        Without them :meth:`nominal_torque` interpolates linearly.
     driven_jerk : ndarray, shape (13, M), optional
         B τ̇_nom: the rate of the desired acceleration the nominal torque's rate drives (B the
         constrained ∂q̈/∂τ with the motion's contacts), for :meth:`velocity_offset`.
+    event_offsets : dict, optional
+        Sample j of a contact event → (B⁻ τ̇⁻ (13,), D (10,)): the old configuration's B τ̇
+        (its contacts, its left-limit rate), which the held torques leave in the state measured
+        at the event, and D = B⁺ (B τ̇ − P B⁻ τ̇⁻), with which the event's first step moves the
+        velocity offset to the new configuration's (P: projected onto the new contacts where a
+        foot lands, as the plant's landing does; module docstring).
     """
 
     period_s: float
@@ -221,8 +267,9 @@ class CycleTable:
     start_torques: FloatArray | None = None
     start_phase: tuple[str, ...] | None = None
     start_leading: tuple[str, ...] | None = None
-    torque_rates: dict[str, tuple[FloatArray, FloatArray]] | None = None
+    torque_rates: dict[str, tuple[FloatArray, FloatArray, FloatArray]] | None = None
     driven_jerk: FloatArray | None = None
+    event_offsets: dict[int, tuple[FloatArray, FloatArray]] | None = None
 
     @property
     def samples(self) -> int:
@@ -237,6 +284,8 @@ class CycleTable:
     def position(self, t: float) -> tuple[int, int, float]:
         """(sample i, next sample, fraction) of time t on the cycle."""
         x = (t % self.period_s) / self.period_s * self.samples
+        if abs(x - round(x)) < 1e-9:  # on a sample (a time on the control grid, up to rounding)
+            x = float(round(x))
         i = int(np.floor(x)) % self.samples
         return i, (i + 1) % self.samples, float(x - np.floor(x))
 
@@ -299,6 +348,8 @@ class CycleTable:
                 or (start is not None and t < start.time_s + start.duration_s)):
             return np.zeros(self.q.shape[0])
         i, j, s = self.position(t)
+        if s == 0.0 and self.event_offsets is not None and i in self.event_offsets:
+            return -(hold_s**2 / 12.0) * self.event_offsets[i][0]  # what the held torques carry in
         return -(hold_s**2 / 12.0) * ((1.0 - s) * self.driven_jerk[:, i] + s * self.driven_jerk[:, j])
 
     def nominal_torque(self, t: float, configuration: str | None = None, hold_s: float = 0.0) -> FloatArray:
@@ -308,6 +359,7 @@ class CycleTable:
         ``hold_s`` = h > 0: the torque to hold over [t, t + h], τ(t + h/2) − h²/24 τ̈ (the
         ZOH-consistent torque of the module docstring; with :attr:`torque_rates`, τ by cubic
         Hermite between the samples; without, linearly at t + h/2)."""
+        event = self._event_torque(t, hold_s)
         t = t + 0.5 * hold_s
         if self.start is not None and self.start_torques is not None:
             x = (t - self.start.time_s) / self.start.spacing_s
@@ -321,13 +373,28 @@ class CycleTable:
                 and configuration != self.configuration(i)):
             table, key = self.tau_single[configuration], configuration
         if self.torque_rates is None or key not in self.torque_rates:
-            return np.asarray((1.0 - s) * table[:, i] + s * table[:, j])
-        rate, acc = self.torque_rates[key]
+            tau = (1.0 - s) * table[:, i] + s * table[:, j]
+            return np.asarray(tau + event if key == "nominal" else tau)
+        rate, acc, limits = self.torque_rates[key]
         step = self.period_s / self.samples
+        # At j's end the interval's own configuration's (τ, τ̇, τ̈): its left limits where j
+        # opens another (a contact event on the sample: the step before it is wholly before it).
+        end = limits[:, :, j]
         # Cubic Hermite from (τ, τ̇) at samples i and j (the rates one-sided inside a configuration).
         h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, 3 * s**2 - 2 * s**3, s**3 - s**2
-        tau = h00 * table[:, i] + h10 * step * rate[:, i] + h01 * table[:, j] + h11 * step * rate[:, j]
-        return np.asarray(tau - (hold_s**2 / 24.0) * ((1.0 - s) * acc[:, i] + s * acc[:, j]))
+        tau = h00 * table[:, i] + h10 * step * rate[:, i] + h01 * end[0] + h11 * step * end[1]
+        tau = tau - (hold_s**2 / 24.0) * ((1.0 - s) * acc[:, i] + s * end[2])
+        return np.asarray(tau + event if key == "nominal" else tau)
+
+    def _event_torque(self, t: float, hold_s: float) -> FloatArray | float:
+        """−h/12 D (10,) for the step held from t on a contact event's sample (:attr:`event_offsets`),
+        else 0."""
+        if hold_s == 0.0 or self.event_offsets is None:
+            return 0.0
+        i, _, s = self.position(t)
+        if s != 0.0 or i not in self.event_offsets:
+            return 0.0
+        return -(hold_s / 12.0) * self.event_offsets[i][1]
 
 
 def _quintic(a: Sequence[FloatArray], b: Sequence[FloatArray], s: float, step: float
@@ -340,17 +407,35 @@ def _quintic(a: Sequence[FloatArray], b: Sequence[FloatArray], s: float, step: f
 
 
 def torque_rates(tau: FloatArray, segments: Sequence[str], step_s: float,
-                 stencil: int = 5) -> tuple[FloatArray, FloatArray]:
+                 stencil: int = 5) -> tuple[FloatArray, FloatArray, FloatArray]:
     """τ̇, τ̈ (each like ``tau``, (n, M)) of a periodic table sampled every ``step_s``, by
     finite differences inside each run of equal ``segments`` labels (the configurations: the
     torques jump where the contacts change): at each sample the Lagrange polynomial through the
     ``stencil`` nearest samples of its run (centred where it can be, one-sided at the run's ends;
-    error O(Δ^(stencil − 1)) for τ̇)."""
+    error O(Δ^(stencil − 1)) for τ̇); and the left limits (3, n, M): (τ, τ̇, τ̈) the run before a
+    run's first sample extrapolates to there (its last ``stencil`` samples' polynomial), the
+    sample's own elsewhere — a step that ends on a contact event holds the torque of the
+    configuration before it (:meth:`CycleTable.nominal_torque`)."""
     n = tau.shape[1]
     labels = list(segments)
     rate, acc = np.zeros_like(tau), np.zeros_like(tau)
     # Runs of equal labels on the cycle (a run may wrap around the cycle end).
     starts = [j for j in range(n) if labels[j] != labels[j - 1]] or [0]
+
+    def weights(x: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """The value, first and second derivative weights at 0 of the samples at offsets x."""
+        m = x.size
+        V = np.vander(x, m, increasing=True).T  # V[k, i] = x_i^k
+        e = np.zeros((m, 3))
+        e[0, 0] = 1.0
+        if m > 1:
+            e[1, 1] = 1.0
+        if m > 2:
+            e[2, 2] = 2.0
+        w = np.linalg.solve(V, e)
+        return w[:, 0], w[:, 1], w[:, 2]
+
+    limits = np.zeros((3, *tau.shape))
     for r, a in enumerate(starts):
         b = starts[(r + 1) % len(starts)] if len(starts) > 1 else a + n
         length = (b - a) % n or n
@@ -358,18 +443,20 @@ def torque_rates(tau: FloatArray, segments: Sequence[str], step_s: float,
         m = min(stencil, length)
         for p in range(length):
             lo = min(max(p - m // 2, 0), length - m)
-            x = (np.arange(lo, lo + m) - p) * step_s
-            # Weights of the first and second derivatives at 0 from the samples at x.
-            V = np.vander(x, m, increasing=True).T  # V[k, i] = x_i^k
-            e1, e2 = np.zeros(m), np.zeros(m)
-            e1[1] = 1.0
-            if m > 2:
-                e2[2] = 2.0
-            w1, w2 = np.linalg.solve(V, e1), np.linalg.solve(V, e2)
+            _, w1, w2 = weights((np.arange(lo, lo + m) - p) * step_s)
             cols = idx[lo:lo + m]
             rate[:, idx[p]] = tau[:, cols] @ w1
             acc[:, idx[p]] = tau[:, cols] @ w2
-    return rate, acc
+        if len(starts) > 1:  # this run's last samples extrapolated one step on, to the next run's start
+            w0, w1, w2 = weights((np.arange(length - m, length) - length) * step_s)
+            cols = idx[length - m:]
+            limits[:, :, b % n] = np.stack([tau[:, cols] @ w for w in (w0, w1, w2)])
+    inside = np.ones(n, dtype=bool)
+    if len(starts) > 1:
+        inside[starts] = False
+    for k, own in enumerate((tau, rate, acc)):
+        limits[k][:, inside] = own[:, inside]
+    return rate, acc, limits
 
 
 def _configuration_masks(table: CycleTable) -> dict[str, np.ndarray]:
@@ -501,6 +588,9 @@ class WalkController:
         the model's forces corrected by the pads' reading against its prediction of the last
         step); ``soles`` then applies in single support only. The delay predictor carries the
         channels' correction before this projection (comment in :meth:`__call__`).
+    touch : TouchSensing, optional
+        A foot whose pad reads nothing but that touches the floor (:class:`TouchSensing`) gets
+        the nominal torques, not the single-support ones (:meth:`CycleTable.nominal_torque`).
     shared_integral : bool
         One integral Z = ∫ (q − q_d) dt of the whole error, each channel's integrator state its
         projection C Z (its outputs are linear in q): integral action carries across the
@@ -519,6 +609,7 @@ class WalkController:
     shared_integral: bool = True
     start_channels: Mapping[str, Sequence[TrackingChannel]] | None = None
     support_limits: SupportLimits | None = None
+    touch: TouchSensing | None = None
     _zeta: dict[str, list[FloatArray]] = field(init=False, repr=False)
     _sent: list[FloatArray] = field(init=False, repr=False)
 
@@ -564,7 +655,8 @@ class WalkController:
         if self.estimator is not None:
             q = self.estimator(q, v)
         # Held over the period: the ZOH-consistent torque and reference (module docstring).
-        tau_nom = self.table.nominal_torque(t, _torque_configuration(configuration, pads), hold_s=self.dt_s)
+        tau_nom = self.table.nominal_torque(t, _torque_configuration(configuration, pads, q, self.touch),
+                                            hold_s=self.dt_s)
         tau = tau_nom.copy()
         d = self.delay_steps
         past = t - d * self.dt_s
@@ -624,16 +716,20 @@ class WalkController:
         return tau + correction, tau_nom
 
 
-def _torque_configuration(configuration: str, pads: FloatArray | None) -> str | None:
+def _torque_configuration(configuration: str, pads: FloatArray | None, q: FloatArray,
+                          touch: TouchSensing | None) -> str | None:
     """The configuration whose nominal torques to feed (:meth:`CycleTable.nominal_torque`): a
     single-support ``configuration`` only while the other foot's pad reads nothing (exactly 0:
-    in the air), else the nominal one (None). A foot that has landed but carries less than the
-    switch's threshold is on the ground: the single-support torques, which load the stance foot
-    alone, would ask the other foot — rolling in pre-swing — for a moment it cannot take."""
+    in the air) and it does not touch the floor (``touch``), else the nominal one (None). A foot
+    that has landed but carries less than the switch's threshold is on the ground: the
+    single-support torques, which load the stance foot alone, would ask the other foot — rolling
+    in pre-swing — for a moment it cannot take."""
     if pads is None or not configuration.endswith("_support"):
         return configuration
     other = "left" if configuration.startswith("right") else "right"
-    return configuration if pads[_SIDE_ROW[other], 1] == 0.0 else None
+    if pads[_SIDE_ROW[other], 1] != 0.0 or (touch is not None and touch.touching(q, other)):
+        return None
+    return configuration
 
 
 @dataclass
@@ -666,13 +762,21 @@ class WalkPid:
 class WalkComputedTorque:
     """Computed-torque PD over the gait on the controller's full model: the commanded joint
     accelerations q̈_d + K_d ė + K_p e with the base accelerations that keep the configuration's
-    stance feet (rolling contacts held where they are at the measurement), through constrained
-    inverse dynamics; arms not driven."""
+    stance feet, held where they are at the measurement, through constrained inverse dynamics;
+    arms not driven.
+
+    With ``flat_feet`` the feet stand as the flat-footed plant's do: the single-support stance
+    foot and the leading foot of a double support flat (a welded contact, which takes a moment),
+    the trailing foot rolling on its sole. Holding every foot as a rolling contact, a flat
+    stance foot's ankle torque has no moment to push against (measured, the default gait from
+    single support: a just-landed leading foot unloaded and left the ground 0.1 s after its
+    strike, and the walk fell at 0.8 s)."""
 
     model: FullModel
     table: CycleTable
     bandwidth_hz: float = 5.0
     damping_ratio: float = 1.0
+    flat_feet: bool = True
 
     def reset(self) -> None:
         """Stateless."""
@@ -680,8 +784,10 @@ class WalkComputedTorque:
     def __call__(self, t: float, q: FloatArray, v: FloatArray, configuration: str,
                  pads: FloatArray | None = None) -> tuple[FloatArray, FloatArray]:
         q_d, v_d, a_d = self.table.desired(t)
-        sides = ["right", "left"] if configuration.startswith("double") else [configuration.split("_")[0]]
-        contacts = [FootContact.at(self.model, np.ascontiguousarray(q), s, "rolling")  # type: ignore[arg-type]
+        stance = _FLAT_STANCE[configuration]
+        sides = [stance, _OTHER[stance]] if configuration.startswith("double") else [stance]
+        contacts = [FootContact.at(self.model, np.ascontiguousarray(q), s,  # type: ignore[arg-type]
+                                   "flat" if self.flat_feet and s == stance else "rolling")
                     for s in sides]
         tau = computed_torques(self.model, q, v, q_d, v_d, a_d, contacts, self.bandwidth_hz,
                                self.damping_ratio)

@@ -49,6 +49,7 @@ from sagittal.control.walk_controller import (
     CycleTable,
     SoleLimits,
     StartMotion,
+    TouchSensing,
     WalkComputedTorque,
     WalkController,
     WalkPid,
@@ -66,17 +67,19 @@ from sagittal.model.contact import (
     Side,
     constrained_inverse_dynamics,
     constrained_torque_maps,
+    constraint_jacobian,
+    lowest_sole_point,
 )
 from sagittal.model.planar import FullModel
 from sagittal.params.body import BodyParameters
 from sagittal.params.presets import adult, winter_subject
-from sagittal.reference.segment_reference import builtin_segment_reference
-from sagittal.sim.closed_loop import Push
-from sagittal.sim.walk import WalkScenario, _impact, _lowest_point, simulate_walk
+from sagittal.reference.segment_reference import SegmentReference, builtin_segment_reference
+from sagittal.sim.closed_loop import Push, impulsive_event
+from sagittal.sim.walk import LANDING_TOLERANCE_M, WalkScenario, _impact, simulate_walk
 from sagittal.sim.walk_record import PHASE_NAMES, WalkRecord
 
 __all__ = ["CONTROLLERS", "WalkConfig", "heel_strike_errors", "load_walk_config", "run_walk",
-           "walk_config_toml"]
+           "walk_config_toml", "walk_gait"]
 
 CONTROLLERS = ("scheduled", "pid", "computed_torque")
 _PRESETS: dict[str, Callable[[], BodyParameters]] = {"winter_subject": winter_subject,
@@ -265,12 +268,19 @@ def load_walk_config(path: str | os.PathLike[str]) -> WalkConfig:
         raise err.within("walk", source=str(path)) from None
 
 
+def walk_gait(dt: float) -> SegmentReference:
+    """The walks' gait at control period ``dt`` [s]: Winter's, its period and contact events on
+    the control grid (:meth:`~sagittal.reference.segment_reference.SegmentReference.on_grid`),
+    so that each held torque lies within one support configuration."""
+    return builtin_segment_reference().on_grid(dt)
+
+
 def _cycle_table(model: FullModel, dt: float, torques: bool = True, foot: str = "flat",
                  gait_settings: FlatFootGait | None = None) -> CycleTable:
     """The desired cycle at the control period; ``torques=False`` leaves the nominal torques zero
     (a table read only for its motion: the plant's own desired motion, recorded beside it);
     ``gait_settings``: the flat-footed motion's (:attr:`WalkConfig.flat_foot_gait`)."""
-    gait = builtin_segment_reference()
+    gait = walk_gait(dt)
     T = gait.period_s
     samples = round(T / dt)
     t = np.arange(samples) * (T / samples)
@@ -291,9 +301,26 @@ def _cycle_table(model: FullModel, dt: float, torques: bool = True, foot: str = 
     configurations = [table.configuration(j) for j in range(samples)]
     rates = {key: torque_rates(x, configurations, T / samples)
              for key, x in (("nominal", tau), *single.items())}
-    jerk = np.column_stack([constrained_torque_maps(model, q, v, motion.contacts[i]).acceleration_map
-                            @ rates["nominal"][0][:, i] for i, (q, v, _) in enumerate(states)])
-    return dataclasses.replace(table, torque_rates=rates, driven_jerk=jerk)
+    maps = [constrained_torque_maps(model, q, v, motion.contacts[i]).acceleration_map
+            for i, (q, v, _) in enumerate(states)]
+    jerk = np.column_stack([B @ rates["nominal"][0][:, i] for i, B in enumerate(maps)])
+    events = {}
+    for j in range(samples):
+        if configurations[j] == configurations[j - 1]:
+            continue
+        # A contact event on sample j (walk_controller's module docstring): the offset the held
+        # torques leave in the old configuration, B⁻ τ̇⁻ (its contacts, its left-limit rate),
+        # carried through the event — projected onto the new contacts where a foot lands, as the
+        # plant's impact or tangential landing does — and the one-step torque that moves it to
+        # the new configuration's B τ̇.
+        q, v, _ = states[j]
+        before = constrained_torque_maps(model, q, v, motion.contacts[j - 1]).acceleration_map
+        arriving = before @ rates["nominal"][2][1][:, j]
+        new = list(motion.contacts[j])
+        carried = arriving + impulsive_event(model, q, new, np.zeros(model.nq),
+                                             -(constraint_jacobian(model, q, new) @ arriving))[0]
+        events[j] = (arriving, np.linalg.lstsq(maps[j], jerk[:, j] - carried, rcond=None)[0])
+    return dataclasses.replace(table, torque_rates=rates, driven_jerk=jerk, event_offsets=events)
 
 
 def _torques_on_one_foot(model: FullModel, states: Sequence[tuple[np.ndarray, ...]], side: str) -> np.ndarray:
@@ -312,7 +339,7 @@ def _planned_start(model: FullModel, table: CycleTable, flat: FlatFootGait,
     (:func:`~sagittal.inverse.gait_initiation.initiation_motion`): its offsets on its samples,
     their nominal torques (the inverse plant of the start with its exact contacts and designed
     load transfer) and phases; and the standing pose (13,)."""
-    gait = builtin_segment_reference()
+    gait = walk_gait(table.period_s / table.samples)
     events = StartTimes.of(gait, settings)
     # On the table's own samples, to its last before the join's heel strike: the table
     # interpolates across the strike's jump (and the first sample is within a step of standing).
@@ -343,7 +370,7 @@ def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None
     truth = (table if design is plant else _cycle_table(plant, dt, torques=False, foot=config.foot,
                                                         gait_settings=config.flat_foot_gait))
     delay = round(config.sensor_delay_ms * 1e-3 / dt)
-    t0 = config.start_time_s
+    t0 = round(config.start_time_s / dt) * dt  # on the control grid, as the gait's events (walk_gait)
     q0: np.ndarray
     v0: np.ndarray
     sides: list[Side]
@@ -365,14 +392,14 @@ def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None
         q0, v0 = q0.copy(), v0 + table.velocity_offset(t0, dt)
         q0[3:9] += math.radians(config.initial_error_deg)
         sides = ["right" if truth.phase[truth.position(t0)[0]] != "left_support" else "left"]
-    point, _ = _lowest_point(plant, q0, sides[0])
+    point, _ = lowest_sole_point(plant, q0, sides[0])
     q0[1] -= point[1]  # the first stance foot on the ground, y = 0
     contacts = []
     for s in sides:
         if config.foot == "flat":
             contacts.append(FootContact.at(plant, q0, s, "flat"))
             continue
-        _, H = _lowest_point(plant, q0, s)
+        _, H = lowest_sole_point(plant, q0, s)
         ankle = plant.point_positions(q0)[plant.point_names.index(f"{s[0]}_ankle")]
         contacts.append(FootContact(s, "rolling", (float(ankle[0] + H), 0.0)))
     v0 = _impact(plant, q0, v0, contacts)
@@ -396,11 +423,12 @@ def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None
                                                if config.filter_hz > 0.0 else None),
                                     start_channels=channels(table.start_table()) if table.start else None,
                                     support_limits=(SupportLimits(design) if config.foot == "flat"
-                                                    and config.support_limit else None))
+                                                    and config.support_limit else None),
+                                    touch=TouchSensing(design, LANDING_TOLERANCE_M))
     elif config.controller == "pid":
         controller = WalkPid(table, np.diag(design.mass_matrix(table.q[:, 0]))[3:], dt, config.bandwidth_hz)
     else:
-        controller = WalkComputedTorque(design, table, config.bandwidth_hz)
+        controller = WalkComputedTorque(design, table, config.bandwidth_hz, flat_feet=config.foot == "flat")
     push = Push(config.push_time_s, (config.push_N_s, 0.0)) if config.push_N_s else None
     scenario = WalkScenario(duration_s=config.cycles * table.period_s, dt_s=dt, method=config.method,
                             impacts=config.impacts, sensor_delay_s=delay * dt,
