@@ -127,7 +127,8 @@ class WalkConfig:
         ``"single_support"`` (the desired state at ``start_time_s``) or ``"standing"`` (the
         planned gait initiation, flat feet only; module docstring).
     start_time_s : float
-        Phase of the gait at a single-support start [s from right heel strike].
+        Phase of the gait at a single-support start [s from right heel strike], taken to the
+        nearest control step (the gait's events are on the control grid: :func:`walk_gait`).
     first_stance_s, first_step_m : float
         ``start="standing"``: from standing still to the first heel strike [s], and the first
         step's length [m] (:class:`~sagittal.inverse.gait_initiation.GaitInitiation`).
