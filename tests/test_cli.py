@@ -96,8 +96,10 @@ def test_walk_writes_a_complete_run_folder_and_reruns_from_its_config(tmp_path: 
 
 def test_walk_that_falls_still_writes_its_report_and_exits_1(tmp_path: Path) -> None:
     out = tmp_path / "fell"
-    # Independent-joint PID with a 5 ms sensor delay falls within the first step.
-    assert main(["walk", "--cycles", "1", "--controller", "pid", "--delay-ms", "5", "-o", str(out)]) == 1
+    # Independent-joint PID started 5° off on every leg joint falls in its first cycle (measured:
+    # at 1.004 s, the trunk at 30°; with a 5 ms delay instead its loop diverges: FAILED).
+    assert main(["walk", "--cycles", "1", "--controller", "pid", "--initial-error-deg", "5",
+                 "-o", str(out)]) == 1
     summary = json.loads((out / "summary.json").read_text())
     assert summary["status"] == "FALLEN"
     assert "FALLEN" in (out / "report.html").read_text()[:2000]

@@ -11,7 +11,7 @@ import sagittal as sg
 from sagittal.inverse.gait_initiation import GaitInitiation, StartTimes
 from sagittal.model.contact import FootContact, lowest_sole_point
 from sagittal.model.planar import FullModel
-from sagittal.sim.walk import WalkScenario, _impact, simulate_walk
+from sagittal.sim.walk import DIVERGED_RATE, WalkScenario, _impact, simulate_walk
 from sagittal.sim.walk_record import CONTACT_NAMES, PHASE_NAMES
 from sagittal.sim.walk_setup import WalkConfig, run_walk, walk_gait
 from tests.support import double_stance_pose, random_state
@@ -47,6 +47,21 @@ def test_the_lowest_point_is_the_rolling_contact_or_the_edge(plant) -> None:
         assert point[1] == pytest.approx(contact.reference[1], abs=1e-15)
         ankle = plant.point_positions(q)[plant.point_names.index(f"{side[0]}_ankle")]
         assert ankle[0] + H == pytest.approx(contact.reference[0], abs=1e-15)
+
+
+def test_a_diverging_integration_fails_and_says_so(plant) -> None:
+    """Torques no body can follow (1e7 N·m) give rates no body reaches: FAILED, not a fall."""
+    q = double_stance_pose(plant)
+    contacts = [FootContact.at(plant, q, "right", "rolling")]
+
+    def wild(t, q, v, c, pads):  # type: ignore[no-untyped-def]
+        return np.full(10, 1e7), np.zeros(10)
+
+    record = simulate_walk(plant, wild, q, np.zeros(13), contacts, WalkScenario(duration_s=0.1),
+                           lambda t: (q, np.zeros(13), np.zeros(13)), lambda t: 0.0, 6.0, 1.0, "none")
+    assert record.status == "FAILED" and "diverged" in record.reason, record.reason
+    assert record.events[-1].kind == "fail"
+    assert np.abs(record.v).max() <= DIVERGED_RATE  # the diverged state is not recorded
 
 
 def test_an_unheld_body_falls_and_says_so(plant) -> None:

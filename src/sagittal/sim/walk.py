@@ -47,8 +47,9 @@ double support once the swing foot carries more than ``contact_on`` body weights
 once the trailing foot carries less than ``contact_off`` (for ``switch_off_steps`` steps, or at
 once when its pad reads 0: in the air); it also receives the pads' (Fx, Fy). A run ends
 FALLEN when the trunk leaves ±``fall_trunk_rad`` or the hip drops below ``fall_hip_height_m``,
-FAILED when the integration produces non-finite numbers or a step cannot be taken (an
-unreachable pose, a singular contact): the record then holds the samples so far and the reason.
+FAILED when the integration produces non-finite numbers or rates no body reaches
+(:data:`DIVERGED_RATE`) or a step cannot be taken (an unreachable pose, a singular contact):
+the record then holds the samples so far and the reason.
 """
 
 from __future__ import annotations
@@ -80,7 +81,7 @@ from sagittal.sim.compiled_contact import (
 from sagittal.sim.integrator import _METHODS, DEFAULT_STABILISATION, contact_flags, step
 from sagittal.sim.walk_record import CONTACT_NAMES, PHASE_NAMES, WalkEvent, WalkRecord
 
-__all__ = ["CLEARANCE_M", "LANDING_SPEED_M_S", "LANDING_TOLERANCE_M", "MIN_STANCE_S",
+__all__ = ["CLEARANCE_M", "DIVERGED_RATE", "LANDING_SPEED_M_S", "LANDING_TOLERANCE_M", "MIN_STANCE_S",
            "ZMP_MIN_LOAD", "WalkScenario", "simulate_walk"]
 
 #: A foot lifts off only after standing this long [s] (no bounce right after its heel strike).
@@ -92,6 +93,10 @@ LANDING_TOLERANCE_M = 1e-5
 #: ... and moving up or down slower than this [m/s] (a tenth of the designed impacts' touchdown
 #: speed) lands if the ground pushes on it.
 LANDING_SPEED_M_S = 1e-2
+#: A rate beyond this [rad/s, m/s] is a diverged integration, not a walk or a fall (measured: the
+#: PID baseline from standing jumped from a 13° trunk lean to −32 000° in one step at 0.73 s, and
+#: was reported fallen with those angles).
+DIVERGED_RATE = 1e3
 #: The ZMP is recorded only while the ground carries more than this [body weights].
 ZMP_MIN_LOAD = 0.05
 
@@ -376,6 +381,12 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
                 progress(k / max(n_steps, 1))
             if not np.all(np.isfinite(q)) or not np.all(np.isfinite(v)):
                 status, reason = "FAILED", f"the integration diverged at t = {t:.3f} s (non-finite state)"
+                events.append(WalkEvent(t, "fail", "", reason))
+                break
+            if np.abs(v).max() > DIVERGED_RATE:
+                status, reason = "FAILED", (f"the integration diverged at t = {t:.3f} s (a rate of "
+                                            f"{np.abs(v).max():.3g} rad/s or m/s, above {DIVERGED_RATE:g})")
+                events.append(WalkEvent(t, "fail", "", reason))
                 break
             trunk = float(q[FullCoordinate.TRUNK])
             if abs(trunk) > sc.fall_trunk_rad or q[FullCoordinate.HIP_Y] < sc.fall_hip_height_m:
