@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 from scipy.optimize import LinearConstraint, minimize
@@ -77,6 +79,12 @@ def test_an_admissible_command_is_left_alone(stance) -> None:  # type: ignore[no
     assert result.tau is static
 
 
+def _narrowed(contacts, limits: SupportLimits):  # type: ignore[no-untyped-def]
+    """The contacts with the limits' friction cone, μ (1 − friction_margin)."""
+    scale = 1.0 - limits.friction_margin
+    return [dataclasses.replace(c, friction_coefficient=c.friction_coefficient * scale) for c in contacts]
+
+
 def test_a_pulling_foot_is_relieved_by_redistribution_alone(stance) -> None:  # type: ignore[no-untyped-def]
     """The right foot pulls, the left carries the body: the closed chain's internal forces move
     the load without moving a joint (the accelerations are the command's), onto admissible
@@ -92,7 +100,7 @@ def test_a_pulling_foot_is_relieved_by_redistribution_alone(stance) -> None:  # 
     np.testing.assert_allclose(after.acceleration, before.acceleration, atol=1e-9)
     lam = after.multipliers
     np.testing.assert_allclose(result.predicted, [lam[[0, 1]], lam[[3, 4]]], atol=1e-8)
-    G, labels = admissibility(MODEL, q, contacts, limits.cop_margin_m)
+    G, labels = admissibility(MODEL, q, _narrowed(contacts, limits), limits.cop_margin_m)
     floor = np.array([limits.min_load * WEIGHT if "pulls" in s else 0.0 for s in labels])
     assert np.all(G @ lam <= -floor + 1e-6)
     # The shortest internal change (SLSQP on the same programme, from the SVD's null space).
@@ -124,7 +132,7 @@ def test_a_command_that_pulls_the_body_down_keeps_it_carried(stance) -> None:  #
     result = limits.project(q, v, command, "right", np.array([[0.0, 300.0], [0.0, 300.0]]))
     assert result.moved
     lam = _forces(q, v, result.tau, contacts)
-    G, labels = admissibility(MODEL, q, contacts, limits.cop_margin_m)
+    G, labels = admissibility(MODEL, q, _narrowed(contacts, limits), limits.cop_margin_m)
     floor = np.array([limits.min_load * WEIGHT if "pulls" in s else 0.0 for s in labels])
     assert np.all(G @ lam <= -floor + 1e-6)
     assert lam[1] + lam[4] >= CARRIED * WEIGHT - 1e-6
@@ -181,7 +189,7 @@ def test_the_bias_shifts_the_predicted_forces(stance) -> None:  # type: ignore[n
 
 
 @pytest.mark.parametrize(("field", "value"), [("cop_margin_m", -0.01), ("release", 1.5), ("hold_s", -1.0),
-                                              ("min_load", 0.6)])
+                                              ("min_load", 0.6), ("friction_margin", 1.0)])
 def test_bad_settings_are_refused(field: str, value: float) -> None:
     with pytest.raises(ParameterError, match=field):
         SupportLimits(MODEL, **{field: value})

@@ -118,6 +118,11 @@ class SupportLimits:
         The feet's normal forces are held at least this large [body weights]: the prediction is
         of the controller's model, from a measurement that may be old (measured, paper scenario
         from standing: at 0.02 a just-landed foot still pulled 34–38 N on 2 samples of 9868).
+    friction_margin : float
+        The feet's forces stay inside the friction cone narrowed to μ (1 − this): on the cone
+        itself the plant's force lies on its edge to rounding, and half of those samples read
+        as slipping (measured, default walk: 93 of 9861 samples, a just-landed foot at its least
+        load, |Fx| / Fy = 0.80 = μ).
     """
 
     model: FullModel
@@ -125,6 +130,7 @@ class SupportLimits:
     release: float = 0.1
     hold_s: float = 0.05
     min_load: float = 0.05
+    friction_margin: float = 0.02
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.cop_margin_m < 0.05:
@@ -133,6 +139,8 @@ class SupportLimits:
             raise ParameterError("release", self.release, "a fraction of body weight in [0, 1)")
         if not 0.0 <= self.hold_s < 1.0:
             raise ParameterError("hold_s", self.hold_s, "a duration in [0, 1) s")
+        if not 0.0 <= self.friction_margin < 1.0:
+            raise ParameterError("friction_margin", self.friction_margin, "a fraction of μ in [0, 1)")
         if not 0.0 <= self.min_load < 0.5:
             raise ParameterError("min_load", self.min_load, "a fraction of body weight in [0, 0.5)")
 
@@ -163,8 +171,9 @@ class SupportLimits:
         """
         model = self.model
         other = "left" if leading == "right" else "right"
-        contacts = [FootContact.at(model, q, leading, "flat"),  # type: ignore[arg-type]
-                    FootContact.at(model, q, other, "rolling")]  # type: ignore[arg-type]
+        mu = FootContact.friction_coefficient * (1.0 - self.friction_margin)
+        contacts = [FootContact.at(model, q, leading, "flat", mu),  # type: ignore[arg-type]
+                    FootContact.at(model, q, other, "rolling", mu)]  # type: ignore[arg-type]
         rows = {leading: [0, 1], other: [3, 4]}  # (Fx, Fy) of each foot among the multipliers
         G, labels = admissibility(model, q, contacts, self.cop_margin_m)
         weight = model.total_mass_kg * model.gravity_m_s2
