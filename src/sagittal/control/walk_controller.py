@@ -655,8 +655,10 @@ class WalkController:
         if self.estimator is not None:
             q = self.estimator(q, v)
         # Held over the period: the ZOH-consistent torque and reference (module docstring).
-        tau_nom = self.table.nominal_torque(t, _torque_configuration(configuration, pads, q, self.touch),
-                                            hold_s=self.dt_s)
+        # The motion's own configuration over the held step (what nominal_torque reads there).
+        nominal = self.table.configuration(self.table.position(t + 0.5 * self.dt_s)[0])
+        fed = _torque_configuration(configuration, nominal, pads, q, self.touch)
+        tau_nom = self.table.nominal_torque(t, fed, hold_s=self.dt_s)
         tau = tau_nom.copy()
         d = self.delay_steps
         past = t - d * self.dt_s
@@ -716,15 +718,17 @@ class WalkController:
         return tau + correction, tau_nom
 
 
-def _torque_configuration(configuration: str, pads: FloatArray | None, q: FloatArray,
+def _torque_configuration(configuration: str, nominal: str, pads: FloatArray | None, q: FloatArray,
                           touch: TouchSensing | None) -> str | None:
     """The configuration whose nominal torques to feed (:meth:`CycleTable.nominal_torque`): a
     single-support ``configuration`` only while the other foot's pad reads nothing (exactly 0:
     in the air) and it does not touch the floor (``touch``), else the nominal one (None). A foot
     that has landed but carries less than the switch's threshold is on the ground: the
     single-support torques, which load the stance foot alone, would ask the other foot — rolling
-    in pre-swing — for a moment it cannot take."""
-    if pads is None or not configuration.endswith("_support"):
+    in pre-swing — for a moment it cannot take. Where the motion's own configuration ``nominal``
+    is ``configuration`` both give the same torques: the touch is not sensed (it costs a
+    forward kinematics on most steps of a single support)."""
+    if pads is None or not configuration.endswith("_support") or configuration == nominal:
         return configuration
     other = "left" if configuration.startswith("right") else "right"
     if pads[_SIDE_ROW[other], 1] != 0.0 or (touch is not None and touch.touching(q, other)):

@@ -328,16 +328,17 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
                 # through the step with its contact: tried, kept or taken again without.
                 for s in soft:
                     trial = _landed(plant, q_start, contacts, s, sc.foot)
-                    trial_arrays = contact_arrays(plant, [c for c in trial.values() if c is not None])
+                    held = [c for c in trial.values() if c is not None]
+                    trial_arrays = contact_arrays(plant, held)
                     # The residual approach speed (the held torques' O(h²), ~1e-4 m/s) stopped by
                     # the contact's impulse, not left to its stabilisation's 50 ms.
                     q_try = q_start.copy()
-                    v_try = _impact(plant, q_start, v_start, [c for c in trial.values() if c is not None])
+                    v_try = _impact(plant, q_start, v_start, held)
                     trial_forces, trial_cop = _take_step(q_try, v_try, tau, trial_arrays, q_start)
                     if trial_forces[_SIDES.index(s), 1] >= 0.0:
                         contacts, arrays, since[s] = trial, trial_arrays, t
                         q[:], v[:], forces, cop = q_try, v_try, trial_forces, trial_cop
-                        active = [c for c in contacts.values() if c is not None]
+                        active = held
                         events.append(WalkEvent(t, "heel_strike", s, "tangential"))
                 # Toe off (module docstring): one of two feet whose ground force pulls at the step's
                 # start leaves the ground now, and the step is taken again without it — not within
