@@ -10,8 +10,9 @@ import pytest
 import sagittal as sg
 from sagittal.inverse.gait_initiation import GaitInitiation, StartTimes
 from sagittal.model.contact import FootContact, lowest_sole_point
+from sagittal.model.impact import plastic_impact
 from sagittal.model.planar import FullModel
-from sagittal.sim.walk import DIVERGED_RATE, WalkScenario, _impact, simulate_walk
+from sagittal.sim.walk import DIVERGED_RATE, WalkScenario, simulate_walk
 from sagittal.sim.walk_record import CONTACT_NAMES, PHASE_NAMES
 from sagittal.sim.walk_setup import WalkConfig, run_walk, walk_gait
 from tests.support import double_stance_pose, random_state
@@ -28,7 +29,7 @@ def test_plastic_impact_stops_the_contacts_and_loses_energy(plant) -> None:
     contacts = [FootContact.at(plant, q, "right", "rolling"), FootContact.at(plant, q, "left", "rolling")]
     for _ in range(5):
         v = random_state(rng, 13)[1]
-        after = _impact(plant, q, v, contacts)
+        after = plastic_impact(plant, q, v, contacts)
         J = plant.constraint_jacobian(q, contacts)
         assert np.abs(J @ after).max() < 1e-10
         M = plant.mass_matrix(q)

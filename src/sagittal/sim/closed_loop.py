@@ -7,8 +7,8 @@ a *measurement*: the plant's state ``delay`` steps earlier (sensor delay, a ring
 Gaussian noise on the angles and the rates (seeded: the same seed gives the same run), and
 returns the joint torques. A push is an impulse P at the hip applied between two steps: the
 velocity jump of the constrained plant, M Δq̇ = J_hipᵀ P + J_cᵀ Λ with J_c Δq̇ = 0 (the stance
-holds), solved exactly. The run ends early with status ``FALLEN`` when the trunk leaves
-±``fall_trunk_rad`` from the vertical or the hip drops below ``fall_hip_height_m``.
+holds; :func:`~sagittal.model.impact.hip_push_jump`). The run ends early with status ``FALLEN``
+when the trunk leaves ±``fall_trunk_rad`` from the vertical or the hip drops below ``fall_hip_height_m``.
 
 Support-phase switching, heel-strike impacts and toe off are the walk's (issue 5); this module is
 one phase with one fixed set of stance feet, which is what the tracking tests need.
@@ -24,12 +24,13 @@ import numpy as np
 
 from sagittal.conventions import FloatArray, FullCoordinate
 from sagittal.errors import ParameterError
-from sagittal.model.contact import FootContact, constraint_jacobian
+from sagittal.model.contact import FootContact
+from sagittal.model.impact import hip_push_jump
 from sagittal.model.planar import FullModel
-from sagittal.sim.compiled_contact import MAX_ROWS, WORK_SHAPE, _foot_forces_from, contact_arrays
-from sagittal.sim.integrator import _METHODS, DEFAULT_STABILISATION, contact_flags, step
+from sagittal.sim.compiled_contact import MAX_ROWS, WORK_SHAPE, contact_arrays, foot_forces_from
+from sagittal.sim.integrator import DEFAULT_STABILISATION, METHODS, contact_flags, step
 
-__all__ = ["PhaseRun", "PhaseScenario", "Push", "impulsive_event", "run_phase", "velocity_jump"]
+__all__ = ["PhaseRun", "PhaseScenario", "Push", "run_phase"]
 
 Controller = Callable[[int, FloatArray, FloatArray], FloatArray]
 
@@ -88,7 +89,7 @@ class PhaseScenario:
     def __post_init__(self) -> None:
         if not (math.isfinite(self.dt_s) and self.dt_s > 0.0):
             raise ParameterError("dt_s", self.dt_s, "a step > 0 [s]")
-        if self.method not in _METHODS:
+        if self.method not in METHODS:
             raise ParameterError("method", self.method, "'rk4' or 'semi_implicit_euler'")
         for name in ("sensor_delay_s", "angle_noise_rad", "rate_noise_rad_s"):
             value = getattr(self, name)
@@ -129,53 +130,6 @@ class PhaseRun:
     reason: str
 
 
-def velocity_jump(model: FullModel, q: FloatArray, contacts: list[FootContact],
-                  generalized_impulse: FloatArray, contact_velocity_change: FloatArray | None = None
-                  ) -> FloatArray:
-    """Δq̇ (13,) of an impulsive event with the stance feet held: M Δq̇ − Jᵀ Λ = p, J Δq̇ = c.
-
-    A push is p = J_hipᵀ P, c = 0; a perfectly plastic impact p = 0, c = −J q̇⁻ (the contacts
-    stop). Least squares: a closed chain with straight knees makes the KKT matrix singular; the
-    velocity jump is still unique (the impulses Λ are not).
-
-    Parameters
-    ----------
-    model : FullModel
-    q : ndarray, shape (13,)
-    contacts : list of FootContact
-        The contacts held through the event (may be empty).
-    generalized_impulse : ndarray, shape (13,)
-        p [N·s, N·m·s].
-    contact_velocity_change : ndarray, shape (rows,), optional
-        c; default zero.
-    """
-    return impulsive_event(model, q, contacts, generalized_impulse, contact_velocity_change)[0]
-
-
-def impulsive_event(model: FullModel, q: FloatArray, contacts: list[FootContact],
-                    generalized_impulse: FloatArray, contact_velocity_change: FloatArray | None = None
-                    ) -> tuple[FloatArray, FloatArray]:
-    """(Δq̇ (13,), Λ (rows,)) of :func:`velocity_jump`'s event: the velocity jump and the
-    contacts' impulses [N·s, N·m·s] (stacked in ``contacts``' order; least-norm where the
-    closed chain leaves them not unique)."""
-    M = model.mass_matrix(q)
-    J = constraint_jacobian(model, q, contacts) if contacts else np.zeros((0, model.nq))
-    m = J.shape[0]
-    kkt = np.block([[M, -J.T], [J, np.zeros((m, m))]])
-    c = np.zeros(m) if contact_velocity_change is None else np.asarray(contact_velocity_change, dtype=float)
-    rhs = np.concatenate([np.asarray(generalized_impulse, dtype=float), c])
-    solution = np.linalg.lstsq(kkt, rhs, rcond=None)[0]
-    return np.asarray(solution[:model.nq]), np.asarray(solution[model.nq:])
-
-
-def _push_jump(model: FullModel, q: FloatArray, contacts: list[FootContact],
-               impulse: tuple[float, float]) -> FloatArray:
-    """Δq̇ (13,) of an impulse at the hip with the stance held (module docstring)."""
-    p = np.zeros(model.nq)
-    p[FullCoordinate.HIP_X], p[FullCoordinate.HIP_Y] = impulse  # the hip point's Jacobian is unit
-    return velocity_jump(model, q, contacts, p)
-
-
 def run_phase(plant: FullModel, controller: Controller, q0: FloatArray, v0: FloatArray,
               contacts: list[FootContact], n_steps: int,
               scenario: PhaseScenario | None = None) -> PhaseRun:
@@ -210,7 +164,7 @@ def run_phase(plant: FullModel, controller: Controller, q0: FloatArray, v0: Floa
     rng = np.random.default_rng(sc.seed)
     zeros = np.zeros(plant.nu)
     work, lam, stage = np.empty(WORK_SHAPE), np.zeros(MAX_ROWS), np.empty((7, plant.nq))
-    method = _METHODS[sc.method]
+    method = METHODS[sc.method]
     alpha, beta = sc.stabilisation
     T: list[float] = []
     Q: list[FloatArray] = []
@@ -224,7 +178,7 @@ def run_phase(plant: FullModel, controller: Controller, q0: FloatArray, v0: Floa
     for k in range(n_steps + 1):
         t = k * sc.dt_s
         if not pushed and sc.push is not None and t >= sc.push.time_s - 1e-12:
-            v = v + _push_jump(plant, q, contacts, sc.push.impulse_N_s)
+            v = v + hip_push_jump(plant, q, contacts, sc.push.impulse_N_s)
             pushed = True
         history_q = [*history_q[1:], q.copy()]
         history_v = [*history_v[1:], v.copy()]
@@ -235,7 +189,7 @@ def run_phase(plant: FullModel, controller: Controller, q0: FloatArray, v0: Floa
         if k < n_steps:
             _, P = step(q, v, tau, zeros, zeros, arrays.kinds, arrays.references, arrays.soles, p,
                         sc.dt_s, alpha, beta, method, work, lam, stage)
-            forces, cop = _foot_forces_from(P, q_start, lam, arrays.kinds, arrays.soles)
+            forces, cop = foot_forces_from(P, q_start, lam, arrays.kinds, arrays.soles)
         else:
             forces, cop = F[-1], C[-1]
         T.append(t)

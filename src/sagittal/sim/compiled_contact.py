@@ -102,6 +102,7 @@ __all__ = [
     "constraint_terms",
     "contact_arrays",
     "foot_forces",
+    "foot_forces_from",
     "kkt_into",
     "sole_arrays",
     "sole_contact_forward",
@@ -655,7 +656,8 @@ def _foot_forces_into(P, q, lam, kinds, soles, forces, cop):
 
 
 @nb.njit(cache=True)
-def _foot_forces_from(P, q, lam, kinds, soles):
+def foot_forces_from(P, q, lam, kinds, soles):
+    """As :func:`foot_forces`, from the point positions P (n_points, 2) [m] already at hand."""
     forces = np.zeros((2, 3))
     cop = np.full(2, np.nan)
     _foot_forces_into(P, q, lam, kinds, soles, forces, cop)
@@ -674,7 +676,7 @@ def foot_forces(q, lam, kinds, soles, p):
     cop : ndarray, shape (2,)
         Centre of pressure x [m]; NaN in the air or for a flat foot with Fy = 0.
     """
-    return _foot_forces_from(_k.point_positions(q, p), q, lam, kinds, soles)
+    return foot_forces_from(_k.point_positions(q, p), q, lam, kinds, soles)
 
 
 @nb.njit(cache=True)
@@ -715,7 +717,7 @@ def constrained_dynamics(q, v, tau, kinds, references, soles, p, alpha, beta):
     cop : ndarray, shape (2,)
     """
     acc, lam, P = _kkt(q, v, tau, kinds, references, soles, p, alpha, beta)
-    forces, cop = _foot_forces_from(P, q, lam, kinds, soles)
+    forces, cop = foot_forces_from(P, q, lam, kinds, soles)
     return acc, forces, cop
 
 

@@ -69,7 +69,7 @@ from sagittal.sim.compiled_contact import (
     _foot_forces_into,
     contact_arrays,
 )
-from sagittal.sim.integrator import _METHODS, SEMI_IMPLICIT_EULER, _flags_into, step
+from sagittal.sim.integrator import METHODS, SEMI_IMPLICIT_EULER, _flags_into, step
 
 __all__ = [
     "ControllerArrays",
@@ -628,7 +628,7 @@ def run_phase_compiled(plant: FullModel, controller: ScheduledController | Contr
     Q, V, TAU, F, COP, FLAGS, count, fell = cast(Any, full_loop)(  # arguments spread from a tuple
         c(q0, dtype=float), c(v0, dtype=float), int(n_steps), round(sc.sensor_delay_s / sc.dt_s), noise_q,
         noise_v, *arrays.args(), contact.kinds, contact.references, contact.friction, contact.soles,
-        plant.parameter_vector, float(sc.stabilisation[0]), float(sc.stabilisation[1]), _METHODS[sc.method],
+        plant.parameter_vector, float(sc.stabilisation[0]), float(sc.stabilisation[1]), METHODS[sc.method],
         float(sc.fall_trunk_rad), float(sc.fall_hip_height_m))
     n = int(count)
     status, reason = "COMPLETED", ""
@@ -694,7 +694,7 @@ def run_reduced_compiled(plant: ReducedModel, controller: ScheduledController | 
     c = np.ascontiguousarray
     Q, V, TAU, count, fell = cast(Any, reduced_loop)(  # arguments spread from a tuple
         c(q0, dtype=float), c(v0, dtype=float), int(n_steps), round(sc.sensor_delay_s / sc.dt_s), noise_q,
-        noise_v, *arrays.args(), plant.parameter_vector, _METHODS[sc.method], float(sc.fall_trunk_rad),
+        noise_v, *arrays.args(), plant.parameter_vector, METHODS[sc.method], float(sc.fall_trunk_rad),
         float(sc.fall_hip_height_m))
     n = int(count)
     status, reason = "COMPLETED", ""

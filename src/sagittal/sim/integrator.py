@@ -64,6 +64,7 @@ from sagittal.sim.compiled_contact import (
 __all__ = [
     "COP_OFF_SOLE",
     "DEFAULT_STABILISATION",
+    "METHODS",
     "PULLS",
     "RK4",
     "SEMI_IMPLICIT_EULER",
@@ -78,7 +79,8 @@ __all__ = [
 
 #: Integration schemes.
 SEMI_IMPLICIT_EULER, RK4 = 0, 1
-_METHODS = {"semi_implicit_euler": SEMI_IMPLICIT_EULER, "rk4": RK4}
+#: Their codes by name (the ``method`` of the scenarios).
+METHODS = {"semi_implicit_euler": SEMI_IMPLICIT_EULER, "rk4": RK4}
 #: Baumgarte (α, β) [1/s] of the simulation: critically damped constraint error, 50 ms time
 #: constant; α dt, β dt ≪ 1 at 1 ms, so both schemes integrate the error dynamics stably.
 DEFAULT_STABILISATION = (20.0, 20.0)
@@ -358,7 +360,7 @@ def simulate_plant(model: FullModel, q0: FloatArray, v0: FloatArray, tau: FloatA
     rest : ndarray, shape (10,), optional
         Spring rest angles [rad]; default q0[3:].
     """
-    if method not in _METHODS:
+    if method not in METHODS:
         raise ParameterError("method", method, "'semi_implicit_euler' or 'rk4'")
     if not (isinstance(n_steps, int | np.integer) and n_steps >= 0):
         raise ParameterError("n_steps", n_steps, "an integer >= 0")
@@ -375,5 +377,5 @@ def simulate_plant(model: FullModel, q0: FloatArray, v0: FloatArray, tau: FloatA
     Q, V, F, COP, FLAGS = simulate(q0, v0, torque, a.kinds, a.references, a.friction, a.soles,
                                    model.parameter_vector, float(dt), int(n_steps),
                                    float(stabilisation[0]), float(stabilisation[1]),
-                                   _METHODS[method], k, r)
+                                   METHODS[method], k, r)
     return Trajectory(np.arange(n_steps + 1) * float(dt), Q, V, F, COP, FLAGS)

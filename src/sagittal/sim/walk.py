@@ -65,20 +65,20 @@ from sagittal.errors import ParameterError, SagittalError
 from sagittal.model.contact import (
     FootContact,
     Side,
-    constraint_jacobian,
     lowest_sole_point,
     lowest_sole_point_rate,
 )
+from sagittal.model.impact import hip_push_jump, plastic_impact, plastic_impact_impulses
 from sagittal.model.planar import FullModel
-from sagittal.sim.closed_loop import Push, _push_jump, impulsive_event
+from sagittal.sim.closed_loop import Push
 from sagittal.sim.compiled_contact import (
     MAX_ROWS,
     WORK_SHAPE,
     ContactArrays,
-    _foot_forces_from,
     contact_arrays,
+    foot_forces_from,
 )
-from sagittal.sim.integrator import _METHODS, DEFAULT_STABILISATION, contact_flags, step
+from sagittal.sim.integrator import DEFAULT_STABILISATION, METHODS, contact_flags, step
 from sagittal.sim.walk_record import CONTACT_NAMES, PHASE_NAMES, WalkEvent, WalkRecord
 
 __all__ = ["CLEARANCE_M", "DIVERGED_RATE", "LANDING_SPEED_M_S", "LANDING_TOLERANCE_M", "MIN_STANCE_S",
@@ -161,7 +161,7 @@ class WalkScenario:
             raise ParameterError("duration_s", self.duration_s, "a duration > 0 [s]")
         if not (math.isfinite(self.dt_s) and 0.0 < self.dt_s <= 0.01):
             raise ParameterError("dt_s", self.dt_s, "a step in (0, 0.01] s")
-        if self.method not in _METHODS:
+        if self.method not in METHODS:
             raise ParameterError("method", self.method, "'semi_implicit_euler' or 'rk4'")
         if not 0.0 <= self.contact_off < self.contact_on < 1.0:
             raise ParameterError("contact_on", (self.contact_on, self.contact_off),
@@ -191,19 +191,6 @@ def _ankle_height(model: FullModel, side: str) -> float:
     """The ankle's height above a level sole [m]."""
     assert model.body is not None
     return model.body.leg(side).foot.ankle_height_m
-
-
-def _impact(model: FullModel, q: FloatArray, v: FloatArray, contacts: list[FootContact]) -> FloatArray:
-    """q̇⁺ of a perfectly plastic impact with every active contact (module docstring)."""
-    return _plastic_impact(model, q, v, contacts)[0]
-
-
-def _plastic_impact(model: FullModel, q: FloatArray, v: FloatArray, contacts: list[FootContact]
-                    ) -> tuple[FloatArray, FloatArray]:
-    """(q̇⁺, the contacts' impulses Λ) of :func:`_impact`'s impact."""
-    J = constraint_jacobian(model, q, contacts)
-    jump, impulses = impulsive_event(model, q, contacts, np.zeros(model.nq), -(J @ v))
-    return v + jump, impulses
 
 
 def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray, v0: FloatArray,
@@ -258,7 +245,7 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
     zeros = np.zeros(plant.nu)
     work, lam, stage = np.empty(WORK_SHAPE), np.zeros(MAX_ROWS), np.empty((7, plant.nq))
     alpha, beta = sc.stabilisation
-    method = _METHODS[sc.method]
+    method = METHODS[sc.method]
     rec: dict[str, list] = {k: [] for k in ("t", "q", "v", "qd", "vd", "tau", "tnom", "F", "cop", "zmp", "lo",
                                              "hi", "contact", "phase", "flags", "rate")}
     events: list[WalkEvent] = []
@@ -280,7 +267,7 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
         [N] and centres of pressure (2,) [m] at the step's start."""
         _, P = step(q, v, tau, zeros, zeros, arrays.kinds, arrays.references, arrays.soles, p, sc.dt_s, alpha,
                     beta, method, work, lam, stage)
-        forces, cop = _foot_forces_from(P, q_start, lam, arrays.kinds, arrays.soles)
+        forces, cop = foot_forces_from(P, q_start, lam, arrays.kinds, arrays.soles)
         return np.array(forces), np.array(cop)
 
     try:
@@ -288,7 +275,7 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
             t = time_offset_s + k * sc.dt_s
             if not pushed and sc.push is not None and t - time_offset_s >= sc.push.time_s - 1e-12:
                 active = [c for c in contacts.values() if c is not None]
-                v = v + _push_jump(plant, q, active, sc.push.impulse_N_s)
+                v = v + hip_push_jump(plant, q, active, sc.push.impulse_N_s)
                 events.append(WalkEvent(t, "push", "", f"{sc.push.impulse_N_s} N·s at the hip"))
                 pushed = True
             # Configuration: switched by the measured normal forces, with hysteresis.
@@ -333,7 +320,7 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
                     # The residual approach speed (the held torques' O(h²), ~1e-4 m/s) stopped by
                     # the contact's impulse, not left to its stabilisation's 50 ms.
                     q_try = q_start.copy()
-                    v_try = _impact(plant, q_start, v_start, held)
+                    v_try = plastic_impact(plant, q_start, v_start, held)
                     trial_forces, trial_cop = _take_step(q_try, v_try, tau, trial_arrays, q_start)
                     if trial_forces[_SIDES.index(s), 1] >= 0.0:
                         contacts, arrays, since[s] = trial, trial_arrays, t
@@ -420,7 +407,7 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
                     if sc.impacts:
                         before = v.copy()
                         held = [x for x in contacts.values() if x is not None]
-                        v, impulses = _plastic_impact(plant, q, v, held)
+                        v, impulses = plastic_impact_impulses(plant, q, v, held)
                         detail = f"|Δq̇| {float(np.abs(v - before).max()):.3f}"
                         # The landing foot's pad reads the impact: its impulse over the step it
                         # falls in, the sample's mean force, so the controller's next step knows

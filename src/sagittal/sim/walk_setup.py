@@ -70,12 +70,13 @@ from sagittal.model.contact import (
     constraint_jacobian,
     lowest_sole_point,
 )
+from sagittal.model.impact import impulsive_event, plastic_impact
 from sagittal.model.planar import FullModel
 from sagittal.params.body import BodyParameters
 from sagittal.params.presets import adult, winter_subject
 from sagittal.reference.segment_reference import SegmentReference, builtin_segment_reference
-from sagittal.sim.closed_loop import Push, impulsive_event
-from sagittal.sim.walk import LANDING_TOLERANCE_M, WalkScenario, _impact, simulate_walk
+from sagittal.sim.closed_loop import Push
+from sagittal.sim.walk import LANDING_TOLERANCE_M, WalkScenario, simulate_walk
 from sagittal.sim.walk_record import PHASE_NAMES, WalkRecord
 
 __all__ = ["CONTROLLERS", "WalkConfig", "heel_strike_errors", "load_walk_config", "run_walk",
@@ -403,7 +404,7 @@ def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None
         _, H = lowest_sole_point(plant, q0, s)
         ankle = plant.point_positions(q0)[plant.point_names.index(f"{s[0]}_ankle")]
         contacts.append(FootContact(s, "rolling", (float(ankle[0] + H), 0.0)))
-    v0 = _impact(plant, q0, v0, contacts)
+    v0 = plastic_impact(plant, q0, v0, contacts)
     if config.start == "standing":
         # The desired motion is the planned start until it joins the cycle (StartMotion).
         truth = dataclasses.replace(truth, start=table.start)
