@@ -8,7 +8,7 @@ counter-clockwise (CCW) about z. ``docs/conventions.md`` explains the same with 
 
 from __future__ import annotations
 
-from enum import IntEnum
+from enum import IntEnum, StrEnum
 from typing import Any
 
 import numpy as np
@@ -16,13 +16,18 @@ import numpy.typing as npt
 
 __all__ = [
     "GRAVITY_M_S2",
+    "LEG_COORDINATES",
+    "SIDES",
+    "Configuration",
     "FloatArray",
     "FullCoordinate",
     "FullJoint",
     "FullSegment",
+    "Phase",
     "ReducedCoordinate",
     "ReducedJoint",
     "ReducedSegment",
+    "Side",
 ]
 
 #: Arrays of floats (float64 throughout; typed loosely because numpy's linalg returns floating).
@@ -117,3 +122,99 @@ class ReducedSegment(IntEnum):
     TRUNK = 2  #: head, arms and trunk (HAT)
     SWING_THIGH = 3
     SWING_SHANK = 4  #: swing shank and foot
+
+
+class Side(StrEnum):
+    """A leg, or anything of one (its foot, its pad). The values are the names files and records
+    use; arrays of both sides are ordered (right, left): :attr:`row`."""
+
+    RIGHT = "right"
+    LEFT = "left"
+
+    @property
+    def other(self) -> Side:
+        """The other leg."""
+        return Side.LEFT if self is Side.RIGHT else Side.RIGHT
+
+    @property
+    def row(self) -> int:
+        """This side's row in arrays ordered (right, left): 0 or 1."""
+        return 0 if self is Side.RIGHT else 1
+
+    @property
+    def ankle_joint(self) -> FullJoint:
+        """The ankle's joint (its torque's row)."""
+        return FullJoint.RIGHT_ANKLE if self is Side.RIGHT else FullJoint.LEFT_ANKLE
+
+
+#: Both sides in array order.
+SIDES: tuple[Side, Side] = (Side.RIGHT, Side.LEFT)
+
+#: The six leg coordinates, right hip to left ankle (q[3:9]).
+LEG_COORDINATES = slice(int(FullCoordinate.RIGHT_HIP), int(FullCoordinate.LEFT_ANKLE) + 1)
+
+
+class Phase(StrEnum):
+    """A support phase: which feet carry the body. The order is the recorded code
+    (:attr:`code`, ``WalkRecord.phase``)."""
+
+    FLIGHT = "flight"
+    RIGHT_SUPPORT = "right_support"
+    LEFT_SUPPORT = "left_support"
+    DOUBLE_SUPPORT = "double_support"
+
+    @property
+    def code(self) -> int:
+        """The phase's recorded code, its place in the definition order."""
+        return _PHASE_CODES[self]
+
+    @classmethod
+    def single(cls, stance: Side) -> Phase:
+        """Single support on ``stance``."""
+        return cls.RIGHT_SUPPORT if stance is Side.RIGHT else cls.LEFT_SUPPORT
+
+
+_PHASE_CODES = {phase: code for code, phase in enumerate(Phase)}
+
+
+class Configuration(StrEnum):
+    """A support configuration of the walk's controller (§2.2.4): single support on one foot,
+    or double support with the foot that struck last leading."""
+
+    RIGHT_SUPPORT = "right_support"
+    LEFT_SUPPORT = "left_support"
+    DOUBLE_RIGHT_LEADING = "double_right_leading"
+    DOUBLE_LEFT_LEADING = "double_left_leading"
+
+    @classmethod
+    def single(cls, stance: Side) -> Configuration:
+        """Single support on ``stance``."""
+        return cls.RIGHT_SUPPORT if stance is Side.RIGHT else cls.LEFT_SUPPORT
+
+    @classmethod
+    def double(cls, leading: Side) -> Configuration:
+        """Double support with ``leading`` in front."""
+        return cls.DOUBLE_RIGHT_LEADING if leading is Side.RIGHT else cls.DOUBLE_LEFT_LEADING
+
+    @classmethod
+    def of(cls, phase: str, leading: str) -> Configuration:
+        """The configuration of a support ``phase`` (a :class:`Phase` value) with ``leading`` the
+        leading foot in double support."""
+        if phase == Phase.DOUBLE_SUPPORT:
+            return cls.double(Side(leading))
+        return cls(phase)
+
+    @property
+    def is_double(self) -> bool:
+        return self is Configuration.DOUBLE_RIGHT_LEADING or self is Configuration.DOUBLE_LEFT_LEADING
+
+    @property
+    def stance(self) -> Side:
+        """The foot that stands flat: single support's stance foot, double support's leading one."""
+        right = self is Configuration.RIGHT_SUPPORT or self is Configuration.DOUBLE_RIGHT_LEADING
+        return Side.RIGHT if right else Side.LEFT
+
+    @property
+    def phase(self) -> Phase:
+        """The support phase (double support whichever foot leads)."""
+        return Phase.DOUBLE_SUPPORT if self.is_double else Phase.single(self.stance)

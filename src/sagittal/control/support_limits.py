@@ -53,14 +53,13 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import nnls
 
-from sagittal.conventions import FloatArray
+from sagittal.conventions import FloatArray, Side
 from sagittal.errors import ParameterError
 from sagittal.model.contact import FootContact, admissibility, constrained_torque_maps
 from sagittal.model.planar import FullModel
 
 __all__ = ["REGULARISATION", "SupportLimits", "SupportProjection", "least_distance"]
 
-_SIDE_ROW = {"right": 0, "left": 1}
 #: W + REGULARISATION · tr(W) · I: the closed chain's internal forces move λ but not q̈, so W
 #: alone is only semidefinite; a trace-relative 1e-9 keeps it definite and barely prices them.
 REGULARISATION = 1e-9
@@ -179,7 +178,7 @@ class SupportLimits:
         weight = model.total_mass_kg * model.gravity_m_s2
         # Once released the trailing foot's rows all go: a foot whose force passes through zero
         # cannot be held inside its friction cone without being held down.
-        if float(pads[_SIDE_ROW[other], 1]) <= self.release * weight and since_strike_s >= self.hold_s:
+        if float(pads[Side(other).row, 1]) <= self.release * weight and since_strike_s >= self.hold_s:
             keep = [i for i, label in enumerate(labels) if not label.startswith(f"{other} ")]
             G, labels = G[keep], [labels[i] for i in keep]
         # Normal forces held at min_load body weights or more: the model's prediction is a step
@@ -192,7 +191,7 @@ class SupportLimits:
         lam0 = maps.multipliers.copy()
         if bias is not None:
             for side, r in rows.items():
-                lam0[r] += bias[_SIDE_ROW[side]]
+                lam0[r] += bias[Side(side).row]
         A, b = G @ maps.multiplier_map, -(G @ lam0) - floor  # admissible: A τ ≤ b
         slack = b - A @ tau
         out, moved = np.asarray(tau, dtype=float), False
@@ -224,7 +223,7 @@ class SupportLimits:
         lam = maps.multipliers + maps.multiplier_map @ out
         predicted = np.zeros((2, 2))
         for side, r in rows.items():
-            predicted[_SIDE_ROW[side]] = lam[r]
+            predicted[Side(side).row] = lam[r]
         return SupportProjection(out, moved, predicted)
 
 

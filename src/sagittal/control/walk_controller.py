@@ -74,7 +74,7 @@ from sagittal.control.tracking import (
     single_support_channels,
     single_support_weights,
 )
-from sagittal.conventions import FloatArray
+from sagittal.conventions import Configuration, FloatArray, Side
 from sagittal.errors import ParameterError
 from sagittal.interpolation import quintic_hermite
 from sagittal.model.contact import FootContact, lowest_sole_point
@@ -83,17 +83,9 @@ from sagittal.model.planar import FullModel
 __all__ = ["CONFIGURATIONS", "CycleTable", "SoleLimits", "StartMotion", "TouchSensing", "WalkController",
            "torque_rates", "walk_channels", "walk_weights"]
 
-#: The controller's configurations.
-CONFIGURATIONS = ("right_support", "left_support", "double_right_leading", "double_left_leading")
-
-
-#: The foot standing flat in each configuration (single support: the stance foot; double
-#: support: the leading foot, which lands flat; the trailing one rolls in pre-swing).
-_FLAT_STANCE = {"right_support": "right", "left_support": "left", "double_right_leading": "right",
-                "double_left_leading": "left"}
-_ANKLE = {"right": 2, "left": 5}
-_SIDE_ROW = {"right": 0, "left": 1}
-_OTHER = {"right": "left", "left": "right"}
+#: The controller's configurations (the flat foot of each, single support's stance foot or double
+#: support's leading one, is :attr:`Configuration.stance`; the trailing one rolls in pre-swing).
+CONFIGURATIONS = tuple(Configuration)
 
 
 @dataclass(frozen=True)
@@ -262,7 +254,7 @@ class CycleTable:
     tau_nominal: FloatArray
     phase: tuple[str, ...]
     leading: tuple[str, ...]
-    tau_single: dict[str, FloatArray] | None = None
+    tau_single: Mapping[str, FloatArray] | None = None
     start: StartMotion | None = None
     start_torques: FloatArray | None = None
     start_phase: tuple[str, ...] | None = None
@@ -275,11 +267,9 @@ class CycleTable:
     def samples(self) -> int:
         return int(self.q.shape[1])
 
-    def configuration(self, j: int) -> str:
+    def configuration(self, j: int) -> Configuration:
         """The nominal configuration at sample j."""
-        if self.phase[j] == "double_support":
-            return f"double_{self.leading[j]}_leading"
-        return self.phase[j]
+        return Configuration.of(self.phase[j], self.leading[j])
 
     def position(self, t: float) -> tuple[int, int, float]:
         """(sample i, next sample, fraction) of time t on the cycle."""
@@ -465,8 +455,8 @@ def _configuration_masks(table: CycleTable) -> dict[str, np.ndarray]:
     return {name: configs == name for name in CONFIGURATIONS}
 
 
-def _stance_side(configuration: str) -> str:
-    return "left" if configuration in ("left_support", "double_left_leading") else "right"
+def _stance_side(configuration: str) -> Side:
+    return Configuration(configuration).stance
 
 
 def walk_weights(design: FullModel, table: CycleTable, bandwidth_hz: float = 5.0,
@@ -603,7 +593,7 @@ class WalkController:
     channels: Mapping[str, Sequence[TrackingChannel]]
     dt_s: float
     delay_steps: int = 0
-    soles: Mapping[str, SoleLimits] | None = None
+    soles: Mapping[Side, SoleLimits] | None = None
     cop_margin_m: float = 0.01
     estimator: ComplementaryFilter | None = None
     shared_integral: bool = True
@@ -633,7 +623,7 @@ class WalkController:
         if self.estimator is not None:
             self.estimator.reset()
 
-    def _where(self, t: float, past: float, configuration: str) -> tuple[
+    def _where(self, t: float, past: float, configuration: Configuration) -> tuple[
             Sequence[TrackingChannel], list[FloatArray], int, Callable[[int], int]]:
         """The channels and integrators in use, the gains' sample now and the predictor's sample n
         steps ahead: along the start its own channels on its samples, else the cycle's."""
@@ -648,10 +638,11 @@ class WalkController:
         return (self.channels[configuration], self._zeta[configuration], self.table.position(t)[0],
                 lambda n: (i + n) % self.table.samples)
 
-    def __call__(self, t: float, q: FloatArray, v: FloatArray, configuration: str,
+    def __call__(self, t: float, q: FloatArray, v: FloatArray, configuration: str | Configuration,
                  pads: FloatArray | None = None) -> tuple[FloatArray, FloatArray]:
         """(τ, τ_nom) (10,) [N·m] at time t from the measurement q, q̇ (of t − d·dt) and the pads'
         (Fx, Fy) (2, 2) [N] of the last step."""
+        configuration = Configuration(configuration)
         if self.estimator is not None:
             q = self.estimator(q, v)
         # Held over the period: the ZOH-consistent torque and reference (module docstring).
@@ -691,8 +682,7 @@ class WalkController:
         if self.support_limits is not None and pads is not None and on_both:
             # The leading foot struck last: the configuration's, or the one that has just landed
             # while the switch still reads single support.
-            leading = (configuration.split("_")[1] if configuration.startswith("double")
-                       else _OTHER[_FLAT_STANCE[configuration]])
+            leading = configuration.stance if configuration.is_double else configuration.stance.other
             since = t - (self._both_since if self._both_since is not None else t)
             bias = None if self._predicted is None else pads - self._predicted
             result = self.support_limits.project(q, v, tau + correction, leading, pads, since, bias)
@@ -701,9 +691,9 @@ class WalkController:
         else:
             self._predicted = None
             if self.soles is not None and pads is not None:
-                side = _FLAT_STANCE[configuration]
-                k = _ANKLE[side]
-                fx, fy = (float(x) for x in pads[_SIDE_ROW[side]])
+                side = configuration.stance
+                k = side.ankle_joint
+                fx, fy = (float(x) for x in pads[side.row])
                 lo, hi = self.soles[side].ankle_torque_range(fx, fy, self.cop_margin_m)
                 if lo <= hi:
                     correction[k] = float(np.clip(tau[k] + correction[k], lo, hi)) - tau[k]
@@ -718,8 +708,8 @@ class WalkController:
         return tau + correction, tau_nom
 
 
-def _torque_configuration(configuration: str, nominal: str, pads: FloatArray | None, q: FloatArray,
-                          touch: TouchSensing | None) -> str | None:
+def _torque_configuration(configuration: Configuration, nominal: Configuration, pads: FloatArray | None,
+                          q: FloatArray, touch: TouchSensing | None) -> Configuration | None:
     """The configuration whose nominal torques to feed (:meth:`CycleTable.nominal_torque`): a
     single-support ``configuration`` only while the other foot's pad reads nothing (exactly 0:
     in the air) and it does not touch the floor (``touch``), else the nominal one (None). A foot
@@ -728,10 +718,10 @@ def _torque_configuration(configuration: str, nominal: str, pads: FloatArray | N
     in pre-swing — for a moment it cannot take. Where the motion's own configuration ``nominal``
     is ``configuration`` both give the same torques: the touch is not sensed (it costs a
     forward kinematics on most steps of a single support)."""
-    if pads is None or not configuration.endswith("_support") or configuration == nominal:
+    if pads is None or configuration.is_double or configuration == nominal:
         return configuration
-    other = "left" if configuration.startswith("right") else "right"
-    if pads[_SIDE_ROW[other], 1] != 0.0 or (touch is not None and touch.touching(q, other)):
+    other = configuration.stance.other
+    if pads[other.row, 1] != 0.0 or (touch is not None and touch.touching(q, other)):
         return None
     return configuration
 
@@ -755,7 +745,7 @@ class WalkPid:
     def reset(self) -> None:
         self._zeta = np.zeros(10)
 
-    def __call__(self, t: float, q: FloatArray, v: FloatArray, configuration: str,
+    def __call__(self, t: float, q: FloatArray, v: FloatArray, configuration: str | Configuration,
                  pads: FloatArray | None = None) -> tuple[FloatArray, FloatArray]:
         q_d, v_d, _ = self.table.desired(t)
         tau = leg_pid_torques((self.kp, self.kd, self.ki), self._zeta, q, v, q_d, v_d, self.dt_s)
@@ -785,12 +775,13 @@ class WalkComputedTorque:
     def reset(self) -> None:
         """Stateless."""
 
-    def __call__(self, t: float, q: FloatArray, v: FloatArray, configuration: str,
+    def __call__(self, t: float, q: FloatArray, v: FloatArray, configuration: str | Configuration,
                  pads: FloatArray | None = None) -> tuple[FloatArray, FloatArray]:
         q_d, v_d, a_d = self.table.desired(t)
-        stance = _FLAT_STANCE[configuration]
-        sides = [stance, _OTHER[stance]] if configuration.startswith("double") else [stance]
-        contacts = [FootContact.at(self.model, np.ascontiguousarray(q), s,  # type: ignore[arg-type]
+        configuration = Configuration(configuration)
+        stance = configuration.stance
+        sides = [stance, stance.other] if configuration.is_double else [stance]
+        contacts = [FootContact.at(self.model, np.ascontiguousarray(q), s,
                                    "flat" if self.flat_feet and s == stance else "rolling")
                     for s in sides]
         tau = computed_torques(self.model, q, v, q_d, v_d, a_d, contacts, self.bandwidth_hz,

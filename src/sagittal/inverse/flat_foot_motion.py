@@ -64,7 +64,7 @@ import numpy.typing as npt
 from scipy.optimize import linprog
 
 from sagittal.balance.zmp import zero_moment_point
-from sagittal.conventions import FloatArray, FullCoordinate
+from sagittal.conventions import SIDES, FloatArray, FullCoordinate, Side
 from sagittal.errors import ParameterError
 from sagittal.interpolation import QUINTIC_HERMITE
 from sagittal.inverse.nominal_motion import (
@@ -74,7 +74,6 @@ from sagittal.inverse.nominal_motion import (
     RIGHT_SUPPORT,
     NominalMotion,
     Phase,
-    Side,
     nominal_motion,
     zmp_transfer_weight,
 )
@@ -98,8 +97,6 @@ __all__ = [
     "zmp_affine_in_hip_acceleration",
 ]
 
-_SIDES: tuple[Side, Side] = ("right", "left")
-_OTHER: dict[Side, Side] = {"right": "left", "left": "right"}
 _HIP = {"right": FullCoordinate.RIGHT_HIP, "left": FullCoordinate.LEFT_HIP}
 #: Samples of one cycle on which the hip's forward motion and drop are solved.
 PLAN_SAMPLES = 400
@@ -286,8 +283,8 @@ def _feet(
     assert model.body is not None
     T = gait.period_s
     out = {}
-    for side in _SIDES:
-        hs, to, other_hs = gait.heel_strike_s(side), gait.toe_off_s(side), gait.heel_strike_s(_OTHER[side])
+    for side in SIDES:
+        hs, to, other_hs = gait.heel_strike_s(side), gait.toe_off_s(side), gait.heel_strike_s(side.other)
         roll = math.fmod(other_hs - hs + 2.0 * T, T)
         stance = math.fmod(to - hs + 2.0 * T, T)
         if not 0.0 < roll < stance < T:
@@ -375,7 +372,7 @@ def _legs(
     n = t.size
     q, qd, qdd = np.zeros((13, n)), np.zeros((13, n)), np.zeros((13, n))
     q[:2], qd[:2], qdd[:2] = hip
-    for side in _SIDES:
+    for side in SIDES:
         leg = model.body.leg(side)
         a, ad, add, f, fd, fdd = _ankle(feet[side], t, settings)
         d = a - q[:2]
@@ -439,7 +436,7 @@ def _hip_drop(
     a, b = leg.thigh.length_m, leg.shank.length_m
     reach = math.sqrt(a * a + b * b + 2.0 * a * b * math.cos(settings.min_knee_flexion_rad))
     need = np.zeros(t.size)
-    for side in _SIDES:
+    for side in SIDES:
         ankle = _ankle(feet[side], t, settings)[0]
         dx = np.abs(hip_x - ankle[0])
         if np.any(dx >= reach):
@@ -457,7 +454,7 @@ def _hip_drop(
     # jumped between the plan's iterations, which then cycled (measured: toe off moved by 0.2 ms,
     # the ZMP missed by 10 mm in mid single support against 1 mm): Σ |a_k| + |b_k| (slacks s_k),
     # weighted _DROP_TIE_BREAK, picks one.
-    T = feet["right"].T
+    T = feet[Side.RIGHT].T
     w = 2.0 * math.pi / T
     k = np.arange(1, _DROP_HARMONICS + 1)
     cos, sin = np.cos(np.outer(t, k) * w), np.sin(np.outer(t, k) * w)
@@ -501,9 +498,9 @@ def _zmp_reference(
 ) -> FloatArray:
     """The designed ZMP x (n,) [m] (module docstring)."""
     z = np.empty(t.size)
-    ankles = {s: _ankle(feet[s], t, settings) for s in _SIDES}
+    ankles = {s: _ankle(feet[s], t, settings) for s in SIDES}
     for i in range(t.size):
-        lead, trail = leading[i], _OTHER[leading[i]]
+        lead, trail = leading[i], Side(leading[i]).other
         f, g = feet[lead], feet[trail]
         since = float(f.since(t[i : i + 1])[0][0])
         double = f.double_support_s(g)
@@ -639,7 +636,7 @@ def flat_foot_motion(
     zmp = _zmp_reference(feet, times, list(base.base_side), settings)
     for i in range(times.size):
         on: list[FootContact] = []
-        for side in _SIDES:
+        for side in SIDES:
             f = feet[side]
             since, k = f.since(times[i : i + 1])
             if since[0] >= f.stance_s - EVENT_TOLERANCE_S:
@@ -654,12 +651,12 @@ def flat_foot_motion(
             phases.append(DOUBLE_SUPPORT)
             lead = base.base_side[i]
             f = feet[lead]
-            trail = feet[_OTHER[lead]]
+            trail = feet[Side(lead).other]
             w = transfer_share(float(f.since(times[i : i + 1])[0][0]) / f.double_support_s(trail), settings)
-            share[_SIDES.index(lead), i], share[_SIDES.index(_OTHER[lead]), i] = w, 1.0 - w
+            share[SIDES.index(lead), i], share[SIDES.index(Side(lead).other), i] = w, 1.0 - w
         else:
             phases.append(RIGHT_SUPPORT if on[0].side == "right" else LEFT_SUPPORT)
-            share[_SIDES.index(on[0].side), i] = 1.0
+            share[SIDES.index(on[0].side), i] = 1.0
     ds = np.array([p == DOUBLE_SUPPORT for p in phases])
     zero_ds = np.where(ds, 0.0, np.nan) * np.ones((2, 1))
     drift = q[:2] - base.q[:2]

@@ -53,7 +53,7 @@ import numpy as np
 from scipy.optimize import brentq, linprog, minimize
 
 from sagittal.balance.zmp import zero_moment_point
-from sagittal.conventions import FloatArray, FullCoordinate
+from sagittal.conventions import FloatArray, FullCoordinate, Side
 from sagittal.errors import ParameterError
 from sagittal.interpolation import quintic_hermite
 from sagittal.inverse.flat_foot_motion import (
@@ -340,21 +340,21 @@ def _frame(model: FullModel, cycle: Cycle, e: StartTimes, standing: FloatArray, 
     soles = {s: sole_geometry(model.body.leg(s).foot) for s in ("right", "left")}
     for i, t in enumerate(times):
         if t < e.left_strike - tol:
-            stance, trail, tau, on = "R0", None, 0.0, [FootContact("right", "flat", (fp["R0"], h, 0.0))]
+            stance, trail, tau, on = "R0", None, 0.0, [FootContact(Side.RIGHT, "flat", (fp["R0"], h, 0.0))]
         elif t < e.right_toe_off - tol:
             tau = (t - e.left_strike) / (e.right_toe_off - e.left_strike)
             stance, trail = "L1", "right"
-            on = [FootContact("right", "rolling", (fp["R0"], 0.0)),
-                  FootContact("left", "flat", (fp["L1"], h, 0.0))]
+            on = [FootContact(Side.RIGHT, "rolling", (fp["R0"], 0.0)),
+                  FootContact(Side.LEFT, "flat", (fp["L1"], h, 0.0))]
         elif t < e.right_strike - tol:
-            stance, trail, tau, on = "L1", None, 0.0, [FootContact("left", "flat", (fp["L1"], h, 0.0))]
+            stance, trail, tau, on = "L1", None, 0.0, [FootContact(Side.LEFT, "flat", (fp["L1"], h, 0.0))]
         elif t < e.left_toe_off - tol:
             tau = (t - e.right_strike) / (e.left_toe_off - e.right_strike)
             stance, trail = "R2", "left"
-            on = [FootContact("right", "flat", (fp["R2"], h, 0.0)),
-                  FootContact("left", "rolling", (fp["L1"], 0.0))]
+            on = [FootContact(Side.RIGHT, "flat", (fp["R2"], h, 0.0)),
+                  FootContact(Side.LEFT, "rolling", (fp["L1"], 0.0))]
         else:
-            stance, trail, tau, on = "R2", None, 0.0, [FootContact("right", "flat", (fp["R2"], h, 0.0))]
+            stance, trail, tau, on = "R2", None, 0.0, [FootContact(Side.RIGHT, "flat", (fp["R2"], h, 0.0))]
         lead = "left" if stance == "L1" else "right"
         w, contact = 1.0, 0.0
         if trail is not None:

@@ -130,7 +130,7 @@ import numpy as np
 import numpy.typing as npt
 
 from sagittal.balance.zmp import zero_moment_point
-from sagittal.conventions import FloatArray, FullCoordinate
+from sagittal.conventions import SIDES, FloatArray, FullCoordinate, Phase, Side
 from sagittal.errors import ContactError, ParameterError
 from sagittal.model.contact import FootContact
 from sagittal.model.planar import FullModel
@@ -152,11 +152,9 @@ __all__ = [
     "switch_jumps",
 ]
 
-Side = Literal["right", "left"]
-Phase = Literal["right_support", "left_support", "double_support"]
-RIGHT_SUPPORT: Phase = "right_support"
-LEFT_SUPPORT: Phase = "left_support"
-DOUBLE_SUPPORT: Phase = "double_support"
+RIGHT_SUPPORT = Phase.RIGHT_SUPPORT
+LEFT_SUPPORT = Phase.LEFT_SUPPORT
+DOUBLE_SUPPORT = Phase.DOUBLE_SUPPORT
 #: A sample this close to a contact event [s] is after it (the event's sample opens the new
 #: phase), whichever way the event time rounded: a gait on the control grid
 #: (:meth:`~sagittal.reference.segment_reference.SegmentReference.on_grid`) has its events on
@@ -177,8 +175,7 @@ ZMP_BASE_HARMONICS = 80
 #: How far inside a stance foot's heel and toe the designed ZMP stays [m].
 ZMP_SOLE_MARGIN_M = 0.005
 _ZMP_SHIFT_ITERATIONS = 30
-_OTHER: dict[Side, Side] = {"right": "left", "left": "right"}
-_LEG_ROWS: dict[Side, slice] = {"right": slice(0, 3), "left": slice(3, 6)}
+_LEG_ROWS: dict[Side, slice] = {Side.RIGHT: slice(0, 3), Side.LEFT: slice(3, 6)}
 
 
 @dataclass(frozen=True)
@@ -386,8 +383,8 @@ class _Plan:
         # Hip x of each chain at x₀ = 0, at the two heel strikes (left, then the next right).
         t = np.array([self.hs["left"], self.hs["right"] + self.T])
         q, qd, qdd = _full_state(model, gait, t, trunk_rad, arm_rad)
-        xr = _base_from_foot(model, "right", q, qd, qdd, np.zeros(2))[0][0]
-        xl = _base_from_foot(model, "left", q, qd, qdd, np.zeros(2))[0][0]
+        xr = _base_from_foot(model, Side.RIGHT, q, qd, qdd, np.zeros(2))[0][0]
+        xl = _base_from_foot(model, Side.LEFT, q, qd, qdd, np.zeros(2))[0][0]
         self.d_left = float(xr[0] - xl[0])  # left step's x₀ relative to the right step's
         self.stride = self.d_left + float(xl[1] - xr[1])
 
@@ -424,7 +421,7 @@ def _strike_jump(model: FullModel, gait: LegReference, plan: _Plan, side: Side, 
     _, x0, x0_trailing = plan.base(t + 1e-12 * plan.T)
     q, qd, qdd = _full_state(model, gait, t, trunk, arms)
     new = _base_from_foot(model, side, q, qd, qdd, x0)
-    old = _base_from_foot(model, _OTHER[side], q, qd, qdd, x0_trailing, pivot=True)
+    old = _base_from_foot(model, Side(side).other, q, qd, qdd, x0_trailing, pivot=True)
     return old[0][:, 0] - new[0][:, 0], old[1][:, 0] - new[1][:, 0], old[2][:, 0] - new[2][:, 0]
 
 
@@ -453,7 +450,7 @@ def _fade(jump: tuple[FloatArray, FloatArray, FloatArray], tau: FloatArray,
 def _rolling_base(model: FullModel, gait: LegReference, plan: _Plan, times: FloatArray, q: FloatArray,
                   qd: FloatArray, qdd: FloatArray, trunk_rad: TrunkMotion, arms: FloatArray
                   ) -> tuple[FloatArray, FloatArray, FloatArray, npt.NDArray[np.bool_],
-                             dict[str, npt.NDArray[np.bool_]], FloatArray, npt.NDArray[np.bool_],
+                             dict[Side, npt.NDArray[np.bool_]], FloatArray, npt.NDArray[np.bool_],
                              FloatArray]:
     """Fill q[:2], q̇[:2], q̈[:2] (in place) with the rolling-foot base (module docstring).
 
@@ -461,14 +458,14 @@ def _rolling_base(model: FullModel, gait: LegReference, plan: _Plan, times: Floa
     support, load weight w); see :class:`NominalMotion`.
     """
     right_base, x0, x0_trailing = plan.base(times)
-    stance = {s: plan.in_stance(s, times) for s in ("right", "left")}
-    ds = stance["right"] & stance["left"]
+    stance = {s: plan.in_stance(s, times) for s in SIDES}
+    ds = stance[Side.RIGHT] & stance[Side.LEFT]
     tau, duration = plan.blend(times, right_base)
     w = smoothstep5(np.where(ds, tau, 1.0))[0]
     n = times.size
     leading, trailing = np.full((2, n), np.nan), np.full((2, n), np.nan)
     slip = np.full((2, n), np.nan)
-    halves: tuple[tuple[Side, npt.NDArray[np.bool_]], ...] = (("right", right_base), ("left", ~right_base))
+    halves = ((Side.RIGHT, right_base), (Side.LEFT, ~right_base))
     for side, mask in halves:
         if np.any(mask):
             pos, vel, acc = _base_from_foot(model, side, q[:, mask], qd[:, mask], qdd[:, mask],
@@ -481,7 +478,7 @@ def _rolling_base(model: FullModel, gait: LegReference, plan: _Plan, times: Floa
             jump = _strike_jump(model, gait, plan, side, trunk_rad, arms)
             c = _fade(jump, tau[both], duration[both])
             lead = (q[:2, both] + c[0], qd[:2, both] + c[1], qdd[:2, both] + c[2])
-            trail = _base_from_foot(model, _OTHER[side], q[:, both], qd[:, both], qdd[:, both],
+            trail = _base_from_foot(model, Side(side).other, q[:, both], qd[:, both], qdd[:, both],
                                     x0_trailing[both], pivot=True)
             leading[:, both] = c[0]
             trailing[:, both] = lead[0] - trail[0]
@@ -581,18 +578,18 @@ def _zmp_reference(model: FullModel, gait: SegmentReference, plan: _Plan, t: Flo
     :func:`zmp_transfer_weight`."""
     right_base = plan.base(t)[0]
     tau, _ = plan.blend(t, right_base)
-    ds = plan.in_stance("right", t) & plan.in_stance("left", t)
+    ds = plan.in_stance(Side.RIGHT, t) & plan.in_stance(Side.LEFT, t)
     w = zmp_transfer_weight(np.where(ds, tau, 1.0))
     names = model.point_names
     P = np.array([model.point_positions(np.ascontiguousarray(q[:, i])) for i in range(t.size)])
     point: dict[Side, FloatArray] = {}
-    for side in ("right", "left"):
+    for side in SIDES:
         ankle, heel, toe = (P[:, names.index(f"{side[0]}_{p}"), 0] for p in ("ankle", "heel", "toe"))
         duration = float(np.mod(plan.to[side] - plan.hs[side], plan.T))
         ahead = gait.cop_ahead_of_ankle(np.mod(t - plan.hs[side], plan.T) / duration)
         point[side] = np.clip(ankle + ahead + shift_m, heel + ZMP_SOLE_MARGIN_M, toe - ZMP_SOLE_MARGIN_M)
-    lead = np.where(right_base, point["right"], point["left"])
-    trail = np.where(right_base, point["left"], point["right"])
+    lead = np.where(right_base, point[Side.RIGHT], point[Side.LEFT])
+    trail = np.where(right_base, point[Side.LEFT], point[Side.RIGHT])
     return np.where(ds, (1.0 - w) * trail + w * lead, lead)
 
 
@@ -723,13 +720,13 @@ def nominal_motion(model: FullModel, gait: LegReference, t: npt.ArrayLike, trunk
             zmp_x = _zmp_reference(model, gait, plan, times, q, delta)
     if base == "winter_zmp":
         w = zmp_transfer_weight(np.where(ds, plan.blend(times, right_base)[0], 1.0))
-    share = np.array([np.where(ds, np.where(right_base, w, 1.0 - w), stance["right"]),
-                      np.where(ds, np.where(right_base, 1.0 - w, w), stance["left"])], dtype=float)
+    share = np.array([np.where(ds, np.where(right_base, w, 1.0 - w), stance[Side.RIGHT]),
+                      np.where(ds, np.where(right_base, 1.0 - w, w), stance[Side.LEFT])], dtype=float)
     phases: list[Phase] = []
     bases: list[Side] = []
     contacts: list[tuple[FootContact, ...]] = []
     for i in range(n):
-        side_i: Side = "right" if right_base[i] else "left"
+        side_i = Side.RIGHT if right_base[i] else Side.LEFT
         bases.append(side_i)
         if not ds[i]:
             phases.append(RIGHT_SUPPORT if side_i == "right" else LEFT_SUPPORT)
@@ -740,7 +737,7 @@ def nominal_motion(model: FullModel, gait: LegReference, t: npt.ArrayLike, trunk
             phases.append(DOUBLE_SUPPORT)
         qi = np.ascontiguousarray(q[:, i])
         feet = []
-        for side in ("right", "left") if ds[i] else (side_i,):
+        for side in SIDES if ds[i] else (side_i,):
             try:
                 feet.append(FootContact.at(model, qi, side, "rolling"))
             except ContactError:
@@ -765,8 +762,8 @@ def switch_jumps(model: FullModel, gait: LegReference, trunk_rad: TrunkMotion = 
     for side, t in (("left", plan.hs["left"]), ("right", plan.hs["right"] + plan.T)):
         times = np.array([t])
         q, qd, qdd = _full_state(model, gait, times, trunk_rad, arms)
-        new_side: Side = "left" if side == "left" else "right"
-        old_side = _OTHER[new_side]
+        new_side = Side.LEFT if side == "left" else Side.RIGHT
+        old_side = Side(new_side).other
         if new_side == "left":
             x_new, x_old = plan.d_left, 0.0
         else:

@@ -22,9 +22,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sagittal.conventions import FloatArray, FullCoordinate, FullSegment
+from sagittal.conventions import FloatArray, FullCoordinate, FullSegment, Side
 from sagittal.errors import ParameterError
-from sagittal.inverse.nominal_motion import NominalMotion, Side
+from sagittal.inverse.nominal_motion import NominalMotion
 from sagittal.model.contact import FootContact
 from sagittal.model.planar import FullModel
 
@@ -63,7 +63,7 @@ class PinnedStanceMotion:
                 np.ascontiguousarray(self.qdd[:, i]))
 
 
-def pinned_stance_motion(model: FullModel, motion: NominalMotion, side: Side = "right",
+def pinned_stance_motion(model: FullModel, motion: NominalMotion, side: Side = Side.RIGHT,
                          ankle_x_m: float | None = None) -> PinnedStanceMotion:
     """The pinned-stance version of ``motion`` (module docstring).
 

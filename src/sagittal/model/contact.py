@@ -33,7 +33,7 @@ import numpy as np
 from scipy.linalg import cho_factor, cho_solve
 from scipy.optimize import linprog, minimize
 
-from sagittal.conventions import FloatArray, FullCoordinate, FullSegment
+from sagittal.conventions import FloatArray, FullCoordinate, FullSegment, Side
 from sagittal.errors import ContactError, ParameterError
 from sagittal.model.planar import FullModel
 from sagittal.model.soles import SoleGeometry, sole_geometry
@@ -56,7 +56,6 @@ __all__ = [
     "lowest_sole_point_rate",
 ]
 
-Side = Literal["right", "left"]
 Kind = Literal["flat", "rolling"]
 _FOOT_SEGMENT = {"right": FullSegment.RIGHT_FOOT, "left": FullSegment.LEFT_FOOT}
 
@@ -86,6 +85,7 @@ class FootContact:
     def __post_init__(self) -> None:
         if self.side not in _FOOT_SEGMENT:
             raise ParameterError("side", self.side, "'right' or 'left'")
+        object.__setattr__(self, "side", Side(self.side))
         if self.kind not in ("flat", "rolling"):
             raise ParameterError("kind", self.kind, "'flat' or 'rolling'")
         size = 3 if self.kind == "flat" else 2

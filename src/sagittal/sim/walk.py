@@ -60,11 +60,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sagittal.conventions import FloatArray, FullCoordinate
+from sagittal.conventions import SIDES, Configuration, FloatArray, FullCoordinate, Side
 from sagittal.errors import ParameterError, SagittalError
 from sagittal.model.contact import (
     FootContact,
-    Side,
     lowest_sole_point,
     lowest_sole_point_rate,
 )
@@ -79,7 +78,7 @@ from sagittal.sim.compiled_contact import (
     foot_forces_from,
 )
 from sagittal.sim.integrator import DEFAULT_STABILISATION, METHODS, contact_flags, step
-from sagittal.sim.walk_record import CONTACT_NAMES, PHASE_NAMES, WalkEvent, WalkRecord
+from sagittal.sim.walk_record import CONTACT_NAMES, WalkEvent, WalkRecord
 
 __all__ = ["CLEARANCE_M", "DIVERGED_RATE", "LANDING_SPEED_M_S", "LANDING_TOLERANCE_M", "MIN_STANCE_S",
            "ZMP_MIN_LOAD", "WalkScenario", "simulate_walk"]
@@ -100,11 +99,10 @@ DIVERGED_RATE = 1e3
 #: The ZMP is recorded only while the ground carries more than this [body weights].
 ZMP_MIN_LOAD = 0.05
 
-_SIDES: tuple[Side, Side] = ("right", "left")
-_OTHER = {"right": "left", "left": "right"}
 #: Walk controllers: (t, q_measured, v_measured, configuration, pads) → (τ, τ_nominal); pads (2, 2)
 #: are the (Fx, Fy) [N] the (right, left) foot's pressure pads read at the last step.
-WalkControllerFn = Callable[[float, FloatArray, FloatArray, str, FloatArray], tuple[FloatArray, FloatArray]]
+WalkControllerFn = Callable[[float, FloatArray, FloatArray, Configuration, FloatArray],
+                            tuple[FloatArray, FloatArray]]
 
 
 @dataclass(frozen=True)
@@ -168,8 +166,8 @@ class WalkScenario:
                                  "0 <= contact_off < contact_on < 1 body weight")
 
 
-def _landed(model: FullModel, q: FloatArray, contacts: dict[str, FootContact | None], side: Side,
-            foot: str) -> dict[str, FootContact | None]:
+def _landed(model: FullModel, q: FloatArray, contacts: dict[Side, FootContact | None], side: Side,
+            foot: str) -> dict[Side, FootContact | None]:
     """The contacts once the ``side`` foot has landed at q (module docstring): with ``foot="flat"``
     held flat (sole level, ankle at its height) where it landed — a foot that lands slightly
     tilted slaps flat — and the other stance foot, if any, now rolling on its sole (pre-swing);
@@ -178,16 +176,16 @@ def _landed(model: FullModel, q: FloatArray, contacts: dict[str, FootContact | N
     ankle = model.point_positions(q)[model.point_names.index(f"{side[0]}_ankle")]
     if foot == "flat":
         out[side] = FootContact(side, "flat", (float(ankle[0]), _ankle_height(model, side), 0.0))
-        other = _OTHER[side]
+        other = side.other
         if out[other] is not None:
-            out[other] = FootContact.at(model, q, other, "rolling")  # type: ignore[arg-type]
+            out[other] = FootContact.at(model, q, other, "rolling")
     else:
         _, H = lowest_sole_point(model, q, side)
         out[side] = FootContact(side, "rolling", (float(ankle[0] + H), 0.0))
     return out
 
 
-def _ankle_height(model: FullModel, side: str) -> float:
+def _ankle_height(model: FullModel, side: Side) -> float:
     """The ankle's height above a level sole [m]."""
     assert model.body is not None
     return model.body.leg(side).foot.ankle_height_m
@@ -234,11 +232,12 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
     p = plant.parameter_vector
     n_steps = round(sc.duration_s / sc.dt_s)
     q, v = np.array(q0, dtype=float), np.array(v0, dtype=float)
-    contacts: dict[str, FootContact | None] = {s: None for s in _SIDES}
+    contacts: dict[Side, FootContact | None] = {s: None for s in SIDES}
     for c in contacts0:
         contacts[c.side] = c
-    leading = "right" if contacts["right"] is not None else "left"
-    configuration = "double_right_leading" if all(contacts.values()) else f"{leading}_support"
+    leading = Side.RIGHT if contacts[Side.RIGHT] is not None else Side.LEFT
+    configuration = (Configuration.DOUBLE_RIGHT_LEADING if all(contacts.values())
+                     else Configuration.single(leading))
     delay = round(sc.sensor_delay_s / sc.dt_s)
     hq, hv = [q.copy()] * (delay + 1), [v.copy()] * (delay + 1)
     rng = np.random.default_rng(sc.seed)
@@ -251,13 +250,13 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
     events: list[WalkEvent] = []
     status, reason = "COMPLETED", ""
     pushed = sc.push is None
-    measured_fy = {s: (body_weight if contacts[s] is not None else 0.0) for s in _SIDES}
-    pads = np.array([[0.0, measured_fy[s]] for s in _SIDES])
-    since = {s: -math.inf for s in _SIDES}
-    unloaded = {s: 0 for s in _SIDES}
+    measured_fy = {s: (body_weight if contacts[s] is not None else 0.0) for s in SIDES}
+    pads = np.array([[0.0, measured_fy[s]] for s in SIDES])
+    since = {s: -math.inf for s in SIDES}
+    unloaded = {s: 0 for s in SIDES}
     # A foot in the air at the start lands only once it has cleared the ground (a foot resting on
     # it unloaded, as in the standing start, first lifts).
-    armed = {s: contacts[s] is None and lowest_sole_point(plant, q, s)[0][1] > CLEARANCE_M for s in _SIDES}
+    armed = {s: contacts[s] is None and lowest_sole_point(plant, q, s)[0][1] > CLEARANCE_M for s in SIDES}
     t = time_offset_s
     soft: list[Side] = []  # feet at the ground and at rest on it, landing if the next step loads them
 
@@ -279,27 +278,26 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
                 events.append(WalkEvent(t, "push", "", f"{sc.push.impulse_N_s} N·s at the hip"))
                 pushed = True
             # Configuration: switched by the measured normal forces, with hysteresis.
-            on: dict[str, bool] = {s: measured_fy[s] > sc.contact_on * body_weight for s in _SIDES}
-            for s in _SIDES:
+            on: dict[Side, bool] = {s: measured_fy[s] > sc.contact_on * body_weight for s in SIDES}
+            for s in SIDES:
                 unloaded[s] = unloaded[s] + 1 if measured_fy[s] < sc.contact_off * body_weight else 0
             # A pad reads exactly 0 with its foot in the air: unloaded at once, no debounce.
-            off: dict[str, bool] = {s: unloaded[s] >= sc.switch_off_steps or measured_fy[s] == 0.0
-                                    for s in _SIDES}
+            off: dict[Side, bool] = {s: unloaded[s] >= sc.switch_off_steps or measured_fy[s] == 0.0
+                                    for s in SIDES}
             new = configuration
-            if configuration.endswith("_support"):
-                stance = configuration.split("_")[0]
-                other = "left" if stance == "right" else "right"
+            if not configuration.is_double:
+                other = configuration.stance.other
                 if on[other]:
-                    new = f"double_{other}_leading"
+                    new = Configuration.double(other)
             else:
-                lead = configuration.split("_")[1]
-                trail = "left" if lead == "right" else "right"
+                lead = configuration.stance
+                trail = lead.other
                 if off[trail]:
-                    new = f"{lead}_support"
+                    new = Configuration.single(lead)
                 elif off[lead] and on[trail]:
-                    new = f"{trail}_support"
+                    new = Configuration.single(trail)
             if new != configuration:
-                events.append(WalkEvent(t, "phase", "", new))
+                events.append(WalkEvent(t, "phase", "", new.value))
                 configuration = new
             hq, hv = [*hq[1:], q.copy()], [*hv[1:], v.copy()]
             q_meas = hq[0] + sc.angle_noise_rad * rng.standard_normal(plant.nq)
@@ -322,19 +320,19 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
                     q_try = q_start.copy()
                     v_try = plastic_impact(plant, q_start, v_start, held)
                     trial_forces, trial_cop = _take_step(q_try, v_try, tau, trial_arrays, q_start)
-                    if trial_forces[_SIDES.index(s), 1] >= 0.0:
+                    if trial_forces[s.row, 1] >= 0.0:
                         contacts, arrays, since[s] = trial, trial_arrays, t
                         q[:], v[:], forces, cop = q_try, v_try, trial_forces, trial_cop
                         active = held
-                        events.append(WalkEvent(t, "heel_strike", s, "tangential"))
+                        events.append(WalkEvent(t, "heel_strike", s.value, "tangential"))
                 # Toe off (module docstring): one of two feet whose ground force pulls at the step's
                 # start leaves the ground now, and the step is taken again without it — not within
                 # MIN_STANCE_S of either foot's strike (the impact's transient).
-                settled = all(t - since[x] >= MIN_STANCE_S - 1e-12 for x in _SIDES)
-                lifting = [s for i, s in enumerate(_SIDES) if contacts[s] is not None and forces[i, 1] < 0.0]
+                settled = all(t - since[x] >= MIN_STANCE_S - 1e-12 for x in SIDES)
+                lifting = [s for s in SIDES if contacts[s] is not None and forces[s.row, 1] < 0.0]
                 if len(active) == 2 and settled and lifting:
-                    s = min(lifting, key=lambda x: forces[_SIDES.index(x), 1])
-                    events.append(WalkEvent(t, "toe_off", s, f"F_y {forces[_SIDES.index(s), 1]:.1f} N"))
+                    s = min(lifting, key=lambda x: forces[x.row, 1])
+                    events.append(WalkEvent(t, "toe_off", s.value, f"F_y {forces[s.row, 1]:.1f} N"))
                     contacts[s], armed[s] = None, False
                     q[:], v[:] = q_start, v_start
                     active = [c for c in contacts.values() if c is not None]
@@ -360,10 +358,10 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
                                ("lo", min(stance_x) if stance_x else math.nan),
                                ("hi", max(stance_x) if stance_x else math.nan),
                                ("contact", _contact_codes(contacts)),
-                               ("phase", _phase_code(configuration)), ("flags", flags),
+                               ("phase", configuration.phase.code), ("flags", flags),
                                ("rate", rate_norm(t))):
                 rec[key].append(value)
-            measured_fy = {s: float(fy[i]) for i, s in enumerate(_SIDES)}
+            measured_fy = {s: float(fy[s.row]) for s in SIDES}
             pads = np.array(forces[:, :2], dtype=float)
             if progress is not None and k % 500 == 0:
                 progress(k / max(n_steps, 1))
@@ -389,7 +387,7 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
             # Landings at the new state (module docstring): once the sole reaches the ground after
             # it has cleared it by CLEARANCE_M; a tangential one is tried with the next step.
             soft = []
-            for s in _SIDES:
+            for s in SIDES:
                 if contacts[s] is not None:
                     continue
                 point, _ = lowest_sole_point(plant, q, s)
@@ -419,9 +417,9 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
                             if c.side == s:
                                 break
                             row += c.rows
-                        pads[_SIDES.index(s)] = impulses[row:row + 2] / sc.dt_s
-                        measured_fy[s] = float(pads[_SIDES.index(s), 1])
-                    events.append(WalkEvent(t + sc.dt_s, "heel_strike", s, detail))
+                        pads[s.row] = impulses[row:row + 2] / sc.dt_s
+                        measured_fy[s] = float(pads[s.row, 1])
+                    events.append(WalkEvent(t + sc.dt_s, "heel_strike", s.value, detail))
     except (SagittalError, np.linalg.LinAlgError, FloatingPointError, ValueError) as exc:
         # A scenario that cannot be walked (an unreachable pose, a singular contact, a diverging
         # solve) ends FAILED with its reason; the samples so far are kept, aligned.
@@ -439,11 +437,5 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
                       status, reason, period_s, sc.dt_s, controller_name, plant.body)
 
 
-def _contact_codes(contacts: dict[str, FootContact | None]) -> list[int]:
-    return [CONTACT_NAMES.index(c.kind) if c is not None else 0 for c in (contacts[s] for s in _SIDES)]
-
-
-def _phase_code(configuration: str) -> int:
-    if configuration.startswith("double"):
-        return PHASE_NAMES.index("double_support")
-    return PHASE_NAMES.index(configuration)
+def _contact_codes(contacts: dict[Side, FootContact | None]) -> list[int]:
+    return [CONTACT_NAMES.index(c.kind) if c is not None else 0 for c in (contacts[s] for s in SIDES)]

@@ -13,12 +13,13 @@ from typing import Any
 
 import numpy as np
 
-from sagittal.conventions import FloatArray
+from sagittal.conventions import FloatArray, Phase
 
 __all__ = ["CONTACT_NAMES", "PHASE_NAMES", "WalkEvent", "WalkRecord"]
 
-#: Support phase codes of :attr:`WalkRecord.phase` (the controller's, switched by contact force).
-PHASE_NAMES = ("flight", "right_support", "left_support", "double_support")
+#: Support phase codes of :attr:`WalkRecord.phase` (the controller's, switched by contact force):
+#: the names of :class:`~sagittal.conventions.Phase` in its order.
+PHASE_NAMES = tuple(phase.value for phase in Phase)
 #: Contact codes of :attr:`WalkRecord.contact` per foot.
 CONTACT_NAMES = ("none", "flat", "rolling")
 

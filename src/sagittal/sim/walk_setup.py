@@ -57,6 +57,15 @@ from sagittal.control.walk_controller import (
     walk_channels,
     walk_weights,
 )
+from sagittal.conventions import (
+    LEG_COORDINATES,
+    SIDES,
+    Configuration,
+    FloatArray,
+    FullCoordinate,
+    Phase,
+    Side,
+)
 from sagittal.errors import DataFileError, ParameterError
 from sagittal.inverse.flat_foot_motion import FlatFootGait, flat_foot_motion
 from sagittal.inverse.gait_initiation import GaitInitiation, StartTimes, initiation_motion
@@ -64,7 +73,6 @@ from sagittal.inverse.inverse_plant import full_inverse_plant
 from sagittal.inverse.nominal_motion import nominal_motion
 from sagittal.model.contact import (
     FootContact,
-    Side,
     constrained_inverse_dynamics,
     constrained_torque_maps,
     constraint_jacobian,
@@ -76,7 +84,7 @@ from sagittal.params.body import BodyParameters
 from sagittal.params.presets import adult, winter_subject
 from sagittal.reference.segment_reference import SegmentReference, builtin_segment_reference
 from sagittal.sim.closed_loop import Push
-from sagittal.sim.walk import LANDING_TOLERANCE_M, WalkScenario, simulate_walk
+from sagittal.sim.walk import LANDING_TOLERANCE_M, WalkControllerFn, WalkScenario, simulate_walk
 from sagittal.sim.walk_record import PHASE_NAMES, WalkRecord
 
 __all__ = ["CONTROLLERS", "WalkConfig", "heel_strike_errors", "load_walk_config", "run_walk",
@@ -295,7 +303,8 @@ def _cycle_table(model: FullModel, dt: float, torques: bool = True, foot: str = 
     tau = (full_inverse_plant(model, motion, foot_model="rolling", load_share=True) if foot == "flat"
            else full_inverse_plant(model, motion)).tau_Nm
     states = [motion.state(i) for i in range(samples)]
-    single = {f"{side}_support": _torques_on_one_foot(model, states, side) for side in ("right", "left")}
+    single: dict[str, FloatArray] = {Configuration.single(side): _torques_on_one_foot(model, states, side)
+                                     for side in SIDES}
     table = CycleTable(T, motion.stride_m, motion.q, motion.qd, motion.qdd, tau, tuple(motion.phase),
                        tuple(motion.base_side), single)
     # The ZOH-consistent torque and reference (walk_controller's module docstring): the tables'
@@ -325,12 +334,13 @@ def _cycle_table(model: FullModel, dt: float, torques: bool = True, foot: str = 
     return dataclasses.replace(table, torque_rates=rates, driven_jerk=jerk, event_offsets=events)
 
 
-def _torques_on_one_foot(model: FullModel, states: Sequence[tuple[np.ndarray, ...]], side: str) -> np.ndarray:
+def _torques_on_one_foot(model: FullModel, states: Sequence[tuple[np.ndarray, ...]], side: Side
+                         ) -> np.ndarray:
     """τ (10, n): constrained inverse dynamics of each (q, q̇, q̈) on the ``side`` foot alone,
     held where the state has it."""
     out = np.empty((model.nu, len(states)))
     for i, (q, v, a) in enumerate(states):
-        held = FootContact.at(model, q, side, "flat")  # type: ignore[arg-type]
+        held = FootContact.at(model, q, side, "flat")
         out[:, i] = constrained_inverse_dynamics(model, q, v, a, [held]).tau
     return out
 
@@ -387,15 +397,15 @@ def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None
         t0, v0 = table.start.time_s, table.desired(table.start.time_s)[1]  # within a step of rest
         # Both soles on the ground, the body's weight on the right: the left foot, unloaded, is
         # the first to lift (a sagittal model shifts weight by the load split alone, no sway).
-        sides = ["right"]
+        sides = [Side.RIGHT]
     else:
         q0, v0, _ = truth.desired(t0)
         # On the controller's ZOH-consistent reference (walk_controller's module docstring).
         q0, v0 = q0.copy(), v0 + table.velocity_offset(t0, dt)
-        q0[3:9] += math.radians(config.initial_error_deg)
-        sides = ["right" if truth.phase[truth.position(t0)[0]] != "left_support" else "left"]
+        q0[LEG_COORDINATES] += math.radians(config.initial_error_deg)
+        sides = [Side.RIGHT if truth.phase[truth.position(t0)[0]] != Phase.LEFT_SUPPORT else Side.LEFT]
     point, _ = lowest_sole_point(plant, q0, sides[0])
-    q0[1] -= point[1]  # the first stance foot on the ground, y = 0
+    q0[FullCoordinate.HIP_Y] -= point[1]  # the first stance foot on the ground, y = 0
     contacts = []
     for s in sides:
         if config.foot == "flat":
@@ -408,9 +418,9 @@ def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None
     if config.start == "standing":
         # The desired motion is the planned start until it joins the cycle (StartMotion).
         truth = dataclasses.replace(truth, start=table.start)
-    controller: Callable[[float, np.ndarray, np.ndarray, str, np.ndarray], tuple[np.ndarray, np.ndarray]]
+    controller: WalkControllerFn
     if config.controller == "scheduled":
-        soles = ({side: SoleLimits.of(design, side) for side in ("right", "left")}
+        soles = ({side: SoleLimits.of(design, side) for side in SIDES}
                  if config.foot == "flat" and config.ankle_limit else None)
         # One cost for the whole walk: the start's channels take the cycle's weights (their torque
         # scale read in the walking configurations, not at the standing pose: walk_channels).
@@ -437,10 +447,8 @@ def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None
                             angle_noise_rad=math.radians(config.noise_deg),
                             rate_noise_rad_s=math.radians(config.noise_deg_s), seed=config.seed, push=push,
                             foot=config.foot)
-    legs = slice(3, 9)
-
     def rate(t: float) -> float:
-        return float(np.abs(truth.desired(t)[1][legs]).sum())
+        return float(np.abs(truth.desired(t)[1][LEG_COORDINATES]).sum())
 
     record = simulate_walk(plant, controller, q0, v0, contacts, scenario, truth.desired, rate,
                            config.mu_rad_s, table.period_s, config.controller, progress, t0)
