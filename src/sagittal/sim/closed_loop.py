@@ -3,8 +3,8 @@
 The plant is the full model with its stance foot as a contact constraint
 (:mod:`sagittal.sim.compiled_contact`), advanced one fixed step per control period by
 :func:`sagittal.sim.integrator.step` (torques held over the step). Each step the controller sees
-a *measurement*: the plant's state ``delay`` steps earlier (sensor delay, a ring buffer) plus
-Gaussian noise on the angles and the rates (seeded: the same seed gives the same run), and
+a *measurement* (:class:`~sagittal.sim.sensor.Sensor`): the plant's state ``delay`` steps earlier
+plus Gaussian noise on the angles and the rates (seeded: the same seed gives the same run), and
 returns the joint torques. A push is an impulse P at the hip applied between two steps: the
 velocity jump of the constrained plant, M Δq̇ = J_hipᵀ P + J_cᵀ Λ with J_c Δq̇ = 0 (the stance
 holds; :func:`~sagittal.model.impact.hip_push_jump`). The run ends early with status ``FALLEN``
@@ -29,6 +29,7 @@ from sagittal.model.impact import hip_push_jump
 from sagittal.model.planar import FullModel
 from sagittal.sim.compiled_contact import MAX_ROWS, WORK_SHAPE, contact_arrays, foot_forces_from
 from sagittal.sim.integrator import DEFAULT_STABILISATION, METHODS, contact_flags, step
+from sagittal.sim.sensor import Sensor
 
 __all__ = ["PhaseRun", "PhaseScenario", "Push", "run_phase"]
 
@@ -158,10 +159,8 @@ def run_phase(plant: FullModel, controller: Controller, q0: FloatArray, v0: Floa
     arrays = contact_arrays(plant, contacts)
     p = plant.parameter_vector
     q, v = np.array(q0, dtype=float), np.array(v0, dtype=float)
-    delay = round(sc.sensor_delay_s / sc.dt_s)
-    history_q = [q.copy()] * (delay + 1)
-    history_v = [v.copy()] * (delay + 1)
-    rng = np.random.default_rng(sc.seed)
+    sensor = Sensor(q, v, round(sc.sensor_delay_s / sc.dt_s), sc.angle_noise_rad, sc.rate_noise_rad_s,
+                    sc.seed)
     zeros = np.zeros(plant.nu)
     work, lam, stage = np.empty(WORK_SHAPE), np.zeros(MAX_ROWS), np.empty((7, plant.nq))
     method = METHODS[sc.method]
@@ -180,10 +179,7 @@ def run_phase(plant: FullModel, controller: Controller, q0: FloatArray, v0: Floa
         if not pushed and sc.push is not None and t >= sc.push.time_s - 1e-12:
             v = v + hip_push_jump(plant, q, contacts, sc.push.impulse_N_s)
             pushed = True
-        history_q = [*history_q[1:], q.copy()]
-        history_v = [*history_v[1:], v.copy()]
-        q_meas = history_q[0] + sc.angle_noise_rad * rng.standard_normal(plant.nq)
-        v_meas = history_v[0] + sc.rate_noise_rad_s * rng.standard_normal(plant.nq)
+        q_meas, v_meas = sensor.read(q, v)
         tau = np.ascontiguousarray(controller(min(k, n_steps - 1), q_meas, v_meas), dtype=float)
         q_start, v_start = q.copy(), v.copy()
         if k < n_steps:

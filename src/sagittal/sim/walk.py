@@ -22,9 +22,7 @@ contact set changes by events the plant's own state decides — never a clock:
   on the toe edge until then; :mod:`sagittal.model.soles`). To keep the event logic from
   chattering (a plastic impact can leave the new contact pulling for a step, a lifted foot still
   touches), a foot lifts only when both feet have stood :data:`MIN_STANCE_S`, never the last stance foot,
-  and lands again only after its sole has cleared the ground by :data:`CLEARANCE_M`. (Until
-  2026-12 a foot lifted after pulling for 3 steps: the ground held it down 3 ms, and the ZMP
-  of those steps, weighted by a pulling force, lay metres off the feet.)
+  and lands again only after its sole has cleared the ground by :data:`CLEARANCE_M`.
 
 A foot aimed tangentially at the ground (touchdown speed 0, the motion an impact-free walk
 needs) approaches it as (t* − t)³ (95 m/s³ · (t* − t)³ for the built-in gait) and, tracked to a
@@ -50,6 +48,11 @@ FALLEN when the trunk leaves ±``fall_trunk_rad`` or the hip drops below ``fall_
 FAILED when the integration produces non-finite numbers or rates no body reaches
 (:data:`DIVERGED_RATE`) or a step cannot be taken (an unreachable pose, a singular contact):
 the record then holds the samples so far and the reason.
+
+Each event is an object with its guard and its reset (:mod:`sagittal.sim.walk_events`); the
+switch (:mod:`sagittal.sim.support_switch`), the measurement (:mod:`sagittal.sim.sensor`) and the
+record (:mod:`sagittal.sim.walk_recorder`) are objects of their own, and :func:`simulate_walk` is
+the loop: measure → control → step (with the events inside a step) → record → end checks → landings.
 """
 
 from __future__ import annotations
@@ -60,44 +63,35 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sagittal.conventions import SIDES, Configuration, FloatArray, FullCoordinate, Side
+from sagittal.conventions import SIDES, Configuration, FloatArray, Side
 from sagittal.errors import ParameterError, SagittalError
-from sagittal.model.contact import (
-    FootContact,
-    lowest_sole_point,
-    lowest_sole_point_rate,
-)
-from sagittal.model.impact import hip_push_jump, plastic_impact, plastic_impact_impulses
+from sagittal.model.contact import FootContact
 from sagittal.model.planar import FullModel
 from sagittal.sim.closed_loop import Push
-from sagittal.sim.compiled_contact import (
-    MAX_ROWS,
-    WORK_SHAPE,
-    ContactArrays,
-    contact_arrays,
-    foot_forces_from,
+from sagittal.sim.integrator import DEFAULT_STABILISATION, METHODS
+from sagittal.sim.sensor import Sensor
+from sagittal.sim.support_switch import SupportSwitch
+from sagittal.sim.walk_events import (
+    CLEARANCE_M,
+    DIVERGED_RATE,
+    LANDING_SPEED_M_S,
+    LANDING_TOLERANCE_M,
+    MIN_STANCE_S,
+    Diverged,
+    Fall,
+    HeelStrike,
+    HipPush,
+    PlantStep,
+    StepForces,
+    TangentialLanding,
+    ToeOff,
+    WalkState,
 )
-from sagittal.sim.integrator import DEFAULT_STABILISATION, METHODS, contact_flags, step
-from sagittal.sim.walk_record import CONTACT_NAMES, WalkEvent, WalkRecord
+from sagittal.sim.walk_record import WalkEvent, WalkRecord
+from sagittal.sim.walk_recorder import ZMP_MIN_LOAD, WalkRecorder
 
 __all__ = ["CLEARANCE_M", "DIVERGED_RATE", "LANDING_SPEED_M_S", "LANDING_TOLERANCE_M", "MIN_STANCE_S",
-           "ZMP_MIN_LOAD", "WalkScenario", "simulate_walk"]
-
-#: A foot lifts off only after standing this long [s] (no bounce right after its heel strike).
-MIN_STANCE_S = 0.05
-#: A foot that left the ground lands again only after its sole has cleared it by this much [m].
-CLEARANCE_M = 0.002
-#: A tangential landing (module docstring): a sole this close to the ground [m], above or below ...
-LANDING_TOLERANCE_M = 1e-5
-#: ... and moving up or down slower than this [m/s] (a tenth of the designed impacts' touchdown
-#: speed) lands if the ground pushes on it.
-LANDING_SPEED_M_S = 1e-2
-#: A rate beyond this [rad/s, m/s] is a diverged integration, not a walk or a fall (measured: the
-#: PID baseline from standing jumped from a 13° trunk lean to −32 000° in one step at 0.73 s, and
-#: was reported fallen with those angles).
-DIVERGED_RATE = 1e3
-#: The ZMP is recorded only while the ground carries more than this [body weights].
-ZMP_MIN_LOAD = 0.05
+           "ZMP_MIN_LOAD", "WalkControllerFn", "WalkScenario", "simulate_walk"]
 
 #: Walk controllers: (t, q_measured, v_measured, configuration, pads) → (τ, τ_nominal); pads (2, 2)
 #: are the (Fx, Fy) [N] the (right, left) foot's pressure pads read at the last step.
@@ -166,31 +160,6 @@ class WalkScenario:
                                  "0 <= contact_off < contact_on < 1 body weight")
 
 
-def _landed(model: FullModel, q: FloatArray, contacts: dict[Side, FootContact | None], side: Side,
-            foot: str) -> dict[Side, FootContact | None]:
-    """The contacts once the ``side`` foot has landed at q (module docstring): with ``foot="flat"``
-    held flat (sole level, ankle at its height) where it landed — a foot that lands slightly
-    tilted slaps flat — and the other stance foot, if any, now rolling on its sole (pre-swing);
-    with ``"rolling"`` on its sole at x₀ = a_x + H(θ)."""
-    out = dict(contacts)
-    ankle = model.point_positions(q)[model.point_names.index(f"{side[0]}_ankle")]
-    if foot == "flat":
-        out[side] = FootContact(side, "flat", (float(ankle[0]), _ankle_height(model, side), 0.0))
-        other = side.other
-        if out[other] is not None:
-            out[other] = FootContact.at(model, q, other, "rolling")
-    else:
-        _, H = lowest_sole_point(model, q, side)
-        out[side] = FootContact(side, "rolling", (float(ankle[0] + H), 0.0))
-    return out
-
-
-def _ankle_height(model: FullModel, side: Side) -> float:
-    """The ankle's height above a level sole [m]."""
-    assert model.body is not None
-    return model.body.leg(side).foot.ankle_height_m
-
-
 def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray, v0: FloatArray,
                   contacts0: list[FootContact], scenario: WalkScenario,
                   desired: Callable[[float], tuple[FloatArray, FloatArray, FloatArray]],
@@ -228,214 +197,58 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
     WalkRecord
     """
     sc = scenario
-    body_weight = plant.total_mass_kg * plant.gravity_m_s2
-    p = plant.parameter_vector
     n_steps = round(sc.duration_s / sc.dt_s)
-    q, v = np.array(q0, dtype=float), np.array(v0, dtype=float)
-    contacts: dict[Side, FootContact | None] = {s: None for s in SIDES}
-    for c in contacts0:
-        contacts[c.side] = c
-    leading = Side.RIGHT if contacts[Side.RIGHT] is not None else Side.LEFT
-    configuration = (Configuration.DOUBLE_RIGHT_LEADING if all(contacts.values())
-                     else Configuration.single(leading))
-    delay = round(sc.sensor_delay_s / sc.dt_s)
-    hq, hv = [q.copy()] * (delay + 1), [v.copy()] * (delay + 1)
-    rng = np.random.default_rng(sc.seed)
-    zeros = np.zeros(plant.nu)
-    work, lam, stage = np.empty(WORK_SHAPE), np.zeros(MAX_ROWS), np.empty((7, plant.nq))
-    alpha, beta = sc.stabilisation
-    method = METHODS[sc.method]
-    rec: dict[str, list] = {k: [] for k in ("t", "q", "v", "qd", "vd", "tau", "tnom", "F", "cop", "zmp", "lo",
-                                             "hi", "contact", "phase", "flags", "rate")}
+    state = WalkState.start(plant, q0, v0, contacts0)
+    weight = plant.total_mass_kg * plant.gravity_m_s2
+    leading = Side.RIGHT if state.contacts[Side.RIGHT] is not None else Side.LEFT
+    switch = SupportSwitch(Configuration.DOUBLE_RIGHT_LEADING if len(state.active) == 2
+                           else Configuration.single(leading),
+                           sc.contact_on * weight, sc.contact_off * weight, sc.switch_off_steps)
+    sensor = Sensor(state.q, state.v, round(sc.sensor_delay_s / sc.dt_s), sc.angle_noise_rad,
+                    sc.rate_noise_rad_s, sc.seed)
+    stepper, recorder = PlantStep(plant, sc.dt_s, sc.method, sc.stabilisation), WalkRecorder(plant)
+    push, tangential = HipPush(sc.push, time_offset_s), TangentialLanding(sc.foot)
+    strike = HeelStrike(sc.foot, sc.impacts)
+    endings = (Diverged(), Fall(sc.fall_trunk_rad, sc.fall_hip_height_m))
     events: list[WalkEvent] = []
-    status, reason = "COMPLETED", ""
-    pushed = sc.push is None
-    measured_fy = {s: (body_weight if contacts[s] is not None else 0.0) for s in SIDES}
-    pads = np.array([[0.0, measured_fy[s]] for s in SIDES])
-    since = {s: -math.inf for s in SIDES}
-    unloaded = {s: 0 for s in SIDES}
-    # A foot in the air at the start lands only once it has cleared the ground (a foot resting on
-    # it unloaded, as in the standing start, first lifts).
-    armed = {s: contacts[s] is None and lowest_sole_point(plant, q, s)[0][1] > CLEARANCE_M for s in SIDES}
-    t = time_offset_s
-    soft: list[Side] = []  # feet at the ground and at rest on it, landing if the next step loads them
-
-    def _take_step(q: FloatArray, v: FloatArray, tau: FloatArray, arrays: ContactArrays,
-                   q_start: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """Advance (q, v) in place by one step on ``arrays``' contacts; the feet's (Fx, Fy) (2, 2)
-        [N] and centres of pressure (2,) [m] at the step's start."""
-        _, P = step(q, v, tau, zeros, zeros, arrays.kinds, arrays.references, arrays.soles, p, sc.dt_s, alpha,
-                    beta, method, work, lam, stage)
-        forces, cop = foot_forces_from(P, q_start, lam, arrays.kinds, arrays.soles)
-        return np.array(forces), np.array(cop)
-
+    status, reason, t = "COMPLETED", "", time_offset_s
     try:
         for k in range(n_steps + 1):
             t = time_offset_s + k * sc.dt_s
-            if not pushed and sc.push is not None and t - time_offset_s >= sc.push.time_s - 1e-12:
-                active = [c for c in contacts.values() if c is not None]
-                v = v + hip_push_jump(plant, q, active, sc.push.impulse_N_s)
-                events.append(WalkEvent(t, "push", "", f"{sc.push.impulse_N_s} N·s at the hip"))
-                pushed = True
-            # Configuration: switched by the measured normal forces, with hysteresis.
-            on: dict[Side, bool] = {s: measured_fy[s] > sc.contact_on * body_weight for s in SIDES}
-            for s in SIDES:
-                unloaded[s] = unloaded[s] + 1 if measured_fy[s] < sc.contact_off * body_weight else 0
-            # A pad reads exactly 0 with its foot in the air: unloaded at once, no debounce.
-            off: dict[Side, bool] = {s: unloaded[s] >= sc.switch_off_steps or measured_fy[s] == 0.0
-                                    for s in SIDES}
-            new = configuration
-            if not configuration.is_double:
-                other = configuration.stance.other
-                if on[other]:
-                    new = Configuration.double(other)
-            else:
-                lead = configuration.stance
-                trail = lead.other
-                if off[trail]:
-                    new = Configuration.single(lead)
-                elif off[lead] and on[trail]:
-                    new = Configuration.single(trail)
-            if new != configuration:
-                events.append(WalkEvent(t, "phase", "", new.value))
-                configuration = new
-            hq, hv = [*hq[1:], q.copy()], [*hv[1:], v.copy()]
-            q_meas = hq[0] + sc.angle_noise_rad * rng.standard_normal(plant.nq)
-            v_meas = hv[0] + sc.rate_noise_rad_s * rng.standard_normal(plant.nq)
-            tau, tau_nom = controller(t, q_meas, v_meas, configuration, pads)
+            events += [e for e in (push.fire(plant, state, t),) if e is not None]
+            if switch.update(state.measured_fy):
+                events.append(WalkEvent(t, "phase", "", switch.configuration.value))
+            tau, tau_nom = controller(t, *sensor.read(state.q, state.v), switch.configuration, state.pads)
             tau = np.ascontiguousarray(tau, dtype=float)
-            active = [c for c in contacts.values() if c is not None]
-            arrays = contact_arrays(plant, active)
-            q_start, v_start = q.copy(), v.copy()
+            q_start, v_start = state.q.copy(), state.v.copy()
             if k < n_steps:
-                forces, cop = _take_step(q, v, tau, arrays, q_start)
-                # A tangential landing (module docstring) holds if the ground pushes on the foot
-                # through the step with its contact: tried, kept or taken again without.
-                for s in soft:
-                    trial = _landed(plant, q_start, contacts, s, sc.foot)
-                    held = [c for c in trial.values() if c is not None]
-                    trial_arrays = contact_arrays(plant, held)
-                    # The residual approach speed (the held torques' O(h²), ~1e-4 m/s) stopped by
-                    # the contact's impulse, not left to its stabilisation's 50 ms.
-                    q_try = q_start.copy()
-                    v_try = plastic_impact(plant, q_start, v_start, held)
-                    trial_forces, trial_cop = _take_step(q_try, v_try, tau, trial_arrays, q_start)
-                    if trial_forces[s.row, 1] >= 0.0:
-                        contacts, arrays, since[s] = trial, trial_arrays, t
-                        q[:], v[:], forces, cop = q_try, v_try, trial_forces, trial_cop
-                        active = held
-                        events.append(WalkEvent(t, "heel_strike", s.value, "tangential"))
-                # Toe off (module docstring): one of two feet whose ground force pulls at the step's
-                # start leaves the ground now, and the step is taken again without it — not within
-                # MIN_STANCE_S of either foot's strike (the impact's transient).
-                settled = all(t - since[x] >= MIN_STANCE_S - 1e-12 for x in SIDES)
-                lifting = [s for s in SIDES if contacts[s] is not None and forces[s.row, 1] < 0.0]
-                if len(active) == 2 and settled and lifting:
-                    s = min(lifting, key=lambda x: forces[x.row, 1])
-                    events.append(WalkEvent(t, "toe_off", s.value, f"F_y {forces[s.row, 1]:.1f} N"))
-                    contacts[s], armed[s] = None, False
-                    q[:], v[:] = q_start, v_start
-                    active = [c for c in contacts.values() if c is not None]
-                    arrays = contact_arrays(plant, active)
-                    forces, cop = _take_step(q, v, tau, arrays, q_start)
-            else:
-                forces, cop = rec["F"][-1], rec["cop"][-1]
-            flags = np.array(contact_flags(q_start, arrays.kinds, arrays.friction, arrays.soles, forces, cop,
-                                           p))
-            fy = forces[:, 1]
-            total = float(fy.sum())
-            loaded = np.where(fy > 0, fy * np.nan_to_num(cop), 0.0)
-            # The ZMP of a body the ground hardly carries (a flicker of force, a pull) is no point
-            # of the floor worth drawing: undefined below ZMP_MIN_LOAD body weights.
-            zmp = float(np.nansum(loaded) / total) if total > ZMP_MIN_LOAD * body_weight else math.nan
-            P0 = plant.point_positions(q_start)
-            stance_x = [P0[plant.point_names.index(f"{c.side[0]}_{pt}"), 0]
-                        for c in active for pt in ("heel", "toe")]
+                taken = stepper.take(state.q, state.v, tau, stepper.arrays(state.active), q_start)
+                taken, landed = tangential.fire(stepper, state, t, q_start, v_start, tau, taken)
+                taken, lifted = ToeOff.fire(stepper, state, t, q_start, v_start, tau, taken)
+                events += landed + ([lifted] if lifted is not None else [])
+            else:  # the last sample: the state reached, read as the last step read
+                taken = StepForces(*recorder.last, stepper.arrays(state.active))
             q_d, v_d, _ = desired(t)
-            for key, value in (("t", t), ("q", q_start), ("v", v_start), ("qd", q_d), ("vd", v_d),
-                               ("tau", tau),
-                               ("tnom", tau_nom), ("F", forces), ("cop", cop), ("zmp", zmp),
-                               ("lo", min(stance_x) if stance_x else math.nan),
-                               ("hi", max(stance_x) if stance_x else math.nan),
-                               ("contact", _contact_codes(contacts)),
-                               ("phase", configuration.phase.code), ("flags", flags),
-                               ("rate", rate_norm(t))):
-                rec[key].append(value)
-            measured_fy = {s: float(fy[s.row]) for s in SIDES}
-            pads = np.array(forces[:, :2], dtype=float)
+            recorder.add(t, q_start, v_start, (q_d, v_d), tau, tau_nom, taken, state.contacts,
+                         switch.configuration, rate_norm(t))
+            state.measured_fy = {s: float(taken.forces[s.row, 1]) for s in SIDES}
+            state.pads = np.array(taken.forces[:, :2], dtype=float)
             if progress is not None and k % 500 == 0:
                 progress(k / max(n_steps, 1))
-            if not np.all(np.isfinite(q)) or not np.all(np.isfinite(v)):
-                status, reason = "FAILED", f"the integration diverged at t = {t:.3f} s (non-finite state)"
-                events.append(WalkEvent(t, "fail", "", reason))
-                break
-            if np.abs(v).max() > DIVERGED_RATE:
-                status, reason = "FAILED", (f"the integration diverged at t = {t:.3f} s (a rate of "
-                                            f"{np.abs(v).max():.3g} rad/s or m/s, above {DIVERGED_RATE:g})")
-                events.append(WalkEvent(t, "fail", "", reason))
-                break
-            trunk = float(q[FullCoordinate.TRUNK])
-            if abs(trunk) > sc.fall_trunk_rad or q[FullCoordinate.HIP_Y] < sc.fall_hip_height_m:
-                status = "FALLEN"
-                reason = (f"fell at t = {t:.3f} s: trunk {math.degrees(trunk):.1f}° (limit ±"
-                          f"{math.degrees(sc.fall_trunk_rad):.0f}°), hip height {q[1]:.3f} m (limit "
-                          f"{sc.fall_hip_height_m:.2f} m)")
-                events.append(WalkEvent(t, "fall", "", reason))
+            ending = next((e for e in (x.check(state, t) for x in endings) if e is not None), None)
+            if ending is not None:
+                status, reason = ending.status, ending.reason
+                events.append(ending.event)
                 break
             if k == n_steps:
                 break
-            # Landings at the new state (module docstring): once the sole reaches the ground after
-            # it has cleared it by CLEARANCE_M; a tangential one is tried with the next step.
-            soft = []
-            for s in SIDES:
-                if contacts[s] is not None:
-                    continue
-                point, _ = lowest_sole_point(plant, q, s)
-                if point[1] > CLEARANCE_M:
-                    armed[s] = True
-                if not armed[s]:
-                    continue
-                slow = abs(lowest_sole_point_rate(plant, q, v, s)) <= LANDING_SPEED_M_S
-                if slow and abs(point[1]) <= LANDING_TOLERANCE_M:
-                    soft.append(s)
-                elif point[1] <= 0.0:
-                    contacts = _landed(plant, q, contacts, s, sc.foot)
-                    since[s] = t + sc.dt_s
-                    detail = ""
-                    if sc.impacts:
-                        before = v.copy()
-                        held = [x for x in contacts.values() if x is not None]
-                        v, impulses = plastic_impact_impulses(plant, q, v, held)
-                        detail = f"|Δq̇| {float(np.abs(v - before).max()):.3f}"
-                        # The landing foot's pad reads the impact: its impulse over the step it
-                        # falls in, the sample's mean force, so the controller's next step knows
-                        # both feet are down (measured, paper scenario: read as 0, that step's
-                        # single-support torques made the trailing foot pull 60-260 N at every
-                        # strike, the ZMP off the feet on 5 samples of 9865).
-                        row = 0
-                        for c in held:  # the landing foot's rows among the stacked impulses
-                            if c.side == s:
-                                break
-                            row += c.rows
-                        pads[s.row] = impulses[row:row + 2] / sc.dt_s
-                        measured_fy[s] = float(pads[s.row, 1])
-                    events.append(WalkEvent(t + sc.dt_s, "heel_strike", s.value, detail))
+            events += strike.fire(plant, state, t + sc.dt_s, sc.dt_s)
     except (SagittalError, np.linalg.LinAlgError, FloatingPointError, ValueError) as exc:
         # A scenario that cannot be walked (an unreachable pose, a singular contact, a diverging
         # solve) ends FAILED with its reason; the samples so far are kept, aligned.
         status, reason = "FAILED", f"at t = {t:.3f} s: {exc}"
         events.append(WalkEvent(t, "fail", "", reason))
-        shortest = min(len(x) for x in rec.values())
-        for key in rec:
-            del rec[key][shortest:]
+        recorder.truncate()
     if progress is not None:
         progress(1.0)
-    arr = {k: np.array(v_) for k, v_ in rec.items()}
-    return WalkRecord(arr["t"], arr["q"].T, arr["v"].T, arr["qd"].T, arr["vd"].T, arr["tau"].T, arr["tnom"].T,
-                      np.moveaxis(arr["F"], 0, -1), arr["cop"].T, arr["zmp"], arr["lo"], arr["hi"],
-                      arr["contact"].T, arr["phase"], arr["flags"].T, arr["rate"], mu_rad_s, tuple(events),
-                      status, reason, period_s, sc.dt_s, controller_name, plant.body)
-
-
-def _contact_codes(contacts: dict[Side, FootContact | None]) -> list[int]:
-    return [CONTACT_NAMES.index(c.kind) if c is not None else 0 for c in (contacts[s] for s in SIDES)]
+    return recorder.record(events, status, reason, mu_rad_s, period_s, sc.dt_s, controller_name)

@@ -1,0 +1,84 @@
+"""The walk's recorder: one sample per control step, and the
+:class:`~sagittal.sim.walk_record.WalkRecord` built from them."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from sagittal.conventions import SIDES, Configuration, FloatArray, Side
+from sagittal.model.contact import FootContact
+from sagittal.model.planar import FullModel
+from sagittal.sim.integrator import contact_flags
+from sagittal.sim.walk_events import StepForces
+from sagittal.sim.walk_record import CONTACT_NAMES, WalkEvent, WalkRecord
+
+__all__ = ["ZMP_MIN_LOAD", "WalkRecorder"]
+
+#: The ZMP is recorded only while the ground carries more than this [body weights]: the ZMP of a
+#: body the ground hardly carries (a flicker of force, a pull) is no point of the floor worth drawing.
+ZMP_MIN_LOAD = 0.05
+
+_KEYS = ("t", "q", "v", "qd", "vd", "tau", "tnom", "F", "cop", "zmp", "lo", "hi", "contact", "phase", "flags",
+         "rate")
+
+
+class WalkRecorder:
+    """Collects the samples of a walk (the state at each step's start, what the step read) and
+    builds its record; the read-outs the record keeps beside the state (ZMP, support polygon,
+    contact checks, codes) are computed here.
+
+    Parameters
+    ----------
+    plant : FullModel
+    """
+
+    def __init__(self, plant: FullModel) -> None:
+        self.plant = plant
+        self._p = plant.parameter_vector
+        self._body_weight = plant.total_mass_kg * plant.gravity_m_s2
+        self._rows: dict[str, list[Any]] = {k: [] for k in _KEYS}
+
+    @property
+    def last(self) -> tuple[FloatArray, FloatArray]:
+        """The feet's (Fx, Fy, M) (2, 3) and centres of pressure (2,) of the last sample."""
+        return self._rows["F"][-1], self._rows["cop"][-1]
+
+    def add(self, t: float, q: FloatArray, v: FloatArray, desired: tuple[FloatArray, FloatArray],
+            tau: FloatArray, tau_nominal: FloatArray, taken: StepForces,
+            contacts: dict[Side, FootContact | None], configuration: Configuration, rate: float) -> None:
+        """One sample: the state (q, v) (13,) at t and the step from it (``taken``)."""
+        forces, cop, arrays = taken.forces, taken.cop, taken.arrays
+        flags = np.array(contact_flags(q, arrays.kinds, arrays.friction, arrays.soles, forces, cop, self._p))
+        fy = forces[:, 1]
+        total = float(fy.sum())
+        loaded = np.where(fy > 0, fy * np.nan_to_num(cop), 0.0)
+        zmp = float(np.nansum(loaded) / total) if total > ZMP_MIN_LOAD * self._body_weight else math.nan
+        P0 = self.plant.point_positions(q)
+        names = self.plant.point_names
+        stance_x = [P0[names.index(f"{c.side[0]}_{pt}"), 0]
+                    for c in contacts.values() if c is not None for pt in ("heel", "toe")]
+        codes = [CONTACT_NAMES.index(c.kind) if c is not None else 0 for c in (contacts[s] for s in SIDES)]
+        for key, value in (("t", t), ("q", q), ("v", v), ("qd", desired[0]), ("vd", desired[1]), ("tau", tau),
+                           ("tnom", tau_nominal), ("F", forces), ("cop", cop), ("zmp", zmp),
+                           ("lo", min(stance_x) if stance_x else math.nan),
+                           ("hi", max(stance_x) if stance_x else math.nan), ("contact", codes),
+                           ("phase", configuration.phase.code), ("flags", flags), ("rate", rate)):
+            self._rows[key].append(value)
+
+    def truncate(self) -> None:
+        """Drop a sample left half-added (a step that raised): every series ends at the same one."""
+        shortest = min(len(x) for x in self._rows.values())
+        for key in self._rows:
+            del self._rows[key][shortest:]
+
+    def record(self, events: list[WalkEvent], status: str, reason: str, mu_rad_s: float, period_s: float,
+               dt_s: float, controller_name: str) -> WalkRecord:
+        """The record of the samples so far."""
+        arr = {k: np.array(v_) for k, v_ in self._rows.items()}
+        return WalkRecord(arr["t"], arr["q"].T, arr["v"].T, arr["qd"].T, arr["vd"].T, arr["tau"].T,
+                          arr["tnom"].T, np.moveaxis(arr["F"], 0, -1), arr["cop"].T, arr["zmp"], arr["lo"],
+                          arr["hi"], arr["contact"].T, arr["phase"], arr["flags"].T, arr["rate"], mu_rad_s,
+                          tuple(events), status, reason, period_s, dt_s, controller_name, self.plant.body)
