@@ -19,16 +19,16 @@ from sagittal.control.walk_controller import (
     walk_channels,
     walk_weights,
 )
+from sagittal.control.walk_table import cycle_table
 from sagittal.inverse.flat_foot_motion import flat_foot_motion
 from sagittal.model.contact import constrained_inverse_dynamics
 from sagittal.reference.segment_reference import builtin_segment_reference
-from sagittal.sim.walk_setup import _cycle_table
 
 
 @pytest.fixture(scope="module")
 def setup():  # type: ignore[no-untyped-def]
     model = sg.FullModel(sg.presets.winter_subject())
-    table = _cycle_table(model, 2e-3)
+    table = cycle_table(model, 2e-3)
     return model, table, walk_channels(model, table, sample_time_s=2e-3)
 
 

@@ -80,9 +80,9 @@ def test_single_support_floor(record: WalkRecord) -> None:
 
 def test_without_the_event_offsets_a_landing_leaves_micro_radians(monkeypatch: pytest.MonkeyPatch) -> None:
     """The event offsets are what holds the error through the landings (to the first toe off)."""
-    scenario, table = walk_setup.WalkScenario, walk_setup._cycle_table
+    scenario, table = walk_setup.WalkScenario, walk_setup.cycle_table
     monkeypatch.setattr(walk_setup, "WalkScenario", lambda **k: scenario(**{**k, "duration_s": 0.36}))
-    monkeypatch.setattr(walk_setup, "_cycle_table",
+    monkeypatch.setattr(walk_setup, "cycle_table",
                                lambda *a, **k: dataclasses.replace(table(*a, **k), event_offsets=None))
     leg, _ = _errors(run_walk(dataclasses.replace(IDEAL, cycles=1)))
     print(f"without the event offsets: {leg.max():.2e} rad")

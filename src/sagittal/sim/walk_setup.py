@@ -11,7 +11,7 @@ numerics), is written to and read from TOML strictly (every key known, nothing m
    Winter's rolling-foot one (:func:`~sagittal.inverse.nominal_motion.nominal_motion`,
    ``base="winter_zmp"``) — and its nominal torques (the exact inverse plant, eq. 13, with the
    motion's own contacts and designed load transfer for flat feet), tabled at the control period
-   (:class:`~sagittal.control.walk_controller.CycleTable`);
+   (:func:`~sagittal.control.walk_table.cycle_table`);
 3. the controller: the paper's scheme (:func:`~sagittal.control.walk_controller.walk_channels`,
    sampled LQR, delay predictor for ``sensor_delay_ms``, the flat stance foot's ankle torque held
    to its sole, a complementary filter on the measured angles), or a baseline (PID, computed
@@ -34,7 +34,7 @@ import math
 import os
 import time
 import tomllib
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
@@ -48,41 +48,32 @@ from sagittal.control.tracking import TrackingChannel, leg_joint_errors
 from sagittal.control.walk_controller import (
     CycleTable,
     SoleLimits,
-    StartMotion,
     TouchSensing,
     WalkComputedTorque,
     WalkController,
     WalkPid,
-    torque_rates,
     walk_channels,
     walk_weights,
 )
+from sagittal.control.walk_table import cycle_table, walk_gait, with_planned_start
 from sagittal.conventions import (
     LEG_COORDINATES,
     SIDES,
-    Configuration,
-    FloatArray,
     FullCoordinate,
     Phase,
     Side,
 )
 from sagittal.errors import DataFileError, ParameterError
-from sagittal.inverse.flat_foot_motion import FlatFootGait, flat_foot_motion
-from sagittal.inverse.gait_initiation import GaitInitiation, StartTimes, initiation_motion
-from sagittal.inverse.inverse_plant import full_inverse_plant
-from sagittal.inverse.nominal_motion import nominal_motion
+from sagittal.inverse.flat_foot_motion import FlatFootGait
+from sagittal.inverse.gait_initiation import GaitInitiation
 from sagittal.model.contact import (
     FootContact,
-    constrained_inverse_dynamics,
-    constrained_torque_maps,
-    constraint_jacobian,
     lowest_sole_point,
 )
-from sagittal.model.impact import impulsive_event, plastic_impact
+from sagittal.model.impact import plastic_impact
 from sagittal.model.planar import FullModel
 from sagittal.params.body import BodyParameters
 from sagittal.params.presets import adult, winter_subject
-from sagittal.reference.segment_reference import SegmentReference, builtin_segment_reference
 from sagittal.sim.closed_loop import Push
 from sagittal.sim.walk import LANDING_TOLERANCE_M, WalkControllerFn, WalkScenario, simulate_walk
 from sagittal.sim.walk_record import PHASE_NAMES, WalkRecord
@@ -278,98 +269,6 @@ def load_walk_config(path: str | os.PathLike[str]) -> WalkConfig:
         raise err.within("walk", source=str(path)) from None
 
 
-def walk_gait(dt: float) -> SegmentReference:
-    """The walks' gait at control period ``dt`` [s]: Winter's, its period and contact events on
-    the control grid (:meth:`~sagittal.reference.segment_reference.SegmentReference.on_grid`),
-    so that each held torque lies within one support configuration."""
-    return builtin_segment_reference().on_grid(dt)
-
-
-def _cycle_table(model: FullModel, dt: float, torques: bool = True, foot: str = "flat",
-                 gait_settings: FlatFootGait | None = None) -> CycleTable:
-    """The desired cycle at the control period; ``torques=False`` leaves the nominal torques zero
-    (a table read only for its motion: the plant's own desired motion, recorded beside it);
-    ``gait_settings``: the flat-footed motion's (:attr:`WalkConfig.flat_foot_gait`)."""
-    gait = walk_gait(dt)
-    T = gait.period_s
-    samples = round(T / dt)
-    t = np.arange(samples) * (T / samples)
-    motion = (flat_foot_motion(model, gait, t, gait_settings) if foot == "flat"
-              else nominal_motion(model, gait, t, base="winter_zmp"))
-    if not torques:
-        return CycleTable(T, motion.stride_m, motion.q, motion.qd, motion.qdd, np.zeros((10, samples)),
-                          tuple(motion.phase), tuple(motion.base_side))
-    # The flat-footed motion's contacts are exact (flat, then rolling in pre-swing): used as they are.
-    tau = (full_inverse_plant(model, motion, foot_model="rolling", load_share=True) if foot == "flat"
-           else full_inverse_plant(model, motion)).tau_Nm
-    states = [motion.state(i) for i in range(samples)]
-    single: dict[str, FloatArray] = {Configuration.single(side): _torques_on_one_foot(model, states, side)
-                                     for side in SIDES}
-    table = CycleTable(T, motion.stride_m, motion.q, motion.qd, motion.qdd, tau, tuple(motion.phase),
-                       tuple(motion.base_side), single)
-    # The ZOH-consistent torque and reference (walk_controller's module docstring): the tables'
-    # rates inside each configuration, and B τ̇ with the motion's own contacts.
-    configurations = [table.configuration(j) for j in range(samples)]
-    rates = {key: torque_rates(x, configurations, T / samples)
-             for key, x in (("nominal", tau), *single.items())}
-    maps = [constrained_torque_maps(model, q, v, motion.contacts[i]).acceleration_map
-            for i, (q, v, _) in enumerate(states)]
-    jerk = np.column_stack([B @ rates["nominal"][0][:, i] for i, B in enumerate(maps)])
-    events = {}
-    for j in range(samples):
-        if configurations[j] == configurations[j - 1]:
-            continue
-        # A contact event on sample j (walk_controller's module docstring): the offset the held
-        # torques leave in the old configuration, B⁻ τ̇⁻ (its contacts, its left-limit rate),
-        # carried through the event — projected onto the new contacts where a foot lands, as the
-        # plant's impact or tangential landing does — and the one-step torque that moves it to
-        # the new configuration's B τ̇.
-        q, v, _ = states[j]
-        before = constrained_torque_maps(model, q, v, motion.contacts[j - 1]).acceleration_map
-        arriving = before @ rates["nominal"][2][1][:, j]
-        new = list(motion.contacts[j])
-        carried = arriving + impulsive_event(model, q, new, np.zeros(model.nq),
-                                             -(constraint_jacobian(model, q, new) @ arriving))[0]
-        events[j] = (arriving, np.linalg.lstsq(maps[j], jerk[:, j] - carried, rcond=None)[0])
-    return dataclasses.replace(table, torque_rates=rates, driven_jerk=jerk, event_offsets=events)
-
-
-def _torques_on_one_foot(model: FullModel, states: Sequence[tuple[np.ndarray, ...]], side: Side
-                         ) -> np.ndarray:
-    """τ (10, n): constrained inverse dynamics of each (q, q̇, q̈) on the ``side`` foot alone,
-    held where the state has it."""
-    out = np.empty((model.nu, len(states)))
-    for i, (q, v, a) in enumerate(states):
-        held = FootContact.at(model, q, side, "flat")
-        out[:, i] = constrained_inverse_dynamics(model, q, v, a, [held]).tau
-    return out
-
-
-def _planned_start(model: FullModel, table: CycleTable, flat: FlatFootGait,
-                   settings: GaitInitiation) -> tuple[CycleTable, np.ndarray]:
-    """The table with the planned start from standing
-    (:func:`~sagittal.inverse.gait_initiation.initiation_motion`): its offsets on its samples,
-    their nominal torques (the inverse plant of the start with its exact contacts and designed
-    load transfer) and phases; and the standing pose (13,)."""
-    gait = walk_gait(table.period_s / table.samples)
-    events = StartTimes.of(gait, settings)
-    # On the table's own samples, to its last before the join's heel strike: the table
-    # interpolates across the strike's jump (and the first sample is within a step of standing).
-    step = table.period_s / table.samples
-    times = np.arange(math.ceil(events.start / step - 1e-9), math.floor(events.join / step - 1e-9) + 1) * step
-    try:
-        motion = initiation_motion(model, gait, table.desired, table.stride_m, times, flat, settings,
-                                   times[-1])
-    except ParameterError as err:  # named as the configuration names it
-        field = {"step_m": "first_step_m"}.get(err.field, err.field)
-        raise ParameterError(field, err.value, err.expected) from None
-    torques = full_inverse_plant(model, motion, foot_model="rolling", load_share=True).tau_Nm
-    start = StartMotion.of(times, motion.q, motion.qd, motion.qdd, table.desired)
-    with_start = dataclasses.replace(table, start=start, start_torques=torques,
-                                     start_phase=tuple(motion.phase), start_leading=tuple(motion.base_side))
-    return with_start, motion.q[:, 0].copy()
-
-
 def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None) -> WalkRecord:
     """Simulate the walk ``config`` describes (module docstring)."""
     started = time.perf_counter()
@@ -378,8 +277,8 @@ def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None
     design = (plant if config.mass_mismatch == 0.0
               else FullModel(body.with_masses_scaled(1.0 + config.mass_mismatch)))
     dt = config.dt_ms * 1e-3
-    table = _cycle_table(design, dt, foot=config.foot, gait_settings=config.flat_foot_gait)
-    truth = (table if design is plant else _cycle_table(plant, dt, torques=False, foot=config.foot,
+    table = cycle_table(design, dt, foot=config.foot, gait_settings=config.flat_foot_gait)
+    truth = (table if design is plant else cycle_table(plant, dt, torques=False, foot=config.foot,
                                                         gait_settings=config.flat_foot_gait))
     delay = round(config.sensor_delay_ms * 1e-3 / dt)
     t0 = round(config.start_time_s / dt) * dt  # on the control grid, as the gait's events (walk_gait)
@@ -392,7 +291,7 @@ def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None
                                  "start from standing is flat-footed)")
         initiation = GaitInitiation(first_stance_s=config.first_stance_s, step_m=config.first_step_m,
                                     first_swing_s=min(GaitInitiation.first_swing_s, config.first_stance_s))
-        table, q0 = _planned_start(design, table, config.flat_foot_gait, initiation)
+        table, q0 = with_planned_start(design, table, config.flat_foot_gait, initiation)
         assert table.start is not None
         t0, v0 = table.start.time_s, table.desired(table.start.time_s)[1]  # within a step of rest
         # Both soles on the ground, the body's weight on the right: the left foot, unloaded, is
