@@ -658,6 +658,21 @@ class WalkController:
             # state (the delay line is filled with it): compare it with that state, not with the
             # cycle's motion d steps earlier.
             past = max(past, self.table.start.time_s)
+        correction = self._feedback(t, past, q, v, configuration)
+        correction, carried = self._limited(t, q, v, tau, correction, configuration, pads)
+        if d:
+            # The predictor carries what the channels' own models respond to: in single support
+            # the clipped correction; in double support the channels' correction before the
+            # support projection, whose change is mostly the closed chain's internal forces,
+            # which move no joint (measured, paper scenario from standing: carrying the projected
+            # correction it fell at 8.5 s).
+            self._sent = [*self._sent[1:], carried]
+        return tau + correction, tau_nom
+
+    def _feedback(self, t: float, past: float, q: FloatArray, v: FloatArray, configuration: Configuration
+                  ) -> FloatArray:
+        """The channels' correction (10,) [N·m] from the measurement (q, q̇) of time ``past``, and
+        the integrators advanced."""
         channels, zetas, k_now, ahead = self._where(t, past, configuration)
         correction = np.zeros(10)
         q_d, v_d, _ = self.table.desired(past)  # the outputs are linear in q: y_d = C q_d
@@ -673,12 +688,19 @@ class WalkController:
             zeta += self.dt_s * e
         if self.shared_integral:
             self._integral += self.dt_s * (q - q_d)
+        return correction
+
+    def _limited(self, t: float, q: FloatArray, v: FloatArray, tau: FloatArray, correction: FloatArray,
+                 configuration: Configuration, pads: FloatArray | None) -> tuple[FloatArray, FloatArray]:
+        """(the correction within what the feet can pass to the ground, the correction the delay
+        predictor carries): in double support projected (``support_limits``), else the flat stance
+        foot's ankle held to its sole (``soles``)."""
         on_both = pads is not None and pads[0, 1] != 0.0 and pads[1, 1] != 0.0
         if not on_both:
             self._both_since = None
         elif self._both_since is None:
             self._both_since = t
-        carried = correction.copy()  # what the delay predictor carries (below)
+        carried = correction.copy()  # what the delay predictor carries in double support (__call__)
         if self.support_limits is not None and pads is not None and on_both:
             # The leading foot struck last: the configuration's, or the one that has just landed
             # while the switch still reads single support.
@@ -698,14 +720,7 @@ class WalkController:
                 if lo <= hi:
                     correction[k] = float(np.clip(tau[k] + correction[k], lo, hi)) - tau[k]
             carried = correction
-        if d:
-            # The predictor carries what the channels' own models respond to: in single support
-            # the clipped correction; in double support the channels' correction before the
-            # support projection, whose change is mostly the closed chain's internal forces,
-            # which move no joint (measured, paper scenario from standing: carrying the projected
-            # correction it fell at 8.5 s).
-            self._sent = [*self._sent[1:], carried]
-        return tau + correction, tau_nom
+        return correction, carried
 
 
 def _torque_configuration(configuration: Configuration, nominal: Configuration, pads: FloatArray | None,

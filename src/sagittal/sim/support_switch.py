@@ -33,6 +33,16 @@ class SupportSwitch:
         self.on_N, self.off_N, self.off_steps = on_N, off_N, off_steps
         self._unloaded = {s: 0 for s in SIDES}
 
+    @classmethod
+    def on(cls, contacts: Mapping[Side, object | None], on_N: float, off_N: float, off_steps: int
+           ) -> SupportSwitch:
+        """Starting on the stance feet ``contacts`` (side → contact or None): double support with
+        the right foot leading, or single support on the one foot."""
+        if all(c is not None for c in contacts.values()):
+            return cls(Configuration.DOUBLE_RIGHT_LEADING, on_N, off_N, off_steps)
+        leading = Side.RIGHT if contacts[Side.RIGHT] is not None else Side.LEFT
+        return cls(Configuration.single(leading), on_N, off_N, off_steps)
+
     def update(self, fy: Mapping[Side, float]) -> bool:
         """Read the pads' normal forces ``fy`` [N]; whether the configuration changed."""
         on = {s: fy[s] > self.on_N for s in SIDES}

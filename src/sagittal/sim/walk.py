@@ -63,7 +63,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sagittal.conventions import SIDES, Configuration, FloatArray, Side
+from sagittal.conventions import SIDES, Configuration, FloatArray
 from sagittal.errors import ParameterError, SagittalError
 from sagittal.model.contact import FootContact
 from sagittal.model.planar import FullModel
@@ -196,59 +196,85 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
     -------
     WalkRecord
     """
-    sc = scenario
-    n_steps = round(sc.duration_s / sc.dt_s)
-    state = WalkState.start(plant, q0, v0, contacts0)
-    weight = plant.total_mass_kg * plant.gravity_m_s2
-    leading = Side.RIGHT if state.contacts[Side.RIGHT] is not None else Side.LEFT
-    switch = SupportSwitch(Configuration.DOUBLE_RIGHT_LEADING if len(state.active) == 2
-                           else Configuration.single(leading),
-                           sc.contact_on * weight, sc.contact_off * weight, sc.switch_off_steps)
-    sensor = Sensor(state.q, state.v, round(sc.sensor_delay_s / sc.dt_s), sc.angle_noise_rad,
-                    sc.rate_noise_rad_s, sc.seed)
-    stepper, recorder = PlantStep(plant, sc.dt_s, sc.method, sc.stabilisation), WalkRecorder(plant)
-    push, tangential = HipPush(sc.push, time_offset_s), TangentialLanding(sc.foot)
-    strike = HeelStrike(sc.foot, sc.impacts)
-    endings = (Diverged(), Fall(sc.fall_trunk_rad, sc.fall_hip_height_m))
-    events: list[WalkEvent] = []
-    status, reason, t = "COMPLETED", "", time_offset_s
-    try:
-        for k in range(n_steps + 1):
-            t = time_offset_s + k * sc.dt_s
-            events += [e for e in (push.fire(plant, state, t),) if e is not None]
-            if switch.update(state.measured_fy):
-                events.append(WalkEvent(t, "phase", "", switch.configuration.value))
-            tau, tau_nom = controller(t, *sensor.read(state.q, state.v), switch.configuration, state.pads)
-            tau = np.ascontiguousarray(tau, dtype=float)
-            q_start, v_start = state.q.copy(), state.v.copy()
-            if k < n_steps:
-                taken = stepper.take(state.q, state.v, tau, stepper.arrays(state.active), q_start)
-                taken, landed = tangential.fire(stepper, state, t, q_start, v_start, tau, taken)
-                taken, lifted = ToeOff.fire(stepper, state, t, q_start, v_start, tau, taken)
-                events += landed + ([lifted] if lifted is not None else [])
-            else:  # the last sample: the state reached, read as the last step read
-                taken = StepForces(*recorder.last, stepper.arrays(state.active))
-            q_d, v_d, _ = desired(t)
-            recorder.add(t, q_start, v_start, (q_d, v_d), tau, tau_nom, taken, state.contacts,
-                         switch.configuration, rate_norm(t))
-            state.measured_fy = {s: float(taken.forces[s.row, 1]) for s in SIDES}
-            state.pads = np.array(taken.forces[:, :2], dtype=float)
-            if progress is not None and k % 500 == 0:
-                progress(k / max(n_steps, 1))
-            ending = next((e for e in (x.check(state, t) for x in endings) if e is not None), None)
-            if ending is not None:
-                status, reason = ending.status, ending.reason
-                events.append(ending.event)
-                break
-            if k == n_steps:
-                break
-            events += strike.fire(plant, state, t + sc.dt_s, sc.dt_s)
-    except (SagittalError, np.linalg.LinAlgError, FloatingPointError, ValueError) as exc:
-        # A scenario that cannot be walked (an unreachable pose, a singular contact, a diverging
-        # solve) ends FAILED with its reason; the samples so far are kept, aligned.
-        status, reason = "FAILED", f"at t = {t:.3f} s: {exc}"
-        events.append(WalkEvent(t, "fail", "", reason))
-        recorder.truncate()
-    if progress is not None:
-        progress(1.0)
-    return recorder.record(events, status, reason, mu_rad_s, period_s, sc.dt_s, controller_name)
+    walk = _Walk(plant, q0, v0, contacts0, scenario, time_offset_s)
+    events, status, reason = walk.run(controller, desired, rate_norm, progress)
+    return walk.recorder.record(events, status, reason, mu_rad_s, period_s, scenario.dt_s, controller_name)
+
+
+class _Walk:
+    """One run of :func:`simulate_walk`: its parts, and the loop."""
+
+    def __init__(self, plant: FullModel, q0: FloatArray, v0: FloatArray, contacts0: list[FootContact],
+                 scenario: WalkScenario, time_offset_s: float) -> None:
+        sc = self.scenario = scenario
+        self.plant, self.offset_s = plant, time_offset_s
+        self.state = WalkState.start(plant, q0, v0, contacts0)
+        weight = plant.total_mass_kg * plant.gravity_m_s2
+        self.switch = SupportSwitch.on(self.state.contacts, sc.contact_on * weight, sc.contact_off * weight,
+                                       sc.switch_off_steps)
+        self.sensor = Sensor(self.state.q, self.state.v, round(sc.sensor_delay_s / sc.dt_s),
+                             sc.angle_noise_rad, sc.rate_noise_rad_s, sc.seed)
+        self.stepper = PlantStep(plant, sc.dt_s, sc.method, sc.stabilisation)
+        self.recorder = WalkRecorder(plant)
+        self.push, self.tangential = HipPush(sc.push, time_offset_s), TangentialLanding(sc.foot)
+        self.strike = HeelStrike(sc.foot, sc.impacts)
+        self.endings = (Diverged(), Fall(sc.fall_trunk_rad, sc.fall_hip_height_m))
+
+    def run(self, controller: WalkControllerFn, desired: Callable[[float], tuple[FloatArray, ...]],
+            rate_norm: Callable[[float], float], progress: Callable[[float], None] | None
+            ) -> tuple[list[WalkEvent], str, str]:
+        """Walk: measure → control → step (with the events inside it) → record → end checks →
+        landings; the events, the status and the reason."""
+        state, switch, recorder, dt = self.state, self.switch, self.recorder, self.scenario.dt_s
+        n_steps = round(self.scenario.duration_s / dt)
+        events: list[WalkEvent] = []
+        status, reason, t = "COMPLETED", "", self.offset_s
+        try:
+            for k in range(n_steps + 1):
+                t = self.offset_s + k * dt
+                events += [e for e in (self.push.fire(self.plant, state, t),) if e is not None]
+                if switch.update(state.measured_fy):
+                    events.append(WalkEvent(t, "phase", "", switch.configuration.value))
+                tau, tau_nom = controller(t, *self.sensor.read(state.q, state.v), switch.configuration,
+                                          state.pads)
+                tau = np.ascontiguousarray(tau, dtype=float)
+                q_start, v_start = state.q.copy(), state.v.copy()
+                if k < n_steps:
+                    taken = self._step(tau, t, q_start, v_start, events)
+                else:  # the last sample: the state reached, read as the last step read
+                    taken = StepForces(*recorder.last, self.stepper.arrays(state.active))
+                q_d, v_d, _ = desired(t)
+                recorder.add(t, q_start, v_start, (q_d, v_d), tau, tau_nom, taken, state.contacts,
+                             switch.configuration, rate_norm(t))
+                state.measured_fy = {s: float(taken.forces[s.row, 1]) for s in SIDES}
+                state.pads = np.array(taken.forces[:, :2], dtype=float)
+                if progress is not None and k % 500 == 0:
+                    progress(k / max(n_steps, 1))
+                ending = next((e for e in (x.check(state, t) for x in self.endings) if e is not None), None)
+                if ending is not None:
+                    status, reason = ending.status, ending.reason
+                    events.append(ending.event)
+                    break
+                if k < n_steps:
+                    events += self.strike.fire(self.plant, state, t + dt, dt)
+        except (SagittalError, np.linalg.LinAlgError, FloatingPointError, ValueError) as exc:
+            # A scenario that cannot be walked (an unreachable pose, a singular contact, a diverging
+            # solve) ends FAILED with its reason; the samples so far are kept, aligned.
+            status, reason = "FAILED", f"at t = {t:.3f} s: {exc}"
+            events.append(WalkEvent(t, "fail", "", reason))
+            recorder.truncate()
+        if progress is not None:
+            progress(1.0)
+        return events, status, reason
+
+    def _step(self, tau: FloatArray, t: float, q_start: FloatArray, v_start: FloatArray,
+              events: list[WalkEvent]) -> StepForces:
+        """One step from (q_start, v_start) = the state at t, with the events inside it: tangential
+        landings tried, then a toe off (each step taken again as its event needs); the events
+        appended."""
+        stepper, state = self.stepper, self.state
+        taken = stepper.take(state.q, state.v, tau, stepper.arrays(state.active), q_start)
+        taken, landed = self.tangential.fire(stepper, state, t, q_start, v_start, tau, taken)
+        taken, lifted = ToeOff.fire(stepper, state, t, q_start, v_start, tau, taken)
+        events += landed + ([lifted] if lifted is not None else [])
+        return taken

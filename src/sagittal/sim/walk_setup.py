@@ -281,6 +281,37 @@ def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None
     truth = (table if design is plant else cycle_table(plant, dt, torques=False, foot=config.foot,
                                                         gait_settings=config.flat_foot_gait))
     delay = round(config.sensor_delay_ms * 1e-3 / dt)
+    table, truth, start = _start(config, plant, design, table, truth, dt)
+    controller = _controller(config, design, table, dt, delay)
+    push = Push(config.push_time_s, (config.push_N_s, 0.0)) if config.push_N_s else None
+    scenario = WalkScenario(duration_s=config.cycles * table.period_s, dt_s=dt, method=config.method,
+                            impacts=config.impacts, sensor_delay_s=delay * dt,
+                            angle_noise_rad=math.radians(config.noise_deg),
+                            rate_noise_rad_s=math.radians(config.noise_deg_s), seed=config.seed, push=push,
+                            foot=config.foot)
+
+    def rate(t: float) -> float:
+        return float(np.abs(truth.desired(t)[1][LEG_COORDINATES]).sum())
+
+    record = simulate_walk(plant, controller, start.q, start.v, start.contacts, scenario, truth.desired, rate,
+                           config.mu_rad_s, table.period_s, config.controller, progress, start.time_s)
+    return dataclasses.replace(record, metrics=_metrics(record, time.perf_counter() - started))
+
+
+@dataclass(frozen=True)
+class _Start:
+    """The plant's first state: (q, q̇) (13,), its stance contacts and the gait-clock time [s]."""
+
+    q: np.ndarray
+    v: np.ndarray
+    contacts: list[FootContact]
+    time_s: float
+
+
+def _start(config: WalkConfig, plant: FullModel, design: FullModel, table: CycleTable, truth: CycleTable,
+           dt: float) -> tuple[CycleTable, CycleTable, _Start]:
+    """The start (module docstring, item 4): the controller's and the plant's desired motion with the
+    planned start from standing where there is one, and the plant's first state."""
     t0 = round(config.start_time_s / dt) * dt  # on the control grid, as the gait's events (walk_gait)
     q0: np.ndarray
     v0: np.ndarray
@@ -317,41 +348,32 @@ def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None
     if config.start == "standing":
         # The desired motion is the planned start until it joins the cycle (StartMotion).
         truth = dataclasses.replace(truth, start=table.start)
-    controller: WalkControllerFn
-    if config.controller == "scheduled":
-        soles = ({side: SoleLimits.of(design, side) for side in SIDES}
-                 if config.foot == "flat" and config.ankle_limit else None)
-        # One cost for the whole walk: the start's channels take the cycle's weights (their torque
-        # scale read in the walking configurations, not at the standing pose: walk_channels).
-        weights = walk_weights(design, table, config.bandwidth_hz, config.stance_design)
+    return table, truth, _Start(q0, v0, contacts, t0)
 
-        def channels(of: CycleTable) -> dict[str, tuple[TrackingChannel, TrackingChannel]]:
-            return walk_channels(design, of, weights, sample_time_s=dt, bandwidth_hz=config.bandwidth_hz,
-                                 stance_design=config.stance_design)
 
-        controller = WalkController(table, channels(table), dt, delay, soles,
-                                    estimator=(ComplementaryFilter(dt, config.filter_hz)
-                                               if config.filter_hz > 0.0 else None),
-                                    start_channels=channels(table.start_table()) if table.start else None,
-                                    support_limits=(SupportLimits(design) if config.foot == "flat"
-                                                    and config.support_limit else None),
-                                    touch=TouchSensing(design, LANDING_TOLERANCE_M))
-    elif config.controller == "pid":
-        controller = WalkPid(table, np.diag(design.mass_matrix(table.q[:, 0]))[3:], dt, config.bandwidth_hz)
-    else:
-        controller = WalkComputedTorque(design, table, config.bandwidth_hz, flat_feet=config.foot == "flat")
-    push = Push(config.push_time_s, (config.push_N_s, 0.0)) if config.push_N_s else None
-    scenario = WalkScenario(duration_s=config.cycles * table.period_s, dt_s=dt, method=config.method,
-                            impacts=config.impacts, sensor_delay_s=delay * dt,
-                            angle_noise_rad=math.radians(config.noise_deg),
-                            rate_noise_rad_s=math.radians(config.noise_deg_s), seed=config.seed, push=push,
-                            foot=config.foot)
-    def rate(t: float) -> float:
-        return float(np.abs(truth.desired(t)[1][LEG_COORDINATES]).sum())
+def _controller(config: WalkConfig, design: FullModel, table: CycleTable, dt: float, delay: int
+                ) -> WalkControllerFn:
+    """The controller (module docstring, item 3) on the controller's model and table."""
+    if config.controller == "pid":
+        return WalkPid(table, np.diag(design.mass_matrix(table.q[:, 0]))[3:], dt, config.bandwidth_hz)
+    if config.controller == "computed_torque":
+        return WalkComputedTorque(design, table, config.bandwidth_hz, flat_feet=config.foot == "flat")
+    soles = ({side: SoleLimits.of(design, side) for side in SIDES}
+             if config.foot == "flat" and config.ankle_limit else None)
+    # One cost for the whole walk: the start's channels take the cycle's weights (their torque
+    # scale read in the walking configurations, not at the standing pose: walk_channels).
+    weights = walk_weights(design, table, config.bandwidth_hz, config.stance_design)
 
-    record = simulate_walk(plant, controller, q0, v0, contacts, scenario, truth.desired, rate,
-                           config.mu_rad_s, table.period_s, config.controller, progress, t0)
-    return dataclasses.replace(record, metrics=_metrics(record, time.perf_counter() - started))
+    def channels(of: CycleTable) -> dict[str, tuple[TrackingChannel, TrackingChannel]]:
+        return walk_channels(design, of, weights, sample_time_s=dt, bandwidth_hz=config.bandwidth_hz,
+                             stance_design=config.stance_design)
+
+    flat = config.foot == "flat"
+    estimator = ComplementaryFilter(dt, config.filter_hz) if config.filter_hz > 0.0 else None
+    return WalkController(table, channels(table), dt, delay, soles, estimator=estimator,
+                          start_channels=channels(table.start_table()) if table.start else None,
+                          support_limits=SupportLimits(design) if flat and config.support_limit else None,
+                          touch=TouchSensing(design, LANDING_TOLERANCE_M))
 
 
 def _metrics(record: WalkRecord, wall_s: float) -> dict[str, Any]:
