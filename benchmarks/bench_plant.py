@@ -35,7 +35,7 @@ from _timing import best_time, machine_line
 from mujoco import rollout
 
 import sagittal as sg
-from sagittal.model.contact import FootContact, constrained_inverse_dynamics
+from sagittal.model.contact import FootContact, constrained_inverse_dynamics, constraint_residual
 from sagittal.model.export import mjcf_string
 from sagittal.params import JointFriction
 from sagittal.sim.compiled_contact import contact_arrays
@@ -68,7 +68,7 @@ def sagittal_runner(model: sg.FullModel, method: int, n: int) -> tuple[Callable[
     args = (q0, zero, np.ascontiguousarray(tau[None, :]), a.kinds, a.references, a.friction, a.soles,
             model.parameter_vector, DT, n, *DEFAULT_STABILISATION, method, SPRINGS, q0[3:].copy())
     Q = simulate(*args)[0]
-    drift = float(np.max(np.abs(model.constraint_residual(Q[-1], contacts))))
+    drift = float(np.max(np.abs(constraint_residual(model, Q[-1], contacts))))
 
     def run() -> None:
         simulate(*args)

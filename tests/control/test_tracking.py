@@ -19,7 +19,7 @@ from sagittal.control.tracking import (
     single_support_weights,
 )
 from sagittal.inverse.pinned_stance import pinned_stance_run
-from sagittal.model.contact import FootContact, constrained_forward_dynamics
+from sagittal.model.contact import FootContact, constrained_forward_dynamics, constraint_jacobian
 from sagittal.reference.segment_reference import builtin_segment_reference
 from sagittal.sim.closed_loop import PhaseScenario, Push, run_phase
 from tests.support import double_stance_pose
@@ -113,7 +113,7 @@ def test_push_at_the_hip_changes_the_velocity_with_the_stance_held(plant) -> Non
     run = run_phase(plant, ctrl, desired.q[:, 0], desired.qd[:, 0], [desired.contact], 150,
                     PhaseScenario(method="rk4", push=push))
     k = 50
-    J = plant.constraint_jacobian(np.ascontiguousarray(run.q[:, k]), [desired.contact])
+    J = constraint_jacobian(plant, np.ascontiguousarray(run.q[:, k]), [desired.contact])
     assert np.abs(J @ run.v[:, k]).max() < 1e-6  # the stance holds through the impulse
     assert run.v[0, k] > desired.qd[0, k] + 0.05  # the hip is kicked forward
     assert run.status == "COMPLETED"

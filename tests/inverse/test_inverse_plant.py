@@ -12,7 +12,12 @@ from sagittal.inverse.inverse_plant import (
     reduced_inverse_plant,
 )
 from sagittal.inverse.nominal_motion import DOUBLE_SUPPORT, nominal_motion
-from sagittal.model.contact import FootContact, constrained_forward_dynamics, constrained_inverse_dynamics
+from sagittal.model.contact import (
+    FootContact,
+    constrained_forward_dynamics,
+    constrained_inverse_dynamics,
+    constraint_jacobian,
+)
 from sagittal.reference.builtin import builtin_gait
 from tests.support import WINTER_DIR, WINTER_MISSING
 
@@ -49,7 +54,7 @@ def test_wrench_torques_reproduce_the_motion(model, motion, wrench) -> None:
         contacts = [FootContact.at(model, q, c.side, "flat") for c in motion.contacts[i]]
         out = constrained_inverse_dynamics(model, q, v, a, contacts)
         np.testing.assert_allclose(out.tau, wrench.tau_Nm[:, i], atol=1e-9)
-        J = model.constraint_jacobian(q, contacts)
+        J = constraint_jacobian(model, q, contacts)
         generalized = model.torque_distribution() @ out.tau + J.T @ out.multipliers
         acc = model.forward_dynamics(q, v, generalized)
         np.testing.assert_allclose(acc, a, rtol=0, atol=1e-8 * max(1.0, np.abs(a).max()))

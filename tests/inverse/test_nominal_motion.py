@@ -14,6 +14,7 @@ from sagittal.inverse.nominal_motion import (
     nominal_motion,
     switch_jumps,
 )
+from sagittal.model.contact import constraint_jacobian, constraint_residual
 from sagittal.reference.builtin import builtin_gait
 from sagittal.reference.segment_reference import builtin_segment_reference
 
@@ -38,13 +39,13 @@ def test_base_foot_rolls_exactly_in_single_support(model, gait) -> None:
             # Double support: the hip blends the heel-strike jump away, so neither foot rolls
             # exactly; the contacts handed to inverse dynamics hold both feet where they are.
             assert len(motion.contacts[i]) == 2
-            assert np.abs(model.constraint_residual(q, list(motion.contacts[i]))).max() <= 1e-12
+            assert np.abs(constraint_residual(model, q, list(motion.contacts[i]))).max() <= 1e-12
             continue
         (base,) = motion.contacts[i]
         assert base.side == motion.base_side[i] and base.kind == "rolling"
-        assert np.abs(model.constraint_residual(q, [base])).max() <= 1e-9
+        assert np.abs(constraint_residual(model, q, [base])).max() <= 1e-9
         # Velocity level too: the contact point is at rest.
-        assert np.abs(model.constraint_jacobian(q, [base]) @ v).max() <= 1e-9
+        assert np.abs(constraint_jacobian(model, q, [base]) @ v).max() <= 1e-9
         single += 1
     assert single > 300
 
@@ -160,7 +161,7 @@ def test_segment_reference_base_rolls_and_advances(model, segments) -> None:
     m = nominal_motion(model, segments, t)
     for i in range(0, len(m), 5):
         if m.phase[i] != DOUBLE_SUPPORT:
-            assert np.abs(model.constraint_residual(m.state(i)[0], list(m.contacts[i]))).max() <= 1e-9
+            assert np.abs(constraint_residual(model, m.state(i)[0], list(m.contacts[i]))).max() <= 1e-9
     # Measured (Winter subject): stride 1.29 m (joint-angle reference: 0.80 m; Winter 1.414 m),
     # hip vx 1.04 … 1.80 m/s with the double-support blend (1.76 with the former switch at heel
     # strike; joint-angle reference: −0.08 … 2.19 m/s).
@@ -205,7 +206,7 @@ def test_com_path_bases_follow_winter(model, segments, base) -> None:
     for i in range(0, len(m), 7):
         feet = [c.side for c in m.contacts[i]]
         assert feet == (["right", "left"] if m.phase[i] == DOUBLE_SUPPORT else [m.base_side[i]])
-        assert np.abs(model.constraint_residual(m.state(i)[0], list(m.contacts[i]))).max() <= 1e-9
+        assert np.abs(constraint_residual(model, m.state(i)[0], list(m.contacts[i]))).max() <= 1e-9
     # Measured single-support drift of the stance foot (x, y): ½HAT −21 … 27, −34 … 12 mm;
     # whole body −8 … 11, −18 … 12 mm.
     single = np.array([p != DOUBLE_SUPPORT for p in m.phase])

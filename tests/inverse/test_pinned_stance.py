@@ -8,6 +8,7 @@ import pytest
 import sagittal as sg
 from sagittal.inverse.nominal_motion import nominal_motion
 from sagittal.inverse.pinned_stance import pinned_stance_motion
+from sagittal.model.contact import constraint_drift, constraint_jacobian, constraint_residual
 from sagittal.reference.segment_reference import builtin_segment_reference
 
 
@@ -26,9 +27,9 @@ def test_stance_foot_is_pinned_and_the_rest_follows_the_gait(model) -> None:
     S = np.asarray(model._kernels.SEGMENT_ANGLE_MAP)
     for i in range(len(pinned)):
         q, v, a = pinned.state(i)
-        assert np.abs(model.constraint_residual(q, [c])).max() < 1e-14
-        assert np.abs(model.constraint_jacobian(q, [c]) @ v).max() < 1e-13
-        drift = model.constraint_jacobian(q, [c]) @ a + sg.model.contact.constraint_drift(model, q, v, [c])
+        assert np.abs(constraint_residual(model, q, [c])).max() < 1e-14
+        assert np.abs(constraint_jacobian(model, q, [c]) @ v).max() < 1e-13
+        drift = constraint_jacobian(model, q, [c]) @ a + constraint_drift(model, q, v, [c])
         assert np.abs(drift).max() < 1e-11
     # Stance shank and thigh, trunk, swing leg and arms turn in space as the gait's.
     rows = [sg.conventions.FullSegment.RIGHT_SHANK, sg.conventions.FullSegment.RIGHT_THIGH,

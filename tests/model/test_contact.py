@@ -241,19 +241,6 @@ def test_rolling_past_the_toe_pivots_on_the_toe_edge() -> None:
     np.testing.assert_allclose([below[0], below[1], below[4]], [above[0], above[1], above[4]], atol=1e-9)
 
 
-def test_full_model_contact_methods_delegate_to_the_contact_module() -> None:
-    q = double_stance_pose(MODEL)
-    contacts = [MODEL.foot_contact(q, "right", "flat"), MODEL.foot_contact(q, "left", "rolling")]
-    v, tau = np.full(13, 0.1), np.linspace(-5, 5, 10)
-    a = MODEL.constrained_forward_dynamics(q, v, tau, contacts).acceleration
-    np.testing.assert_array_equal(a, constrained_forward_dynamics(MODEL, q, v, tau, contacts).acceleration)
-    np.testing.assert_array_equal(MODEL.constraint_jacobian(q, contacts),
-                                  constraint_jacobian(MODEL, q, contacts))
-    assert np.max(np.abs(MODEL.constraint_residual(q, contacts))) < 1e-12
-    inv = MODEL.constrained_inverse_dynamics(q, v, a, contacts)
-    assert inv.residual < 1e-8
-
-
 def _double_support_motion(kinds: tuple[str, str]
                            ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[FootContact]]:
     """The crouched double stance moving: q, a consistent q̇, and the q̈ of some torques."""

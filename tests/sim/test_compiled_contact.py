@@ -16,7 +16,7 @@ import pytest
 
 import sagittal as sg
 from sagittal.errors import ContactError
-from sagittal.model.contact import FootContact, _terms, constrained_forward_dynamics
+from sagittal.model.contact import FootContact, _terms, constrained_forward_dynamics, constraint_jacobian
 from sagittal.model.soles import SoleGeometry
 from sagittal.params import EllipseSole, TwoArcSole
 from sagittal.params.body import Sole
@@ -200,7 +200,7 @@ def test_singular_closed_chain_keeps_unique_accelerations() -> None:
         ref = constrained_forward_dynamics(model, q, np.zeros(13), tau, contacts)
         assert np.all(np.isfinite(got.acceleration))
         assert _rel(got.acceleration, ref.acceleration) < 1e-8
-        J = model.constraint_jacobian(q, contacts)
+        J = constraint_jacobian(model, q, contacts)
         assert np.max(np.abs(J @ got.acceleration)) < 1e-9
 
 

@@ -9,7 +9,7 @@ import pytest
 
 import sagittal as sg
 from sagittal.inverse.gait_initiation import GaitInitiation, StartTimes
-from sagittal.model.contact import FootContact, lowest_sole_point
+from sagittal.model.contact import FootContact, constraint_jacobian, lowest_sole_point
 from sagittal.model.impact import plastic_impact
 from sagittal.model.planar import FullModel
 from sagittal.sim.walk import DIVERGED_RATE, WalkScenario, simulate_walk
@@ -30,7 +30,7 @@ def test_plastic_impact_stops_the_contacts_and_loses_energy(plant) -> None:
     for _ in range(5):
         v = random_state(rng, 13)[1]
         after = plastic_impact(plant, q, v, contacts)
-        J = plant.constraint_jacobian(q, contacts)
+        J = constraint_jacobian(plant, q, contacts)
         assert np.abs(J @ after).max() < 1e-10
         M = plant.mass_matrix(q)
         assert 0.5 * after @ M @ after <= 0.5 * v @ M @ v + 1e-12

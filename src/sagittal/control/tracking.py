@@ -45,10 +45,7 @@ from sagittal.control.gain_design import LqrWeights, bandwidth_weights, discreti
 from sagittal.control.schedule import GainSchedule, design_schedule
 from sagittal.conventions import FloatArray, FullJoint, FullSegment
 from sagittal.errors import ParameterError
-from sagittal.model.contact import (
-    FootContact,
-    constrained_torque_maps,
-)
+from sagittal.model.contact import FootContact, constrained_torque_maps, constraint_jacobian
 from sagittal.model.planar import FullModel, ReducedModel
 
 __all__ = [
@@ -144,7 +141,7 @@ def _lookups(schedule: GainSchedule, y_nominal: FloatArray, h: float
             np.stack(Bd))
 
 
-def _channel_tracks(schedule: GainSchedule, y: FloatArray, y_rate: FloatArray, h: float
+def channel_tracks(schedule: GainSchedule, y: FloatArray, y_rate: FloatArray, h: float
                     ) -> tuple[FloatArray, FloatArray, FloatArray, np.ndarray, FloatArray, FloatArray]:
     gains, outside, Ad, Bd = _lookups(schedule, y, h)
     return gains, y, y_rate, outside, Ad, Bd
@@ -180,7 +177,7 @@ def _reduced_stance_channel(design: FullModel, q: FloatArray, qd: FloatArray, qd
         E_stance[joint, col] = sign
     y = C_stance @ q
     return TrackingChannel(f"{stance} stance leg (reduced model: τ1, τ2, τ4)", C_stance, E_stance,
-                           *_channel_tracks(schedule_red, y, C_stance @ qd, h))
+                           *channel_tracks(schedule_red, y, C_stance @ qd, h))
 
 
 def _constrained_stance_point(design: FullModel, q: FloatArray, qd: FloatArray, tau: FloatArray,
@@ -190,7 +187,7 @@ def _constrained_stance_point(design: FullModel, q: FloatArray, qd: FloatArray, 
 
     qi = np.ascontiguousarray(q[:, i])
     foot = FootContact.at(design, qi, stance, "rolling")  # type: ignore[arg-type]
-    J = design.constraint_jacobian(qi, [foot])
+    J = constraint_jacobian(design, qi, [foot])
     # The desired motion's stance foot drifts by mm/s: its velocity projected on the contact.
     vi = qd[:, i] - np.linalg.pinv(J) @ (J @ qd[:, i])
     return linearise_minimal(design, qi, vi, tau[:, i], [foot], joints=leg_joints(design, stance))
@@ -216,7 +213,7 @@ def _constrained_stance_channel(design: FullModel, q: FloatArray, qd: FloatArray
         C[col, _FREE + index] = 1.0
         E[index, col] = 1.0
     return TrackingChannel(f"{stance} stance leg (full model on its rolling foot)", C, E,
-                           *_channel_tracks(schedule, C @ q, C @ qd, h))
+                           *channel_tracks(schedule, C @ q, C @ qd, h))
 
 
 #: Weights of the stance and the swing design (:func:`single_support_channels`).
@@ -351,7 +348,7 @@ def single_support_channels(design: FullModel, q: FloatArray, qd: FloatArray, qd
         E_swing[index, col] = 1.0
     y = C_swing @ q
     swing_channel = TrackingChannel(f"{swing} swing leg (full model rows)", C_swing, E_swing,
-                                    *_channel_tracks(schedule_full, y, C_swing @ qd, h))
+                                    *channel_tracks(schedule_full, y, C_swing @ qd, h))
     return stance_channel, swing_channel
 
 

@@ -16,7 +16,7 @@ import math
 import warnings
 from dataclasses import dataclass
 from types import ModuleType
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
@@ -29,9 +29,6 @@ from sagittal.model.parameters import (
     reduced_parameter_dict,
 )
 from sagittal.params.body import BodyParameters
-
-if TYPE_CHECKING:
-    from sagittal.model.contact import ConstrainedDynamics, ContactInverseDynamics, FootContact
 
 __all__ = ["FullModel", "Kinematics", "PlanarModel", "ReducedModel"]
 
@@ -464,43 +461,3 @@ class FullModel(PlanarModel):
         if len(tau) == _FULL_NQ:
             return self._ck.forward_dynamics_generalized(q, v, tau)
         return self._ck.forward_dynamics(q, v, tau)
-
-    # --- contact-aware methods (sagittal.model.contact; imported here to avoid a cycle) -------
-    def foot_contact(self, q: FloatArray, side: str, kind: str,
-                     friction_coefficient: float = 0.8) -> FootContact:
-        """A stance contact that holds the ``side`` foot where it is in q (``"flat"`` or ``"rolling"``)."""
-        from sagittal.model.contact import FootContact
-
-        return FootContact.at(self, q, side, kind, friction_coefficient)  # type: ignore[arg-type]
-
-    def constraint_jacobian(self, q: FloatArray, contacts: list[FootContact]) -> FloatArray:
-        """Stacked constraint Jacobian J(q) of the stance feet, (rows, 13)."""
-        from sagittal.model.contact import constraint_jacobian
-
-        return constraint_jacobian(self, q, contacts)
-
-    def constraint_residual(self, q: FloatArray, contacts: list[FootContact]) -> FloatArray:
-        """Position-level constraint error of the stance feet [m, rad]."""
-        from sagittal.model.contact import constraint_residual
-
-        return constraint_residual(self, q, contacts)
-
-    def constrained_forward_dynamics(self, q: FloatArray, v: FloatArray, tau: FloatArray,
-                                     contacts: list[FootContact],
-                                     stabilisation: tuple[float, float] = (0.0, 0.0)
-                                     ) -> ConstrainedDynamics:
-        """Accelerations and ground forces with stance feet; see
-        :func:`sagittal.model.contact.constrained_forward_dynamics`."""
-        from sagittal.model.contact import constrained_forward_dynamics
-
-        return constrained_forward_dynamics(self, q, v, tau, contacts, stabilisation)
-
-    def constrained_inverse_dynamics(self, q: FloatArray, v: FloatArray, a: FloatArray,
-                                     contacts: list[FootContact], strict: bool = False,
-                                     torque_weights: FloatArray | None = None
-                                     ) -> ContactInverseDynamics:
-        """Joint torques and ground forces for a motion with stance feet; in double support the
-        least-torque admissible ones. See :func:`sagittal.model.contact.constrained_inverse_dynamics`."""
-        from sagittal.model.contact import constrained_inverse_dynamics
-
-        return constrained_inverse_dynamics(self, q, v, a, contacts, strict, torque_weights)

@@ -124,8 +124,8 @@ _NQ = int(_k.NQ)
 _POINTS = tuple(_k.POINT_NAMES)
 #: Point indices of ankle, heel and toe per foot (0 right, 1 left).
 _ANKLE = np.array([_POINTS.index("r_ankle"), _POINTS.index("l_ankle")], dtype=np.int64)
-_HEEL = np.array([_POINTS.index("r_heel"), _POINTS.index("l_heel")], dtype=np.int64)
-_TOE = np.array([_POINTS.index("r_toe"), _POINTS.index("l_toe")], dtype=np.int64)
+HEEL_POINT = np.array([_POINTS.index("r_heel"), _POINTS.index("l_heel")], dtype=np.int64)
+TOE_POINT = np.array([_POINTS.index("r_toe"), _POINTS.index("l_toe")], dtype=np.int64)
 #: Rows of SEGMENT_ANGLE_MAP giving each foot's absolute angle, (2, 13).
 _FOOT_ANGLE = np.ascontiguousarray(
     np.asarray(_k.SEGMENT_ANGLE_MAP)[[FullSegment.RIGHT_FOOT, FullSegment.LEFT_FOOT]], dtype=np.float64)
@@ -475,7 +475,7 @@ def _tree_solve(L, n, parent, x):
 
 
 @nb.njit(cache=True, inline="always")
-def _cholesky_upper(A, n, tol):
+def cholesky_upper(A, n, tol):
     """Cholesky A = Uᵀ U of the leading n × n block of symmetric A, U written over its upper
     triangle (row operations, contiguous in C order; the lower triangle is left alone).
 
@@ -527,7 +527,7 @@ def _forward_upper_vector(U, x, n):
 
 
 @nb.njit(cache=True, inline="always")
-def _backward_upper(U, x, n):
+def backward_upper(U, x, n):
     """x[:n] ← U⁻¹ x (= L⁻ᵀ x)."""
     for i in range(n - 1, -1, -1):
         s = x[i]
@@ -600,11 +600,11 @@ def kkt_into(q, v, tau, kinds, references, soles, p, alpha, beta, work, acc, lam
                 work[_R_S0 + r, c] = s
                 work[_R_S0 + c, r] = s
         S = work[_R_S:_R_S + m, :m]
-        if _cholesky_upper(S, m, 1e-12):
+        if cholesky_upper(S, m, 1e-12):
             for i in range(m):
                 lam[i] = work[_R_GAP, i]
             _forward_upper_vector(S, lam, m)
-            _backward_upper(S, lam, m)
+            backward_upper(S, lam, m)
         else:
             # Kinematically singular closed chain: q̈ is unique, λ is not; least-norm λ.
             lam[:m] = np.linalg.lstsq(work[_R_S0:_R_S0 + m, :m].copy(), work[_R_GAP, :m].copy())[0]
@@ -628,7 +628,7 @@ def _kkt(q, v, tau, kinds, references, soles, p, alpha, beta):
 
 
 @nb.njit(cache=True, inline="always")
-def _foot_forces_into(P, q, lam, kinds, soles, forces, cop):
+def foot_forces_into(P, q, lam, kinds, soles, forces, cop):
     """:func:`foot_forces` from the point positions P, into forces (2, 3) and cop (2,) (in a
     compiled loop, the rows of its records)."""
     r = 0
@@ -642,7 +642,7 @@ def _foot_forces_into(P, q, lam, kinds, soles, forces, cop):
         if kind == FLAT:
             fx, fy, moment = lam[r], lam[r + 1], lam[r + 2]
             forces[f, 0], forces[f, 1], forces[f, 2] = fx, fy, moment
-            depth = P[ankle, 1] - P[_HEEL[f], 1]
+            depth = P[ankle, 1] - P[HEEL_POINT[f], 1]
             if fy != 0.0:
                 cop[f] = P[ankle, 0] + (moment - depth * fx) / fy
             r += 3
@@ -660,7 +660,7 @@ def foot_forces_from(P, q, lam, kinds, soles):
     """As :func:`foot_forces`, from the point positions P (n_points, 2) [m] already at hand."""
     forces = np.zeros((2, 3))
     cop = np.full(2, np.nan)
-    _foot_forces_into(P, q, lam, kinds, soles, forces, cop)
+    foot_forces_into(P, q, lam, kinds, soles, forces, cop)
     return forces, cop
 
 

@@ -53,7 +53,7 @@ import numpy as np
 from sagittal.control.error_dynamics import leg_joints, linearise_joints
 from sagittal.control.gain_design import LqrWeights, bandwidth_weights
 from sagittal.control.schedule import design_schedule
-from sagittal.control.tracking import ScheduledController, TrackingChannel, _channel_tracks
+from sagittal.control.tracking import ScheduledController, TrackingChannel, channel_tracks
 from sagittal.conventions import FloatArray, FullCoordinate, ReducedCoordinate
 from sagittal.errors import ParameterError
 from sagittal.model._generated import full as _fk
@@ -64,12 +64,12 @@ from sagittal.sim.closed_loop import PhaseRun, PhaseScenario
 from sagittal.sim.compiled_contact import (
     MAX_ROWS,
     WORK_SHAPE,
-    _backward_upper,
-    _cholesky_upper,
-    _foot_forces_into,
+    backward_upper,
+    cholesky_upper,
     contact_arrays,
+    foot_forces_into,
 )
-from sagittal.sim.integrator import METHODS, SEMI_IMPLICIT_EULER, _flags_into, step
+from sagittal.sim.integrator import METHODS, SEMI_IMPLICIT_EULER, flags_into, step
 
 __all__ = [
     "ControllerArrays",
@@ -386,12 +386,12 @@ def full_loop(q0, v0, n_steps, sensor_delay, noise_q, noise_v, tau_nominal, size
         if k < n_steps:
             _, P = step(q, v, tau, zeros, zeros, kinds, references, soles, p, dt, alpha, beta, method,
                         work, lam, stage)
-            _foot_forces_into(P, Q[k], lam, kinds, soles, F[k], COP[k])
+            foot_forces_into(P, Q[k], lam, kinds, soles, F[k], COP[k])
         else:
             P = _flags_points(Q[k], p)
             F[k] = F[k - 1]
             COP[k] = COP[k - 1]
-        _flags_into(P, kinds, friction, F[k], COP[k], FLAGS[k])
+        flags_into(P, kinds, friction, F[k], COP[k], FLAGS[k])
         count = k + 1
         finite = True
         for i in range(nq):
@@ -418,14 +418,14 @@ def _reduced_acceleration(q, v, tau, p, B, acc):
         for j in range(n):
             s += _RD[i, j] * tau[j] - B[i, j] * v[j]
         acc[i] = s
-    if not _cholesky_upper(M, n, 0.0):
+    if not cholesky_upper(M, n, 0.0):
         raise np.linalg.LinAlgError("mass matrix is not positive definite")
     for i in range(n):  # Uᵀ y = rhs
         s = acc[i]
         for j in range(i):
             s -= M[j, i] * acc[j]
         acc[i] = s / M[i, i]
-    _backward_upper(M, acc, n)
+    backward_upper(M, acc, n)
 
 
 @nb.njit(cache=True)
@@ -761,5 +761,5 @@ def reduced_single_support_channels(reduced: ReducedModel, phi: FloatArray, phi_
         E = np.zeros((_RNU, len(joints)))
         for col, j in enumerate(joints):
             E[j, col] = 1.0
-        channels.append(TrackingChannel(name, C, E, *_channel_tracks(schedule, C @ phi, C @ phi_rate, h)))
+        channels.append(TrackingChannel(name, C, E, *channel_tracks(schedule, C @ phi, C @ phi_rate, h)))
     return channels[0], channels[1]

@@ -49,15 +49,15 @@ from sagittal.model._generated import full as _k
 from sagittal.model.contact import FootContact
 from sagittal.model.planar import FullModel
 from sagittal.sim.compiled_contact import (
-    _HEEL,
-    _TOE,
     FLAT,
+    HEEL_POINT,
     KKT_WORK_SHAPE,
     MAX_ROWS,
     NONE,
+    TOE_POINT,
     WORK_SHAPE,
-    _foot_forces_into,
     contact_arrays,
+    foot_forces_into,
     kkt_into,
 )
 
@@ -95,7 +95,7 @@ _KKT_ROWS = KKT_WORK_SHAPE[0]
 
 # --- contact checks ------------------------------------------------------------------------------
 @nb.njit(cache=True, inline="always")
-def _flags_into(P, kinds, friction, forces, cop, flags):
+def flags_into(P, kinds, friction, forces, cop, flags):
     """:func:`contact_flags` from the point positions P, into flags (2,) (in a compiled loop, a
     row of its record)."""
     for f in range(2):
@@ -110,7 +110,7 @@ def _flags_into(P, kinds, friction, forces, cop, flags):
             flags[f] |= SLIPS
         if kind == FLAT:
             # NaN (Fy = 0) is not on the sole either.
-            if not (P[_HEEL[f], 0] <= cop[f] <= P[_TOE[f], 0]):
+            if not (P[HEEL_POINT[f], 0] <= cop[f] <= P[TOE_POINT[f], 0]):
                 flags[f] |= COP_OFF_SOLE
         # A rolling foot's contact point is on its sole, or on the toe or heel edge it pivots on.
 
@@ -118,7 +118,7 @@ def _flags_into(P, kinds, friction, forces, cop, flags):
 @nb.njit(cache=True)
 def _flags_from(P, q, kinds, friction, soles, forces, cop):
     flags = np.zeros(2, dtype=np.int64)
-    _flags_into(P, kinds, friction, forces, cop, flags)
+    flags_into(P, kinds, friction, forces, cop, flags)
     return flags
 
 
@@ -300,8 +300,8 @@ def simulate(q0, v0, tau, kinds, references, friction, soles, p, dt, n_steps, al
         q_start = Q[k]
         m, P = step(q, v, row, stiffness, rest, kinds, references, soles, p, dt, alpha, beta, method,
                     work, lam, stage)
-        _foot_forces_into(P, q_start, lam[:m], kinds, soles, F[k], COP[k])
-        _flags_into(P, kinds, friction, F[k], COP[k], FLAGS[k])
+        foot_forces_into(P, q_start, lam[:m], kinds, soles, F[k], COP[k])
+        flags_into(P, kinds, friction, F[k], COP[k], FLAGS[k])
         Q[k + 1] = q
         V[k + 1] = v
     return Q, V, F, COP, FLAGS
