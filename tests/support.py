@@ -3,17 +3,16 @@
 from __future__ import annotations
 
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 
 import sagittal as sg
 import sagittal.params
 from sagittal.params.body import BodyParameters, Foot, Segment
+from sagittal.reference.gait import PACKAGED_WINTER_DIR
 
-#: Winter's tables; tests that need them skip with this reason when they are absent.
-WINTER_DIR = Path(__file__).resolve().parents[2] / "shared" / "data" / "winter2009"
-WINTER_MISSING = f"Winter (2009) tables not found at {WINTER_DIR} (../shared/data/winter2009)"
+#: Winter's tables: the copy shipped with the package (every test can read them).
+WINTER_DIR = PACKAGED_WINTER_DIR
 
 
 def _scaled_segment(seg: Segment, rng: np.random.Generator) -> Segment:

@@ -12,7 +12,7 @@ from sagittal.analysis.msip_figures import plot_msip_energies, plot_msip_ground_
 from sagittal.cli import main
 from sagittal.reference.msip import MSIPParameters
 from sagittal.reference.msip_walk import find_periodic_gait
-from tests.support import WINTER_DIR, WINTER_MISSING
+from tests.support import WINTER_DIR
 
 
 def test_periodic_walk_figures_and_series() -> None:
@@ -27,7 +27,6 @@ def test_periodic_walk_figures_and_series() -> None:
         plot_msip_ground_force()
 
 
-@pytest.mark.skipif(not WINTER_DIR.is_dir(), reason=WINTER_MISSING)
 def test_cli_msip_fits_the_force_plate(tmp_path: Path) -> None:
     out = tmp_path / "msip"
     assert main(["msip", "-o", str(out), "--data", str(WINTER_DIR)]) == 0

@@ -15,7 +15,9 @@ from sagittal.audit import AuditReport, Discrepancy, run_audit
 from sagittal.audit.audit import ERRATA_ITEMS, ERRATA_TABLE
 from sagittal.audit.printed import PRINTED, PrintedEquation, parse, symbol_table
 
-ERRATA_MD = Path(__file__).resolve().parents[3] / "shared" / "paper" / "ERRATA.md"
+#: The errata, as the project keeps them (docs/ERRATA.md, a copy of ../shared/paper/ERRATA.md).
+ERRATA_MD = Path(__file__).resolve().parents[2] / "docs" / "ERRATA.md"
+SHARED_ERRATA_MD = Path(__file__).resolve().parents[3] / "shared" / "paper" / "ERRATA.md"
 
 
 def errata_classes() -> dict[int, str]:
@@ -37,7 +39,13 @@ def report() -> AuditReport:
 # --------------------------------------------------------------------------------------------
 # the key test
 # --------------------------------------------------------------------------------------------
-@pytest.mark.skipif(not ERRATA_MD.exists(), reason=f"ERRATA.md not found at {ERRATA_MD}")
+def test_docs_errata_are_the_projects() -> None:
+    """docs/ERRATA.md is the project's errata, where ../shared holds them."""
+    if SHARED_ERRATA_MD.exists():
+        assert ERRATA_MD.read_text(encoding="utf-8") == SHARED_ERRATA_MD.read_text(encoding="utf-8")
+    assert "| 21 |" in ERRATA_MD.read_text(encoding="utf-8")
+
+
 def test_found_items_are_exactly_the_errata_of_class_t_and_question_mark(report: AuditReport):
     classes = errata_classes()
     assert sorted(classes) == list(range(1, 22)), "ERRATA.md table should list items 1..21"

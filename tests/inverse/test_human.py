@@ -42,7 +42,7 @@ from sagittal.inverse.human import (
     winter_leg_parameters,
 )
 from sagittal.reference.force_plate import load_winter_force_plate
-from tests.support import WINTER_DIR, WINTER_MISSING
+from tests.support import WINTER_DIR
 
 G = GRAVITY_M_S2
 BODY = 56.7
@@ -57,8 +57,6 @@ A3_SEGMENTS = ("foot", "leg", "thigh", "half_hat")
 A2_MARKERS = {"hip": "hip_greater_trochanter", "knee": "knee_lateral_epicondyle",
               "ankle": "ankle_lateral_malleolus"}
 
-needs_winter = pytest.mark.skipif(not (WINTER_DIR / "winter2009_A3_segment_kinematics.csv").is_file(),
-                                  reason=WINTER_MISSING)
 
 
 # --- synthetic tables ---------------------------------------------------------------------------------
@@ -483,7 +481,6 @@ def _peaks(res: HumanJointMoments) -> dict[str, human.JointMomentPeak]:
     return {p.sense: p for p in clinical_peaks(res, 28, 97)}
 
 
-@needs_winter
 def test_winter_data_shape_and_time_base(winter: HumanJointMoments) -> None:
     assert winter.n_frames == 106
     assert winter.moment_Nm.shape == (3, 106) and winter.force_N.shape == (3, 106, 2)
@@ -499,7 +496,6 @@ def test_winter_data_shape_and_time_base(winter: HumanJointMoments) -> None:
     np.testing.assert_allclose(implied.inertia_kg_m2, [0.05348, 0.0350, 0.00279])
 
 
-@needs_winter
 def test_winter_whole_chain_identity(winter: HumanJointMoments) -> None:
     """On the real data, the recursion equals the moment about each joint of every load below it."""
     kin = load_winter_kinematics(WINTER_DIR)
@@ -516,7 +512,6 @@ def test_winter_whole_chain_identity(winter: HumanJointMoments) -> None:
     np.testing.assert_allclose(winter.moment_Nm, oracle, rtol=0, atol=1e-9)
 
 
-@needs_winter
 def test_winter_peaks_have_the_normal_gait_shape(winter: HumanJointMoments) -> None:
     """Loose physiological bounds (Winter's normal adult gait: ankle plantarflexor ≈ 1.3–1.6 N m/kg
     in late stance, knee extensor in early stance, hip extensor at/after heel contact and a hip
@@ -541,7 +536,6 @@ def test_winter_peaks_have_the_normal_gait_shape(winter: HumanJointMoments) -> N
     assert all(28 <= q.frame <= 96 for q in p.values())
 
 
-@needs_winter
 def test_winter_swing_foot_is_nearly_unloaded(winter: HumanJointMoments) -> None:
     """Swing (frames 70–96): the ankle carries only the light foot, |M| < 0.05 N m/kg, and the ankle
     force is the foot's m (a − g), a few tens of newtons at most."""
@@ -554,7 +548,6 @@ def test_winter_swing_foot_is_nearly_unloaded(winter: HumanJointMoments) -> None
     assert np.all(np.linalg.norm(winter.force("ankle")[swing], axis=1) < 60.0)
 
 
-@needs_winter
 def test_winter_inertia_choice_matters_little(winter: HumanJointMoments) -> None:
     """The sets differ by ΔI = 0.0047 (thigh), 0.0068 (leg), 0.00006 (foot) kg m²; measured: at most
     0.53 N m (hip), 0.60 N m (knee, 0.011 N m/kg), 0.009 N m (ankle), in late swing (frames 71, 93),
@@ -567,7 +560,6 @@ def test_winter_inertia_choice_matters_little(winter: HumanJointMoments) -> None
     assert all(abs(p[k].value_Nm_per_kg - q[k].value_Nm_per_kg) < 0.005 for k in p)
 
 
-@needs_winter
 def test_winter_stance_joint_forces_carry_the_body(winter: HumanJointMoments) -> None:
     """Mid-stance: the force on the foot at the ankle is ≈ −GRF (the foot is light), pointing down;
     the hip force on the thigh is downward too (it carries the body above)."""

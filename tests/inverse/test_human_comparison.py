@@ -12,7 +12,7 @@ from sagittal.inverse.human_comparison import compare_with_human, model_clinical
 from sagittal.inverse.inverse_plant import full_inverse_plant
 from sagittal.inverse.nominal_motion import nominal_motion
 from sagittal.reference.segment_reference import builtin_segment_reference
-from tests.support import WINTER_DIR, WINTER_MISSING
+from tests.support import WINTER_DIR
 
 MODEL = sg.FullModel(sg.presets.winter_subject())
 FRAME_S = 0.0143
@@ -29,7 +29,6 @@ def test_clinical_signs_of_the_model_torques() -> None:
     np.testing.assert_array_equal(clinical, np.asarray(CLINICAL_SIGN)[:, None] * plant.tau_Nm[rows])
 
 
-@pytest.mark.skipif(not WINTER_DIR.is_dir(), reason=WINTER_MISSING)
 def test_comparison_over_single_support() -> None:
     human = winter_joint_moments(WINTER_DIR)
     plant = _plant(np.arange(69) * FRAME_S)
@@ -40,7 +39,6 @@ def test_comparison_over_single_support() -> None:
     print("top-down vs bottom-up over right single support:", result.as_dict())
 
 
-@pytest.mark.skipif(not WINTER_DIR.is_dir(), reason=WINTER_MISSING)
 def test_misaligned_times_are_refused() -> None:
     human = winter_joint_moments(WINTER_DIR)
     with pytest.raises(sg.ParameterError, match="frame times"):

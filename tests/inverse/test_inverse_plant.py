@@ -14,7 +14,6 @@ from sagittal.inverse.inverse_plant import (
 from sagittal.inverse.nominal_motion import DOUBLE_SUPPORT, nominal_motion
 from sagittal.model.contact import FootContact, constrained_forward_dynamics, constrained_inverse_dynamics
 from sagittal.reference.builtin import builtin_gait
-from tests.support import WINTER_DIR, WINTER_MISSING
 
 
 @pytest.fixture(scope="module")
@@ -101,7 +100,6 @@ def test_reduced_inverse_plant_signs(model, motion) -> None:
     assert peak.argmax() == 0
 
 
-@pytest.mark.skipif(not WINTER_DIR.is_dir(), reason=WINTER_MISSING)
 def test_plate_comparison_splits_and_single_support(model) -> None:
     from sagittal.inverse.inverse_plant import compare_with_force_plate
     from sagittal.reference.force_plate import load_winter_force_plate
@@ -126,7 +124,6 @@ def test_plate_comparison_splits_and_single_support(model) -> None:
         compare_with_force_plate(model, plant, plate, source="plate")  # type: ignore[arg-type]
 
 
-@pytest.mark.skipif(not WINTER_DIR.is_dir(), reason=WINTER_MISSING)
 def test_winter_body_com_base_matches_the_plate_in_single_support(model) -> None:
     from sagittal.inverse.inverse_plant import compare_with_force_plate
     from sagittal.reference.force_plate import load_winter_force_plate
@@ -149,7 +146,6 @@ def test_winter_body_com_base_matches_the_plate_in_single_support(model) -> None
     np.testing.assert_allclose(total.model_bw, plant.com_force_N / plant.body_weight_N, atol=1e-12)
 
 
-@pytest.mark.skipif(not WINTER_DIR.is_dir(), reason=WINTER_MISSING)
 def test_zmp_base_meets_the_plate_targets_and_the_fig15_shape(model) -> None:
     from sagittal.conventions import FullJoint
     from sagittal.inverse.inverse_plant import compare_with_force_plate

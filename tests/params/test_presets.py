@@ -8,12 +8,11 @@ from pathlib import Path
 import pytest
 
 from sagittal.params.presets import WINTER_SUBJECT_FIGURES
-from tests.support import WINTER_DIR, WINTER_MISSING
+from tests.support import WINTER_DIR
 
 SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "derive_winter_subject.py"
 
 
-@pytest.mark.skipif(not WINTER_DIR.is_dir(), reason=WINTER_MISSING)
 def test_committed_figures_match_the_derivation_from_winter_tables() -> None:
     spec = importlib.util.spec_from_file_location("derive_winter_subject", SCRIPT)
     assert spec and spec.loader

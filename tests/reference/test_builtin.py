@@ -18,15 +18,13 @@ from sagittal.reference.builtin import FULL_JOINT_ROWS, builtin_gait, fit_winter
 from sagittal.reference.filtering import lowpass, smooth_trajectory, zero_phase_gain
 from sagittal.reference.gait import WINTER_FRAME_INTERVAL_S, load_winter_angles
 from sagittal.reference.joint_mapping import WINTER_ANKLE_OFFSET_RAD, clinical_to_full_joints
-from tests.support import WINTER_DIR, WINTER_MISSING
+from tests.support import WINTER_DIR
 
-needs_winter = pytest.mark.skipif(not WINTER_DIR.is_dir(), reason=WINTER_MISSING)
 DT = WINTER_FRAME_INTERVAL_S
 STRIDE = slice(27, 96)  # frames 28 … 96
 SRC = Path(builtin.__file__).resolve().parents[2]
 
 
-@needs_winter
 def test_committed_coefficients_equal_a_fresh_fit() -> None:
     series, toe_off = fit_winter_stride(WINTER_DIR)
     committed = builtin_gait().right
@@ -62,7 +60,6 @@ def test_builtin_works_without_the_data_folder(tmp_path: Path) -> None:
     assert out.stdout.strip().startswith(f"hidden: {tmp_path}")
 
 
-@needs_winter
 def test_fit_reproduces_winter_angles_velocities_and_accelerations() -> None:
     """Acceptance figures: RMS per joint over the stride against Table A.4."""
     w = load_winter_angles(WINTER_DIR)

@@ -10,9 +10,8 @@ import pytest
 
 from sagittal.errors import DataFileError
 from sagittal.reference import force_plate as fp
-from tests.support import WINTER_DIR, WINTER_MISSING
+from tests.support import WINTER_DIR
 
-needs_winter = pytest.mark.skipif(not WINTER_DIR.is_dir(), reason=WINTER_MISSING)
 GRF = "winter2009_A5_grf_cop.csv"
 EVENTS = "winter2009_events.csv"
 
@@ -38,7 +37,6 @@ def test_default_folder_is_the_shared_winter_folder(monkeypatch: pytest.MonkeyPa
     assert fp.winter_data_dir() == WINTER_DIR  # <checkout>/../shared/data/winter2009
 
 
-@needs_winter
 def test_loads_the_right_foot_plate() -> None:
     plate = fp.load_winter_force_plate()
     assert plate.time_s.shape == plate.vertical_N.shape == plate.horizontal_N.shape == (106,)
@@ -64,7 +62,6 @@ def test_loads_the_right_foot_plate() -> None:
         plate.vertical_N[0] = 1.0  # read-only
 
 
-@needs_winter
 def test_folder_from_argument_and_environment(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     folder = _copy(tmp_path)
     assert fp.load_winter_force_plate(folder).source == str(folder / GRF)
@@ -80,7 +77,6 @@ def test_missing_file_names_the_path(tmp_path: Path) -> None:
     assert str(tmp_path / GRF) in str(err.value) and "not found" in str(err.value)
 
 
-@needs_winter
 def test_missing_events_file_names_the_path(tmp_path: Path) -> None:
     folder = _copy(tmp_path)
     (folder / EVENTS).unlink()
@@ -88,7 +84,6 @@ def test_missing_events_file_names_the_path(tmp_path: Path) -> None:
         fp.load_winter_force_plate(folder)
 
 
-@needs_winter
 @pytest.mark.parametrize("value", ["", "nan", "abc"])
 def test_bad_force_cell_names_column_and_row(tmp_path: Path, value: str) -> None:
     folder = _copy(tmp_path)
@@ -99,7 +94,6 @@ def test_bad_force_cell_names_column_and_row(tmp_path: Path, value: str) -> None
     assert str(err.value).startswith(f"{folder / GRF}, column 'grf_vertical_N', row 40: ")
 
 
-@needs_winter
 def test_time_not_increasing_names_column_and_row(tmp_path: Path) -> None:
     folder = _copy(tmp_path)
     _edit(folder / GRF, 12, "time_s", "0.1")  # row 11 holds 0.143
@@ -109,7 +103,6 @@ def test_time_not_increasing_names_column_and_row(tmp_path: Path) -> None:
     assert "time is not increasing (0.1 after 0.143)" in str(err.value)
 
 
-@needs_winter
 def test_missing_column_and_missing_cop(tmp_path: Path) -> None:
     folder = _copy(tmp_path)
     text = (folder / GRF).read_text().replace("grf_horizontal_N", "fx", 1)
@@ -125,7 +118,6 @@ def test_missing_column_and_missing_cop(tmp_path: Path) -> None:
     assert (err.value.column, err.value.row) == ("cop_x_m", 30)
 
 
-@needs_winter
 def test_events_inconsistent_with_the_plate(tmp_path: Path) -> None:
     folder = _copy(tmp_path)
     _edit(folder / EVENTS, 3, "frame", "60")  # TOR at a loaded frame
@@ -134,7 +126,6 @@ def test_events_inconsistent_with_the_plate(tmp_path: Path) -> None:
     assert err.value.path == str(folder / EVENTS) and (err.value.column, err.value.row) == ("frame", 3)
 
 
-@needs_winter
 def test_both_feet_total_is_the_right_foot_plus_itself_half_a_stride_later() -> None:
     plate = fp.load_winter_force_plate()
     hcr = plate.event_times("HCR")

@@ -24,9 +24,7 @@ from sagittal.reference.joint_mapping import (
     full_joints_to_clinical,
     lab_to_model_segment_angle,
 )
-from tests.support import WINTER_DIR, WINTER_MISSING
-
-needs_winter = pytest.mark.skipif(not WINTER_DIR.is_dir(), reason=WINTER_MISSING)
+from tests.support import WINTER_DIR
 
 
 def _table(name: str) -> np.ndarray:
@@ -76,7 +74,6 @@ def winter_segments() -> dict[str, np.ndarray]:
     }
 
 
-@needs_winter
 def test_hip_sign_thigh_matches_table_a3(winter_segments: dict[str, np.ndarray]) -> None:
     """model thigh = trunk + hip: Winter's hip flexion = θ_thigh − θ_HAT (PROVENANCE §4)."""
     s = winter_segments
@@ -86,7 +83,6 @@ def test_hip_sign_thigh_matches_table_a3(winter_segments: dict[str, np.ndarray])
     assert error < 0.15  # three table values each rounded to 0.1°
 
 
-@needs_winter
 def test_knee_sign_shank_follows_winters_fibula_line(winter_segments: dict[str, np.ndarray]) -> None:
     """model shank = thigh + knee, knee = −flexion: the shank lies along malleolus → fibula head
     (A.2 markers), the line of Winter's knee angle; A.3's leg line (to the knee marker) differs
@@ -102,7 +98,6 @@ def test_knee_sign_shank_follows_winters_fibula_line(winter_segments: dict[str, 
     assert np.max(np.abs(versus_a3)) > 1.0  # and the two shank lines really differ
 
 
-@needs_winter
 def test_ankle_sign_and_offset_foot_matches_heel_mt5_line(winter_segments: dict[str, np.ndarray]) -> None:
     """model foot = shank + ankle: along heel → MT5 (+ δ), within the raw MT5 marker's noise."""
     s = winter_segments
@@ -112,7 +107,6 @@ def test_ankle_sign_and_offset_foot_matches_heel_mt5_line(winter_segments: dict[
     assert abs(error.mean()) < 0.5 and error.std() < 1.5 and np.max(np.abs(error)) < 4.0
 
 
-@needs_winter
 def test_winter_ankle_offset_puts_the_foot_flat_in_mid_stance(winter_segments: dict[str, np.ndarray]) -> None:
     """δ = 3.6° is the foot angle of the chain where the foot lies flat and still (frames 37–43)."""
     s = winter_segments

@@ -22,9 +22,7 @@ from sagittal.reference.msip_walk import (
     fit_force_plate,
     standing_com_height,
 )
-from tests.support import WINTER_DIR, WINTER_MISSING
 
-needs_winter = pytest.mark.skipif(not WINTER_DIR.is_dir(), reason=WINTER_MISSING)
 M = 56.7
 
 
@@ -98,7 +96,6 @@ def test_periodic_gait_rejects_bad_targets() -> None:
 
 
 # --- the force-plate fit ----------------------------------------------------------------------------
-@needs_winter
 def test_two_spring_fit_to_winters_right_stance() -> None:
     """RIGHT stance 0.386–0.987 s (double supports included): right spring vs the right plate."""
     fit = fit_force_plate()
@@ -129,7 +126,6 @@ def test_two_spring_fit_to_winters_right_stance() -> None:
     np.testing.assert_allclose(fit.model_right_bw[: s.t.size], s.grf_N[:, 0, :] / plate.body_weight_N)
 
 
-@needs_winter
 def test_a_single_spring_cannot_fit_the_whole_stance() -> None:
     fit = fit_force_plate(two_springs=False)
     print("\n" + fit.summary())
@@ -137,7 +133,6 @@ def test_a_single_spring_cannot_fit_the_whole_stance() -> None:
     assert fit.rms_vertical_bw > 0.05 and fit.r_vertical < 0.98
 
 
-@needs_winter
 def test_fit_with_a_symmetric_left_foot() -> None:
     """Tying the left spring to the half-stride-shifted right plate: realistic double supports."""
     free = fit_force_plate()

@@ -11,9 +11,7 @@ from sagittal.errors import ParameterError
 from sagittal.reference.builtin import BUILTIN_HARMONICS
 from sagittal.reference.gait import WINTER_FRAME_INTERVAL_S, load_winter_angles
 from sagittal.reference.periodic import FourierSeries
-from tests.support import WINTER_DIR, WINTER_MISSING
-
-needs_winter = pytest.mark.skipif(not WINTER_DIR.is_dir(), reason=WINTER_MISSING)
+from tests.support import WINTER_DIR
 
 
 def _known() -> FourierSeries:
@@ -106,7 +104,6 @@ def test_bad_arguments() -> None:
         _known().evaluate(float("nan"))
 
 
-@needs_winter
 def test_nine_harmonics_reproduce_winters_angles_velocities_and_accelerations() -> None:
     """The choice of H: every H >= 4 keeps the angles within 1° RMS, but the accelerations of
     Table A.4 are matched best at H = 9; beyond it the error grows again (the fit follows noise)."""

@@ -22,10 +22,7 @@ from sagittal.reference.segment_reference import (
     fit_winter_segments,
     generate_segment_module,
 )
-from tests.support import WINTER_DIR, WINTER_MISSING
-
-needs_winter = pytest.mark.skipif(not (WINTER_DIR / "winter2009_A3_segment_kinematics.csv").is_file(),
-                                  reason=WINTER_MISSING)
+from tests.support import WINTER_DIR
 
 
 @pytest.fixture(scope="module")
@@ -76,19 +73,31 @@ def test_foot_is_flat_in_mid_stance(ref) -> None:
     assert np.abs(np.degrees(foot)).max() < 0.5
 
 
-@needs_winter
 def test_committed_coefficients_equal_a_fresh_fit() -> None:
     series, toe_off, offset = fit_winter_segments(WINTER_DIR)
     fresh = np.vstack([series.offset[None], series.cosine, series.sine])
     stored = np.vstack([np.asarray(committed.OFFSET)[None], committed.COSINE, committed.SINE])
-    np.testing.assert_array_equal(stored, fresh)
-    assert committed.RIGHT_TOE_OFF_FRACTION == toe_off and committed.FOOT_OFFSET_RAD == offset
+    # To a fit's rounding: a least-squares fit's last bits differ between BLAS builds and CPUs.
+    np.testing.assert_allclose(stored, fresh, rtol=0.0, atol=1e-12)
+    assert committed.RIGHT_TOE_OFF_FRACTION == toe_off
+    assert abs(committed.FOOT_OFFSET_RAD - offset) <= 1e-12
     hat, speed = fit_winter_hat_com(WINTER_DIR)
     body, _ = fit_winter_body_com(WINTER_DIR)
     cop = fit_winter_cop_from_ankle(WINTER_DIR)
-    source = Path(committed.__file__)
-    assert generate_segment_module(series, toe_off, offset, hat, speed, body, cop) == source.read_text(
-        encoding="utf-8")
+    fresh_module: dict[str, object] = {}
+    exec(generate_segment_module(series, toe_off, offset, hat, speed, body, cop), fresh_module)
+    stored_module: dict[str, object] = {}
+    exec(Path(committed.__file__).read_text(encoding="utf-8"), stored_module)
+    names = {k for k in stored_module if k.isupper()}
+    assert names == {k for k in fresh_module if k.isupper()}, "stale: run scripts/fit_segment_reference.py"
+    for name in names:
+        a, b = stored_module[name], fresh_module[name]
+        if isinstance(a, str) or (isinstance(a, tuple) and a and isinstance(a[0], str)):
+            assert a == b, name
+        else:
+            # (the centre of pressure's polynomial is ill-conditioned: 2e-13 relative between CPUs)
+            np.testing.assert_allclose(np.asarray(a, dtype=float), np.asarray(b, dtype=float), rtol=1e-10,
+                                       atol=1e-12, err_msg=name)
 
 
 def test_com_paths_are_periodic_with_exact_rates(ref) -> None:
@@ -107,7 +116,6 @@ def test_com_paths_are_periodic_with_exact_rates(ref) -> None:
         SegmentReference(ref.right, 1.4, 1.4, 0.6, "x", hat_com=ref.right)
 
 
-@needs_winter
 def test_com_fits_reproduce_table_a3_and_the_plate() -> None:
     from sagittal.reference.force_plate import load_winter_force_plate
     from sagittal.tables import numeric_columns, read_csv
@@ -138,7 +146,6 @@ def test_com_fits_reproduce_table_a3_and_the_plate() -> None:
     assert np.corrcoef(body, force)[0, 1] > 0.95
 
 
-@needs_winter
 def test_fit_reproduces_table_a3() -> None:
     from sagittal.inverse.human import load_winter_kinematics
 
@@ -158,7 +165,6 @@ def test_fit_reproduces_table_a3() -> None:
         assert np.sqrt(np.mean((fitted.qdd[row] - seg.alpha_rad_s2[frames]) ** 2)) < 7.0
 
 
-@needs_winter
 def test_centre_of_pressure_ahead_of_the_ankle_follows_winter() -> None:
     from sagittal.reference.force_plate import load_winter_force_plate
     from sagittal.tables import numeric_columns, read_csv

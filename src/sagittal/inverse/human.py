@@ -20,8 +20,8 @@ angular acceleration α, carrying the known distal load (F_d at r_d, couple M_d)
 ``F_p, M_p`` is the load **on this (distal) segment** at its proximal joint r_p, lab frame.
 In swing (vertical GRF 0) the foot is a free body: F_d = 0.
 
-Data (``../shared/data/winter2009``, see its ``PROVENANCE.md``)
-----------------------------------------------------------------
+Data (``sagittal/data/winter2009``, see its ``PROVENANCE.md``)
+--------------------------------------------------------------
 * ``winter2009_A3_segment_kinematics.csv`` (Table A.3): per segment (foot, leg, thigh, ½HAT) the
   angle [deg, from +x, CCW], ω [rad/s], α [rad/s²] and COM x, y [m], v [m/s], a [m/s²]. The COM
   positions and accelerations and α are used as tabulated (Winter's own filtered derivatives).
@@ -411,7 +411,7 @@ def load_winter_kinematics(data_dir: str | os.PathLike[str] | None = None) -> Wi
         Folder holding ``winter2009_A2_filtered_markers.csv`` and
         ``winter2009_A3_segment_kinematics.csv``; default
         :func:`~sagittal.reference.gait.default_winter_dir` (``$SAGITTAL_WINTER_DIR``, else
-        ``../shared/data/winter2009`` beside the checkout).
+        the packaged copy).
 
     Returns
     -------
