@@ -2,7 +2,16 @@
 
 from __future__ import annotations
 
-__all__ = ["ContactError", "DataFileError", "ParameterError", "SagittalError"]
+__all__ = ["ContactError", "DataFileError", "OutputError", "ParameterError", "SagittalError", "shown"]
+
+#: An error line quotes at most this many characters of a bad value.
+SHOWN_CHARACTERS = 80
+
+
+def shown(value: object, limit: int = SHOWN_CHARACTERS) -> str:
+    """``repr(value)``, cut to ``limit`` characters (with "…") so that an error stays one line."""
+    text = repr(value)
+    return text if len(text) <= limit else text[:limit - 1] + "…"
 
 
 class SagittalError(Exception):
@@ -30,7 +39,7 @@ class ParameterError(SagittalError, ValueError):
         self.expected = expected
         self.source = source
         where = f"{source}: " if source else ""
-        super().__init__(f"{where}{field} = {value!r}: expected {expected}")
+        super().__init__(f"{where}{field} = {shown(value)}: expected {expected}")
 
     def within(self, prefix: str | None = None, source: str | None = None) -> ParameterError:
         """The same error with the field path prefixed and/or the source file named."""
@@ -65,3 +74,23 @@ class DataFileError(SagittalError, ValueError):
         where = "".join([f", column {column!r}" if column is not None else "",
                          f", row {row}" if row is not None else ""])
         super().__init__(f"{path}{where}: {problem}")
+
+
+class OutputError(SagittalError, OSError):
+    """An output path that cannot be written, or must not be: it would replace what is not ours.
+
+    Parameters
+    ----------
+    path : str
+        The output path as given.
+    problem : str
+        What is wrong and what to do, e.g. ``"is a file, not a folder; ..."``.
+    """
+
+    def __init__(self, path: str, problem: str):
+        self.path = path
+        self.problem = problem
+        SagittalError.__init__(self, f"{path}: {problem}")
+
+    def __str__(self) -> str:
+        return f"{self.path}: {self.problem}"

@@ -14,11 +14,47 @@ from pathlib import Path
 import numpy as np
 
 from sagittal.conventions import FloatArray
-from sagittal.errors import DataFileError
+from sagittal.errors import DataFileError, shown
 
-__all__ = ["numeric_columns", "parse_number", "read_csv"]
+__all__ = ["check_plausible", "numeric_columns", "parse_number", "plausible_range", "read_csv"]
 
 _MISSING = ("", "nan", "+nan", "-nan", "na", "n/a")
+
+#: The largest magnitude a value may have, by the unit its column's name ends in: what a
+#: walking human or robot can produce, with room to spare. A value past it is a unit mix-up or a
+#: corrupt file, not a measurement. The longest suffix that matches decides. (Radians get 360:
+#: degrees under a radian header are caught by the angle loaders' own unit check, which says so.)
+_PLAUSIBLE_BY_SUFFIX = {
+    "_deg": (360.0, "deg"), "_rad": (360.0, "rad"), "_rad_s": (1e3, "rad/s"),
+    "_rad_s2": (1e5, "rad/s²"), "_m": (1e3, "m"), "_m_s": (1e2, "m/s"), "_m_s2": (1e4, "m/s²"),
+    "_N": (1e5, "N"), "_Nm": (1e4, "N·m"), "_BW": (10.0, "body weights"), "_s": (1e5, "s"),
+    "_kg": (1e4, "kg"), "_kg_m2": (1e3, "kg·m²"), "_J": (1e6, "J"), "_pct": (1e3, "%"),
+    "_pct_HCR": (1e3, "%"), "_fraction": (1e3, ""),
+}
+#: Any other number: beyond this it is no measurement of a body (e.g. 1e300).
+_PLAUSIBLE_DEFAULT = 1e9
+
+
+def plausible_range(column: str) -> tuple[float, str]:
+    """(largest magnitude, unit) a value of ``column`` may have, by its name's unit suffix
+    (``hip_flexion_deg`` → 360 deg); :data:`_PLAUSIBLE_DEFAULT` for a name without one."""
+    matches = [suffix for suffix in _PLAUSIBLE_BY_SUFFIX if column.endswith(suffix)]
+    if not matches:
+        return _PLAUSIBLE_DEFAULT, ""
+    return _PLAUSIBLE_BY_SUFFIX[max(matches, key=len)]
+
+
+def check_plausible(path: Path, value: float, column: str, row: int, limit: float | None = None,
+                    unit: str | None = None) -> float:
+    """``value`` if its magnitude is at most ``limit`` (default :func:`plausible_range` of the
+    column), else a DataFileError naming file, column, row, value and the range expected."""
+    default_limit, default_unit = plausible_range(column)
+    limit = default_limit if limit is None else limit
+    unit = default_unit if unit is None else unit
+    if abs(value) > limit:
+        raise DataFileError(str(path), f"{value:.6g} is not a plausible value: expected one within ±{limit:g}"
+                            + (f" {unit}" if unit else ""), column=column, row=row)
+    return value
 
 
 def read_csv(path: Path, not_found_hint: str = "") -> tuple[list[str], list[list[str]], list[str]]:
@@ -49,17 +85,18 @@ def read_csv(path: Path, not_found_hint: str = "") -> tuple[list[str], list[list
 
 
 def parse_number(path: Path, cell: str, column: str, row: int) -> float:
-    """One finite number from a table cell; empty, NaN, text or infinity is a DataFileError."""
+    """One finite, plausible number from a table cell (:func:`check_plausible`); empty, NaN, text,
+    infinity or an absurd magnitude is a DataFileError."""
     text = cell.strip()
     if text.lower() in _MISSING:
-        raise DataFileError(str(path), f"missing or NaN value ({cell!r})", column=column, row=row)
+        raise DataFileError(str(path), f"missing or NaN value ({shown(cell)})", column=column, row=row)
     try:
         value = float(text)
     except ValueError:
-        raise DataFileError(str(path), f"not a number: {cell!r}", column=column, row=row) from None
+        raise DataFileError(str(path), f"not a number: {shown(cell)}", column=column, row=row) from None
     if not math.isfinite(value):
-        raise DataFileError(str(path), f"not a finite number: {cell!r}", column=column, row=row)
-    return value
+        raise DataFileError(str(path), f"not a finite number: {shown(cell)}", column=column, row=row)
+    return check_plausible(path, value, column, row)
 
 
 def numeric_columns(path: Path, header: Sequence[str], rows: Sequence[Sequence[str]],

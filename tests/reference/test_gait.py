@@ -19,9 +19,8 @@ from sagittal.reference.gait import (
     load_winter_angles,
     normalise_stride,
 )
-from tests.support import WINTER_DIR, WINTER_MISSING
+from tests.support import WINTER_DIR
 
-needs_winter = pytest.mark.skipif(not WINTER_DIR.is_dir(), reason=WINTER_MISSING)
 DT = gait.WINTER_FRAME_INTERVAL_S
 
 
@@ -31,10 +30,11 @@ def _winter_grf() -> tuple[np.ndarray, np.ndarray]:
 
 
 # --- Winter's tables -----------------------------------------------------------------------------
-def test_default_folder_is_the_shared_data_beside_the_checkout(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_default_folder_is_the_packaged_copy(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.delenv(gait.WINTER_DIR_ENV, raising=False)
-    expected = Path(gait.__file__).resolve().parents[4] / "shared" / "data" / "winter2009"
-    assert gait.default_winter_dir() == expected
+    expected = Path(gait.__file__).resolve().parents[1] / "data" / "winter2009"
+    assert gait.default_winter_dir() == expected == gait.PACKAGED_WINTER_DIR
+    assert (expected / "winter2009_A4_joint_angles.csv").is_file()
     assert expected == WINTER_DIR  # the same folder tests/support.py names
 
 
@@ -56,7 +56,6 @@ def test_missing_folder_is_named(tmp_path: Path) -> None:
     assert gait.WINTER_DIR_ENV in str(err.value)
 
 
-@needs_winter
 def test_winter_angles_events_and_units() -> None:
     w = load_winter_angles(WINTER_DIR)
     assert w.angles.n_samples == 106 and w.angles.side == "right"
@@ -79,7 +78,6 @@ def test_winter_angles_events_and_units() -> None:
         w.angles.hip_flexion[0] = 1.0  # read-only
 
 
-@needs_winter
 def test_the_printed_times_fix_the_frame_interval() -> None:
     """0.0143 s is the only interval that reproduces all 106 printed (1 ms) times."""
     table = np.genfromtxt(WINTER_DIR / "winter2009_A4_joint_angles.csv", delimiter=",", names=True)
@@ -279,7 +277,6 @@ def test_opensim_bad_files(tmp_path: Path) -> None:
 
 
 # --- events and strides --------------------------------------------------------------------------
-@needs_winter
 def test_events_from_winter_vertical_grf() -> None:
     time_s, fy = _winter_grf()
     events = detect_gait_events(time_s, fy, threshold_N=20.0)
@@ -308,7 +305,6 @@ def test_events_interpolate_linearly() -> None:
         detect_gait_events(t[::-1], f)
 
 
-@needs_winter
 def test_normalise_stride_and_the_left_side() -> None:
     w = load_winter_angles(WINTER_DIR)
     hs = w.events.heel_strike_s

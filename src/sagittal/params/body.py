@@ -29,11 +29,19 @@ __all__ = [
 ]
 
 
+#: The largest magnitude a body parameter may have, by unit: a segment of a walking robot or
+#: person, with room to spare. A value past it (e.g. 1e300) is a typo, not a body.
+_PLAUSIBLE = {"kg": 1e3, "m": 10.0, "kg m^2": 1e3, "N m s/rad": 1e4}
+
+
 def _finite(field: str, value: float, unit: str) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise ParameterError(field, value, f"a number ({unit})")
     if not math.isfinite(value):
         raise ParameterError(field, value, f"a finite number ({unit})")
+    limit = _PLAUSIBLE.get(unit, 1e6)
+    if abs(value) > limit:
+        raise ParameterError(field, value, f"a number of a body's size, within ±{limit:g} ({unit})")
     return float(value)
 
 

@@ -105,11 +105,15 @@ def load_params(path: str | os.PathLike[str]) -> BodyParameters:
     try:
         text = p.read_text(encoding="utf-8")
     except OSError as err:
-        raise ParameterError("file", str(p), f"a readable TOML file ({err.strerror})") from None
+        raise ParameterError("file", p.name, f"a readable TOML file ({err.strerror})",
+                             source=str(p)) from None
+    except UnicodeDecodeError:
+        raise ParameterError("file", p.name, "a TOML text file (this one is not UTF-8 text)",
+                             source=str(p)) from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
-        raise ParameterError("toml", str(p), f"valid TOML ({err})") from None
+        raise ParameterError("toml", p.name, f"valid TOML ({err})", source=str(p)) from None
     return body_from_dict(data, source=str(p))
 
 

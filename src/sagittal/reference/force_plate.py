@@ -4,8 +4,8 @@ The paper compares the MSIP's vertical ground reaction force with force-plate me
 (Fig. 4, its reference [13]); :func:`load_winter_force_plate` reads the measurement this package
 fits (:mod:`sagittal.reference.msip_walk`).
 
-Data (``../shared/data/winter2009``, see its ``PROVENANCE.md``)
-----------------------------------------------------------------
+Data (``sagittal/data/winter2009``, see its ``PROVENANCE.md``)
+--------------------------------------------------------------
 * ``winter2009_A5_grf_cop.csv``: 106 frames at ≈ 70 Hz, t = 0 … 1.501 s (times as printed,
   rounded to 1 ms). The **ground's force on the right foot**: horizontal + forward (propulsive),
   − braking, and vertical + up [N]; the centre of pressure x [m] in the lab frame (empty while the
@@ -17,10 +17,10 @@ Data (``../shared/data/winter2009``, see its ``PROVENANCE.md``)
   estimates: the source has no left-foot data).
 * Body mass 56.7 kg, so one body weight is 56.7 × 9.81 = 556.2 N (Winter normalises with 9.81).
 
-The folder is, in this order, the ``data_dir`` argument, ``$SAGITTAL_WINTER_DIR``, or
-``Path(__file__).resolve().parents[4] / "shared" / "data" / "winter2009"`` (beside the
-checkout). Every problem with a file raises :class:`~sagittal.errors.DataFileError` naming the
-file and, where it applies, the column and the 1-based data row.
+The folder is, in this order, the ``data_dir`` argument, ``$SAGITTAL_WINTER_DIR``, or the
+copy shipped with the package (:data:`~sagittal.reference.gait.PACKAGED_WINTER_DIR`). Every
+problem with a file raises :class:`~sagittal.errors.DataFileError` naming the file and, where it
+applies, the column and the 1-based data row.
 """
 
 from __future__ import annotations
@@ -36,9 +36,11 @@ import numpy.typing as npt
 from sagittal.conventions import GRAVITY_M_S2, FloatArray
 from sagittal.errors import DataFileError, ParameterError
 from sagittal.reference.gait import WINTER_DIR_ENV, default_winter_dir
-from sagittal.tables import read_csv
+from sagittal.tables import parse_number, read_csv
 
 __all__ = [
+    "MAX_VERTICAL_BW",
+    "PLATE_NOISE_BW",
     "WINTER_BODY_MASS_KG",
     "WINTER_DIR_ENV",
     "ForcePlate",
@@ -49,7 +51,12 @@ __all__ = [
 
 #: Winter's (2009) Appendix A subject [kg] (PROVENANCE.md §3).
 WINTER_BODY_MASS_KG = 56.7
-#: Environment variable naming the folder of Winter's tables.
+#: A plate's vertical force may read this far below zero [body weights] (its noise about zero
+#: in swing); lower, the ground would pull the foot.
+PLATE_NOISE_BW = 0.05
+#: ... and at most this [body weights]: walking loads peak near 1.2, running near 3, landings
+#: from a jump below 10.
+MAX_VERTICAL_BW = 10.0
 
 _GRF_FILE = "winter2009_A5_grf_cop.csv"
 _EVENTS_FILE = "winter2009_events.csv"
@@ -198,19 +205,13 @@ def _index(path: Path, header: list[str], name: str) -> int:
 
 
 def _cell(path: Path, rows: list[list[str]], r: int, i: int, column: str, optional: bool = False) -> float:
+    """The number in 0-based data row ``r``, column ``i`` (:func:`~sagittal.tables.parse_number`);
+    an empty or NaN cell is NaN where ``optional``."""
     row = rows[r]
     text = row[i].strip() if i < len(row) else ""
-    if not text or text.lower() in ("nan", "na", "n/a"):
-        if optional:
-            return math.nan
-        raise DataFileError(str(path), f"missing or NaN value ({text!r})", column=column, row=r + 1)
-    try:
-        value = float(text)
-    except ValueError:
-        raise DataFileError(str(path), f"not a number: {text!r}", column=column, row=r + 1) from None
-    if not math.isfinite(value):
-        raise DataFileError(str(path), f"not a finite number: {text!r}", column=column, row=r + 1)
-    return value
+    if optional and (not text or text.lower() in ("nan", "na", "n/a")):
+        return math.nan
+    return parse_number(path, text, column, r + 1)
 
 
 def _load_events(path: Path) -> tuple[GaitEvent, ...]:
@@ -236,8 +237,7 @@ def load_winter_force_plate(data_dir: str | os.PathLike[str] | None = None) -> F
     ----------
     data_dir : path, optional
         Folder holding ``winter2009_A5_grf_cop.csv`` and ``winter2009_events.csv``; by default
-        ``$SAGITTAL_WINTER_DIR``, else ``../shared/data/winter2009`` beside the checkout
-        (:func:`winter_data_dir`).
+        ``$SAGITTAL_WINTER_DIR``, else the packaged copy (:func:`winter_data_dir`).
 
     Returns
     -------
@@ -268,6 +268,14 @@ def load_winter_force_plate(data_dir: str | os.PathLike[str] | None = None) -> F
         raise DataFileError(str(path), f"time is not increasing ({time_s[r]:g} after {time_s[r - 1]:g})",
                             column="time_s", row=r + 1)
     vertical = cols["grf_vertical_N"]
+    body_weight = WINTER_BODY_MASS_KG * GRAVITY_M_S2
+    for r, fy in enumerate(vertical):
+        if not -PLATE_NOISE_BW * body_weight <= fy <= MAX_VERTICAL_BW * body_weight:
+            low, high = -PLATE_NOISE_BW * body_weight, MAX_VERTICAL_BW * body_weight
+            raise DataFileError(str(path), f"vertical force {fy:.6g} N is not one a walking subject of "
+                                f"{WINTER_BODY_MASS_KG:g} kg puts on a plate: expected {low:.4g} … "
+                                f"{high:.4g} N (−{PLATE_NOISE_BW:g} … {MAX_VERTICAL_BW:g} body weights)",
+                                column="grf_vertical_N", row=r + 1)
     loaded = vertical > 0.0
     missing = np.flatnonzero(loaded & np.isnan(cop))
     if missing.size:
@@ -299,5 +307,5 @@ def load_winter_force_plate(data_dir: str | os.PathLike[str] | None = None) -> F
     frame_int = frames.astype(int)
     frame_int.setflags(write=False)
     return ForcePlate(time_s=time_s, frame=frame_int, horizontal_N=cols["grf_horizontal_N"],
-                      vertical_N=vertical, cop_x_m=cop, body_weight_N=WINTER_BODY_MASS_KG * GRAVITY_M_S2,
+                      vertical_N=vertical, cop_x_m=cop, body_weight_N=body_weight,
                       events=events, source=str(path))

@@ -17,10 +17,10 @@ Clinical angle conventions (Winter 2009, Appendix A; OpenSim's hip_flexion and a
 Sources
 -------
 * **Winter (2009)**, *Biomechanics and Motor Control of Human Movement*, 4th ed., Appendix A,
-  Table A.4: one stride of one subject, **right side only** (``../shared/data/winter2009``; see its
-  ``PROVENANCE.md``), read by :func:`load_winter_angles`. The folder is found, in this order, from
-  the ``data_dir`` argument, the environment variable ``SAGITTAL_WINTER_DIR``, or next to the
-  project checkout (``<checkout>/../shared/data/winter2009``).
+  Table A.4: one stride of one subject, **right side only** (shipped with the package in
+  ``sagittal/data/winter2009``; see its ``PROVENANCE.md``), read by :func:`load_winter_angles`.
+  The folder is, in this order, the ``data_dir`` argument, the environment variable
+  ``SAGITTAL_WINTER_DIR``, or the packaged copy (:data:`PACKAGED_WINTER_DIR`).
 * **A plain CSV file**, read by :func:`load_joint_angle_csv`, laid out as follows::
 
       # side: left                  <- optional; "right" when absent. Other "#" lines are ignored.
@@ -76,6 +76,7 @@ from sagittal.tables import numeric_columns, parse_number, read_csv
 
 __all__ = [
     "JOINT_NAMES",
+    "PACKAGED_WINTER_DIR",
     "WINTER_DIR_ENV",
     "WINTER_FRAME_INTERVAL_S",
     "GaitEvents",
@@ -97,6 +98,9 @@ JOINT_NAMES = ("hip_flexion", "knee_flexion", "ankle_dorsiflexion")
 
 #: Environment variable naming the folder of Winter's tables (overrides the default location).
 WINTER_DIR_ENV = "SAGITTAL_WINTER_DIR"
+#: Winter's (2009) tables as shipped with the package (``sagittal/data/winter2009``: the CSV
+#: files, their ``PROVENANCE.md`` and a ``README.md`` with the citation).
+PACKAGED_WINTER_DIR = Path(__file__).resolve().parents[1] / "data" / "winter2009"
 
 #: Frame interval of Winter's Appendix A [s]. The tables print times rounded to 1 ms; the only
 #: interval that reproduces all 106 printed times is exactly 0.0143 s (69.93 Hz), which
@@ -249,14 +253,13 @@ class WinterAngles:
 def default_winter_dir() -> Path:
     """The folder of Winter's tables when no ``data_dir`` is given.
 
-    ``$SAGITTAL_WINTER_DIR`` if set, else ``<checkout>/../shared/data/winter2009``, i.e.
-    ``Path(__file__).resolve().parents[4] / "shared" / "data" / "winter2009"`` (this file is
-    ``<checkout>/src/sagittal/reference/gait.py``).
+    ``$SAGITTAL_WINTER_DIR`` if set, else the copy shipped inside the package
+    (:data:`PACKAGED_WINTER_DIR`, with its ``PROVENANCE.md`` and citation).
     """
     env = os.environ.get(WINTER_DIR_ENV)
     if env:
         return Path(env)
-    return Path(__file__).resolve().parents[4] / "shared" / "data" / "winter2009"
+    return PACKAGED_WINTER_DIR
 
 
 def winter_folder(data_dir: str | os.PathLike[str] | None, needed_file: str) -> Path:
@@ -287,6 +290,18 @@ def _check_time(path: Path, time_s: FloatArray, column: str) -> None:
                             column=column, row=i + 1)
 
 
+def _check_angle_range(path: Path, values: FloatArray, column: str, in_degrees: bool) -> None:
+    """No joint angle beyond a full turn (±360°, ±2π): such a value is a corrupt file, whatever
+    the unit check says."""
+    limit = 360.0 if in_degrees else _TWO_PI
+    bad = np.flatnonzero(np.abs(values) > limit)
+    if bad.size:
+        r = int(bad[0])
+        unit = "deg" if in_degrees else "rad"
+        raise DataFileError(str(path), f"{values[r]:.6g} is not a joint angle: expected one within "
+                            f"±{limit:g} {unit}", column=column, row=r + 1)
+
+
 def _check_units(path: Path, values: FloatArray, column: str, in_degrees: bool) -> None:
     """Radian columns must stay within ±2π; degree columns must not all lie within ±0.5."""
     magnitude = np.abs(values)
@@ -315,8 +330,8 @@ def load_winter_angles(data_dir: str | os.PathLike[str] | None = None) -> Winter
     ----------
     data_dir : path, optional
         Folder holding ``winter2009_A4_joint_angles.csv`` and ``winter2009_events.csv``. Default
-        :func:`default_winter_dir` (``$SAGITTAL_WINTER_DIR``, else ``../shared/data/winter2009``
-        beside the checkout).
+        :func:`default_winter_dir` (``$SAGITTAL_WINTER_DIR``, else the
+        packaged copy).
 
     Returns
     -------
@@ -546,6 +561,7 @@ def load_opensim_motion(path: str | os.PathLike[str], side: str = "right", *, kn
         raw = data[joint]
         if check_units:
             _check_units(file, raw, labels[index[joint]], degrees)
+        _check_angle_range(file, raw, labels[index[joint]], degrees)
         values[joint] = np.radians(raw) if degrees else raw
     values["knee_flexion"] = knee_flexion_sign * values["knee_flexion"]
     return JointAngles(data["time"], values["hip_flexion"], values["knee_flexion"],
