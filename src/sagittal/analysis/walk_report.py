@@ -147,6 +147,15 @@ def _jsonable(x: Any) -> Any:
     return str(x)
 
 
+def _first_violation(record: WalkRecord) -> dict[str, Any]:
+    """The first sample a foot carried a force a real foot cannot: time, sample, foot, kinds."""
+    flags = np.asarray(record.flags, dtype=np.int64).reshape(2, -1)
+    i = int(np.flatnonzero(flags.any(axis=0))[0])
+    f = int(np.flatnonzero(flags[:, i])[0])
+    return {"time_s": float(record.time_s[i]), "sample": i, "foot": _SIDES[f],
+            "kinds": [kind for kind, bit in _FLAG_KINDS if flags[f, i] & bit]}
+
+
 def summary(record: WalkRecord) -> dict[str, Any]:
     """The run's summary (what ``summary.json`` holds), JSON-ready (NaN → None).
 
@@ -156,7 +165,9 @@ def summary(record: WalkRecord) -> dict[str, Any]:
     ``violation_fraction`` of all samples, ``max_rate_rad_s``, ``max_excess_rad_s``),
     ``contact_violations`` (:func:`contact_violations`), ``zmp`` (``defined_samples``,
     ``inside_samples``, ``inside_fraction`` of the defined ones, ``min_margin_m``), ``events``
-    (``count``, ``by_kind``, the ``fall`` time or None), ``metrics`` (the record's, verbatim).
+    (``count``, ``by_kind``, the ``fall`` time or None), ``first_contact_violation`` (a
+    CONTACT_VIOLATED run's first offending sample: ``time_s``, ``sample``, ``foot``, ``kinds``;
+    else None), ``metrics`` (the record's, verbatim).
     """
     n = len(record)
     t = np.asarray(record.time_s, dtype=float)
@@ -167,6 +178,7 @@ def summary(record: WalkRecord) -> dict[str, Any]:
     with np.errstate(invalid="ignore"):
         margin = np.minimum(record.zmp_x_m - record.support_min_m, record.support_max_m - record.zmp_x_m)
     falls = [e.time_s for e in record.events if e.kind == "fall"]
+    violations = [e for e in record.events if e.kind == "contact_violation"]
     duration = float(t[-1] - t[0] + record.dt_s) if n else 0.0
     wall = record.metrics.get("wall_time_s")
     out = {
@@ -199,6 +211,7 @@ def summary(record: WalkRecord) -> dict[str, Any]:
             "by_kind": dict(Counter(e.kind for e in record.events)),
             "fall_time_s": falls[0] if falls else None,
         },
+        "first_contact_violation": _first_violation(record) if violations else None,
         "metrics": dict(record.metrics),
     }
     return dict(_jsonable(out))

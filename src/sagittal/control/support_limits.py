@@ -119,10 +119,12 @@ class SupportLimits:
         of the controller's model, from a measurement that may be old (measured, paper scenario
         from standing: at 0.02 a just-landed foot still pulled 34–38 N on 2 samples of 9868).
     friction_margin : float
-        The feet's forces stay inside the friction cone narrowed to μ (1 − this): on the cone
-        itself the plant's force lies on its edge to rounding, and half of those samples read
-        as slipping (measured, default walk: 93 of 9861 samples, a just-landed foot at its least
-        load, |Fx| / Fy = 0.80 = μ).
+        The feet's forces stay inside the friction cone narrowed to μ (1 − this). The command
+        is shaped on the controller's estimate of the state, which lags the velocity jump of a
+        heel strike (the complementary filter), so the plant's force on the step after a strike
+        lies up to ~2.5 % of μ beyond the shaped one: measured, default walk, with 2 % the
+        just-landed foot carried |Fx| / Fy = 0.803 > μ = 0.8 on 2 of 9861 samples (a force a
+        real foot cannot carry); with 5 % the largest is 0.798.
     """
 
     model: FullModel
@@ -130,7 +132,7 @@ class SupportLimits:
     release: float = 0.1
     hold_s: float = 0.05
     min_load: float = 0.05
-    friction_margin: float = 0.02
+    friction_margin: float = 0.05
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.cop_margin_m < 0.05:

@@ -63,7 +63,9 @@ from sagittal.sim.compiled_contact import (
 
 __all__ = [
     "COP_OFF_SOLE",
+    "COP_ROUNDING_M",
     "DEFAULT_STABILISATION",
+    "FORCE_ROUNDING_N",
     "PULLS",
     "RK4",
     "SEMI_IMPLICIT_EULER",
@@ -84,6 +86,11 @@ _METHODS = {"semi_implicit_euler": SEMI_IMPLICIT_EULER, "rk4": RK4}
 DEFAULT_STABILISATION = (20.0, 20.0)
 #: Contact-check flags (bits).
 PULLS, SLIPS, COP_OFF_SOLE = 1, 2, 4
+#: What the contact checks forgive as rounding: a force within this of the condition's boundary
+#: [N] (the KKT solve's forces are exact to ~1e-9 N at walking loads) and a centre of pressure
+#: within this of the sole's edge [m]. Anything past these is a force a real foot cannot carry.
+FORCE_ROUNDING_N = 1e-6
+COP_ROUNDING_M = 1e-6
 _FLAG_TEXT = {PULLS: "pulls on the ground (Fy < 0)", SLIPS: "slips (|Fx| > μ Fy)",
               COP_OFF_SOLE: "centre of pressure off the sole"}
 _NQ = int(_k.NQ)
@@ -102,13 +109,13 @@ def _flags_into(P, kinds, friction, forces, cop, flags):
         if kind == NONE:
             continue
         fx, fy = forces[f, 0], forces[f, 1]
-        if fy < 0.0:
+        if fy < -FORCE_ROUNDING_N:
             flags[f] |= PULLS
-        if abs(fx) > friction[f] * fy:
+        if abs(fx) > friction[f] * fy + FORCE_ROUNDING_N:
             flags[f] |= SLIPS
         if kind == FLAT:
             # NaN (Fy = 0) is not on the sole either.
-            if not (P[_HEEL[f], 0] <= cop[f] <= P[_TOE[f], 0]):
+            if not (P[_HEEL[f], 0] - COP_ROUNDING_M <= cop[f] <= P[_TOE[f], 0] + COP_ROUNDING_M):
                 flags[f] |= COP_OFF_SOLE
         # A rolling foot's contact point is on its sole, or on the toe or heel edge it pivots on.
 
@@ -142,8 +149,8 @@ def contact_flags(q, kinds, friction, soles, forces, cop, p):
     -------
     flags : ndarray of int64, shape (2,)
         Per foot, an OR of :data:`PULLS` (Fy < 0), :data:`SLIPS` (|Fx| > μ Fy) and
-        :data:`COP_OFF_SOLE` (flat: CoP outside [heel x, toe x]); 0 when admissible or in the
-        air.
+        :data:`COP_OFF_SOLE` (flat: CoP outside [heel x, toe x]), each past rounding
+        (:data:`FORCE_ROUNDING_N`, :data:`COP_ROUNDING_M`); 0 when admissible or in the air.
     """
     return _flags_from(_k.point_positions(q, p), q, kinds, friction, soles, forces, cop)
 

@@ -48,8 +48,13 @@ once the trailing foot carries less than ``contact_off`` (for ``switch_off_steps
 once when its pad reads 0: in the air); it also receives the pads' (Fx, Fy). A run ends
 FALLEN when the trunk leaves ±``fall_trunk_rad`` or the hip drops below ``fall_hip_height_m``,
 FAILED when the integration produces non-finite numbers or rates no body reaches
-(:data:`DIVERGED_RATE`) or a step cannot be taken (an unreachable pose, a singular contact):
-the record then holds the samples so far and the reason.
+(:data:`DIVERGED_RATE`) or a step cannot be taken (an unreachable pose, a singular contact),
+and CONTACT_VIOLATED at the first sample where a stance foot carries a force a real foot
+cannot: a pull, a force outside the friction cone, or (flat) a centre of pressure off the sole,
+each by more than rounding (:data:`~sagittal.sim.integrator.FORCE_ROUNDING_N`, 1e-6 N;
+:data:`~sagittal.sim.integrator.COP_ROUNDING_M`, 1e-6 m). The stance contacts are welded
+constraints, which would carry such a force; what follows it is no real body's motion, so the
+run stops there. The record then holds the samples so far and the reason.
 """
 
 from __future__ import annotations
@@ -78,7 +83,14 @@ from sagittal.sim.compiled_contact import (
     _foot_forces_from,
     contact_arrays,
 )
-from sagittal.sim.integrator import _METHODS, DEFAULT_STABILISATION, contact_flags, step
+from sagittal.sim.integrator import (
+    _METHODS,
+    DEFAULT_STABILISATION,
+    PULLS,
+    SLIPS,
+    contact_flags,
+    step,
+)
 from sagittal.sim.walk_record import CONTACT_NAMES, PHASE_NAMES, WalkEvent, WalkRecord
 
 __all__ = ["CLEARANCE_M", "DIVERGED_RATE", "LANDING_SPEED_M_S", "LANDING_TOLERANCE_M", "MIN_STANCE_S",
@@ -380,6 +392,12 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
             pads = np.array(forces[:, :2], dtype=float)
             if progress is not None and k % 500 == 0:
                 progress(k / max(n_steps, 1))
+            if flags.any():
+                status, reason = "CONTACT_VIOLATED", _violation_reason(t, flags, forces, cop, arrays.friction,
+                                                                       P0, plant)
+                events.append(WalkEvent(t, "contact_violation", _SIDES[int(np.flatnonzero(flags)[0])],
+                                        reason))
+                break
             if not np.all(np.isfinite(q)) or not np.all(np.isfinite(v)):
                 status, reason = "FAILED", f"the integration diverged at t = {t:.3f} s (non-finite state)"
                 events.append(WalkEvent(t, "fail", "", reason))
@@ -450,6 +468,28 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
                       np.moveaxis(arr["F"], 0, -1), arr["cop"].T, arr["zmp"], arr["lo"], arr["hi"],
                       arr["contact"].T, arr["phase"], arr["flags"].T, arr["rate"], mu_rad_s, tuple(events),
                       status, reason, period_s, sc.dt_s, controller_name, plant.body)
+
+
+def _violation_reason(t: float, flags: FloatArray, forces: FloatArray, cop: FloatArray, friction: FloatArray,
+                      points: FloatArray, plant: FullModel) -> str:
+    """Why a sample's contact is not one a real foot has: the first foot with a flag, its kind and
+    the numbers that break it (:func:`~sagittal.sim.integrator.contact_flags`)."""
+    f = int(np.flatnonzero(flags)[0])
+    side = _SIDES[f]
+    fx, fy = float(forces[f, 0]), float(forces[f, 1])
+    word = int(flags[f])
+    if word & PULLS:
+        what = f"pulls on the ground (Fy = {fy:.4g} N < 0)"
+    elif word & SLIPS:
+        what = (f"would slip: |Fx| = {abs(fx):.4g} N > μ Fy = {float(friction[f]) * fy:.4g} N "
+                f"(|Fx|/Fy = {abs(fx) / fy:.4g}, μ = {float(friction[f]):g})")
+    else:
+        heel = float(points[plant.point_names.index(f"{side[0]}_heel"), 0])
+        toe = float(points[plant.point_names.index(f"{side[0]}_toe"), 0])
+        what = (f"has its centre of pressure off the sole (x = {float(cop[f]):.4f} m, sole "
+                f"{heel:.4f} … {toe:.4f} m)")
+    return (f"at t = {t:.3f} s the {side} foot {what}: a force a real foot cannot carry (the welded "
+            "stance contact carried it)")
 
 
 def _contact_codes(contacts: dict[str, FootContact | None]) -> list[int]:

@@ -32,7 +32,7 @@ class WalkEvent:
     time_s : float
     kind : str
         ``"heel_strike"``, ``"toe_off"``, ``"phase"`` (the controller switched configuration),
-        ``"push"``, ``"fall"`` or ``"fail"``.
+        ``"push"``, ``"fall"``, ``"fail"`` or ``"contact_violation"``.
     side : str
         ``"right"``, ``"left"`` or ``""``.
     detail : str
@@ -80,7 +80,8 @@ class WalkRecord:
         The bound μ.
     events : tuple of WalkEvent
     status : str
-        ``"COMPLETED"``, ``"FALLEN"`` or ``"FAILED"``.
+        ``"COMPLETED"``, ``"FALLEN"``, ``"FAILED"`` or ``"CONTACT_VIOLATED"`` (a stance foot
+        carried a force a real foot cannot: :mod:`sagittal.sim.walk`).
     reason : str
         Why it ended, when not COMPLETED.
     period_s : float
