@@ -82,12 +82,16 @@ def test_audit_lists_the_errata(capsys: pytest.CaptureFixture[str]) -> None:
 
 def test_walk_writes_a_complete_run_folder_and_reruns_from_its_config(tmp_path: Path) -> None:
     out = tmp_path / "walk"
-    assert main(["walk", "--cycles", "1", "--controller", "computed_torque", "-o", str(out)]) == 0
+    config = tmp_path / "few.toml"
+    config.write_text("[walk]\ncycles = 1\n", encoding="utf-8")  # the keys a user changes; the rest default
+    assert main(["walk", "--config", str(config), "-o", str(out)]) == 0
     names = {p.name for p in out.iterdir()}
     assert {"config.toml", "timeseries.csv", "summary.json", "report.html", "walk.gif",
-            "fig16_ankle_tracking.png", "fig19_trunk_angle.png"} <= names
+            "fig16_ankle_tracking.png", "fig19_trunk_angle.png", ".sagittal-run"} <= names
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["status"] == "COMPLETED" and summary["controller"] == "computed_torque"
+    assert summary["status"] == "COMPLETED" and summary["controller"] == "scheduled"
+    assert summary["metrics"]["compile_time_s"] >= 0.0 and summary["wall_time_s"] > 0.0
+    assert "dt_ms = 1.0" in (out / "config.toml").read_text()  # written whole
     # The written configuration runs the same walk again.
     again = tmp_path / "again"
     assert main(["walk", "--config", str(out / "config.toml"), "-o", str(again)]) == 0
@@ -107,7 +111,7 @@ def test_walk_that_falls_still_writes_its_report_and_exits_1(tmp_path: Path) -> 
 
 def test_walk_bad_config_is_one_line(tmp_path: Path) -> None:
     path = tmp_path / "config.toml"
-    path.write_text("[walk]\ncycles = 3\n", encoding="utf-8")
+    path.write_text("[walk]\ncycles = 3\nstart_time_s = -1.0\n", encoding="utf-8")
     result = _run("walk", "--config", str(path), "-o", str(tmp_path / "x"))
     assert result.returncode == 2
     assert result.stderr.count("\n") == 1 and "walk." in result.stderr and "config.toml" in result.stderr

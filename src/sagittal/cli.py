@@ -1,34 +1,42 @@
 """The ``sagittal`` command line: thin shells over library calls.
 
 Every expected failure (bad parameters, missing file, unwritable output) ends with one line on
-stderr and exit status 2; nothing half-written is left behind (outputs are written atomically).
+stderr and exit status 2, found before any long work where it can be: the output destination
+is checked first, then the settings. Outputs are written atomically, and only over a file the
+user names or a folder an earlier run wrote (:mod:`sagittal.files`). An interrupt (Ctrl-C,
+SIGTERM) ends with one line and exit status 130, leaving nothing half-written.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import signal
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 import numpy as np
 
-from sagittal.errors import SagittalError
-from sagittal.files import write_atomic
+from sagittal.errors import SagittalError, shown
+from sagittal.files import check_output_file, check_output_folder, write_atomic
 from sagittal.params import BodyParameters, load_params, presets, save_params
 
 __all__ = ["main"]
 
-PRESETS: dict[str, Callable[[], BodyParameters]] = {
-    "winter_subject": presets.winter_subject,
-    "adult": lambda: presets.adult(70.0, 1.75),
-}
+PRESETS = presets.PRESETS
 
 
 class _UsageError(SagittalError):
     pass
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with its usage errors as one line (and exit status 2), as every other error."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
 def _body(args: argparse.Namespace) -> BodyParameters:
@@ -42,7 +50,8 @@ def _body(args: argparse.Namespace) -> BodyParameters:
 def _add_body_options(p: argparse.ArgumentParser) -> None:
     group = p.add_mutually_exclusive_group()
     group.add_argument("--preset", default="winter_subject",
-                       help=f"built-in body: {', '.join(PRESETS)} (adult = 70 kg, 1.75 m); "
+                       help=f"built-in body: {', '.join(PRESETS)} (adult = {presets.ADULT_MASS_KG:g} kg, "
+                            f"{presets.ADULT_HEIGHT_M:g} m); "
                             "default winter_subject")
     group.add_argument("--params", type=Path, metavar="FILE", help="body parameters (TOML)")
 
@@ -120,7 +129,8 @@ def _cmd_params(args: argparse.Namespace) -> int:
 
 def _winter_data(args: argparse.Namespace) -> Path | None:
     """Winter's tables to use: ``--data`` if given (its absence is then an error downstream),
-    else the default folder if it exists, else None (the command runs on built-in data)."""
+    else the default folder (the packaged copy, or ``$SAGITTAL_WINTER_DIR``) if it exists, else
+    None (the command runs on built-in data)."""
     from sagittal.reference.gait import default_winter_dir
 
     if args.data is not None:
@@ -299,6 +309,7 @@ def _cmd_walk(args: argparse.Namespace) -> int:
 
     from sagittal.analysis.walk_report import write_run_folder
     from sagittal.reference.force_plate import load_winter_force_plate
+    from sagittal.sim.kernel_cache import walk_kernels_cold
     from sagittal.sim.walk_setup import WalkConfig, load_walk_config, run_walk, walk_config_toml
 
     config = load_walk_config(args.config) if args.config is not None else WalkConfig()
@@ -314,11 +325,14 @@ def _cmd_walk(args: argparse.Namespace) -> int:
         try:
             when, impulse = (float(x) for x in args.push.split(":"))
         except ValueError:
-            raise _UsageError(f"--push {args.push!r}: expected TIME:IMPULSE, e.g. 2.0:20") from None
+            raise _UsageError(f"--push {shown(args.push)}: expected TIME:IMPULSE, e.g. 2.0:20") from None
         overrides.update(push_time_s=when, push_N_s=impulse)
     config = dataclasses.replace(config, **overrides)
     data_dir = _winter_data(args)
     plate = load_winter_force_plate(data_dir) if data_dir is not None else None
+    if walk_kernels_cold():
+        print("sagittal walk: compiling the numba kernels for this machine (first run only, about a "
+              "minute and a half) ...", file=sys.stderr, flush=True)
 
     def progress(fraction: float) -> None:
         bar = "#" * int(30 * fraction)
@@ -345,10 +359,10 @@ def _cmd_audit(args: argparse.Namespace) -> int:
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="sagittal",
         description="Planar biped dynamics after Kljuno & Williams (2010), derived and checked.")
-    sub = parser.add_subparsers(dest="command", required=True)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     p = sub.add_parser("check", help="body summary and live verification of both models")
     _add_body_options(p)
@@ -373,23 +387,23 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", type=Path, default=Path("out/reference"),
                    help="output folder (default out/reference)")
     p.add_argument("--data", type=Path, metavar="DIR",
-                   help="Winter's tables to overlay (default ../shared/data/winter2009 if present)")
+                   help="Winter's tables to overlay (default: the packaged copy)")
     p.add_argument("--side", choices=["right", "left"], default="right")
-    p.set_defaults(run=_cmd_reference)
+    p.set_defaults(run=_cmd_reference, writes="folder")
 
     p = sub.add_parser("msip", help="the MSIP reference model: Figs. 4-5 (PNG), series (CSV), fit summary")
     _add_body_options(p)
     p.add_argument("-o", "--output", type=Path, default=Path("out/msip"),
                    help="output folder (default out/msip)")
     p.add_argument("--data", type=Path, metavar="DIR",
-                   help="Winter's tables to fit (default ../shared/data/winter2009 if present)")
+                   help="Winter's tables to fit (default: the packaged copy)")
     p.add_argument("--speed", type=float, default=1.41, help="periodic walk speed [m/s] (default 1.41)")
     p.add_argument("--step-length", type=float, default=0.707, help="step length [m] (default 0.707)")
     p.add_argument("--stiffness", type=float, default=15000.0, help="leg stiffness [N/m] (default 15000)")
     p.add_argument("--single-spring", action="store_true", help="fit one spring (Fig. 1a) instead of two")
     p.add_argument("--left-weight", type=float, default=0.0,
                    help="weight of the half-stride-shifted plate on the left spring in the fit (default 0)")
-    p.set_defaults(run=_cmd_msip)
+    p.set_defaults(run=_cmd_msip, writes="folder")
 
     for name, helptext, run, default in (
             ("torques", "nominal torques of the desired motion: Figs. 15, 18 (PNG), CSV, summary",
@@ -408,9 +422,9 @@ def _parser() -> argparse.ArgumentParser:
                             "from the rolling stance foot, or on Winter's HAT COM path")
         if name == "torques":
             p.add_argument("--data", type=Path, metavar="DIR",
-                           help="Winter's tables to compare with (default ../shared/data/winter2009 "
-                                "if present)")
-        p.set_defaults(run=run)
+                           help="Winter's tables to compare with (default: the packaged "
+                                "copy)")
+        p.set_defaults(run=run, writes="folder")
 
     p = sub.add_parser("walk", help="the main job: the closed-loop walk (10 cycles on built-in defaults) "
                                     "into a run folder: config, series, summary, Figs. 15-19, GIF and report")
@@ -431,8 +445,8 @@ def _parser() -> argparse.ArgumentParser:
                    help="an impulse at the hip: time [s] and forward impulse [N·s], e.g. 2.0:20")
     p.add_argument("--no-impacts", action="store_true", help="switch heel-strike impacts off")
     p.add_argument("--data", type=Path, metavar="DIR",
-                   help="Winter's tables for Fig. 18 (default ../shared/data/winter2009 if present)")
-    p.set_defaults(run=_cmd_walk)
+                   help="Winter's tables for Fig. 18 (default: the packaged copy)")
+    p.set_defaults(run=_cmd_walk, writes="folder")
 
     p = sub.add_parser("audit", help="check the paper's printed equations against the derivation")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
@@ -440,11 +454,22 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _interrupted(signum: int, frame: Any) -> None:
+    raise KeyboardInterrupt
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``sagittal`` console script; returns the exit status."""
     args = _parser().parse_args(argv)
+    previous = signal.signal(signal.SIGTERM, _interrupted)
     try:
+        output = getattr(args, "output", None)
+        if output is not None:
+            (check_output_folder if getattr(args, "writes", "") == "folder" else check_output_file)(output)
         status: int = args.run(args)
+    except KeyboardInterrupt:
+        print(f"\nsagittal {args.command}: interrupted; nothing was written", file=sys.stderr)
+        return 130
     except SagittalError as err:
         print(f"sagittal {args.command}: error: {err}", file=sys.stderr)
         return 2
@@ -452,6 +477,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         where = f"{err.filename}: " if err.filename else ""
         print(f"sagittal {args.command}: error: {where}{err.strerror or err}", file=sys.stderr)
         return 2
+    finally:
+        signal.signal(signal.SIGTERM, previous)
     return status
 
 

@@ -1,23 +1,110 @@
-"""Atomic output: a file or a run folder is either complete or absent, never half-written."""
+"""Safe output: a file or a run folder is either complete or absent, and nothing a user made is lost.
+
+A run folder carries a marker file (:data:`RUN_MARKER`); only a folder with the marker, or an
+empty one, is ever replaced. The checks (:func:`check_output_folder`, :func:`check_output_file`)
+run before any work, so a destination that cannot be written fails in the first second, not
+after a long simulation. A folder is built in a hidden sibling ``.NAME.PID-XXXX.partial`` and
+moved into place when complete; what a killed run left there is removed by the next run into
+the same place (a partial folder whose process is no longer alive).
+"""
 
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-__all__ = ["atomic_directory", "write_atomic"]
+from sagittal.errors import OutputError
+
+__all__ = ["RUN_MARKER", "atomic_directory", "check_output_file", "check_output_folder", "write_atomic"]
+
+#: The file that marks a folder as a sagittal run folder, which the next run may replace whole.
+RUN_MARKER = ".sagittal-run"
+_MARKER_TEXT = ("This folder was written by sagittal. The next run with the same output folder "
+                "replaces it whole.\n")
+
+
+def _nearest_existing(path: Path) -> Path:
+    """``path`` or its nearest ancestor that exists."""
+    for candidate in (path, *path.parents):
+        if candidate.exists():
+            return candidate
+    return Path(path.anchor or ".")
+
+
+def _check_writable_parent(target: Path, shown: str) -> None:
+    """The folder that will hold ``target`` exists or can be made, and can be written: probed by
+    making (and removing) a folder in its nearest existing ancestor, as the write itself will."""
+    parent = _nearest_existing(target.parent)
+    if not parent.is_dir():
+        raise OutputError(shown, f"{parent} is a file, so nothing can be written under it")
+    try:
+        os.rmdir(tempfile.mkdtemp(prefix=".sagittal-probe.", dir=parent))
+    except OSError as exc:
+        raise OutputError(shown, f"cannot be written ({exc.strerror or exc} in {parent})") from None
+
+
+def check_output_folder(path: str | os.PathLike[str]) -> Path:
+    """Fail now, with one line, if ``path`` cannot become a run folder.
+
+    Accepted: a path that does not exist yet (its parents are made), an empty folder, or a
+    folder written by an earlier run (it holds :data:`RUN_MARKER`).
+
+    Raises
+    ------
+    OutputError
+        ``path`` is the current folder or one above it, is a file, is a folder holding files of
+        someone else's (no marker), or cannot be written.
+    """
+    target = Path(path)
+    shown = str(path)
+    here = Path.cwd().resolve()
+    resolved = target.resolve()
+    if target.name in ("", ".", "..") or resolved == here or resolved in here.parents:
+        raise OutputError(shown, "is the current folder or one above it; name a new folder, e.g. out/run")
+    if target.is_symlink() and not target.exists():
+        raise OutputError(shown, "is a broken symbolic link; remove it or name another folder")
+    if target.exists():
+        if not target.is_dir():
+            raise OutputError(shown, "is a file, not a folder; name a folder for the run's output")
+        if any(target.iterdir()) and not (target / RUN_MARKER).is_file():
+            raise OutputError(shown, f"exists and is not a sagittal run folder (it has no {RUN_MARKER} "
+                                     "file), so it is left as it is; name a new folder, or empty this one")
+    _check_writable_parent(target, shown)
+    return target
+
+
+def check_output_file(path: str | os.PathLike[str]) -> Path:
+    """Fail now, with one line, if ``path`` cannot be written as a file (an existing file is
+    replaced, as asked; a folder is not turned into a file).
+
+    Raises
+    ------
+    OutputError
+        ``path`` is a folder, or cannot be written.
+    """
+    target = Path(path)
+    if target.is_dir() or target.name in ("", ".", ".."):
+        raise OutputError(str(path), "is a folder, not a file; name a file to write")
+    _check_writable_parent(target, str(path))
+    return target
 
 
 def write_atomic(path: str | os.PathLike[str], data: str | bytes) -> Path:
     """Write ``data`` to ``path`` through a temporary file in the same folder and ``os.replace``.
 
     The folder is created if needed; the file gets ordinary permissions (0644), not mkstemp's 0600.
+
+    Raises
+    ------
+    OutputError
+        ``path`` is a folder (:func:`check_output_file`).
     """
-    target = Path(path)
+    target = check_output_file(path)
     target.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
     try:
@@ -31,20 +118,55 @@ def write_atomic(path: str | os.PathLike[str], data: str | bytes) -> Path:
     return target
 
 
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # someone else's process: alive
+        return True
+    return True
+
+
+def _remove_stale_siblings(target: Path) -> None:
+    """Remove the ``.NAME.PID-….partial`` and ``.NAME.old-PID`` folders that runs into ``target``
+    left when they were killed (their process is gone); a live run's are left alone."""
+    pattern = re.compile(rf"\.{re.escape(target.name)}\.(?:(\d+)-[^.]*\.partial|[^.]+\.partial|old-(\d+))")
+    if not target.parent.is_dir():
+        return
+    for sibling in target.parent.iterdir():
+        match = pattern.fullmatch(sibling.name)
+        if match is None or not sibling.is_dir() or sibling.is_symlink():
+            continue
+        pid = match.group(1) or match.group(2)
+        if pid is None or not _alive(int(pid)):
+            shutil.rmtree(sibling, ignore_errors=True)
+
+
 @contextmanager
 def atomic_directory(path: str | os.PathLike[str]) -> Iterator[Path]:
-    """Build an output folder in a temporary sibling and move it into place only when complete.
+    """Build a run folder in a temporary sibling and move it into place only when complete.
 
-    Yields the temporary folder to write into. On success an existing ``path`` is replaced; on
-    any error the temporary folder is removed and ``path`` is left as it was.
+    Yields the temporary folder to write into; it already holds :data:`RUN_MARKER`. On success
+    an earlier run folder at ``path`` is replaced; on any error (an interrupt included) the
+    temporary folder is removed and ``path`` is left as it was.
+
+    Raises
+    ------
+    OutputError
+        ``path`` is not a place a run folder may be written (:func:`check_output_folder`).
     """
-    target = Path(path)
+    target = check_output_folder(path)
     target.parent.mkdir(parents=True, exist_ok=True)
-    work = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".partial", dir=target.parent))
+    _remove_stale_siblings(target)
+    work = Path(tempfile.mkdtemp(prefix=f".{target.name}.{os.getpid()}-", suffix=".partial",
+                                 dir=target.parent))
     try:
+        (work / RUN_MARKER).write_text(_MARKER_TEXT, encoding="utf-8")
         yield work
         work.chmod(0o755)
         if target.exists():
+            check_output_folder(target)  # still ours: nothing else appeared there while we worked
             old = target.with_name(f".{target.name}.old-{os.getpid()}")
             target.rename(old)
             work.rename(target)

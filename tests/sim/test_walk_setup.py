@@ -23,7 +23,8 @@ def test_toml_round_trip(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize("edit, match", [
     (lambda d: d.update(cycels=3), "walk.cycels"),
-    (lambda d: d.pop("seed"), "walk.seed"),
+    (lambda d: d.update(seed=-1), "walk.seed"),
+    (lambda d: d.update(dt_ms=10.0), "walk.dt_ms"),
     (lambda d: d.update(controller="mpc"), "controller"),
     (lambda d: d.update(noise_deg=-1.0), "noise_deg"),
     (lambda d: d.update(cycles=2.5), "cycles"),
@@ -38,6 +39,25 @@ def test_bad_files_name_the_file_and_the_key(tmp_path: Path, edit, match) -> Non
     with pytest.raises(sg.errors.ParameterError, match=match) as info:
         load_walk_config(path)
     assert "config.toml" in str(info.value)
+
+
+def test_a_partial_file_takes_the_defaults_and_is_written_back_whole(tmp_path: Path) -> None:
+    path = tmp_path / "mine.toml"
+    path.write_text("[walk]\ncycles = 3\nnoise_deg = 0.1\n", encoding="utf-8")
+    config = load_walk_config(path)
+    assert config == WalkConfig(cycles=3, noise_deg=0.1)
+    import tomllib
+
+    written = tomllib.loads(walk_config_toml(config))["walk"]
+    assert set(written) == {f.name for f in dataclasses.fields(WalkConfig)}
+
+
+def test_the_adult_preset_is_the_command_lines() -> None:
+    from sagittal.cli import PRESETS
+    from sagittal.sim.walk_setup import PRESETS as WALK_PRESETS
+
+    assert WALK_PRESETS is PRESETS
+    assert PRESETS["adult"]().total_mass_kg == pytest.approx(70.0)
 
 
 def test_missing_and_broken_files(tmp_path: Path) -> None:
@@ -82,12 +102,15 @@ def _zmp_outside(record) -> int:  # type: ignore[no-untyped-def]
 
 
 def test_without_the_support_limit_a_landing_foot_pulls() -> None:
-    """The same walk without the double-support projection: right after a heel strike the new
-    foot pulls (the corrections answer the impact's velocity jump) and the ZMP leaves the feet."""
+    """The same walk without the double-support projection: right after the first heel strike the
+    new foot pulls (the corrections answer the impact's velocity jump), a force no real foot
+    carries: the run ends there, CONTACT_VIOLATED, with the foot and the force."""
     r = run_walk(WalkConfig(cycles=1, support_limit=False))
-    assert r.status == "COMPLETED"
-    assert _zmp_outside(r) > 0
-    assert r.foot_forces_N[:, 1, :].min() < -50.0
+    assert r.status == "CONTACT_VIOLATED"
+    strike = next(e for e in r.events if e.kind == "heel_strike")
+    assert strike.time_s < r.time_s[-1] < strike.time_s + 0.05
+    assert r.events[-1].kind == "contact_violation" and "pulls" in r.reason
+    assert r.foot_forces_N[:, 1, -1].min() < 0.0
 
 
 def test_heel_strike_errors_report_each_strike_and_its_decay(default_walk) -> None:

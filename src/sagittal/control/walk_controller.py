@@ -80,8 +80,12 @@ from sagittal.interpolation import quintic_hermite
 from sagittal.model.contact import FootContact, lowest_sole_point
 from sagittal.model.planar import FullModel
 
-__all__ = ["CONFIGURATIONS", "CycleTable", "SoleLimits", "StartMotion", "TouchSensing", "WalkController",
-           "torque_rates", "walk_channels", "walk_weights"]
+__all__ = ["CONFIGURATIONS", "SCHEDULE_POINTS", "CycleTable", "SoleLimits", "StartMotion", "TouchSensing",
+           "WalkController", "torque_rates", "walk_channels", "walk_weights"]
+
+#: Scheduling points of each support configuration's gains (:func:`walk_channels`): each
+#: configuration needs at least this many control steps.
+SCHEDULE_POINTS = 24
 
 #: The controller's configurations.
 CONFIGURATIONS = ("right_support", "left_support", "double_right_leading", "double_left_leading")
@@ -504,7 +508,7 @@ def walk_weights(design: FullModel, table: CycleTable, bandwidth_hz: float = 5.0
 
 def walk_channels(design: FullModel, table: CycleTable,
                   weights: LqrWeights | Mapping[str, WeightPair] | None = None,
-                  sample_time_s: float = 1e-3, bandwidth_hz: float = 5.0, grid_points: int = 24,
+                  sample_time_s: float = 1e-3, bandwidth_hz: float = 5.0, grid_points: int = SCHEDULE_POINTS,
                   stance_design: str = "reduced") -> dict[str, tuple[TrackingChannel, TrackingChannel]]:
     """The channel sets of the four configurations along the table (module docstring).
 

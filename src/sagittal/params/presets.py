@@ -14,6 +14,7 @@ and are committed so that the preset works without the data; a test holds them t
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 from sagittal.errors import ParameterError
 from sagittal.params.body import (
@@ -26,7 +27,8 @@ from sagittal.params.body import (
     TwoArcSole,
 )
 
-__all__ = ["DEFAULT_FRICTION", "WINTER_SUBJECT_FIGURES", "adult", "winter_subject"]
+__all__ = ["ADULT_HEIGHT_M", "ADULT_MASS_KG", "DEFAULT_FRICTION", "PRESETS", "WINTER_SUBJECT_FIGURES",
+           "adult", "winter_subject"]
 
 #: Joint viscous friction used by the presets [N·m·s/rad]. The paper gives no values; these are
 #: of the order of a geared robot joint's viscous loss and small against the gait torques
@@ -174,3 +176,14 @@ def adult(mass_kg: float, height_m: float,
               shank=_segment(_TABLE_4_1["leg"], mass_kg, lf["shank"] * height_m), foot=foot)
     trunk = _segment(_TABLE_4_1["trunk_head_neck"], mass_kg, lf["trunk"] * height_m)
     return _body(f"adult_{mass_kg:g}kg_{height_m:g}m", trunk, leg, _arm(mass_kg, height_m), friction)
+
+
+#: The ``adult`` preset's size (a 70 kg, 1.75 m adult: Winter's Table 4.1 scaled).
+ADULT_MASS_KG = 70.0
+ADULT_HEIGHT_M = 1.75
+
+#: The built-in bodies by name, as the command line and walk configurations name them.
+PRESETS: dict[str, Callable[[], BodyParameters]] = {
+    "winter_subject": winter_subject,
+    "adult": lambda: adult(ADULT_MASS_KG, ADULT_HEIGHT_M),
+}

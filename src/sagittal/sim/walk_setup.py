@@ -1,7 +1,8 @@
 """One walk from one configuration: what ``sagittal walk`` runs, from Python too.
 
 :class:`WalkConfig` holds every choice of a run (body, gait cycles, controller, disturbances,
-numerics), is written to and read from TOML strictly (every key known, nothing missing), and
+numerics), is written to TOML whole and read from it strictly (every key known; a missing key takes
+its default), and
 :func:`run_walk` turns it into a :class:`~sagittal.sim.walk_record.WalkRecord`:
 
 1. the controller's model: the body with its masses scaled by 1 + ``mass_mismatch`` (the plant
@@ -46,6 +47,7 @@ from sagittal.control.estimation import ComplementaryFilter
 from sagittal.control.support_limits import SupportLimits
 from sagittal.control.tracking import TrackingChannel, leg_joint_errors
 from sagittal.control.walk_controller import (
+    SCHEDULE_POINTS,
     CycleTable,
     SoleLimits,
     StartMotion,
@@ -71,10 +73,10 @@ from sagittal.model.contact import (
     lowest_sole_point,
 )
 from sagittal.model.planar import FullModel
-from sagittal.params.body import BodyParameters
-from sagittal.params.presets import adult, winter_subject
+from sagittal.params.presets import PRESETS
 from sagittal.reference.segment_reference import SegmentReference, builtin_segment_reference
 from sagittal.sim.closed_loop import Push, impulsive_event
+from sagittal.sim.kernel_cache import compile_seconds
 from sagittal.sim.walk import LANDING_TOLERANCE_M, WalkScenario, _impact, simulate_walk
 from sagittal.sim.walk_record import PHASE_NAMES, WalkRecord
 
@@ -82,8 +84,6 @@ __all__ = ["CONTROLLERS", "WalkConfig", "heel_strike_errors", "load_walk_config"
            "walk_config_toml", "walk_gait"]
 
 CONTROLLERS = ("scheduled", "pid", "computed_torque")
-_PRESETS: dict[str, Callable[[], BodyParameters]] = {"winter_subject": winter_subject,
-                                                       "adult": lambda: adult(75.0, 1.75)}
 
 
 #: Accepted ranges of the numeric settings.
@@ -199,7 +199,7 @@ class WalkConfig:
             if not ok:
                 raise ParameterError(name, getattr(self, name), expected)
 
-        need(self.preset in _PRESETS, "preset", f"one of {sorted(_PRESETS)}")
+        need(self.preset in PRESETS, "preset", f"one of {sorted(PRESETS)}")
         need(isinstance(self.cycles, int) and not isinstance(self.cycles, bool)
              and 1 <= self.cycles <= 1000, "cycles", "an integer in 1 … 1000")
         need(self.controller in CONTROLLERS, "controller", f"one of {CONTROLLERS}")
@@ -208,12 +208,19 @@ class WalkConfig:
         need(isinstance(self.ankle_limit, bool), "ankle_limit", "true or false")
         need(isinstance(self.support_limit, bool), "support_limit", "true or false")
         need(self.start in ("single_support", "standing"), "start", "'single_support' or 'standing'")
-        need(isinstance(self.seed, int) and not isinstance(self.seed, bool), "seed", "an integer")
+        need(isinstance(self.seed, int) and not isinstance(self.seed, bool) and 0 <= self.seed < 2**63,
+             "seed", "an integer in 0 … 2⁶³ − 1")
         for name, lo, hi in _RANGES:
             value = getattr(self, name)
             need(isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
                  and lo <= value <= hi, name, f"a number in [{lo:g}, {hi:g}]")
         need(self.method in ("semi_implicit_euler", "rk4"), "method", "'semi_implicit_euler' or 'rk4'")
+        shortest, what = _shortest_configuration_s(self.dt_ms * 1e-3)
+        largest_ms = math.floor(1e3 * shortest / SCHEDULE_POINTS * 100) / 100
+        need(round(shortest / (self.dt_ms * 1e-3)) >= SCHEDULE_POINTS, "dt_ms",
+             f"a control period with at least {SCHEDULE_POINTS} steps in each support configuration "
+             f"(the gain schedule's points; the shortest, {what}, lasts {shortest:.3f} s): at most about "
+             f"{largest_ms:g} ms")
         need(self.stance_design in ("reduced", "constrained"), "stance_design", "'reduced' or 'constrained'")
 
     @property
@@ -230,27 +237,42 @@ class WalkConfig:
         return FlatFootGait(touchdown_speed_m_s=0.0, strike_load_share=0.0)
 
 
+def _shortest_configuration_s(dt: float) -> tuple[float, str]:
+    """The shortest support configuration of the walks' gait at control period ``dt`` [s], and
+    its name: the gait's contact events split its cycle into the four configurations."""
+    gait = walk_gait(dt)
+    T = gait.period_s
+    events = sorted(((gait.heel_strike_s("right"), "double support after the right heel strike"),
+                     (gait.toe_off_s("left"), "right single support"),
+                     (gait.heel_strike_s("left"), "double support after the left heel strike"),
+                     (gait.toe_off_s("right"), "left single support")))
+    spans = [((events[(i + 1) % 4][0] - t) % T, name) for i, (t, name) in enumerate(events)]
+    return min(spans)
+
+
 def walk_config_toml(config: WalkConfig) -> str:
     """The configuration as TOML (``[walk]`` table, every key), re-runnable with ``--config``."""
     return tomli_w.dumps({"walk": dataclasses.asdict(config)})
 
 
 def load_walk_config(path: str | os.PathLike[str]) -> WalkConfig:
-    """Read a ``[walk]`` TOML file strictly.
+    """Read a ``[walk]`` TOML file: the keys it has, the defaults for the rest.
 
     Raises
     ------
     DataFileError
-        The file is missing or not TOML.
+        The file is missing, not UTF-8 text or not TOML.
     ParameterError
-        An unknown key, a missing key or a bad value (the message names the file and the key).
+        An unknown key or a bad value (the message names the file and the key).
     """
     path = Path(path)
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise DataFileError(str(path), "not found") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+    except UnicodeDecodeError:
+        raise DataFileError(str(path), "not a TOML file (not UTF-8 text)") from None
+    except tomllib.TOMLDecodeError as exc:
         raise DataFileError(str(path), f"not valid TOML ({exc})") from None
     table = data.get("walk")
     if not isinstance(table, dict) or set(data) != {"walk"}:
@@ -260,9 +282,6 @@ def load_walk_config(path: str | os.PathLike[str]) -> WalkConfig:
         if key not in names:
             raise ParameterError(f"{path}: walk.{key}", table[key],
                                  f"no such key; the keys are {', '.join(names)}")
-    for key in names:
-        if key not in table:
-            raise ParameterError(f"{path}: walk.{key}", "<missing>", "a value (every key is required)")
     try:
         return WalkConfig(**table)
     except ParameterError as err:
@@ -360,9 +379,19 @@ def _planned_start(model: FullModel, table: CycleTable, flat: FlatFootGait,
 
 
 def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None) -> WalkRecord:
-    """Simulate the walk ``config`` describes (module docstring)."""
+    """Simulate the walk ``config`` describes (module docstring). The metrics' ``wall_time_s``
+    is the set-up and simulation without compiling; ``compile_time_s`` is numba's compiling
+    (or loading from its cache) on the way."""
     started = time.perf_counter()
-    body = _PRESETS[config.preset]()
+    with compile_seconds() as compiling:
+        record = _simulate(config, progress)
+    wall = time.perf_counter() - started
+    return dataclasses.replace(record, metrics=_metrics(record, wall - compiling[0], compiling[0]))
+
+
+def _simulate(config: WalkConfig, progress: Callable[[float], None] | None) -> WalkRecord:
+    """:func:`run_walk`'s set-up and simulation."""
+    body = PRESETS[config.preset]()
     plant = FullModel(body)
     design = (plant if config.mass_mismatch == 0.0
               else FullModel(body.with_masses_scaled(1.0 + config.mass_mismatch)))
@@ -441,12 +470,11 @@ def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None
     def rate(t: float) -> float:
         return float(np.abs(truth.desired(t)[1][legs]).sum())
 
-    record = simulate_walk(plant, controller, q0, v0, contacts, scenario, truth.desired, rate,
-                           config.mu_rad_s, table.period_s, config.controller, progress, t0)
-    return dataclasses.replace(record, metrics=_metrics(record, time.perf_counter() - started))
+    return simulate_walk(plant, controller, q0, v0, contacts, scenario, truth.desired, rate,
+                         config.mu_rad_s, table.period_s, config.controller, progress, t0)
 
 
-def _metrics(record: WalkRecord, wall_s: float) -> dict[str, Any]:
+def _metrics(record: WalkRecord, wall_s: float, compile_s: float) -> dict[str, Any]:
     """RMS and largest tracking errors from the second cycle on (the paper's), trunk range,
     counts, each heel strike's error peak and decay."""
     errors = np.degrees(leg_joint_errors(record.q, record.q_desired))
@@ -464,6 +492,7 @@ def _metrics(record: WalkRecord, wall_s: float) -> dict[str, Any]:
         "heel_strikes": sum(e.kind == "heel_strike" for e in record.events),
         "simulated_s": simulated,
         "wall_time_s": wall_s,
+        "compile_time_s": compile_s,
         "phases_visited": sorted({PHASE_NAMES[p] for p in record.phase.tolist()}),
         "heel_strike_errors": heel_strike_errors(record),
     }

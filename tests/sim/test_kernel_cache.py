@@ -1,0 +1,50 @@
+"""numba's cache of the compiled kernels: cold before the first call, warm after; compile time
+measured apart."""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+from pathlib import Path
+
+import pytest
+
+from sagittal.cli import main
+from sagittal.sim import kernel_cache
+
+
+def _fresh_module(folder: Path, name: str):  # type: ignore[no-untyped-def]
+    source = folder / f"{name}.py"
+    source.write_text("import numba\n\n@numba.njit(cache=True)\ndef twice(x):\n    return 2.0 * x\n",
+                      encoding="utf-8")
+    spec = importlib.util.spec_from_file_location(name, source)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_a_kernel_is_cold_until_compiled_and_its_compile_time_is_measured(tmp_path: Path) -> None:
+    module = _fresh_module(tmp_path, "sagittal_cache_probe")
+    assert kernel_cache.kernels_cold((module.twice,))
+    with kernel_cache.compile_seconds() as spent:
+        assert module.twice(2.0) == 4.0
+    assert spent[0] > 0.0
+    assert not kernel_cache.kernels_cold((module.twice,))
+    with kernel_cache.compile_seconds() as again:
+        module.twice(3.0)
+    assert again[0] == 0.0  # no compilation on a second call
+
+
+def test_the_walk_says_it_is_compiling_before_it_starts(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                       capsys: pytest.CaptureFixture[str]) -> None:
+    monkeypatch.setattr(kernel_cache, "walk_kernels_cold", lambda: True)
+
+    def stop(*args, **kwargs):  # type: ignore[no-untyped-def]
+        raise KeyboardInterrupt  # the note has been printed by now: no need to walk
+
+    monkeypatch.setattr("sagittal.sim.walk_setup.run_walk", stop)
+    assert main(["walk", "-o", str(tmp_path / "w")]) == 130
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[0].startswith("sagittal walk: compiling the numba kernels")
