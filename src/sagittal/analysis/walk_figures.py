@@ -1,8 +1,11 @@
 """Figures of a closed-loop walk (:class:`~sagittal.sim.walk_record.WalkRecord`): the paper's
 Figs. 15–19 and the run's checks (tracking errors, ZMP, the μ bound of eq. 28).
 
-Plot functions take a record and ``ax=None`` and return the figure; they never show it. Degrees,
-% gait cycle, body weights (BW = m g) and BW·LL appear only here, at the edge.
+Plot functions take a record and ``ax=None`` and return the figure; they never show it. Every
+legend hangs under the axes (the lower ones of a stack), off the curves; heel strikes are
+full-height dashed grey lines beneath the data, labelled R or L at the top; a desired curve is
+drawn wide and light beneath the actual one. Degrees, % gait cycle, body weights (BW = m g) and
+BW·LL appear only here, at the edge.
 
 Cycles are counted on the desired gait's clock: cycle k (1-based) spans
 ``[(k − 1) T, k T)`` of record time, t = 0 being a right heel strike of the desired gait (the
@@ -24,6 +27,7 @@ import numpy as np
 import numpy.typing as npt
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
+from matplotlib.transforms import offset_copy
 
 from sagittal.conventions import GRAVITY_M_S2, FloatArray, FullCoordinate, FullJoint
 from sagittal.reference.force_plate import ForcePlate
@@ -141,12 +145,21 @@ def cycle_window(record: WalkRecord, cycle: int = 2) -> CycleWindow:
     return CycleWindow(k, mask, 100.0 * (t[mask] - start) / period, start, complete, note)
 
 
-def _mark_events(ax: Axes, record: WalkRecord, window: CycleWindow | None = None) -> None:
-    """Heel strikes as light vertical lines (per side colour), a fall as a red one.
+#: Heel-strike lines: full-height, dashed, mid grey, beneath the data (zorder 1; lines are 2).
+HEEL_STRIKE_STYLE = {"color": "0.45", "lw": 0.9, "ls": (0, (4, 3)), "alpha": 0.9, "zorder": 1.0}
+#: The desired curves of Figs. 16–17: wide and light, beneath the actual ones.
+DESIRED_ZORDER, ACTUAL_ZORDER = 2.0, 3.0
 
-    On a time axis when ``window`` is None, else on the window's % cycle axis.
+
+def _mark_events(ax: Axes, record: WalkRecord, window: CycleWindow | None = None) -> None:
+    """Heel strikes as full-height dashed grey lines labelled R or L at the top, beneath the
+    data (:data:`HEEL_STRIKE_STYLE`); a fall as a red line.
+
+    On a time axis when ``window`` is None, else on the window's % cycle axis. The heel-strike
+    lines carry the legend entry ``heel strike (R/L)`` once.
     """
     labelled: set[str] = set()
+    top = ax.get_xaxis_transform()  # x in data, y in axes fraction
     for e in record.events:
         if e.kind not in ("heel_strike", "fall"):
             continue
@@ -159,10 +172,26 @@ def _mark_events(ax: Axes, record: WalkRecord, window: CycleWindow | None = None
             label = "fall"
             ax.axvline(x, color="tab:red", lw=1.2, alpha=0.8, label=label if label not in labelled else None)
         else:
-            label = f"{e.side} heel strike"
-            ax.axvline(x, color=_SIDE_COLOURS.get(e.side, "0.5"), lw=0.6, alpha=0.25, ls="--",
+            label = "heel strike (R/L)"
+            ax.axvline(x, **HEEL_STRIKE_STYLE,  # type: ignore[arg-type]
                        label=label if label not in labelled else None)
+            ax.text(x, 0.995, {"right": "R", "left": "L"}.get(e.side, "?"), transform=top, ha="center",
+                    va="top", fontsize=7, color="0.25", zorder=1.5,
+                    bbox={"boxstyle": "square,pad=0.1", "fc": "white", "ec": "none", "alpha": 0.8})
         labelled.add(label)
+
+
+#: How far under the axes' bottom edge the legend hangs [pt]: below the tick labels and x label.
+LEGEND_DROP_PT = 30.0
+
+
+def _legend_below(ax: Axes, ncol: int = 3, fontsize: float = 7.5, handles: Axes | None = None) -> None:
+    """The legend under ``ax`` (below its tick labels and x label), so it covers no curve; of the
+    curves of ``handles`` (another axes, e.g. the upper panel of a stack) if given, else of ``ax``'s."""
+    below = offset_copy(ax.transAxes, fig=_axes(ax)[0], y=-LEGEND_DROP_PT, units="points")
+    lines, labels = (handles if handles is not None else ax).get_legend_handles_labels()
+    ax.legend(lines, labels, fontsize=fontsize, ncol=ncol, loc="upper center", bbox_to_anchor=(0.5, 0.0),
+              bbox_transform=below, frameon=False)
 
 
 def plot_nominal_torques(record: WalkRecord, ax: Axes | None = None) -> Figure:
@@ -184,21 +213,23 @@ def plot_nominal_torques(record: WalkRecord, ax: Axes | None = None) -> Figure:
     ax.set_xlabel("time [s]")
     ax.set_ylabel("joint torque [body weight × leg length]")
     ax.set_title(f"Fig. 15: nominal torques of the right leg, {record.controller}{_status_suffix(record)}")
-    ax.legend(fontsize=7, ncol=2)
+    _legend_below(ax, ncol=4)
     fig.tight_layout()
     return fig
 
 
 def _tracking(record: WalkRecord, coords: tuple[FullCoordinate, FullCoordinate], sign: float, what: str,
               title: str, cycle: int, ax: Axes | None) -> Figure:
-    fig, ax = _axes(ax)
+    """Desired (wide, light, beneath: :data:`DESIRED_ZORDER`) and actual (thin, on top) curves of
+    both legs over one cycle, heel strikes marked, the legend under the axes."""
+    fig, ax = _axes(ax, (7.0, 4.8))
     w = cycle_window(record, cycle)
     for coord, side in zip(coords, ("right", "left"), strict=True):
         colour = _SIDE_COLOURS[side]
-        ax.plot(w.percent, sign * np.degrees(record.q_desired[coord, w.mask]), "--", color=colour,
-                lw=1.2, label=f"{side}, desired")
-        ax.plot(w.percent, sign * np.degrees(record.q[coord, w.mask]), color=colour, lw=1.6,
-                label=f"{side}, actual")
+        ax.plot(w.percent, sign * np.degrees(record.q_desired[coord, w.mask]), "-", color=colour,
+                lw=4.5, alpha=0.3, solid_capstyle="butt", zorder=DESIRED_ZORDER, label=f"{side}, desired")
+        ax.plot(w.percent, sign * np.degrees(record.q[coord, w.mask]), color=colour, lw=1.3,
+                zorder=ACTUAL_ZORDER, label=f"{side}, actual")
     _mark_events(ax, record, w)
     if w.note:
         _note(ax, w.note)
@@ -206,7 +237,7 @@ def _tracking(record: WalkRecord, coords: tuple[FullCoordinate, FullCoordinate],
     ax.set_xlabel(f"gait cycle {w.cycle} [% from right heel strike]")
     ax.set_ylabel(f"{what} [deg]")
     ax.set_title(f"{title}{_status_suffix(record)}")
-    ax.legend(fontsize=8, loc="lower right")
+    _legend_below(ax, ncol=3)
     fig.tight_layout()
     return fig
 
@@ -261,7 +292,7 @@ def plot_ground_force(record: WalkRecord, plate: ForcePlate | None = None, cycle
     ax.set_xlabel(f"gait cycle {w.cycle} [% from right heel strike]")
     ax.set_ylabel("ground force on the foot [body weights]")
     ax.set_title(f"Fig. 18: ground reaction force{_status_suffix(record)}")
-    ax.legend(fontsize=7, ncol=2, loc="upper center", bbox_to_anchor=(0.5, -0.13))  # below: no overlap
+    _legend_below(ax, ncol=2)
     fig.tight_layout()
     return fig
 
@@ -269,17 +300,17 @@ def plot_ground_force(record: WalkRecord, plate: ForcePlate | None = None, cycle
 def plot_trunk_angle(record: WalkRecord, from_cycle: int = 2, ax: Axes | None = None) -> Figure:
     """Fig. 19: the trunk angle from the vertical along the walk [deg] (+ = leaning back).
 
-    Shades the ±0.5° band and states the range from cycle ``from_cycle`` on beside the
-    paper's 1° range.
+    Shades the ±0.5° band, draws the desired angle wide and light beneath the actual one, and
+    states in the title the range from cycle ``from_cycle`` on beside the paper's 1° range.
     """
     fig, ax = _axes(ax, (9.0, 4.0))
     t = record.time_s
     trunk = np.degrees(record.q[FullCoordinate.TRUNK])
     ax.axhspan(-TRUNK_BAND_DEG, TRUNK_BAND_DEG, color="tab:green", alpha=0.12,
                label=f"±{TRUNK_BAND_DEG}° band")
-    ax.plot(t, np.degrees(record.q_desired[FullCoordinate.TRUNK]), "--", color="0.4", lw=1.0,
-            label="desired")
-    ax.plot(t, trunk, color="tab:purple", lw=1.4, label="actual")
+    ax.plot(t, np.degrees(record.q_desired[FullCoordinate.TRUNK]), "-", color="tab:purple", lw=4.5,
+            alpha=0.3, solid_capstyle="butt", zorder=DESIRED_ZORDER, label="desired")
+    ax.plot(t, trunk, color="tab:purple", lw=1.3, zorder=ACTUAL_ZORDER, label="actual")
     _mark_events(ax, record)
     later = t >= (from_cycle - 1) * record.period_s - 1e-9
     if np.any(later):
@@ -288,13 +319,12 @@ def plot_trunk_angle(record: WalkRecord, from_cycle: int = 2, ax: Axes | None = 
                 f"{PAPER_TRUNK_RANGE_DEG:.0f}° range); max |θ| {np.max(np.abs(trunk[later])):.2f}°")
     else:
         text = f"record ends before cycle {from_cycle} (paper's range: {PAPER_TRUNK_RANGE_DEG:.0f}°)"
-    ax.text(0.99, 0.02, text, transform=ax.transAxes, ha="right", va="bottom", fontsize=8)
     if record.status != "COMPLETED":
         _note(ax, f"{record.status} at {t[-1]:.2f} s: {record.reason}" if t.size else record.status)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("trunk angle from vertical [deg]")
-    ax.set_title(f"Fig. 19: trunk regulation by the stance hip{_status_suffix(record)}")
-    ax.legend(fontsize=7, loc="upper right")
+    ax.set_title(f"Fig. 19: trunk regulation by the stance hip{_status_suffix(record)}\n{text}", fontsize=10)
+    _legend_below(ax, ncol=5)
     fig.tight_layout()
     return fig
 
@@ -313,7 +343,7 @@ def plot_tracking_errors(record: WalkRecord, ax: Axes | None = None) -> Figure:
     ax.set_xlabel("time [s]")
     ax.set_ylabel("tracking error q − q_des [deg]")
     ax.set_title(f"Tracking errors of the leg joints, {record.controller}{_status_suffix(record)}")
-    ax.legend(fontsize=7, ncol=2)
+    _legend_below(ax, ncol=4)
     fig.tight_layout()
     return fig
 
@@ -361,7 +391,6 @@ def plot_zmp(record: WalkRecord) -> Figure:
     _mark_events(top, record)
     top.set_ylabel("x − hip x [m]")
     top.set_title(f"Zero-moment point and support interval{_status_suffix(record)}")
-    top.legend(fontsize=7, loc="upper right")
     with np.errstate(invalid="ignore"):
         margin = np.minimum(record.zmp_x_m - record.support_min_m, record.support_max_m - record.zmp_x_m)
     shown = 1000.0 * ZMP_VIEW_MARGIN_M
@@ -374,6 +403,7 @@ def plot_zmp(record: WalkRecord) -> Figure:
         bottom.text(0.99, 0.04, f"{off} samples beyond ±{shown:.0f} mm drawn at the edge",
                     transform=bottom.transAxes, ha="right", va="bottom", fontsize=7)
     bottom.set_xlabel("time [s]")
+    _legend_below(bottom, ncol=4, handles=top)
     if record.status != "COMPLETED":
         _note(top, f"{record.status}: {record.reason}")
     fig.tight_layout()
@@ -381,7 +411,8 @@ def plot_zmp(record: WalkRecord) -> Figure:
 
 
 def plot_mu_bound(record: WalkRecord, ax: Axes | None = None) -> Figure:
-    """Eq. (28)'s frozen-time bound: ‖q̇_des‖₁ of the scheduled joints against μ [rad/s]."""
+    """Eq. (28)'s frozen-time bound: ‖q̇_des‖₁ of the scheduled joints against μ [rad/s]; the
+    title states the time and share of samples above μ and the largest rate."""
     fig, ax = _axes(ax, (9.0, 3.8))
     t, rate, mu = record.time_s, record.rate_norm_rad_s, float(record.mu_rad_s)
     ax.plot(t, rate, color="tab:blue", lw=1.0, label="‖q̇_des‖₁")
@@ -390,14 +421,13 @@ def plot_mu_bound(record: WalkRecord, ax: Axes | None = None) -> Figure:
     if np.any(over):
         ax.fill_between(t, mu, rate, where=over, color="tab:red", alpha=0.3, lw=0, label="above μ")
     n = max(int(t.size), 1)
-    ax.text(0.99, 0.98, f"above μ: {over.sum() * record.dt_s:.3f} s ({100.0 * over.sum() / n:.1f} %), "
-            f"max {np.max(rate) if t.size else float('nan'):.2f} rad/s", transform=ax.transAxes,
-            ha="right", va="top", fontsize=8)
     _mark_events(ax, record)
     ax.set_xlabel("time [s]")
     ax.set_ylim(bottom=0.0)
     ax.set_ylabel("‖q̇_des‖₁ [rad/s]")
-    ax.set_title(f"Frozen-time bound of the schedule, eq. (28){_status_suffix(record)}")
-    ax.legend(fontsize=7, loc="upper left")
+    ax.set_title(f"Frozen-time bound of the schedule, eq. (28){_status_suffix(record)}\nabove μ: "
+                 f"{over.sum() * record.dt_s:.3f} s ({100.0 * over.sum() / n:.1f} % of samples), "
+                 f"max {np.max(rate) if t.size else float('nan'):.2f} rad/s", fontsize=10)
+    _legend_below(ax, ncol=4)
     fig.tight_layout()
     return fig
