@@ -3,7 +3,10 @@
 The figure is drawn from the plant's own forward kinematics
 (:meth:`~sagittal.model.planar.FullModel.point_positions` of ``record.body``): the trunk (hip →
 shoulder), both legs (hip → knee → ankle and the foot triangle ankle → heel → toe), both arms
-(shoulder → elbow → hand), the far (left) side lighter, with a cosmetic head above the shoulder,
+(shoulder → elbow → hand), the far (left) side lighter, with a cosmetic head above the shoulder.
+The trunk is a wide grey bar drawn first; the arms, which hang beside it, are orange with a dot
+at each joint and drawn after it, so they show in front of it (the far arm wider, so it shows
+around the near one where they coincide). Also drawn:
 the ground line with a marker every 0.25 m, and the ZMP on the ground. The camera follows the
 hip. Frames are taken from the record at ``fps`` frames per second of simulated time (nearest
 sample), at most ``max_frames`` of them (then evenly spread over the walk), so a long walk
@@ -37,15 +40,24 @@ from sagittal.errors import ParameterError
 from sagittal.model.planar import FullModel
 from sagittal.sim.walk_record import PHASE_NAMES, WalkRecord
 
-__all__ = ["frame_indices", "stick_points", "write_walk_gif"]
+__all__ = ["ARM_COLOURS", "LEG_COLOURS", "TRUNK_COLOUR", "frame_indices", "stick_points", "write_walk_gif"]
 
-#: Point chains drawn as polylines: (names, colour, line width), far side first.
+#: The trunk: a wide mid-grey bar drawn first, so the arms that hang beside it show in front.
+TRUNK_COLOUR = "#8c8c8c"
+#: The legs: blue, the far (left) side lighter.
+LEG_COLOURS = {"right": "#08519c", "left": "#9ecae1"}
+#: The arms: orange, a colour no other part has, with dots at shoulder, elbow and hand; the far
+#: (left) side lighter and wider, so where the two arms coincide its edge shows around the near one.
+ARM_COLOURS = {"right": "#d94801", "left": "#fdae6b"}
+
+#: Point chains drawn as polylines, in drawing order (each above the ones before): (names,
+#: colour, line width, marker or "").
 _CHAINS = (
-    (("shoulder", "l_elbow", "l_hand"), "#9ecae1", 2.5),
-    (("hip", "l_knee", "l_ankle", "l_heel", "l_toe", "l_ankle"), "#9ecae1", 3.0),
-    (("hip", "shoulder"), "0.25", 4.0),
-    (("hip", "r_knee", "r_ankle", "r_heel", "r_toe", "r_ankle"), "#08519c", 3.0),
-    (("shoulder", "r_elbow", "r_hand"), "#08519c", 2.5),
+    (("hip", "shoulder"), TRUNK_COLOUR, 7.0, ""),
+    (("hip", "l_knee", "l_ankle", "l_heel", "l_toe", "l_ankle"), LEG_COLOURS["left"], 3.0, ""),
+    (("shoulder", "l_elbow", "l_hand"), ARM_COLOURS["left"], 4.5, "o"),
+    (("hip", "r_knee", "r_ankle", "r_heel", "r_toe", "r_ankle"), LEG_COLOURS["right"], 3.0, ""),
+    (("shoulder", "r_elbow", "r_hand"), ARM_COLOURS["right"], 2.0, "o"),
 )
 
 
@@ -188,10 +200,11 @@ def write_walk_gif(record: WalkRecord, path: str | os.PathLike[str], fps: float 
         ax.plot(np.repeat(ticks, 3), np.column_stack([np.zeros_like(ticks), depth,
                                                        np.full_like(ticks, np.nan)]).ravel(),
                 color="0.5", lw=0.8)
-        lines = [ax.plot([], [], "-", color=colour, lw=width, solid_capstyle="round")[0]
-                 for _, colour, width in _CHAINS]
-        chains = [[where[n] for n in chain] for chain, _, _ in _CHAINS]
-        head = Circle((0.0, 0.0), 0.1, fc="white", ec="0.25", lw=2.0)
+        lines = [ax.plot([], [], "-", color=colour, lw=width, marker=marker or None, ms=3.5,
+                         solid_capstyle="round", zorder=2.0 + 0.1 * k)[0]
+                 for k, (_, colour, width, marker) in enumerate(_CHAINS)]
+        chains = [[where[n] for n in chain] for chain, _, _, _ in _CHAINS]
+        head = Circle((0.0, 0.0), 0.1, fc="white", ec=TRUNK_COLOUR, lw=2.0, zorder=2.0)
         ax.add_patch(head)
         zmp_dot, = ax.plot([], [], "o", color="tab:red", ms=5)
         status = "" if record.status == "COMPLETED" else f"  [{record.status}]"
