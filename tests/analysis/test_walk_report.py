@@ -147,12 +147,14 @@ def test_csv_rows_and_units(run_folder: Path) -> None:
     assert data[12][col["r_flags"]] == "1" and data[21][col["l_flags"]] == "6"
 
 
-def test_html_shows_status_and_links_everything(run_folder: Path) -> None:
+def test_html_shows_status_and_embeds_everything(run_folder: Path) -> None:
     page = (run_folder / "report.html").read_text()
     assert "COMPLETED" in page[:page.index("<h1>")]
-    links = set(re.findall(r'(?:src|href)="([^"]+)"', page))
-    assert {f for f, _, _ in walk_report.FIGURES} | {"walk.gif"} <= links
-    assert all(not link.startswith(("/", "http")) for link in links)  # relative, self-contained
+    sources = re.findall(r'src="([^"]+)"', page)
+    assert len(sources) == len(walk_report.FIGURES) + 1  # every figure and the GIF, embedded
+    assert all(src.startswith("data:image/") for src in sources)
+    links = set(re.findall(r'href="([^"]+)"', page))
+    assert all(not link.startswith(("/", "http")) for link in links)  # relative: the folder's own files
     assert all((run_folder / link).exists() for link in links)
 
 

@@ -12,17 +12,19 @@ is left. Layout::
       fig18_ground_force.png     fig19_trunk_angle.png     tracking_errors.png
       zmp.png                    mu_bound.png
       walk.gif             the animated stick figure (:mod:`~sagittal.analysis.walk_animation`)
-      report.html          a self-contained page showing all of it (relative links only)
+      report.html          a self-contained page (images embedded) showing all of it
 """
 
 from __future__ import annotations
 
+import base64
 import html
 import io
 import json
 import math
 import os
 from collections import Counter
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -35,8 +37,9 @@ from sagittal.reference.force_plate import ForcePlate
 from sagittal.sim.integrator import COP_OFF_SOLE, PULLS, SLIPS
 from sagittal.sim.walk_record import CONTACT_NAMES, PHASE_NAMES, WalkRecord
 
-__all__ = ["FIGURES", "GIF_NAME", "contact_violations", "report_html", "summary", "timeseries_columns",
-           "timeseries_csv", "write_run_folder"]
+__all__ = ["FIGURES", "GIF_NAME", "KEY_FIGURES", "contact_violations", "mu_bound_sentence", "reading",
+           "report_html", "status_line", "summary", "timeseries_columns", "timeseries_csv",
+           "write_run_folder"]
 
 #: (file name, plot function of :mod:`~sagittal.analysis.walk_figures`, caption), in report order.
 FIGURES: tuple[tuple[str, str, str], ...] = (
@@ -204,63 +207,395 @@ def summary(record: WalkRecord) -> dict[str, Any]:
     return dict(_jsonable(out))
 
 
-def _rows(d: dict[str, Any], prefix: str = "") -> list[tuple[str, str]]:
+#: The figures shown first, after the status and the reading (the GIF follows them); the others
+#: come after the tables.
+KEY_FIGURES = ("fig16_ankle_tracking.png", "fig17_knee_tracking.png", "fig18_ground_force.png",
+               "fig19_trunk_angle.png")
+#: How to read a figure, under its caption.
+_HOW_TO_READ = {
+    "fig16_ankle_tracking.png": "Wide light curves: desired; thin curves on them: actual (blue right, "
+                                "orange left). Dashed grey lines: heel strikes (R/L).",
+    "fig17_knee_tracking.png": "Wide light curves: desired; thin curves on them: actual (blue right, "
+                               "orange left). Dashed grey lines: heel strikes (R/L).",
+    "fig18_ground_force.png": "Solid: the right foot; dotted: both feet together; markers and dashes: "
+                              "Winter's force plate where it is given.",
+    "fig19_trunk_angle.png": "Green band: the ±0.5° acceptance band; wide light curve: the desired trunk "
+                             "angle; thin: the actual one.",
+    "zmp.png": "ZMP samples farther than the view from the support interval are drawn at its edge.",
+}
+#: Status banner styles; any other status (a new one included) is drawn in the warning style.
+_STATUS_CLASS = {"COMPLETED": "status-completed", "FALLEN": "status-fallen", "FAILED": "status-failed"}
+_JOINTS = ("hip", "knee", "ankle")
+_FLAG_LABELS = {"pulls": "pulls on the floor", "slips": "slips", "cop_off_sole": "CoP off the sole",
+                "any": "any of these"}
+_FLAG_SENTENCE = {"pulls": "pulling on the floor", "slips": "slipping",
+                  "cop_off_sole": "with the centre of pressure off the sole"}
+#: The summary keys the report's own tables show; any other key goes to the table "Other".
+_SHOWN = {"status", "reason", "controller", "samples", "dt_s", "duration_s", "period_s", "cycles",
+          "wall_time_s", "mu_bound", "contact_violations", "zmp", "events", "metrics", "files"}
+_SHOWN_METRICS = {"rms_error_deg_from_cycle_2", "max_error_deg_from_cycle_2", "trunk_deg_range_from_cycle_2",
+                  "heel_strikes", "simulated_s", "wall_time_s", "heel_strike_errors"}
+
+
+def _num(x: Any, digits: int = 3) -> str:
+    """A number for a reader: ``digits`` decimals (fewer significant ones for large values), or
+    "—" for a missing one."""
+    if x is None or isinstance(x, bool):
+        return "—" if x is None else ("yes" if x else "no")
+    if isinstance(x, int):
+        return f"{x:,}".replace(",", " ")
+    v = float(x)
+    if not math.isfinite(v):
+        return "—"
+    if v != 0.0 and (abs(v) >= 1e5 or abs(v) < 10.0 ** -digits):
+        return f"{v:.3g}"
+    return f"{v:.{digits}f}"
+
+
+def _pct(fraction: Any) -> str:
+    """A fraction as a percentage with one decimal; never 0.0 % or 100.0 % for a part."""
+    if fraction is None:
+        return "—"
+    f = float(fraction)
+    if 0.0 < f < 0.0005:
+        return "< 0.1 %"
+    if 0.9995 < f < 1.0:
+        return "> 99.9 %"
+    return f"{100.0 * f:.1f} %"
+
+
+def _count(n: int, noun: str) -> str:
+    """``n noun`` with the noun in the plural unless n is 1."""
+    return f"{_num(int(n))} {noun}{'' if int(n) == 1 else 's'}"
+
+
+def _length(m: float) -> str:
+    """A length [m] as mm below a metre, else in m."""
+    return f"{1000.0 * m:.1f} mm" if abs(m) < 1.0 else f"{m:.2f} m"
+
+
+def _plain(v: Any) -> str:
+    """Any JSON value as plain text (no brackets, quotes or ``None``)."""
+    if isinstance(v, dict):
+        return "; ".join(f"{_label(k)} {_plain(x)}" for k, x in v.items()) or "—"
+    if isinstance(v, list | tuple):
+        return ", ".join(_plain(x) for x in v) or "—"
+    if isinstance(v, str):
+        return v or "—"
+    return _num(v)
+
+
+def _label(key: str) -> str:
+    return str(key).replace("_", " ")
+
+
+def _flat_rows(d: dict[str, Any], prefix: str = "") -> list[tuple[str, str]]:
     rows: list[tuple[str, str]] = []
     for k, v in d.items():
-        key = f"{prefix}{k}"
-        if isinstance(v, dict):
-            rows += _rows(v, f"{key}.")
-        elif isinstance(v, float):
-            rows.append((key, f"{v:.6g}"))
+        key = f"{prefix}{_label(k)}"
+        if isinstance(v, dict) and v:
+            rows += _flat_rows(v, f"{key}: ")
         else:
-            rows.append((key, "—" if v is None else str(v)))
+            rows.append((key, _plain(v)))
     return rows
 
 
+def _esc(x: Any) -> str:
+    return html.escape(str(x))
+
+
+def _table(caption: str, header: tuple[str, ...], rows: Sequence[Sequence[str]], note: str = "") -> str:
+    """An HTML table: a caption, a header row, data rows (the first column a row label)."""
+    head = "".join(f"<th>{_esc(h)}</th>" for h in header)
+    body = "\n".join("<tr>" + "".join(f"<t{'h' if k == 0 else 'd'}>{_esc(c)}</t{'h' if k == 0 else 'd'}>"
+                                      for k, c in enumerate(r)) + "</tr>" for r in rows)
+    foot = f'<p class="note">{_esc(note)}</p>' if note else ""
+    return (f'<section class="table"><h3>{_esc(caption)}</h3><table><thead><tr>{head}</tr></thead>'
+            f"<tbody>\n{body}\n</tbody></table>{foot}</section>")
+
+
+def _end_time(s: dict[str, Any]) -> float | None:
+    fall = s.get("events", {}).get("fall_time_s")
+    return float(fall) if fall is not None else None
+
+
+def status_line(summary_: dict[str, Any]) -> str:
+    """The banner's text: the status, the reason and, for a fall, when (plain text)."""
+    status = str(summary_.get("status") or "UNKNOWN")
+    reason = str(summary_.get("reason") or "")
+    line = status + (f": {reason}" if reason else "")
+    when = _end_time(summary_)
+    if status == "FALLEN" and when is not None:
+        line += f" (at t = {when:.3f} s)"
+    return line
+
+
+def mu_bound_sentence(summary_: dict[str, Any]) -> str:
+    """What the μ-bound figure means for this run: whether the desired gait's own rates
+    ‖q̇_des‖₁ exceed eq. (28)'s frozen-time bound μ, on how many samples (plain text)."""
+    mu = summary_.get("mu_bound") or {}
+    if not mu or mu.get("mu_rad_s") is None:
+        return ""
+    bound = float(mu["mu_rad_s"])
+    top = mu.get("max_rate_rad_s")
+    if int(mu.get("violation_samples") or 0) > 0:
+        return (f"The eq. 28 frozen-time bound μ = {bound:g} rad/s is exceeded on "
+                f"{_pct(mu.get('violation_fraction'))} of samples ({_num(mu.get('violation_time_s'), 2)} s; "
+                f"‖q̇_des‖₁ reaches {_num(top, 2)} rad/s): the desired gait's own rates exceed μ, so the "
+                "bound as printed does not hold for this gait, whatever the run's status.")
+    return (f"The desired gait's rates stay within the eq. 28 frozen-time bound μ = {bound:g} rad/s "
+            f"throughout (largest ‖q̇_des‖₁ {_num(top, 2)} rad/s).")
+
+
+def reading(summary_: dict[str, Any]) -> list[tuple[str, bool]]:
+    """The run in plain language, from its summary: (sentence, is_caveat) pairs.
+
+    What was walked and how it ended; the RMS tracking errors and the trunk's range from cycle
+    2 on; where the ZMP lay; the unilateral-contact violations; the μ bound
+    (:func:`mu_bound_sentence`). Caveats are the sentences a reader of the status and the
+    figures could otherwise miss: a fall or failure, contact violations, the bound exceeded.
+    Sentences whose numbers the summary lacks are left out.
+    """
+    s = summary_
+    m = s.get("metrics") or {}
+    out: list[tuple[str, bool]] = []
+    strikes = m.get("heel_strikes", (s.get("events") or {}).get("by_kind", {}).get("heel_strike", 0))
+    duration = m.get("simulated_s", s.get("duration_s"))
+    walked = f"The {s.get('controller', '')} controller walked {_num(duration, 2)} s"
+    if s.get("cycles") is not None and s.get("period_s") is not None:
+        walked += f" ({float(s['cycles']):.1f} cycles of the desired gait's {float(s['period_s']):.3f} s)"
+    if s.get("dt_s") is not None:
+        walked += f" at a {1000.0 * float(s['dt_s']):g} ms control step"
+    out.append((walked + f", with {_count(strikes, 'heel strike')}.", False))
+    status = str(s.get("status") or "UNKNOWN")
+    reason = str(s.get("reason") or "")
+    when = _end_time(s)
+    if status == "COMPLETED":
+        out.append(("The simulation ran to its planned end.", False))
+    elif status == "FALLEN":
+        at = f" at t = {when:.3f} s" if when is not None else ""
+        out.append((f"The robot fell{at}" + (f": {reason}." if reason else "."), True))
+    elif status == "FAILED":
+        out.append(("The simulation failed" + (f": {reason}." if reason else "."), True))
+    else:
+        out.append((f"The run ended {status}" + (f": {reason}." if reason else "."), True))
+    rms = m.get("rms_error_deg_from_cycle_2")
+    if isinstance(rms, dict) and all(f"{sd}_{j}" in rms for sd in _SIDES for j in _JOINTS):
+        parts = [f"{_num(rms[f'right_{j}'], 2)}/{_num(rms[f'left_{j}'], 2)}° at the {j}s" for j in
+                 ("ankle", "knee", "hip")]
+        worst = max(rms, key=lambda k: float(rms[k] if rms[k] is not None else -1.0))
+        out.append((f"From cycle 2 on, the RMS tracking errors are {parts[0]}, {parts[1]} and {parts[2]} "
+                    f"(right/left); the largest is the {_label(worst)}'s, {_num(rms[worst], 2)}°.", False))
+    trunk = m.get("trunk_deg_range_from_cycle_2")
+    if isinstance(trunk, list) and len(trunk) == 2 and None not in trunk:
+        lo, hi = float(trunk[0]), float(trunk[1])
+        out.append((f"The trunk stays between {lo:.2f}° and {hi:.2f}° from the vertical (a {hi - lo:.2f}° "
+                    "range; the paper reports a 1° range).", hi - lo > 1.0))
+    z = s.get("zmp") or {}
+    if z.get("inside_fraction") is not None:
+        text = (f"The ZMP lies inside the support interval on {_pct(z['inside_fraction'])} of the "
+                f"{_count(z.get('defined_samples') or 0, 'sample')} where it is defined")
+        margin = z.get("min_margin_m")
+        if margin is not None and float(margin) < 0.0:
+            text += f", and up to {_length(-float(margin))} outside it"
+        elif margin is not None:
+            text += f" (smallest margin {_length(float(margin))})"
+        out.append((text + ".", float(z["inside_fraction"]) < 1.0))
+    cv = s.get("contact_violations") or {}
+    if "any" in cv:
+        total = int(cv["any"].get("total", 0))
+        n = int(s.get("samples") or 0)
+        if total == 0:
+            out.append(("No sample broke the unilateral-contact conditions: no foot pulled on the floor, "
+                        "slipped, or had its centre of pressure off its sole.", False))
+        else:
+            kinds = ", ".join(f"{int(cv[k]['total'])} {_FLAG_SENTENCE[k]}" for k, _ in _FLAG_KINDS
+                              if int((cv.get(k) or {}).get("total") or 0) > 0)
+            text = (f"On {_count(total, 'sample')} ({_pct(total / n) if n else '—'}) a foot carried a "
+                    f"force a real foot cannot ({kinds}): the plant's feet hold to the floor while in "
+                    "contact, so the walk went on through them")
+            if status == "COMPLETED":
+                text += "; COMPLETED says only that the simulation reached its end"
+            out.append((text + ".", True))
+    mu = mu_bound_sentence(s)
+    if mu:
+        out.append((mu, int((s.get("mu_bound") or {}).get("violation_samples") or 0) > 0))
+    return out
+
+
+def _tables(s: dict[str, Any]) -> list[str]:
+    """The summary as grouped tables; the keys they do not show go to a last table "Other"."""
+    m = s.get("metrics") or {}
+    out: list[str] = []
+    rms, peak = m.get("rms_error_deg_from_cycle_2"), m.get("max_error_deg_from_cycle_2")
+    if isinstance(rms, dict):
+        peak = peak if isinstance(peak, dict) else {}
+        out.append(_table("Tracking error from cycle 2 on [deg]",
+                          ("joint", "RMS right", "RMS left", "largest right", "largest left"),
+                          [(j, _num(rms.get(f"right_{j}")), _num(rms.get(f"left_{j}")),
+                            _num(peak.get(f"right_{j}")), _num(peak.get(f"left_{j}"))) for j in _JOINTS]))
+    trunk = m.get("trunk_deg_range_from_cycle_2")
+    if isinstance(trunk, list) and len(trunk) == 2 and None not in trunk:
+        out.append(_table("Trunk angle from the vertical, from cycle 2 on [deg]",
+                          ("", "lowest", "highest", "range", "paper's range"),
+                          [("trunk", _num(trunk[0]), _num(trunk[1]), _num(float(trunk[1]) - float(trunk[0])),
+                            "1.000")]))
+    strikes = m.get("heel_strike_errors")
+    if isinstance(strikes, list) and strikes:
+        out.append(_table(
+            "Heel strikes", ("#", "time [s]", "foot", "largest leg-joint error [deg]", "settled after [s]"),
+            [(str(k + 1), _num(h.get("time_s")), str(h.get("side", "")), _num(h.get("peak_error_deg")),
+              "does not settle" if h.get("decay_s") is None else _num(h.get("decay_s")))
+             for k, h in enumerate(strikes)],
+            "Largest error of the six leg joints until the next heel strike, and the time after the strike "
+            "from which it stays below the settling threshold (0.1° by default) to the next one."))
+    cv = s.get("contact_violations") or {}
+    n = int(s.get("samples") or 0)
+    if cv:
+        out.append(_table("Unilateral-contact checks [samples]",
+                          ("condition broken", "right foot", "left foot", "either foot", "of all samples"),
+                          [(_FLAG_LABELS.get(k, _label(k)), _num(v.get("right")), _num(v.get("left")),
+                            _num(v.get("total")), _pct(int(v.get("total") or 0) / n) if n else "—")
+                           for k, v in cv.items()]))
+    z = s.get("zmp") or {}
+    if z:
+        margin = z.get("min_margin_m")
+        out.append(_table("Zero-moment point", ("", "value"), [
+            ("samples where defined", _num(z.get("defined_samples"))),
+            ("inside the support interval", _num(z.get("inside_samples"))),
+            ("inside, of the defined", _pct(z.get("inside_fraction"))),
+            ("smallest margin (− outside)", "—" if margin is None else _length(float(margin)))]))
+    mu = s.get("mu_bound") or {}
+    if mu:
+        out.append(_table("Frozen-time bound of eq. 28", ("", "value"), [
+            ("μ [rad/s]", _num(mu.get("mu_rad_s"), 2)),
+            ("samples above μ", _num(mu.get("violation_samples"))),
+            ("time above μ [s]", _num(mu.get("violation_time_s"))),
+            ("above μ, of all samples", _pct(mu.get("violation_fraction"))),
+            ("largest ‖q̇_des‖₁ [rad/s]", _num(mu.get("max_rate_rad_s"), 2)),
+            ("largest excess over μ [rad/s]", _num(mu.get("max_excess_rad_s"), 2))], mu_bound_sentence(s)))
+    ev = s.get("events") or {}
+    if ev:
+        rows = [(_label(k), _num(v)) for k, v in sorted((ev.get("by_kind") or {}).items())]
+        rows.append(("all", _num(ev.get("count"))))
+        if ev.get("fall_time_s") is not None:
+            rows.append(("fall at [s]", _num(ev["fall_time_s"])))
+        out.append(_table("Events", ("kind", "count"), rows))
+    wall = s.get("wall_time_s", m.get("wall_time_s"))
+    simulated = m.get("simulated_s", s.get("duration_s"))
+    timing = [("samples", _num(s.get("samples"))),
+              ("control step [ms]", _num(1000.0 * float(s["dt_s"])) if s.get("dt_s") is not None else "—"),
+              ("simulated [s]", _num(simulated)), ("gait cycles", _num(s.get("cycles"), 2)),
+              ("gait period [s]", _num(s.get("period_s"), 4)), ("wall time [s]", _num(wall, 2))]
+    if wall and simulated:
+        timing.append(("simulated per wall-clock second", _num(float(simulated) / float(wall), 2)))
+    out.append(_table("Timing", ("", "value"), timing))
+    other = {k: v for k, v in s.items() if k not in _SHOWN}
+    other.update({f"metrics: {k}": v for k, v in m.items() if k not in _SHOWN_METRICS})
+    if other:
+        out.append(_table("Other", ("", "value"), _flat_rows(other)))
+    return out
+
+
 _CSS = """
-body { font-family: sans-serif; max-width: 1000px; margin: 1em auto; color: #222; }
+body { font-family: sans-serif; max-width: 1000px; margin: 1em auto; padding: 0 1em; color: #222; }
 .status { padding: 0.8em 1em; border-radius: 6px; font-size: 1.4em; font-weight: bold; color: white; }
-.COMPLETED { background: #2e7d32; } .FALLEN { background: #c62828; } .FAILED { background: #6a1b9a; }
+.status-completed { background: #2e7d32; } .status-fallen { background: #c62828; }
+.status-failed { background: #6a1b9a; }
+.status-other { background: #ffe082; color: #3e2723; border: 2px solid #ff8f00; }
+.reading { font-size: 1.05em; line-height: 1.5; }
+.caveat { background: #fff3e0; border-bottom: 2px solid #ff8f00; }
+section.table { display: inline-block; vertical-align: top; margin: 0 2em 1.5em 0; }
+h3 { font-size: 1em; margin: 0 0 0.3em 0; }
 table { border-collapse: collapse; font-size: 0.9em; }
-td { padding: 2px 10px; border-bottom: 1px solid #ddd; }
-td:first-child { font-family: monospace; } figure { margin: 1.5em 0; } img { max-width: 100%; }
+th, td { padding: 2px 10px; border-bottom: 1px solid #ddd; text-align: right; }
+thead th { border-bottom: 2px solid #999; } tbody th { text-align: left; font-weight: normal; }
+p.note { font-size: 0.8em; color: #555; max-width: 36em; }
+figure { margin: 1.5em 0; } img { max-width: 100%; } figcaption { font-size: 0.9em; }
+figcaption .how { color: #555; }
 """
 
 
+def _data_uri(path: Path) -> str | None:
+    if not path.is_file():
+        return None
+    kind = {".png": "image/png", ".gif": "image/gif"}.get(path.suffix.lower(), "application/octet-stream")
+    return f"data:{kind};base64,{base64.b64encode(path.read_bytes()).decode('ascii')}"
+
+
+def _figure(folder: Path | None, name: str, caption: str, how: str = "") -> str:
+    uri = _data_uri(folder / name) if folder is not None else None
+    image = (f'<img src="{uri}" alt="{_esc(caption)}">' if uri is not None
+             else f'<p class="note">({_esc(name)} was not written)</p>')
+    extra = f'<br><span class="how">{_esc(how)}</span>' if how else ""
+    return f"<figure>{image}<figcaption>{_esc(caption)} ({_esc(name)}){extra}</figcaption></figure>"
+
+
 def report_html(record: WalkRecord, summary_: dict[str, Any], figures: tuple[str, ...] | None = None,
-                gif: str = GIF_NAME) -> str:
-    """The run's HTML page: status banner first (a FALLEN or FAILED run says so at the top),
-    the summary table, the GIF and every figure, all by relative links; no external resources."""
+                gif: str = GIF_NAME, folder: str | os.PathLike[str] | None = None) -> str:
+    """The run's HTML page, self-contained: every image is embedded as a base64 data URI.
+
+    In order: the status banner (COMPLETED green, FALLEN red, FAILED purple, any other status in
+    a warning style, each with its reason); the run in plain language (:func:`reading`), its
+    caveats highlighted; the key figures (:data:`KEY_FIGURES`) and the GIF; the summary as
+    grouped tables (tracking error per joint and side, trunk, heel strikes, contact checks, ZMP,
+    the μ bound, events, timing, then any other key); the remaining figures.
+
+    Parameters
+    ----------
+    record : WalkRecord
+        The run (its controller names the page).
+    summary_ : dict
+        :func:`summary` of the run; every number shown comes from it.
+    figures : tuple of str, optional
+        The figure files to show (default: all of :data:`FIGURES`).
+    gif : str
+        The GIF's file name.
+    folder : path-like, optional
+        Where the figures and the GIF are read from to be embedded; a file not there (or no
+        ``folder``) is shown as a note saying it was not written.
+
+    Returns
+    -------
+    str
+        The page; besides the images it refers to nothing but the run folder's own files
+        (relative links to ``config.toml``, ``timeseries.csv``, ``summary.json``).
+    """
+    where = Path(folder) if folder is not None else None
     names = figures if figures is not None else tuple(f for f, _, _ in FIGURES)
     captions = {f: c for f, _, c in FIGURES}
-    status = html.escape(record.status)
-    cls = status if status in ("COMPLETED", "FALLEN", "FAILED") else "FAILED"
-    banner = f"{status}" + (f": {html.escape(record.reason)}" if record.reason else "")
-    if record.status == "FALLEN" and summary_["events"]["fall_time_s"] is not None:
-        banner += f" (at t = {summary_['events']['fall_time_s']:.3f} s)"
-    rows = "\n".join(f"<tr><td>{html.escape(k)}</td><td>{html.escape(v)}</td></tr>"
-                     for k, v in _rows(summary_))
-    figs = "\n".join(f'<figure><a href="{html.escape(f)}"><img src="{html.escape(f)}" '
-                     f'alt="{html.escape(captions.get(f, f))}"></a>'
-                     f"<figcaption>{html.escape(captions.get(f, f))}</figcaption></figure>" for f in names)
+    status = str(summary_.get("status") or record.status or "UNKNOWN")
+    cls = _STATUS_CLASS.get(status, "status-other")
+    sentences = " ".join(f'<span class="caveat">{_esc(t)}</span>' if caveat else _esc(t)
+                         for t, caveat in reading(summary_))
+
+    def fig(name: str) -> str:
+        how = mu_bound_sentence(summary_) if name == "mu_bound.png" else _HOW_TO_READ.get(name, "")
+        return _figure(where, name, captions.get(name, name), how)
+
+    key = "\n".join(fig(f) for f in KEY_FIGURES if f in names)
+    rest = "\n".join(fig(f) for f in names if f not in KEY_FIGURES)
+    walk = _figure(where, gif, "Stick figure, the camera following the hip",
+                   "Blue: legs; orange with dots: arms; grey bar: trunk; the far (left) side lighter; "
+                   "red dot: the ZMP.")
+    files = [f for f in summary_.get("files", ["config.toml", "timeseries.csv", "summary.json"])
+             if not f.endswith((".png", ".gif", ".html"))]
+    links = ", ".join(f'<a href="{_esc(f)}">{_esc(f)}</a>' for f in files)
     return f"""<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8"><title>sagittal walk: {status}</title>
+<html lang="en"><head><meta charset="utf-8"><title>sagittal walk: {_esc(status)}</title>
 <style>{_CSS}</style></head><body>
-<div class="status {cls}">{banner}</div>
-<h1>sagittal walk: {html.escape(record.controller)} controller</h1>
-<p>{summary_['samples']} samples at dt = {1000.0 * record.dt_s:g} ms, {summary_['duration_s']:.3f} s
-({summary_['cycles']:.2f} cycles of {record.period_s:.4f} s).
-Files: <a href="config.toml">config.toml</a>, <a href="timeseries.csv">timeseries.csv</a>,
-<a href="summary.json">summary.json</a>.</p>
-<h2>Walk</h2>
-<figure><a href="{html.escape(gif)}"><img src="{html.escape(gif)}" alt="animated stick figure"></a>
-<figcaption>Stick figure (camera follows the hip)</figcaption></figure>
-<h2>Summary</h2>
-<table>
-{rows}
-</table>
-<h2>Figures</h2>
-{figs}
+<div class="status {cls}">{_esc(status_line(summary_))}</div>
+<h1>sagittal walk: {_esc(summary_.get("controller", record.controller))} controller</h1>
+<p class="reading">{sentences}</p>
+<h2>Key figures</h2>
+{key}
+{walk}
+<h2>Numbers</h2>
+{"".join(_tables(summary_))}
+<h2>More figures</h2>
+{rest}
+<p class="note">The images are embedded in this page; the run folder holds them as files too,
+and the data beside it: {links}.</p>
 </body></html>
 """
 
@@ -309,5 +644,5 @@ def write_run_folder(record: WalkRecord, folder: str | os.PathLike[str], config_
         walk_animation.write_walk_gif(record, work / GIF_NAME, fps=gif_fps, max_frames=gif_max_frames)
         (work / "summary.json").write_text(json.dumps(summ, indent=2, allow_nan=False) + "\n",
                                            encoding="utf-8")
-        (work / "report.html").write_text(report_html(record, summ), encoding="utf-8")
+        (work / "report.html").write_text(report_html(record, summ, folder=work), encoding="utf-8")
     return target
