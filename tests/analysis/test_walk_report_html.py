@@ -234,3 +234,14 @@ def test_summary_json_is_unchanged_by_the_page(folder: Path) -> None:
     again = copy.deepcopy(s)
     walk_report.report_html(WALKED, s)
     assert s == again  # the page reads the summary, never edits it
+
+
+def test_fall_time_is_said_once() -> None:
+    reason = "fell at t = 0.690 s: trunk 30.0° (limit ±30°)"  # the walk's own wording
+    cut = truncated(WALKED, 70, reason=reason)
+    fallen = dataclasses.replace(cut, metrics=_metrics(cut, 0.5))
+    s = walk_report.summary(fallen)
+    assert walk_report.status_line(s) == f"FALLEN: {reason}"
+    text = " ".join(t for t, _ in walk_report.reading(s))
+    assert "The robot fell at t = 0.690 s: trunk 30.0° (limit ±30°)." in text
+    assert text.count("0.690") == 1

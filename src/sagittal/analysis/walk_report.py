@@ -320,12 +320,13 @@ def _end_time(s: dict[str, Any]) -> float | None:
 
 
 def status_line(summary_: dict[str, Any]) -> str:
-    """The banner's text: the status, the reason and, for a fall, when (plain text)."""
+    """The banner's text: the status, the reason and, for a fall whose reason does not say
+    when, the fall's time (plain text)."""
     status = str(summary_.get("status") or "UNKNOWN")
     reason = str(summary_.get("reason") or "")
     line = status + (f": {reason}" if reason else "")
     when = _end_time(summary_)
-    if status == "FALLEN" and when is not None:
+    if status == "FALLEN" and when is not None and f"{when:.3f}" not in reason:
         line += f" (at t = {when:.3f} s)"
     return line
 
@@ -372,8 +373,10 @@ def reading(summary_: dict[str, Any]) -> list[tuple[str, bool]]:
     when = _end_time(s)
     if status == "COMPLETED":
         out.append(("The simulation ran to its planned end.", False))
+    elif status == "FALLEN" and reason.startswith("fell "):  # the walk's own reason: "fell at t = …: …"
+        out.append((f"The robot {reason}.", True))
     elif status == "FALLEN":
-        at = f" at t = {when:.3f} s" if when is not None else ""
+        at = f" at t = {when:.3f} s" if when is not None and f"{when:.3f}" not in reason else ""
         out.append((f"The robot fell{at}" + (f": {reason}." if reason else "."), True))
     elif status == "FAILED":
         out.append(("The simulation failed" + (f": {reason}." if reason else "."), True))
