@@ -415,8 +415,8 @@ def reading(summary_: dict[str, Any]) -> list[tuple[str, bool]]:
             kinds = ", ".join(f"{int(cv[k]['total'])} {_FLAG_SENTENCE[k]}" for k, _ in _FLAG_KINDS
                               if int((cv.get(k) or {}).get("total") or 0) > 0)
             text = (f"On {_count(total, 'sample')} ({_pct(total / n) if n else '—'}) a foot carried a "
-                    f"force a real foot cannot ({kinds}): the plant's feet hold to the floor while in "
-                    "contact, so the walk went on through them")
+                    f"force a real foot cannot ({kinds}): the plant's feet are held to the floor while "
+                    "in contact, which a real foot's are not")
             if status == "COMPLETED":
                 text += "; COMPLETED says only that the simulation reached its end"
             out.append((text + ".", True))
