@@ -238,8 +238,9 @@ _SHOWN_METRICS = {"rms_error_deg_from_cycle_2", "max_error_deg_from_cycle_2", "t
 
 
 def _num(x: Any, digits: int = 3) -> str:
-    """A number for a reader: ``digits`` decimals (fewer significant ones for large values), or
-    "—" for a missing one."""
+    """A number for a reader: an int with spaces between thousands; a float with ``digits``
+    decimals, or three significant digits (e-notation where needed) from 1e5 up and below
+    10^−digits; "—" for a missing or non-finite one, yes/no for a bool."""
     if x is None or isinstance(x, bool):
         return "—" if x is None else ("yes" if x else "no")
     if isinstance(x, int):
