@@ -19,7 +19,6 @@ from sagittal.model.contact import (
     constraint_jacobian,
 )
 from sagittal.reference.builtin import builtin_gait
-from tests.support import WINTER_DIR, WINTER_MISSING
 
 
 @pytest.fixture(scope="module")
@@ -106,7 +105,6 @@ def test_reduced_inverse_plant_signs(model, motion) -> None:
     assert peak.argmax() == 0
 
 
-@pytest.mark.skipif(not WINTER_DIR.is_dir(), reason=WINTER_MISSING)
 def test_plate_comparison_splits_and_single_support(model) -> None:
     from sagittal.inverse.inverse_plant import compare_with_force_plate
     from sagittal.reference.force_plate import load_winter_force_plate
@@ -131,7 +129,6 @@ def test_plate_comparison_splits_and_single_support(model) -> None:
         compare_with_force_plate(model, plant, plate, source="plate")  # type: ignore[arg-type]
 
 
-@pytest.mark.skipif(not WINTER_DIR.is_dir(), reason=WINTER_MISSING)
 def test_winter_body_com_base_matches_the_plate_in_single_support(model) -> None:
     from sagittal.inverse.inverse_plant import compare_with_force_plate
     from sagittal.reference.force_plate import load_winter_force_plate
@@ -154,7 +151,6 @@ def test_winter_body_com_base_matches_the_plate_in_single_support(model) -> None
     np.testing.assert_allclose(total.model_bw, plant.com_force_N / plant.body_weight_N, atol=1e-12)
 
 
-@pytest.mark.skipif(not WINTER_DIR.is_dir(), reason=WINTER_MISSING)
 def test_zmp_base_meets_the_plate_targets_and_the_fig15_shape(model) -> None:
     from sagittal.conventions import FullJoint
     from sagittal.inverse.inverse_plant import compare_with_force_plate

@@ -46,8 +46,13 @@ once the trailing foot carries less than ``contact_off`` (for ``switch_off_steps
 once when its pad reads 0: in the air); it also receives the pads' (Fx, Fy). A run ends
 FALLEN when the trunk leaves ±``fall_trunk_rad`` or the hip drops below ``fall_hip_height_m``,
 FAILED when the integration produces non-finite numbers or rates no body reaches
-(:data:`DIVERGED_RATE`) or a step cannot be taken (an unreachable pose, a singular contact):
-the record then holds the samples so far and the reason.
+(:data:`DIVERGED_RATE`) or a step cannot be taken (an unreachable pose, a singular contact),
+and CONTACT_VIOLATED at the first sample where a stance foot carries a force a real foot
+cannot: a pull, a force outside the friction cone, or (flat) a centre of pressure off the sole,
+each by more than rounding (:data:`~sagittal.sim.integrator.FORCE_ROUNDING_N`, 1e-6 N;
+:data:`~sagittal.sim.integrator.COP_ROUNDING_M`, 1e-6 m). The stance contacts are welded
+constraints, which would carry such a force; what follows it is no real body's motion, so the
+run stops there. The record then holds the samples so far and the reason.
 
 Each event is an object with its guard and its reset (:mod:`sagittal.sim.walk_events`); the
 switch (:mod:`sagittal.sim.support_switch`), the measurement (:mod:`sagittal.sim.sensor`) and the
@@ -77,6 +82,7 @@ from sagittal.sim.walk_events import (
     LANDING_SPEED_M_S,
     LANDING_TOLERANCE_M,
     MIN_STANCE_S,
+    ContactViolation,
     Diverged,
     Fall,
     HeelStrike,
@@ -218,7 +224,7 @@ class _Walk:
         self.recorder = WalkRecorder(plant)
         self.push, self.tangential = HipPush(sc.push, time_offset_s), TangentialLanding(sc.foot)
         self.strike = HeelStrike(sc.foot, sc.impacts)
-        self.endings = (Diverged(), Fall(sc.fall_trunk_rad, sc.fall_hip_height_m))
+        self.fall = Fall(sc.fall_trunk_rad, sc.fall_hip_height_m)
 
     def run(self, controller: WalkControllerFn, desired: Callable[[float], tuple[FloatArray, ...]],
             rate_norm: Callable[[float], float], progress: Callable[[float], None] | None
@@ -244,13 +250,14 @@ class _Walk:
                 else:  # the last sample: the state reached, read as the last step read
                     taken = StepForces(*recorder.last, self.stepper.arrays(state.active))
                 q_d, v_d, _ = desired(t)
-                recorder.add(t, q_start, v_start, (q_d, v_d), tau, tau_nom, taken, state.contacts,
-                             switch.configuration, rate_norm(t))
+                flags, points = recorder.add(t, q_start, v_start, (q_d, v_d), tau, tau_nom, taken,
+                                             state.contacts, switch.configuration, rate_norm(t))
                 state.measured_fy = {s: float(taken.forces[s.row, 1]) for s in SIDES}
                 state.pads = np.array(taken.forces[:, :2], dtype=float)
                 if progress is not None and k % 500 == 0:
                     progress(k / max(n_steps, 1))
-                ending = next((e for e in (x.check(state, t) for x in self.endings) if e is not None), None)
+                ending = (ContactViolation.check(self.plant, t, flags, taken, points)
+                          or Diverged.check(state, t) or self.fall.check(state, t))
                 if ending is not None:
                     status, reason = ending.status, ending.reason
                     events.append(ending.event)

@@ -10,7 +10,8 @@ its active contacts (:class:`PlantStep`); between and within steps these events 
   ground, and the step is taken again without it;
 * :class:`HeelStrike` — a foot in the air whose sole reaches the ground (faster or deeper than a
   tangential landing) takes a contact where it touched, with a plastic impact;
-* :class:`Diverged`, :class:`Fall` — the run ends FAILED or FALLEN.
+* :class:`ContactViolation`, :class:`Diverged`, :class:`Fall` — the run ends CONTACT_VIOLATED,
+  FAILED or FALLEN.
 
 The rules and their figures are the module docstring of :mod:`sagittal.sim.walk`.
 """
@@ -34,12 +35,12 @@ from sagittal.sim.compiled_contact import (
     contact_arrays,
     foot_forces_from,
 )
-from sagittal.sim.integrator import METHODS, step
+from sagittal.sim.integrator import METHODS, PULLS, SLIPS, step
 from sagittal.sim.walk_record import WalkEvent
 
 __all__ = ["CLEARANCE_M", "DIVERGED_RATE", "LANDING_SPEED_M_S", "LANDING_TOLERANCE_M", "MIN_STANCE_S",
-           "Diverged", "Ending", "Fall", "HeelStrike", "HipPush", "PlantStep", "StepForces",
-           "TangentialLanding", "ToeOff", "WalkState", "landed_contacts"]
+           "ContactViolation", "Diverged", "Ending", "Fall", "HeelStrike", "HipPush", "PlantStep",
+           "StepForces", "TangentialLanding", "ToeOff", "WalkState", "landed_contacts"]
 
 #: A foot lifts off only after standing this long [s] (no bounce right after its heel strike).
 MIN_STANCE_S = 0.05
@@ -295,6 +296,38 @@ class Ending:
     status: str
     reason: str
     event: WalkEvent
+
+
+class ContactViolation:
+    """Guard: a stance foot carries a force a real foot cannot — a pull, a force outside the
+    friction cone, or (flat) a centre of pressure off the sole, each past rounding
+    (:func:`~sagittal.sim.integrator.contact_flags`). The welded stance contacts would carry it;
+    what follows is no real body's motion, so the run ends CONTACT_VIOLATED at that sample."""
+
+    @staticmethod
+    def check(plant: FullModel, t: float, flags: np.ndarray, taken: StepForces, points: FloatArray
+              ) -> Ending | None:
+        """``flags`` (2,) the sample's contact checks, ``points`` (n_points, 2) [m] its point positions."""
+        if not flags.any():
+            return None
+        f = int(np.flatnonzero(flags)[0])
+        side = SIDES[f]
+        fx, fy = float(taken.forces[f, 0]), float(taken.forces[f, 1])
+        friction = taken.arrays.friction
+        word = int(flags[f])
+        if word & PULLS:
+            what = f"pulls on the ground (Fy = {fy:.4g} N < 0)"
+        elif word & SLIPS:
+            what = (f"would slip: |Fx| = {abs(fx):.4g} N > μ Fy = {float(friction[f]) * fy:.4g} N "
+                    f"(|Fx|/Fy = {abs(fx) / fy:.4g}, μ = {float(friction[f]):g})")
+        else:
+            heel = float(points[plant.point_names.index(f"{side[0]}_heel"), 0])
+            toe = float(points[plant.point_names.index(f"{side[0]}_toe"), 0])
+            what = (f"has its centre of pressure off the sole (x = {float(taken.cop[f]):.4f} m, sole "
+                    f"{heel:.4f} … {toe:.4f} m)")
+        reason = (f"at t = {t:.3f} s the {side} foot {what}: a force a real foot cannot carry (the welded "
+                  "stance contact carried it)")
+        return Ending("CONTACT_VIOLATED", reason, WalkEvent(t, "contact_violation", side.value, reason))
 
 
 class Diverged:

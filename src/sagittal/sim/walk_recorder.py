@@ -48,8 +48,11 @@ class WalkRecorder:
 
     def add(self, t: float, q: FloatArray, v: FloatArray, desired: tuple[FloatArray, FloatArray],
             tau: FloatArray, tau_nominal: FloatArray, taken: StepForces,
-            contacts: dict[Side, FootContact | None], configuration: Configuration, rate: float) -> None:
-        """One sample: the state (q, v) (13,) at t and the step from it (``taken``)."""
+            contacts: dict[Side, FootContact | None], configuration: Configuration, rate: float
+            ) -> tuple[np.ndarray, FloatArray]:
+        """One sample: the state (q, v) (13,) at t and the step from it (``taken``); its contact
+        checks (2,) (:func:`~sagittal.sim.integrator.contact_flags`) and point positions at q
+        (n_points, 2) [m]."""
         forces, cop, arrays = taken.forces, taken.cop, taken.arrays
         flags = np.array(contact_flags(q, arrays.kinds, arrays.friction, arrays.soles, forces, cop, self._p))
         fy = forces[:, 1]
@@ -67,6 +70,7 @@ class WalkRecorder:
                            ("hi", max(stance_x) if stance_x else math.nan), ("contact", codes),
                            ("phase", configuration.phase.code), ("flags", flags), ("rate", rate)):
             self._rows[key].append(value)
+        return flags, P0
 
     def truncate(self) -> None:
         """Drop a sample left half-added (a step that raised): every series ends at the same one."""
