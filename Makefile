@@ -2,18 +2,25 @@
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
+# Two stamps: what the walk needs (the package and its run-time dependencies) and, on top of it,
+# the test, lint and oracle tools (pytest, ruff, mypy, Pinocchio, MuJoCo: about 1.2 GB).
+RUN_STAMP := $(VENV)/.installed-run
 STAMP := $(VENV)/.installed
 
 .PHONY: walk check test lint bench regenerate clean
 
-$(STAMP): pyproject.toml setup.py src/sagittal/model/_generated/_ckernels.c
+$(RUN_STAMP): pyproject.toml setup.py src/sagittal/model/_generated/_ckernels.c
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e .
+	touch $(RUN_STAMP)
+
+$(STAMP): $(RUN_STAMP)
 	$(BIN)/python -m pip install --quiet -e ".[test]"
 	touch $(STAMP)
 
 ## The main job on built-in defaults: the closed-loop walk, 10 cycles, into out/walk.
-walk: $(STAMP)
+walk: $(RUN_STAMP)
 	$(BIN)/sagittal walk
 
 ## Live verification of both dynamic models against Pinocchio and MuJoCo.
@@ -37,7 +44,7 @@ bench: $(STAMP)
 regenerate: $(STAMP)
 	$(BIN)/python scripts/regenerate_kernels.py
 	$(BIN)/python -m pip install --quiet --no-deps -e .
-	touch $(STAMP)
+	touch $(RUN_STAMP) $(STAMP)
 
 clean:
 	rm -rf $(VENV) .pytest_cache .mypy_cache .ruff_cache build

@@ -54,7 +54,10 @@ def test_params_then_check_with_the_edited_file(tmp_path: Path) -> None:
 @pytest.mark.parametrize(("args", "pattern"), [
     (["check", "--preset", "giant"], "--preset 'giant': expected one of"),
     (["check", "--params", "/no/such/file.toml"], "file.toml"),
-    (["check", "--states", "0"], "--states 0: expected an integer >= 1"),
+    (["check", "--states", "0"], "--states 0: expected an integer in 1 … 100000"),
+    (["torques", "--samples", "1000000000"], "--samples 1000000000: expected an integer in 10 … 100000"),
+    (["msip", "--stiffness", "1e300"], "stiffness_N_per_m = 1e+300"),
+    (["msip", "--left-weight", "2"], "left_weight = 2.0"),
 ])
 def test_errors_are_one_line_and_exit_2(args: list[str], pattern: str) -> None:
     result = _run(*args)
@@ -101,11 +104,15 @@ def test_walk_writes_a_complete_run_folder_and_reruns_from_its_config(tmp_path: 
 def test_walk_that_falls_still_writes_its_report_and_exits_1(tmp_path: Path) -> None:
     out = tmp_path / "fell"
     # Independent-joint PID started 5° off on every leg joint falls in its first cycle (measured:
-    # at 1.004 s, the trunk at 30°; with a 5 ms delay instead its loop diverges: FAILED).
-    assert main(["walk", "--cycles", "1", "--controller", "pid", "--initial-error-deg", "5",
-                 "-o", str(out)]) == 1
+    # at 1.004 s, the trunk at 30°; with a 5 ms delay instead its loop diverges: FAILED), walked on
+    # past the samples where its feet carry forces a real foot cannot.
+    config = tmp_path / "on.toml"
+    config.write_text('[walk]\non_contact_violation = "continue"\n', encoding="utf-8")
+    assert main(["walk", "--config", str(config), "--cycles", "1", "--controller", "pid",
+                 "--initial-error-deg", "5", "-o", str(out)]) == 1
     summary = json.loads((out / "summary.json").read_text())
     assert summary["status"] == "FALLEN"
+    assert summary["first_contact_violation"] is not None  # before it fell
     assert "FALLEN" in (out / "report.html").read_text()[:2000]
 
 

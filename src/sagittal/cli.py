@@ -91,8 +91,8 @@ def _check_text(report: Any) -> str:
 def _cmd_check(args: argparse.Namespace) -> int:
     from sagittal.model.verification import verify_body
 
-    if args.states < 1:
-        raise _UsageError(f"--states {args.states}: expected an integer >= 1")
+    if not 1 <= args.states <= 100_000:
+        raise _UsageError(f"--states {args.states}: expected an integer in 1 … 100000")
     report = verify_body(_body(args), states=args.states, seed=args.seed)
     print(json.dumps(report.to_dict(), indent=2) if args.json else _check_text(report))
     return 0
@@ -227,8 +227,8 @@ def _desired_motion(args: argparse.Namespace) -> tuple[Any, Any]:
     from sagittal.model import FullModel
     from sagittal.reference.segment_reference import builtin_segment_reference
 
-    if args.samples < 10:
-        raise _UsageError(f"--samples {args.samples}: expected an integer >= 10")
+    if not 10 <= args.samples <= 100_000:
+        raise _UsageError(f"--samples {args.samples}: expected an integer in 10 … 100000")
     model = FullModel(_body(args))
     gait = builtin_segment_reference()  # absolute segment angles: the physical base motion
     t = np.linspace(0.0, gait.period_s, args.samples, endpoint=False)

@@ -52,8 +52,9 @@ def test_zmp_trace_margin_and_figure() -> None:
 
 
 @pytest.mark.parametrize(("command", "files"), [
-    ("torques", ["fig15_nominal_torques.png", "fig18_ground_force.png", "summary.json", "torques.csv"]),
-    ("zmp", ["fig14_zmp.png", "zmp.csv"]),
+    ("torques", [".sagittal-run", "fig15_nominal_torques.png", "fig18_ground_force.png", "summary.json",
+                 "torques.csv"]),
+    ("zmp", [".sagittal-run", "fig14_zmp.png", "zmp.csv"]),
 ])
 def test_cli_writes_a_complete_folder(tmp_path: Path, command: str, files: list[str]) -> None:
     out = tmp_path / command

@@ -31,8 +31,8 @@ def test_cli_msip_fits_the_force_plate(tmp_path: Path) -> None:
     out = tmp_path / "msip"
     assert main(["msip", "-o", str(out), "--data", str(WINTER_DIR)]) == 0
     assert sorted(p.name for p in out.iterdir()) == [
-        "fig04_msip_ground_force.png", "fig05_msip_energy.png", "msip_fit.csv", "msip_walk.csv",
-        "summary.json"]
+        ".sagittal-run", "fig04_msip_ground_force.png", "fig05_msip_energy.png", "msip_fit.csv",
+        "msip_walk.csv", "summary.json"]
     fit = json.loads((out / "summary.json").read_text())["force_plate_fit"]
     assert fit["rms_vertical_bw"] <= 0.05 and fit["r_vertical"] >= 0.98
     assert fit["rms_horizontal_bw"] <= 0.07 and fit["r_horizontal"] >= 0.95

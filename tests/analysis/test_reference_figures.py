@@ -51,8 +51,8 @@ def test_cli_reference_writes_figures_and_series(tmp_path: Path) -> None:
     out = tmp_path / "ref"
     assert main(["reference", "-o", str(out)]) == 0
     assert sorted(p.name for p in out.iterdir()) == [
-        "fig09_joint_angles.png", "fig10_joint_velocities.png", "fig11_joint_accelerations.png",
-        "reference_series.csv"]
+        ".sagittal-run", "fig09_joint_angles.png", "fig10_joint_velocities.png",
+        "fig11_joint_accelerations.png", "reference_series.csv"]
 
 
 def test_cli_reference_failure_leaves_nothing(tmp_path: Path) -> None:

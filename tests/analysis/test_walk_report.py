@@ -95,12 +95,12 @@ def run_folder(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def test_folder_has_every_file(run_folder: Path) -> None:
-    expected = {"config.toml", "timeseries.csv", "summary.json", "walk.gif", "report.html",
+    expected = {"config.toml", "timeseries.csv", "summary.json", "walk.gif", "report.html", ".sagittal-run",
                 *(f for f, _, _ in walk_report.FIGURES)}
     assert {p.name for p in run_folder.iterdir()} == expected
     assert len(walk_report.FIGURES) == 8
     assert (run_folder / "config.toml").read_text() == 'cycles = 2.5\ncontroller = "scheduled"\n'
-    for name in expected - {"config.toml"}:
+    for name in expected - {"config.toml", ".sagittal-run"}:
         assert (run_folder / name).stat().st_size > 100, name
     assert not list(run_folder.parent.glob(".run.*"))  # no partial folder beside it
 

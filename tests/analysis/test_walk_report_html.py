@@ -19,11 +19,11 @@ import numpy as np
 import pytest
 
 from sagittal.analysis import walk_report
-from sagittal.sim.walk_setup import _metrics
+from sagittal.sim.walk_setup import walk_metrics
 from tests.analysis.test_walk_report import RECORD, truncated
 
 #: The synthetic record with the metrics a real walk has (RMS errors, trunk range, heel strikes).
-WALKED = dataclasses.replace(RECORD, metrics=_metrics(RECORD, 1.25))
+WALKED = dataclasses.replace(RECORD, metrics=walk_metrics(RECORD, 1.25))
 MU_SENTENCE = "the desired gait's own rates exceed μ, so the bound as printed does not hold for this gait"
 
 
@@ -222,7 +222,7 @@ def test_every_status_renders_with_its_reason(status: str) -> None:
 
 
 def test_fallen_banner_says_when() -> None:
-    fallen = dataclasses.replace(truncated(WALKED, 70), metrics=_metrics(truncated(WALKED, 70), 0.5))
+    fallen = dataclasses.replace(truncated(WALKED, 70), metrics=walk_metrics(truncated(WALKED, 70), 0.5))
     line = walk_report.status_line(walk_report.summary(fallen))
     assert line == "FALLEN: trunk left the envelope (at t = 0.690 s)"
     text = " ".join(t for t, _ in walk_report.reading(walk_report.summary(fallen)))
@@ -239,7 +239,7 @@ def test_summary_json_is_unchanged_by_the_page(folder: Path) -> None:
 def test_fall_time_is_said_once() -> None:
     reason = "fell at t = 0.690 s: trunk 30.0° (limit ±30°)"  # the walk's own wording
     cut = truncated(WALKED, 70, reason=reason)
-    fallen = dataclasses.replace(cut, metrics=_metrics(cut, 0.5))
+    fallen = dataclasses.replace(cut, metrics=walk_metrics(cut, 0.5))
     s = walk_report.summary(fallen)
     assert walk_report.status_line(s) == f"FALLEN: {reason}"
     text = " ".join(t for t, _ in walk_report.reading(s))

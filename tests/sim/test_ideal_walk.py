@@ -23,12 +23,16 @@ import numpy as np
 import pytest
 
 import sagittal.sim.walk_setup as walk_setup
+from sagittal.sim.integrator import PULLS
 from sagittal.sim.walk_record import WalkRecord
 from sagittal.sim.walk_setup import WalkConfig, run_walk, walk_gait
 
 # The sole and support limits off: they guard a plant that differs from the model, and the support
-# limit's load floor presses a soft landing whose designed load grows from 0.
-IDEAL = WalkConfig(impacts=False, cycles=2, filter_hz=0.0, ankle_limit=False, support_limit=False)
+# limit's load floor presses a soft landing whose designed load grows from 0. The walk goes on past
+# the samples where its feet leave the friction cone (test_the_ideal_walks_feet_...): this is a
+# test of the numerics, the welded contacts carry them.
+IDEAL = WalkConfig(impacts=False, cycles=2, filter_hz=0.0, ankle_limit=False, support_limit=False,
+                   on_contact_violation="continue")
 
 
 @pytest.fixture(scope="module")
@@ -47,8 +51,24 @@ def test_soft_landing_settings() -> None:
     assert dataclasses.replace(IDEAL, impacts=True).flat_foot_gait.touchdown_speed_m_s > 0.0
 
 
+def test_the_ideal_walks_feet_leave_the_friction_cone_where_load_transfer_ends(record: WalkRecord) -> None:
+    """Tracked exactly, the walk's forces are its desired motion's: the soft landing's designed
+    load transfer asks the landing foot for |Fx|/Fy up to 1.22 over its first 12 ms and the
+    leaving foot for 0.81 over its last 10 ms, past μ = 0.8. A real foot slips there; the run says
+    so (CONTACT_VIOLATED, never COMPLETED), and nothing else breaks a contact law."""
+    assert record.status == "CONTACT_VIOLATED" and "would slip" in record.reason
+    bad = np.flatnonzero(record.flags.any(axis=0))
+    assert bad.size > 0
+    assert np.all((record.flags[:, bad] & PULLS) == 0)
+    landings = [e.time_s for e in record.events if e.kind == "heel_strike"]
+    lifts = [e.time_s for e in record.events if e.kind == "toe_off"]
+    for i in bad:
+        t = record.time_s[i]
+        near = any(0.0 <= t - x < 0.015 for x in landings) or any(0.0 < x - t <= 0.015 for x in lifts)
+        assert near, f"a slip at t = {t:.3f} s, away from any landing or toe off"
+
+
 def test_the_ideal_walk_tracks_to_a_micro_radian(record: WalkRecord) -> None:
-    assert record.status == "COMPLETED", record.reason
     leg, trunk = _errors(record)
     print(f"largest error: legs {leg.max():.2e} rad, trunk {trunk.max():.2e} rad")
     assert leg.max() < 1e-6

@@ -57,7 +57,9 @@ def test_a_diverging_integration_fails_and_says_so(plant) -> None:
     def wild(t, q, v, c, pads):  # type: ignore[no-untyped-def]
         return np.full(10, 1e7), np.zeros(10)
 
-    record = simulate_walk(plant, wild, q, np.zeros(13), contacts, WalkScenario(duration_s=0.1),
+    # The wild torques make the foot pull at once: walked on past that, to the divergence.
+    scenario = WalkScenario(duration_s=0.1, stop_on_contact_violation=False)
+    record = simulate_walk(plant, wild, q, np.zeros(13), contacts, scenario,
                            lambda t: (q, np.zeros(13), np.zeros(13)), lambda t: 0.0, 6.0, 1.0, "none")
     assert record.status == "FAILED" and "diverged" in record.reason, record.reason
     assert record.events[-1].kind == "fail"
@@ -81,12 +83,14 @@ def test_an_unheld_body_falls_and_says_so(plant) -> None:
 
 @pytest.fixture(scope="module")
 def walked():  # type: ignore[no-untyped-def]
-    return run_walk(WalkConfig(cycles=1, controller="computed_torque"))
+    return run_walk(WalkConfig(cycles=1, controller="computed_torque", on_contact_violation="continue"))
 
 
 def test_a_computed_torque_walk_steps_with_alternating_heel_strikes(walked) -> None:
-    """The computed-torque baseline walks a cycle (measured: 5 heel strikes over 2 cycles)."""
-    assert walked.status == "COMPLETED", walked.reason
+    """The computed-torque baseline walks a cycle (measured: 5 heel strikes over 2 cycles) — on
+    welded feet: it knows nothing of its soles, and from its first toe off (0.601 s) a flat foot's
+    centre of pressure leaves the sole, so the run ends CONTACT_VIOLATED."""
+    assert walked.status == "CONTACT_VIOLATED" and "off the sole" in walked.reason, walked.reason
     strikes = [e for e in walked.events if e.kind == "heel_strike"]
     print(f"\ncomputed torque, 1 cycle: {len(strikes)} heel strikes, RMS from the start "
           f"{walked.metrics['rms_error_deg_from_cycle_2']}")
@@ -126,8 +130,11 @@ def test_the_walk_starts_from_standing_and_takes_its_planned_steps(disturbed: bo
     the paper's disturbances (10 % mass mismatch, 5 ms delay, 0.1° noise), whose delay line once
     compared the standing body with the cycle's motion 5 ms earlier."""
     extra = {"mass_mismatch": 0.1, "sensor_delay_ms": 5.0, "noise_deg": 0.1} if disturbed else {}
-    record = run_walk(WalkConfig(cycles=2, start="standing", **extra))  # type: ignore[arg-type]
-    assert record.status == "COMPLETED", record.reason
+    record = run_walk(WalkConfig(cycles=2, start="standing", on_contact_violation="continue",
+                                 **extra))  # type: ignore[arg-type]
+    # A just-landed foot leaves the friction cone (measured: |Fx|/Fy = 0.8007 at 1.579 s, 0.816
+    # at 1.485 s with the disturbances; μ = 0.8): a real foot would slip there.
+    assert record.status == "CONTACT_VIOLATED" and "would slip" in record.reason, record.reason
     assert record.contact[:, 0].tolist() == [CONTACT_NAMES.index("flat"), 0]
     assert record.body is not None
     model = FullModel(record.body)

@@ -108,7 +108,7 @@ def test_without_the_support_limit_a_landing_foot_pulls() -> None:
     r = run_walk(WalkConfig(cycles=1, support_limit=False))
     assert r.status == "CONTACT_VIOLATED"
     strike = next(e for e in r.events if e.kind == "heel_strike")
-    assert strike.time_s < r.time_s[-1] < strike.time_s + 0.05
+    assert strike.time_s <= r.time_s[-1] < strike.time_s + 0.05
     assert r.events[-1].kind == "contact_violation" and "pulls" in r.reason
     assert r.foot_forces_N[:, 1, -1].min() < 0.0
 

@@ -163,7 +163,8 @@ def summary(record: WalkRecord) -> dict[str, Any]:
     """The run's summary (what ``summary.json`` holds), JSON-ready (NaN → None).
 
     Keys: ``status``, ``reason``, ``controller``, ``samples``, ``dt_s``, ``duration_s``,
-    ``period_s``, ``cycles`` (duration / period), ``wall_time_s`` (from ``metrics`` if there),
+    ``period_s``, ``cycles`` (duration / period), ``wall_time_s`` (from ``metrics`` if there:
+    the set-up and walk without numba's compiling, which ``metrics.compile_time_s`` holds),
     ``mu_bound`` (``mu_rad_s``, ``violation_samples``, ``violation_time_s`` = samples × dt,
     ``violation_fraction`` of all samples, ``max_rate_rad_s``, ``max_excess_rad_s``),
     ``contact_violations`` (:func:`contact_violations`), ``zmp`` (``defined_samples``,
@@ -245,9 +246,10 @@ _FLAG_SENTENCE = {"pulls": "pulling on the floor", "slips": "slipping",
                   "cop_off_sole": "with the centre of pressure off the sole"}
 #: The summary keys the report's own tables show; any other key goes to the table "Other".
 _SHOWN = {"status", "reason", "controller", "samples", "dt_s", "duration_s", "period_s", "cycles",
-          "wall_time_s", "mu_bound", "contact_violations", "zmp", "events", "metrics", "files"}
+          "wall_time_s", "mu_bound", "contact_violations", "first_contact_violation", "zmp", "events",
+          "metrics", "files"}
 _SHOWN_METRICS = {"rms_error_deg_from_cycle_2", "max_error_deg_from_cycle_2", "trunk_deg_range_from_cycle_2",
-                  "heel_strikes", "simulated_s", "wall_time_s", "heel_strike_errors"}
+                  "heel_strikes", "simulated_s", "wall_time_s", "compile_time_s", "heel_strike_errors"}
 
 
 def _num(x: Any, digits: int = 3) -> str:
@@ -431,8 +433,10 @@ def reading(summary_: dict[str, Any]) -> list[tuple[str, bool]]:
             text = (f"On {_count(total, 'sample')} ({_pct(total / n) if n else '—'}) a foot carried a "
                     f"force a real foot cannot ({kinds}): the plant's feet are held to the floor while "
                     "in contact, which a real foot's are not")
-            if status == "COMPLETED":
-                text += "; COMPLETED says only that the simulation reached its end"
+            first = s.get("first_contact_violation")
+            if first:
+                text += (f". The run stops at the first such sample (t = {_num(first.get('time_s'))} s, the "
+                         f"{first.get('foot')} foot): what would follow is no real body's motion")
             out.append((text + ".", True))
     mu = mu_bound_sentence(s)
     if mu:
@@ -503,7 +507,9 @@ def _tables(s: dict[str, Any]) -> list[str]:
     timing = [("samples", _num(s.get("samples"))),
               ("control step [ms]", _num(1000.0 * float(s["dt_s"])) if s.get("dt_s") is not None else "—"),
               ("simulated [s]", _num(simulated)), ("gait cycles", _num(s.get("cycles"), 2)),
-              ("gait period [s]", _num(s.get("period_s"), 4)), ("wall time [s]", _num(wall, 2))]
+              ("gait period [s]", _num(s.get("period_s"), 4)),
+              ("wall time, set-up and walk [s]", _num(wall, 2)),
+              ("numba compiling, apart [s]", _num(m.get("compile_time_s"), 2))]
     if wall and simulated:
         timing.append(("simulated per wall-clock second", _num(float(simulated) / float(wall), 2)))
     out.append(_table("Timing", ("", "value"), timing))

@@ -165,6 +165,8 @@ class MSIPParameters:
     def __post_init__(self) -> None:
         _positive("mass_kg", self.mass_kg, "kg")
         _positive("stiffness_N_per_m", self.stiffness_N_per_m, "N/m")
+        if self.stiffness_N_per_m > 1e7:  # a leg, not a rod: human legs are 1e4-1e5 N/m
+            raise ParameterError("stiffness_N_per_m", self.stiffness_N_per_m, "a leg's, at most 1e7 N/m")
         _positive("rest_length_m", self.rest_length_m, "m")
         if _finite("damping_N_s_per_m", self.damping_N_s_per_m, "N·s/m") < 0.0:
             raise ParameterError("damping_N_s_per_m", self.damping_N_s_per_m, "a finite number >= 0 (N·s/m)")

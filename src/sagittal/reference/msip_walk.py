@@ -201,9 +201,10 @@ def find_periodic_gait(
         Invalid targets, or no periodic walking gait found from the guess (the message gives the
         residual).
     """
-    for name, value in (("speed_m_s", speed_m_s), ("step_length_m", step_length_m)):
-        if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
-            raise ParameterError(name, value, "a finite number > 0")
+    # A walk: faster than about 3 m/s or with steps over 2 m, people (and springs) run.
+    for name, value, high in (("speed_m_s", speed_m_s, 5.0), ("step_length_m", step_length_m, 2.0)):
+        if not (isinstance(value, int | float) and math.isfinite(value) and 0 < value <= high):
+            raise ParameterError(name, value, f"a walking one, in (0, {high:g}]")
     for name in free_parameters:
         if name not in _FREE_SCALE:
             raise ParameterError("free_parameters", name, f"one of {sorted(_FREE_SCALE)}")
@@ -535,6 +536,9 @@ def fit_force_plate(
     -------
     ForcePlateFit
     """
+    if isinstance(left_weight, bool) or not (isinstance(left_weight, int | float)
+                                             and 0.0 <= left_weight <= 1.0):
+        raise ParameterError("left_weight", left_weight, "a weight in [0, 1]")
     started = time.perf_counter()
     plate = load_winter_force_plate() if plate is None else plate
     h0 = standing_com_height() if standing_com_height_m is None else float(standing_com_height_m)

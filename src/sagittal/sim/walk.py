@@ -54,7 +54,8 @@ cannot: a pull, a force outside the friction cone, or (flat) a centre of pressur
 each by more than rounding (:data:`~sagittal.sim.integrator.FORCE_ROUNDING_N`, 1e-6 N;
 :data:`~sagittal.sim.integrator.COP_ROUNDING_M`, 1e-6 m). The stance contacts are welded
 constraints, which would carry such a force; what follows it is no real body's motion, so the
-run stops there. The record then holds the samples so far and the reason.
+run stops there (or, with ``stop_on_contact_violation=False``, walks on and still ends
+CONTACT_VIOLATED). The record then holds the samples so far and the reason.
 """
 
 from __future__ import annotations
@@ -147,6 +148,11 @@ class WalkScenario:
         How a landed foot stands (module docstring): ``"rolling"`` on its sole throughout;
         ``"flat"``: held flat where it landed (a welded contact, the paper's pinned stance ankle)
         until the other foot lands, then rolling on its sole (pre-swing) until its toe off.
+    stop_on_contact_violation : bool
+        End the run at the first sample a foot carries a force a real foot cannot (module
+        docstring; default). False walks on — the welded contacts carry it — for studies of
+        the numerics; the run still ends CONTACT_VIOLATED (unless it falls or fails), never
+        COMPLETED.
     """
 
     duration_s: float = 1.0
@@ -165,6 +171,7 @@ class WalkScenario:
     fall_hip_height_m: float = 0.45
     stabilisation: tuple[float, float] = DEFAULT_STABILISATION
     foot: str = "rolling"
+    stop_on_contact_violation: bool = True
 
     def __post_init__(self) -> None:
         if self.foot not in ("rolling", "flat"):
@@ -275,6 +282,7 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
                                              "hi", "contact", "phase", "flags", "rate")}
     events: list[WalkEvent] = []
     status, reason = "COMPLETED", ""
+    violated = ""  # why the first sample a foot carried a force a real foot cannot was one
     pushed = sc.push is None
     measured_fy = {s: (body_weight if contacts[s] is not None else 0.0) for s in _SIDES}
     pads = np.array([[0.0, measured_fy[s]] for s in _SIDES])
@@ -392,12 +400,12 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
             pads = np.array(forces[:, :2], dtype=float)
             if progress is not None and k % 500 == 0:
                 progress(k / max(n_steps, 1))
-            if flags.any():
-                status, reason = "CONTACT_VIOLATED", _violation_reason(t, flags, forces, cop, arrays.friction,
-                                                                       P0, plant)
+            if flags.any() and not violated:
+                violated = _violation_reason(t, flags, forces, cop, arrays.friction, P0, plant)
                 events.append(WalkEvent(t, "contact_violation", _SIDES[int(np.flatnonzero(flags)[0])],
-                                        reason))
-                break
+                                        violated))
+                if sc.stop_on_contact_violation:
+                    break
             if not np.all(np.isfinite(q)) or not np.all(np.isfinite(v)):
                 status, reason = "FAILED", f"the integration diverged at t = {t:.3f} s (non-finite state)"
                 events.append(WalkEvent(t, "fail", "", reason))
@@ -461,6 +469,8 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
         shortest = min(len(x) for x in rec.values())
         for key in rec:
             del rec[key][shortest:]
+    if violated and status == "COMPLETED":
+        status, reason = "CONTACT_VIOLATED", violated
     if progress is not None:
         progress(1.0)
     arr = {k: np.array(v_) for k, v_ in rec.items()}

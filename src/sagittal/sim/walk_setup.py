@@ -81,7 +81,7 @@ from sagittal.sim.walk import LANDING_TOLERANCE_M, WalkScenario, _impact, simula
 from sagittal.sim.walk_record import PHASE_NAMES, WalkRecord
 
 __all__ = ["CONTROLLERS", "WalkConfig", "heel_strike_errors", "load_walk_config", "run_walk",
-           "walk_config_toml", "walk_gait"]
+           "walk_config_toml", "walk_gait", "walk_metrics"]
 
 CONTROLLERS = ("scheduled", "pid", "computed_torque")
 
@@ -166,6 +166,11 @@ class WalkConfig:
     filter_hz : float
         Scheduled controller: crossover of the complementary filter on the measured angles
         (:class:`~sagittal.control.estimation.ComplementaryFilter`); 0 feeds them in unfiltered.
+    on_contact_violation : str
+        ``"stop"`` (default): the run ends at the first sample a stance foot carries a force a
+        real foot cannot (status CONTACT_VIOLATED, :mod:`sagittal.sim.walk`); ``"continue"``
+        walks on with the welded contacts carrying it, for studies of the numerics, and still
+        ends CONTACT_VIOLATED, never COMPLETED.
     """
 
     preset: str = "winter_subject"
@@ -193,6 +198,7 @@ class WalkConfig:
     ankle_limit: bool = True
     support_limit: bool = True
     filter_hz: float = 5.0
+    on_contact_violation: str = "stop"
 
     def __post_init__(self) -> None:
         def need(ok: bool, name: str, expected: str) -> None:
@@ -215,6 +221,8 @@ class WalkConfig:
             need(isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
                  and lo <= value <= hi, name, f"a number in [{lo:g}, {hi:g}]")
         need(self.method in ("semi_implicit_euler", "rk4"), "method", "'semi_implicit_euler' or 'rk4'")
+        need(self.on_contact_violation in ("stop", "continue"), "on_contact_violation",
+             "'stop' or 'continue'")
         shortest, what = _shortest_configuration_s(self.dt_ms * 1e-3)
         largest_ms = math.floor(1e3 * shortest / SCHEDULE_POINTS * 100) / 100
         need(round(shortest / (self.dt_ms * 1e-3)) >= SCHEDULE_POINTS, "dt_ms",
@@ -386,7 +394,7 @@ def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None
     with compile_seconds() as compiling:
         record = _simulate(config, progress)
     wall = time.perf_counter() - started
-    return dataclasses.replace(record, metrics=_metrics(record, wall - compiling[0], compiling[0]))
+    return dataclasses.replace(record, metrics=walk_metrics(record, wall - compiling[0], compiling[0]))
 
 
 def _simulate(config: WalkConfig, progress: Callable[[float], None] | None) -> WalkRecord:
@@ -464,7 +472,7 @@ def _simulate(config: WalkConfig, progress: Callable[[float], None] | None) -> W
                             impacts=config.impacts, sensor_delay_s=delay * dt,
                             angle_noise_rad=math.radians(config.noise_deg),
                             rate_noise_rad_s=math.radians(config.noise_deg_s), seed=config.seed, push=push,
-                            foot=config.foot)
+                            foot=config.foot, stop_on_contact_violation=config.on_contact_violation == "stop")
     legs = slice(3, 9)
 
     def rate(t: float) -> float:
@@ -474,7 +482,7 @@ def _simulate(config: WalkConfig, progress: Callable[[float], None] | None) -> W
                          config.mu_rad_s, table.period_s, config.controller, progress, t0)
 
 
-def _metrics(record: WalkRecord, wall_s: float, compile_s: float) -> dict[str, Any]:
+def walk_metrics(record: WalkRecord, wall_s: float, compile_s: float = 0.0) -> dict[str, Any]:
     """RMS and largest tracking errors from the second cycle on (the paper's), trunk range,
     counts, each heel strike's error peak and decay."""
     errors = np.degrees(leg_joint_errors(record.q, record.q_desired))
