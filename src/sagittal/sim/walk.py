@@ -52,7 +52,8 @@ cannot: a pull, a force outside the friction cone, or (flat) a centre of pressur
 each by more than rounding (:data:`~sagittal.sim.integrator.FORCE_ROUNDING_N`, 1e-6 N;
 :data:`~sagittal.sim.integrator.COP_ROUNDING_M`, 1e-6 m). The stance contacts are welded
 constraints, which would carry such a force; what follows it is no real body's motion, so the
-run stops there. The record then holds the samples so far and the reason.
+run stops there (or, with ``stop_on_contact_violation=False``, walks on and still ends
+CONTACT_VIOLATED). The record then holds the samples so far and the reason.
 
 Each event is an object with its guard and its reset (:mod:`sagittal.sim.walk_events`); the
 switch (:mod:`sagittal.sim.support_switch`), the measurement (:mod:`sagittal.sim.sensor`) and the
@@ -133,6 +134,11 @@ class WalkScenario:
         How a landed foot stands (module docstring): ``"rolling"`` on its sole throughout;
         ``"flat"``: held flat where it landed (a welded contact, the paper's pinned stance ankle)
         until the other foot lands, then rolling on its sole (pre-swing) until its toe off.
+    stop_on_contact_violation : bool
+        End the run at the first sample a foot carries a force a real foot cannot (module
+        docstring; default). False walks on — the welded contacts carry it — for studies of
+        the numerics; the run still ends CONTACT_VIOLATED (unless it falls or fails), never
+        COMPLETED.
     """
 
     duration_s: float = 1.0
@@ -151,6 +157,7 @@ class WalkScenario:
     fall_hip_height_m: float = 0.45
     stabilisation: tuple[float, float] = DEFAULT_STABILISATION
     foot: str = "rolling"
+    stop_on_contact_violation: bool = True
 
     def __post_init__(self) -> None:
         if self.foot not in ("rolling", "flat"):
@@ -235,6 +242,7 @@ class _Walk:
         n_steps = round(self.scenario.duration_s / dt)
         events: list[WalkEvent] = []
         status, reason, t = "COMPLETED", "", self.offset_s
+        violated = ""  # why the first sample a foot carried a force a real foot cannot was one
         try:
             for k in range(n_steps + 1):
                 t = self.offset_s + k * dt
@@ -256,8 +264,13 @@ class _Walk:
                 state.pads = np.array(taken.forces[:, :2], dtype=float)
                 if progress is not None and k % 500 == 0:
                     progress(k / max(n_steps, 1))
-                ending = (ContactViolation.check(self.plant, t, flags, taken, points)
-                          or Diverged.check(state, t) or self.fall.check(state, t))
+                violation = None if violated else ContactViolation.check(self.plant, t, flags, taken, points)
+                if violation is not None:
+                    violated = violation.reason
+                    events.append(violation.event)
+                    if self.scenario.stop_on_contact_violation:
+                        break
+                ending = Diverged.check(state, t) or self.fall.check(state, t)
                 if ending is not None:
                     status, reason = ending.status, ending.reason
                     events.append(ending.event)
@@ -270,6 +283,8 @@ class _Walk:
             status, reason = "FAILED", f"at t = {t:.3f} s: {exc}"
             events.append(WalkEvent(t, "fail", "", reason))
             recorder.truncate()
+        if violated and status == "COMPLETED":
+            status, reason = "CONTACT_VIOLATED", violated
         if progress is not None:
             progress(1.0)
         return events, status, reason

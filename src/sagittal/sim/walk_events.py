@@ -302,7 +302,8 @@ class ContactViolation:
     """Guard: a stance foot carries a force a real foot cannot — a pull, a force outside the
     friction cone, or (flat) a centre of pressure off the sole, each past rounding
     (:func:`~sagittal.sim.integrator.contact_flags`). The welded stance contacts would carry it;
-    what follows is no real body's motion, so the run ends CONTACT_VIOLATED at that sample."""
+    what follows is no real body's motion: the run ends CONTACT_VIOLATED, at that sample unless
+    the scenario walks on past it (``stop_on_contact_violation``)."""
 
     @staticmethod
     def check(plant: FullModel, t: float, flags: np.ndarray, taken: StepForces, points: FloatArray
