@@ -1,0 +1,1 @@
+"""Trajectory optimisation of gaits on the full model (CasADi, IPOPT): `sagittal synthesize`."""

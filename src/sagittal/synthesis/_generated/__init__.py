@@ -1,0 +1,1 @@
+"""Generated CasADi modules (committed; see sagittal.synthesis.casadi_codegen)."""
