@@ -1,0 +1,157 @@
+"""How human a synthesised gait is: angles, ground forces and joint moments against Winter's.
+
+The half stride is unfolded into the whole stride by its mirror symmetry: the right leg over
+[T/2, T) is the left leg over [0, T/2), the right foot's force likewise. Every curve is
+resampled on :data:`SAMPLES` uniform times of the stride (linear interpolation between the
+collocation points, which are h/2 ≈ 8 ms apart) and compared there:
+
+* joint angles: the right hip, knee and ankle against the tracked reference (Winter's A.3
+  segment angles as the model's joints, :mod:`sagittal.synthesis.targets`), RMS [°];
+* ground force: the right foot's F_x and F_y against Winter's force plate (right foot, his
+  first stride), RMS [BW] and Pearson correlation; and each foot's smallest normal force over
+  the interior of double support (both feet push when both are > 0);
+* joint moments: the right leg's torques in Winter's clinical convention (hip extensor, knee
+  extensor, ankle plantarflexor +) per kg, against the project's bottom-up moments
+  (:func:`~sagittal.inverse.human.winter_joint_moments`) at his frames of the stride where his
+  ground force is known, RMS and correlation [N·m/kg].
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from sagittal.conventions import FloatArray, FullJoint
+from sagittal.inverse.human import CLINICAL_SIGN, JOINTS, HumanJointMoments, winter_joint_moments
+from sagittal.synthesis.problem import MIRROR, GaitSolution
+from sagittal.synthesis.targets import _plate as winter_plate
+from sagittal.synthesis.targets import right_foot_force_bw, winter_targets
+
+__all__ = ["SAMPLES", "HumanLikeness", "StrideSeries", "human_likeness", "stride_series"]
+
+#: Uniform samples of the stride the comparisons use.
+SAMPLES = 400
+_RIGHT_LEG = (FullJoint.RIGHT_HIP, FullJoint.RIGHT_KNEE, FullJoint.RIGHT_ANKLE)
+
+
+@dataclass(frozen=True)
+class StrideSeries:
+    """The whole stride, unfolded from the half stride, on uniform samples.
+
+    Attributes
+    ----------
+    time_s : ndarray, shape (n,)
+        [0, T) from right heel strike.
+    q : ndarray, shape (13, n)
+        Coordinates (base x continued by the stride) [m, rad].
+    tau : ndarray, shape (10, n)
+        [N·m].
+    forces : ndarray, shape (2, 2, n)
+        [foot (right, left), (F_x, F_y)] [N].
+    """
+
+    time_s: FloatArray
+    q: FloatArray
+    tau: FloatArray
+    forces: FloatArray
+
+
+def _half(solution: GaitSolution) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    t = np.concatenate([p.time_s for p in solution.phases])
+    q = np.concatenate([p.q for p in solution.phases], axis=1)
+    tau = np.concatenate([p.tau for p in solution.phases], axis=1)
+    f = np.concatenate([p.forces for p in solution.phases], axis=2)
+    # The junction appears twice (end of double, start of single support): keep the latter.
+    keep = np.r_[np.diff(t) > 1e-12, True]
+    return t[keep], q[:, keep], tau[:, keep], f[:, :, keep]
+
+
+def stride_series(solution: GaitSolution, samples: int = SAMPLES) -> StrideSeries:
+    """The whole stride by mirror symmetry, resampled (module docstring)."""
+    t, q, tau, f = _half(solution)
+    half = solution.problem.timing.half_period_s
+    length = solution.problem.timing.stride_length_m
+    q2 = q[MIRROR].copy()
+    q2[0] += 0.5 * length
+    tau_mirror = np.array([3, 4, 5, 0, 1, 2, 8, 9, 6, 7])
+    t_all = np.r_[t, t[1:] + half]
+    q_all = np.hstack([q, q2[:, 1:]])
+    tau_all = np.hstack([tau, tau[tau_mirror][:, 1:]])
+    f_all = np.concatenate([f, f[::-1][:, :, 1:]], axis=2)
+    ts = np.linspace(0.0, 2.0 * half, samples, endpoint=False)
+
+    def resample(y: FloatArray) -> FloatArray:
+        return np.stack([np.interp(ts, t_all, row) for row in y.reshape(-1, y.shape[-1])]).reshape(
+            (*y.shape[:-1], ts.size))
+
+    return StrideSeries(ts, resample(q_all), resample(tau_all), resample(f_all))
+
+
+@dataclass(frozen=True)
+class HumanLikeness:
+    """The comparison of a gait with Winter's (module docstring).
+
+    Attributes
+    ----------
+    angle_rms_deg : dict of str to float
+        hip, knee, ankle [°].
+    grf_rms_bw, grf_correlation : dict of str to float
+        "horizontal", "vertical" [BW], [-].
+    double_support_min_normal_bw : dict of str to float
+        Each foot's smallest normal force inside double support [BW].
+    moment_rms_Nm_per_kg, moment_correlation : dict of str to float
+        hip, knee, ankle.
+    """
+
+    angle_rms_deg: dict[str, float]
+    grf_rms_bw: dict[str, float]
+    grf_correlation: dict[str, float]
+    double_support_min_normal_bw: dict[str, float]
+    moment_rms_Nm_per_kg: dict[str, float]
+    moment_correlation: dict[str, float]
+
+    def as_dict(self) -> dict[str, dict[str, float]]:
+        """Field name → {name: value}, for reports."""
+        return {k: dict(v) for k, v in self.__dict__.items()}
+
+
+@lru_cache(maxsize=1)
+def _human() -> HumanJointMoments:
+    return winter_joint_moments()
+
+
+def _rms(x: FloatArray) -> float:
+    return float(np.sqrt(np.mean(np.square(x))))
+
+
+def _corr(a: FloatArray, b: FloatArray) -> float:
+    return float(np.corrcoef(a, b)[0, 1])
+
+
+def human_likeness(solution: GaitSolution) -> HumanLikeness:
+    """Measure a solution against Winter's gait (module docstring)."""
+    s = stride_series(solution)
+    timing = solution.problem.timing
+    target = winter_targets(timing, s.time_s)
+    angles = {name: float(np.degrees(_rms(s.q[3 + i] - target.joints[i]))) for i, name in enumerate(JOINTS)}
+    bw = solution.problem.model.total_mass_kg * float(solution.problem.model.parameter_vector[-1])
+    plate = right_foot_force_bw(winter_plate(), s.time_s / timing.period_s)
+    model_f = s.forces[0] / bw
+    grf_rms = {"horizontal": _rms(model_f[0] - plate[0]), "vertical": _rms(model_f[1] - plate[1])}
+    grf_corr = {"horizontal": _corr(model_f[0], plate[0]), "vertical": _corr(model_f[1], plate[1])}
+    ds = solution.phases[0]
+    min_normal = {side: float(ds.forces[f, 1, 1:-1].min() / bw) for f, side in enumerate(("right", "left"))}
+    human = _human()
+    mask = human.stride_mask() & human.grf_known
+    pct = human.gait_cycle_pct[mask]
+    mass = solution.problem.model.total_mass_kg
+    model_moments = np.asarray(CLINICAL_SIGN)[:, None] * s.tau[list(_RIGHT_LEG)] / mass
+    fraction = s.time_s / timing.period_s * 100.0
+    mom_rms, mom_corr = {}, {}
+    for i, name in enumerate(JOINTS):
+        m = np.interp(pct, np.r_[fraction, 100.0], np.r_[model_moments[i], model_moments[i, 0]])
+        h = human.clinical(name)[mask]
+        mom_rms[name], mom_corr[name] = _rms(m - h), _corr(m, h)
+    return HumanLikeness(angles, grf_rms, grf_corr, min_normal, mom_rms, mom_corr)

@@ -1,0 +1,563 @@
+"""The gait problem: a periodic half stride of the full model on rolling soles, by collocation.
+
+Transcription
+-------------
+* **Half stride, mirrored.** Right heel strike → left heel strike; the state at the end,
+  left and right exchanged and moved back half a stride, is the state at the start (q and q̇).
+  The gait is symmetric by construction and the problem half the size of a whole stride.
+* **Phases at Winter's timing.** Double support (both feet rolling, right leading) from right
+  heel strike to left toe off at Winter's fraction of the cycle, then single support on the
+  right foot to left heel strike (:func:`~sagittal.synthesis.targets.gait_timing`). Fixed
+  event times keep the problem smooth; they are the human's.
+* **Soft touchdown, soft lift-off.** The landing foot arrives on the ground with its contact
+  point at rest (no impulse); the leaving foot's normal force is zero at toe off. Winter's
+  force plate rises from zero over ~20 ms at heel strike, with no impulse a rigid plastic
+  impact would put into it, and a plastic impact would dissipate energy the human does not.
+* **Hermite–Simpson collocation** (separated form): q, q̇, q̈, τ and the contact forces at the
+  nodes and the interval midpoints; q̈ enters through the implicit equation of motion
+  M q̈ + C q̇ + G + B q̇ = D τ + Σ J_cᵀ λ at every point. Third order in the step (the probe's
+  backward Euler was first order); each defect divided by the step h.
+* **Contact rows at the nodes, position and velocity.** With Hermite–Simpson the node's
+  position depends on the midpoint acceleration only and its velocity on the midpoint's and
+  the end node's, so the two rows are independent (with the trapezoid both depend on the sum
+  of the end accelerations: the probe's rank deficiency). No acceleration-level rows (the
+  two-arc sole's curvature jumps at foot flat and at its edges). The one direction the rows
+  leave free (the node and midpoint forces trading off, a zig-zag) is fixed by a penalty on
+  the force rate between consecutive points.
+* **Contact conditions** at every point: F_y ≥ 0 and |F_x| ≤ μ F_y; the contact point is
+  on the sole or its heel/toe edge by construction (:func:`~sagittal.synthesis.rolling.support`).
+  The swing foot's lowest point stays above the ground (a clearance in mid swing).
+* **Objective** (:class:`Weights`): the time average over the half stride (Simpson's rule on
+  the points) of squared, scaled errors — Winter's hip, knee and ankle angles (both legs, scale
+  2°), his ground forces (both feet, both components, scale 0.05 BW), the trunk angle against
+  upright (scale 2°) — plus small regularisations of the joint torques (scale 1 N·m/kg), their
+  rates and the forces' rates (between consecutive points), and the arm angles (scale 10°).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field, fields
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from sagittal.conventions import GRAVITY_M_S2, FloatArray
+from sagittal.errors import ParameterError
+from sagittal.model.contact import lowest_sole_point
+from sagittal.model.planar import FullModel
+from sagittal.synthesis.dynamics import CasadiFullModel, casadi_model
+from sagittal.synthesis.targets import GaitTiming, WinterTargets, gait_timing, winter_targets
+
+__all__ = ["GaitProblem", "GaitSolution", "Limits", "Weights", "mirror", "solve_gait"]
+
+NQ, NU = 13, 10
+#: Left ↔ right: coordinates 3–5 ↔ 6–8 (legs), 9–10 ↔ 11–12 (arms).
+MIRROR = np.array([0, 1, 2, 6, 7, 8, 3, 4, 5, 11, 12, 9, 10])
+#: The tracked joints: q[3:9] (right hip, knee, ankle, left hip, knee, ankle).
+LEG_JOINTS = slice(3, 9)
+
+
+def mirror(q: FloatArray) -> FloatArray:
+    """Left and right exchanged, (13,) or (13, n)."""
+    return np.asarray(q)[MIRROR]
+
+
+def _nonnegative(name: str, value: object) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float) or not (
+            math.isfinite(value) and value >= 0.0):
+        raise ParameterError(name, value, "a finite number >= 0")
+    return float(value)
+
+
+@dataclass(frozen=True)
+class Weights:
+    """Objective weights (dimensionless; each multiplies a squared error over its scale).
+
+    Attributes
+    ----------
+    angles : float
+        Hip, knee, ankle of both legs against Winter's, per (2°)².
+    forces : float
+        Each foot's F_x and F_y against Winter's plate, per (0.05 BW)².
+    trunk : float
+        Trunk angle against upright, per (2°)².
+    torque : float
+        Joint torques, per (1 N·m/kg)².
+    torque_rate : float
+        Torque rates, per (10 N·m/kg/s)².
+    force_rate : float
+        Contact-force rates, per (10 BW/s)².
+    arms : float
+        Shoulder and elbow angles against hanging (0), per (10°)².
+    """
+
+    angles: float = 1.0
+    forces: float = 1.0
+    trunk: float = 1.0
+    torque: float = 1e-3
+    torque_rate: float = 1e-3
+    force_rate: float = 1e-3
+    arms: float = 1e-2
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            _nonnegative(f"weights.{f.name}", getattr(self, f.name))
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Bounds of the motion and the actuators.
+
+    Attributes
+    ----------
+    friction_coefficient : float
+        μ of the friction cone, > 0.
+    torque_n_m_per_kg : float
+        |τ| of every leg joint ≤ this × body mass [N·m/kg]; arms 0.5 of it.
+    clearance_m : float
+        The swing foot's lowest point above the ground over the middle 60 % of swing [m].
+    hip_rad, knee_rad, ankle_rad, trunk_rad : (float, float)
+        Ranges of motion [rad].
+    """
+
+    friction_coefficient: float = 0.6
+    torque_n_m_per_kg: float = 4.0
+    clearance_m: float = 0.01
+    hip_rad: tuple[float, float] = (math.radians(-40.0), math.radians(90.0))
+    knee_rad: tuple[float, float] = (math.radians(-130.0), math.radians(5.0))
+    ankle_rad: tuple[float, float] = (math.radians(-45.0), math.radians(35.0))
+    trunk_rad: tuple[float, float] = (math.radians(-30.0), math.radians(30.0))
+
+    def __post_init__(self) -> None:
+        if not (_nonnegative("friction_coefficient", self.friction_coefficient) > 0.0):
+            raise ParameterError("friction_coefficient", self.friction_coefficient, "a number > 0")
+        if not (_nonnegative("torque_n_m_per_kg", self.torque_n_m_per_kg) > 0.0):
+            raise ParameterError("torque_n_m_per_kg", self.torque_n_m_per_kg, "a number > 0")
+        _nonnegative("clearance_m", self.clearance_m)
+        for name in ("hip_rad", "knee_rad", "ankle_rad", "trunk_rad"):
+            lo, hi = getattr(self, name)
+            if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+                raise ParameterError(name, (lo, hi), "a range (low < high) of finite angles [rad]")
+
+
+@dataclass(frozen=True)
+class GaitProblem:
+    """The problem's settings.
+
+    Attributes
+    ----------
+    model : FullModel
+        Built from BodyParameters (its soles are the feet's).
+    timing : GaitTiming
+        Speed, stride and events (:func:`~sagittal.synthesis.targets.gait_timing`).
+    weights : Weights
+    limits : Limits
+    intervals : (int, int)
+        Collocation intervals of double and single support.
+    """
+
+    model: FullModel
+    timing: GaitTiming = field(default_factory=gait_timing)
+    weights: Weights = field(default_factory=Weights)
+    limits: Limits = field(default_factory=Limits)
+    intervals: tuple[int, int] = (6, 24)
+
+    def __post_init__(self) -> None:
+        if self.model.body is None:
+            raise ParameterError("model", self.model, "a FullModel built from BodyParameters")
+        n_ds, n_ss = self.intervals
+        for name, n in (("intervals.double_support", n_ds), ("intervals.single_support", n_ss)):
+            if isinstance(n, bool) or not isinstance(n, int) or not 2 <= n <= 400:
+                raise ParameterError(name, n, "a whole number of collocation intervals in [2, 400]")
+
+
+@dataclass(frozen=True)
+class Phase:
+    """One phase of the solution on its points (nodes and midpoints alternate, 2K + 1).
+
+    Attributes
+    ----------
+    name : {"double", "single"}
+    time_s : ndarray, shape (2K+1,)
+    q, v, a : ndarray, shape (13, 2K+1)
+    tau : ndarray, shape (10, 2K+1)
+    forces : ndarray, shape (2, 2, 2K+1)
+        [foot (right, left), (F_x, F_y)] [N]; zero for a foot off the ground.
+    feet : tuple of str
+        The feet on the ground.
+    """
+
+    name: str
+    time_s: FloatArray
+    q: FloatArray
+    v: FloatArray
+    a: FloatArray
+    tau: FloatArray
+    forces: FloatArray
+    feet: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class GaitSolution:
+    """A solved (or last-iterate) half stride.
+
+    Attributes
+    ----------
+    problem : GaitProblem
+    phases : tuple of Phase
+        Double support, then single support.
+    success : bool
+    status : str
+        IPOPT's return status.
+    iterations : int
+    solve_s : float
+        Wall time of the solve [s] (building the problem excluded).
+    build_s : float
+        Wall time to build the NLP [s].
+    objective : float
+    objective_terms : dict of str to float
+        Each weighted term's value.
+    references : dict of str to float
+        The rolling references x₀ of the feet [m]: right, left (double support), left landing.
+    raw : ndarray
+        The NLP's decision vector (a warm start).
+    """
+
+    problem: GaitProblem
+    phases: tuple[Phase, ...]
+    success: bool
+    status: str
+    iterations: int
+    solve_s: float
+    build_s: float
+    objective: float
+    objective_terms: dict[str, float]
+    references: dict[str, float]
+    raw: FloatArray
+
+
+@dataclass
+class _PhaseVars:
+    """One phase's decision variables (CasADi SX) and grid."""
+
+    name: str
+    q: Any
+    v: Any
+    a: Any
+    tau: Any
+    lam: dict[str, Any]
+    times: FloatArray
+    feet: tuple[str, ...]
+    h: float
+    n: int
+    target: WinterTargets
+
+
+class _Transcription:
+    """The NLP of one :class:`GaitProblem`: decision variables, constraints, objective."""
+
+    def __init__(self, problem: GaitProblem):
+        self.problem = problem
+        self.cm: CasadiFullModel = casadi_model(problem.model)
+        self.mass = problem.model.total_mass_kg
+        self.weight = self.mass * float(problem.model.parameter_vector[-1])
+        timing = problem.timing
+        n_ds, n_ss = problem.intervals
+        half = timing.stride_length_m / 2.0
+        self.phase_specs = (
+            ("double", 0.0, timing.double_support_s, n_ds, ("right", "left")),
+            ("single", timing.double_support_s, timing.half_period_s, n_ss, ("right",)),
+        )
+        self.references = {"right": 0.0, "left": -half, "left_landing": half}
+        self.phases: list[_PhaseVars] = []
+        self.x: list[ca.SX] = []
+        self.lbx: list[FloatArray] = []
+        self.ubx: list[FloatArray] = []
+        self.g: list[ca.SX] = []
+        self.lbg: list[FloatArray] = []
+        self.ubg: list[FloatArray] = []
+        self.layout: list[tuple[str, int, tuple[int, int]]] = []
+        self._offset = 0
+        self.terms: dict[str, ca.SX] = {}
+        self._build()
+
+    # --- helpers -------------------------------------------------------------------------------
+    def _var(self, name: str, rows: int, cols: int, lo: FloatArray | float, hi: FloatArray | float) -> ca.SX:
+        x = ca.SX.sym(name, rows, cols)
+        self.x.append(ca.vec(x))
+        self.lbx.append(np.broadcast_to(np.asarray(lo, dtype=float).reshape(-1, 1) if np.ndim(lo) else lo,
+                                        (rows, cols)).flatten(order="F"))
+        self.ubx.append(np.broadcast_to(np.asarray(hi, dtype=float).reshape(-1, 1) if np.ndim(hi) else hi,
+                                        (rows, cols)).flatten(order="F"))
+        self.layout.append((name, self._offset, (rows, cols)))
+        self._offset += rows * cols
+        return x
+
+    def _eq(self, expr: ca.SX) -> None:
+        e = ca.vec(expr)
+        self.g.append(e)
+        self.lbg.append(np.zeros(e.shape[0]))
+        self.ubg.append(np.zeros(e.shape[0]))
+
+    def _ge(self, expr: ca.SX, lo: float = 0.0) -> None:
+        e = ca.vec(expr)
+        self.g.append(e)
+        self.lbg.append(np.full(e.shape[0], lo))
+        self.ubg.append(np.full(e.shape[0], np.inf))
+
+    # --- the problem ---------------------------------------------------------------------------
+    def _build(self) -> None:
+        p = self.problem
+        lim, w = p.limits, p.weights
+        cm = self.cm
+        q_lo = np.full(NQ, -np.inf)
+        q_hi = np.full(NQ, np.inf)
+        q_lo[1], q_hi[1] = 0.3, 1.5
+        q_lo[2], q_hi[2] = lim.trunk_rad
+        for base in (3, 6):
+            (q_lo[base], q_hi[base]), (q_lo[base + 1], q_hi[base + 1]), (q_lo[base + 2], q_hi[base + 2]) = (
+                lim.hip_rad, lim.knee_rad, lim.ankle_rad)
+        q_lo[9:], q_hi[9:] = -math.radians(80.0), math.radians(80.0)
+        t_max = np.full(NU, lim.torque_n_m_per_kg * self.mass)
+        t_max[6:] *= 0.5
+        tau_scale = self.mass  # 1 N·m/kg
+        bw = self.weight
+        mu = lim.friction_coefficient
+        # Pre-built functions (one SX graph each, called at every point).
+        qs, vs, as_, ts = (ca.SX.sym(n, k) for n, k in (("q", NQ), ("v", NQ), ("a", NQ), ("t", NU)))
+        lr, ll = ca.SX.sym("lr", 2), ca.SX.sym("ll", 2)
+        eom = {
+            "double": ca.Function("eom2", [qs, vs, as_, ts, lr, ll],
+                                  [cm.dynamics_residual(qs, vs, as_, ts, {"right": lr, "left": ll}) / bw]),
+            "single": ca.Function("eom1", [qs, vs, as_, ts, lr],
+                                  [cm.dynamics_residual(qs, vs, as_, ts, {"right": lr}) / bw]),
+        }
+        contact = {side: ca.Function(f"contact_{side}", [qs, vs], list(cm.contact(qs, vs, side))[:2])
+                   for side in ("right", "left")}
+        self.contact_functions = contact
+        total_time = p.timing.half_period_s
+        cost = {name: ca.SX(0) for name in ("angles", "forces", "trunk", "torque", "torque_rate",
+                                            "force_rate", "arms")}
+        deg2 = math.radians(2.0)
+        phases = []
+        for name, t0, t1, n, feet in self.phase_specs:
+            npts = 2 * n + 1
+            h = (t1 - t0) / n
+            times = t0 + 0.5 * h * np.arange(npts)
+            target = winter_targets(p.timing, times)
+            q = self._var(f"{name}.q", NQ, npts, q_lo, q_hi)
+            v = self._var(f"{name}.v", NQ, npts, -30.0, 30.0)
+            a = self._var(f"{name}.a", NQ, npts, -1000.0, 1000.0)
+            tau = self._var(f"{name}.tau", NU, npts, -t_max, t_max)
+            # Contact forces in body weights (scaled variables), F_y ≥ 0.
+            lam = {side: self._var(f"{name}.force_{side}", 2, npts, np.array([-np.inf, 0.0]),
+                                   np.array([np.inf, 5.0])) for side in feet}
+            for j in range(npts):
+                forces = [lam[s][:, j] * bw for s in feet]
+                self._eq(eom[name](q[:, j], v[:, j], a[:, j], tau[:, j], *forces))
+                for s in feet:
+                    self._ge(mu * lam[s][1, j] - lam[s][0, j])
+                    self._ge(mu * lam[s][1, j] + lam[s][0, j])
+            for k in range(n):
+                i0, im, i1 = 2 * k, 2 * k + 1, 2 * k + 2
+                self._eq((q[:, im] - 0.5 * (q[:, i0] + q[:, i1]) - h / 8.0 * (v[:, i0] - v[:, i1])) / h)
+                self._eq((v[:, im] - 0.5 * (v[:, i0] + v[:, i1]) - h / 8.0 * (a[:, i0] - a[:, i1])) / h)
+                self._eq((q[:, i1] - q[:, i0]) / h - (v[:, i0] + 4.0 * v[:, im] + v[:, i1]) / 6.0)
+                self._eq((v[:, i1] - v[:, i0]) / h - (a[:, i0] + 4.0 * a[:, im] + a[:, i1]) / 6.0)
+            # Node 0's rows are implied: double support's by the mirrored periodicity (the end's
+            # stance and landing rows), single support's by the junction (the same state).
+            for j in range(2, npts, 2):
+                for s in feet:
+                    pos, jac = contact[s](q[:, j], v[:, j])
+                    self._eq(pos - ca.DM([self.references[s], 0.0]))
+                    self._eq(ca.mtimes(jac, v[:, j]))
+            # Simpson weights of the points over the phase, as a fraction of the half stride.
+            simpson = np.zeros(npts)
+            for k in range(n):
+                simpson[2 * k:2 * k + 3] += np.array([1.0, 4.0, 1.0]) * h / 6.0
+            simpson /= total_time
+            ref_q = target.joints
+            for j in range(npts):
+                e = (q[LEG_JOINTS, j] - ref_q[:, j]) / deg2
+                cost["angles"] += w.angles * simpson[j] * ca.sumsqr(e) / 6.0
+                cost["trunk"] += w.trunk * simpson[j] * (q[2, j] / deg2) ** 2
+                cost["arms"] += w.arms * simpson[j] * ca.sumsqr(q[9:, j] / math.radians(10.0)) / 4.0
+                cost["torque"] += w.torque * simpson[j] * ca.sumsqr(tau[:, j] / tau_scale) / NU
+                for f, side in enumerate(("right", "left")):
+                    got: Any = lam[side][:, j] if side in lam else ca.DM.zeros(2)
+                    cost["forces"] += (w.forces * simpson[j] / 4.0
+                                       * ca.sumsqr((got - target.forces_bw[f, :, j]) / 0.05))
+            dt = 0.5 * h
+            for j in range(npts - 1):
+                share = dt / total_time
+                cost["torque_rate"] += (w.torque_rate * share / NU
+                                        * ca.sumsqr((tau[:, j + 1] - tau[:, j]) / dt / (10.0 * tau_scale)))
+                for s in feet:
+                    cost["force_rate"] += (w.force_rate * share / 4.0
+                                           * ca.sumsqr((lam[s][:, j + 1] - lam[s][:, j]) / dt / 10.0))
+            phases.append(_PhaseVars(name, q, v, a, tau, lam, times, feet, h, n, target))
+        ds, ss = phases
+        # Junction: the state is continuous at left toe off; the left foot leaves unloaded.
+        self._eq(ds.q[:, -1] - ss.q[:, 0])
+        self._eq(ds.v[:, -1] - ss.v[:, 0])
+        self._eq(ds.lam["left"][1, -1])
+        # Swing: the left foot above the ground; it lands softly at the landing reference.
+        qss, vss = ss.q, ss.v
+        npts = qss.shape[1]
+        for j in range(1, npts - 1):
+            pos, _ = contact["left"](qss[:, j], vss[:, j])
+            frac = j / (npts - 1)
+            self._ge(pos[1], lim.clearance_m if 0.2 <= frac <= 0.8 else 0.0)
+        pos, jac = contact["left"](qss[:, -1], vss[:, -1])
+        self._eq(pos - ca.DM([self.references["left_landing"], 0.0]))
+        self._eq(ca.mtimes(jac, vss[:, -1]))
+        # Mirrored periodicity: the end, left and right exchanged and moved back half a stride.
+        shift = np.zeros(NQ)
+        shift[0] = p.timing.stride_length_m / 2.0
+        end_q, end_v = qss[:, -1], vss[:, -1]
+        self._eq(ca.vertcat(*[end_q[int(i)] for i in MIRROR]) - ca.DM(shift) - ds.q[:, 0])
+        self._eq(ca.vertcat(*[end_v[int(i)] for i in MIRROR]) - ds.v[:, 0])
+        self.phases = phases
+        self.terms = cost
+        self.objective = sum(cost.values(), ca.SX(0))
+
+    # --- solve ---------------------------------------------------------------------------------
+    def initial_guess(self) -> FloatArray:
+        """Winter's joint angles, trunk upright, arms hanging, the base from forward kinematics
+        (the right foot on its rolling reference), rates by differences, forces from the plate."""
+        model = self.problem.model
+        values: dict[str, FloatArray] = {}
+        all_times = np.concatenate([ph.times for ph in self.phases])
+        period = self.problem.timing.half_period_s
+        q_all = np.zeros((NQ, all_times.size))
+        q_all[LEG_JOINTS] = winter_targets(self.problem.timing, all_times).joints
+        for j in range(all_times.size):
+            qj = q_all[:, j].copy()
+            qj[:2] = 0.0
+            ankle = model.point_positions(qj)[model.point_names.index("r_ankle")]
+            point, H = lowest_sole_point(model, qj, "right")
+            q_all[0, j] = self.references["right"] - (ankle[0] + H)
+            q_all[1, j] = -point[1]
+        # Rates by central differences of a smooth fit in time (the guess need not be exact).
+        dt = 1e-3
+
+        def at(t: FloatArray) -> FloatArray:
+            out = np.zeros((NQ, t.size))
+            out[LEG_JOINTS] = winter_targets(self.problem.timing, t).joints
+            for j in range(t.size):
+                qj = out[:, j].copy()
+                ankle = model.point_positions(qj)[model.point_names.index("r_ankle")]
+                point, H = lowest_sole_point(model, qj, "right")
+                out[0, j] = self.references["right"] - (ankle[0] + H)
+                out[1, j] = -point[1]
+            return out
+
+        v_all = (at(all_times + dt) - at(all_times - dt)) / (2 * dt)
+        a_all = (at(all_times + dt) - 2 * q_all + at(all_times - dt)) / dt**2
+        del period
+        start = 0
+        for ph in self.phases:
+            n = ph.times.size
+            sl = slice(start, start + n)
+            start += n
+            values[f"{ph.name}.q"] = q_all[:, sl]
+            values[f"{ph.name}.v"] = v_all[:, sl]
+            values[f"{ph.name}.a"] = np.clip(a_all[:, sl], -900, 900)
+            values[f"{ph.name}.tau"] = np.zeros((NU, n))
+            for f, side in enumerate(("right", "left")):
+                if side in ph.feet:
+                    values[f"{ph.name}.force_{side}"] = np.clip(ph.target.forces_bw[f], [[-1], [0]], 5)
+        return self.pack(values)
+
+    def pack(self, values: dict[str, FloatArray]) -> FloatArray:
+        x = np.zeros(self._offset)
+        for name, off, shape in self.layout:
+            if name in values:
+                value = np.asarray(values[name], dtype=float).reshape(shape)
+                x[off:off + shape[0] * shape[1]] = value.flatten(order="F")
+        return x
+
+    def unpack(self, x: FloatArray) -> dict[str, FloatArray]:
+        return {name: np.asarray(x[off:off + r * c]).reshape((r, c), order="F")
+                for name, off, (r, c) in self.layout}
+
+
+def solve_gait(problem: GaitProblem, warm_start: GaitSolution | None = None, *,
+               max_iterations: int = 1000, print_level: int = 0) -> GaitSolution:
+    """Solve the gait problem with IPOPT (single-threaded MUMPS).
+
+    Parameters
+    ----------
+    problem : GaitProblem
+    warm_start : GaitSolution, optional
+        A previous solution of a problem with the same grid (another speed or sole): its
+        decision vector, with the base x scaled to this stride, starts the solve.
+    max_iterations : int
+    print_level : int
+        IPOPT's print level (0 silent, 5 its iteration table).
+
+    Returns
+    -------
+    GaitSolution
+        ``success`` False with IPOPT's status when it did not converge (the last iterate).
+    """
+    start = time.perf_counter()
+    tr = _Transcription(problem)
+    nlp = {"x": ca.vertcat(*tr.x), "f": tr.objective, "g": ca.vertcat(*tr.g)}
+    opts: dict[str, Any] = {"ipopt.max_iter": max_iterations, "ipopt.print_level": print_level,
+            "print_time": False, "ipopt.tol": 1e-8, "ipopt.constr_viol_tol": 1e-10,
+            "ipopt.acceptable_iter": 0, "ipopt.linear_solver": "mumps",
+            "ipopt.mu_strategy": "adaptive", "ipopt.nlp_scaling_method": "gradient-based"}
+    if print_level == 0:
+        opts["ipopt.sb"] = "yes"
+    solver = ca.nlpsol("gait", "ipopt", nlp, opts)
+    if warm_start is not None and warm_start.raw.size == tr._offset:
+        values = tr.unpack(warm_start.raw)
+        scale = problem.timing.stride_length_m / warm_start.problem.timing.stride_length_m
+        tscale = warm_start.problem.timing.half_period_s / problem.timing.half_period_s
+        for key in list(values):
+            if key.endswith(".q"):
+                values[key] = values[key].copy()
+                values[key][0] *= scale
+            elif key.endswith(".v"):
+                values[key] = values[key] * tscale
+            elif key.endswith(".a"):
+                values[key] = values[key] * tscale**2
+        x0 = tr.pack(values)
+    else:
+        x0 = tr.initial_guess()
+    lbx, ubx = np.concatenate(tr.lbx), np.concatenate(tr.ubx)
+    x0 = np.clip(x0, lbx, ubx)
+    build_s = time.perf_counter() - start
+    t0 = time.perf_counter()
+    sol = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=np.concatenate(tr.lbg), ubg=np.concatenate(tr.ubg))
+    solve_s = time.perf_counter() - t0
+    stats = solver.stats()
+    x = np.asarray(sol["x"]).ravel()
+    terms_f = ca.Function("terms", [nlp["x"]], list(tr.terms.values()))
+    term_values = {k: float(v) for k, v in zip(tr.terms, terms_f(x), strict=True)}
+    values = tr.unpack(x)
+    bw = tr.weight
+    phases = []
+    for ph in tr.phases:
+        name = ph.name
+        npts = ph.times.size
+        forces = np.zeros((2, 2, npts))
+        for f, side in enumerate(("right", "left")):
+            if side in ph.feet:
+                forces[f] = values[f"{name}.force_{side}"] * bw
+        phases.append(Phase(name, ph.times, values[f"{name}.q"], values[f"{name}.v"],
+                            values[f"{name}.a"], values[f"{name}.tau"], forces, ph.feet))
+    return GaitSolution(problem, tuple(phases), bool(stats["success"]), str(stats["return_status"]),
+                        int(stats["iter_count"]), solve_s, build_s, float(sol["f"]), term_values,
+                        dict(tr.references), x)
+
+
+def default_problem(speed_m_s: float | None = None, model: FullModel | None = None) -> GaitProblem:
+    """The default problem: Winter's subject, his speed (or ``speed_m_s``), the two-arc sole."""
+    from sagittal.params.presets import winter_subject
+
+    return GaitProblem(model or FullModel(winter_subject(), GRAVITY_M_S2), gait_timing(speed_m_s))

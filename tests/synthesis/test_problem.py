@@ -1,0 +1,60 @@
+"""The default gait: converged, consistent with the project's dynamics and contacts, and how human."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import sagittal as sg
+from sagittal.errors import ParameterError
+from sagittal.synthesis.checks import consistency
+from sagittal.synthesis.evaluation import human_likeness, stride_series
+from sagittal.synthesis.problem import GaitProblem, Limits, Weights, mirror
+
+
+def test_mirror_is_an_involution_exchanging_the_sides() -> None:
+    q = np.arange(13.0)
+    assert list(mirror(q)[3:9]) == [6, 7, 8, 3, 4, 5] and np.array_equal(mirror(mirror(q)), q)
+
+
+@pytest.mark.parametrize("field,value", [("angles", -1.0), ("forces", float("nan")), ("torque", "big")])
+def test_bad_weights_are_named(field: str, value: object) -> None:
+    with pytest.raises(ParameterError, match=rf"weights\.{field}"):
+        Weights(**{field: value})  # type: ignore[arg-type]
+
+
+def test_bad_limits_and_grids_are_named() -> None:
+    with pytest.raises(ParameterError, match="friction_coefficient"):
+        Limits(friction_coefficient=0.0)
+    with pytest.raises(ParameterError, match=r"intervals\.single_support"):
+        GaitProblem(sg.FullModel(sg.presets.winter_subject()), intervals=(6, 1))
+
+
+def test_default_gait_is_consistent_with_the_projects_dynamics(default_gait) -> None:  # type: ignore[no-untyped-def]
+    c = consistency(default_gait)
+    assert c.defect_position <= 1e-8 and c.defect_velocity <= 1e-8
+    assert c.equation_of_motion_N <= 1e-6
+    # Single support: the project's constrained inverse dynamics gives back the solution.
+    assert c.id_torque_Nm <= 1e-6 and c.id_force_N <= 1e-6
+    # Double support: the solution's forces satisfy the same equations.
+    assert c.double_support_base_N <= 1e-6 and c.double_support_torque_Nm <= 1e-6
+    assert c.contact_position_m <= 1e-9 and c.contact_velocity_m_s <= 1e-8
+    assert c.normal_force_min_N >= -1e-8 and c.friction_excess_N <= 1e-6
+    assert c.contact_off_sole_m == 0.0 and c.swing_clearance_min_m >= -1e-9
+
+
+def test_default_gait_follows_winters_ground_forces(default_gait) -> None:  # type: ignore[no-untyped-def]
+    h = human_likeness(default_gait)
+    assert h.grf_rms_bw["vertical"] <= 0.06 and h.grf_correlation["vertical"] >= 0.98
+    assert h.grf_rms_bw["horizontal"] <= 0.04 and h.grf_correlation["horizontal"] >= 0.95
+    assert min(h.double_support_min_normal_bw.values()) > 0.0  # both feet push
+    assert h.angle_rms_deg["knee"] <= 2.0 and h.angle_rms_deg["ankle"] <= 2.0
+
+
+def test_stride_is_periodic_by_the_mirror(default_gait) -> None:  # type: ignore[no-untyped-def]
+    s = stride_series(default_gait)
+    first, last = default_gait.phases[0], default_gait.phases[-1]
+    end = mirror(last.q[:, -1])
+    end[0] -= default_gait.problem.timing.stride_length_m / 2
+    np.testing.assert_allclose(end, first.q[:, 0], atol=1e-9)
+    assert s.q.shape == (13, s.time_s.size)
