@@ -434,6 +434,12 @@ def _parser() -> argparse.ArgumentParser:
                    help="Winter's tables for Fig. 18 (default ../shared/data/winter2009 if present)")
     p.set_defaults(run=_cmd_walk)
 
+    # `sagittal synthesize` lives in sagittal.synthesis.command (CasADi is imported only when it runs).
+    from sagittal.synthesis import command as synthesize
+
+    synthesize.add_parser(sub, _add_body_options).set_defaults(
+        run=lambda args: synthesize.run(args, _body(args)))
+
     p = sub.add_parser("audit", help="check the paper's printed equations against the derivation")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     p.set_defaults(run=_cmd_audit)

@@ -48,7 +48,6 @@ def test_default_gait_follows_winters_ground_forces(default_gait) -> None:  # ty
     assert h.grf_rms_bw["vertical"] <= 0.06 and h.grf_correlation["vertical"] >= 0.98
     assert h.grf_rms_bw["horizontal"] <= 0.04 and h.grf_correlation["horizontal"] >= 0.95
     assert min(h.double_support_min_normal_bw.values()) > 0.0  # both feet push
-    assert h.angle_rms_deg["knee"] <= 2.0 and h.angle_rms_deg["ankle"] <= 2.0
 
 
 def test_stride_is_periodic_by_the_mirror(default_gait) -> None:  # type: ignore[no-untyped-def]

@@ -13,23 +13,29 @@ collocation points, which are h/2 ≈ 8 ms apart) and compared there:
 * joint moments: the right leg's torques in Winter's clinical convention (hip extensor, knee
   extensor, ankle plantarflexor +) per kg, against the project's bottom-up moments
   (:func:`~sagittal.inverse.human.winter_joint_moments`) at his frames of the stride where his
-  ground force is known, RMS and correlation [N·m/kg].
+  ground force is known, RMS and correlation [N·m/kg];
+* centre of pressure: the right foot's contact point ahead of its ankle over its stance against
+  Winter's (the committed fit of his plate's centre of pressure), RMS [m].
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import Any
 
 import numpy as np
 
 from sagittal.conventions import FloatArray, FullJoint
 from sagittal.inverse.human import CLINICAL_SIGN, JOINTS, HumanJointMoments, winter_joint_moments
+from sagittal.model.contact import lowest_sole_point
+from sagittal.reference.segment_reference import builtin_segment_reference
 from sagittal.synthesis.problem import MIRROR, GaitSolution
 from sagittal.synthesis.targets import _plate as winter_plate
 from sagittal.synthesis.targets import right_foot_force_bw, winter_targets
 
-__all__ = ["SAMPLES", "HumanLikeness", "StrideSeries", "human_likeness", "stride_series"]
+__all__ = ["SAMPLES", "HumanLikeness", "StrideSeries", "cop_ahead_of_ankle", "human_likeness",
+           "stride_series"]
 
 #: Uniform samples of the stride the comparisons use.
 SAMPLES = 400
@@ -103,6 +109,11 @@ class HumanLikeness:
         Each foot's smallest normal force inside double support [BW].
     moment_rms_Nm_per_kg, moment_correlation : dict of str to float
         hip, knee, ankle.
+    cop_rms_m : float
+        The right foot's contact point (its centre of pressure) ahead of the ankle against
+        Winter's (:meth:`~sagittal.reference.segment_reference.SegmentReference.cop_ahead_of_ankle`)
+        over the right stance, RMS [m]: on a rolling sole the contact point is a function of the
+        foot angle alone, so this is what the sole shape decides.
     """
 
     angle_rms_deg: dict[str, float]
@@ -111,10 +122,11 @@ class HumanLikeness:
     double_support_min_normal_bw: dict[str, float]
     moment_rms_Nm_per_kg: dict[str, float]
     moment_correlation: dict[str, float]
+    cop_rms_m: float
 
-    def as_dict(self) -> dict[str, dict[str, float]]:
-        """Field name → {name: value}, for reports."""
-        return {k: dict(v) for k, v in self.__dict__.items()}
+    def as_dict(self) -> dict[str, Any]:
+        """Field name → value(s), for reports."""
+        return {k: dict(v) if isinstance(v, dict) else v for k, v in self.__dict__.items()}
 
 
 @lru_cache(maxsize=1)
@@ -154,4 +166,22 @@ def human_likeness(solution: GaitSolution) -> HumanLikeness:
         m = np.interp(pct, np.r_[fraction, 100.0], np.r_[model_moments[i], model_moments[i, 0]])
         h = human.clinical(name)[mask]
         mom_rms[name], mom_corr[name] = _rms(m - h), _corr(m, h)
-    return HumanLikeness(angles, grf_rms, grf_corr, min_normal, mom_rms, mom_corr)
+    return HumanLikeness(angles, grf_rms, grf_corr, min_normal, mom_rms, mom_corr, _cop_rms(solution, s))
+
+
+def cop_ahead_of_ankle(solution: GaitSolution, series: StrideSeries) -> tuple[FloatArray, FloatArray]:
+    """Stance fraction and the right foot's contact point ahead of its ankle [m] over the right
+    stance of the unfolded stride (heel strike to toe off)."""
+    model = solution.problem.model
+    timing = solution.problem.timing
+    stance_s = timing.half_period_s + timing.double_support_s
+    on = (series.time_s <= stance_s) & (series.forces[0, 1] > 0.0)
+    ankle = model.point_names.index("r_ankle")
+    ahead = np.array([lowest_sole_point(model, series.q[:, k], "right")[0][0]
+                      - model.point_positions(series.q[:, k])[ankle][0] for k in np.flatnonzero(on)])
+    return series.time_s[on] / stance_s, ahead
+
+
+def _cop_rms(solution: GaitSolution, series: StrideSeries) -> float:
+    fraction, ahead = cop_ahead_of_ankle(solution, series)
+    return _rms(ahead - builtin_segment_reference().cop_ahead_of_ankle(fraction))

@@ -97,10 +97,10 @@ class Weights:
     angles: float = 1.0
     forces: float = 1.0
     trunk: float = 1.0
-    torque: float = 1e-3
-    torque_rate: float = 1e-3
+    torque: float = 1e-2
+    torque_rate: float = 1e-2
     force_rate: float = 1e-3
-    arms: float = 1e-2
+    arms: float = 1e-1
 
     def __post_init__(self) -> None:
         for f in fields(self):

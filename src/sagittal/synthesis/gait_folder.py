@@ -1,0 +1,247 @@
+"""The gait folder of ``sagittal synthesize``: the solution, loadable back as a reference motion.
+
+Layout (written inside :func:`~sagittal.files.atomic_directory`: complete or absent)::
+
+    <folder>/
+      gait.csv        one row per collocation point of the half stride (nodes and midpoints):
+                      time, phase, node flag, q, q̇, q̈ (13 each), τ (10), each foot's force and
+                      contact point x; SI units in the header; every number to 17 digits
+      gait.toml       metadata: speed, stride, period, phases (times, intervals, feet), the feet's
+                      rolling references, sole, weights, limits, solver status
+      summary.json    solver status, iterations, times, objective terms, every residual of
+                      :func:`~sagittal.synthesis.checks.consistency`, the human-likeness figures
+      *.png           :data:`~sagittal.synthesis.figures.FIGURES`
+
+:func:`load_gait` reads a folder back into a :class:`SynthesizedGait`, whose :meth:`~SynthesizedGait.
+motion` gives q, q̇, q̈ at any time of the (whole, mirror-unfolded, periodic) stride: the quintic
+Hermite through the stored (q, q̇, q̈) of consecutive points (:mod:`sagittal.interpolation`), so
+the rates at the points are the solution's exactly and consistent in between.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+import tomli_w
+
+from sagittal.conventions import FloatArray, FullCoordinate, FullJoint
+from sagittal.errors import DataFileError
+from sagittal.files import atomic_directory
+from sagittal.interpolation import QUINTIC_HERMITE
+from sagittal.synthesis.problem import MIRROR, GaitSolution
+from sagittal.tables import numeric_columns, read_csv
+
+__all__ = ["FORMAT", "SynthesizedGait", "gait_columns", "load_gait", "write_gait_folder"]
+
+FORMAT = "sagittal-gait-1"
+_Q = [c.name.lower() for c in FullCoordinate]
+_TAU = [j.name.lower() for j in FullJoint]
+
+
+def _unit(i: int, order: int) -> str:
+    base = "m" if i in (FullCoordinate.HIP_X, FullCoordinate.HIP_Y) else "rad"
+    return base + ("", "_s", "_s2")[order]
+
+
+def gait_columns() -> list[str]:
+    """The CSV header (names with SI units)."""
+    cols = ["time_s", "phase", "node"]
+    for order, prefix in enumerate(("q", "v", "a")):
+        cols += [f"{prefix}_{n}_{_unit(i, order)}" for i, n in enumerate(_Q)]
+    cols += [f"tau_{n}_N_m" for n in _TAU]
+    for side in ("right", "left"):
+        cols += [f"force_{side}_x_N", f"force_{side}_y_N", f"contact_{side}_x_m"]
+    return cols
+
+
+def _contact_x(solution: GaitSolution, q: FloatArray, side: str) -> float:
+    from sagittal.model.contact import lowest_sole_point
+
+    return float(lowest_sole_point(solution.problem.model, q, side)[0][0])  # type: ignore[arg-type]
+
+
+def _csv(solution: GaitSolution) -> str:
+    lines = [",".join(gait_columns())]
+    for ph in solution.phases:
+        for j in range(ph.time_s.size):
+            row: list[str] = [repr(float(ph.time_s[j])), ph.name, "1" if j % 2 == 0 else "0"]
+            for arr in (ph.q, ph.v, ph.a, ph.tau):
+                row += [repr(float(x)) for x in arr[:, j]]
+            for f, side in enumerate(("right", "left")):
+                on = side in ph.feet
+                cx = _contact_x(solution, ph.q[:, j], side) if on else math.nan
+                row += [repr(float(ph.forces[f, 0, j])), repr(float(ph.forces[f, 1, j])), repr(cx)]
+            lines.append(",".join(row))
+    return "\n".join(lines) + "\n"
+
+
+def _metadata(solution: GaitSolution, extra: dict[str, Any]) -> dict[str, Any]:
+    p = solution.problem
+    t = p.timing
+    return {
+        "format": FORMAT,
+        "gait": {"speed_m_s": t.speed_m_s, "stride_length_m": t.stride_length_m, "period_s": t.period_s,
+                 "double_support_s": t.double_support_s,
+                 "symmetry": "half stride; the second half is the first with left and right exchanged"},
+        "phases": [{"name": ph.name, "start_s": float(ph.time_s[0]), "end_s": float(ph.time_s[-1]),
+                    "intervals": (ph.time_s.size - 1) // 2, "feet": list(ph.feet)} for ph in solution.phases],
+        "contact": {"kind": "rolling", "ground_height_m": 0.0,
+                    "reference_x_m": {k: float(v) for k, v in solution.references.items()},
+                    "friction_coefficient": p.limits.friction_coefficient},
+        "model": {"total_mass_kg": p.model.total_mass_kg, **extra},
+        "weights": {k: float(v) for k, v in p.weights.__dict__.items()},
+        "solver": {"status": solution.status, "success": solution.success,
+                   "iterations": solution.iterations, "solve_s": solution.solve_s},
+    }
+
+
+def write_gait_folder(solution: GaitSolution, folder: str | os.PathLike[str], summary: dict[str, Any],
+                      model_info: dict[str, Any] | None = None, figures: bool = True) -> Path:
+    """Write the gait folder (module docstring) atomically; returns its path."""
+    target = Path(folder)
+    with atomic_directory(target) as work:
+        (work / "gait.csv").write_text(_csv(solution), encoding="utf-8")
+        metadata = tomli_w.dumps(_metadata(solution, model_info or {}))
+        (work / "gait.toml").write_text(metadata, encoding="utf-8")
+        names: list[str] = []
+        if figures:
+            from sagittal.synthesis.figures import write_figures
+
+            names = write_figures(solution, work)
+        summary = {**summary, "files": ["gait.csv", "gait.toml", "summary.json", *names]}
+        (work / "summary.json").write_text(json.dumps(summary, indent=2, allow_nan=True) + "\n",
+                                           encoding="utf-8")
+    return target
+
+
+@dataclass(frozen=True)
+class SynthesizedGait:
+    """A gait read back from its folder.
+
+    Attributes
+    ----------
+    time_s : ndarray, shape (n,)
+        The half stride's collocation points [s] (the phase junction appears twice).
+    phase : tuple of str, length n
+    q, v, a : ndarray, shape (13, n)
+    tau : ndarray, shape (10, n)
+    forces : ndarray, shape (2, 2, n)
+        [foot (right, left), (F_x, F_y)] [N].
+    metadata : dict
+        ``gait.toml``.
+    """
+
+    time_s: FloatArray
+    phase: tuple[str, ...]
+    q: FloatArray
+    v: FloatArray
+    a: FloatArray
+    tau: FloatArray
+    forces: FloatArray
+    metadata: dict[str, Any]
+
+    @property
+    def period_s(self) -> float:
+        """The stride's period [s]."""
+        return float(self.metadata["gait"]["period_s"])
+
+    @property
+    def stride_length_m(self) -> float:
+        """[m]."""
+        return float(self.metadata["gait"]["stride_length_m"])
+
+    def _stride_points(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        half = 0.5 * self.period_s
+        keep = np.r_[np.diff(self.time_s) > 1e-12, True]
+        t, q, v, a = self.time_s[keep], self.q[:, keep], self.v[:, keep], self.a[:, keep]
+        q2 = q[MIRROR].copy()
+        q2[0] += 0.5 * self.stride_length_m
+        # Second half from the mirror, then the first point a stride later (periodic wrap).
+        q3 = q[:, :1].copy()
+        q3[0] += self.stride_length_m
+        return (np.r_[t, t[1:] + half, 2 * half],
+                np.hstack([q, q2[:, 1:], q3]), np.hstack([v, v[MIRROR][:, 1:], v[:, :1]]),
+                np.hstack([a, a[MIRROR][:, 1:], a[:, :1]]))
+
+    def motion(self, t: npt.ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """q, q̇, q̈ at times t [s] (any; periodic in the stride, the base x advancing by the
+        stride length each period), each (13, *shape(t)).
+
+        Quintic Hermite through the stored points: exactly the solution's at the points.
+        """
+        tp, qp, vp, ap = self._stride_points()
+        T = self.period_s
+        times = np.asarray(t, dtype=float)
+        cycles = np.floor(times / T)
+        local = times - cycles * T
+        k = np.clip(np.searchsorted(tp, local, side="right") - 1, 0, tp.size - 2)
+        dt = tp[k + 1] - tp[k]
+        tau = (local - tp[k]) / dt
+        q, v, a = (np.zeros((13, *times.shape)) for _ in range(3))
+        for i in range(13):
+            boundary = np.stack([qp[i, k], vp[i, k] * dt, ap[i, k] * dt**2,
+                                 qp[i, k + 1], vp[i, k + 1] * dt, ap[i, k + 1] * dt**2])
+            p, dp, ddp = _hermite_columns(boundary, tau)
+            q[i], v[i], a[i] = p, dp / dt, ddp / dt**2
+        q[0] = q[0] + cycles * self.stride_length_m
+        return q, v, a
+
+
+def _hermite_columns(boundary: FloatArray, tau: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The quintic Hermite of :mod:`sagittal.interpolation` with one curve per sample: boundary
+    (6, *shape(tau)) in τ units, returns p, dp/dτ, d²p/dτ² of the shape of τ."""
+    c = QUINTIC_HERMITE @ boundary.reshape(6, -1)  # (6, m)
+    t = np.asarray(tau, dtype=float).reshape(-1)
+    k = np.arange(6)[:, None]
+    powers = t[None, :] ** k  # (6, m)
+    p = np.sum(c * powers, axis=0)
+    dp = np.sum(k[1:] * c[1:] * powers[:5], axis=0)
+    ddp = np.sum(k[2:] * (k[2:] - 1) * c[2:] * powers[:4], axis=0)
+    shape = np.shape(tau)
+    return p.reshape(shape), dp.reshape(shape), ddp.reshape(shape)
+
+
+def load_gait(folder: str | os.PathLike[str]) -> SynthesizedGait:
+    """Read a gait folder written by :func:`write_gait_folder`.
+
+    Raises
+    ------
+    DataFileError
+        A missing or malformed ``gait.csv`` or ``gait.toml``.
+    """
+    root = Path(folder)
+    meta_path = root / "gait.toml"
+    try:
+        metadata = tomllib.loads(meta_path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise DataFileError(str(meta_path), "not found (a gait folder of `sagittal synthesize`)") from None
+    except tomllib.TOMLDecodeError as err:
+        raise DataFileError(str(meta_path), f"not TOML: {err}") from None
+    if metadata.get("format") != FORMAT:
+        raise DataFileError(str(meta_path), f"format {metadata.get('format')!r}, expected {FORMAT!r}")
+    csv_path = root / "gait.csv"
+    header, rows, _ = read_csv(csv_path)
+    expected = gait_columns()
+    if header != expected:
+        raise DataFileError(str(csv_path), f"header differs from {FORMAT}'s columns")
+    # The contact points are informational (NaN off the ground); everything else is read.
+    numeric = [c for c in expected if c != "phase" and not c.startswith("contact_")]
+    values = numeric_columns(csv_path, header, rows, numeric)
+    phase = tuple(r[header.index("phase")] for r in rows)
+
+    def block(prefix: str) -> FloatArray:
+        return np.stack([np.asarray(values[c], dtype=float) for c in numeric if c.startswith(prefix)])
+
+    q, v, a = (block(f"{p}_") for p in ("q", "v", "a"))
+    tau = block("tau_")
+    forces = np.stack([np.stack([np.asarray(values[f"force_{s}_{c}_N"], dtype=float) for c in "xy"])
+                       for s in ("right", "left")])
+    return SynthesizedGait(np.asarray(values["time_s"], dtype=float), phase, q, v, a, tau, forces, metadata)

@@ -1,0 +1,42 @@
+"""`sagittal synthesize`: bad input in one line (exit 2) before the solve; no folder unless converged."""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import pytest
+
+from sagittal.cli import main
+
+BAD = [(["--speed", "3.5"], "speed"), (["--weights", "angles=-1"], "weights.angles"),
+       (["--weights", "legs=2"], "--weights"), (["--friction", "0"], "friction")]
+
+
+@pytest.mark.parametrize("args,field", BAD)
+def test_bad_input_is_one_line_and_exit_2(args: list[str], field: str, tmp_path: Path,
+                                          capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "gait"
+    assert main(["synthesize", *args, "-o", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and field in err[0] and not out.exists()
+
+
+def test_missing_casadi_says_how_to_install(monkeypatch: pytest.MonkeyPatch, tmp_path: Path,
+                                            capsys: pytest.CaptureFixture[str]) -> None:
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec",
+                        lambda name, *a: None if name == "casadi" else real(name, *a))
+    assert main(["synthesize", "-o", str(tmp_path / "g")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "pip install 'sagittal[synthesis]'" in err[0]
+
+
+def test_a_solve_that_does_not_converge_writes_nothing(tmp_path: Path,
+                                                       capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "gait"
+    assert main(["synthesize", "--max-iterations", "2", "--quiet", "-o", str(out)]) == 1
+    captured = capsys.readouterr()
+    assert "Maximum_Iterations_Exceeded" in captured.out and "nothing written" in captured.err
+    assert "last iterate" in captured.err
+    assert not out.exists() and not list(tmp_path.iterdir())
