@@ -57,3 +57,14 @@ def test_stride_is_periodic_by_the_mirror(default_gait) -> None:  # type: ignore
     end[0] -= default_gait.problem.timing.stride_length_m / 2
     np.testing.assert_allclose(end, first.q[:, 0], atol=1e-9)
     assert s.q.shape == (13, s.time_s.size)
+
+
+def test_sole_bounds_fit_the_foot_and_a_fitted_body_carries_the_shape() -> None:
+    from sagittal.synthesis.problem import fitted_body, sole_bounds
+
+    body = sg.presets.winter_subject()
+    names, lo, hi = sole_bounds(body.right_leg.foot)
+    assert names == ("heel_radius_m", "toe_radius_m", "contact_forward_m") and np.all(lo < hi)
+    fitted = fitted_body(body, np.array([0.2, 0.5, 0.03]))
+    assert fitted.left_leg.foot.sole == fitted.right_leg.foot.sole
+    assert fitted.right_leg.foot.sole.toe_radius_m == 0.5  # type: ignore[union-attr]

@@ -38,6 +38,8 @@ def add_parser(sub: Any, add_body_options: Any) -> argparse.ArgumentParser:
     p.add_argument("--speed", type=float, help="mean speed [m/s] (default Winter's, 1.433); stride and "
                                                "cadence scale with its square root")
     p.add_argument("--sole", choices=SOLES, default="two_arc", help="sole of both feet (default two_arc)")
+    p.add_argument("--optimise-sole", action="store_true",
+                   help="fit the sole's three shape parameters (both feet alike, within stated bounds) too")
     p.add_argument("--friction", type=float, default=0.6, help="friction coefficient μ (default 0.6)")
     p.add_argument("--weights", type=str, metavar="NAME=VALUE,...",
                    help="objective weights, e.g. angles=1,forces=1,trunk=1,torque=1e-3 "
@@ -77,6 +79,12 @@ def parse_weights(text: str | None) -> dict[str, float]:
     return out
 
 
+def _sole_parameters(solution: Any) -> dict[str, float]:
+    """The soles' shape parameters of the solution's model (fitted or given) [m]."""
+    sole = solution.problem.model.body.right_leg.foot.sole
+    return {k: float(v) for k, v in sole.__dict__.items()}
+
+
 def run(args: argparse.Namespace, body: Any) -> int:
     """Solve and write the gait folder; 0 converged, 1 not (nothing written)."""
     if importlib.util.find_spec("casadi") is None:
@@ -96,7 +104,7 @@ def run(args: argparse.Namespace, body: Any) -> int:
     if isinstance(args.max_iterations, bool) or args.max_iterations < 1:
         raise ParameterError("--max-iterations", args.max_iterations, "a whole number >= 1")
     model = FullModel(with_sole(body, args.sole))
-    problem = GaitProblem(model, timing, weights, limits)
+    problem = GaitProblem(model, timing, weights, limits, optimise_sole=args.optimise_sole)
     solution = solve_gait(problem, max_iterations=args.max_iterations, print_level=0 if args.quiet else 5)
     checks = consistency(solution)
     per_iteration_ms = 1e3 * solution.solve_s / max(1, solution.iterations)
@@ -112,8 +120,13 @@ def run(args: argparse.Namespace, body: Any) -> int:
                "solve_s": solution.solve_s, "build_s": solution.build_s, "objective": solution.objective,
                "objective_terms": solution.objective_terms, "consistency": checks.as_dict(),
                "human_likeness": likeness.as_dict(),
-               "timing": timing.__dict__, "sole": args.sole, "friction_coefficient": args.friction}
-    folder = write_gait_folder(solution, args.output, summary, {"sole": args.sole})
+               "timing": timing.__dict__, "sole": args.sole, "friction_coefficient": args.friction,
+               "sole_parameters_m": _sole_parameters(solution), "sole_optimised": args.optimise_sole}
+    folder = write_gait_folder(solution, args.output, summary,
+                               {"sole": args.sole, "sole_optimised": args.optimise_sole,
+                                "sole_parameters_m": _sole_parameters(solution)})
+    if solution.fitted_sole is not None:
+        print("  fitted sole: " + ", ".join(f"{k} {v:.4f}" for k, v in solution.fitted_sole.items()))
     h = likeness
     print(f"  angles RMS hip/knee/ankle {h.angle_rms_deg['hip']:.2f}/{h.angle_rms_deg['knee']:.2f}/"
           f"{h.angle_rms_deg['ankle']:.2f} deg; GRF RMS x/y {h.grf_rms_bw['horizontal']:.3f}/"

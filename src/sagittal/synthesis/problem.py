@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
 import casadi as ca
@@ -48,7 +48,8 @@ from sagittal.conventions import GRAVITY_M_S2, FloatArray
 from sagittal.errors import ParameterError
 from sagittal.model.contact import lowest_sole_point
 from sagittal.model.planar import FullModel
-from sagittal.synthesis.dynamics import CasadiFullModel, casadi_model
+from sagittal.params.body import BodyParameters, Foot, TwoArcSole
+from sagittal.synthesis.dynamics import SIDES, CasadiFullModel, casadi_model
 from sagittal.synthesis.targets import GaitTiming, WinterTargets, gait_timing, winter_targets
 
 __all__ = ["GaitProblem", "GaitSolution", "Limits", "Weights", "mirror", "solve_gait"]
@@ -157,6 +158,9 @@ class GaitProblem:
     limits : Limits
     intervals : (int, int)
         Collocation intervals of double and single support.
+    optimise_sole : bool
+        Make the sole's three shape parameters (both feet alike) decision variables within
+        :func:`sole_bounds`, starting from the body's sole.
     """
 
     model: FullModel
@@ -164,10 +168,13 @@ class GaitProblem:
     weights: Weights = field(default_factory=Weights)
     limits: Limits = field(default_factory=Limits)
     intervals: tuple[int, int] = (6, 24)
+    optimise_sole: bool = False
 
     def __post_init__(self) -> None:
         if self.model.body is None:
             raise ParameterError("model", self.model, "a FullModel built from BodyParameters")
+        if self.optimise_sole and self.model.body.right_leg.foot != self.model.body.left_leg.foot:
+            raise ParameterError("optimise_sole", True, "a body with equal feet (one sole shape is fitted)")
         n_ds, n_ss = self.intervals
         for name, n in (("intervals.double_support", n_ds), ("intervals.single_support", n_ss)):
             if isinstance(n, bool) or not isinstance(n, int) or not 2 <= n <= 400:
@@ -222,8 +229,11 @@ class GaitSolution:
         Each weighted term's value.
     references : dict of str to float
         The rolling references x₀ of the feet [m]: right, left (double support), left landing.
-    raw : ndarray
-        The NLP's decision vector (a warm start).
+    values : dict of str to ndarray
+        The NLP's decision variables by name (a warm start).
+    fitted_sole : dict of str to float, optional
+        With ``optimise_sole``: the fitted shape parameters [m]; ``problem.model`` then has the
+        fitted soles.
     """
 
     problem: GaitProblem
@@ -236,7 +246,40 @@ class GaitSolution:
     objective: float
     objective_terms: dict[str, float]
     references: dict[str, float]
-    raw: FloatArray
+    values: dict[str, FloatArray]
+    fitted_sole: dict[str, float] | None = None
+
+
+#: Smallest overhang of a fitted sole beyond the foot's heel and toe, and the margin of its
+#: rolling-range end points from them [m].
+SOLE_MARGIN_M = 0.005
+
+
+def sole_bounds(foot: Foot) -> tuple[tuple[str, str, str], FloatArray, FloatArray]:
+    """Names and bounds of a fitted sole's parameters [m] (with ``optimise_sole``).
+
+    Two arcs: heel radius [0.02, 0.6], toe radius [0.02, 1.0], contact forward within the foot
+    (1 cm inside heel and toe); ellipse: forward semi-axis [0.05, 0.4], vertical [0.01, 0.3],
+    centre within the foot likewise. The rolling range must reach the heel and the toe
+    (constraints of the problem: e.g. toe radius ≥ toe − contact forward + :data:`SOLE_MARGIN_M`).
+    """
+    inside = (-foot.heel_m + 0.01, foot.toe_m - 0.01)
+    if isinstance(foot.sole, TwoArcSole):
+        return (("heel_radius_m", "toe_radius_m", "contact_forward_m"),
+                np.array([0.02, 0.02, inside[0]]), np.array([0.6, 1.0, inside[1]]))
+    return (("semi_axis_forward_m", "semi_axis_vertical_m", "center_forward_m"),
+            np.array([0.05, 0.01, inside[0]]), np.array([0.4, 0.3, inside[1]]))
+
+
+def fitted_body(body: BodyParameters, values: FloatArray) -> BodyParameters:
+    """``body`` with both soles' shape parameters set to ``values`` (:func:`sole_bounds` order)."""
+    foot = body.right_leg.foot
+    names = sole_bounds(foot)[0]
+    current: Any = foot.sole
+    sole = replace(current, **{n: float(v) for n, v in zip(names, values, strict=True)})
+    new_foot = replace(foot, sole=sole)
+    return replace(body, right_leg=replace(body.right_leg, foot=new_foot),
+                   left_leg=replace(body.left_leg, foot=new_foot))
 
 
 @dataclass
@@ -326,18 +369,39 @@ class _Transcription:
         tau_scale = self.mass  # 1 N·m/kg
         bw = self.weight
         mu = lim.friction_coefficient
-        # Pre-built functions (one SX graph each, called at every point).
+        # Pre-built functions (one SX graph each, called at every point), of the soles' shape
+        # parameters too (right then left, 3 each): numbers, or decision variables.
         qs, vs, as_, ts = (ca.SX.sym(n, k) for n, k in (("q", NQ), ("v", NQ), ("a", NQ), ("t", NU)))
         lr, ll = ca.SX.sym("lr", 2), ca.SX.sym("ll", 2)
+        sp = ca.SX.sym("sole", 6)
+        shapes = {side: replace(cm.soles[side], parameters=(sp[3 * i], sp[3 * i + 1], sp[3 * i + 2]))
+                  for i, side in enumerate(SIDES)}
         eom = {
-            "double": ca.Function("eom2", [qs, vs, as_, ts, lr, ll],
-                                  [cm.dynamics_residual(qs, vs, as_, ts, {"right": lr, "left": ll}) / bw]),
-            "single": ca.Function("eom1", [qs, vs, as_, ts, lr],
-                                  [cm.dynamics_residual(qs, vs, as_, ts, {"right": lr}) / bw]),
+            "double": ca.Function("eom2", [qs, vs, as_, ts, lr, ll, sp],
+                                  [cm.dynamics_residual(qs, vs, as_, ts, {"right": lr, "left": ll},
+                                                        shapes) / bw]),
+            "single": ca.Function("eom1", [qs, vs, as_, ts, lr, sp],
+                                  [cm.dynamics_residual(qs, vs, as_, ts, {"right": lr}, shapes) / bw]),
         }
-        contact = {side: ca.Function(f"contact_{side}", [qs, vs], list(cm.contact(qs, vs, side))[:2])
-                   for side in ("right", "left")}
-        self.contact_functions = contact
+        contact_f = {side: ca.Function(f"contact_{side}", [qs, vs, sp],
+                                       list(cm.contact(qs, vs, side, shapes[side]))[:2]) for side in SIDES}
+        if p.optimise_sole:
+            foot = p.model.body.right_leg.foot  # type: ignore[union-attr]
+            _, lo, hi = sole_bounds(foot)
+            sole = self._var("sole", 3, 1, lo, hi)
+            sole_args: Any = ca.vertcat(sole, sole)
+            if isinstance(foot.sole, TwoArcSole):  # the arcs reach the toe and the heel
+                self._ge(sole[1] - (foot.toe_m - sole[2]), SOLE_MARGIN_M)
+                self._ge(sole[0] - (foot.heel_m + sole[2]), SOLE_MARGIN_M)
+            else:
+                self._ge(sole[0] - (foot.toe_m - sole[2]), SOLE_MARGIN_M)
+                self._ge(sole[0] - (foot.heel_m + sole[2]), SOLE_MARGIN_M)
+        else:
+            sole_args = ca.DM([float(x) for side in SIDES for x in cm.soles[side].parameters])
+
+        def contact(side: str, q: Any, v: Any) -> Any:
+            return contact_f[side](q, v, sole_args)
+
         total_time = p.timing.half_period_s
         cost = {name: ca.SX(0) for name in ("angles", "forces", "trunk", "torque", "torque_rate",
                                             "force_rate", "arms")}
@@ -357,7 +421,7 @@ class _Transcription:
                                    np.array([np.inf, 5.0])) for side in feet}
             for j in range(npts):
                 forces = [lam[s][:, j] * bw for s in feet]
-                self._eq(eom[name](q[:, j], v[:, j], a[:, j], tau[:, j], *forces))
+                self._eq(eom[name](q[:, j], v[:, j], a[:, j], tau[:, j], *forces, sole_args))
                 for s in feet:
                     self._ge(mu * lam[s][1, j] - lam[s][0, j])
                     self._ge(mu * lam[s][1, j] + lam[s][0, j])
@@ -371,7 +435,7 @@ class _Transcription:
             # stance and landing rows), single support's by the junction (the same state).
             for j in range(2, npts, 2):
                 for s in feet:
-                    pos, jac = contact[s](q[:, j], v[:, j])
+                    pos, jac = contact(s, q[:, j], v[:, j])
                     self._eq(pos - ca.DM([self.references[s], 0.0]))
                     self._eq(ca.mtimes(jac, v[:, j]))
             # Simpson weights of the points over the phase, as a fraction of the half stride.
@@ -408,10 +472,10 @@ class _Transcription:
         qss, vss = ss.q, ss.v
         npts = qss.shape[1]
         for j in range(1, npts - 1):
-            pos, _ = contact["left"](qss[:, j], vss[:, j])
+            pos, _ = contact("left", qss[:, j], vss[:, j])
             frac = j / (npts - 1)
             self._ge(pos[1], lim.clearance_m if 0.2 <= frac <= 0.8 else 0.0)
-        pos, jac = contact["left"](qss[:, -1], vss[:, -1])
+        pos, jac = contact("left", qss[:, -1], vss[:, -1])
         self._eq(pos - ca.DM([self.references["left_landing"], 0.0]))
         self._eq(ca.mtimes(jac, vss[:, -1]))
         # Mirrored periodicity: the end, left and right exchanged and moved back half a stride.
@@ -467,6 +531,8 @@ class _Transcription:
             values[f"{ph.name}.v"] = v_all[:, sl]
             values[f"{ph.name}.a"] = np.clip(a_all[:, sl], -900, 900)
             values[f"{ph.name}.tau"] = np.zeros((NU, n))
+            if self.problem.optimise_sole:
+                values["sole"] = np.array([float(x) for x in self.cm.soles["right"].parameters])
             for f, side in enumerate(("right", "left")):
                 if side in ph.feet:
                     values[f"{ph.name}.force_{side}"] = np.clip(ph.target.forces_bw[f], [[-1], [0]], 5)
@@ -494,7 +560,8 @@ def solve_gait(problem: GaitProblem, warm_start: GaitSolution | None = None, *,
     problem : GaitProblem
     warm_start : GaitSolution, optional
         A previous solution of a problem with the same grid (another speed or sole): its
-        decision vector, with the base x scaled to this stride, starts the solve.
+        decision variables, the base x scaled to this stride and the rates to this period,
+        start the solve (variables it lacks, e.g. a sole's shape, start from the cold guess).
     max_iterations : int
     print_level : int
         IPOPT's print level (0 silent, 5 its iteration table).
@@ -507,15 +574,17 @@ def solve_gait(problem: GaitProblem, warm_start: GaitSolution | None = None, *,
     start = time.perf_counter()
     tr = _Transcription(problem)
     nlp = {"x": ca.vertcat(*tr.x), "f": tr.objective, "g": ca.vertcat(*tr.g)}
-    opts: dict[str, Any] = {"ipopt.max_iter": max_iterations, "ipopt.print_level": print_level,
-            "print_time": False, "ipopt.tol": 1e-8, "ipopt.constr_viol_tol": 1e-10,
-            "ipopt.acceptable_iter": 0, "ipopt.linear_solver": "mumps",
-            "ipopt.mu_strategy": "adaptive", "ipopt.nlp_scaling_method": "gradient-based"}
+    opts: dict[str, Any] = {
+        "ipopt.max_iter": max_iterations, "ipopt.print_level": print_level, "print_time": False,
+        "ipopt.tol": 1e-8, "ipopt.constr_viol_tol": 1e-10, "ipopt.acceptable_iter": 0,
+        "ipopt.linear_solver": "mumps", "ipopt.mu_strategy": "adaptive",
+        "ipopt.nlp_scaling_method": "gradient-based"}
     if print_level == 0:
         opts["ipopt.sb"] = "yes"
     solver = ca.nlpsol("gait", "ipopt", nlp, opts)
-    if warm_start is not None and warm_start.raw.size == tr._offset:
-        values = tr.unpack(warm_start.raw)
+    if warm_start is not None and warm_start.problem.intervals == problem.intervals:
+        values = tr.unpack(tr.initial_guess())
+        values.update({k: v for k, v in warm_start.values.items() if k in values and k != "sole"})
         scale = problem.timing.stride_length_m / warm_start.problem.timing.stride_length_m
         tscale = warm_start.problem.timing.half_period_s / problem.timing.half_period_s
         for key in list(values):
@@ -551,9 +620,16 @@ def solve_gait(problem: GaitProblem, warm_start: GaitSolution | None = None, *,
                 forces[f] = values[f"{name}.force_{side}"] * bw
         phases.append(Phase(name, ph.times, values[f"{name}.q"], values[f"{name}.v"],
                             values[f"{name}.a"], values[f"{name}.tau"], forces, ph.feet))
+    fitted = None
+    if problem.optimise_sole:
+        assert problem.model.body is not None
+        names = sole_bounds(problem.model.body.right_leg.foot)[0]
+        fitted = {n: float(v) for n, v in zip(names, values["sole"].ravel(), strict=True)}
+        body = fitted_body(problem.model.body, values["sole"].ravel())
+        problem = replace(problem, model=FullModel(body, float(problem.model.parameter_vector[-1])))
     return GaitSolution(problem, tuple(phases), bool(stats["success"]), str(stats["return_status"]),
                         int(stats["iter_count"]), solve_s, build_s, float(sol["f"]), term_values,
-                        dict(tr.references), x)
+                        dict(tr.references), values, fitted)
 
 
 def default_problem(speed_m_s: float | None = None, model: FullModel | None = None) -> GaitProblem:
