@@ -68,3 +68,11 @@ def test_sole_bounds_fit_the_foot_and_a_fitted_body_carries_the_shape() -> None:
     fitted = fitted_body(body, np.array([0.2, 0.5, 0.03]))
     assert fitted.left_leg.foot.sole == fitted.right_leg.foot.sole
     assert fitted.right_leg.foot.sole.toe_radius_m == 0.5  # type: ignore[union-attr]
+
+
+def test_a_neighbouring_speed_converges_from_the_default_gait(default_gait) -> None:  # type: ignore[no-untyped-def]
+    from sagittal.synthesis.problem import default_problem, solve_gait
+
+    faster = solve_gait(default_problem(default_gait.problem.timing.speed_m_s + 0.1), warm_start=default_gait)
+    assert faster.success, faster.status
+    assert consistency(faster).equation_of_motion_N <= 1e-6

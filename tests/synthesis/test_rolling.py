@@ -35,3 +35,12 @@ def test_support_equals_the_sole_geometry(foot) -> None:  # type: ignore[no-unty
         want = geometry.support(float(th))
         np.testing.assert_allclose([h, dh, ddh, H], [want[0], want[1], want[2], want[4]],
                                    rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("foot", [FOOT, ELLIPSE_FOOT], ids=["two_arcs", "ellipse"])
+def test_branch_boundaries_are_the_edges_and_the_arcs_junction(foot) -> None:  # type: ignore[no-untyped-def]
+    from sagittal.synthesis.rolling import boundaries
+
+    toe, heel = SoleGeometry(foot).edges
+    want = [toe.theta, 0.0, heel.theta] if foot is FOOT else [toe.theta, heel.theta]
+    np.testing.assert_allclose([float(b) for b in boundaries(sole_shape(foot))], want, atol=1e-12)

@@ -108,7 +108,8 @@ def run(args: argparse.Namespace, body: Any) -> int:
     solution = solve_gait(problem, max_iterations=args.max_iterations, print_level=0 if args.quiet else 5)
     checks = consistency(solution)
     per_iteration_ms = 1e3 * solution.solve_s / max(1, solution.iterations)
-    print(f"sagittal synthesize: {solution.status} after {solution.iterations} iterations, "
+    print(f"sagittal synthesize: {solution.status} after {solution.iterations} iterations "
+          f"(schedule passes {'+'.join(map(str, solution.passes))}), "
           f"{solution.solve_s:.1f} s ({per_iteration_ms:.0f} ms/iteration)")
     if not solution.success:
         print("last iterate: " + json.dumps({"objective": solution.objective, **checks.as_dict()}),
@@ -117,6 +118,7 @@ def run(args: argparse.Namespace, body: Any) -> int:
         return 1
     likeness = human_likeness(solution)
     summary = {"status": solution.status, "success": True, "iterations": solution.iterations,
+               "schedule_passes": list(solution.passes),
                "solve_s": solution.solve_s, "build_s": solution.build_s, "objective": solution.objective,
                "objective_terms": solution.objective_terms, "consistency": checks.as_dict(),
                "human_likeness": likeness.as_dict(),

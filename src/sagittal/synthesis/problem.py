@@ -24,6 +24,13 @@ Transcription
   two-arc sole's curvature jumps at foot flat and at its edges). The one direction the rows
   leave free (the node and midpoint forces trading off, a zig-zag) is fixed by a penalty on
   the force rate between consecutive points.
+* **Sole branches scheduled.** Each point of a foot on the ground is held on one branch of
+  its sole (toe edge, toe arc, heel arc, heel edge; the ellipse has one rolling branch) by
+  bounds on its foot angle, taken from the initial guess; after a solve, points that a branch
+  boundary holds (active, with a multiplier pushing across) move to the neighbouring branch
+  and the problem is solved again from there, until none is held. Without it IPOPT cycled
+  where a point sat on the heel edge (h″ jumps there): 1.533 m/s did not converge in 400
+  iterations; with it, in 216.
 * **Contact conditions** at every point: F_y ≥ 0 and |F_x| ≤ μ F_y; the contact point is
   on the sole or its heel/toe edge by construction (:func:`~sagittal.synthesis.rolling.support`).
   The swing foot's lowest point stays above the ground (a clearance in mid swing).
@@ -50,11 +57,15 @@ from sagittal.model.contact import lowest_sole_point
 from sagittal.model.planar import FullModel
 from sagittal.params.body import BodyParameters, Foot, TwoArcSole
 from sagittal.synthesis.dynamics import SIDES, CasadiFullModel, casadi_model
+from sagittal.synthesis.rolling import boundaries
 from sagittal.synthesis.targets import GaitTiming, WinterTargets, gait_timing, winter_targets
 
 __all__ = ["GaitProblem", "GaitSolution", "Limits", "Weights", "mirror", "solve_gait"]
 
 NQ, NU = 13, 10
+#: Solves at most per problem: each moves the points that a sole-branch boundary holds to the
+#: neighbouring branch and re-solves from the last one (warm), until no boundary holds a point.
+MAX_SCHEDULE_PASSES = 4
 #: Left ↔ right: coordinates 3–5 ↔ 6–8 (legs), 9–10 ↔ 11–12 (arms).
 MIRROR = np.array([0, 1, 2, 6, 7, 8, 3, 4, 5, 11, 12, 9, 10])
 #: The tracked joints: q[3:9] (right hip, knee, ankle, left hip, knee, ankle).
@@ -234,6 +245,11 @@ class GaitSolution:
     fitted_sole : dict of str to float, optional
         With ``optimise_sole``: the fitted shape parameters [m]; ``problem.model`` then has the
         fitted soles.
+    multipliers : (ndarray, ndarray), optional
+        IPOPT's multipliers of the bounds and of the constraints (a warm start's duals).
+    passes : tuple of int
+        IPOPT's iterations in each solve of the sole-branch schedule (:data:`MAX_SCHEDULE_PASSES`);
+        ``iterations`` is their sum.
     """
 
     problem: GaitProblem
@@ -248,6 +264,8 @@ class GaitSolution:
     references: dict[str, float]
     values: dict[str, FloatArray]
     fitted_sole: dict[str, float] | None = None
+    multipliers: tuple[FloatArray, FloatArray] | None = None
+    passes: tuple[int, ...] = ()
 
 
 #: Smallest overhang of a fitted sole beyond the foot's heel and toe, and the margin of its
@@ -316,6 +334,7 @@ class _Transcription:
         )
         self.references = {"right": 0.0, "left": -half, "left_landing": half}
         self.phases: list[_PhaseVars] = []
+        self._g_function: Any = None
         self.x: list[ca.SX] = []
         self.lbx: list[FloatArray] = []
         self.ubx: list[FloatArray] = []
@@ -344,6 +363,43 @@ class _Transcription:
         self.g.append(e)
         self.lbg.append(np.zeros(e.shape[0]))
         self.ubg.append(np.zeros(e.shape[0]))
+
+    def _free(self, expr: ca.SX) -> None:
+        e = ca.vec(expr)
+        self.g.append(e)
+        self.lbg.append(np.full(e.shape[0], -np.inf))
+        self.ubg.append(np.full(e.shape[0], np.inf))
+
+    def branch_schedule(self, x: FloatArray) -> dict[tuple[str, str, int], int]:
+        """The branch of every scheduled point at decision vector x: the number of branch
+        boundaries below its foot angle."""
+        g = np.asarray(self._g_function(x)).ravel()
+        return {(ph, side, j): int(np.sum(g[first:first + n] > 0.0))
+                for ph, side, j, first, n in self.branch_rows}
+
+    def branch_bounds(self, schedule: dict[tuple[str, str, int], int]) -> tuple[FloatArray, FloatArray]:
+        """lbg, ubg with every scheduled point held in its branch."""
+        lbg, ubg = np.concatenate(self.lbg), np.concatenate(self.ubg)
+        for ph, side, j, first, n in self.branch_rows:
+            b = schedule[(ph, side, j)]
+            # rows = θ − boundary_i, increasing boundaries: branch b has rows < b ≥ 0, ≥ b ≤ 0.
+            lbg[first:first + b] = 0.0
+            ubg[first + b:first + n] = 0.0
+        return lbg, ubg
+
+    def switched(self, schedule: dict[tuple[str, str, int], int], x: FloatArray, lam_g: FloatArray
+                 ) -> dict[tuple[str, str, int], int]:
+        """The schedule with every point whose branch boundary holds it (an active row with a
+        multiplier pushing across) moved to the neighbouring branch."""
+        g = np.asarray(self._g_function(x)).ravel()
+        out = dict(schedule)
+        for ph, side, j, first, n in self.branch_rows:
+            b = schedule[(ph, side, j)]
+            if b > 0 and abs(g[first + b - 1]) < 1e-7 and lam_g[first + b - 1] < -1e-9:
+                out[(ph, side, j)] = b - 1
+            elif b < n and abs(g[first + b]) < 1e-7 and lam_g[first + b] > 1e-9:
+                out[(ph, side, j)] = b + 1
+        return out
 
     def _ge(self, expr: ca.SX, lo: float = 0.0) -> None:
         e = ca.vec(expr)
@@ -402,6 +458,15 @@ class _Transcription:
         def contact(side: str, q: Any, v: Any) -> Any:
             return contact_f[side](q, v, sole_args)
 
+        # The sole's branch at every point of a foot on the ground (rolling on which arc, or
+        # pivoting on which edge) is fixed by a schedule (the bounds of these rows, set per solve):
+        # IPOPT then never steps across a jump of h″ inside a solve (it cycled there).
+        bounds_f = {side: ca.Function(f"bounds_{side}", [sp], [ca.vertcat(*boundaries(shapes[side]))])
+                    for side in SIDES}
+        self.branch_boundaries = {side: bounds_f[side](sole_args) for side in SIDES}
+        self.branch_rows: list[tuple[str, str, int, int, int]] = []  # phase, side, point, first row, count
+        self.foot_angle = {side: (lambda q, side=side: cm.foot_angle(q, side)) for side in SIDES}
+
         total_time = p.timing.half_period_s
         cost = {name: ca.SX(0) for name in ("angles", "forces", "trunk", "torque", "torque_rate",
                                             "force_rate", "arms")}
@@ -420,6 +485,11 @@ class _Transcription:
             lam = {side: self._var(f"{name}.force_{side}", 2, npts, np.array([-np.inf, 0.0]),
                                    np.array([np.inf, 5.0])) for side in feet}
             for j in range(npts):
+                for s_ in feet:
+                    rows = self.foot_angle[s_](q[:, j]) - self.branch_boundaries[s_]
+                    first = sum(g.shape[0] for g in self.g)
+                    self._free(rows)
+                    self.branch_rows.append((name, s_, j, first, rows.shape[0]))
                 forces = [lam[s][:, j] * bw for s in feet]
                 self._eq(eom[name](q[:, j], v[:, j], a[:, j], tau[:, j], *forces, sole_args))
                 for s in feet:
@@ -582,6 +652,7 @@ def solve_gait(problem: GaitProblem, warm_start: GaitSolution | None = None, *,
     if print_level == 0:
         opts["ipopt.sb"] = "yes"
     solver = ca.nlpsol("gait", "ipopt", nlp, opts)
+    duals: dict[str, Any] = {}
     if warm_start is not None and warm_start.problem.intervals == problem.intervals:
         values = tr.unpack(tr.initial_guess())
         values.update({k: v for k, v in warm_start.values.items() if k in values and k != "sole"})
@@ -596,15 +667,43 @@ def solve_gait(problem: GaitProblem, warm_start: GaitSolution | None = None, *,
             elif key.endswith(".a"):
                 values[key] = values[key] * tscale**2
         x0 = tr.pack(values)
+        same_size = (warm_start.multipliers is not None and warm_start.multipliers[0].size == x0.size
+                     and warm_start.multipliers[1].size == sum(g.size for g in tr.lbg))
+        if same_size and warm_start.multipliers is not None:
+            # The same structure: IPOPT starts from the previous duals too, near the central path.
+            duals = {"lam_x0": warm_start.multipliers[0], "lam_g0": warm_start.multipliers[1]}
+            solver = ca.nlpsol("gait", "ipopt", nlp, {
+                **opts, "ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-4,
+                "ipopt.warm_start_bound_push": 1e-6, "ipopt.warm_start_mult_bound_push": 1e-6,
+                "ipopt.warm_start_slack_bound_push": 1e-6})
     else:
         x0 = tr.initial_guess()
     lbx, ubx = np.concatenate(tr.lbx), np.concatenate(tr.ubx)
     x0 = np.clip(x0, lbx, ubx)
+    tr._g_function = ca.Function("g", [nlp["x"]], [nlp["g"]])
+    schedule = tr.branch_schedule(x0)
     build_s = time.perf_counter() - start
     t0 = time.perf_counter()
-    sol = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=np.concatenate(tr.lbg), ubg=np.concatenate(tr.ubg))
+    iterations = 0
+    passes: list[int] = []
+    for attempt in range(MAX_SCHEDULE_PASSES):
+        lbg, ubg = tr.branch_bounds(schedule)
+        sol = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, **duals)
+        stats = solver.stats()
+        iterations += int(stats["iter_count"])
+        passes.append(int(stats["iter_count"]))
+        x0 = np.asarray(sol["x"]).ravel()
+        lam_g = np.asarray(sol["lam_g"]).ravel()
+        new = tr.switched(schedule, x0, lam_g)
+        if new == schedule or not stats["success"] or attempt == MAX_SCHEDULE_PASSES - 1:
+            break
+        schedule = new
+        duals = {"lam_x0": np.asarray(sol["lam_x"]).ravel(), "lam_g0": lam_g}
+        solver = ca.nlpsol("gait", "ipopt", nlp, {
+            **opts, "ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-4,
+            "ipopt.warm_start_bound_push": 1e-6, "ipopt.warm_start_mult_bound_push": 1e-6,
+            "ipopt.warm_start_slack_bound_push": 1e-6})
     solve_s = time.perf_counter() - t0
-    stats = solver.stats()
     x = np.asarray(sol["x"]).ravel()
     terms_f = ca.Function("terms", [nlp["x"]], list(tr.terms.values()))
     term_values = {k: float(v) for k, v in zip(tr.terms, terms_f(x), strict=True)}
@@ -628,8 +727,9 @@ def solve_gait(problem: GaitProblem, warm_start: GaitSolution | None = None, *,
         body = fitted_body(problem.model.body, values["sole"].ravel())
         problem = replace(problem, model=FullModel(body, float(problem.model.parameter_vector[-1])))
     return GaitSolution(problem, tuple(phases), bool(stats["success"]), str(stats["return_status"]),
-                        int(stats["iter_count"]), solve_s, build_s, float(sol["f"]), term_values,
-                        dict(tr.references), values, fitted)
+                        iterations, solve_s, build_s, float(sol["f"]), term_values,
+                        dict(tr.references), values, fitted,
+                        (np.asarray(sol["lam_x"]).ravel(), np.asarray(sol["lam_g"]).ravel()), tuple(passes))
 
 
 def default_problem(speed_m_s: float | None = None, model: FullModel | None = None) -> GaitProblem:

@@ -32,7 +32,7 @@ import numpy as np
 
 from sagittal.params.body import EllipseSole, Foot, TwoArcSole
 
-__all__ = ["QUADRATURE_POINTS", "SoleShape", "edges", "sole_shape", "support"]
+__all__ = ["QUADRATURE_POINTS", "SoleShape", "boundaries", "edges", "sole_shape", "support"]
 
 #: Gauss–Legendre points of the ellipse's no-slip integral ∫₀^θ S.
 QUADRATURE_POINTS = 12
@@ -161,3 +161,11 @@ def support(shape: SoleShape, theta: Scalar) -> tuple[Scalar, Scalar, Scalar, Sc
     on_toe, on_heel = _pivot(toe, theta), _pivot(heel, theta)
     return tuple(ca.if_else(theta < toe[0], t, ca.if_else(theta > heel[0], hh, r))
                  for t, hh, r in zip(on_toe, on_heel, rolling, strict=True))
+
+
+def boundaries(shape: SoleShape) -> tuple[Scalar, ...]:
+    """The foot angles where :func:`support` changes branch, increasing [rad]: the toe edge,
+    the arcs' junction (0, two arcs only) and the heel edge. Between consecutive ones (and
+    beyond the ends) h, h′ are one smooth formula; at them h″ jumps."""
+    toe, heel = edges(shape)
+    return (toe[0], 0.0, heel[0]) if shape.kind == "two_arcs" else (toe[0], heel[0])
