@@ -9,7 +9,8 @@ import sagittal as sg
 from sagittal.errors import ParameterError
 from sagittal.synthesis.checks import consistency
 from sagittal.synthesis.evaluation import human_likeness, stride_series
-from sagittal.synthesis.problem import GaitProblem, Limits, Weights, mirror
+from sagittal.synthesis.problem import GaitProblem, Limits, Weights
+from sagittal.synthesis.symmetry import mirror
 
 
 def test_mirror_is_an_involution_exchanging_the_sides() -> None:

@@ -30,7 +30,8 @@ from sagittal.conventions import FloatArray, FullJoint
 from sagittal.inverse.human import CLINICAL_SIGN, JOINTS, HumanJointMoments, winter_joint_moments
 from sagittal.model.contact import lowest_sole_point
 from sagittal.reference.segment_reference import builtin_segment_reference
-from sagittal.synthesis.problem import MIRROR, GaitSolution
+from sagittal.synthesis.problem import GaitSolution
+from sagittal.synthesis.symmetry import MIRROR, TORQUE_MIRROR
 from sagittal.synthesis.targets import _plate as winter_plate
 from sagittal.synthesis.targets import right_foot_force_bw, winter_targets
 
@@ -81,10 +82,9 @@ def stride_series(solution: GaitSolution, samples: int = SAMPLES) -> StrideSerie
     length = solution.problem.timing.stride_length_m
     q2 = q[MIRROR].copy()
     q2[0] += 0.5 * length
-    tau_mirror = np.array([3, 4, 5, 0, 1, 2, 8, 9, 6, 7])
     t_all = np.r_[t, t[1:] + half]
     q_all = np.hstack([q, q2[:, 1:]])
-    tau_all = np.hstack([tau, tau[tau_mirror][:, 1:]])
+    tau_all = np.hstack([tau, tau[TORQUE_MIRROR][:, 1:]])
     f_all = np.concatenate([f, f[::-1][:, :, 1:]], axis=2)
     ts = np.linspace(0.0, 2.0 * half, samples, endpoint=False)
 

@@ -26,7 +26,7 @@ import os
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
@@ -36,12 +36,19 @@ from sagittal.conventions import FloatArray, FullCoordinate, FullJoint
 from sagittal.errors import DataFileError
 from sagittal.files import atomic_directory
 from sagittal.interpolation import QUINTIC_HERMITE
-from sagittal.synthesis.problem import MIRROR, GaitSolution
+from sagittal.synthesis.symmetry import MIRROR
 from sagittal.tables import numeric_columns, read_csv
 
-__all__ = ["FORMAT", "SynthesizedGait", "gait_columns", "load_gait", "write_gait_folder"]
+if TYPE_CHECKING:
+    from sagittal.synthesis.problem import GaitSolution
+
+__all__ = ["DEFAULT_GAIT_DIR", "FORMAT", "SynthesizedGait", "default_gait", "gait_columns", "load_gait",
+           "write_gait_folder"]
 
 FORMAT = "sagittal-gait-1"
+#: The shipped default gait (Winter's speed, the two-arc sole, default weights), written by
+#: ``scripts/regenerate_default_gait.py``: package data, read without CasADi.
+DEFAULT_GAIT_DIR = Path(__file__).resolve().parent / "data" / "default_gait"
 _Q = [c.name.lower() for c in FullCoordinate]
 _TAU = [j.name.lower() for j in FullJoint]
 
@@ -245,3 +252,8 @@ def load_gait(folder: str | os.PathLike[str]) -> SynthesizedGait:
     forces = np.stack([np.stack([np.asarray(values[f"force_{s}_{c}_N"], dtype=float) for c in "xy"])
                        for s in ("right", "left")])
     return SynthesizedGait(np.asarray(values["time_s"], dtype=float), phase, q, v, a, tau, forces, metadata)
+
+
+def default_gait() -> SynthesizedGait:
+    """The shipped default gait (:data:`DEFAULT_GAIT_DIR`), without solving (or CasADi)."""
+    return load_gait(DEFAULT_GAIT_DIR)

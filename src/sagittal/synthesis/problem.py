@@ -58,23 +58,17 @@ from sagittal.model.planar import FullModel
 from sagittal.params.body import BodyParameters, Foot, TwoArcSole
 from sagittal.synthesis.dynamics import SIDES, CasadiFullModel, casadi_model
 from sagittal.synthesis.rolling import boundaries
+from sagittal.synthesis.symmetry import MIRROR
 from sagittal.synthesis.targets import GaitTiming, WinterTargets, gait_timing, winter_targets
 
-__all__ = ["GaitProblem", "GaitSolution", "Limits", "Weights", "mirror", "solve_gait"]
+__all__ = ["GaitProblem", "GaitSolution", "Limits", "Weights", "solve_gait"]
 
 NQ, NU = 13, 10
 #: Solves at most per problem: each moves the points that a sole-branch boundary holds to the
 #: neighbouring branch and re-solves from the last one (warm), until no boundary holds a point.
 MAX_SCHEDULE_PASSES = 4
-#: Left ↔ right: coordinates 3–5 ↔ 6–8 (legs), 9–10 ↔ 11–12 (arms).
-MIRROR = np.array([0, 1, 2, 6, 7, 8, 3, 4, 5, 11, 12, 9, 10])
 #: The tracked joints: q[3:9] (right hip, knee, ankle, left hip, knee, ankle).
 LEG_JOINTS = slice(3, 9)
-
-
-def mirror(q: FloatArray) -> FloatArray:
-    """Left and right exchanged, (13,) or (13, n)."""
-    return np.asarray(q)[MIRROR]
 
 
 def _nonnegative(name: str, value: object) -> float:
