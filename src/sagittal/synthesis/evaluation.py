@@ -27,7 +27,15 @@ from typing import Any
 import numpy as np
 
 from sagittal.conventions import FloatArray, FullJoint
-from sagittal.inverse.human import CLINICAL_SIGN, JOINTS, HumanJointMoments, winter_joint_moments
+from sagittal.inverse.human import (
+    CLINICAL_SIGN,
+    JOINTS,
+    HumanJointMoments,
+    bottom_up_inverse_dynamics,
+    load_winter_kinematics,
+    winter_joint_moments,
+    winter_leg_parameters,
+)
 from sagittal.model.contact import lowest_sole_point
 from sagittal.reference.segment_reference import builtin_segment_reference
 from sagittal.synthesis.problem import GaitSolution
@@ -36,7 +44,7 @@ from sagittal.synthesis.targets import _plate as winter_plate
 from sagittal.synthesis.targets import right_foot_force_bw, winter_targets
 
 __all__ = ["SAMPLES", "HumanLikeness", "StrideSeries", "cop_ahead_of_ankle", "human_likeness",
-           "stride_series"]
+           "moments_with_model_cop", "stride_series"]
 
 #: Uniform samples of the stride the comparisons use.
 SAMPLES = 400
@@ -109,6 +117,11 @@ class HumanLikeness:
         Each foot's smallest normal force inside double support [BW].
     moment_rms_Nm_per_kg, moment_correlation : dict of str to float
         hip, knee, ankle.
+    moment_rms_with_model_cop_Nm_per_kg : dict of str to float
+        The same RMS against Winter's bottom-up moments recomputed with his centre of pressure
+        moved to where the gait's rolling contact puts it relative to his ankle (his kinematics
+        and plate forces otherwise; :func:`moments_with_model_cop`): how much of the moment
+        difference the contact point alone explains.
     cop_rms_m : float
         The right foot's contact point (its centre of pressure) ahead of the ankle against
         Winter's (:meth:`~sagittal.reference.segment_reference.SegmentReference.cop_ahead_of_ankle`)
@@ -122,6 +135,7 @@ class HumanLikeness:
     double_support_min_normal_bw: dict[str, float]
     moment_rms_Nm_per_kg: dict[str, float]
     moment_correlation: dict[str, float]
+    moment_rms_with_model_cop_Nm_per_kg: dict[str, float]
     cop_rms_m: float
 
     def as_dict(self) -> dict[str, Any]:
@@ -161,12 +175,31 @@ def human_likeness(solution: GaitSolution) -> HumanLikeness:
     mass = solution.problem.model.total_mass_kg
     model_moments = np.asarray(CLINICAL_SIGN)[:, None] * s.tau[list(_RIGHT_LEG)] / mass
     fraction = s.time_s / timing.period_s * 100.0
-    mom_rms, mom_corr = {}, {}
+    mom_rms, mom_corr, mom_cop = {}, {}, {}
+    swapped = moments_with_model_cop(solution, s)
     for i, name in enumerate(JOINTS):
         m = np.interp(pct, np.r_[fraction, 100.0], np.r_[model_moments[i], model_moments[i, 0]])
         h = human.clinical(name)[mask]
         mom_rms[name], mom_corr[name] = _rms(m - h), _corr(m, h)
-    return HumanLikeness(angles, grf_rms, grf_corr, min_normal, mom_rms, mom_corr, _cop_rms(solution, s))
+        mom_cop[name] = _rms(m - swapped[i][mask])
+    return HumanLikeness(angles, grf_rms, grf_corr, min_normal, mom_rms, mom_corr, mom_cop,
+                         _cop_rms(solution, s))
+
+
+def moments_with_model_cop(solution: GaitSolution, series: StrideSeries) -> FloatArray:
+    """Winter's bottom-up clinical moments [N·m/kg], (3, frames), with his centre of pressure
+    replaced, at each loaded frame, by his ankle's x plus the gait's contact point ahead of its
+    ankle at the same fraction of the stance (:func:`cop_ahead_of_ankle`)."""
+    human = _human()
+    kinematics = load_winter_kinematics()
+    parameters = winter_leg_parameters()
+    fraction, ahead = cop_ahead_of_ankle(solution, series)
+    stance_pct = 100.0 * (0.5 + solution.problem.timing.double_support_s / solution.problem.timing.period_s)
+    s = np.clip(human.gait_cycle_pct / stance_pct, 0.0, 1.0)
+    cop = kinematics.joint_centre("ankle")[:, 0] + np.interp(s, fraction, ahead)
+    cop = np.where(human.loaded, cop, np.nan)
+    moment, _ = bottom_up_inverse_dynamics(kinematics, human.grf_N, cop, parameters, human.gravity_m_s2)
+    return np.asarray(CLINICAL_SIGN)[:, None] * moment / parameters.body_mass_kg
 
 
 def cop_ahead_of_ankle(solution: GaitSolution, series: StrideSeries) -> tuple[FloatArray, FloatArray]:

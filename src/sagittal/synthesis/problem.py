@@ -15,12 +15,12 @@ Transcription
   impact would put into it, and a plastic impact would dissipate energy the human does not.
 * **Hermite–Simpson collocation** (separated form): q, q̇, q̈, τ and the contact forces at the
   nodes and the interval midpoints; q̈ enters through the implicit equation of motion
-  M q̈ + C q̇ + G + B q̇ = D τ + Σ J_cᵀ λ at every point. Third order in the step (the probe's
-  backward Euler was first order); each defect divided by the step h.
+  M q̈ + C q̇ + G + B q̇ = D τ + Σ J_cᵀ λ at every point. Fourth order in the step (backward
+  Euler is first order); each defect divided by the step h.
 * **Contact rows at the nodes, position and velocity.** With Hermite–Simpson the node's
   position depends on the midpoint acceleration only and its velocity on the midpoint's and
   the end node's, so the two rows are independent (with the trapezoid both depend on the sum
-  of the end accelerations: the probe's rank deficiency). No acceleration-level rows (the
+  of the end accelerations: rank deficient). No acceleration-level rows (the
   two-arc sole's curvature jumps at foot flat and at its edges). The one direction the rows
   leave free (the node and midpoint forces trading off, a zig-zag) is fixed by a penalty on
   the force rate between consecutive points.
@@ -28,9 +28,9 @@ Transcription
   its sole (toe edge, toe arc, heel arc, heel edge; the ellipse has one rolling branch) by
   bounds on its foot angle, taken from the initial guess; after a solve, points that a branch
   boundary holds (active, with a multiplier pushing across) move to the neighbouring branch
-  and the problem is solved again from there, until none is held. Without it IPOPT cycled
-  where a point sat on the heel edge (h″ jumps there): 1.533 m/s did not converge in 400
-  iterations; with it, in 216.
+  and the problem is solved again from there, until none is held. Within one solve the
+  constraint functions are then smooth: h″ jumps at the boundaries, and an IPOPT iterate
+  sitting on one can cycle. Not with ``optimise_sole`` (the boundaries move with the fit).
 * **Contact conditions** at every point: F_y ≥ 0 and |F_x| ≤ μ F_y; the contact point is
   on the sole or its heel/toe edge by construction (:func:`~sagittal.synthesis.rolling.support`).
   The swing foot's lowest point stays above the ground (a clearance in mid swing).
@@ -479,7 +479,9 @@ class _Transcription:
             lam = {side: self._var(f"{name}.force_{side}", 2, npts, np.array([-np.inf, 0.0]),
                                    np.array([np.inf, 5.0])) for side in feet}
             for j in range(npts):
-                for s_ in feet:
+                # With a fitted sole the boundaries move with it: no schedule (held by the
+                # guess's branches the fit did not converge in 1000 iterations; free, it did).
+                for s_ in feet if not p.optimise_sole else ():
                     rows = self.foot_angle[s_](q[:, j]) - self.branch_boundaries[s_]
                     first = sum(g.shape[0] for g in self.g)
                     self._free(rows)
@@ -689,7 +691,7 @@ def solve_gait(problem: GaitProblem, warm_start: GaitSolution | None = None, *,
         x0 = np.asarray(sol["x"]).ravel()
         lam_g = np.asarray(sol["lam_g"]).ravel()
         new = tr.switched(schedule, x0, lam_g)
-        if new == schedule or not stats["success"] or attempt == MAX_SCHEDULE_PASSES - 1:
+        if not stats["success"] or attempt == MAX_SCHEDULE_PASSES - 1 or new == schedule:
             break
         schedule = new
         duals = {"lam_x0": np.asarray(sol["lam_x"]).ravel(), "lam_g0": lam_g}
