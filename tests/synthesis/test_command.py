@@ -40,3 +40,13 @@ def test_a_solve_that_does_not_converge_writes_nothing(tmp_path: Path,
     assert "Maximum_Iterations_Exceeded" in captured.out and "nothing written" in captured.err
     assert "last iterate" in captured.err
     assert not out.exists() and not list(tmp_path.iterdir())
+
+
+def test_an_output_holding_other_files_is_refused_before_any_work(tmp_path: Path,
+                                                                  capsys: pytest.CaptureFixture[str]) -> None:
+    (tmp_path / "notes.txt").write_text("mine")
+    assert main(["synthesize", "-o", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--output" in err[0] and (tmp_path / "notes.txt").read_text() == "mine"
+    afile = tmp_path / "notes.txt"
+    assert main(["synthesize", "-o", str(afile)]) == 2

@@ -20,7 +20,7 @@ from typing import Any
 from sagittal.errors import ParameterError, SagittalError
 from sagittal.synthesis.soles import SOLES
 
-__all__ = ["INSTALL_HINT", "add_parser", "parse_weights", "run"]
+__all__ = ["INSTALL_HINT", "add_parser", "check_output", "parse_weights", "run"]
 
 INSTALL_HINT = "CasADi is not installed: pip install 'sagittal[synthesis]' (or pip install casadi)"
 
@@ -85,8 +85,24 @@ def _sole_parameters(solution: Any) -> dict[str, float]:
     return {k: float(v) for k, v in sole.__dict__.items()}
 
 
+def check_output(folder: Path) -> None:
+    """Refuse, before any work, an output that is a file or a folder with other contents than an
+    earlier gait folder (which the new one replaces whole).
+
+    Raises
+    ------
+    ParameterError
+    """
+    if folder.exists() and not folder.is_dir():
+        raise ParameterError("--output", str(folder), "a folder (this is a file)")
+    if folder.is_dir() and any(folder.iterdir()) and not (folder / "gait.toml").is_file():
+        raise ParameterError("--output", str(folder), "a new or empty folder, or an earlier gait folder "
+                             "(it is replaced whole); this one holds other files")
+
+
 def run(args: argparse.Namespace, body: Any) -> int:
     """Solve and write the gait folder; 0 converged, 1 not (nothing written)."""
+    check_output(args.output)
     if importlib.util.find_spec("casadi") is None:
         raise MissingDependency(INSTALL_HINT)
     os.environ.setdefault("OMP_NUM_THREADS", "1")  # single-threaded linear algebra
