@@ -1,0 +1,735 @@
+"""The gait problem: a periodic half stride of the full model on rolling soles, by collocation.
+
+Transcription
+-------------
+* **Half stride, mirrored.** Right heel strike → left heel strike; the state at the end,
+  left and right exchanged and moved back half a stride, is the state at the start (q and q̇).
+  The gait is symmetric by construction and the problem half the size of a whole stride.
+* **Phases at Winter's timing.** Double support (both feet rolling, right leading) from right
+  heel strike to left toe off at Winter's fraction of the cycle, then single support on the
+  right foot to left heel strike (:func:`~sagittal.synthesis.targets.gait_timing`). Fixed
+  event times keep the problem smooth; they are the human's.
+* **Soft touchdown, soft lift-off.** The landing foot arrives on the ground with its contact
+  point at rest (no impulse); the leaving foot's normal force is zero at toe off. Winter's
+  force plate rises from zero over ~20 ms at heel strike, with no impulse a rigid plastic
+  impact would put into it, and a plastic impact would dissipate energy the human does not.
+* **Hermite–Simpson collocation** (separated form): q, q̇, q̈, τ and the contact forces at the
+  nodes and the interval midpoints; q̈ enters through the implicit equation of motion
+  M q̈ + C q̇ + G + B q̇ = D τ + Σ J_cᵀ λ at every point. Fourth order in the step (backward
+  Euler is first order); each defect divided by the step h.
+* **Contact rows at the nodes, position and velocity.** With Hermite–Simpson the node's
+  position depends on the midpoint acceleration only and its velocity on the midpoint's and
+  the end node's, so the two rows are independent (with the trapezoid both depend on the sum
+  of the end accelerations: rank deficient). No acceleration-level rows (the
+  two-arc sole's curvature jumps at foot flat and at its edges). The one direction the rows
+  leave free (the node and midpoint forces trading off, a zig-zag) is fixed by a penalty on
+  the force rate between consecutive points.
+* **Sole branches scheduled.** Each point of a foot on the ground is held on one branch of
+  its sole (toe edge, toe arc, heel arc, heel edge; the ellipse has one rolling branch) by
+  bounds on its foot angle, taken from the initial guess; after a solve, points that a branch
+  boundary holds (active, with a multiplier pushing across) move to the neighbouring branch
+  and the problem is solved again from there, until none is held. Within one solve the
+  constraint functions are then smooth: h″ jumps at the boundaries, and an IPOPT iterate
+  sitting on one can cycle. Not with ``optimise_sole`` (the boundaries move with the fit).
+* **Contact conditions** at every point: F_y ≥ 0 and |F_x| ≤ μ F_y; the contact point is
+  on the sole or its heel/toe edge by construction (:func:`~sagittal.synthesis.rolling.support`).
+  The swing foot's lowest point stays above the ground (a clearance in mid swing).
+* **Objective** (:class:`Weights`): the time average over the half stride (Simpson's rule on
+  the points) of squared, scaled errors — Winter's hip, knee and ankle angles (both legs, scale
+  2°), his ground forces (both feet, both components, scale 0.05 BW), the trunk angle against
+  upright (scale 2°) — plus small regularisations of the joint torques (scale 1 N·m/kg), their
+  rates and the forces' rates (between consecutive points), and the arm angles (scale 10°).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field, fields, replace
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from sagittal.conventions import GRAVITY_M_S2, FloatArray
+from sagittal.errors import ParameterError
+from sagittal.model.contact import lowest_sole_point
+from sagittal.model.planar import FullModel
+from sagittal.params.body import BodyParameters, Foot, TwoArcSole
+from sagittal.synthesis.dynamics import SIDES, CasadiFullModel, casadi_model
+from sagittal.synthesis.rolling import boundaries
+from sagittal.synthesis.symmetry import MIRROR
+from sagittal.synthesis.targets import GaitTiming, WinterTargets, gait_timing, winter_targets
+
+__all__ = ["GaitProblem", "GaitSolution", "Limits", "Weights", "solve_gait"]
+
+NQ, NU = 13, 10
+#: Solves at most per problem: each moves the points that a sole-branch boundary holds to the
+#: neighbouring branch and re-solves from the last one (warm), until no boundary holds a point.
+MAX_SCHEDULE_PASSES = 4
+#: The tracked joints: q[3:9] (right hip, knee, ankle, left hip, knee, ankle).
+LEG_JOINTS = slice(3, 9)
+
+
+def _nonnegative(name: str, value: object) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float) or not (
+            math.isfinite(value) and value >= 0.0):
+        raise ParameterError(name, value, "a finite number >= 0")
+    return float(value)
+
+
+@dataclass(frozen=True)
+class Weights:
+    """Objective weights (dimensionless; each multiplies a squared error over its scale).
+
+    Attributes
+    ----------
+    angles : float
+        Hip, knee, ankle of both legs against Winter's, per (2°)².
+    forces : float
+        Each foot's F_x and F_y against Winter's plate, per (0.05 BW)².
+    trunk : float
+        Trunk angle against upright, per (2°)².
+    torque : float
+        Joint torques, per (1 N·m/kg)².
+    torque_rate : float
+        Torque rates, per (10 N·m/kg/s)².
+    force_rate : float
+        Contact-force rates, per (10 BW/s)².
+    arms : float
+        Shoulder and elbow angles against hanging (0), per (10°)².
+    """
+
+    angles: float = 1.0
+    forces: float = 1.0
+    trunk: float = 1.0
+    torque: float = 1e-2
+    torque_rate: float = 1e-2
+    force_rate: float = 1e-3
+    arms: float = 1e-1
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            _nonnegative(f"weights.{f.name}", getattr(self, f.name))
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Bounds of the motion and the actuators.
+
+    Attributes
+    ----------
+    friction_coefficient : float
+        μ of the friction cone, > 0.
+    torque_n_m_per_kg : float
+        |τ| of every leg joint ≤ this × body mass [N·m/kg]; arms 0.5 of it.
+    clearance_m : float
+        The swing foot's lowest point above the ground over the middle 60 % of swing [m].
+    hip_rad, knee_rad, ankle_rad, trunk_rad : (float, float)
+        Ranges of motion [rad].
+    """
+
+    friction_coefficient: float = 0.6
+    torque_n_m_per_kg: float = 4.0
+    clearance_m: float = 0.01
+    hip_rad: tuple[float, float] = (math.radians(-40.0), math.radians(90.0))
+    knee_rad: tuple[float, float] = (math.radians(-130.0), math.radians(5.0))
+    ankle_rad: tuple[float, float] = (math.radians(-45.0), math.radians(35.0))
+    trunk_rad: tuple[float, float] = (math.radians(-30.0), math.radians(30.0))
+
+    def __post_init__(self) -> None:
+        if not (_nonnegative("friction_coefficient", self.friction_coefficient) > 0.0):
+            raise ParameterError("friction_coefficient", self.friction_coefficient, "a number > 0")
+        if not (_nonnegative("torque_n_m_per_kg", self.torque_n_m_per_kg) > 0.0):
+            raise ParameterError("torque_n_m_per_kg", self.torque_n_m_per_kg, "a number > 0")
+        _nonnegative("clearance_m", self.clearance_m)
+        for name in ("hip_rad", "knee_rad", "ankle_rad", "trunk_rad"):
+            lo, hi = getattr(self, name)
+            if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+                raise ParameterError(name, (lo, hi), "a range (low < high) of finite angles [rad]")
+
+
+@dataclass(frozen=True)
+class GaitProblem:
+    """The problem's settings.
+
+    Attributes
+    ----------
+    model : FullModel
+        Built from BodyParameters (its soles are the feet's).
+    timing : GaitTiming
+        Speed, stride and events (:func:`~sagittal.synthesis.targets.gait_timing`).
+    weights : Weights
+    limits : Limits
+    intervals : (int, int)
+        Collocation intervals of double and single support.
+    optimise_sole : bool
+        Make the sole's three shape parameters (both feet alike) decision variables within
+        :func:`sole_bounds`, starting from the body's sole.
+    """
+
+    model: FullModel
+    timing: GaitTiming = field(default_factory=gait_timing)
+    weights: Weights = field(default_factory=Weights)
+    limits: Limits = field(default_factory=Limits)
+    intervals: tuple[int, int] = (6, 24)
+    optimise_sole: bool = False
+
+    def __post_init__(self) -> None:
+        if self.model.body is None:
+            raise ParameterError("model", self.model, "a FullModel built from BodyParameters")
+        if self.optimise_sole and self.model.body.right_leg.foot != self.model.body.left_leg.foot:
+            raise ParameterError("optimise_sole", True, "a body with equal feet (one sole shape is fitted)")
+        n_ds, n_ss = self.intervals
+        for name, n in (("intervals.double_support", n_ds), ("intervals.single_support", n_ss)):
+            if isinstance(n, bool) or not isinstance(n, int) or not 2 <= n <= 400:
+                raise ParameterError(name, n, "a whole number of collocation intervals in [2, 400]")
+
+
+@dataclass(frozen=True)
+class Phase:
+    """One phase of the solution on its points (nodes and midpoints alternate, 2K + 1).
+
+    Attributes
+    ----------
+    name : {"double", "single"}
+    time_s : ndarray, shape (2K+1,)
+    q, v, a : ndarray, shape (13, 2K+1)
+    tau : ndarray, shape (10, 2K+1)
+    forces : ndarray, shape (2, 2, 2K+1)
+        [foot (right, left), (F_x, F_y)] [N]; zero for a foot off the ground.
+    feet : tuple of str
+        The feet on the ground.
+    """
+
+    name: str
+    time_s: FloatArray
+    q: FloatArray
+    v: FloatArray
+    a: FloatArray
+    tau: FloatArray
+    forces: FloatArray
+    feet: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class GaitSolution:
+    """A solved (or last-iterate) half stride.
+
+    Attributes
+    ----------
+    problem : GaitProblem
+    phases : tuple of Phase
+        Double support, then single support.
+    success : bool
+    status : str
+        IPOPT's return status.
+    iterations : int
+    solve_s : float
+        Wall time of the solve [s] (building the problem excluded).
+    build_s : float
+        Wall time to build the NLP [s].
+    objective : float
+    objective_terms : dict of str to float
+        Each weighted term's value.
+    references : dict of str to float
+        The rolling references x₀ of the feet [m]: right, left (double support), left landing.
+    values : dict of str to ndarray
+        The NLP's decision variables by name (a warm start).
+    fitted_sole : dict of str to float, optional
+        With ``optimise_sole``: the fitted shape parameters [m]; ``problem.model`` then has the
+        fitted soles.
+    multipliers : (ndarray, ndarray), optional
+        IPOPT's multipliers of the bounds and of the constraints (a warm start's duals).
+    passes : tuple of int
+        IPOPT's iterations in each solve of the sole-branch schedule (:data:`MAX_SCHEDULE_PASSES`);
+        ``iterations`` is their sum.
+    """
+
+    problem: GaitProblem
+    phases: tuple[Phase, ...]
+    success: bool
+    status: str
+    iterations: int
+    solve_s: float
+    build_s: float
+    objective: float
+    objective_terms: dict[str, float]
+    references: dict[str, float]
+    values: dict[str, FloatArray]
+    fitted_sole: dict[str, float] | None = None
+    multipliers: tuple[FloatArray, FloatArray] | None = None
+    passes: tuple[int, ...] = ()
+
+
+#: Smallest overhang of a fitted sole beyond the foot's heel and toe, and the margin of its
+#: rolling-range end points from them [m].
+SOLE_MARGIN_M = 0.005
+
+
+def sole_bounds(foot: Foot) -> tuple[tuple[str, str, str], FloatArray, FloatArray]:
+    """Names and bounds of a fitted sole's parameters [m] (with ``optimise_sole``).
+
+    Two arcs: heel radius [0.02, 0.6], toe radius [0.02, 1.0], contact forward within the foot
+    (1 cm inside heel and toe); ellipse: forward semi-axis [0.05, 0.4], vertical [0.01, 0.3],
+    centre within the foot likewise. The rolling range must reach the heel and the toe
+    (constraints of the problem: e.g. toe radius ≥ toe − contact forward + :data:`SOLE_MARGIN_M`).
+    """
+    inside = (-foot.heel_m + 0.01, foot.toe_m - 0.01)
+    if isinstance(foot.sole, TwoArcSole):
+        return (("heel_radius_m", "toe_radius_m", "contact_forward_m"),
+                np.array([0.02, 0.02, inside[0]]), np.array([0.6, 1.0, inside[1]]))
+    return (("semi_axis_forward_m", "semi_axis_vertical_m", "center_forward_m"),
+            np.array([0.05, 0.01, inside[0]]), np.array([0.4, 0.3, inside[1]]))
+
+
+def fitted_body(body: BodyParameters, values: FloatArray) -> BodyParameters:
+    """``body`` with both soles' shape parameters set to ``values`` (:func:`sole_bounds` order)."""
+    foot = body.right_leg.foot
+    names = sole_bounds(foot)[0]
+    current: Any = foot.sole
+    sole = replace(current, **{n: float(v) for n, v in zip(names, values, strict=True)})
+    new_foot = replace(foot, sole=sole)
+    return replace(body, right_leg=replace(body.right_leg, foot=new_foot),
+                   left_leg=replace(body.left_leg, foot=new_foot))
+
+
+@dataclass
+class _PhaseVars:
+    """One phase's decision variables (CasADi SX) and grid."""
+
+    name: str
+    q: Any
+    v: Any
+    a: Any
+    tau: Any
+    lam: dict[str, Any]
+    times: FloatArray
+    feet: tuple[str, ...]
+    h: float
+    n: int
+    target: WinterTargets
+
+
+class _Transcription:
+    """The NLP of one :class:`GaitProblem`: decision variables, constraints, objective."""
+
+    def __init__(self, problem: GaitProblem):
+        self.problem = problem
+        self.cm: CasadiFullModel = casadi_model(problem.model)
+        self.mass = problem.model.total_mass_kg
+        self.weight = self.mass * float(problem.model.parameter_vector[-1])
+        timing = problem.timing
+        n_ds, n_ss = problem.intervals
+        half = timing.stride_length_m / 2.0
+        self.phase_specs = (
+            ("double", 0.0, timing.double_support_s, n_ds, ("right", "left")),
+            ("single", timing.double_support_s, timing.half_period_s, n_ss, ("right",)),
+        )
+        self.references = {"right": 0.0, "left": -half, "left_landing": half}
+        self.phases: list[_PhaseVars] = []
+        self._g_function: Any = None
+        self.x: list[ca.SX] = []
+        self.lbx: list[FloatArray] = []
+        self.ubx: list[FloatArray] = []
+        self.g: list[ca.SX] = []
+        self.lbg: list[FloatArray] = []
+        self.ubg: list[FloatArray] = []
+        self.layout: list[tuple[str, int, tuple[int, int]]] = []
+        self._offset = 0
+        self.terms: dict[str, ca.SX] = {}
+        self._build()
+
+    # --- helpers -------------------------------------------------------------------------------
+    def _var(self, name: str, rows: int, cols: int, lo: FloatArray | float, hi: FloatArray | float) -> ca.SX:
+        x = ca.SX.sym(name, rows, cols)
+        self.x.append(ca.vec(x))
+        self.lbx.append(np.broadcast_to(np.asarray(lo, dtype=float).reshape(-1, 1) if np.ndim(lo) else lo,
+                                        (rows, cols)).flatten(order="F"))
+        self.ubx.append(np.broadcast_to(np.asarray(hi, dtype=float).reshape(-1, 1) if np.ndim(hi) else hi,
+                                        (rows, cols)).flatten(order="F"))
+        self.layout.append((name, self._offset, (rows, cols)))
+        self._offset += rows * cols
+        return x
+
+    def _eq(self, expr: ca.SX) -> None:
+        e = ca.vec(expr)
+        self.g.append(e)
+        self.lbg.append(np.zeros(e.shape[0]))
+        self.ubg.append(np.zeros(e.shape[0]))
+
+    def _free(self, expr: ca.SX) -> None:
+        e = ca.vec(expr)
+        self.g.append(e)
+        self.lbg.append(np.full(e.shape[0], -np.inf))
+        self.ubg.append(np.full(e.shape[0], np.inf))
+
+    def branch_schedule(self, x: FloatArray) -> dict[tuple[str, str, int], int]:
+        """The branch of every scheduled point at decision vector x: the number of branch
+        boundaries below its foot angle."""
+        g = np.asarray(self._g_function(x)).ravel()
+        return {(ph, side, j): int(np.sum(g[first:first + n] > 0.0))
+                for ph, side, j, first, n in self.branch_rows}
+
+    def branch_bounds(self, schedule: dict[tuple[str, str, int], int]) -> tuple[FloatArray, FloatArray]:
+        """lbg, ubg with every scheduled point held in its branch."""
+        lbg, ubg = np.concatenate(self.lbg), np.concatenate(self.ubg)
+        for ph, side, j, first, n in self.branch_rows:
+            b = schedule[(ph, side, j)]
+            # rows = θ − boundary_i, increasing boundaries: branch b has rows < b ≥ 0, ≥ b ≤ 0.
+            lbg[first:first + b] = 0.0
+            ubg[first + b:first + n] = 0.0
+        return lbg, ubg
+
+    def switched(self, schedule: dict[tuple[str, str, int], int], x: FloatArray, lam_g: FloatArray
+                 ) -> dict[tuple[str, str, int], int]:
+        """The schedule with every point whose branch boundary holds it (an active row with a
+        multiplier pushing across) moved to the neighbouring branch."""
+        g = np.asarray(self._g_function(x)).ravel()
+        out = dict(schedule)
+        for ph, side, j, first, n in self.branch_rows:
+            b = schedule[(ph, side, j)]
+            if b > 0 and abs(g[first + b - 1]) < 1e-7 and lam_g[first + b - 1] < -1e-9:
+                out[(ph, side, j)] = b - 1
+            elif b < n and abs(g[first + b]) < 1e-7 and lam_g[first + b] > 1e-9:
+                out[(ph, side, j)] = b + 1
+        return out
+
+    def _ge(self, expr: ca.SX, lo: float = 0.0) -> None:
+        e = ca.vec(expr)
+        self.g.append(e)
+        self.lbg.append(np.full(e.shape[0], lo))
+        self.ubg.append(np.full(e.shape[0], np.inf))
+
+    # --- the problem ---------------------------------------------------------------------------
+    def _build(self) -> None:
+        p = self.problem
+        lim, w = p.limits, p.weights
+        cm = self.cm
+        q_lo = np.full(NQ, -np.inf)
+        q_hi = np.full(NQ, np.inf)
+        q_lo[1], q_hi[1] = 0.3, 1.5
+        q_lo[2], q_hi[2] = lim.trunk_rad
+        for base in (3, 6):
+            (q_lo[base], q_hi[base]), (q_lo[base + 1], q_hi[base + 1]), (q_lo[base + 2], q_hi[base + 2]) = (
+                lim.hip_rad, lim.knee_rad, lim.ankle_rad)
+        q_lo[9:], q_hi[9:] = -math.radians(80.0), math.radians(80.0)
+        t_max = np.full(NU, lim.torque_n_m_per_kg * self.mass)
+        t_max[6:] *= 0.5
+        tau_scale = self.mass  # 1 N·m/kg
+        bw = self.weight
+        mu = lim.friction_coefficient
+        # Pre-built functions (one SX graph each, called at every point), of the soles' shape
+        # parameters too (right then left, 3 each): numbers, or decision variables.
+        qs, vs, as_, ts = (ca.SX.sym(n, k) for n, k in (("q", NQ), ("v", NQ), ("a", NQ), ("t", NU)))
+        lr, ll = ca.SX.sym("lr", 2), ca.SX.sym("ll", 2)
+        sp = ca.SX.sym("sole", 6)
+        shapes = {side: replace(cm.soles[side], parameters=(sp[3 * i], sp[3 * i + 1], sp[3 * i + 2]))
+                  for i, side in enumerate(SIDES)}
+        eom = {
+            "double": ca.Function("eom2", [qs, vs, as_, ts, lr, ll, sp],
+                                  [cm.dynamics_residual(qs, vs, as_, ts, {"right": lr, "left": ll},
+                                                        shapes) / bw]),
+            "single": ca.Function("eom1", [qs, vs, as_, ts, lr, sp],
+                                  [cm.dynamics_residual(qs, vs, as_, ts, {"right": lr}, shapes) / bw]),
+        }
+        contact_f = {side: ca.Function(f"contact_{side}", [qs, vs, sp],
+                                       list(cm.contact(qs, vs, side, shapes[side]))[:2]) for side in SIDES}
+        if p.optimise_sole:
+            foot = p.model.body.right_leg.foot  # type: ignore[union-attr]
+            _, lo, hi = sole_bounds(foot)
+            sole = self._var("sole", 3, 1, lo, hi)
+            sole_args: Any = ca.vertcat(sole, sole)
+            if isinstance(foot.sole, TwoArcSole):  # the arcs reach the toe and the heel
+                self._ge(sole[1] - (foot.toe_m - sole[2]), SOLE_MARGIN_M)
+                self._ge(sole[0] - (foot.heel_m + sole[2]), SOLE_MARGIN_M)
+            else:
+                self._ge(sole[0] - (foot.toe_m - sole[2]), SOLE_MARGIN_M)
+                self._ge(sole[0] - (foot.heel_m + sole[2]), SOLE_MARGIN_M)
+        else:
+            sole_args = ca.DM([float(x) for side in SIDES for x in cm.soles[side].parameters])
+
+        def contact(side: str, q: Any, v: Any) -> Any:
+            return contact_f[side](q, v, sole_args)
+
+        # The sole's branch at every point of a foot on the ground (rolling on which arc, or
+        # pivoting on which edge) is fixed by a schedule (the bounds of these rows, set per solve):
+        # IPOPT then never steps across a jump of h″ inside a solve (it cycled there).
+        bounds_f = {side: ca.Function(f"bounds_{side}", [sp], [ca.vertcat(*boundaries(shapes[side]))])
+                    for side in SIDES}
+        self.branch_boundaries = {side: bounds_f[side](sole_args) for side in SIDES}
+        self.branch_rows: list[tuple[str, str, int, int, int]] = []  # phase, side, point, first row, count
+        self.foot_angle = {side: (lambda q, side=side: cm.foot_angle(q, side)) for side in SIDES}
+
+        total_time = p.timing.half_period_s
+        cost = {name: ca.SX(0) for name in ("angles", "forces", "trunk", "torque", "torque_rate",
+                                            "force_rate", "arms")}
+        deg2 = math.radians(2.0)
+        phases = []
+        for name, t0, t1, n, feet in self.phase_specs:
+            npts = 2 * n + 1
+            h = (t1 - t0) / n
+            times = t0 + 0.5 * h * np.arange(npts)
+            target = winter_targets(p.timing, times)
+            q = self._var(f"{name}.q", NQ, npts, q_lo, q_hi)
+            v = self._var(f"{name}.v", NQ, npts, -30.0, 30.0)
+            a = self._var(f"{name}.a", NQ, npts, -1000.0, 1000.0)
+            tau = self._var(f"{name}.tau", NU, npts, -t_max, t_max)
+            # Contact forces in body weights (scaled variables), F_y ≥ 0.
+            lam = {side: self._var(f"{name}.force_{side}", 2, npts, np.array([-np.inf, 0.0]),
+                                   np.array([np.inf, 5.0])) for side in feet}
+            for j in range(npts):
+                # With a fitted sole the boundaries move with it: no schedule (held by the
+                # guess's branches the fit did not converge in 1000 iterations; free, it did).
+                for s_ in feet if not p.optimise_sole else ():
+                    rows = self.foot_angle[s_](q[:, j]) - self.branch_boundaries[s_]
+                    first = sum(g.shape[0] for g in self.g)
+                    self._free(rows)
+                    self.branch_rows.append((name, s_, j, first, rows.shape[0]))
+                forces = [lam[s][:, j] * bw for s in feet]
+                self._eq(eom[name](q[:, j], v[:, j], a[:, j], tau[:, j], *forces, sole_args))
+                for s in feet:
+                    self._ge(mu * lam[s][1, j] - lam[s][0, j])
+                    self._ge(mu * lam[s][1, j] + lam[s][0, j])
+            for k in range(n):
+                i0, im, i1 = 2 * k, 2 * k + 1, 2 * k + 2
+                self._eq((q[:, im] - 0.5 * (q[:, i0] + q[:, i1]) - h / 8.0 * (v[:, i0] - v[:, i1])) / h)
+                self._eq((v[:, im] - 0.5 * (v[:, i0] + v[:, i1]) - h / 8.0 * (a[:, i0] - a[:, i1])) / h)
+                self._eq((q[:, i1] - q[:, i0]) / h - (v[:, i0] + 4.0 * v[:, im] + v[:, i1]) / 6.0)
+                self._eq((v[:, i1] - v[:, i0]) / h - (a[:, i0] + 4.0 * a[:, im] + a[:, i1]) / 6.0)
+            # Node 0's rows are implied: double support's by the mirrored periodicity (the end's
+            # stance and landing rows), single support's by the junction (the same state).
+            for j in range(2, npts, 2):
+                for s in feet:
+                    pos, jac = contact(s, q[:, j], v[:, j])
+                    self._eq(pos - ca.DM([self.references[s], 0.0]))
+                    self._eq(ca.mtimes(jac, v[:, j]))
+            # Simpson weights of the points over the phase, as a fraction of the half stride.
+            simpson = np.zeros(npts)
+            for k in range(n):
+                simpson[2 * k:2 * k + 3] += np.array([1.0, 4.0, 1.0]) * h / 6.0
+            simpson /= total_time
+            ref_q = target.joints
+            for j in range(npts):
+                e = (q[LEG_JOINTS, j] - ref_q[:, j]) / deg2
+                cost["angles"] += w.angles * simpson[j] * ca.sumsqr(e) / 6.0
+                cost["trunk"] += w.trunk * simpson[j] * (q[2, j] / deg2) ** 2
+                cost["arms"] += w.arms * simpson[j] * ca.sumsqr(q[9:, j] / math.radians(10.0)) / 4.0
+                cost["torque"] += w.torque * simpson[j] * ca.sumsqr(tau[:, j] / tau_scale) / NU
+                for f, side in enumerate(("right", "left")):
+                    got: Any = lam[side][:, j] if side in lam else ca.DM.zeros(2)
+                    cost["forces"] += (w.forces * simpson[j] / 4.0
+                                       * ca.sumsqr((got - target.forces_bw[f, :, j]) / 0.05))
+            dt = 0.5 * h
+            for j in range(npts - 1):
+                share = dt / total_time
+                cost["torque_rate"] += (w.torque_rate * share / NU
+                                        * ca.sumsqr((tau[:, j + 1] - tau[:, j]) / dt / (10.0 * tau_scale)))
+                for s in feet:
+                    cost["force_rate"] += (w.force_rate * share / 4.0
+                                           * ca.sumsqr((lam[s][:, j + 1] - lam[s][:, j]) / dt / 10.0))
+            phases.append(_PhaseVars(name, q, v, a, tau, lam, times, feet, h, n, target))
+        ds, ss = phases
+        # Junction: the state is continuous at left toe off; the left foot leaves unloaded.
+        self._eq(ds.q[:, -1] - ss.q[:, 0])
+        self._eq(ds.v[:, -1] - ss.v[:, 0])
+        self._eq(ds.lam["left"][1, -1])
+        # Swing: the left foot above the ground; it lands softly at the landing reference.
+        qss, vss = ss.q, ss.v
+        npts = qss.shape[1]
+        for j in range(1, npts - 1):
+            pos, _ = contact("left", qss[:, j], vss[:, j])
+            frac = j / (npts - 1)
+            self._ge(pos[1], lim.clearance_m if 0.2 <= frac <= 0.8 else 0.0)
+        pos, jac = contact("left", qss[:, -1], vss[:, -1])
+        self._eq(pos - ca.DM([self.references["left_landing"], 0.0]))
+        self._eq(ca.mtimes(jac, vss[:, -1]))
+        # Mirrored periodicity: the end, left and right exchanged and moved back half a stride.
+        shift = np.zeros(NQ)
+        shift[0] = p.timing.stride_length_m / 2.0
+        end_q, end_v = qss[:, -1], vss[:, -1]
+        self._eq(ca.vertcat(*[end_q[int(i)] for i in MIRROR]) - ca.DM(shift) - ds.q[:, 0])
+        self._eq(ca.vertcat(*[end_v[int(i)] for i in MIRROR]) - ds.v[:, 0])
+        self.phases = phases
+        self.terms = cost
+        self.objective = sum(cost.values(), ca.SX(0))
+
+    # --- solve ---------------------------------------------------------------------------------
+    def initial_guess(self) -> FloatArray:
+        """Winter's joint angles, trunk upright, arms hanging, the base from forward kinematics
+        (the right foot on its rolling reference), rates by differences, forces from the plate."""
+        model = self.problem.model
+        values: dict[str, FloatArray] = {}
+        all_times = np.concatenate([ph.times for ph in self.phases])
+        period = self.problem.timing.half_period_s
+        q_all = np.zeros((NQ, all_times.size))
+        q_all[LEG_JOINTS] = winter_targets(self.problem.timing, all_times).joints
+        for j in range(all_times.size):
+            qj = q_all[:, j].copy()
+            qj[:2] = 0.0
+            ankle = model.point_positions(qj)[model.point_names.index("r_ankle")]
+            point, H = lowest_sole_point(model, qj, "right")
+            q_all[0, j] = self.references["right"] - (ankle[0] + H)
+            q_all[1, j] = -point[1]
+        # Rates by central differences of a smooth fit in time (the guess need not be exact).
+        dt = 1e-3
+
+        def at(t: FloatArray) -> FloatArray:
+            out = np.zeros((NQ, t.size))
+            out[LEG_JOINTS] = winter_targets(self.problem.timing, t).joints
+            for j in range(t.size):
+                qj = out[:, j].copy()
+                ankle = model.point_positions(qj)[model.point_names.index("r_ankle")]
+                point, H = lowest_sole_point(model, qj, "right")
+                out[0, j] = self.references["right"] - (ankle[0] + H)
+                out[1, j] = -point[1]
+            return out
+
+        v_all = (at(all_times + dt) - at(all_times - dt)) / (2 * dt)
+        a_all = (at(all_times + dt) - 2 * q_all + at(all_times - dt)) / dt**2
+        del period
+        start = 0
+        for ph in self.phases:
+            n = ph.times.size
+            sl = slice(start, start + n)
+            start += n
+            values[f"{ph.name}.q"] = q_all[:, sl]
+            values[f"{ph.name}.v"] = v_all[:, sl]
+            values[f"{ph.name}.a"] = np.clip(a_all[:, sl], -900, 900)
+            values[f"{ph.name}.tau"] = np.zeros((NU, n))
+            if self.problem.optimise_sole:
+                values["sole"] = np.array([float(x) for x in self.cm.soles["right"].parameters])
+            for f, side in enumerate(("right", "left")):
+                if side in ph.feet:
+                    values[f"{ph.name}.force_{side}"] = np.clip(ph.target.forces_bw[f], [[-1], [0]], 5)
+        return self.pack(values)
+
+    def pack(self, values: dict[str, FloatArray]) -> FloatArray:
+        x = np.zeros(self._offset)
+        for name, off, shape in self.layout:
+            if name in values:
+                value = np.asarray(values[name], dtype=float).reshape(shape)
+                x[off:off + shape[0] * shape[1]] = value.flatten(order="F")
+        return x
+
+    def unpack(self, x: FloatArray) -> dict[str, FloatArray]:
+        return {name: np.asarray(x[off:off + r * c]).reshape((r, c), order="F")
+                for name, off, (r, c) in self.layout}
+
+
+def solve_gait(problem: GaitProblem, warm_start: GaitSolution | None = None, *,
+               max_iterations: int = 1000, print_level: int = 0) -> GaitSolution:
+    """Solve the gait problem with IPOPT (single-threaded MUMPS).
+
+    Parameters
+    ----------
+    problem : GaitProblem
+    warm_start : GaitSolution, optional
+        A previous solution of a problem with the same grid (another speed or sole): its
+        decision variables, the base x scaled to this stride and the rates to this period,
+        start the solve (variables it lacks, e.g. a sole's shape, start from the cold guess).
+    max_iterations : int
+    print_level : int
+        IPOPT's print level (0 silent, 5 its iteration table).
+
+    Returns
+    -------
+    GaitSolution
+        ``success`` False with IPOPT's status when it did not converge (the last iterate).
+    """
+    start = time.perf_counter()
+    tr = _Transcription(problem)
+    nlp = {"x": ca.vertcat(*tr.x), "f": tr.objective, "g": ca.vertcat(*tr.g)}
+    opts: dict[str, Any] = {
+        "ipopt.max_iter": max_iterations, "ipopt.print_level": print_level, "print_time": False,
+        "ipopt.tol": 1e-8, "ipopt.constr_viol_tol": 1e-10, "ipopt.acceptable_iter": 0,
+        "ipopt.linear_solver": "mumps", "ipopt.mu_strategy": "adaptive",
+        "ipopt.nlp_scaling_method": "gradient-based"}
+    if print_level == 0:
+        opts["ipopt.sb"] = "yes"
+    solver = ca.nlpsol("gait", "ipopt", nlp, opts)
+    duals: dict[str, Any] = {}
+    if warm_start is not None and warm_start.problem.intervals == problem.intervals:
+        values = tr.unpack(tr.initial_guess())
+        values.update({k: v for k, v in warm_start.values.items() if k in values and k != "sole"})
+        scale = problem.timing.stride_length_m / warm_start.problem.timing.stride_length_m
+        tscale = warm_start.problem.timing.half_period_s / problem.timing.half_period_s
+        for key in list(values):
+            if key.endswith(".q"):
+                values[key] = values[key].copy()
+                values[key][0] *= scale
+            elif key.endswith(".v"):
+                values[key] = values[key] * tscale
+            elif key.endswith(".a"):
+                values[key] = values[key] * tscale**2
+        x0 = tr.pack(values)
+        same_size = (warm_start.multipliers is not None and warm_start.multipliers[0].size == x0.size
+                     and warm_start.multipliers[1].size == sum(g.size for g in tr.lbg))
+        if same_size and warm_start.multipliers is not None:
+            # The same structure: IPOPT starts from the previous duals too, near the central path.
+            duals = {"lam_x0": warm_start.multipliers[0], "lam_g0": warm_start.multipliers[1]}
+            solver = ca.nlpsol("gait", "ipopt", nlp, {
+                **opts, "ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-4,
+                "ipopt.warm_start_bound_push": 1e-6, "ipopt.warm_start_mult_bound_push": 1e-6,
+                "ipopt.warm_start_slack_bound_push": 1e-6})
+    else:
+        x0 = tr.initial_guess()
+    lbx, ubx = np.concatenate(tr.lbx), np.concatenate(tr.ubx)
+    x0 = np.clip(x0, lbx, ubx)
+    tr._g_function = ca.Function("g", [nlp["x"]], [nlp["g"]])
+    schedule = tr.branch_schedule(x0)
+    build_s = time.perf_counter() - start
+    t0 = time.perf_counter()
+    iterations = 0
+    passes: list[int] = []
+    for attempt in range(MAX_SCHEDULE_PASSES):
+        lbg, ubg = tr.branch_bounds(schedule)
+        sol = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, **duals)
+        stats = solver.stats()
+        iterations += int(stats["iter_count"])
+        passes.append(int(stats["iter_count"]))
+        x0 = np.asarray(sol["x"]).ravel()
+        lam_g = np.asarray(sol["lam_g"]).ravel()
+        new = tr.switched(schedule, x0, lam_g)
+        if not stats["success"] or attempt == MAX_SCHEDULE_PASSES - 1 or new == schedule:
+            break
+        schedule = new
+        duals = {"lam_x0": np.asarray(sol["lam_x"]).ravel(), "lam_g0": lam_g}
+        solver = ca.nlpsol("gait", "ipopt", nlp, {
+            **opts, "ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-4,
+            "ipopt.warm_start_bound_push": 1e-6, "ipopt.warm_start_mult_bound_push": 1e-6,
+            "ipopt.warm_start_slack_bound_push": 1e-6})
+    solve_s = time.perf_counter() - t0
+    x = np.asarray(sol["x"]).ravel()
+    terms_f = ca.Function("terms", [nlp["x"]], list(tr.terms.values()))
+    term_values = {k: float(v) for k, v in zip(tr.terms, terms_f(x), strict=True)}
+    values = tr.unpack(x)
+    bw = tr.weight
+    phases = []
+    for ph in tr.phases:
+        name = ph.name
+        npts = ph.times.size
+        forces = np.zeros((2, 2, npts))
+        for f, side in enumerate(("right", "left")):
+            if side in ph.feet:
+                forces[f] = values[f"{name}.force_{side}"] * bw
+        phases.append(Phase(name, ph.times, values[f"{name}.q"], values[f"{name}.v"],
+                            values[f"{name}.a"], values[f"{name}.tau"], forces, ph.feet))
+    fitted = None
+    if problem.optimise_sole:
+        assert problem.model.body is not None
+        names = sole_bounds(problem.model.body.right_leg.foot)[0]
+        fitted = {n: float(v) for n, v in zip(names, values["sole"].ravel(), strict=True)}
+        body = fitted_body(problem.model.body, values["sole"].ravel())
+        problem = replace(problem, model=FullModel(body, float(problem.model.parameter_vector[-1])))
+    return GaitSolution(problem, tuple(phases), bool(stats["success"]), str(stats["return_status"]),
+                        iterations, solve_s, build_s, float(sol["f"]), term_values,
+                        dict(tr.references), values, fitted,
+                        (np.asarray(sol["lam_x"]).ravel(), np.asarray(sol["lam_g"]).ravel()), tuple(passes))
+
+
+def default_problem(speed_m_s: float | None = None, model: FullModel | None = None) -> GaitProblem:
+    """The default problem: Winter's subject, his speed (or ``speed_m_s``), the two-arc sole."""
+    from sagittal.params.presets import winter_subject
+
+    return GaitProblem(model or FullModel(winter_subject(), GRAVITY_M_S2), gait_timing(speed_m_s))
