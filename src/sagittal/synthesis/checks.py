@@ -141,7 +141,7 @@ def consistency(solution: GaitSolution) -> Consistency:
                     foot = model.body.leg(side).foot  # type: ignore[union-attr]
                     out["off"] = max(out["off"], max(0.0, x - foot.toe_m, -foot.heel_m - x))
             if phase.name == "single" and 0 < j < phase.time_s.size - 1:
-                clearance = min(clearance, float(lowest_sole_point(model, q, "left")[0][1]))
+                clearance = min(clearance, float(lowest_sole_point(model, q, Side.LEFT)[0][1]))
             if j % 2:
                 continue
             out["pos"] = max(out["pos"], float(np.abs(constraint_residual(model, q, contacts)).max()))

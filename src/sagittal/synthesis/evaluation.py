@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from sagittal.conventions import FloatArray, FullJoint
+from sagittal.conventions import FloatArray, FullJoint, Side
 from sagittal.inverse.human import (
     CLINICAL_SIGN,
     JOINTS,
@@ -210,7 +210,7 @@ def cop_ahead_of_ankle(solution: GaitSolution, series: StrideSeries) -> tuple[Fl
     stance_s = timing.half_period_s + timing.double_support_s
     on = (series.time_s <= stance_s) & (series.forces[0, 1] > 0.0)
     ankle = model.point_names.index("r_ankle")
-    ahead = np.array([lowest_sole_point(model, series.q[:, k], "right")[0][0]
+    ahead = np.array([lowest_sole_point(model, series.q[:, k], Side.RIGHT)[0][0]
                       - model.point_positions(series.q[:, k])[ankle][0] for k in np.flatnonzero(on)])
     return series.time_s[on] / stance_s, ahead
 

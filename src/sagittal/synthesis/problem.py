@@ -51,7 +51,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from sagittal.conventions import GRAVITY_M_S2, FloatArray
+from sagittal.conventions import GRAVITY_M_S2, FloatArray, Side
 from sagittal.errors import ParameterError
 from sagittal.model.contact import lowest_sole_point
 from sagittal.model.planar import FullModel
@@ -568,7 +568,7 @@ class _Transcription:
             qj = q_all[:, j].copy()
             qj[:2] = 0.0
             ankle = model.point_positions(qj)[model.point_names.index("r_ankle")]
-            point, H = lowest_sole_point(model, qj, "right")
+            point, H = lowest_sole_point(model, qj, Side.RIGHT)
             q_all[0, j] = self.references["right"] - (ankle[0] + H)
             q_all[1, j] = -point[1]
         # Rates by central differences of a smooth fit in time (the guess need not be exact).
@@ -580,7 +580,7 @@ class _Transcription:
             for j in range(t.size):
                 qj = out[:, j].copy()
                 ankle = model.point_positions(qj)[model.point_names.index("r_ankle")]
-                point, H = lowest_sole_point(model, qj, "right")
+                point, H = lowest_sole_point(model, qj, Side.RIGHT)
                 out[0, j] = self.references["right"] - (ankle[0] + H)
                 out[1, j] = -point[1]
             return out
