@@ -34,7 +34,7 @@ import tomli_w
 
 from sagittal.conventions import FloatArray, FullCoordinate, FullJoint
 from sagittal.errors import DataFileError
-from sagittal.files import atomic_directory
+from sagittal.files import RUN_MARKER, atomic_directory
 from sagittal.interpolation import QUINTIC_HERMITE
 from sagittal.synthesis.symmetry import MIRROR
 from sagittal.tables import numeric_columns, read_csv
@@ -123,7 +123,7 @@ def write_gait_folder(solution: GaitSolution, folder: str | os.PathLike[str], su
             from sagittal.synthesis.figures import write_figures
 
             names = write_figures(solution, work)
-        summary = {**summary, "files": ["gait.csv", "gait.toml", "summary.json", *names]}
+        summary = {**summary, "files": [RUN_MARKER, "gait.csv", "gait.toml", "summary.json", *names]}
         (work / "summary.json").write_text(json.dumps(summary, indent=2, allow_nan=True) + "\n",
                                            encoding="utf-8")
     return target
