@@ -467,7 +467,9 @@ def _interrupted(signum: int, frame: Any) -> None:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``sagittal`` console script; returns the exit status."""
     args = _parser().parse_args(argv)
-    previous = signal.signal(signal.SIGTERM, _interrupted)
+    # SIGINT too: a process started with it ignored (as a background job's children are) would
+    # not stop on it otherwise.
+    previous = {s: signal.signal(s, _interrupted) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         output = getattr(args, "output", None)
         if output is not None:
@@ -484,7 +486,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"sagittal {args.command}: error: {where}{err.strerror or err}", file=sys.stderr)
         return 2
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
     return status
 
 
