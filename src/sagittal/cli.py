@@ -43,7 +43,7 @@ def _body(args: argparse.Namespace) -> BodyParameters:
     if args.params is not None:
         return load_params(args.params)
     if args.preset not in PRESETS:
-        raise _UsageError(f"--preset {args.preset!r}: expected one of {', '.join(PRESETS)}")
+        raise _UsageError(f"--preset {shown(args.preset)}: expected one of {', '.join(PRESETS)}")
     return PRESETS[args.preset]()
 
 
