@@ -157,3 +157,48 @@ def test_write_mjcf_is_atomic_and_loads(tmp_path) -> None:
     assert target.read_text() == mjcf_string(model)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["reduced.xml"]
     assert mujoco.MjModel.from_xml_path(str(target)).nq == 5
+
+
+@pytest.mark.parametrize("soles", [("flat", "flat"), ("rolling", "rolling"), ("flat", "rolling")])
+def test_contact_export_has_the_floor_and_the_simulated_soles(soles: tuple[str, str]) -> None:
+    """The soles collide with the floor (not with each other) and have the geometry the plant
+    uses: a box whose bottom face is the heel–toe segment, or a mesh on the rolling profile."""
+    from sagittal.model.export import ExportedContact, rolling_sole_profile
+    from sagittal.model.soles import sole_geometry
+
+    model = sg.FullModel(sg.presets.winter_subject())
+    assert model.body is not None
+    m = mujoco.MjModel.from_xml_string(mjcf_string(model, ExportedContact(soles=soles)))
+    d = mujoco.MjData(m)
+    d.qpos[1] = 0.8  # hip height: the soles a little into the floor
+    mujoco.mj_forward(m, d)
+    assert d.ncon > 0
+    colliding = [g for g in range(m.ngeom) if m.geom_contype[g] or m.geom_conaffinity[g]]
+    assert len(colliding) == 3  # floor + two soles
+    for side, sole in zip(("right", "left"), soles, strict=True):
+        foot = model.body.leg(side).foot
+        geom = next(g for g in colliding if m.body(m.geom_bodyid[g]).name == f"{side[0]}_foot")
+        if sole == "flat":
+            assert m.geom_type[geom] == mujoco.mjtGeom.mjGEOM_BOX
+            centre, half = m.geom_pos[geom], m.geom_size[geom]
+            assert centre[0] - half[0] == pytest.approx(-foot.heel_m)
+            assert centre[0] + half[0] == pytest.approx(foot.toe_m)
+            assert centre[2] - half[2] == pytest.approx(-foot.ankle_height_m)
+        else:
+            assert m.geom_type[geom] == mujoco.mjtGeom.mjGEOM_MESH
+            profile = rolling_sole_profile(foot)
+            geometry = sole_geometry(foot)
+            # Each profile point is the sole's lowest point at its own foot angle (convexity).
+            angles = np.linspace(geometry.edges[0].theta, geometry.edges[1].theta, len(profile))
+            for i in range(0, len(profile), 40):
+                s, c = np.sin(angles[i]), np.cos(angles[i])
+                heights = s * profile[:, 0] + c * profile[:, 1]
+                assert heights[i] <= heights.min() + 1e-12
+            assert np.all((profile[:, 0] >= -foot.heel_m - 1e-9) & (profile[:, 0] <= foot.toe_m + 1e-9))
+            toe, heel = geometry.edges
+            np.testing.assert_allclose(profile[0], toe.point, atol=1e-12)
+            np.testing.assert_allclose(profile[-1], heel.point, atol=1e-12)
+    # Contacts: the floor against the soles only (the feet side by side do not collide).
+    for i in range(d.ncon):
+        pair = {d.contact[i].geom1, d.contact[i].geom2}
+        assert mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "floor") in pair

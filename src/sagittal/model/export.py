@@ -11,7 +11,13 @@ The planar models live in the sagittal plane (x forward, y up, angles CCW about 
   sees Ixx or Izz).
 
 Every link carries an explicit inertial (mass, COM, inertia) taken from the model's parameter
-vector; visual geometry is massless and never collides (no contacts are exported). Joint damping
+vector; visual geometry is massless and never collides. Contacts are exported to MJCF only on
+request (:class:`ExportedContact`): a floor plane, and on each foot of the full model a collision
+geom with the sole sagittal simulates — a thin box under the flat heel–toe segment, or the convex
+mesh of the rolling profile (Fig. 7) between its heel and toe edges, sampled every
+:data:`_SOLE_SAMPLES`-th of its angle range (a chord error below 1e-5 m), extruded
+±:data:`_SOLE_HALF_WIDTH_M` across the plane. The soles collide with the floor only, not with
+each other (both feet move in the same plane). Joint damping
 is the joint's viscous friction coefficient, so that MuJoCo's passive force ``qfrc_passive``
 reproduces −B q̇ (URDF carries it as ``<dynamics damping=…/>``, which Pinocchio parses into
 ``model.damping`` but does not apply in ``rnea``/``nonLinearEffects``). Armature is zero.
@@ -63,10 +69,14 @@ from xml.sax.saxutils import quoteattr
 import numpy as np
 
 from sagittal.conventions import FloatArray, FullCoordinate
+from sagittal.errors import ParameterError
 from sagittal.files import write_atomic
 from sagittal.model.planar import FullModel, PlanarModel, ReducedModel
+from sagittal.model.soles import sole_geometry
+from sagittal.params.body import Foot
 
 __all__ = [
+    "ExportedContact",
     "exported_coordinates",
     "exported_jacobian",
     "exported_joint_damping",
@@ -81,6 +91,39 @@ _AXIS = {"hinge": (0.0, -1.0, 0.0), "slide_x": (1.0, 0.0, 0.0), "slide_z": (0.0,
 _LIMIT = 1e6  # URDF limits: required by the format for revolute/prismatic joints; never binding
 _RADIUS = 0.03  # visual capsule radius [m]
 _REDUCED_JOINTS = ("stance_ankle", "stance_knee", "stance_hip", "swing_hip", "swing_knee")
+_SOLE_SAMPLES = 400  # points along a rolling sole's profile in its collision mesh
+_SOLE_HALF_WIDTH_M = 0.05  # lateral half width of the collision soles [m]
+_FLAT_SOLE_THICKNESS_M = 0.01  # thickness of the flat sole's collision box [m]
+
+
+@dataclass(frozen=True)
+class ExportedContact:
+    """Floor contact for the MJCF export of the full model.
+
+    Parameters
+    ----------
+    soles : pair of "flat" or "rolling"
+        Each foot's collision sole (right, left): its flat heel–toe segment or its rolling profile.
+    friction_coefficient : float
+        Coulomb μ of the sole–floor contact (MuJoCo's sliding friction), ≥ 0.
+    floor_height_m : float
+        Height of the floor plane [m].
+    solref : (float, float)
+        MuJoCo's contact ``solref`` (time constant [s], damping ratio): stiff by default; the
+        time constant must be at least twice the simulation's time step.
+    """
+
+    soles: tuple[str, str] = ("rolling", "rolling")
+    friction_coefficient: float = 0.8
+    floor_height_m: float = 0.0
+    solref: tuple[float, float] = (0.002, 1.0)
+
+    def __post_init__(self) -> None:
+        for sole in self.soles:
+            if sole not in ("flat", "rolling"):
+                raise ParameterError("soles", self.soles, "a pair of 'flat' or 'rolling'")
+        if not (math.isfinite(self.friction_coefficient) and self.friction_coefficient >= 0.0):
+            raise ParameterError("friction_coefficient", self.friction_coefficient, "a number ≥ 0")
 
 
 # --- an intermediate description shared by both writers -------------------------------------
@@ -382,7 +425,8 @@ def urdf_string(model: PlanarModel) -> str:
     return "".join(parts)
 
 
-def _mjcf_body(body: _Body, children: dict[str | None, list[_Body]], depth: int) -> str:
+def _mjcf_body(body: _Body, children: dict[str | None, list[_Body]], depth: int,
+               collision: dict[str, str]) -> str:
     pad = "  " * depth
     quat = ' quat="0 0 1 0"' if body.flip else ""
     i = _f(body.inertia)
@@ -401,18 +445,76 @@ def _mjcf_body(body: _Body, children: dict[str | None, list[_Body]], depth: int)
         else:
             out.append(f'{pad}  <geom type="box" pos="{_v(vis.a)}" size="{_v(vis.b)}"'
                        ' class="visual"/>\n')
+    if body.name in collision:
+        out.append(f"{pad}  {collision[body.name]}\n")
     for child in children.get(body.name, []):
-        out.append(_mjcf_body(child, children, depth + 1))
+        out.append(_mjcf_body(child, children, depth + 1, collision))
     out.append(f"{pad}</body>\n")
     return "".join(out)
 
 
-def mjcf_string(model: PlanarModel) -> str:
+def rolling_sole_profile(foot: Foot, samples: int = _SOLE_SAMPLES) -> FloatArray:
+    """Points of a rolling sole's profile, toe edge to heel edge, in the foot frame.
+
+    Parameters
+    ----------
+    foot : Foot
+    samples : int
+        Number of points.
+
+    Returns
+    -------
+    ndarray, shape (samples, 2)
+        (x forward, y up) from the ankle [m]: the contact point of each foot angle between the
+        toe edge and the heel edge (±1.5 rad where the contact never reaches an edge), so the
+        profile the rolling contact uses, edges included.
+    """
+    geometry = sole_geometry(foot)
+    toe, heel = geometry.edges
+    lo = toe.theta if math.isfinite(toe.theta) else -1.5
+    hi = heel.theta if math.isfinite(heel.theta) else 1.5
+    points = np.empty((samples, 2))
+    for i, theta in enumerate(np.linspace(lo, hi, samples)):
+        h, dh, _ = geometry.height(float(theta))
+        s, c = math.sin(theta), math.cos(theta)
+        # World contact − ankle = (−h′, −h) = R(θ) p  ⇒  p = R(θ)ᵀ (−h′, −h).
+        points[i] = (c * -dh + s * -h, -s * -dh + c * -h)
+    return points
+
+
+def _collision(model: FullModel, contact: ExportedContact) -> tuple[str, str, dict[str, str]]:
+    """(asset XML, floor geom XML, collision geom per foot body) of the soles."""
+    assert model.body is not None
+    assets, geoms = [], {}
+    mu = _f(contact.friction_coefficient)
+    common = f'contype="1" conaffinity="2" condim="3" friction="{mu} 0 0" solref="{_v(contact.solref)}"'
+    for s, side, sole in (("r", "right", contact.soles[0]), ("l", "left", contact.soles[1])):
+        foot = model.body.leg(side).foot
+        if sole == "flat":
+            half = _FLAT_SOLE_THICKNESS_M / 2
+            centre = ((foot.toe_m - foot.heel_m) / 2, 0.0, -foot.ankle_height_m + half)
+            size = ((foot.toe_m + foot.heel_m) / 2, _SOLE_HALF_WIDTH_M, half)
+            geoms[f"{s}_foot"] = f'<geom type="box" pos="{_v(centre)}" size="{_v(size)}" {common}/>'
+        else:
+            profile = rolling_sole_profile(foot)
+            vertices = " ".join(f"{_f(x)} {_f(w)} {_f(y)}" for x, y in profile
+                                for w in (-_SOLE_HALF_WIDTH_M, _SOLE_HALF_WIDTH_M))
+            assets.append(f'    <mesh name="{s}_sole" vertex="{vertices}"/>\n')
+            geoms[f"{s}_foot"] = f'<geom type="mesh" mesh="{s}_sole" {common}/>'
+    floor = (f'    <geom name="floor" type="plane" size="0 0 1" pos="0 0 {_f(contact.floor_height_m)}"'
+             f' contype="2" conaffinity="1" condim="3" friction="{mu} 0 0"'
+             f' solref="{_v(contact.solref)}"/>\n')
+    return ("  <asset>\n" + "".join(assets) + "  </asset>\n" if assets else ""), floor, geoms
+
+
+def mjcf_string(model: PlanarModel, contact: ExportedContact | None = None) -> str:
     """The model as an MJCF document (loadable by ``mujoco.MjModel.from_xml_string``).
 
     Parameters
     ----------
     model : FullModel or ReducedModel
+    contact : ExportedContact, optional
+        Floor and sole collision geometry (full model only); none by default.
 
     Returns
     -------
@@ -421,13 +523,24 @@ def mjcf_string(model: PlanarModel) -> str:
         g = ``model.gravity_m_s2``, explicit inertials, joint damping = joint friction,
         armature 0 and massless visual geoms with ``contype = conaffinity = 0``. Degrees of
         freedom are in exported order (``qpos``, ``qvel``: :func:`exported_coordinates`).
+
+    Raises
+    ------
+    ParameterError
+        If contact is asked of a model other than the full one.
     """
     kind = _kind(model)
     bodies = _bodies(model)
     children: dict[str | None, list[_Body]] = {}
     for body in bodies:
         children.setdefault(body.parent, []).append(body)
-    tree = "".join(_mjcf_body(b, children, 2) for b in children[None])
+    asset, floor = "", ""
+    collision: dict[str, str] = {}
+    if contact is not None:
+        if not isinstance(model, FullModel):
+            raise ParameterError("contact", contact, "contact geometry on the full model only")
+        asset, floor, collision = _collision(model, contact)
+    tree = "".join(_mjcf_body(b, children, 2, collision) for b in children[None])
     return (f'<mujoco model="sagittal_{kind}">\n'
             '  <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>\n'
             f'  <option gravity="0 0 {_f(-model.gravity_m_s2)}"/>\n'
@@ -437,7 +550,9 @@ def mjcf_string(model: PlanarModel) -> str:
             ' rgba="0.6 0.6 0.7 1"/>\n'
             "    </default>\n"
             "  </default>\n"
+            f"{asset}"
             "  <worldbody>\n"
+            f"{floor}"
             f"{tree}"
             "  </worldbody>\n"
             "</mujoco>\n")

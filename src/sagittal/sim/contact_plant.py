@@ -1,0 +1,522 @@
+"""The honest contact plant: feet that lift, tip, roll and slide, by one complementarity problem per step.
+
+Each foot touches a flat floor (height ``floor_height_m``) through a convex sole:
+
+* a **rolling** sole (the two designs of Fig. 7, :mod:`sagittal.model.soles`) at its lowest
+  point, which moves along the sole as the foot rolls and stops at the heel or toe edge, where
+  the foot pivots (the edge is then the lowest point);
+* a **flat** sole along its heel–toe segment, i.e. at its heel and toe corners: the normal
+  impulses of the two corners are each ≥ 0, so the centre of pressure stays on the sole and the
+  foot tips about an edge when the moment asks for more.
+
+Formulation
+-----------
+A time-stepping complementarity scheme (Stewart & Trinkle 1996, Anitescu & Potra 1997): over a
+step dt the joint torques are held, and the contact impulses p (normal pₙ, tangential pₜ per
+contact point) enter the velocity update of semi-implicit Euler ::
+
+    M (v⁺ − v) = dt (D τ + Q_ext − C q̇ − G − B q̇) + Jₙᵀ pₙ + Jₜᵀ pₜ,    q⁺ = q + dt v⁺,
+
+with, per contact point, the conditions of a rigid unilateral Coulomb contact at the velocity
+level (the planar friction cone is exactly two directions, so nothing is linearised):
+
+    0 ≤ pₙ ⟂ Jₙ v⁺ + φ/dt ≥ 0                     (no pull; the gap φ closes, never inverts)
+    0 ≤ β± ⟂ σ ± Jₜ v⁺ ≥ 0,  pₜ = β⁺ − β⁻         (friction opposes sliding)
+    0 ≤ σ ⟂ μ pₙ − β⁺ − β⁻ ≥ 0                    (inside the cone; on its edge while sliding)
+
+σ is the sliding speed. For a point already in penetration (φ < 0, the first-order drift of
+the scheme) the gap term is κ φ instead of φ/dt, a drift correction with the time constant 1/κ
+(:data:`DEFAULT_DRIFT_RATE`, as the Baumgarte rate of :mod:`sagittal.sim.integrator`).
+Eliminating v⁺ with W = J M⁻¹ Jᵀ gives one LCP of 4 unknowns per contact point, solved exactly by
+:func:`sagittal.sim.lcp.lemke`.
+
+Why this and not an active-set scheme with event location: the LCP decides everything a walk's
+contacts do — touchdown (a plastic impact: the landing point's approach speed is removed in the
+step it lands, and the contact set after it is the LCP's own answer), lift-off, stick, slide,
+rolling to an edge and tipping about it — in one uniform rule, with no guard, no mode table and
+no re-stepping, and each step's contact forces satisfy the contact laws by construction (the
+unknowns are ≥ 0 and inside the cone). The price is first order in dt (as the semi-implicit
+Euler plant already is) and a penetration drift of order dt² per step, corrected by κ.
+
+A small regularisation ε (:data:`REGULARISATION`, relative to W's largest diagonal entry) is
+added to W's diagonal. Two flat feet flat on the floor have 8 contact rows for 6 independent
+constraints, so W is singular and the split of the impulses between the corners is not unique;
+ε makes it unique (Lemke's pivots fail on the exactly singular W). It is a compliance: a
+velocity error of ε max diag(W) per unit impulse, about 1e-6 m/s under a standing body's weight at
+dt = 1 ms, which the drift correction holds at ~1e-7 m.
+
+Should Lemke's pivoting fail on a numerically degenerate problem (two feet side by side give
+exactly tied ratios), or end with a residual above :data:`LCP_TOLERANCE` (pivots on nearly
+singular entries), the same LCP is solved exactly by trying each point's contact mode
+(:func:`_contact_modes`); only if no mode satisfies the conditions does the step end
+:data:`STEP_CONTACT_UNSOLVED`.
+
+Only points within :data:`CONTACT_MARGIN_M` of the floor enter the problem (a point higher up
+cannot reach the floor in one step at any walking speed).
+
+Everything is in SI units and world axes (x forward, y up); forces are the floor's on the foot.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Literal
+
+import numba as nb
+import numpy as np
+
+from sagittal.conventions import FloatArray, FullSegment
+from sagittal.errors import ParameterError
+from sagittal.model._generated import full as _k
+from sagittal.model.planar import FullModel
+from sagittal.sim.compiled_contact import FLAT, HEEL_POINT, ROLLING, TOE_POINT, sole_arrays, sole_height
+from sagittal.sim.lcp import LCP_SOLVED, lemke, residual
+
+__all__ = [
+    "CONTACT_MARGIN_M",
+    "DEFAULT_DRIFT_RATE",
+    "LCP_TOLERANCE",
+    "REGULARISATION",
+    "STEP_CONTACT_UNSOLVED",
+    "STEP_OK",
+    "ContactPlant",
+    "ContactStep",
+    "ContactTrajectory",
+    "FloorContact",
+    "contact_step",
+    "simulate_contact",
+]
+
+#: Height above the floor below which a sole point enters the step's contact problem [m].
+CONTACT_MARGIN_M = 0.02
+#: Drift correction κ of a point found below the floor [1/s] (50 ms time constant).
+DEFAULT_DRIFT_RATE = 20.0
+#: Diagonal regularisation of W, relative to its largest diagonal entry.
+REGULARISATION = 1e-7
+#: Largest LCP residual accepted from Lemke's pivoting (max of −z, −w, |zᵢ wᵢ|; impulses in
+#: N·s, velocities in m/s); past it the exact mode search is used instead.
+LCP_TOLERANCE = 1e-10
+#: Outcomes of :func:`contact_step`.
+STEP_OK, STEP_CONTACT_UNSOLVED = 0, 1
+#: Most contact points: two flat feet, heel and toe each.
+MAX_POINTS = 4
+
+_NQ = int(_k.NQ)
+_NPTS = len(_k.POINT_NAMES)
+_POINTS = tuple(_k.POINT_NAMES)
+_ANKLE = np.array([_POINTS.index("r_ankle"), _POINTS.index("l_ankle")], dtype=np.int64)
+# Rows of SEGMENT_ANGLE_MAP giving each foot's absolute angle θ = row · q, (2, 13).
+_FOOT_ANGLE = np.ascontiguousarray(
+    np.asarray(_k.SEGMENT_ANGLE_MAP)[[FullSegment.RIGHT_FOOT, FullSegment.LEFT_FOOT]], dtype=np.float64)
+_SHAPE_CODES = {"flat": FLAT, "rolling": ROLLING}
+if tuple(_k.CONTACT_POINTS) != ("r_ankle", "l_ankle"):  # pragma: no cover - generated code changed
+    raise RuntimeError("the generated step_terms no longer gives the ankles' terms, right then left")
+
+
+# --- contact candidates --------------------------------------------------------------------------
+@nb.njit(cache=True)
+def _corner(P, Jank, f, point, rows, k, foot, gap, x, floor):
+    """A flat sole's corner (heel or toe point) as candidate k: gap, x and its velocity rows."""
+    a = P[_ANKLE[f]]
+    dx, dy = P[point, 0] - a[0], P[point, 1] - a[1]
+    for j in range(_NQ):
+        # ṗ = ȧ + θ̇ ẑ × (p − a)
+        rows[k, j] = Jank[2 * f + 1, j] + dx * _FOOT_ANGLE[f, j]
+        rows[MAX_POINTS + k, j] = Jank[2 * f, j] - dy * _FOOT_ANGLE[f, j]
+    foot[k], gap[k], x[k] = f, P[point, 1] - floor, P[point, 0]
+
+
+@nb.njit(cache=True)
+def _lowest_point(q, P, Jank, sole, f, rows, k, foot, gap, x, floor):
+    """A rolling sole's lowest point (on the sole, or the edge it pivots on) as candidate k."""
+    theta = 0.0
+    for j in range(_NQ):
+        theta += _FOOT_ANGLE[f, j] * q[j]
+    h, dh, _ = sole_height(sole, theta)
+    a = P[_ANKLE[f]]
+    for j in range(_NQ):
+        # Velocity of the sole's material point at the contact: vertical, then horizontal.
+        rows[k, j] = Jank[2 * f + 1, j] - dh * _FOOT_ANGLE[f, j]
+        rows[MAX_POINTS + k, j] = Jank[2 * f, j] + h * _FOOT_ANGLE[f, j]
+    foot[k], gap[k], x[k] = f, a[1] - h - floor, a[0] - dh
+
+
+@nb.njit(cache=True)
+def candidates(q, P, Jank, shapes, soles, floor, rows, foot, gap, x):
+    """The sole points near the floor, into caller-owned arrays.
+
+    Parameters
+    ----------
+    q : ndarray, shape (13,)
+    P : ndarray, shape (n_points, 2)
+        Point positions at q [m].
+    Jank : ndarray, shape (4, 13)
+        The ankles' Jacobians (rows 2f, 2f + 1: x and y of foot f).
+    shapes : ndarray of int64, shape (2,)
+        FLAT or ROLLING per foot (right, left).
+    soles : ndarray, shape (2, SOLE_COLUMNS)
+        :func:`~sagittal.sim.compiled_contact.sole_arrays`.
+    floor : float
+        Floor height [m].
+    rows : ndarray, shape (2 MAX_POINTS, 13)
+        Receives the normal rows Jₙ (first MAX_POINTS rows) and tangential rows Jₜ (the others).
+    foot : ndarray of int64, shape (MAX_POINTS,)
+    gap, x : ndarray, shape (MAX_POINTS,)
+        Receive each point's foot, gap φ [m] and horizontal position [m].
+
+    Returns
+    -------
+    int
+        The number k of candidates (the first k entries are filled).
+    """
+    k = 0
+    for f in range(2):
+        if shapes[f] == FLAT:
+            for point in (HEEL_POINT[f], TOE_POINT[f]):
+                if P[point, 1] - floor < CONTACT_MARGIN_M:
+                    _corner(P, Jank, f, point, rows, k, foot, gap, x, floor)
+                    k += 1
+        else:
+            _lowest_point(q, P, Jank, soles[f], f, rows, k, foot, gap, x, floor)
+            if gap[k] < CONTACT_MARGIN_M:
+                k += 1
+    return k
+
+
+# --- the step ------------------------------------------------------------------------------------
+@nb.njit(cache=True)
+def _contact_lcp(W, k, drift, gap, foot, friction, dt, kappa):
+    """The Stewart–Trinkle LCP (A, b) of k points from W = J M⁻¹ Jᵀ (2k × 2k, normal rows first)
+    and the free contact velocities ``drift`` = J v_free (2k,). Unknowns [pₙ, β⁺, β⁻, σ]."""
+    n = 4 * k
+    A = np.zeros((n, n))
+    b = np.zeros(n)
+    for i in range(k):
+        mu = friction[foot[i]]
+        for j in range(k):
+            wnn, wnt, wtn, wtt = W[i, j], W[i, k + j], W[k + i, j], W[k + i, k + j]
+            A[i, j], A[i, k + j], A[i, 2 * k + j] = wnn, wnt, -wnt
+            A[k + i, j], A[k + i, k + j], A[k + i, 2 * k + j] = wtn, wtt, -wtt
+            A[2 * k + i, j], A[2 * k + i, k + j], A[2 * k + i, 2 * k + j] = -wtn, -wtt, wtt
+        A[k + i, 3 * k + i] = 1.0
+        A[2 * k + i, 3 * k + i] = 1.0
+        A[3 * k + i, i] = mu
+        A[3 * k + i, k + i] = -1.0
+        A[3 * k + i, 2 * k + i] = -1.0
+        phi = gap[i]
+        b[i] = drift[i] + (phi / dt if phi >= 0.0 else kappa * phi)
+        b[k + i] = drift[k + i]
+        b[2 * k + i] = -drift[k + i]
+    return A, b
+
+
+#: Contact modes of :func:`_contact_modes`, in the order they are tried.
+_STICK, _SEPARATE, _SLIDE_FORWARD, _SLIDE_BACK = 0, 1, 2, 3
+
+
+@nb.njit(cache=True)
+def _contact_modes(W, k, b, friction, foot, z):
+    """The LCP of :func:`_contact_lcp` solved by trying each point's mode (stick, separate, slide
+    forward, slide back: 4^k ≤ 256 combinations), into z; True if one satisfies every condition.
+
+    The exact fallback for the rare degenerate problem on which Lemke's pivoting fails: each
+    combination fixes which impulses are free and which velocities vanish, so it is one linear
+    solve and a check of the signs. The first combination that passes is taken (stick before
+    separate before slide, point by point).
+    """
+    n = 2 * k
+    tol = 1e-12 * max(1.0, np.max(np.abs(b)))
+    for code in range(4**k):
+        modes = np.empty(k, dtype=np.int64)
+        c = code
+        for i in range(k):
+            modes[i] = c % 4
+            c //= 4
+        # Impulses x = G y: y holds pₙ of each touching point and pₜ of each sticking one.
+        G = np.zeros((n, n))
+        rows = np.zeros(n, dtype=np.int64)
+        m = 0
+        for i in range(k):
+            if modes[i] == _SEPARATE:
+                continue
+            G[i, m] = 1.0
+            if modes[i] != _STICK:
+                G[k + i, m] = -friction[foot[i]] if modes[i] == _SLIDE_FORWARD else friction[foot[i]]
+            rows[m] = i
+            m += 1
+            if modes[i] == _STICK:
+                G[k + i, m] = 1.0
+                rows[m] = k + i
+                m += 1
+        Gm = np.ascontiguousarray(G[:, :m])
+        WG = W @ Gm
+        K = np.empty((m, m))
+        rhs = np.empty(m)
+        for r in range(m):
+            K[r] = WG[rows[r]]
+            rhs[r] = -b[rows[r]]
+        y = np.linalg.lstsq(K, rhs)[0] if m > 0 else np.zeros(0)
+        x = Gm @ y
+        v = W @ x
+        for i in range(n):
+            v[i] += b[i]
+        ok = True
+        for i in range(k):
+            mu = friction[foot[i]]
+            pn, pt, vn, vt = x[i], x[k + i], v[i], v[k + i]
+            if pn < -tol or vn < -tol or abs(pn * vn) > tol:
+                ok = False
+            elif modes[i] == _STICK and (abs(pt) > mu * pn + tol or abs(vt) > tol):
+                ok = False
+            elif modes[i] == _SLIDE_FORWARD and vt < -tol:
+                ok = False
+            elif modes[i] == _SLIDE_BACK and vt > tol:
+                ok = False
+        if not ok:
+            continue
+        for i in range(k):
+            pt, vt = x[k + i], v[k + i]
+            z[i] = x[i]
+            z[k + i] = max(pt, 0.0)
+            z[2 * k + i] = max(-pt, 0.0)
+            # The sliding speed: |vₜ| while sliding or apart, 0 while sticking.
+            z[3 * k + i] = 0.0 if modes[i] == _STICK else abs(vt)
+        return True
+    return False
+
+
+@nb.njit(cache=True)
+def contact_step(q, v, tau, q_ext, shapes, soles, friction, floor, p, dt, kappa):
+    """One step of the plant with unilateral Coulomb contact (module notes).
+
+    Parameters
+    ----------
+    q, v : ndarray, shape (13,)
+        Coordinates [m, rad] and rates [m/s, rad/s] at the step's start.
+    tau : ndarray, shape (10,)
+        Joint torques over the step [N·m].
+    q_ext : ndarray, shape (13,)
+        Other generalized forces over the step (e.g. a push: Jᵀ F) [N, N·m].
+    shapes : ndarray of int64, shape (2,)
+        FLAT or ROLLING per foot (right, left).
+    soles : ndarray, shape (2, SOLE_COLUMNS)
+    friction : ndarray, shape (2,)
+        Coulomb coefficient μ per foot.
+    floor : float
+        Floor height [m].
+    p : ndarray
+        ``model.parameter_vector``.
+    dt : float
+        Step [s].
+    kappa : float
+        Drift correction rate [1/s].
+
+    Returns
+    -------
+    q_next, v_next : ndarray, shape (13,)
+    forces : ndarray, shape (2, 3)
+        Per foot (right, left): mean floor force over the step (Fx, Fy) [N] and the centre of
+        pressure x [m] (NaN when the foot carries nothing).
+    status : int
+        :data:`STEP_OK`, or :data:`STEP_CONTACT_UNSOLVED` when the LCP has no solution found
+        (the state is then returned unchanged).
+    lcp_residual : float
+        The LCP's complementarity residual, scaled to velocity [m/s] (0 without contact).
+    """
+    M = np.empty((_NQ, _NQ))
+    bias = np.empty(_NQ)
+    P = np.empty((_NPTS, 2))
+    Jank = np.empty((4, _NQ))
+    Jdv = np.empty((2, 2))
+    _k.step_terms(q, v, p, M, bias, P, Jank, Jdv)
+    rhs = _k.generalized_forces(tau) - bias - _k.friction_forces(v, p) + q_ext
+    v_free = v + dt * np.linalg.solve(M, rhs)
+    rows = np.zeros((2 * MAX_POINTS, _NQ))
+    foot = np.zeros(MAX_POINTS, dtype=np.int64)
+    gap = np.zeros(MAX_POINTS)
+    x = np.zeros(MAX_POINTS)
+    k = candidates(q, P, Jank, shapes, soles, floor, rows, foot, gap, x)
+    forces = np.zeros((2, 3))
+    forces[:, 2] = np.nan
+    if k == 0:
+        return q + dt * v_free, v_free, forces, STEP_OK, 0.0
+    J = np.empty((2 * k, _NQ))
+    J[:k] = rows[:k]
+    J[k:] = rows[MAX_POINTS:MAX_POINTS + k]
+    MinvJt = np.linalg.solve(M, np.ascontiguousarray(J.T))
+    W = J @ MinvJt
+    J @ v_free
+    for i in range(2 * k):
+        W[i, i] += REGULARISATION * np.max(np.diag(W))
+    A, b = _contact_lcp(W, k, J @ v_free, gap, foot, friction, dt, kappa)
+    z = np.zeros(4 * k)
+    solved = lemke(A, b, z) == LCP_SOLVED and residual(A, b, z) <= LCP_TOLERANCE
+    if not solved and not _contact_modes(W, k, b[:2 * k], friction, foot, z):
+        return q.copy(), v.copy(), forces, STEP_CONTACT_UNSOLVED, np.inf
+    impulse = np.empty(2 * k)
+    impulse[:k] = z[:k]
+    impulse[k:] = z[k:2 * k] - z[2 * k:3 * k]
+    v_next = v_free + MinvJt @ impulse
+    moment = np.zeros(2)
+    for i in range(k):
+        f = foot[i]
+        forces[f, 0] += impulse[k + i] / dt
+        forces[f, 1] += impulse[i] / dt
+        moment[f] += x[i] * impulse[i] / dt
+    for f in range(2):
+        if forces[f, 1] > 0.0:
+            forces[f, 2] = moment[f] / forces[f, 1]
+    return q + dt * v_next, v_next, forces, STEP_OK, residual(A, b, z)
+
+
+# --- Python side ---------------------------------------------------------------------------------
+SoleContact = Literal["flat", "rolling"]
+
+
+@dataclass(frozen=True)
+class FloorContact:
+    """How the feet meet the floor.
+
+    Parameters
+    ----------
+    sole : "flat" or "rolling", or a pair (right, left)
+        The contact of each foot: its flat heel–toe segment, or its rolling sole (the body's
+        :class:`~sagittal.params.body.Foot` profile).
+    friction_coefficient : float
+        Coulomb μ, ≥ 0 (both feet).
+    floor_height_m : float
+        Height of the floor [m].
+    drift_rate_1_s : float
+        κ of the module notes [1/s], ≥ 0.
+    """
+
+    sole: SoleContact | tuple[SoleContact, SoleContact] = "rolling"
+    friction_coefficient: float = 0.8
+    floor_height_m: float = 0.0
+    drift_rate_1_s: float = DEFAULT_DRIFT_RATE
+
+    def __post_init__(self) -> None:
+        for s in self.soles:
+            if s not in _SHAPE_CODES:
+                raise ParameterError("sole", s, "'flat' or 'rolling'")
+        if not (np.isfinite(self.friction_coefficient) and self.friction_coefficient >= 0.0):
+            raise ParameterError("friction_coefficient", self.friction_coefficient, "a number ≥ 0")
+        if not np.isfinite(self.floor_height_m):
+            raise ParameterError("floor_height_m", self.floor_height_m, "a finite height [m]")
+        if not (np.isfinite(self.drift_rate_1_s) and self.drift_rate_1_s >= 0.0):
+            raise ParameterError("drift_rate_1_s", self.drift_rate_1_s, "a rate ≥ 0 [1/s]")
+
+    @property
+    def soles(self) -> tuple[SoleContact, SoleContact]:
+        """The contact of each foot (right, left)."""
+        return (self.sole, self.sole) if isinstance(self.sole, str) else self.sole
+
+
+@dataclass(frozen=True)
+class ContactStep:
+    """One step's result.
+
+    Attributes
+    ----------
+    q, v : ndarray, shape (13,)
+        The state at the step's end.
+    forces : ndarray, shape (2, 2)
+        Per foot (right, left): the floor's mean force (Fx, Fy) over the step [N].
+    cop : ndarray, shape (2,)
+        Centre of pressure x per foot [m], NaN when it carries nothing.
+    solved : bool
+        False when the contact problem had no solution found (q, v then unchanged).
+    lcp_residual : float
+        Complementarity residual [m/s].
+    """
+
+    q: FloatArray
+    v: FloatArray
+    forces: FloatArray
+    cop: FloatArray
+    solved: bool
+    lcp_residual: float
+
+
+class ContactPlant:
+    """The full model on a floor: :func:`contact_step` with a model's parameters bound.
+
+    Parameters
+    ----------
+    model : FullModel
+    floor : FloorContact
+    dt : float
+        Step [s], > 0.
+    """
+
+    def __init__(self, model: FullModel, floor: FloorContact | None = None, dt: float = 1e-3):
+        if not (np.isfinite(dt) and dt > 0.0):
+            raise ParameterError("dt", dt, "a step > 0 [s]")
+        self.model = model
+        self.floor = floor or FloorContact()
+        self.dt = float(dt)
+        self._shapes = np.array([_SHAPE_CODES[s] for s in self.floor.soles], dtype=np.int64)
+        self._soles = sole_arrays(model)
+        self._friction = np.full(2, float(self.floor.friction_coefficient))
+
+    def step(self, q: FloatArray, v: FloatArray, tau: FloatArray,
+             generalized_force: FloatArray | None = None) -> ContactStep:
+        """Advance (q, v) by one step under joint torques τ (10,) [N·m] and other generalized
+        forces (13,) [N, N·m]."""
+        q_ext = np.zeros(_NQ) if generalized_force is None else np.asarray(generalized_force, dtype=float)
+        q1, v1, out, status, res = contact_step(
+            np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(v, dtype=float),
+            np.ascontiguousarray(tau, dtype=float), np.ascontiguousarray(q_ext), self._shapes,
+            self._soles, self._friction, float(self.floor.floor_height_m),
+            self.model.parameter_vector, self.dt, float(self.floor.drift_rate_1_s))
+        return ContactStep(q1, v1, out[:, :2].copy(), out[:, 2].copy(), status == STEP_OK, float(res))
+
+
+@dataclass(frozen=True)
+class ContactTrajectory:
+    """A simulated run: samples at the steps' ends (and the start).
+
+    Attributes
+    ----------
+    t : ndarray, shape (N,)
+        Time [s].
+    q, v : ndarray, shape (N, 13)
+    forces : ndarray, shape (N, 2, 2)
+        Per foot (right, left): (Fx, Fy) [N] over the step ending at the sample (zero at t = 0).
+    cop : ndarray, shape (N, 2)
+        Centre of pressure x per foot [m] (NaN off the floor).
+    solved : bool
+        False when a step's contact problem had no solution found: the run stopped there.
+    """
+
+    t: FloatArray
+    q: FloatArray
+    v: FloatArray
+    forces: FloatArray
+    cop: FloatArray
+    solved: bool
+
+
+def simulate_contact(plant: ContactPlant, q0: FloatArray, v0: FloatArray, duration: float,
+                     torques: Callable[[float, FloatArray, FloatArray], FloatArray],
+                     generalized_force: Callable[[float, FloatArray, FloatArray], FloatArray] | None = None,
+                     ) -> ContactTrajectory:
+    """Run the plant from (q0, v0) for ``duration`` [s] with τ = torques(t, q, v) (10,) [N·m] and
+    optional other generalized forces (13,) held over each step."""
+    n = round(duration / plant.dt)
+    t = np.arange(n + 1) * plant.dt
+    q = np.zeros((n + 1, _NQ))
+    v = np.zeros((n + 1, _NQ))
+    forces = np.zeros((n + 1, 2, 2))
+    cop = np.full((n + 1, 2), np.nan)
+    q[0], v[0] = q0, v0
+    for i in range(n):
+        extra = None if generalized_force is None else generalized_force(t[i], q[i], v[i])
+        s = plant.step(q[i], v[i], torques(t[i], q[i], v[i]), extra)
+        if not s.solved:
+            end = i + 1
+            return ContactTrajectory(t[:end], q[:end], v[:end], forces[:end], cop[:end], False)
+        q[i + 1], v[i + 1], forces[i + 1], cop[i + 1] = s.q, s.v, s.forces, s.cop
+    return ContactTrajectory(t, q, v, forces, cop, True)
+
