@@ -141,3 +141,17 @@ def test_bad_settings_are_refused() -> None:
         FloorContact(friction_coefficient=-0.1)
     with pytest.raises(ParameterError, match="dt"):
         ContactPlant(_model(), dt=0.0)
+
+
+def test_a_diverged_state_stops_the_run_with_its_status() -> None:
+    """A torque law that explodes (NaN) ends the run ``not_finite``, never completed."""
+    model = _model()
+    plant = ContactPlant(model, FloorContact(sole="flat"), dt=1e-3)
+
+    def exploding(t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        return np.full(10, np.nan if t >= 0.01 else 0.0)
+
+    run = simulate_contact(plant, _standing(), np.zeros(13), 0.1, exploding)
+    assert run.status == "not_finite" and not run.solved
+    assert run.t[-1] == pytest.approx(0.01)
+    assert np.all(np.isfinite(run.q))

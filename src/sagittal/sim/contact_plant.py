@@ -79,7 +79,9 @@ __all__ = [
     "LCP_TOLERANCE",
     "REGULARISATION",
     "STEP_CONTACT_UNSOLVED",
+    "STEP_NOT_FINITE",
     "STEP_OK",
+    "STEP_STATUS",
     "ContactPlant",
     "ContactStep",
     "ContactTrajectory",
@@ -98,7 +100,9 @@ REGULARISATION = 1e-7
 #: N·s, velocities in m/s); past it the exact mode search is used instead.
 LCP_TOLERANCE = 1e-10
 #: Outcomes of :func:`contact_step`.
-STEP_OK, STEP_CONTACT_UNSOLVED = 0, 1
+STEP_OK, STEP_CONTACT_UNSOLVED, STEP_NOT_FINITE = 0, 1, 2
+#: Their names (the statuses of :class:`ContactTrajectory`).
+STEP_STATUS = {STEP_OK: "completed", STEP_CONTACT_UNSOLVED: "contact_unsolved", STEP_NOT_FINITE: "not_finite"}
 #: Most contact points: two flat feet, heel and toe each.
 MAX_POINTS = 4
 
@@ -319,11 +323,17 @@ def contact_step(q, v, tau, q_ext, shapes, soles, friction, floor, p, dt, kappa)
         Per foot (right, left): mean floor force over the step (Fx, Fy) [N] and the centre of
         pressure x [m] (NaN when the foot carries nothing).
     status : int
-        :data:`STEP_OK`, or :data:`STEP_CONTACT_UNSOLVED` when the LCP has no solution found
-        (the state is then returned unchanged).
+        :data:`STEP_OK`; :data:`STEP_CONTACT_UNSOLVED` when the LCP has no solution found, or
+        :data:`STEP_NOT_FINITE` when an input is not finite (a diverged run): the state is then
+        returned unchanged.
     lcp_residual : float
         The LCP's complementarity residual, scaled to velocity [m/s] (0 without contact).
     """
+    forces = np.zeros((2, 3))
+    forces[:, 2] = np.nan
+    if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v)) and np.all(np.isfinite(tau))
+            and np.all(np.isfinite(q_ext))):
+        return q.copy(), v.copy(), forces, STEP_NOT_FINITE, np.inf
     M = np.empty((_NQ, _NQ))
     bias = np.empty(_NQ)
     P = np.empty((_NPTS, 2))
@@ -337,8 +347,6 @@ def contact_step(q, v, tau, q_ext, shapes, soles, friction, floor, p, dt, kappa)
     gap = np.zeros(MAX_POINTS)
     x = np.zeros(MAX_POINTS)
     k = candidates(q, P, Jank, shapes, soles, floor, rows, foot, gap, x)
-    forces = np.zeros((2, 3))
-    forces[:, 2] = np.nan
     if k == 0:
         return q + dt * v_free, v_free, forces, STEP_OK, 0.0
     J = np.empty((2 * k, _NQ))
@@ -425,8 +433,9 @@ class ContactStep:
         Per foot (right, left): the floor's mean force (Fx, Fy) over the step [N].
     cop : ndarray, shape (2,)
         Centre of pressure x per foot [m], NaN when it carries nothing.
-    solved : bool
-        False when the contact problem had no solution found (q, v then unchanged).
+    status : int
+        :data:`STEP_OK`, :data:`STEP_CONTACT_UNSOLVED` or :data:`STEP_NOT_FINITE` (q, v then
+        unchanged).
     lcp_residual : float
         Complementarity residual [m/s].
     """
@@ -435,8 +444,13 @@ class ContactStep:
     v: FloatArray
     forces: FloatArray
     cop: FloatArray
-    solved: bool
+    status: int
     lcp_residual: float
+
+    @property
+    def solved(self) -> bool:
+        """Whether the step was taken."""
+        return self.status == STEP_OK
 
 
 class ContactPlant:
@@ -470,7 +484,7 @@ class ContactPlant:
             np.ascontiguousarray(tau, dtype=float), np.ascontiguousarray(q_ext), self._shapes,
             self._soles, self._friction, float(self.floor.floor_height_m),
             self.model.parameter_vector, self.dt, float(self.floor.drift_rate_1_s))
-        return ContactStep(q1, v1, out[:, :2].copy(), out[:, 2].copy(), status == STEP_OK, float(res))
+        return ContactStep(q1, v1, out[:, :2].copy(), out[:, 2].copy(), int(status), float(res))
 
 
 @dataclass(frozen=True)
@@ -486,8 +500,9 @@ class ContactTrajectory:
         Per foot (right, left): (Fx, Fy) [N] over the step ending at the sample (zero at t = 0).
     cop : ndarray, shape (N, 2)
         Centre of pressure x per foot [m] (NaN off the floor).
-    solved : bool
-        False when a step's contact problem had no solution found: the run stopped there.
+    status : str
+        ``"completed"``, or why the run stopped early (:data:`STEP_STATUS`): ``"contact_unsolved"``
+        (a step's contact problem had no solution found) or ``"not_finite"`` (the state diverged).
     """
 
     t: FloatArray
@@ -495,7 +510,12 @@ class ContactTrajectory:
     v: FloatArray
     forces: FloatArray
     cop: FloatArray
-    solved: bool
+    status: str
+
+    @property
+    def solved(self) -> bool:
+        """Whether every step was taken."""
+        return self.status == STEP_STATUS[STEP_OK]
 
 
 def simulate_contact(plant: ContactPlant, q0: FloatArray, v0: FloatArray, duration: float,
@@ -516,7 +536,8 @@ def simulate_contact(plant: ContactPlant, q0: FloatArray, v0: FloatArray, durati
         s = plant.step(q[i], v[i], torques(t[i], q[i], v[i]), extra)
         if not s.solved:
             end = i + 1
-            return ContactTrajectory(t[:end], q[:end], v[:end], forces[:end], cop[:end], False)
+            return ContactTrajectory(t[:end], q[:end], v[:end], forces[:end], cop[:end],
+                                     STEP_STATUS[s.status])
         q[i + 1], v[i + 1], forces[i + 1], cop[i + 1] = s.q, s.v, s.forces, s.cop
-    return ContactTrajectory(t, q, v, forces, cop, True)
+    return ContactTrajectory(t, q, v, forces, cop, STEP_STATUS[STEP_OK])
 
