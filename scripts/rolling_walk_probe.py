@@ -1,0 +1,187 @@
+"""Probe: the shipped synthesized gait on the honest contact plant, rolling soles (issue 16's ground).
+
+``python scripts/rolling_walk_probe.py [cycles] [bandwidth_hz]`` prints three measurements:
+
+1. **Contact consistency of the gait at the acceleration level.** The collocation enforces the
+   rolling contact's position and velocity rows at its points, not J q̈ + J̇ q̇ = 0; this is the
+   largest contact-point acceleration the stored q̈ implies, per phase (0 for a gait a rigid
+   rolling contact can follow).
+2. **Open loop from mid single support** (0.15 s, 0.2 s of motion, no feedback, dt 0.5 ms) with
+   the gait's own torques and with *consistent* torques: the stored q̈ projected onto the contact
+   (q̈_c = q̈ − M⁻¹Jᵀ(JM⁻¹Jᵀ)⁻¹(J q̈ + J̇ q̇), the least change in the M-norm) and the torques
+   and forces of the constrained inverse dynamics closest to the gait's.
+3. **The paper's scheduled LQR** (:class:`~sagittal.control.walk_controller.WalkController`,
+   stance designed on the constrained model, sampled at 1 ms) along the gait with consistent
+   torques, on :class:`~sagittal.sim.contact_plant.ContactPlant` (two-arc soles, μ = 0.8), from
+   the gait's own state in right single support, the configuration read from the feet's
+   forces: how long it walks and the largest error per quarter second.
+
+The gains of 3 take about 20 s to design.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+
+import sagittal as sg
+from sagittal.control.walk_controller import CycleTable, WalkController, walk_channels
+from sagittal.conventions import Configuration, FloatArray, Phase, Side
+from sagittal.model.contact import FootContact
+from sagittal.sim.compiled_contact import constraint_terms, contact_arrays
+from sagittal.sim.contact_plant import ContactPlant, FloorContact, simulate_contact
+from sagittal.synthesis.gait_folder import SynthesizedGait, default_gait
+from sagittal.synthesis.symmetry import TORQUE_MIRROR
+
+LOADED_BW = 0.02  # a foot carrying more than this share of the weight is in support
+
+
+class GaitTorques:
+    """The gait's stance feet, torques and forces at any time, and the consistent torques."""
+
+    def __init__(self, model: sg.FullModel, gait: SynthesizedGait):
+        self.model, self.gait = model, gait
+        T, half = gait.period_s, 0.5 * gait.period_s
+        keep = np.r_[np.diff(gait.time_s) > 1e-12, True]
+        t, tau, forces = gait.time_s[keep], gait.tau[:, keep], gait.forces[:, :, keep]
+        self.t = np.r_[t, t[1:] + half, T]
+        self.tau = np.hstack([tau, tau[TORQUE_MIRROR][:, 1:], tau[:, :1]])
+        self.forces = np.concatenate([forces, forces[::-1][:, :, 1:], forces[:, :, :1]], axis=2)
+        self.double_s = float(gait.metadata["gait"]["double_support_s"])
+
+    def feet(self, t: float) -> list[str]:
+        """The stance feet at time t, leading (the last to strike) first."""
+        x = t % self.gait.period_s
+        half = 0.5 * self.gait.period_s
+        lead = "right" if x < half else "left"
+        trail = "left" if lead == "right" else "right"
+        return [lead, trail] if x % half < self.double_s else [lead]
+
+    def interpolated(self, t: float) -> tuple[FloatArray, FloatArray]:
+        """The gait's torques (10,) and the stance feet's forces (2 per foot) at time t."""
+        x = t % self.gait.period_s
+        tau = np.array([np.interp(x, self.t, row) for row in self.tau])
+        lam = [np.interp(x, self.t, self.forces[Side(s).row, c]) for s in self.feet(t) for c in (0, 1)]
+        return tau, np.array(lam)
+
+    def contact_terms(self, q: FloatArray, v: FloatArray, t: float, feet: list[str] | None = None
+                      ) -> tuple[FloatArray, FloatArray]:
+        """J (m, 13) and J̇ q̇ (m,) of the stance feet (default: the gait's at t) rolling where they are."""
+        contacts = [FootContact.at(self.model, q, s, "rolling")  # type: ignore[arg-type]
+                    for s in (feet or self.feet(t))]
+        arrays = contact_arrays(self.model, contacts)
+        _, J, drift = constraint_terms(q, v, arrays.kinds, arrays.references, arrays.soles,
+                                       self.model.parameter_vector)
+        return J, drift
+
+    def consistent(self, t: float) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """(τ_c (10,), q, q̇, q̈_c (13,)) at time t (module docstring, item 2)."""
+        q, v, a = self.gait.motion(t)
+        J, drift = self.contact_terms(q, v, t)
+        M = self.model.mass_matrix(q)
+        MinvJt = np.linalg.solve(M, J.T)
+        a_c = a - MinvJt @ np.linalg.solve(J @ MinvJt, J @ a + drift)
+        generalized = M @ a_c + self.model.bias_forces(q, v) + self.model.friction_matrix() @ v
+        A = np.hstack([self.model.torque_distribution(q), J.T])
+        tau, lam = self.interpolated(t)
+        y0 = np.r_[tau, lam]
+        y = y0 + np.linalg.lstsq(A, generalized - A @ y0, rcond=None)[0]
+        return y[:10], q, v, a_c
+
+
+def consistency(torques: GaitTorques) -> None:
+    gait = torques.gait
+    worst: dict[str, float] = {}
+    for i in range(gait.q.shape[1]):
+        # The stored half stride starts at the right heel strike: right (and left) on the ground.
+        feet = ["right"] if gait.phase[i] == "single" else ["right", "left"]
+        J, drift = torques.contact_terms(gait.q[:, i], gait.v[:, i], 0.0, feet)
+        implied = float(np.abs(J @ gait.a[:, i] + drift).max())
+        worst[gait.phase[i]] = max(worst.get(gait.phase[i], 0.0), implied)
+    print("1. contact-point acceleration implied by the gait's q̈ (0 if consistent): "
+          + ", ".join(f"{k} support ≤ {v:.2f} m/s²" for k, v in worst.items()))
+
+
+def open_loop(torques: GaitTorques, model: sg.FullModel) -> None:
+    t0, duration, dt = 0.15, 0.2, 5e-4
+    plant = ContactPlant(model, FloorContact(sole="rolling", friction_coefficient=0.8), dt=dt)
+    q0, v0, _ = torques.gait.motion(t0)
+    for name in ("gait's", "consistent"):
+        def law(t: float, q: FloatArray, v: FloatArray, name: str = name) -> FloatArray:
+            at = t + t0
+            return torques.interpolated(at)[0] if name == "gait's" else torques.consistent(at)[0]
+
+        run = simulate_contact(plant, q0, v0, duration, law)
+        error = [np.degrees(np.abs(run.q[round(x / dt), 2:] - torques.gait.motion(x + t0)[0][2:]).max())
+                 for x in (0.05, 0.1, 0.2)]
+        print(f"2. open loop, {name} torques: largest joint/trunk error at 0.05/0.1/0.2 s: "
+              + " / ".join(f"{e:.2f}°" for e in error))
+
+
+def cycle_table(torques: GaitTorques, dt: float) -> CycleTable:
+    T = torques.gait.period_s
+    samples = round(T / dt)
+    columns = [torques.consistent(t) for t in np.arange(samples) * (T / samples)]
+    phase, leading = [], []
+    for t in np.arange(samples) * (T / samples):
+        feet = torques.feet(float(t))
+        phase.append(Phase.DOUBLE_SUPPORT.value if len(feet) == 2 else Phase.single(Side(feet[0])).value)
+        leading.append(feet[0])
+    return CycleTable(T, torques.gait.stride_length_m, np.column_stack([c[1] for c in columns]),
+                      np.column_stack([c[2] for c in columns]), np.column_stack([c[3] for c in columns]),
+                      np.column_stack([c[0] for c in columns]), tuple(phase), tuple(leading))
+
+
+def closed_loop(torques: GaitTorques, model: sg.FullModel, cycles: float, bandwidth_hz: float) -> None:
+    dt = 1e-3
+    table = cycle_table(torques, dt)
+    tic = time.perf_counter()
+    channels = walk_channels(model, table, sample_time_s=dt, bandwidth_hz=bandwidth_hz,
+                             stance_design="constrained")
+    print(f"3. gains designed in {time.perf_counter() - tic:.1f} s")
+    controller = WalkController(table, channels, dt_s=dt)
+    plant = ContactPlant(model, FloorContact(sole="rolling", friction_coefficient=0.8), dt=dt)
+    weight = model.total_mass_kg * model.gravity_m_s2
+    t = 0.25
+    q, v, _ = torques.gait.motion(t)
+    pads: FloatArray = np.zeros((2, 2))
+    landed, configuration = Side.RIGHT, Configuration.RIGHT_SUPPORT
+    errors, status = [], "walked"
+    for _ in range(int(cycles * table.period_s / dt)):
+        loaded = pads[:, 1] > LOADED_BW * weight
+        if loaded.all():
+            configuration = Configuration.double(landed)
+        elif loaded.any():
+            configuration = Configuration.single(Side.RIGHT if loaded[0] else Side.LEFT)
+        tau, _ = controller(t, q, v, configuration, pads)
+        step = plant.step(q, v, tau)
+        if not step.solved:
+            status = f"plant: {step.status}"
+            break
+        newly = (step.forces[:, 1] > LOADED_BW * weight) & ~loaded
+        landed = Side.RIGHT if newly[0] else Side.LEFT if newly[1] else landed
+        q, v, pads, t = step.q, step.v, step.forces, t + dt
+        errors.append(np.degrees(np.abs(q[2:9] - table.desired(t)[0][2:9])).max())
+        if q[1] < 0.5 or errors[-1] > 45.0:
+            status = "fell"
+            break
+    quarters = " ".join(f"{max(errors[i:i + 250]):.2f}" for i in range(0, len(errors), 250))
+    print(f"   {status} after {len(errors) * dt:.3f} s of {cycles * table.period_s:.3f} s; "
+          f"largest trunk/leg error per 0.25 s [°]: {quarters}")
+
+
+def main(argv: list[str]) -> int:
+    cycles = float(argv[0]) if argv else 3.0
+    bandwidth_hz = float(argv[1]) if len(argv) > 1 else 8.0
+    model = sg.FullModel(sg.presets.winter_subject())
+    torques = GaitTorques(model, default_gait())
+    consistency(torques)
+    open_loop(torques, model)
+    closed_loop(torques, model, cycles, bandwidth_hz)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
