@@ -1,6 +1,7 @@
 """Probe: the shipped synthesized gait on the honest contact plant, rolling soles (issue 16's ground).
 
-``python scripts/rolling_walk_probe.py [cycles] [bandwidth_hz]`` prints three measurements:
+``python scripts/rolling_walk_probe.py [cycles] [bandwidth_hz] [-v]`` prints three measurements
+(``-v``: item 3's configuration, forces and errors every 20 ms):
 
 1. **Contact consistency of the gait at the acceleration level.** The collocation enforces the
    rolling contact's position and velocity rows at its points, not J q̈ + J̇ q̇ = 0; this is the
@@ -13,8 +14,10 @@
 3. **The paper's scheduled LQR** (:class:`~sagittal.control.walk_controller.WalkController`,
    stance designed on the constrained model, sampled at 1 ms) along the gait with consistent
    torques, on :class:`~sagittal.sim.contact_plant.ContactPlant` (two-arc soles, μ = 0.8), from
-   the gait's own state in right single support, the configuration read from the feet's
-   forces: how long it walks and the largest error per quarter second.
+   the gait's own state in right single support, the configuration switched on the feet's
+   forces as the walk does (:class:`~sagittal.sim.support_switch.SupportSwitch`), a touching
+   foot given the nominal torques (:class:`~sagittal.control.walk_controller.TouchSensing`,
+   0.1 mm): how long it walks and the largest error per quarter second.
 
 The gains of 3 take about 20 s to design.
 """
@@ -27,15 +30,14 @@ import time
 import numpy as np
 
 import sagittal as sg
-from sagittal.control.walk_controller import CycleTable, WalkController, walk_channels
+from sagittal.control.walk_controller import CycleTable, TouchSensing, WalkController, walk_channels
 from sagittal.conventions import Configuration, FloatArray, Phase, Side
 from sagittal.model.contact import FootContact
 from sagittal.sim.compiled_contact import constraint_terms, contact_arrays
 from sagittal.sim.contact_plant import ContactPlant, FloorContact, simulate_contact
+from sagittal.sim.support_switch import SupportSwitch
 from sagittal.synthesis.gait_folder import SynthesizedGait, default_gait
 from sagittal.synthesis.symmetry import TORQUE_MIRROR
-
-LOADED_BW = 0.02  # a foot carrying more than this share of the weight is in support
 
 
 class GaitTorques:
@@ -76,16 +78,20 @@ class GaitTorques:
                                        self.model.parameter_vector)
         return J, drift
 
-    def consistent(self, t: float) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-        """(τ_c (10,), q, q̇, q̈_c (13,)) at time t (module docstring, item 2)."""
+    def consistent(self, t: float, feet: list[str] | None = None
+                   ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """(τ_c (10,), q, q̇, q̈_c (13,)) at time t (module docstring, item 2), on the gait's
+        stance feet or on ``feet``."""
         q, v, a = self.gait.motion(t)
-        J, drift = self.contact_terms(q, v, t)
+        J, drift = self.contact_terms(q, v, t, feet)
         M = self.model.mass_matrix(q)
         MinvJt = np.linalg.solve(M, J.T)
         a_c = a - MinvJt @ np.linalg.solve(J @ MinvJt, J @ a + drift)
         generalized = M @ a_c + self.model.bias_forces(q, v) + self.model.friction_matrix() @ v
         A = np.hstack([self.model.torque_distribution(q), J.T])
         tau, lam = self.interpolated(t)
+        if feet is not None and feet != self.feet(t):
+            lam = np.linalg.lstsq(J.T, generalized - self.model.torque_distribution(q) @ tau, rcond=None)[0]
         y0 = np.r_[tau, lam]
         y = y0 + np.linalg.lstsq(A, generalized - A @ y0, rcond=None)[0]
         return y[:10], q, v, a_c
@@ -129,41 +135,47 @@ def cycle_table(torques: GaitTorques, dt: float) -> CycleTable:
         feet = torques.feet(float(t))
         phase.append(Phase.DOUBLE_SUPPORT.value if len(feet) == 2 else Phase.single(Side(feet[0])).value)
         leading.append(feet[0])
+    # The torques with one foot alone on the ground, for a measured configuration that differs
+    # from the gait's (an early toe off, a late landing): CycleTable.tau_single.
+    single = {Configuration.single(side).value: np.column_stack(
+        [torques.consistent(float(t), [side.value])[0] for t in np.arange(samples) * (T / samples)])
+        for side in (Side.RIGHT, Side.LEFT)}
     return CycleTable(T, torques.gait.stride_length_m, np.column_stack([c[1] for c in columns]),
                       np.column_stack([c[2] for c in columns]), np.column_stack([c[3] for c in columns]),
-                      np.column_stack([c[0] for c in columns]), tuple(phase), tuple(leading))
+                      np.column_stack([c[0] for c in columns]), tuple(phase), tuple(leading), single)
 
 
-def closed_loop(torques: GaitTorques, model: sg.FullModel, cycles: float, bandwidth_hz: float) -> None:
+def closed_loop(torques: GaitTorques, model: sg.FullModel, cycles: float, bandwidth_hz: float,
+                verbose: bool = False) -> None:
     dt = 1e-3
     table = cycle_table(torques, dt)
     tic = time.perf_counter()
     channels = walk_channels(model, table, sample_time_s=dt, bandwidth_hz=bandwidth_hz,
                              stance_design="constrained")
     print(f"3. gains designed in {time.perf_counter() - tic:.1f} s")
-    controller = WalkController(table, channels, dt_s=dt)
+    controller = WalkController(table, channels, dt_s=dt, touch=TouchSensing(model, 1e-4))
     plant = ContactPlant(model, FloorContact(sole="rolling", friction_coefficient=0.8), dt=dt)
     weight = model.total_mass_kg * model.gravity_m_s2
     t = 0.25
     q, v, _ = torques.gait.motion(t)
     pads: FloatArray = np.zeros((2, 2))
-    landed, configuration = Side.RIGHT, Configuration.RIGHT_SUPPORT
+    # The walk's pressure-pad switch (sagittal.sim.walk's thresholds).
+    switch = SupportSwitch(Configuration.RIGHT_SUPPORT, 0.05 * weight, 0.02 * weight, 10)
     errors, status = [], "walked"
     for _ in range(int(cycles * table.period_s / dt)):
-        loaded = pads[:, 1] > LOADED_BW * weight
-        if loaded.all():
-            configuration = Configuration.double(landed)
-        elif loaded.any():
-            configuration = Configuration.single(Side.RIGHT if loaded[0] else Side.LEFT)
+        switch.update({Side.RIGHT: float(pads[0, 1]), Side.LEFT: float(pads[1, 1])})
+        configuration = switch.configuration
         tau, _ = controller(t, q, v, configuration, pads)
         step = plant.step(q, v, tau)
         if not step.solved:
             status = f"plant: {step.status}"
             break
-        newly = (step.forces[:, 1] > LOADED_BW * weight) & ~loaded
-        landed = Side.RIGHT if newly[0] else Side.LEFT if newly[1] else landed
         q, v, pads, t = step.q, step.v, step.forces, t + dt
         errors.append(np.degrees(np.abs(q[2:9] - table.desired(t)[0][2:9])).max())
+        if verbose and len(errors) % 20 == 0:
+            nominal = table.configuration(table.position(t)[0]).value
+            print(f"   {t:.3f} {configuration.value:21s} (gait {nominal:21s}) Fy {pads[:, 1].round(0)} "
+                  f"error {np.degrees(q[2:9] - table.desired(t)[0][2:9]).round(2)}")
         if q[1] < 0.5 or errors[-1] > 45.0:
             status = "fell"
             break
@@ -173,13 +185,14 @@ def closed_loop(torques: GaitTorques, model: sg.FullModel, cycles: float, bandwi
 
 
 def main(argv: list[str]) -> int:
-    cycles = float(argv[0]) if argv else 3.0
-    bandwidth_hz = float(argv[1]) if len(argv) > 1 else 8.0
+    numbers = [a for a in argv if a != "-v"]
+    cycles = float(numbers[0]) if numbers else 3.0
+    bandwidth_hz = float(numbers[1]) if len(numbers) > 1 else 8.0
     model = sg.FullModel(sg.presets.winter_subject())
     torques = GaitTorques(model, default_gait())
     consistency(torques)
     open_loop(torques, model)
-    closed_loop(torques, model, cycles, bandwidth_hz)
+    closed_loop(torques, model, cycles, bandwidth_hz, verbose="-v" in argv)
     return 0
 
 
