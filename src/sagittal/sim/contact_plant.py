@@ -190,6 +190,25 @@ def candidates(q, P, Jank, shapes, soles, floor, rows, foot, gap, x):
 
 # --- the step ------------------------------------------------------------------------------------
 @nb.njit(cache=True)
+def _cholesky_solve(L, B):
+    """X = M⁻¹ B (n × m) from the Cholesky factor L of M (M = L Lᵀ), by two substitutions."""
+    n, m = B.shape
+    X = B.copy()
+    for c in range(m):
+        for i in range(n):
+            s = X[i, c]
+            for k in range(i):
+                s -= L[i, k] * X[k, c]
+            X[i, c] = s / L[i, i]
+        for i in range(n - 1, -1, -1):
+            s = X[i, c]
+            for k in range(i + 1, n):
+                s -= L[k, i] * X[k, c]
+            X[i, c] = s / L[i, i]
+    return X
+
+
+@nb.njit(cache=True)
 def _contact_lcp(W, k, drift, gap, foot, friction, dt, kappa):
     """The Stewart–Trinkle LCP (A, b) of k points from W = J M⁻¹ Jᵀ (2k × 2k, normal rows first)
     and the free contact velocities ``drift`` = J v_free (2k,). Unknowns [pₙ, β⁺, β⁻, σ]."""
@@ -341,7 +360,8 @@ def contact_step(q, v, tau, q_ext, shapes, soles, friction, floor, p, dt, kappa)
     Jdv = np.empty((2, 2))
     _k.step_terms(q, v, p, M, bias, P, Jank, Jdv)
     rhs = _k.generalized_forces(tau) - bias - _k.friction_forces(v, p) + q_ext
-    v_free = v + dt * np.linalg.solve(M, rhs)
+    L = np.linalg.cholesky(M)  # once: the free acceleration and M⁻¹ Jᵀ both need it
+    v_free = v + dt * _cholesky_solve(L, rhs.reshape(_NQ, 1))[:, 0]
     rows = np.zeros((2 * MAX_POINTS, _NQ))
     foot = np.zeros(MAX_POINTS, dtype=np.int64)
     gap = np.zeros(MAX_POINTS)
@@ -352,7 +372,7 @@ def contact_step(q, v, tau, q_ext, shapes, soles, friction, floor, p, dt, kappa)
     J = np.empty((2 * k, _NQ))
     J[:k] = rows[:k]
     J[k:] = rows[MAX_POINTS:MAX_POINTS + k]
-    MinvJt = np.linalg.solve(M, np.ascontiguousarray(J.T))
+    MinvJt = _cholesky_solve(L, np.ascontiguousarray(J.T))
     W = J @ MinvJt
     J @ v_free
     for i in range(2 * k):

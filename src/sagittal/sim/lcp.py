@@ -14,9 +14,9 @@ reason. Pivots use a dense tableau (n × (2n + 2)) and the lexicographic ratio t
 the algorithm finite on the degenerate problems contact gives (two feet side by side; a flat
 foot's heel and toe rows, parallel in the tangential direction).
 
-The answer is refined once: with the complementary basis Lemke ends on, the basic unknowns are
-re-solved from the original A and b (one dense solve), so that the result's accuracy does not
-depend on the number of pivots.
+The answer is refined when the tableau's is not accurate to rounding: with the complementary
+basis Lemke ends on, the basic unknowns are re-solved from the original A and b (one dense
+least-squares solve), so that the result's accuracy does not depend on the number of pivots.
 """
 
 from __future__ import annotations
@@ -34,6 +34,9 @@ LCP_MAX_PIVOTS = 500
 _PIVOT_TOLERANCE = 1e-13
 #: Relative difference below which two ratios are tied.
 _TIE = 1e-9
+#: The tableau's answer is kept without refinement when its residual is below this (relative to
+#: the largest |b|): rounding.
+_REFINE_BELOW = 1e-13
 
 
 @nb.njit(cache=True)
@@ -118,7 +121,8 @@ def residual(A, b, z):
 
 @nb.njit(cache=True)
 def _solution(A, b, T, basis, z):
-    """z from the final tableau, refined by re-solving the basic unknowns from A and b.
+    """z from the final tableau; refined, when its residual is not at rounding, by re-solving the
+    basic unknowns from A and b.
 
     Least squares: a degenerate basis (parallel contact rows) has a singular system, and the
     tableau's answer is kept whenever the refined one is no better.
@@ -129,6 +133,9 @@ def _solution(A, b, T, basis, z):
     for k in range(n):
         if n <= basis[k] < 2 * n:
             z[basis[k] - n] = max(T[k, rhs], 0.0)
+    tableau = residual(A, b, z)
+    if tableau <= _REFINE_BELOW * max(1.0, np.max(np.abs(b))):
+        return
     # Unknowns: z_j for basic z, w_i for basic w; equations w − A z = b.
     K = np.zeros((n, n))
     for k in range(n):
@@ -140,7 +147,7 @@ def _solution(A, b, T, basis, z):
     for k in range(n):
         if basis[k] >= n:
             refined[basis[k] - n] = max(x[k], 0.0)
-    if residual(A, b, refined) < residual(A, b, z):
+    if residual(A, b, refined) < tableau:
         z[:] = refined
 
 
