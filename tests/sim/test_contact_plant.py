@@ -58,6 +58,9 @@ def test_every_step_obeys_the_contact_laws(sole: str, mu: float) -> None:
     # Within the project's rounding of forces (integrator.FORCE_ROUNDING_N).
     assert np.all(np.abs(fx) <= mu * fy + FORCE_ROUNDING_N)
     sliding = np.abs(fx) > 0.999 * mu * fy + 1e-6
+    # A foot reported sliding is on the cone's edge; one inside it sticks.
+    assert np.all(np.abs(fx[run.slip > 1e-9]) >= mu * fy[run.slip > 1e-9] * (1 - 1e-6) - 1e-6)
+    assert np.all(run.slip[np.abs(fx) < 0.99 * mu * fy] == 0.0)
     print(f"{sole} μ = {mu}: {sliding.mean():.1%} of foot-steps slide, {(fy == 0).mean():.1%} in the air")
     if mu < 0.5:
         assert sliding.any(), "the shoves are strong enough to slide the feet"

@@ -33,7 +33,7 @@ import sagittal as sg
 from sagittal.inverse.gait_initiation import standing_pose
 from sagittal.model._generated import full as kernels
 from sagittal.model.export import ExportedContact, mjcf_string
-from sagittal.sim.contact_plant import ContactPlant, FloorContact, simulate_contact
+from sagittal.sim.contact_plant import ContactPlant, ContactTrajectory, FloorContact, simulate_contact
 
 mujoco = pytest.importorskip("mujoco")
 
@@ -95,11 +95,17 @@ def _mujoco(soles: str, q0: np.ndarray, v0: np.ndarray, duration: float, torques
     return np.arange(n + 1) * MUJOCO_DT, qs
 
 
-def _plant(soles: str, q0: np.ndarray, v0: np.ndarray, duration: float, torques: Torques,
-           push: Torques | None, friction: float = 0.8) -> tuple[np.ndarray, np.ndarray]:
+def _run(soles: str, q0: np.ndarray, v0: np.ndarray, duration: float, torques: Torques,
+         push: Torques | None, friction: float = 0.8) -> ContactTrajectory:
     plant = ContactPlant(_model(), FloorContact(sole=soles, friction_coefficient=friction), dt=PLANT_DT)  # type: ignore[arg-type]
     run = simulate_contact(plant, q0, v0, duration, torques, push)
     assert run.solved
+    return run
+
+
+def _plant(soles: str, q0: np.ndarray, v0: np.ndarray, duration: float, torques: Torques,
+           push: Torques | None, friction: float = 0.8) -> tuple[np.ndarray, np.ndarray]:
+    run = _run(soles, q0, v0, duration, torques, push, friction)
     return run.t, run.q
 
 
@@ -152,6 +158,9 @@ def test_a_slide_on_low_friction_stops_where_mujoco_does() -> None:
     assert slide == pytest.approx(1.0 / (2.0 * mu * model.gravity_m_s2), rel=0.03)
     last = np.array([model.point_positions(x)[_POINT["r_heel"], 0] for x in q[-500:]])
     assert np.ptp(last) < 1e-7, "the feet have stopped"
+    # The plant's slip read-out: the distance it integrates is the heel's.
+    run = _run("flat", q0, v0, 1.3, _posture_pd(), None, friction=mu)
+    assert np.sum(run.slip[1:, 0]) * PLANT_DT == pytest.approx(slide, rel=1e-3)
 
 
 def test_an_upward_pull_lifts_both_feet() -> None:

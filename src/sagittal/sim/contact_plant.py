@@ -338,9 +338,10 @@ def contact_step(q, v, tau, q_ext, shapes, soles, friction, floor, p, dt, kappa)
     Returns
     -------
     q_next, v_next : ndarray, shape (13,)
-    forces : ndarray, shape (2, 3)
-        Per foot (right, left): mean floor force over the step (Fx, Fy) [N] and the centre of
-        pressure x [m] (NaN when the foot carries nothing).
+    forces : ndarray, shape (2, 4)
+        Per foot (right, left): mean floor force over the step (Fx, Fy) [N], the centre of
+        pressure x [m] (NaN when the foot carries nothing) and its sliding speed at the step's
+        end [m/s]: the least of its loaded points' (0 while it sticks or carries nothing).
     status : int
         :data:`STEP_OK`; :data:`STEP_CONTACT_UNSOLVED` when the LCP has no solution found, or
         :data:`STEP_NOT_FINITE` when an input is not finite (a diverged run): the state is then
@@ -348,7 +349,7 @@ def contact_step(q, v, tau, q_ext, shapes, soles, friction, floor, p, dt, kappa)
     lcp_residual : float
         The LCP's complementarity residual, scaled to velocity [m/s] (0 without contact).
     """
-    forces = np.zeros((2, 3))
+    forces = np.zeros((2, 4))
     forces[:, 2] = np.nan
     if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v)) and np.all(np.isfinite(tau))
             and np.all(np.isfinite(q_ext))):
@@ -387,14 +388,21 @@ def contact_step(q, v, tau, q_ext, shapes, soles, friction, floor, p, dt, kappa)
     impulse[k:] = z[k:2 * k] - z[2 * k:3 * k]
     v_next = v_free + MinvJt @ impulse
     moment = np.zeros(2)
+    slip = np.full(2, np.inf)
     for i in range(k):
         f = foot[i]
         forces[f, 0] += impulse[k + i] / dt
         forces[f, 1] += impulse[i] / dt
         moment[f] += x[i] * impulse[i] / dt
+        if impulse[i] > 0.0:
+            # σ is the sliding speed of a loaded point (free for an unloaded one). A rigid foot
+            # slides when all its loaded points do: the least σ (a corner whose own cone binds
+            # while the other sticks creeps at ε's ~1e-6 m/s only).
+            slip[f] = min(slip[f], z[3 * k + i])
     for f in range(2):
         if forces[f, 1] > 0.0:
             forces[f, 2] = moment[f] / forces[f, 1]
+        forces[f, 3] = slip[f] if np.isfinite(slip[f]) else 0.0
     return q + dt * v_next, v_next, forces, STEP_OK, residual(A, b, z)
 
 
@@ -453,6 +461,8 @@ class ContactStep:
         Per foot (right, left): the floor's mean force (Fx, Fy) over the step [N].
     cop : ndarray, shape (2,)
         Centre of pressure x per foot [m], NaN when it carries nothing.
+    slip : ndarray, shape (2,)
+        Sliding speed of each foot's loaded contact [m/s]: 0 while it sticks (or is in the air).
     status : int
         :data:`STEP_OK`, :data:`STEP_CONTACT_UNSOLVED` or :data:`STEP_NOT_FINITE` (q, v then
         unchanged).
@@ -464,6 +474,7 @@ class ContactStep:
     v: FloatArray
     forces: FloatArray
     cop: FloatArray
+    slip: FloatArray
     status: int
     lcp_residual: float
 
@@ -504,7 +515,8 @@ class ContactPlant:
             np.ascontiguousarray(tau, dtype=float), np.ascontiguousarray(q_ext), self._shapes,
             self._soles, self._friction, float(self.floor.floor_height_m),
             self.model.parameter_vector, self.dt, float(self.floor.drift_rate_1_s))
-        return ContactStep(q1, v1, out[:, :2].copy(), out[:, 2].copy(), int(status), float(res))
+        return ContactStep(q1, v1, out[:, :2].copy(), out[:, 2].copy(), out[:, 3].copy(), int(status),
+                           float(res))
 
 
 @dataclass(frozen=True)
@@ -520,6 +532,8 @@ class ContactTrajectory:
         Per foot (right, left): (Fx, Fy) [N] over the step ending at the sample (zero at t = 0).
     cop : ndarray, shape (N, 2)
         Centre of pressure x per foot [m] (NaN off the floor).
+    slip : ndarray, shape (N, 2)
+        Sliding speed of each foot's loaded contact [m/s] (0 while it sticks or is in the air).
     status : str
         ``"completed"``, or why the run stopped early (:data:`STEP_STATUS`): ``"contact_unsolved"``
         (a step's contact problem had no solution found) or ``"not_finite"`` (the state diverged).
@@ -530,6 +544,7 @@ class ContactTrajectory:
     v: FloatArray
     forces: FloatArray
     cop: FloatArray
+    slip: FloatArray
     status: str
 
     @property
@@ -550,14 +565,15 @@ def simulate_contact(plant: ContactPlant, q0: FloatArray, v0: FloatArray, durati
     v = np.zeros((n + 1, _NQ))
     forces = np.zeros((n + 1, 2, 2))
     cop = np.full((n + 1, 2), np.nan)
+    slip = np.zeros((n + 1, 2))
     q[0], v[0] = q0, v0
     for i in range(n):
         extra = None if generalized_force is None else generalized_force(t[i], q[i], v[i])
         s = plant.step(q[i], v[i], torques(t[i], q[i], v[i]), extra)
         if not s.solved:
             end = i + 1
-            return ContactTrajectory(t[:end], q[:end], v[:end], forces[:end], cop[:end],
+            return ContactTrajectory(t[:end], q[:end], v[:end], forces[:end], cop[:end], slip[:end],
                                      STEP_STATUS[s.status])
-        q[i + 1], v[i + 1], forces[i + 1], cop[i + 1] = s.q, s.v, s.forces, s.cop
-    return ContactTrajectory(t, q, v, forces, cop, STEP_STATUS[STEP_OK])
+        q[i + 1], v[i + 1], forces[i + 1], cop[i + 1], slip[i + 1] = s.q, s.v, s.forces, s.cop, s.slip
+    return ContactTrajectory(t, q, v, forces, cop, slip, STEP_STATUS[STEP_OK])
 
