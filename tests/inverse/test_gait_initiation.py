@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import sagittal as sg
-from sagittal.control.walk_table import cycle_table, walk_gait
+from sagittal.control.walk_table import cycle_motion, walk_gait
 from sagittal.inverse.flat_foot_motion import FlatFootGait
 from sagittal.inverse.gait_initiation import GaitInitiation, StartTimes, initiation_motion, standing_pose
 from sagittal.inverse.inverse_plant import full_inverse_plant
@@ -20,7 +20,7 @@ MODEL = sg.FullModel(sg.presets.winter_subject())
 
 @pytest.fixture(scope="module")
 def planned():  # type: ignore[no-untyped-def]
-    table = cycle_table(MODEL, 2e-3, torques=False)
+    table = cycle_motion(MODEL, 2e-3)
     events = StartTimes.of(GAIT, GaitInitiation())
     # On the table's samples to its last before the join (as the walk plans it), from the start.
     step = table.period_s / table.samples
@@ -122,7 +122,7 @@ def test_the_inverse_plant_puts_the_centre_of_pressure_on_the_soles(planned) -> 
 
 
 def test_an_unplannable_start_is_refused_naming_its_setting() -> None:
-    table, gait = cycle_table(MODEL, 5e-3, torques=False), walk_gait(5e-3)
+    table, gait = cycle_motion(MODEL, 5e-3), walk_gait(5e-3)
     settings = GaitInitiation(first_stance_s=0.3, first_swing_s=0.25, step_m=0.6)
     events = StartTimes.of(gait, settings)
     times = np.linspace(events.start, events.join, 50)

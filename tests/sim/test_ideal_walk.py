@@ -11,7 +11,7 @@ event 3.4e-8 rad. What it took, each step measured on two cycles (largest leg er
 * a tangential landing decided by the contact force of the step it lands in
   (:mod:`sagittal.sim.walk`), the controller sensing the touch (``TouchSensing``): 1.0e-5 rad;
 * at each contact event, the held torques' velocity offset moved to the new configuration's
-  in one step (``CycleTable.event_offsets``), the landing's residual speed stopped by its
+  in one step (``NominalTorques.event_offsets``), the landing's residual speed stopped by its
   impulse: 2.7e-7 rad (without the offsets, 1.9e-5 rad by the first toe off: the last test).
 """
 
@@ -23,6 +23,7 @@ import numpy as np
 import pytest
 
 import sagittal.sim.walk_setup as walk_setup
+from sagittal.control.cycle_table import CycleTable
 from sagittal.sim.integrator import PULLS
 from sagittal.sim.walk_record import WalkRecord
 from sagittal.sim.walk_setup import WalkConfig, run_walk, walk_gait
@@ -98,12 +99,15 @@ def test_single_support_floor(record: WalkRecord) -> None:
     assert trunk[before].max() < 1e-8
 
 
+def _without_event_offsets(table: CycleTable) -> CycleTable:
+    return dataclasses.replace(table, torques=dataclasses.replace(table.torques, event_offsets={}))
+
+
 def test_without_the_event_offsets_a_landing_leaves_micro_radians(monkeypatch: pytest.MonkeyPatch) -> None:
     """The event offsets are what holds the error through the landings (to the first toe off)."""
     scenario, table = walk_setup.WalkScenario, walk_setup.cycle_table
     monkeypatch.setattr(walk_setup, "WalkScenario", lambda **k: scenario(**{**k, "duration_s": 0.36}))
-    monkeypatch.setattr(walk_setup, "cycle_table",
-                               lambda *a, **k: dataclasses.replace(table(*a, **k), event_offsets=None))
+    monkeypatch.setattr(walk_setup, "cycle_table", lambda *a, **k: _without_event_offsets(table(*a, **k)))
     leg, _ = _errors(run_walk(dataclasses.replace(IDEAL, cycles=1)))
     print(f"without the event offsets: {leg.max():.2e} rad")
     assert leg.max() > 2e-6

@@ -14,54 +14,20 @@ motion is in that configuration, and looked up (eq. 27, by the nominal angles) a
 of the cycle, clamped and flagged outside it: so a configuration entered early or late (the
 switch follows the measured contact force, not the clock) still has defined gains.
 
-The desired motion, its nominal torques, gains and the predictor's sampled models are tabled on
-M samples of one cycle; at time t the controller reads them at t mod T (gains at the nearest
-sample). The desired motion is interpolated by quintic Hermite from (q, q̇, q̈) at the samples
-(:meth:`CycleTable.desired`): linear interpolation misses q by up to Δ² q̈ / 8, ~6e-6 rad at
-1 kHz in swing — the table's spacing is T / round(T / dt), not dt, so the controller's times
-drift across the samples.
-
-The torque is held over the control period (zero-order hold, ZOH), and a held torque cannot
-follow a time-varying τ_nom: the plant's sampled state cannot be (q_d, q̇_d) at every sample.
-With B = ∂q̈/∂τ (the constrained model's, the motion's contacts), a torque τ_k held over
-[t_k, t_k + h] from (q_d, q̇_d + ε_k) gives, to O(h⁴) (Taylor in s of τ_nom(t_k + s)):
-
-    q_{k+1} − q_d(t_{k+1}) = h ε_k + B [h²/2 (τ_k − τ̄_k) + h³/12 τ̇ + h⁴/24 τ̈],
-    ε_{k+1} = ε_k + B h (τ_k − τ̄_k),   τ̄_k = τ(t_k + h/2) + h²/24 τ̈ (the step's mean).
-
-Holding the mean (ε = 0, the velocity kept) leaves the position B τ̇ h³/12 off per step,
-which the feedback meets as an O(h²) tracking floor (measured, ideal single support at 1 kHz:
-2.8e-5 rad; 4.9e-4 rad reading τ_nom at t, the hold lagging by h/2). The positions are exact at
-every sample with
-
-    ε_k = −h²/12 B τ̇(t_k),   τ_k = τ(t_k + h/2) − h²/24 τ̈,
-
-the ZOH-consistent reference: the controller tracks q_d and q̇_d + ε
-(:meth:`CycleTable.velocity_offset`) and feeds the torque of :meth:`CycleTable.nominal_torque`
-with ``hold_s = h``. τ̇, τ̈ are the table's finite differences within each configuration (the
-torques jump at contact changes) and τ between samples is cubic Hermite from (τ, τ̇).
-
-Contact events lie on samples (the walks' gait is retimed onto the control grid,
-:meth:`~sagittal.reference.segment_reference.SegmentReference.on_grid`), so each held step lies
-within one configuration: the step that ends on an event holds the old configuration's torque,
-from its left limits there (:func:`torque_rates`). The offset ε changes at an event: the plant
-arrives with the old one, ε⁻ = −h²/12 B⁻ τ̇⁻ (projected onto the new contacts P ε⁻ where a foot
-lands: the impact, or the tangential landing's impulse, stops the foot's share of it), and the
-new configuration needs ε⁺ = −h²/12 B τ̇. The event's first step carries Δτ = B⁺ (ε⁺ − P ε⁻) / h,
-which moves the offset in one step at a cost of (h/2) |ε⁺ − P ε⁻| in position
-(:attr:`CycleTable.event_offsets`; measured, ideal walk: 1.9e-5 rad by the first toe off without
-it, 2.7e-7 rad over 10 cycles with it).
+The cycle's desired motion and nominal torques, and the ZOH-consistent reference the controller
+tracks, are the table's (:mod:`sagittal.control.cycle_table`); at time t the controller reads them
+at t mod T (gains at the nearest sample).
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field, replace
-from functools import cached_property
+from dataclasses import dataclass, field
 
 import numpy as np
 
+from sagittal.control.cycle_table import CycleTable, SampledMotion
 from sagittal.control.estimation import ComplementaryFilter
 from sagittal.control.gain_design import LqrWeights
 from sagittal.control.support_limits import SupportLimits
@@ -76,12 +42,11 @@ from sagittal.control.tracking import (
 )
 from sagittal.conventions import Configuration, FloatArray, Side
 from sagittal.errors import ParameterError
-from sagittal.interpolation import quintic_hermite
 from sagittal.model.contact import FootContact, lowest_sole_point
 from sagittal.model.planar import FullModel
 
-__all__ = ["CONFIGURATIONS", "SCHEDULE_POINTS", "CycleTable", "SoleLimits", "StartMotion", "TouchSensing",
-           "WalkController", "torque_rates", "walk_channels", "walk_weights"]
+__all__ = ["CONFIGURATIONS", "SCHEDULE_POINTS", "SoleLimits", "TouchSensing", "WalkComputedTorque",
+           "WalkController", "WalkPid", "walk_channels", "walk_weights"]
 
 #: Scheduling points of each support configuration's gains (:func:`walk_channels`): each
 #: configuration needs at least this many control steps.
@@ -160,302 +125,9 @@ class TouchSensing:
         return abs(float(point[1])) <= self.tolerance_m
 
 
-@dataclass(frozen=True)
-class StartMotion:
-    """A desired motion that starts the walk and joins the cycle, as offsets from the cycle.
-
-    Tabled on K samples ``spacing_s`` apart from ``time_s``: (q, q̇, q̈) of the start minus the
-    cycle's. :meth:`CycleTable.desired` interpolates the start's own states (cycle plus offset
-    at the samples) between them; before ``time_s`` (a delayed measurement's time) it holds the
-    first, after the last sample the start has joined the cycle. Made from a planned start
-    (:func:`~sagittal.inverse.gait_initiation.initiation_motion`) by :meth:`of`.
-
-    Attributes
-    ----------
-    time_s : float
-        The start [s, gait clock].
-    spacing_s : float
-    dq, dv, da : ndarray, shape (13, K)
-    """
-
-    time_s: float
-    spacing_s: float
-    dq: FloatArray
-    dv: FloatArray
-    da: FloatArray
-
-    def __post_init__(self) -> None:
-        if not (math.isfinite(self.spacing_s) and self.spacing_s > 0.0):
-            raise ParameterError("spacing_s", self.spacing_s, "a sample spacing > 0 [s]")
-        if not self.dq.shape == self.dv.shape == self.da.shape or self.dq.ndim != 2 or self.dq.shape[1] < 2:
-            raise ParameterError("dq", self.dq.shape, "offsets (13, K), K ≥ 2, the same for dq, dv, da")
-
-    @classmethod
-    def of(cls, times: FloatArray, q: FloatArray, qd: FloatArray, qdd: FloatArray,
-           cycle: Callable[[float], tuple[FloatArray, FloatArray, FloatArray]]) -> StartMotion:
-        """The offsets of the start (q, q̇, q̈) (13, K) at evenly spaced ``times`` from ``cycle``."""
-        rows = [np.array(x).T for x in zip(*(cycle(float(t)) for t in times), strict=True)]
-        return cls(float(times[0]), float(times[1] - times[0]), q - rows[0], qd - rows[1], qdd - rows[2])
-
-    @property
-    def duration_s(self) -> float:
-        """From ``time_s`` to the last sample [s]."""
-        return self.spacing_s * (self.dq.shape[1] - 1)
-
-
-@dataclass(frozen=True)
-class CycleTable:
-    """The desired motion and nominal torques on M samples of one cycle (t = 0 at right heel strike).
-
-    Attributes
-    ----------
-    period_s : float
-    stride_m : float
-        Base advance per cycle [m].
-    q, qd, qdd : ndarray, shape (13, M)
-    tau_nominal : ndarray, shape (10, M)
-        [N·m].
-    phase : tuple of str, length M
-        The nominal motion's phase labels.
-    leading : tuple of str, length M
-        The leading (base) foot of each sample.
-    tau_single : dict, optional
-        ``"right_support"`` / ``"left_support"`` → (10, M): the inverse plant of the same desired
-        motion with that foot alone on the ground (held as a wrench), at every sample. When the
-        measured contacts put the walk in single support while the nominal motion is still in
-        double support (an early toe off) or the reverse, the nominal torques follow the
-        *measured* configuration: a foot that has left the ground gets its swing torques, not its
-        push-off.
-    start : StartMotion, optional
-        Added to :meth:`desired` (and to the channels' desired outputs by the controllers).
-    start_torques : ndarray, shape (10, K), optional
-        The nominal torques of the start on its K samples (the inverse plant of the start's
-        motion, which the cycle's torques are not); :meth:`nominal_torque` reads them over the
-        start.
-    start_phase, start_leading : tuple of str, length K, optional
-        The start's phase labels and leading feet (:meth:`start_table`).
-    torque_rates : dict, optional
-        ``"nominal"`` and the keys of :attr:`tau_single` → (τ̇, τ̈, left limits): the tables'
-        time derivatives, each (10, M), and (τ, τ̇, τ̈) (3, 10, M) of the configuration before
-        each sample (:func:`torque_rates`), for the ZOH-consistent torque (module docstring).
-        Without them :meth:`nominal_torque` interpolates linearly.
-    driven_jerk : ndarray, shape (13, M), optional
-        B τ̇_nom: the rate of the desired acceleration the nominal torque's rate drives (B the
-        constrained ∂q̈/∂τ with the motion's contacts), for :meth:`velocity_offset`.
-    event_offsets : dict, optional
-        Sample j of a contact event → (B⁻ τ̇⁻ (13,), D (10,)): the old configuration's B τ̇
-        (its contacts, its left-limit rate), which the held torques leave in the state measured
-        at the event, and D = B⁺ (B τ̇ − P B⁻ τ̇⁻), with which the event's first step moves the
-        velocity offset to the new configuration's (P: projected onto the new contacts where a
-        foot lands, as the plant's landing does; module docstring).
-    """
-
-    period_s: float
-    stride_m: float
-    q: FloatArray
-    qd: FloatArray
-    qdd: FloatArray
-    tau_nominal: FloatArray
-    phase: tuple[str, ...]
-    leading: tuple[str, ...]
-    tau_single: Mapping[str, FloatArray] | None = None
-    start: StartMotion | None = None
-    start_torques: FloatArray | None = None
-    start_phase: tuple[str, ...] | None = None
-    start_leading: tuple[str, ...] | None = None
-    torque_rates: dict[str, tuple[FloatArray, FloatArray, FloatArray]] | None = None
-    driven_jerk: FloatArray | None = None
-    event_offsets: dict[int, tuple[FloatArray, FloatArray]] | None = None
-
-    @property
-    def samples(self) -> int:
-        return int(self.q.shape[1])
-
-    def configuration(self, j: int) -> Configuration:
-        """The nominal configuration at sample j."""
-        return Configuration.of(self.phase[j], self.leading[j])
-
-    def position(self, t: float) -> tuple[int, int, float]:
-        """(sample i, next sample, fraction) of time t on the cycle."""
-        x = (t % self.period_s) / self.period_s * self.samples
-        if abs(x - round(x)) < 1e-9:  # on a sample (a time on the control grid, up to rounding)
-            x = float(round(x))
-        i = int(np.floor(x)) % self.samples
-        return i, (i + 1) % self.samples, float(x - np.floor(x))
-
-    def desired(self, t: float) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """q, q̇, q̈ (13,) of the desired motion at time t (base x advanced by the cycles): quintic
-        Hermite between the samples from their (q, q̇, q̈), exact to O(Δ⁶) where the motion is
-        smooth (module docstring). While the start lasts, between the start's own samples (the
-        cycle's plus the start's offsets there); before it, the start's first state."""
-        start = self.start
-        if start is not None:
-            x = (t - start.time_s) / start.spacing_s
-            if abs(x - round(x)) < 1e-9:  # on a sample: that sample's own state, not its interval's end
-                x = float(round(x))
-            last = start.dq.shape[1] - 1
-            if x < last:
-                # Not the cycle plus interpolated offsets: the cycle's own jumps (its heel strikes'
-                # velocity, its toe offs' acceleration) would leak into the start between two of
-                # its samples (measured, from standing: a 60 N·m ankle spike at the cycle's right
-                # heel strike, 0.99 s, in the start's first stance).
-                k = min(max(int(np.floor(x)), 0), last - 1)
-                f = min(max(x - k, 0.0), 1.0)
-                states = self._start_states
-                return _quintic([y[:, k] for y in states], [y[:, k + 1] for y in states], f, start.spacing_s)
-        i, j, s = self.position(t)
-        step = self.period_s / self.samples
-        q_j = self.q[:, j].copy()
-        if j == 0:  # across the cycle end: the next cycle's base x
-            q_j[0] += self.stride_m
-        q, qd, qdd = _quintic((self.q[:, i], self.qd[:, i], self.qdd[:, i]),
-                              (q_j, self.qd[:, j], self.qdd[:, j]), s, step)
-        q[0] += np.floor(t / self.period_s) * self.stride_m
-        return q, qd, qdd
-
-    def start_table(self) -> CycleTable:
-        """The start (:attr:`start`, :attr:`start_torques`) as a table of its own samples: its
-        desired motion, nominal torques and configurations (for :func:`walk_channels`)."""
-        if (self.start is None or self.start_torques is None or self.start_phase is None
-                or self.start_leading is None):
-            raise ParameterError("start", self.start, "a start with its torques, phases and leading feet")
-        q, qd, qdd = self._start_states
-        return CycleTable(self.period_s, self.stride_m, q, qd, qdd, self.start_torques, self.start_phase,
-                          self.start_leading)
-
-    @cached_property
-    def _start_states(self) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """(q, q̇, q̈) (13, K) of the start at its samples: the cycle's there plus the offsets."""
-        start = self.start
-        assert start is not None
-        times = start.time_s + np.arange(start.dq.shape[1]) * start.spacing_s
-        rows = [np.array(x).T for x in zip(*(replace(self, start=None).desired(float(t)) for t in times),
-                                           strict=True)]
-        return rows[0] + start.dq, rows[1] + start.dv, rows[2] + start.da
-
-    def velocity_offset(self, t: float, hold_s: float) -> FloatArray:
-        """ε (13,) = −h²/12 B τ̇_nom at time t, h = ``hold_s``: the ZOH-consistent reference
-        velocity is q̇_d + ε (module docstring); zero without :attr:`driven_jerk`, and while the
-        start lasts (its own B τ̇ is not tabled; the cycle's is not its)."""
-        start = self.start
-        if (self.driven_jerk is None or hold_s == 0.0
-                or (start is not None and t < start.time_s + start.duration_s)):
-            return np.zeros(self.q.shape[0])
-        i, j, s = self.position(t)
-        if s == 0.0 and self.event_offsets is not None and i in self.event_offsets:
-            return -(hold_s**2 / 12.0) * self.event_offsets[i][0]  # what the held torques carry in
-        return -(hold_s**2 / 12.0) * ((1.0 - s) * self.driven_jerk[:, i] + s * self.driven_jerk[:, j])
-
-    def nominal_torque(self, t: float, configuration: str | None = None, hold_s: float = 0.0) -> FloatArray:
-        """τ_nom (10,) at time t; for a single-support ``configuration`` that differs from the
-        nominal one, the inverse plant with that foot alone (:attr:`tau_single`).
-
-        ``hold_s`` = h > 0: the torque to hold over [t, t + h], τ(t + h/2) − h²/24 τ̈ (the
-        ZOH-consistent torque of the module docstring; with :attr:`torque_rates`, τ by cubic
-        Hermite between the samples; without, linearly at t + h/2)."""
-        event = self._event_torque(t, hold_s)
-        t = t + 0.5 * hold_s
-        if self.start is not None and self.start_torques is not None:
-            x = (t - self.start.time_s) / self.start.spacing_s
-            k = int(np.floor(x))
-            if 0 <= k < self.start_torques.shape[1] - 1:
-                f = x - k
-                return np.asarray((1.0 - f) * self.start_torques[:, k] + f * self.start_torques[:, k + 1])
-        i, j, s = self.position(t)
-        table, key = self.tau_nominal, "nominal"
-        if (configuration is not None and self.tau_single is not None and configuration in self.tau_single
-                and configuration != self.configuration(i)):
-            table, key = self.tau_single[configuration], configuration
-        if self.torque_rates is None or key not in self.torque_rates:
-            tau = (1.0 - s) * table[:, i] + s * table[:, j]
-            return np.asarray(tau + event if key == "nominal" else tau)
-        rate, acc, limits = self.torque_rates[key]
-        step = self.period_s / self.samples
-        # At j's end the interval's own configuration's (τ, τ̇, τ̈): its left limits where j
-        # opens another (a contact event on the sample: the step before it is wholly before it).
-        end = limits[:, :, j]
-        # Cubic Hermite from (τ, τ̇) at samples i and j (the rates one-sided inside a configuration).
-        h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, 3 * s**2 - 2 * s**3, s**3 - s**2
-        tau = h00 * table[:, i] + h10 * step * rate[:, i] + h01 * end[0] + h11 * step * end[1]
-        tau = tau - (hold_s**2 / 24.0) * ((1.0 - s) * acc[:, i] + s * end[2])
-        return np.asarray(tau + event if key == "nominal" else tau)
-
-    def _event_torque(self, t: float, hold_s: float) -> FloatArray | float:
-        """−h/12 D (10,) for the step held from t on a contact event's sample (:attr:`event_offsets`),
-        else 0."""
-        if hold_s == 0.0 or self.event_offsets is None:
-            return 0.0
-        i, _, s = self.position(t)
-        if s != 0.0 or i not in self.event_offsets:
-            return 0.0
-        return -(hold_s / 12.0) * self.event_offsets[i][1]
-
-
-def _quintic(a: Sequence[FloatArray], b: Sequence[FloatArray], s: float, step: float
-             ) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """(q, q̇, q̈) at fraction s of a ``step`` [s] long interval from (q, q̇, q̈) ``a`` at its start
-    and ``b`` at its end (:func:`~sagittal.interpolation.quintic_hermite`)."""
-    ends = np.stack([a[0], step * a[1], step**2 * a[2], b[0], step * b[1], step**2 * b[2]])
-    p, dp, ddp = quintic_hermite(ends, s)
-    return p, dp / step, ddp / step**2
-
-
-def torque_rates(tau: FloatArray, segments: Sequence[str], step_s: float,
-                 stencil: int = 5) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """τ̇, τ̈ (each like ``tau``, (n, M)) of a periodic table sampled every ``step_s``, by
-    finite differences inside each run of equal ``segments`` labels (the configurations: the
-    torques jump where the contacts change): at each sample the Lagrange polynomial through the
-    ``stencil`` nearest samples of its run (centred where it can be, one-sided at the run's ends;
-    error O(Δ^(stencil − 1)) for τ̇); and the left limits (3, n, M): (τ, τ̇, τ̈) the run before a
-    run's first sample extrapolates to there (its last ``stencil`` samples' polynomial), the
-    sample's own elsewhere — a step that ends on a contact event holds the torque of the
-    configuration before it (:meth:`CycleTable.nominal_torque`)."""
-    n = tau.shape[1]
-    labels = list(segments)
-    rate, acc = np.zeros_like(tau), np.zeros_like(tau)
-    # Runs of equal labels on the cycle (a run may wrap around the cycle end).
-    starts = [j for j in range(n) if labels[j] != labels[j - 1]] or [0]
-
-    def weights(x: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """The value, first and second derivative weights at 0 of the samples at offsets x."""
-        m = x.size
-        V = np.vander(x, m, increasing=True).T  # V[k, i] = x_i^k
-        e = np.zeros((m, 3))
-        e[0, 0] = 1.0
-        if m > 1:
-            e[1, 1] = 1.0
-        if m > 2:
-            e[2, 2] = 2.0
-        w = np.linalg.solve(V, e)
-        return w[:, 0], w[:, 1], w[:, 2]
-
-    limits = np.zeros((3, *tau.shape))
-    for r, a in enumerate(starts):
-        b = starts[(r + 1) % len(starts)] if len(starts) > 1 else a + n
-        length = (b - a) % n or n
-        idx = (a + np.arange(length)) % n
-        m = min(stencil, length)
-        for p in range(length):
-            lo = min(max(p - m // 2, 0), length - m)
-            _, w1, w2 = weights((np.arange(lo, lo + m) - p) * step_s)
-            cols = idx[lo:lo + m]
-            rate[:, idx[p]] = tau[:, cols] @ w1
-            acc[:, idx[p]] = tau[:, cols] @ w2
-        if len(starts) > 1:  # this run's last samples extrapolated one step on, to the next run's start
-            w0, w1, w2 = weights((np.arange(length - m, length) - length) * step_s)
-            cols = idx[length - m:]
-            limits[:, :, b % n] = np.stack([tau[:, cols] @ w for w in (w0, w1, w2)])
-    inside = np.ones(n, dtype=bool)
-    if len(starts) > 1:
-        inside[starts] = False
-    for k, own in enumerate((tau, rate, acc)):
-        limits[k][:, inside] = own[:, inside]
-    return rate, acc, limits
-
-
-def _configuration_masks(table: CycleTable) -> dict[str, np.ndarray]:
-    """Each configuration's samples (bool (M,)) on the table."""
-    configs = np.array([table.configuration(j) for j in range(table.samples)])
+def _configuration_masks(motion: SampledMotion) -> dict[str, np.ndarray]:
+    """Each configuration's samples (bool (M,)) of the motion."""
+    configs = np.array([motion.configuration(j) for j in range(motion.samples)])
     return {name: configs == name for name in CONFIGURATIONS}
 
 
@@ -463,16 +135,19 @@ def _stance_side(configuration: str) -> Side:
     return Configuration(configuration).stance
 
 
-def walk_weights(design: FullModel, table: CycleTable, bandwidth_hz: float = 5.0,
+def walk_weights(design: FullModel, motion: SampledMotion, tau: FloatArray, bandwidth_hz: float = 5.0,
                  stance_design: str = "reduced") -> dict[str, WeightPair]:
     """The default weights of :func:`walk_channels`: per configuration, the (stance, swing)
     designs' :func:`~sagittal.control.tracking.single_support_weights`, the torque scale read at
-    the configuration's first sample on ``table``.
+    the configuration's first sample of ``motion``.
 
     Parameters
     ----------
     design : FullModel
-    table : CycleTable
+    motion : SampledMotion
+        The cycle's (:attr:`CycleTable.motion <sagittal.control.cycle_table.CycleTable.motion>`).
+    tau : ndarray, shape (10, M)
+        Its nominal torques [N·m].
     bandwidth_hz : float
         The loops' target bandwidth [Hz].
     stance_design : {"reduced", "constrained"}
@@ -485,33 +160,36 @@ def walk_weights(design: FullModel, table: CycleTable, bandwidth_hz: float = 5.0
     Raises
     ------
     ParameterError
-        A configuration absent from the table.
+        A configuration absent from the motion.
     """
     out: dict[str, WeightPair] = {}
-    for name, mask in _configuration_masks(table).items():
+    for name, mask in _configuration_masks(motion).items():
         if not mask.any():
             raise ParameterError("table", name, "samples of each configuration")
-        out[name] = single_support_weights(design, table.q, table.qd, table.qdd, table.tau_nominal,
+        out[name] = single_support_weights(design, motion.q, motion.qd, motion.qdd, tau,
                                            _stance_side(name), bandwidth_hz, mask, stance_design)
     return out
 
 
-def walk_channels(design: FullModel, table: CycleTable,
+def walk_channels(design: FullModel, motion: SampledMotion, tau: FloatArray,
                   weights: LqrWeights | Mapping[str, WeightPair] | None = None,
                   sample_time_s: float = 1e-3, bandwidth_hz: float = 5.0, grid_points: int = SCHEDULE_POINTS,
                   stance_design: str = "reduced") -> dict[str, tuple[TrackingChannel, TrackingChannel]]:
-    """The channel sets of the four configurations along the table (module docstring).
+    """The channel sets of the four configurations along a motion (module docstring).
 
     Parameters
     ----------
     design : FullModel
         The controller's model.
-    table : CycleTable
-        The cycle, or a start's own samples (:meth:`CycleTable.start_table`).
+    motion : SampledMotion
+        The cycle's, or a start's on its own samples
+        (:meth:`~sagittal.control.cycle_table.CycleTable.start_motion`).
+    tau : ndarray, shape (10, M)
+        Its nominal torques [N·m].
     weights : LqrWeights or dict, optional
         Of every design, or per configuration the (stance, swing) pair (:func:`walk_weights`);
-        default :func:`walk_weights` of ``table`` itself. A start's channels take the cycle's
-        (``walk_weights(design, cycle)``), one cost for the whole walk. The default's torque
+        default :func:`walk_weights` of ``motion`` itself. A start's channels take the cycle's
+        (``walk_weights(design, cycle, tau)``), one cost for the whole walk. The default's torque
         scale, read at each configuration's first sample, would be read at the standing pose for
         the start's right support (its first stance and its second, walking one, are one
         configuration), where the stance joints' effective inertias 1/b_jj are about three times
@@ -534,7 +212,7 @@ def walk_channels(design: FullModel, table: CycleTable,
         Configuration → (stance channel, swing channel).
     """
     out: dict[str, tuple[TrackingChannel, TrackingChannel]] = {}
-    for name, mask in _configuration_masks(table).items():
+    for name, mask in _configuration_masks(motion).items():
         if mask.sum() < grid_points:
             raise ParameterError("table", name, f"at least {grid_points} samples of each configuration")
         if weights is None or isinstance(weights, LqrWeights):
@@ -543,7 +221,7 @@ def walk_channels(design: FullModel, table: CycleTable,
             chosen = weights[name]
         else:
             raise ParameterError("weights", sorted(weights), f"weights for each of {CONFIGURATIONS}")
-        out[name] = single_support_channels(design, table.q, table.qd, table.qdd, table.tau_nominal,
+        out[name] = single_support_channels(design, motion.q, motion.qd, motion.qdd, tau,
                                             _stance_side(name), chosen, grid_points, sample_time_s,
                                             bandwidth_hz, mask, stance_design)
     return out
@@ -572,7 +250,8 @@ class WalkController:
         Applied to the measured angles before the tracking law (sensor noise).
     start_channels : dict, optional
         Configuration → channels designed along the table's start motion (:func:`walk_channels`
-        on :meth:`CycleTable.start_table`, with the cycle's weights: :func:`walk_weights`), used
+        on :meth:`~sagittal.control.cycle_table.CycleTable.start_motion`, with the cycle's
+        weights: :func:`walk_weights`), used
         while the start lasts: the cycle's schedules, looked up at the cycle's angles, fit a body
         that stands and takes its first steps poorly (measured, 5 ms delay from standing: the
         first stance diverged within 0.1 s).
@@ -584,7 +263,8 @@ class WalkController:
         channels' correction before this projection (comment in :meth:`__call__`).
     touch : TouchSensing, optional
         A foot whose pad reads nothing but that touches the floor (:class:`TouchSensing`) gets
-        the nominal torques, not the single-support ones (:meth:`CycleTable.nominal_torque`).
+        the nominal torques, not the single-support ones
+        (:meth:`~sagittal.control.cycle_table.CycleTable.nominal_torque`).
     shared_integral : bool
         One integral Z = ∫ (q − q_d) dt of the whole error, each channel's integrator state its
         projection C Z (its outputs are linear in q): integral action carries across the
@@ -631,16 +311,17 @@ class WalkController:
             Sequence[TrackingChannel], list[FloatArray], int, Callable[[int], int]]:
         """The channels and integrators in use, the gains' sample now and the predictor's sample n
         steps ahead: along the start its own channels on its samples, else the cycle's."""
-        start = self.table.start
-        if self.start_channels is not None and start is not None and past < start.time_s + start.duration_s:
-            samples = start.dq.shape[1]
+        start = None if self.table.start is None else self.table.start.motion
+        if self.start_channels is not None and start is not None and start.lasts(past):
+            samples = start.samples
             i = min(int(np.floor((past - start.time_s) / start.spacing_s)), samples - 2)
             return (self.start_channels[configuration], self._start_zeta[configuration],
                     min(round((t - start.time_s) / start.spacing_s), samples - 1),
                     lambda n: min(i + n, samples - 1))
-        i = self.table.position(past)[0]
-        return (self.channels[configuration], self._zeta[configuration], self.table.position(t)[0],
-                lambda n: (i + n) % self.table.samples)
+        cycle = self.table.motion
+        i = cycle.position(past)[0]
+        return (self.channels[configuration], self._zeta[configuration], cycle.position(t)[0],
+                lambda n: (i + n) % cycle.samples)
 
     def __call__(self, t: float, q: FloatArray, v: FloatArray, configuration: str | Configuration,
                  pads: FloatArray | None = None) -> tuple[FloatArray, FloatArray]:
@@ -649,9 +330,10 @@ class WalkController:
         configuration = Configuration(configuration)
         if self.estimator is not None:
             q = self.estimator(q, v)
-        # Held over the period: the ZOH-consistent torque and reference (module docstring).
+        # Held over the period: the ZOH-consistent torque and reference (cycle_table's module docstring).
         # The motion's own configuration over the held step (what nominal_torque reads there).
-        nominal = self.table.configuration(self.table.position(t + 0.5 * self.dt_s)[0])
+        cycle = self.table.motion
+        nominal = cycle.configuration(cycle.position(t + 0.5 * self.dt_s)[0])
         fed = _torque_configuration(configuration, nominal, pads, q, self.touch)
         tau_nom = self.table.nominal_torque(t, fed, hold_s=self.dt_s)
         tau = tau_nom.copy()
@@ -661,7 +343,7 @@ class WalkController:
             # A measurement from before the start is of the plant at rest in the start's first
             # state (the delay line is filled with it): compare it with that state, not with the
             # cycle's motion d steps earlier.
-            past = max(past, self.table.start.time_s)
+            past = max(past, self.table.start.motion.time_s)
         correction = self._feedback(t, past, q, v, configuration)
         correction, carried = self._limited(t, q, v, tau, correction, configuration, pads)
         if d:

@@ -7,25 +7,31 @@ rolling-foot one (:func:`~sagittal.inverse.nominal_motion.nominal_motion`, ``bas
 its nominal torques by the exact inverse plant (eq. 13) with the motion's own contacts (and
 designed load transfer for flat feet), the torques on either foot alone, their rates inside each
 configuration and the contact events' offsets (the ZOH-consistent reference of
-:mod:`sagittal.control.walk_controller`). :func:`with_planned_start` adds the planned start from
+:mod:`sagittal.control.cycle_table`). :func:`with_planned_start` adds the planned start from
 standing (:func:`~sagittal.inverse.gait_initiation.initiation_motion`).
 """
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from collections.abc import Sequence
 
 import numpy as np
 
-from sagittal.control.walk_controller import CycleTable, StartMotion, torque_rates
+from sagittal.control.cycle_table import (
+    CycleMotion,
+    CycleTable,
+    NominalTorques,
+    PlannedStart,
+    StartMotion,
+    torque_rates,
+)
 from sagittal.conventions import SIDES, Configuration, FloatArray, Side
 from sagittal.errors import ParameterError
 from sagittal.inverse.flat_foot_motion import FlatFootGait, flat_foot_motion
 from sagittal.inverse.gait_initiation import GaitInitiation, StartTimes, initiation_motion
 from sagittal.inverse.inverse_plant import full_inverse_plant
-from sagittal.inverse.nominal_motion import nominal_motion
+from sagittal.inverse.nominal_motion import NominalMotion, nominal_motion
 from sagittal.model.contact import (
     FootContact,
     constrained_inverse_dynamics,
@@ -36,7 +42,7 @@ from sagittal.model.impact import impulsive_event
 from sagittal.model.planar import FullModel
 from sagittal.reference.segment_reference import SegmentReference, builtin_segment_reference
 
-__all__ = ["cycle_table", "walk_gait", "with_planned_start"]
+__all__ = ["cycle_motion", "cycle_table", "walk_gait", "with_planned_start"]
 
 
 def walk_gait(dt: float) -> SegmentReference:
@@ -46,33 +52,49 @@ def walk_gait(dt: float) -> SegmentReference:
     return builtin_segment_reference().on_grid(dt)
 
 
-def cycle_table(model: FullModel, dt: float, torques: bool = True, foot: str = "flat",
-                 gait_settings: FlatFootGait | None = None) -> CycleTable:
-    """The desired cycle at the control period ``dt`` [s] on ``model`` (the controller's), with its
-    nominal torques (module docstring); ``torques=False`` leaves them zero (a table read only for
-    its motion: the plant's own desired motion, recorded beside it); ``foot``: ``"flat"`` (the
-    flat-footed motion, ``gait_settings`` its settings) or ``"rolling"`` (Winter's rolling-foot
-    motion, ``base="winter_zmp"``)."""
+def cycle_motion(model: FullModel, dt: float, foot: str = "flat",
+                 gait_settings: FlatFootGait | None = None) -> CycleMotion:
+    """One cycle of the desired motion at the control period ``dt`` [s] on ``model``: with
+    ``foot="flat"`` the flat-footed motion (``gait_settings`` its settings), with
+    ``foot="rolling"`` Winter's rolling-foot motion (``base="winter_zmp"``)."""
+    return _cycle(model, dt, foot, gait_settings)[0]
+
+
+def _cycle(model: FullModel, dt: float, foot: str, gait_settings: FlatFootGait | None
+           ) -> tuple[CycleMotion, NominalMotion]:
+    """:func:`cycle_motion`, and the motion it samples (with its contacts)."""
     gait = walk_gait(dt)
     T = gait.period_s
     samples = round(T / dt)
     t = np.arange(samples) * (T / samples)
     motion = (flat_foot_motion(model, gait, t, gait_settings) if foot == "flat"
               else nominal_motion(model, gait, t, base="winter_zmp"))
-    if not torques:
-        return CycleTable(T, motion.stride_m, motion.q, motion.qd, motion.qdd, np.zeros((10, samples)),
-                          tuple(motion.phase), tuple(motion.base_side))
+    return CycleMotion(motion.q, motion.qd, motion.qdd, tuple(motion.phase), tuple(motion.base_side),
+                       period_s=T, stride_m=motion.stride_m), motion
+
+
+def cycle_table(model: FullModel, dt: float, foot: str = "flat",
+                gait_settings: FlatFootGait | None = None) -> CycleTable:
+    """The desired cycle at the control period ``dt`` [s] on ``model`` (the controller's), with its
+    nominal torques (module docstring); ``foot`` and ``gait_settings`` as :func:`cycle_motion`'s."""
+    cycle, motion = _cycle(model, dt, foot, gait_settings)
+    return CycleTable(cycle, _nominal_torques(model, cycle, motion, foot))
+
+
+def _nominal_torques(model: FullModel, cycle: CycleMotion, motion: NominalMotion, foot: str
+                     ) -> NominalTorques:
+    """The cycle's nominal torques, on either foot alone, their rates and the contact events'
+    offsets (module docstring)."""
+    samples, T = cycle.samples, cycle.period_s
     # The flat-footed motion's contacts are exact (flat, then rolling in pre-swing): used as they are.
     tau = (full_inverse_plant(model, motion, foot_model="rolling", load_share=True) if foot == "flat"
            else full_inverse_plant(model, motion)).tau_Nm
     states = [motion.state(i) for i in range(samples)]
     single: dict[str, FloatArray] = {Configuration.single(side): _torques_on_one_foot(model, states, side)
                                      for side in SIDES}
-    table = CycleTable(T, motion.stride_m, motion.q, motion.qd, motion.qdd, tau, tuple(motion.phase),
-                       tuple(motion.base_side), single)
-    # The ZOH-consistent torque and reference (walk_controller's module docstring): the tables'
+    # The ZOH-consistent torque and reference (cycle_table's module docstring): the tables'
     # rates inside each configuration, and B τ̇ with the motion's own contacts.
-    configurations = [table.configuration(j) for j in range(samples)]
+    configurations = [cycle.configuration(j) for j in range(samples)]
     rates = {key: torque_rates(x, configurations, T / samples)
              for key, x in (("nominal", tau), *single.items())}
     maps = [constrained_torque_maps(model, q, v, motion.contacts[i]).acceleration_map
@@ -82,7 +104,7 @@ def cycle_table(model: FullModel, dt: float, torques: bool = True, foot: str = "
     for j in range(samples):
         if configurations[j] == configurations[j - 1]:
             continue
-        # A contact event on sample j (walk_controller's module docstring): the offset the held
+        # A contact event on sample j (cycle_table's module docstring): the offset the held
         # torques leave in the old configuration, B⁻ τ̇⁻ (its contacts, its left-limit rate),
         # carried through the event — projected onto the new contacts where a foot lands, as the
         # plant's impact or tangential landing does — and the one-step torque that moves it to
@@ -94,7 +116,7 @@ def cycle_table(model: FullModel, dt: float, torques: bool = True, foot: str = "
         carried = arriving + impulsive_event(model, q, new, np.zeros(model.nq),
                                              -(constraint_jacobian(model, q, new) @ arriving))[0]
         events[j] = (arriving, np.linalg.lstsq(maps[j], jerk[:, j] - carried, rcond=None)[0])
-    return dataclasses.replace(table, torque_rates=rates, driven_jerk=jerk, event_offsets=events)
+    return NominalTorques(tau, single, rates, jerk, events)
 
 
 def _torques_on_one_foot(model: FullModel, states: Sequence[tuple[np.ndarray, ...]], side: Side
@@ -109,25 +131,25 @@ def _torques_on_one_foot(model: FullModel, states: Sequence[tuple[np.ndarray, ..
 
 
 def with_planned_start(model: FullModel, table: CycleTable, flat: FlatFootGait,
-                   settings: GaitInitiation) -> tuple[CycleTable, np.ndarray]:
+                       settings: GaitInitiation) -> tuple[CycleTable, np.ndarray]:
     """The table with the planned start from standing
     (:func:`~sagittal.inverse.gait_initiation.initiation_motion`): its offsets on its samples,
     their nominal torques (the inverse plant of the start with its exact contacts and designed
     load transfer) and phases; and the standing pose (13,)."""
-    gait = walk_gait(table.period_s / table.samples)
+    cycle = table.motion
+    step = cycle.period_s / cycle.samples
+    gait = walk_gait(step)
     events = StartTimes.of(gait, settings)
     # On the table's own samples, to its last before the join's heel strike: the table
     # interpolates across the strike's jump (and the first sample is within a step of standing).
-    step = table.period_s / table.samples
     times = np.arange(math.ceil(events.start / step - 1e-9), math.floor(events.join / step - 1e-9) + 1) * step
     try:
-        motion = initiation_motion(model, gait, table.desired, table.stride_m, times, flat, settings,
+        motion = initiation_motion(model, gait, cycle.desired, cycle.stride_m, times, flat, settings,
                                    times[-1])
     except ParameterError as err:  # named as the configuration names it
         field = {"step_m": "first_step_m"}.get(err.field, err.field)
         raise ParameterError(field, err.value, err.expected) from None
     torques = full_inverse_plant(model, motion, foot_model="rolling", load_share=True).tau_Nm
-    start = StartMotion.of(times, motion.q, motion.qd, motion.qdd, table.desired)
-    with_start = dataclasses.replace(table, start=start, start_torques=torques,
-                                     start_phase=tuple(motion.phase), start_leading=tuple(motion.base_side))
-    return with_start, motion.q[:, 0].copy()
+    start = StartMotion.of(times, motion.q, motion.qd, motion.qdd, cycle.desired)
+    planned = PlannedStart(start, torques, tuple(motion.phase), tuple(motion.base_side))
+    return CycleTable(table.motion, table.torques, planned), motion.q[:, 0].copy()

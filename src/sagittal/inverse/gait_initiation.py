@@ -455,7 +455,7 @@ def initiation_motion(model: FullModel, gait: SegmentReference, cycle: Cycle, st
         The cycle's gait (its events and period).
     cycle : callable
         t ↦ (q, q̇, q̈) (13,) of the cycle's desired motion on the gait clock (the cycle table's
-        :meth:`~sagittal.control.walk_controller.CycleTable.desired`, the base advanced by the
+        :meth:`~sagittal.control.cycle_table.CycleMotion.desired`, the base advanced by the
         strides).
     stride_m : float
         The cycle's stride [m].

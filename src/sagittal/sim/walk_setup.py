@@ -43,12 +43,12 @@ from typing import Any
 import numpy as np
 import tomli_w
 
+from sagittal.control.cycle_table import CycleTable, DesiredMotion, SampledMotion
 from sagittal.control.estimation import ComplementaryFilter
 from sagittal.control.support_limits import SupportLimits
 from sagittal.control.tracking import TrackingChannel, leg_joint_errors
 from sagittal.control.walk_controller import (
     SCHEDULE_POINTS,
-    CycleTable,
     SoleLimits,
     TouchSensing,
     WalkComputedTorque,
@@ -57,7 +57,7 @@ from sagittal.control.walk_controller import (
     walk_channels,
     walk_weights,
 )
-from sagittal.control.walk_table import cycle_table, walk_gait, with_planned_start
+from sagittal.control.walk_table import cycle_motion, cycle_table, walk_gait, with_planned_start
 from sagittal.conventions import (
     LEG_COORDINATES,
     SIDES,
@@ -315,13 +315,13 @@ def _simulate(config: WalkConfig, progress: Callable[[float], None] | None) -> W
               else FullModel(body.with_masses_scaled(1.0 + config.mass_mismatch)))
     dt = config.dt_ms * 1e-3
     table = cycle_table(design, dt, foot=config.foot, gait_settings=config.flat_foot_gait)
-    truth = (table if design is plant else cycle_table(plant, dt, torques=False, foot=config.foot,
-                                                        gait_settings=config.flat_foot_gait))
+    truth = DesiredMotion(table.motion if design is plant
+                          else cycle_motion(plant, dt, config.foot, config.flat_foot_gait))
     delay = round(config.sensor_delay_ms * 1e-3 / dt)
     table, truth, start = _start(config, plant, design, table, truth, dt)
     controller = _controller(config, design, table, dt, delay)
     push = Push(config.push_time_s, (config.push_N_s, 0.0)) if config.push_N_s else None
-    scenario = WalkScenario(duration_s=config.cycles * table.period_s, dt_s=dt, method=config.method,
+    scenario = WalkScenario(duration_s=config.cycles * table.motion.period_s, dt_s=dt, method=config.method,
                             impacts=config.impacts, sensor_delay_s=delay * dt,
                             angle_noise_rad=math.radians(config.noise_deg),
                             rate_noise_rad_s=math.radians(config.noise_deg_s), seed=config.seed, push=push,
@@ -331,7 +331,7 @@ def _simulate(config: WalkConfig, progress: Callable[[float], None] | None) -> W
         return float(np.abs(truth.desired(t)[1][LEG_COORDINATES]).sum())
 
     return simulate_walk(plant, controller, start.q, start.v, start.contacts, scenario, truth.desired, rate,
-                         config.mu_rad_s, table.period_s, config.controller, progress, start.time_s)
+                         config.mu_rad_s, table.motion.period_s, config.controller, progress, start.time_s)
 
 
 @dataclass(frozen=True)
@@ -344,8 +344,8 @@ class _Start:
     time_s: float
 
 
-def _start(config: WalkConfig, plant: FullModel, design: FullModel, table: CycleTable, truth: CycleTable,
-           dt: float) -> tuple[CycleTable, CycleTable, _Start]:
+def _start(config: WalkConfig, plant: FullModel, design: FullModel, table: CycleTable, truth: DesiredMotion,
+           dt: float) -> tuple[CycleTable, DesiredMotion, _Start]:
     """The start (module docstring, item 4): the controller's and the plant's desired motion with the
     planned start from standing where there is one, and the plant's first state."""
     t0 = round(config.start_time_s / dt) * dt  # on the control grid, as the gait's events (walk_gait)
@@ -360,7 +360,8 @@ def _start(config: WalkConfig, plant: FullModel, design: FullModel, table: Cycle
                                     first_swing_s=min(GaitInitiation.first_swing_s, config.first_stance_s))
         table, q0 = with_planned_start(design, table, config.flat_foot_gait, initiation)
         assert table.start is not None
-        t0, v0 = table.start.time_s, table.desired(table.start.time_s)[1]  # within a step of rest
+        t0 = table.start.motion.time_s
+        v0 = table.desired(t0)[1]  # within a step of rest
         # Both soles on the ground, the body's weight on the right: the left foot, unloaded, is
         # the first to lift (a sagittal model shifts weight by the load split alone, no sway).
         sides = [Side.RIGHT]
@@ -369,7 +370,8 @@ def _start(config: WalkConfig, plant: FullModel, design: FullModel, table: Cycle
         # On the controller's ZOH-consistent reference (walk_controller's module docstring).
         q0, v0 = q0.copy(), v0 + table.velocity_offset(t0, dt)
         q0[LEG_COORDINATES] += math.radians(config.initial_error_deg)
-        sides = [Side.RIGHT if truth.phase[truth.position(t0)[0]] != Phase.LEFT_SUPPORT else Side.LEFT]
+        cycle = truth.cycle
+        sides = [Side.RIGHT if cycle.phase[cycle.position(t0)[0]] != Phase.LEFT_SUPPORT else Side.LEFT]
     point, _ = lowest_sole_point(plant, q0, sides[0])
     q0[FullCoordinate.HIP_Y] -= point[1]  # the first stance foot on the ground, y = 0
     contacts = []
@@ -381,9 +383,9 @@ def _start(config: WalkConfig, plant: FullModel, design: FullModel, table: Cycle
         ankle = plant.point_positions(q0)[plant.point_names.index(f"{s[0]}_ankle")]
         contacts.append(FootContact(s, "rolling", (float(ankle[0] + H), 0.0)))
     v0 = plastic_impact(plant, q0, v0, contacts)
-    if config.start == "standing":
+    if table.start is not None:
         # The desired motion is the planned start until it joins the cycle (StartMotion).
-        truth = dataclasses.replace(truth, start=table.start)
+        truth = DesiredMotion(truth.cycle, table.start.motion)
     return table, truth, _Start(q0, v0, contacts, t0)
 
 
@@ -391,23 +393,24 @@ def _controller(config: WalkConfig, design: FullModel, table: CycleTable, dt: fl
                 ) -> WalkControllerFn:
     """The controller (module docstring, item 3) on the controller's model and table."""
     if config.controller == "pid":
-        return WalkPid(table, np.diag(design.mass_matrix(table.q[:, 0]))[3:], dt, config.bandwidth_hz)
+        return WalkPid(table, np.diag(design.mass_matrix(table.motion.q[:, 0]))[3:], dt, config.bandwidth_hz)
     if config.controller == "computed_torque":
         return WalkComputedTorque(design, table, config.bandwidth_hz, flat_feet=config.foot == "flat")
     soles = ({side: SoleLimits.of(design, side) for side in SIDES}
              if config.foot == "flat" and config.ankle_limit else None)
     # One cost for the whole walk: the start's channels take the cycle's weights (their torque
     # scale read in the walking configurations, not at the standing pose: walk_channels).
-    weights = walk_weights(design, table, config.bandwidth_hz, config.stance_design)
+    weights = walk_weights(design, table.motion, table.torques.tau, config.bandwidth_hz, config.stance_design)
 
-    def channels(of: CycleTable) -> dict[str, tuple[TrackingChannel, TrackingChannel]]:
-        return walk_channels(design, of, weights, sample_time_s=dt, bandwidth_hz=config.bandwidth_hz,
+    def channels(of: SampledMotion, tau: np.ndarray) -> dict[str, tuple[TrackingChannel, TrackingChannel]]:
+        return walk_channels(design, of, tau, weights, sample_time_s=dt, bandwidth_hz=config.bandwidth_hz,
                              stance_design=config.stance_design)
 
     flat = config.foot == "flat"
     estimator = ComplementaryFilter(dt, config.filter_hz) if config.filter_hz > 0.0 else None
-    return WalkController(table, channels(table), dt, delay, soles, estimator=estimator,
-                          start_channels=channels(table.start_table()) if table.start else None,
+    start = None if table.start is None else channels(table.start_motion(), table.start.tau)
+    return WalkController(table, channels(table.motion, table.torques.tau), dt, delay, soles,
+                          estimator=estimator, start_channels=start,
                           support_limits=SupportLimits(design) if flat and config.support_limit else None,
                           touch=TouchSensing(design, LANDING_TOLERANCE_M))
 
