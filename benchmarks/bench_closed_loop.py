@@ -5,12 +5,12 @@ Run as ``python benchmarks/bench_closed_loop.py [--quick]``.
 What is measured
 ----------------
 The issue-5 benchmark: the whole closed loop — measurement (delay ring buffer), the paper's
-gain-scheduled controller (:class:`~sagittal.control.tracking.ScheduledController`: nominal
+gain-scheduled controller (:class:`~tests.support.single_phase.ScheduledController`: nominal
 torques plus two scheduled LQR channels with integral action, stance leg and swing leg) and the
-plant — compiled into one numba loop (:mod:`sagittal.sim.compiled_loop`), dt = 1 ms, one core:
+plant — compiled into one numba loop (:mod:`tests.support.compiled_loop`), dt = 1 ms, one core:
 
 * **reduced model**: the 5-DOF model with its pinned stance ankle (no contact to solve), the
-  per-leg scheme designed on it (:func:`~sagittal.sim.compiled_loop.reduced_single_support_channels`:
+  per-leg scheme designed on it (:func:`~tests.support.compiled_loop.reduced_single_support_channels`:
   stance leg τ1, τ2, τ4; swing leg τ5, τ6), along the reduced angles of the built-in gait's right
   single support (0.13 … 0.47 s, 340 steps);
 * **full model**: the 13-DOF model standing on its flat right foot (the pinned single support of
@@ -24,7 +24,7 @@ compensated by the controller's predictor. Against them, in the same run: MuJoCo
 ``mj_step`` on ``mjcf_string(model)`` of the same bodies (reduced: the 5-joint chain on a fixed
 base; full: the free-floating chain, no contacts), semi-implicit Euler at 1 ms, stepped by
 ``mujoco.rollout`` (a C loop, no Python per step, as ``bench_plant.py``), and, for scale, the
-Python closed loop :func:`~sagittal.sim.closed_loop.run_phase` of the full model.
+Python closed loop :func:`~tests.support.single_phase.run_phase` of the full model.
 
 Each figure is the best of several repeats of a batch of back-to-back runs of the 340-step phase
 (or as many MuJoCo steps), as a multiple of real time (simulated time / wall time) and in µs per
@@ -38,6 +38,7 @@ import argparse
 import sys
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -45,18 +46,22 @@ from _timing import best_time, machine_line
 from mujoco import rollout
 
 import sagittal as sg
-from sagittal.control.tracking import ScheduledController, reduced_angle_map, single_support_channels
-from sagittal.inverse.pinned_stance import pinned_stance_run
+from sagittal.control.tracking import reduced_angle_map, single_support_channels
 from sagittal.model.export import exported_coordinates, mjcf_string
-from sagittal.sim.closed_loop import PhaseScenario, run_phase
 from sagittal.sim.compiled_contact import contact_arrays
-from sagittal.sim.compiled_loop import (
+from sagittal.sim.integrator import DEFAULT_STABILISATION, RK4, SEMI_IMPLICIT_EULER, simulate
+
+# The single-phase loops are test support (no product path runs one phase alone): the
+# repository on the path.
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+from tests.support.compiled_loop import (
     full_loop,
     reduced_loop,
     reduced_single_support_channels,
     stack_controller,
 )
-from sagittal.sim.integrator import DEFAULT_STABILISATION, RK4, SEMI_IMPLICIT_EULER, simulate
+from tests.support.pinned_stance import pinned_stance_run
+from tests.support.single_phase import PhaseScenario, ScheduledController, run_phase
 
 DT = 1e-3
 #: (phases per timed batch, repeats).

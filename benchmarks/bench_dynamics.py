@@ -119,7 +119,7 @@ class Case:
 
     @property
     def kernels(self) -> Any:
-        return self.model._kernels
+        return self.model.kernels
 
     @property
     def p(self) -> np.ndarray:

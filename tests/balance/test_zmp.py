@@ -293,7 +293,7 @@ def _toe_pivot_dynamics(model: sg.FullModel, q: np.ndarray, v: np.ndarray,
     the foot free to rotate about the toe edge."""
     i = model.point_names.index("r_toe")
     J = model.point_jacobians(q)[i]
-    drift = model._kernels.point_drifts(q, v, model.parameter_vector)[i]
+    drift = model.kernels.point_drifts(q, v, model.parameter_vector)[i]
     M = model.mass_matrix(q)
     rhs = model.torque_distribution() @ tau - model.bias_forces(q, v) - model.friction(v)
     kkt = np.block([[M, -J.T], [J, np.zeros((2, 2))]])

@@ -57,7 +57,7 @@ def _state(model: sg.FullModel, config: str, seed: int) -> tuple[np.ndarray, np.
     rng = np.random.default_rng(seed)
     q = rng.uniform(-1.0, 1.0, 13)
     q[:2] = rng.uniform(-0.5, 0.5, 2)
-    E = model._kernels.SEGMENT_ANGLE_MAP
+    E = model.kernels.SEGMENT_ANGLE_MAP
     for side, kind in CONFIGS[config]:
         if kind == "rolling":  # foot angle mid-sole and away from the two-arc switch at 0
             ankle, foot = (5, 3) if side == "right" else (8, 6)

@@ -10,19 +10,23 @@ import pytest
 import sagittal as sg
 from sagittal.control.gain_design import LqrWeights
 from sagittal.control.tracking import (
-    ComputedTorqueController,
-    PidController,
-    ScheduledController,
     computed_torques,
     leg_joint_errors,
     single_support_channels,
     single_support_weights,
 )
-from sagittal.inverse.pinned_stance import pinned_stance_run
 from sagittal.model.contact import FootContact, constrained_forward_dynamics, constraint_jacobian
 from sagittal.reference.segment_reference import builtin_segment_reference
-from sagittal.sim.closed_loop import PhaseScenario, Push, run_phase
+from sagittal.sim.walk_events import Push
 from tests.support import double_stance_pose
+from tests.support.pinned_stance import pinned_stance_run
+from tests.support.single_phase import (
+    ComputedTorqueController,
+    PhaseScenario,
+    PidController,
+    ScheduledController,
+    run_phase,
+)
 
 
 def _desired(model: sg.FullModel, dt: float):  # type: ignore[no-untyped-def]

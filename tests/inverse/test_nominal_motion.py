@@ -68,7 +68,7 @@ def test_derivatives_match_finite_differences(model, gait) -> None:
     h = 1e-6
     m0, mp, mm = (nominal_motion(model, gait, t + d) for d in (0.0, h, -h))
     foot = {"right": FullSegment.RIGHT_FOOT, "left": FullSegment.LEFT_FOOT}
-    S = model._kernels.SEGMENT_ANGLE_MAP
+    S = model.kernels.SEGMENT_ANGLE_MAP
     checked = 0
     for i in range(t.size):
         if not (m0.base_side[i] == mp.base_side[i] == mm.base_side[i]):
@@ -173,7 +173,7 @@ def test_segment_reference_base_rolls_and_advances(model, segments) -> None:
 
 def test_segment_reference_legs_ignore_the_trunk(model, segments) -> None:
     t = np.linspace(0.0, 1.0, 9)
-    S = model._kernels.SEGMENT_ANGLE_MAP
+    S = model.kernels.SEGMENT_ANGLE_MAP
     upright = nominal_motion(model, segments, t)
     leaning = nominal_motion(model, segments, t, trunk_rad=lambda s: (0.1 * np.sin(s), 0.1 * np.cos(s),
                                                                       -0.1 * np.sin(s)))

@@ -54,7 +54,7 @@ def test_input_matrix_derivative_is_b_d_of_eq_24(model: PlanarModel) -> None:
 
 def test_bias_and_inertia_jacobians(model: PlanarModel) -> None:
     rng = np.random.default_rng(8)
-    k, p = model._kernels, model.parameter_vector
+    k, p = model.kernels, model.parameter_vector
     for _ in range(10):
         q, v, a = random_state(rng, model.nq)
         db_dq, db_dv = k.bias_jacobians(q, v, p)

@@ -50,7 +50,7 @@ def test_mdot_minus_2c_is_skew_symmetric(model: PlanarModel) -> None:
     for _ in range(50):
         q, v, _ = random_state(rng, model.nq)
         # Ṁ exactly from the generated ∂M/∂q tensor, checked against a central difference.
-        dM = np.asarray(model._kernels.mass_matrix_derivative(q, model.parameter_vector))
+        dM = np.asarray(model.kernels.mass_matrix_derivative(q, model.parameter_vector))
         mdot = np.einsum("kij,k->ij", dM, v)
         mdot_fd = (model.mass_matrix(q + h * v) - model.mass_matrix(q - h * v)) / (2 * h)
         assert _rel(mdot_fd, mdot) < 1e-6
@@ -112,7 +112,7 @@ def test_kinetic_energy_matches_segment_sum(model: PlanarModel) -> None:
         q, v, _ = random_state(rng, model.nq)
         kin = model.kinematics(q, v)
         com_v = np.array([kin[f"com_{s}"][1] for s in model.segment_names])
-        omega = model._kernels.SEGMENT_ANGLE_MAP @ v
+        omega = model.kernels.SEGMENT_ANGLE_MAP @ v
         t = 0.5 * np.sum(model.segment_masses * np.sum(com_v**2, axis=1)) + 0.5 * np.sum(
             inertias * omega**2)
         assert abs(t - model.kinetic_energy(q, v)) <= 1e-12 * max(1.0, t)

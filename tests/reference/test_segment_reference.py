@@ -45,7 +45,7 @@ def test_joints_are_segment_differences_and_the_model_reproduces_the_segments(re
     t = np.linspace(-0.2, 2.0, 37)
     trunk = (0.05 * np.sin(t), 0.05 * np.cos(t), -0.05 * np.sin(t))
     joints = ref.full_joints(t, trunk)
-    S = np.asarray(model._kernels.SEGMENT_ANGLE_MAP)
+    S = np.asarray(model.kernels.SEGMENT_ANGLE_MAP)
     rows = {"right": (FullSegment.RIGHT_THIGH, FullSegment.RIGHT_SHANK, FullSegment.RIGHT_FOOT),
             "left": (FullSegment.LEFT_THIGH, FullSegment.LEFT_SHANK, FullSegment.LEFT_FOOT)}
     for k in range(3):  # q, q̇, q̈: the map is linear

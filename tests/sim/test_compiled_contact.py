@@ -16,7 +16,13 @@ import pytest
 
 import sagittal as sg
 from sagittal.errors import ContactError
-from sagittal.model.contact import FootContact, _terms, constrained_forward_dynamics, constraint_jacobian
+from sagittal.model.contact import (
+    FootContact,
+    constrained_forward_dynamics,
+    constraint_drift,
+    constraint_jacobian,
+    constraint_residual,
+)
 from sagittal.model.soles import SoleGeometry
 from sagittal.params import EllipseSole, TwoArcSole
 from sagittal.params.body import Sole
@@ -121,7 +127,7 @@ def test_flight_matches_free_forward_dynamics(body: str) -> None:
         q, v, _ = random_state(rng, 13)
         tau = rng.uniform(-50.0, 50.0, 10)
         got = solve(model, q, v, tau, [])
-        assert _rel(got.acceleration, model._kernels.forward_dynamics(q, v, tau, model.parameter_vector)) \
+        assert _rel(got.acceleration, model.kernels.forward_dynamics(q, v, tau, model.parameter_vector)) \
             < RTOL
         assert got.multipliers.size == 0 and not np.any(got.forces) and np.all(np.isnan(got.cop))
 
@@ -133,7 +139,8 @@ def test_constraint_terms_match_reference(configuration: str) -> None:
     for _ in range(10):
         q, v, _, contacts, _ = _random_case(model, CONFIGURATIONS[configuration], rng)
         order = sorted(contacts, key=lambda c: c.side != "right")  # compiled rows: right foot first
-        res, J, drift, _ = _terms(model, q, v, order)
+        res, J, drift = (constraint_residual(model, q, order), constraint_jacobian(model, q, order),
+                         constraint_drift(model, q, v, order))
         a = contact_arrays(model, contacts)
         cres, cJ, cdrift = constraint_terms(q, v, a.kinds, a.references, a.soles, model.parameter_vector)
         assert np.max(np.abs(cres - res)) < 1e-13
@@ -207,23 +214,23 @@ def test_singular_closed_chain_keeps_unique_accelerations() -> None:
 def test_tree_factorisation_reproduces_the_mass_matrix() -> None:
     """M = Lᵀ D L by the branch-structured factorisation (L unit lower triangular at each row's
     ancestors only), on random states of every body; and a non-positive pivot is reported."""
-    from sagittal.sim.compiled_contact import _PARENT, _tree_ltdl
+    from sagittal.sim.compiled_contact import TREE_PARENT, tree_ltdl
 
-    np.testing.assert_array_equal(_PARENT, [-1, 0, 1, 2, 3, 4, 2, 6, 7, 2, 9, 2, 11])
+    np.testing.assert_array_equal(TREE_PARENT, [-1, 0, 1, 2, 3, 4, 2, 6, 7, 2, 9, 2, 11])
     ancestors = np.zeros((13, 13), dtype=bool)
     for k in range(13):
-        i = _PARENT[k]
+        i = TREE_PARENT[k]
         while i >= 0:
             ancestors[k, i] = True
-            i = _PARENT[i]
+            i = TREE_PARENT[i]
     rng = np.random.default_rng(9)
     for model in MODELS.values():
         for _ in range(5):
             M = model.mass_matrix(random_state(rng, 13)[0])
             assert not np.any(M[~(ancestors | ancestors.T | np.eye(13, dtype=bool))])
             H, inv_d = M.copy(), np.empty(13)
-            assert _tree_ltdl(H, 13, _PARENT, inv_d)
+            assert tree_ltdl(H, 13, TREE_PARENT, inv_d)
             L = np.where(ancestors, H, 0.0) + np.eye(13)
             LDL = L.T @ np.diag(1.0 / inv_d) @ L
             np.testing.assert_allclose(LDL, M, rtol=0, atol=1e-13 * np.abs(M).max())
-    assert not _tree_ltdl(-np.eye(13), 13, _PARENT, np.empty(13))
+    assert not tree_ltdl(-np.eye(13), 13, TREE_PARENT, np.empty(13))

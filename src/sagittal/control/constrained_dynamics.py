@@ -238,7 +238,7 @@ def constraint_derivatives(model: FullModel, q: FloatArray, v: FloatArray,
     contacts = _check_contacts(contacts)
     names = model.point_names
     P = model.point_positions(q)
-    E = np.asarray(model._kernels.SEGMENT_ANGLE_MAP, dtype=float)
+    E = np.asarray(model.kernels.SEGMENT_ANGLE_MAP, dtype=float)
     hip = P[names.index("hip")]
     n = model.nq
     jac, hess, drift, dq, dv = [], [], [], [], []
@@ -322,7 +322,7 @@ def constrained_dynamics_derivatives(model: FullModel, q: FloatArray, v: FloatAr
     q, v, tau = _vector("q", q, nq), _vector("v", v, nq), _vector("tau", tau, nu)
     alpha, beta = _check_stabilisation(stabilisation)
     cd = constraint_derivatives(model, q, v, contacts)
-    k, p = model._kernels, model.parameter_vector
+    k, p = model.kernels, model.parameter_vector
     M, bias = k.dynamics_terms(q, v, p)
     D, B, J = model.torque_distribution(), model.friction_matrix(), cd.jacobian
     r = J.shape[0]
@@ -364,7 +364,7 @@ def constrained_input_derivative(model: FullModel, q: FloatArray,
     nq, nu = model.nq, model.nu
     q = _vector("q", q, nq)
     cd = constraint_derivatives(model, q, np.zeros(nq), contacts)
-    k, p = model._kernels, model.parameter_vector
+    k, p = model.kernels, model.parameter_vector
     M, J, D = k.mass_matrix(q, p), cd.jacobian, model.torque_distribution()
     r = J.shape[0]
     base = _kkt_solve(M, J, np.vstack([D, np.zeros((r, nu))]))

@@ -1,4 +1,4 @@
-"""The tracking controller of Fig. 13 and two baselines, evaluated once per control period.
+"""The tracking controller of Fig. 13: its channels, and the two baselines' torque laws.
 
 The paper's scheme (§2.2.4, Fig. 13): the joint torques are the inverse plant's nominal torques
 plus a correction from the linearised error dynamics with integral action, whose gains are
@@ -28,15 +28,16 @@ Channels of the single-support scheme (:func:`single_support_channels`):
 
 The arms are not driven (zero torque): they are the disturbance the paper leaves them as.
 
-Baselines (:class:`PidController`, :class:`ComputedTorqueController`) track the same six leg
-joints on the same scenario: independent-joint PID with no model (the "traditional" control the
-paper argues against), and computed-torque PD on the full model with its stance contact.
+Baselines track the same six leg joints: independent-joint PID with no model (:func:`pid_gains`,
+:func:`leg_pid_torques`: the "traditional" control the paper argues against), and computed-torque
+PD on the full model with its stance contacts (:func:`computed_torques`). The walk's controllers
+are :mod:`sagittal.control.walk_controller`'s.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Iterable
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -49,9 +50,6 @@ from sagittal.model.contact import FootContact, constrained_torque_maps, constra
 from sagittal.model.planar import FullModel, ReducedModel
 
 __all__ = [
-    "ComputedTorqueController",
-    "PidController",
-    "ScheduledController",
     "TrackingChannel",
     "computed_torques",
     "leg_joint_errors",
@@ -76,7 +74,7 @@ def reduced_angle_map(model: FullModel, stance: str) -> FloatArray:
     φ1, φ2 are the stance shank and thigh, φ4, φ5 the swing shank and thigh (absolute angles;
     equal to the full model's, ``inverse_plant.reduced_phi``), φ6 the trunk.
     """
-    S = np.asarray(model._kernels.SEGMENT_ANGLE_MAP, dtype=float)
+    S = np.asarray(model.kernels.SEGMENT_ANGLE_MAP, dtype=float)
     swing = "left" if stance == "right" else "right"
     seg = {"right": (FullSegment.RIGHT_SHANK, FullSegment.RIGHT_THIGH),
            "left": (FullSegment.LEFT_SHANK, FullSegment.LEFT_THIGH)}
@@ -352,71 +350,6 @@ def single_support_channels(design: FullModel, q: FloatArray, qd: FloatArray, qd
     return stance_channel, swing_channel
 
 
-@dataclass
-class ScheduledController:
-    """The paper's controller (Fig. 13): τ = τ_nom + Σ_c E_c u_c (module docstring).
-
-    With a sensor delay of d steps the measurement at step k is the state at k − d. The error is
-    then taken against the desired motion *at k − d* and carried to step k by the scheduled
-    linear model of each channel and the corrections already sent (a state predictor, the
-    discrete Smith predictor): x̂_{j+1} = A_d,j x̂_j + B_d,j u_j for j = k − d … k − 1, and
-    u_k = −K_k x̂_k. Without it, comparing a 5 ms old state with the present desired motion
-    reads the gait's own progress (≈ 5 ms × 5 rad/s ≈ 1.4°) as an error.
-
-    Parameters
-    ----------
-    tau_nominal : ndarray, shape (10, N)
-        Nominal torques at the control steps [N·m].
-    channels : sequence of TrackingChannel
-    dt_s : float
-        Control period [s] (the integrators' step).
-    delay_steps : int
-        d, the measurement delay the controller compensates (0: none).
-    """
-
-    tau_nominal: FloatArray
-    channels: Sequence[TrackingChannel]
-    dt_s: float
-    delay_steps: int = 0
-    _zeta: list[FloatArray] = field(init=False, repr=False)
-    _sent: list[list[FloatArray]] = field(init=False, repr=False)
-
-    def __post_init__(self) -> None:
-        self.tau_nominal = np.asarray(self.tau_nominal, dtype=float)
-        n = self.tau_nominal.shape[1]
-        for c in self.channels:
-            if c.gains.shape[0] != n or c.y_desired.shape[1] != n:
-                raise ParameterError("channels", c.name,
-                                     f"gains and desired outputs at the {n} control steps")
-        if not (isinstance(self.delay_steps, int | np.integer) and self.delay_steps >= 0):
-            raise ParameterError("delay_steps", self.delay_steps, "an integer >= 0")
-        self.reset()
-
-    def reset(self) -> None:
-        """Zero the integrators and forget the corrections sent."""
-        self._zeta = [np.zeros(c.output.shape[0]) for c in self.channels]
-        self._sent = [[np.zeros(c.output.shape[0]) for _ in range(self.delay_steps)] for c in self.channels]
-
-    def __call__(self, k: int, q: FloatArray, v: FloatArray) -> FloatArray:
-        """Torques (10,) [N·m] at control step k from the measurement q, q̇ (13,) (of step k − d)."""
-        tau = self.tau_nominal[:, k].copy()
-        d = self.delay_steps
-        past = max(k - d, 0)
-        for c, zeta, sent in zip(self.channels, self._zeta, self._sent, strict=True):
-            e = c.output @ q - c.y_desired[:, past]
-            de = c.output @ v - c.y_rate_desired[:, past]
-            last = c.transition.shape[0] - 1  # the corrections of steps k − d … k − 1
-            x = c.predict(np.concatenate([e, de, zeta]),
-                          ((min(past + i, last), u) for i, u in enumerate(sent)))
-            u_k = -(c.gains[k] @ x)
-            tau += c.torque_map @ u_k
-            zeta += self.dt_s * e
-            if d:
-                sent.pop(0)
-                sent.append(u_k)
-        return tau
-
-
 def leg_joint_errors(q: FloatArray, q_desired: FloatArray) -> FloatArray:
     """Errors of the six leg joints (right ankle, knee, hip, left ankle, knee, hip) [rad],
     shape (6, ...) for q of shape (13, ...)."""
@@ -474,78 +407,3 @@ def computed_torques(model: FullModel, q: FloatArray, v: FloatArray, q_desired: 
     tau[joints] = np.linalg.lstsq(maps.acceleration_map[np.ix_(rows, joints)],
                                   commanded - maps.acceleration[rows], rcond=1e-9)[0]
     return tau
-
-
-@dataclass
-class PidController:
-    """Independent-joint PID on the six leg joints, no model ("traditional" control).
-
-    Each joint j: τ_j = −(K_p e_j + K_d ė_j + K_i ∫e_j), e = q_j − q_j,d, gains from a decoupled
-    second-order design on the joint's own inertia I_j (the diagonal of the mass matrix at the
-    first desired state): K_p = I_j ω², K_d = 2 ζ I_j ω, K_i = K_p ω / 10 (the integrator an
-    order of magnitude slower). Arms not driven.
-
-    Parameters
-    ----------
-    q_desired, v_desired : ndarray, shape (13, N)
-    inertia : ndarray, shape (10,)
-        I_j [kg·m²].
-    dt_s : float
-    bandwidth_hz : float
-        ω / 2π (default 5 Hz).
-    damping_ratio : float
-    """
-
-    q_desired: FloatArray
-    v_desired: FloatArray
-    inertia: FloatArray
-    dt_s: float
-    bandwidth_hz: float = 5.0
-    damping_ratio: float = 1.0
-    _zeta: FloatArray = field(init=False, repr=False)
-
-    def __post_init__(self) -> None:
-        self.kp, self.kd, self.ki = pid_gains(self.inertia, self.bandwidth_hz, self.damping_ratio)
-        self.reset()
-
-    def reset(self) -> None:
-        self._zeta = np.zeros(_NU)
-
-    def __call__(self, k: int, q: FloatArray, v: FloatArray) -> FloatArray:
-        return leg_pid_torques((self.kp, self.kd, self.ki), self._zeta, q, v, self.q_desired[:, k],
-                               self.v_desired[:, k], self.dt_s)
-
-
-@dataclass
-class ComputedTorqueController:
-    """Computed-torque PD on the full model with its stance contact (a model-based baseline).
-
-    The commanded joint acceleration a_j = q̈_d + K_d (q̇_d − q̇) + K_p (q_d − q) (K_p = ω²,
-    K_d = 2 ζ ω) with the base acceleration that keeps the stance contact (J a = −J̇ q̇), turned
-    into torques by the controller model's constrained inverse dynamics at the measured state.
-    The arms' torques are dropped (not driven, as in the other schemes).
-
-    Parameters
-    ----------
-    model : FullModel
-        The controller's model.
-    contact : FootContact
-    q_desired, v_desired, a_desired : ndarray, shape (13, N)
-    bandwidth_hz, damping_ratio : float
-    """
-
-    model: FullModel
-    contact: FootContact
-    q_desired: FloatArray
-    v_desired: FloatArray
-    a_desired: FloatArray
-    bandwidth_hz: float = 5.0
-    damping_ratio: float = 1.0
-
-    def reset(self) -> None:
-        """Stateless."""
-
-    def __call__(self, k: int, q: FloatArray, v: FloatArray) -> FloatArray:
-        return computed_torques(self.model, q, v, self.q_desired[:, k], self.v_desired[:, k],
-                                self.a_desired[:, k], [self.contact], self.bandwidth_hz, self.damping_ratio)
-

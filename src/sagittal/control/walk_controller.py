@@ -230,7 +230,7 @@ def walk_channels(design: FullModel, motion: SampledMotion, tau: FloatArray,
 @dataclass
 class WalkController:
     """τ = τ_nom(t) + the configuration's channel corrections, with integrators and a delay
-    predictor (as :class:`~sagittal.control.tracking.ScheduledController`).
+    predictor (as :class:`~tests.support.single_phase.ScheduledController`).
 
     Parameters
     ----------
@@ -430,7 +430,7 @@ def _torque_configuration(configuration: Configuration, nominal: Configuration, 
 @dataclass
 class WalkPid:
     """The independent-joint PID baseline over the gait (no model, no nominal torques): each leg
-    joint tracks the cycle table's angle with :class:`~sagittal.control.tracking.PidController`'s
+    joint tracks the cycle table's angle with :class:`~tests.support.single_phase.PidController`'s
     gains (decoupled second-order design on the joint's inertia at the table's first sample)."""
 
     table: CycleTable

@@ -203,7 +203,7 @@ def reduced_phi(model: FullModel, motion: NominalMotion) -> tuple[FloatArray, Fl
     stance : tuple of str, length n
         The stance leg of each sample (the base foot).
     """
-    S = np.asarray(model._kernels.SEGMENT_ANGLE_MAP, dtype=float)
+    S = np.asarray(model.kernels.SEGMENT_ANGLE_MAP, dtype=float)
     rows = {"right": [FullSegment.RIGHT_SHANK, FullSegment.RIGHT_THIGH],
             "left": [FullSegment.LEFT_SHANK, FullSegment.LEFT_THIGH]}
     out = [np.empty((5, len(motion))) for _ in range(3)]

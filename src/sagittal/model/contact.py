@@ -191,7 +191,7 @@ def _sole(model: FullModel, c: FootContact) -> SoleGeometry:
 
 
 def _angle_row(model: FullModel, c: FootContact) -> FloatArray:
-    return np.asarray(model._kernels.SEGMENT_ANGLE_MAP[_FOOT_SEGMENT[c.side]], dtype=float)
+    return np.asarray(model.kernels.SEGMENT_ANGLE_MAP[_FOOT_SEGMENT[c.side]], dtype=float)
 
 
 def lowest_sole_point(model: FullModel, q: FloatArray, side: Side) -> tuple[FloatArray, float]:
@@ -220,7 +220,7 @@ def _terms(model: FullModel, q: FloatArray, v: FloatArray,
            contacts: tuple[FootContact, ...] | list[FootContact]
            ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """Residual c(q), Jacobian J, drift J̇ q̇ and constraint velocity J q̇, stacked."""
-    k, p = model._kernels, model.parameter_vector
+    k, p = model.kernels, model.parameter_vector
     P, Jp, Dp = k.point_positions(q, p), k.point_jacobians(q, p), k.point_drifts(q, v, p)
     angles = model.segment_angles(q)
     res, jac, drift = [], [], []
@@ -304,9 +304,20 @@ def constrained_forward_dynamics(model: FullModel, q: FloatArray, v: FloatArray,
     tau : ndarray, shape (10,)
         Joint torques [N·m].
     contacts : list of FootContact
+
+    Notes
+    -----
+    The plant integrates the compiled solve of the same equations,
+    :func:`sagittal.sim.compiled_contact.constrained_forward_dynamics` (numba: the mass matrix
+    factorised along the body's tree, LᵀDL, into a preallocated workspace, callable from
+    compiled loops). They stay two, held equal by ``tests/sim/test_compiled_contact.py`` (every
+    stance, sole and body, to rounding): this one is the reference, dense and written as the
+    equations read, in the model layer that the compiled plant (``sim``) builds on and that
+    cannot call it; and its form is the one :func:`constrained_torque_maps` (the controller's
+    B = ∂q̈/∂τ, which the compiled solve does not give) takes.
     """
     q, v = np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(v, dtype=float)
-    k, p = model._kernels, model.parameter_vector
+    k, p = model.kernels, model.parameter_vector
     M, b = k.dynamics_terms(q, v, p)
     rhs = k.generalized_forces(np.ascontiguousarray(tau, dtype=float)) - b - model.friction(v)
     res, J, drift, jv = _terms(model, q, v, contacts)
@@ -366,7 +377,7 @@ def constrained_torque_maps(model: FullModel, q: FloatArray, v: FloatArray, cont
     TorqueMaps
     """
     q, v = np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(v, dtype=float)
-    k, p = model._kernels, model.parameter_vector
+    k, p = model.kernels, model.parameter_vector
     M, b = k.dynamics_terms(q, v, p)
     D = model.torque_distribution()
     res, J, drift, jv = _terms(model, q, v, list(contacts))

@@ -39,7 +39,7 @@ __all__ = ["FullModel", "Kinematics", "PlanarModel", "ReducedModel"]
 # The extension (sagittal.model.codegen_c: the same derivation and CSE, so the same results to
 # rounding, bit for bit with GCC on x86-64) binds the parameter vector once and reads its
 # arguments in place. Everything else (kinematics, derivatives, contact) and compiled loops use
-# the numba kernels, ``model._kernels``.
+# the numba kernels, ``model.kernels``.
 
 
 def _load_ckernels() -> tuple[Any, str | None]:
@@ -174,6 +174,13 @@ class PlanarModel:
         self._D.setflags(write=False)
 
     # --- sizes and names -------------------------------------------------------------------
+    @property
+    def kernels(self) -> ModuleType:
+        """The generated kernel module: numba functions of ``(..., p)`` with p =
+        :attr:`parameter_vector`, callable from other compiled code, and the model's constant
+        maps (``SEGMENT_ANGLE_MAP``, ``TORQUE_DISTRIBUTION``)."""
+        return self._kernels
+
     @property
     def nq(self) -> int:
         """Number of generalized coordinates."""

@@ -132,7 +132,7 @@ def _mujoco(model: PlanarModel, states: np.ndarray) -> tuple[float, float] | Non
 
 
 def _skew_and_identity(model: ReducedModel | FullModel, states: np.ndarray) -> tuple[float, float]:
-    k, p = model._kernels, model.parameter_vector
+    k, p = model.kernels, model.parameter_vector
     skew = ident = 0.0
     for q, v, a in states:
         mdot = np.einsum("kij,k->ij", k.mass_matrix_derivative(q, p), v)

@@ -1,6 +1,7 @@
-"""Compiled (numba) contact-constrained forward dynamics of the full model.
+"""Compiled (numba) contact-constrained forward dynamics of the full model: the plant's KKT solve.
 
-The same equations as the numpy reference :func:`sagittal.model.contact.constrained_forward_dynamics`::
+The same equations as the numpy reference :func:`sagittal.model.contact.constrained_forward_dynamics`
+(two solves held equal by ``tests/sim/test_compiled_contact.py``; why two: that function's notes)::
 
     M q̈ − Jᵀ λ = D τ − C q̇ − G − B q̇,      J q̈ = −J̇ q̇ − 2α J q̇ − β² c(q),
 
@@ -78,8 +79,8 @@ import numpy as np
 
 from sagittal.conventions import FloatArray, FullSegment
 from sagittal.errors import ParameterError
-from sagittal.model._generated import full as _k
 from sagittal.model.contact import FootContact
+from sagittal.model.kernels import full as _k
 from sagittal.model.planar import FullModel
 from sagittal.model.soles import sole_geometry
 from sagittal.params.body import EllipseSole, Foot, TwoArcSole
@@ -92,6 +93,7 @@ __all__ = [
     "NONE",
     "ROLLING",
     "SOLE_COLUMNS",
+    "TREE_PARENT",
     "TWO_ARCS",
     "WORK_COLUMNS",
     "WORK_SHAPE",
@@ -109,6 +111,7 @@ __all__ = [
     "sole_height",
     "sole_rolled",
     "solve",
+    "tree_ltdl",
 ]
 
 #: Contact kinds per foot.
@@ -419,11 +422,11 @@ def _tree_parents() -> np.ndarray:
 
 
 #: λ(k) of :func:`_tree_parents`.
-_PARENT = _tree_parents()
+TREE_PARENT = _tree_parents()
 
 
 @nb.njit(cache=True, inline="always")
-def _tree_ltdl(H, n, parent, inv_d):
+def tree_ltdl(H, n, parent, inv_d):
     """M = Lᵀ D L in place on the lower triangle of H[:n, :n] (L unit lower triangular, only at
     the ancestors λ(k), λ(λ(k)), … of each row; D on the diagonal; the upper triangle left
     alone), and D⁻¹ into inv_d. Returns False when a pivot is ≤ 0 (not positive definite).
@@ -541,7 +544,7 @@ def kkt_into(q, v, tau, kinds, references, soles, p, alpha, beta, work, acc, lam
     """The KKT solve, writing into caller-owned buffers (no allocation).
 
     The generated ``step_terms`` gives M, C q̇ + G, the point positions and the ankles' J and
-    J̇ q̇ in one pass; M = Lᵀ D L (:func:`_tree_ltdl`); one substitution of all 1 + m columns
+    J̇ q̇ in one pass; M = Lᵀ D L (:func:`tree_ltdl`); one substitution of all 1 + m columns
     W = L⁻ᵀ [rhs | Jᵀ] = [z | Y], S = Yᵀ D⁻¹ Y and J a₀ = Yᵀ D⁻¹ z, λ from S (Cholesky, or
     least-norm when S is singular), and q̈ = L⁻¹ D⁻¹ (z + Y λ). Inlined into its callers (the
     compiled loops), so that its arguments cost no reference counting per step.
@@ -581,9 +584,9 @@ def kkt_into(q, v, tau, kinds, references, soles, p, alpha, beta, work, acc, lam
                 jv += work[_R_W + 1 + r, j] * v[j]
             work[_R_GAP, r] = -work[_R_CDRIFT, r] - 2.0 * alpha * jv - beta * beta * work[_R_RES, r]
     inv_d = work[_R_INV_D]
-    if not _tree_ltdl(work, _NQ, _PARENT, inv_d):
+    if not tree_ltdl(work, _NQ, TREE_PARENT, inv_d):
         raise np.linalg.LinAlgError("mass matrix is not positive definite")
-    _tree_solve_transposed(work, _NQ, _PARENT, work, _R_W, 1 + m)
+    _tree_solve_transposed(work, _NQ, TREE_PARENT, work, _R_W, 1 + m)
     if m > 0:
         for r in range(m):
             y = _R_W + 1 + r
@@ -613,7 +616,7 @@ def kkt_into(q, v, tau, kinds, references, soles, p, alpha, beta, work, acc, lam
         for r in range(m):
             s += work[_R_W + 1 + r, i] * lam[r]
         acc[i] = s * inv_d[i]
-    _tree_solve(work, _NQ, _PARENT, acc)
+    _tree_solve(work, _NQ, TREE_PARENT, acc)
     return m, P
 
 

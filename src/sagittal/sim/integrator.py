@@ -45,8 +45,8 @@ import numpy as np
 
 from sagittal.conventions import FloatArray
 from sagittal.errors import ParameterError
-from sagittal.model._generated import full as _k
 from sagittal.model.contact import FootContact
+from sagittal.model.kernels import full as _k
 from sagittal.model.planar import FullModel
 from sagittal.sim.compiled_contact import (
     FLAT,
@@ -175,8 +175,8 @@ def step(q, v, tau, stiffness, rest, kinds, references, soles, p, dt, alpha, bet
          stage):
     """Advance (q, v) by one fixed step dt, in place.
 
-    Inlined into compiled callers (the loops of :func:`simulate` and
-    :mod:`sagittal.sim.compiled_loop`), so that its array arguments cost no reference counting
+    Inlined into compiled callers (the loop of :func:`simulate`, and the single-phase compiled
+    loops of the tests and benchmarks), so that its array arguments cost no reference counting
     per step; called from Python (the walk) it is an ordinary compiled function.
 
     The joint torque is ``tau`` held over the step (zero-order hold, a controller's output) plus

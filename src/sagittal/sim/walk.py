@@ -39,7 +39,7 @@ its pad cannot tell from one in the air
 (:class:`~sagittal.control.walk_controller.TouchSensing`).
 
 The controller (:class:`~sagittal.control.walk_controller.WalkController` or a baseline) sees
-the state delayed and noisy (as :mod:`sagittal.sim.closed_loop`) and the support configuration,
+the state delayed and noisy (:class:`~sagittal.sim.sensor.Sensor`) and the support configuration,
 which switches on the *measured* normal forces with hysteresis (the paper's pressure pads):
 double support once the swing foot carries more than ``contact_on`` body weights, single support
 once the trailing foot carries less than ``contact_off`` (for ``switch_off_steps`` steps, or at
@@ -73,7 +73,6 @@ from sagittal.conventions import SIDES, Configuration, FloatArray
 from sagittal.errors import ParameterError, SagittalError
 from sagittal.model.contact import FootContact
 from sagittal.model.planar import FullModel
-from sagittal.sim.closed_loop import Push
 from sagittal.sim.integrator import DEFAULT_STABILISATION, METHODS
 from sagittal.sim.sensor import Sensor
 from sagittal.sim.support_switch import SupportSwitch
@@ -89,6 +88,7 @@ from sagittal.sim.walk_events import (
     HeelStrike,
     HipPush,
     PlantStep,
+    Push,
     StepForces,
     TangentialLanding,
     ToeOff,

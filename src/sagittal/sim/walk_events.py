@@ -27,7 +27,6 @@ from sagittal.conventions import SIDES, FloatArray, FullCoordinate, Side
 from sagittal.model.contact import FootContact, lowest_sole_point, lowest_sole_point_rate
 from sagittal.model.impact import hip_push_jump, plastic_impact, plastic_impact_impulses
 from sagittal.model.planar import FullModel
-from sagittal.sim.closed_loop import Push
 from sagittal.sim.compiled_contact import (
     MAX_ROWS,
     WORK_SHAPE,
@@ -39,7 +38,7 @@ from sagittal.sim.integrator import METHODS, PULLS, SLIPS, step
 from sagittal.sim.walk_record import WalkEvent
 
 __all__ = ["CLEARANCE_M", "DIVERGED_RATE", "LANDING_SPEED_M_S", "LANDING_TOLERANCE_M", "MIN_STANCE_S",
-           "ContactViolation", "Diverged", "Ending", "Fall", "HeelStrike", "HipPush", "PlantStep",
+           "ContactViolation", "Diverged", "Ending", "Fall", "HeelStrike", "HipPush", "PlantStep", "Push",
            "StepForces", "TangentialLanding", "ToeOff", "WalkState", "landed_contacts"]
 
 #: A foot lifts off only after standing this long [s] (no bounce right after its heel strike).
@@ -54,6 +53,22 @@ LANDING_SPEED_M_S = 1e-2
 #: A rate beyond this [rad/s, m/s] is a diverged integration, not a walk or a fall (the PID
 #: baseline from standing jumped from a 13° trunk lean to −32 000° in one step).
 DIVERGED_RATE = 1e3
+
+
+@dataclass(frozen=True)
+class Push:
+    """An impulse at the hip.
+
+    Attributes
+    ----------
+    time_s : float
+        When [s] (applied before the first step at or after it).
+    impulse_N_s : tuple of float
+        (x, y) [N·s], + forward / up.
+    """
+
+    time_s: float
+    impulse_N_s: tuple[float, float]
 
 
 @dataclass

@@ -75,9 +75,9 @@ from sagittal.model.contact import (
 from sagittal.model.impact import plastic_impact
 from sagittal.model.planar import FullModel
 from sagittal.params.presets import PRESETS
-from sagittal.sim.closed_loop import Push
 from sagittal.sim.kernel_cache import compile_seconds
 from sagittal.sim.walk import LANDING_TOLERANCE_M, WalkControllerFn, WalkScenario, simulate_walk
+from sagittal.sim.walk_events import Push
 from sagittal.sim.walk_record import PHASE_NAMES, WalkRecord
 
 __all__ = ["CONTROLLERS", "WalkConfig", "heel_strike_errors", "load_walk_config", "run_walk",

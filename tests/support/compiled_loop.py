@@ -1,6 +1,6 @@
 """Compiled (numba) closed loops: the scheduled controller and the plant in one loop, no Python per step.
 
-:func:`sagittal.sim.closed_loop.run_phase` calls a Python controller once per control period;
+:func:`tests.support.single_phase.run_phase` calls a Python controller once per control period;
 at 1 kHz that call (numpy on 3 × 13 matrices, a few µs) costs more than the compiled plant
 step it drives. The loops here run the same closed loop entirely in compiled code:
 
@@ -8,7 +8,7 @@ step it drives. The loops here run the same closed loop entirely in compiled cod
    with the initial state, as ``run_phase``'s history), plus an optional *precomputed* noise
    sample per step (arrays of shape (N + 1, nq), so that a run is deterministic and reproduces
    ``run_phase``'s seeded draws: :func:`phase_noise`).
-2. **Controller.** :class:`~sagittal.control.tracking.ScheduledController`'s equations, channel by
+2. **Controller.** :class:`~tests.support.single_phase.ScheduledController`'s equations, channel by
    channel (the channels' arrays stacked and zero-padded to the widest channel,
    :class:`ControllerArrays`)::
 
@@ -29,7 +29,7 @@ step it drives. The loops here run the same closed loop entirely in compiled cod
 
 The full-model loop records what ``run_phase`` records (state, torque, foot forces, centres of
 pressure, contact flags, the fall check) in the same order, and :func:`run_phase_compiled`
-returns the same :class:`~sagittal.sim.closed_loop.PhaseRun`: with the same controller and
+returns the same :class:`~tests.support.single_phase.PhaseRun`: with the same controller and
 scenario the two agree to rounding (the tests: ≤ 1e-12). A push is not supported here (its
 velocity jump is a Python KKT solve between steps): use ``run_phase``.
 
@@ -38,7 +38,7 @@ builds the paper's per-leg scheme on the reduced model itself (stance leg τ1, �
 leg τ5, τ6, gains scheduled on the nominal joint angles).
 
 The compiled controller starts from a reset controller (ζ = 0, no corrections sent) and does
-not change the :class:`~sagittal.control.tracking.ScheduledController` it was built from.
+not change the :class:`~tests.support.single_phase.ScheduledController` it was built from.
 """
 
 from __future__ import annotations
@@ -53,14 +53,13 @@ import numpy as np
 from sagittal.control.error_dynamics import leg_joints, linearise_joints
 from sagittal.control.gain_design import LqrWeights, bandwidth_weights
 from sagittal.control.schedule import design_schedule
-from sagittal.control.tracking import ScheduledController, TrackingChannel, channel_tracks
+from sagittal.control.tracking import TrackingChannel, channel_tracks
 from sagittal.conventions import FloatArray, FullCoordinate, ReducedCoordinate
 from sagittal.errors import ParameterError
-from sagittal.model._generated import full as _fk
-from sagittal.model._generated import reduced as _rk
 from sagittal.model.contact import FootContact
+from sagittal.model.kernels import full as _fk
+from sagittal.model.kernels import reduced as _rk
 from sagittal.model.planar import FullModel, ReducedModel
-from sagittal.sim.closed_loop import PhaseRun, PhaseScenario
 from sagittal.sim.compiled_contact import (
     MAX_ROWS,
     WORK_SHAPE,
@@ -70,6 +69,7 @@ from sagittal.sim.compiled_contact import (
     foot_forces_into,
 )
 from sagittal.sim.integrator import METHODS, SEMI_IMPLICIT_EULER, flags_into, step
+from tests.support.single_phase import PhaseRun, PhaseScenario, ScheduledController
 
 __all__ = [
     "ControllerArrays",
@@ -97,7 +97,7 @@ _PHI6 = int(ReducedCoordinate.PHI6)
 # --- the controller's arrays ------------------------------------------------------------------
 @dataclass(frozen=True)
 class ControllerArrays:
-    """A :class:`~sagittal.control.tracking.ScheduledController` as plain arrays (module notes).
+    """A :class:`~tests.support.single_phase.ScheduledController` as plain arrays (module notes).
 
     Channels are stacked on the first axis and zero-padded to the widest channel, m̄ outputs;
     channel c uses the leading m_c rows (and the leading 3 m_c columns of its augmented state,
@@ -600,7 +600,7 @@ def _check(controller: ScheduledController | ControllerArrays, n_steps: int, nq:
 def run_phase_compiled(plant: FullModel, controller: ScheduledController | ControllerArrays, q0: FloatArray,
                        v0: FloatArray, contacts: list[FootContact], n_steps: int,
                        scenario: PhaseScenario | None = None) -> PhaseRun:
-    """:func:`~sagittal.sim.closed_loop.run_phase` with a scheduled controller, compiled.
+    """:func:`~tests.support.single_phase.run_phase` with a scheduled controller, compiled.
 
     Parameters
     ----------

@@ -97,7 +97,7 @@ def pinned_stance_motion(model: FullModel, motion: NominalMotion, side: Side = S
         t_bad = motion.time_s[bad[0]]
         raise ParameterError("motion", motion.phase[bad[0]],
                              f"samples in {wanted} only (sample {bad[0]} at t = {t_bad:.4f} s)")
-    S = np.asarray(model._kernels.SEGMENT_ANGLE_MAP, dtype=float)
+    S = np.asarray(model.kernels.SEGMENT_ANGLE_MAP, dtype=float)
     thigh_row, shank_row = (S[s] for s in _SEGMENTS[side])
     th = [np.array([thigh_row @ x, shank_row @ x]) for x in (motion.q, motion.qd, motion.qdd)]
     trunk = [x[FullCoordinate.TRUNK] for x in (motion.q, motion.qd, motion.qdd)]

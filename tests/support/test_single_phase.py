@@ -7,8 +7,9 @@ import pytest
 
 import sagittal as sg
 from sagittal.model.contact import constrained_inverse_dynamics
-from sagittal.sim.closed_loop import PhaseScenario, Push, run_phase
+from sagittal.sim.walk_events import Push
 from tests.support import standing_on_right_foot
+from tests.support.single_phase import PhaseScenario, run_phase
 
 
 @pytest.fixture(scope="module")

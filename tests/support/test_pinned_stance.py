@@ -7,9 +7,9 @@ import pytest
 
 import sagittal as sg
 from sagittal.inverse.nominal_motion import nominal_motion
-from sagittal.inverse.pinned_stance import pinned_stance_motion
 from sagittal.model.contact import constraint_drift, constraint_jacobian, constraint_residual
 from sagittal.reference.segment_reference import builtin_segment_reference
+from tests.support.pinned_stance import pinned_stance_motion
 
 
 @pytest.fixture(scope="module")
@@ -24,7 +24,7 @@ def test_stance_foot_is_pinned_and_the_rest_follows_the_gait(model) -> None:
     pinned = pinned_stance_motion(model, motion, ankle_x_m=0.25)
     c = pinned.contact
     assert c.kind == "flat" and c.reference[0] == 0.25
-    S = np.asarray(model._kernels.SEGMENT_ANGLE_MAP)
+    S = np.asarray(model.kernels.SEGMENT_ANGLE_MAP)
     for i in range(len(pinned)):
         q, v, a = pinned.state(i)
         assert np.abs(constraint_residual(model, q, [c])).max() < 1e-14

@@ -1,4 +1,9 @@
-"""Closed-loop simulation of one support phase: a controller at the plant's step on the compiled plant.
+"""Test support: the closed loop of one support phase, and the single-phase controllers.
+
+No product path runs a single support phase alone (the walk, :mod:`sagittal.sim.walk`, runs the
+whole gait); the tracking tests, the compiled loop's tests and the closed-loop benchmark do.
+
+:func:`run_phase`: a controller at the plant's step on the compiled plant.
 
 The plant is the full model with its stance foot as a contact constraint
 (:mod:`sagittal.sim.compiled_contact`), advanced one fixed step per control period by
@@ -10,18 +15,24 @@ velocity jump of the constrained plant, M Δq̇ = J_hipᵀ P + J_cᵀ Λ with J_
 holds; :func:`~sagittal.model.impact.hip_push_jump`). The run ends early with status ``FALLEN``
 when the trunk leaves ±``fall_trunk_rad`` from the vertical or the hip drops below ``fall_hip_height_m``.
 
-Support-phase switching, heel-strike impacts and toe off are the walk's (issue 5); this module is
-one phase with one fixed set of stance feet, which is what the tracking tests need.
+The controllers are called as ``(k, q, v) → τ`` at control step k along a tabled motion:
+:class:`ScheduledController`, the paper's scheme (Fig. 13, channels of
+:func:`~sagittal.control.tracking.single_support_channels`), and the two baselines on the same
+six leg joints, :class:`PidController` (independent-joint PID with no model, the "traditional"
+control the paper argues against) and :class:`ComputedTorqueController` (computed-torque PD on
+the full model with its stance contact). The walk's own are in
+:mod:`sagittal.control.walk_controller`.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
 
 import numpy as np
 
+from sagittal.control.tracking import TrackingChannel, computed_torques, leg_pid_torques, pid_gains
 from sagittal.conventions import FloatArray, FullCoordinate
 from sagittal.errors import ParameterError
 from sagittal.model.contact import FootContact
@@ -30,26 +41,12 @@ from sagittal.model.planar import FullModel
 from sagittal.sim.compiled_contact import MAX_ROWS, WORK_SHAPE, contact_arrays, foot_forces_from
 from sagittal.sim.integrator import DEFAULT_STABILISATION, METHODS, contact_flags, step
 from sagittal.sim.sensor import Sensor
+from sagittal.sim.walk_events import Push
 
-__all__ = ["PhaseRun", "PhaseScenario", "Push", "run_phase"]
+__all__ = ["ComputedTorqueController", "PhaseRun", "PhaseScenario", "PidController", "ScheduledController",
+           "run_phase"]
 
 Controller = Callable[[int, FloatArray, FloatArray], FloatArray]
-
-
-@dataclass(frozen=True)
-class Push:
-    """An impulse at the hip.
-
-    Attributes
-    ----------
-    time_s : float
-        When [s] (applied before the first step at or after it).
-    impulse_N_s : tuple of float
-        (x, y) [N·s], + forward / up.
-    """
-
-    time_s: float
-    impulse_N_s: tuple[float, float]
 
 
 @dataclass(frozen=True)
@@ -206,3 +203,143 @@ def run_phase(plant: FullModel, controller: Controller, q0: FloatArray, v0: Floa
             break
     return PhaseRun(np.array(T), np.array(Q).T, np.array(V).T, np.array(U).T,
                     np.moveaxis(np.array(F), 0, -1), np.array(C).T, np.array(FL).T, status, reason)
+
+
+@dataclass
+class ScheduledController:
+    """The paper's controller (Fig. 13): τ = τ_nom + Σ_c E_c u_c (module docstring).
+
+    With a sensor delay of d steps the measurement at step k is the state at k − d. The error is
+    then taken against the desired motion *at k − d* and carried to step k by the scheduled
+    linear model of each channel and the corrections already sent (a state predictor, the
+    discrete Smith predictor): x̂_{j+1} = A_d,j x̂_j + B_d,j u_j for j = k − d … k − 1, and
+    u_k = −K_k x̂_k. Without it, comparing a 5 ms old state with the present desired motion
+    reads the gait's own progress (≈ 5 ms × 5 rad/s ≈ 1.4°) as an error.
+
+    Parameters
+    ----------
+    tau_nominal : ndarray, shape (10, N)
+        Nominal torques at the control steps [N·m].
+    channels : sequence of TrackingChannel
+    dt_s : float
+        Control period [s] (the integrators' step).
+    delay_steps : int
+        d, the measurement delay the controller compensates (0: none).
+    """
+
+    tau_nominal: FloatArray
+    channels: Sequence[TrackingChannel]
+    dt_s: float
+    delay_steps: int = 0
+    _zeta: list[FloatArray] = field(init=False, repr=False)
+    _sent: list[list[FloatArray]] = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        self.tau_nominal = np.asarray(self.tau_nominal, dtype=float)
+        n = self.tau_nominal.shape[1]
+        for c in self.channels:
+            if c.gains.shape[0] != n or c.y_desired.shape[1] != n:
+                raise ParameterError("channels", c.name,
+                                     f"gains and desired outputs at the {n} control steps")
+        if not (isinstance(self.delay_steps, int | np.integer) and self.delay_steps >= 0):
+            raise ParameterError("delay_steps", self.delay_steps, "an integer >= 0")
+        self.reset()
+
+    def reset(self) -> None:
+        """Zero the integrators and forget the corrections sent."""
+        self._zeta = [np.zeros(c.output.shape[0]) for c in self.channels]
+        self._sent = [[np.zeros(c.output.shape[0]) for _ in range(self.delay_steps)] for c in self.channels]
+
+    def __call__(self, k: int, q: FloatArray, v: FloatArray) -> FloatArray:
+        """Torques (10,) [N·m] at control step k from the measurement q, q̇ (13,) (of step k − d)."""
+        tau = self.tau_nominal[:, k].copy()
+        d = self.delay_steps
+        past = max(k - d, 0)
+        for c, zeta, sent in zip(self.channels, self._zeta, self._sent, strict=True):
+            e = c.output @ q - c.y_desired[:, past]
+            de = c.output @ v - c.y_rate_desired[:, past]
+            last = c.transition.shape[0] - 1  # the corrections of steps k − d … k − 1
+            x = c.predict(np.concatenate([e, de, zeta]),
+                          ((min(past + i, last), u) for i, u in enumerate(sent)))
+            u_k = -(c.gains[k] @ x)
+            tau += c.torque_map @ u_k
+            zeta += self.dt_s * e
+            if d:
+                sent.pop(0)
+                sent.append(u_k)
+        return tau
+
+
+@dataclass
+class PidController:
+    """Independent-joint PID on the six leg joints, no model ("traditional" control).
+
+    Each joint j: τ_j = −(K_p e_j + K_d ė_j + K_i ∫e_j), e = q_j − q_j,d, gains from a decoupled
+    second-order design on the joint's own inertia I_j (the diagonal of the mass matrix at the
+    first desired state): K_p = I_j ω², K_d = 2 ζ I_j ω, K_i = K_p ω / 10 (the integrator an
+    order of magnitude slower). Arms not driven.
+
+    Parameters
+    ----------
+    q_desired, v_desired : ndarray, shape (13, N)
+    inertia : ndarray, shape (10,)
+        I_j [kg·m²].
+    dt_s : float
+    bandwidth_hz : float
+        ω / 2π (default 5 Hz).
+    damping_ratio : float
+    """
+
+    q_desired: FloatArray
+    v_desired: FloatArray
+    inertia: FloatArray
+    dt_s: float
+    bandwidth_hz: float = 5.0
+    damping_ratio: float = 1.0
+    _zeta: FloatArray = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        self.kp, self.kd, self.ki = pid_gains(self.inertia, self.bandwidth_hz, self.damping_ratio)
+        self.reset()
+
+    def reset(self) -> None:
+        self._zeta = np.zeros(10)
+
+    def __call__(self, k: int, q: FloatArray, v: FloatArray) -> FloatArray:
+        return leg_pid_torques((self.kp, self.kd, self.ki), self._zeta, q, v, self.q_desired[:, k],
+                               self.v_desired[:, k], self.dt_s)
+
+
+@dataclass
+class ComputedTorqueController:
+    """Computed-torque PD on the full model with its stance contact (a model-based baseline).
+
+    The commanded joint acceleration a_j = q̈_d + K_d (q̇_d − q̇) + K_p (q_d − q) (K_p = ω²,
+    K_d = 2 ζ ω) with the base acceleration that keeps the stance contact (J a = −J̇ q̇), turned
+    into torques by the controller model's constrained inverse dynamics at the measured state.
+    The arms' torques are dropped (not driven, as in the other schemes).
+
+    Parameters
+    ----------
+    model : FullModel
+        The controller's model.
+    contact : FootContact
+    q_desired, v_desired, a_desired : ndarray, shape (13, N)
+    bandwidth_hz, damping_ratio : float
+    """
+
+    model: FullModel
+    contact: FootContact
+    q_desired: FloatArray
+    v_desired: FloatArray
+    a_desired: FloatArray
+    bandwidth_hz: float = 5.0
+    damping_ratio: float = 1.0
+
+    def reset(self) -> None:
+        """Stateless."""
+
+    def __call__(self, k: int, q: FloatArray, v: FloatArray) -> FloatArray:
+        return computed_torques(self.model, q, v, self.q_desired[:, k], self.v_desired[:, k],
+                                self.a_desired[:, k], [self.contact], self.bandwidth_hz, self.damping_ratio)
+

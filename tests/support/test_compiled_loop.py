@@ -8,16 +8,17 @@ import numpy as np
 import pytest
 
 import sagittal as sg
-from sagittal.control.tracking import ScheduledController, reduced_angle_map, single_support_channels
-from sagittal.inverse.pinned_stance import pinned_stance_run
-from sagittal.sim.closed_loop import PhaseScenario, Push, run_phase
-from sagittal.sim.compiled_loop import (
+from sagittal.control.tracking import reduced_angle_map, single_support_channels
+from sagittal.sim.walk_events import Push
+from tests.support.compiled_loop import (
     phase_noise,
     reduced_single_support_channels,
     run_phase_compiled,
     run_reduced_compiled,
     stack_controller,
 )
+from tests.support.pinned_stance import pinned_stance_run
+from tests.support.single_phase import PhaseScenario, ScheduledController, run_phase
 
 DT = 1e-3
 #: Agreement: max |compiled − Python| ≤ TOL × max |Python| per recorded quantity (rounding: the
@@ -136,7 +137,7 @@ def _python_reduced_loop(reduced: sg.ReducedModel, ctrl: ScheduledController, q0
                          v0: np.ndarray, n: int, sc: PhaseScenario) -> tuple[np.ndarray, ...]:
     """The same closed loop written plainly: delayed measurement, controller call, one RK4 or
     semi-implicit Euler step of the generated forward dynamics."""
-    f = reduced._kernels.forward_dynamics
+    f = reduced.kernels.forward_dynamics
     p = reduced.parameter_vector
     dt, delay = sc.dt_s, round(sc.sensor_delay_s / sc.dt_s)
     q, v = q0.copy(), v0.copy()
