@@ -375,6 +375,28 @@ def reading(summary_: dict[str, Any]) -> list[tuple[str, bool]]:
     """
     s = summary_
     m = s.get("metrics") or {}
+    out = _ending_sentences(s, m)
+    rms = m.get("rms_error_deg_from_cycle_2")
+    if isinstance(rms, dict) and all(f"{sd}_{j}" in rms for sd in _SIDES for j in _JOINTS):
+        parts = [f"{_num(rms[f'right_{j}'], 2)}/{_num(rms[f'left_{j}'], 2)}° at the {j}s" for j in
+                 ("ankle", "knee", "hip")]
+        worst = max(rms, key=lambda k: float(rms[k] if rms[k] is not None else -1.0))
+        out.append((f"From cycle 2 on, the RMS tracking errors are {parts[0]}, {parts[1]} and {parts[2]} "
+                    f"(right/left); the largest is the {_label(worst)}'s, {_num(rms[worst], 2)}°.", False))
+    trunk = m.get("trunk_deg_range_from_cycle_2")
+    if isinstance(trunk, list) and len(trunk) == 2 and None not in trunk:
+        lo, hi = float(trunk[0]), float(trunk[1])
+        out.append((f"The trunk stays between {lo:.2f}° and {hi:.2f}° from the vertical (a {hi - lo:.2f}° "
+                    "range; the paper reports a 1° range).", hi - lo > 1.0))
+    out += _support_sentences(s)
+    mu = mu_bound_sentence(s)
+    if mu:
+        out.append((mu, int((s.get("mu_bound") or {}).get("violation_samples") or 0) > 0))
+    return out
+
+
+def _ending_sentences(s: dict[str, Any], m: dict[str, Any]) -> list[tuple[str, bool]]:
+    """What was walked, and how the run ended (:func:`reading`); ``m`` the summary's metrics."""
     out: list[tuple[str, bool]] = []
     strikes = m.get("heel_strikes", (s.get("events") or {}).get("by_kind", {}).get("heel_strike", 0))
     duration = m.get("simulated_s", s.get("duration_s"))
@@ -398,18 +420,12 @@ def reading(summary_: dict[str, Any]) -> list[tuple[str, bool]]:
         out.append(("The simulation failed" + (f": {reason}." if reason else "."), True))
     else:
         out.append((f"The run ended {status}" + (f": {reason}." if reason else "."), True))
-    rms = m.get("rms_error_deg_from_cycle_2")
-    if isinstance(rms, dict) and all(f"{sd}_{j}" in rms for sd in _SIDES for j in _JOINTS):
-        parts = [f"{_num(rms[f'right_{j}'], 2)}/{_num(rms[f'left_{j}'], 2)}° at the {j}s" for j in
-                 ("ankle", "knee", "hip")]
-        worst = max(rms, key=lambda k: float(rms[k] if rms[k] is not None else -1.0))
-        out.append((f"From cycle 2 on, the RMS tracking errors are {parts[0]}, {parts[1]} and {parts[2]} "
-                    f"(right/left); the largest is the {_label(worst)}'s, {_num(rms[worst], 2)}°.", False))
-    trunk = m.get("trunk_deg_range_from_cycle_2")
-    if isinstance(trunk, list) and len(trunk) == 2 and None not in trunk:
-        lo, hi = float(trunk[0]), float(trunk[1])
-        out.append((f"The trunk stays between {lo:.2f}° and {hi:.2f}° from the vertical (a {hi - lo:.2f}° "
-                    "range; the paper reports a 1° range).", hi - lo > 1.0))
+    return out
+
+
+def _support_sentences(s: dict[str, Any]) -> list[tuple[str, bool]]:
+    """Where the ZMP lay, and the unilateral-contact violations (:func:`reading`)."""
+    out: list[tuple[str, bool]] = []
     z = s.get("zmp") or {}
     if z.get("inside_fraction") is not None:
         text = (f"The ZMP lies inside the support interval on {_pct(z['inside_fraction'])} of the "
@@ -438,15 +454,30 @@ def reading(summary_: dict[str, Any]) -> list[tuple[str, bool]]:
                 text += (f". The run stops at the first such sample (t = {_num(first.get('time_s'))} s, the "
                          f"{first.get('foot')} foot): what would follow is no real body's motion")
             out.append((text + ".", True))
-    mu = mu_bound_sentence(s)
-    if mu:
-        out.append((mu, int((s.get("mu_bound") or {}).get("violation_samples") or 0) > 0))
     return out
 
 
 def _tables(s: dict[str, Any]) -> list[str]:
     """The summary as grouped tables; the keys they do not show go to a last table "Other"."""
     m = s.get("metrics") or {}
+    out = [*_tracking_tables(m), *_support_tables(s)]
+    ev = s.get("events") or {}
+    if ev:
+        rows = [(_label(k), _num(v)) for k, v in sorted((ev.get("by_kind") or {}).items())]
+        rows.append(("all", _num(ev.get("count"))))
+        if ev.get("fall_time_s") is not None:
+            rows.append(("fall at [s]", _num(ev["fall_time_s"])))
+        out.append(_table("Events", ("kind", "count"), rows))
+    out.append(_timing_table(s, m))
+    other = {k: v for k, v in s.items() if k not in _SHOWN}
+    other.update({f"metrics: {k}": v for k, v in m.items() if k not in _SHOWN_METRICS})
+    if other:
+        out.append(_table("Other", ("", "value"), _flat_rows(other)))
+    return out
+
+
+def _tracking_tables(m: dict[str, Any]) -> list[str]:
+    """The tracking errors, the trunk's range and the heel strikes' errors (``m``: the metrics)."""
     out: list[str] = []
     rms, peak = m.get("rms_error_deg_from_cycle_2"), m.get("max_error_deg_from_cycle_2")
     if isinstance(rms, dict):
@@ -470,6 +501,12 @@ def _tables(s: dict[str, Any]) -> list[str]:
              for k, h in enumerate(strikes)],
             "Largest error of the six leg joints until the next heel strike, and the time after the strike "
             "from which it stays below the settling threshold (0.1° by default) to the next one."))
+    return out
+
+
+def _support_tables(s: dict[str, Any]) -> list[str]:
+    """The unilateral-contact checks, the ZMP and the μ bound of eq. 28."""
+    out: list[str] = []
     cv = s.get("contact_violations") or {}
     n = int(s.get("samples") or 0)
     if cv:
@@ -495,13 +532,11 @@ def _tables(s: dict[str, Any]) -> list[str]:
             ("above μ, of all samples", _pct(mu.get("violation_fraction"))),
             ("largest ‖q̇_des‖₁ [rad/s]", _num(mu.get("max_rate_rad_s"), 2)),
             ("largest excess over μ [rad/s]", _num(mu.get("max_excess_rad_s"), 2))], mu_bound_sentence(s)))
-    ev = s.get("events") or {}
-    if ev:
-        rows = [(_label(k), _num(v)) for k, v in sorted((ev.get("by_kind") or {}).items())]
-        rows.append(("all", _num(ev.get("count"))))
-        if ev.get("fall_time_s") is not None:
-            rows.append(("fall at [s]", _num(ev["fall_time_s"])))
-        out.append(_table("Events", ("kind", "count"), rows))
+    return out
+
+
+def _timing_table(s: dict[str, Any], m: dict[str, Any]) -> str:
+    """Samples, step, simulated and wall time."""
     wall = s.get("wall_time_s", m.get("wall_time_s"))
     simulated = m.get("simulated_s", s.get("duration_s"))
     timing = [("samples", _num(s.get("samples"))),
@@ -512,12 +547,7 @@ def _tables(s: dict[str, Any]) -> list[str]:
               ("numba compiling, apart [s]", _num(m.get("compile_time_s"), 2))]
     if wall and simulated:
         timing.append(("simulated per wall-clock second", _num(float(simulated) / float(wall), 2)))
-    out.append(_table("Timing", ("", "value"), timing))
-    other = {k: v for k, v in s.items() if k not in _SHOWN}
-    other.update({f"metrics: {k}": v for k, v in m.items() if k not in _SHOWN_METRICS})
-    if other:
-        out.append(_table("Other", ("", "value"), _flat_rows(other)))
-    return out
+    return _table("Timing", ("", "value"), timing)
 
 
 _CSS = """

@@ -431,28 +431,13 @@ def _hip_drop(
     """D(t), the drop of ``hip_y`` with which both legs — on the ground and in swing — reach their
     ankles with the knee bent at least ``min_knee_flexion_rad`` (the least on average with a
     bounded vertical acceleration)."""
-    assert model.body is not None
-    leg = model.body.right_leg
-    a, b = leg.thigh.length_m, leg.shank.length_m
-    reach = math.sqrt(a * a + b * b + 2.0 * a * b * math.cos(settings.min_knee_flexion_rad))
-    need = np.zeros(t.size)
-    for side in SIDES:
-        ankle = _ankle(feet[side], t, settings)[0]
-        dx = np.abs(hip_x - ankle[0])
-        if np.any(dx >= reach):
-            raise ParameterError(
-                "min_knee_flexion_rad",
-                settings.min_knee_flexion_rad,
-                f"a knee bend the stride can be walked with on flat feet (the hip passes "
-                f"{float(dx.max()):.3f} m from the ankle, the bent leg reaches {reach:.3f} m)",
-            )
-        need = np.maximum(need, hip_y - ankle[1] - np.sqrt(reach**2 - dx**2))
+    need = _drop_needed(model, feet, t, hip_x, hip_y, settings)
     # The least mean drop D(t) = c₀ + Σ_k (a_k cos kωt + b_k sin kωt) that covers the need with its
     # acceleration |D̈| ≤ DROP_ACCELERATION_M_S2 (a linear programme): a drop that follows the need
     # closely (a 10-harmonic fit) swings the hip's vertical acceleration by ±25 m/s², beyond g.
     # The least mean alone leaves the harmonics a face of optima, and the solver's vertex on it
-    # jumped between the plan's iterations, which then cycled (measured: toe off moved by 0.2 ms,
-    # the ZMP missed by 10 mm in mid single support against 1 mm): Σ |a_k| + |b_k| (slacks s_k),
+    # jumps between the plan's iterations, which then cycle (toe off moved by 0.2 ms, the ZMP
+    # missed by 10 mm in mid single support against 1 mm): Σ |a_k| + |b_k| (slacks s_k),
     # weighted _DROP_TIE_BREAK, picks one.
     T = feet[Side.RIGHT].T
     w = 2.0 * math.pi / T
@@ -485,6 +470,35 @@ def _hip_drop(
     c = lp.x[:nc]
     n = _DROP_HARMONICS
     return FourierSeries(T, c[:1], c[1 : 1 + n, None], c[1 + n :, None], ("drop",))
+
+
+def _drop_needed(
+    model: FullModel,
+    feet: dict[Side, _Foot],
+    t: FloatArray,
+    hip_x: FloatArray,
+    hip_y: FloatArray,
+    settings: FlatFootGait,
+) -> FloatArray:
+    """The least drop (n,) [m] of ``hip_y`` at which both legs reach their ankles with the knee
+    bent by ``min_knee_flexion_rad``."""
+    assert model.body is not None
+    leg = model.body.right_leg
+    a, b = leg.thigh.length_m, leg.shank.length_m
+    reach = math.sqrt(a * a + b * b + 2.0 * a * b * math.cos(settings.min_knee_flexion_rad))
+    need = np.zeros(t.size)
+    for side in SIDES:
+        ankle = _ankle(feet[side], t, settings)[0]
+        dx = np.abs(hip_x - ankle[0])
+        if np.any(dx >= reach):
+            raise ParameterError(
+                "min_knee_flexion_rad",
+                settings.min_knee_flexion_rad,
+                f"a knee bend the stride can be walked with on flat feet (the hip passes "
+                f"{float(dx.max()):.3f} m from the ankle, the bent leg reaches {reach:.3f} m)",
+            )
+        need = np.maximum(need, hip_y - ankle[1] - np.sqrt(reach**2 - dx**2))
+    return need
 
 
 def transfer_share(tau: float, settings: FlatFootGait) -> float:
@@ -594,9 +608,50 @@ def flat_foot_motion(
     stride = ref.stride_m * settings.stride_scale
     feet = _feet(model, gait, stride, settings)
     speed = stride / T
+    place, x_path, drop_path = _planned_hip(model, feet, grid, T, ref, speed, settings)
+    q, qd, qdd = _legs(model, feet, times, _hip(times, speed, place, x_path, base, drop_path), settings)
+    q[FullCoordinate.RIGHT_SHOULDER :] = base.q[FullCoordinate.RIGHT_SHOULDER :]
+    phases, contacts, share = _supports(feet, times, base.base_side, settings)
+    zmp = _zmp_reference(feet, times, list(base.base_side), settings)
+    ds = np.array([p == DOUBLE_SUPPORT for p in phases])
+    zero_ds = np.where(ds, 0.0, np.nan) * np.ones((2, 1))
+    drift = q[:2] - base.q[:2]
+    return NominalMotion(
+        times,
+        base.cycle_fraction,
+        q,
+        qd,
+        qdd,
+        tuple(phases),
+        base.base_side,
+        tuple(contacts),
+        zero_ds,
+        zero_ds.copy(),
+        stride,
+        T,
+        zero_ds.copy(),
+        share,
+        drift,
+        zmp,
+        0.0,
+    )
+
+
+def _planned_hip(
+    model: FullModel,
+    feet: dict[Side, _Foot],
+    grid: FloatArray,
+    T: float,
+    ref: NominalMotion,
+    speed: float,
+    settings: FlatFootGait,
+) -> tuple[float, FourierSeries, FourierSeries]:
+    """The hip's plan on the plan's samples ``grid`` (module docstring): its placement [m], its
+    x path about the mean speed and its drop path, by the fixed point hip x (a Fourier series
+    about the mean speed, plus a placement) → legs → ZMP; checked to have converged. ``T``: the
+    gait's period [s]; ``ref``: the ``winter_zmp`` motion on the grid."""
     leading = list(ref.base_side)
     z_ref = _zmp_reference(feet, grid, leading, settings)
-    # Fixed point: hip x (a Fourier series about the mean speed, plus a placement) → legs → ZMP.
     x_path = FourierSeries(T, np.zeros(1), np.zeros((_HARMONICS, 1)), np.zeros((_HARMONICS, 1)), ("x",))
     place = float(np.mean(ref.q[FullCoordinate.HIP_X] - speed * grid))
     for _ in range(PLAN_ITERATIONS):
@@ -628,12 +683,17 @@ def flat_foot_motion(
             settings.stride_scale,
             f"a gait whose ZMP plan converges (its ZMP misses the reference by {miss:.3f} m)",
         )
-    q, qd, qdd = _legs(model, feet, times, _hip(times, speed, place, x_path, base, drop_path), settings)
-    q[FullCoordinate.RIGHT_SHOULDER :] = base.q[FullCoordinate.RIGHT_SHOULDER :]
+    return place, x_path, drop_path
+
+
+def _supports(
+    feet: dict[Side, _Foot], times: FloatArray, leading: tuple[Side, ...], settings: FlatFootGait
+) -> tuple[list[Phase], list[tuple[FootContact, ...]], FloatArray]:
+    """At each of the times: the phase, the stance contacts (flat, then rolling in pre-swing) and
+    the feet's designed load shares (2, n) (right, left)."""
     phases: list[Phase] = []
     contacts: list[tuple[FootContact, ...]] = []
     share = np.zeros((2, times.size))
-    zmp = _zmp_reference(feet, times, list(base.base_side), settings)
     for i in range(times.size):
         on: list[FootContact] = []
         for side in SIDES:
@@ -649,7 +709,7 @@ def flat_foot_motion(
         contacts.append(tuple(on))
         if len(on) == 2:
             phases.append(DOUBLE_SUPPORT)
-            lead = base.base_side[i]
+            lead = leading[i]
             f = feet[lead]
             trail = feet[Side(lead).other]
             w = transfer_share(float(f.since(times[i : i + 1])[0][0]) / f.double_support_s(trail), settings)
@@ -657,25 +717,4 @@ def flat_foot_motion(
         else:
             phases.append(RIGHT_SUPPORT if on[0].side == "right" else LEFT_SUPPORT)
             share[SIDES.index(on[0].side), i] = 1.0
-    ds = np.array([p == DOUBLE_SUPPORT for p in phases])
-    zero_ds = np.where(ds, 0.0, np.nan) * np.ones((2, 1))
-    drift = q[:2] - base.q[:2]
-    return NominalMotion(
-        times,
-        base.cycle_fraction,
-        q,
-        qd,
-        qdd,
-        tuple(phases),
-        base.base_side,
-        tuple(contacts),
-        zero_ds,
-        zero_ds.copy(),
-        stride,
-        T,
-        zero_ds.copy(),
-        share,
-        drift,
-        zmp,
-        0.0,
-    )
+    return phases, contacts, share

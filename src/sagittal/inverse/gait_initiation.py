@@ -294,9 +294,26 @@ def _frame(model: FullModel, cycle: Cycle, e: StartTimes, standing: FloatArray, 
            stride: float, flat: FlatFootGait, settings: GaitInitiation, times: FloatArray,
            end: float) -> _Frame:
     """The start's feet, hip height, arms and support at ``times`` (module docstring)."""
-    assert model.body is not None
-    n = times.size
     states = [np.array(x).T for x in zip(*(cycle(float(t)) for t in times), strict=True)]  # 3 × (13, n)
+    ankles = _start_ankles(model, cycle, e, fp, stride, flat, times, states)
+    # Hip height and arms: a Hermite curve from standing at rest to the cycle's at t_L1.
+    early = times < e.left_strike - EVENT_TOLERANCE_S
+    rows = [x[_ROWS] for x in states]
+    at_strike = tuple(x[_ROWS] for x in cycle(e.left_strike))
+    blend = _hermite((standing[_ROWS], np.zeros(5), np.zeros(5)), at_strike,  # type: ignore[arg-type]
+                     times - e.start, e.left_strike - e.start)
+    for x, y in zip(rows, blend, strict=True):
+        x[:, early] = y[:, early]
+    lo, hi, contacts, share, leading = _start_support(model, e, fp, flat, settings, times, ankles)
+    return _Frame(times, ankles, (rows[0], rows[1], rows[2]), lo, hi, contacts, share, leading,
+                  _drop_basis(times, e.start, end))
+
+
+def _start_ankles(model: FullModel, cycle: Cycle, e: StartTimes, fp: dict[str, float], stride: float,
+                  flat: FlatFootGait, times: FloatArray, states: list[FloatArray]) -> dict[str, Triple]:
+    """Each ankle's (x, y, foot angle) (3, n), rates and accelerations at ``times``: the cycle's
+    (``states``, (q, q̇, q̈) (13, n) each) from the foot's strike into it, the start's own before."""
+    assert model.body is not None
     h = model.body.right_leg.foot.ankle_height_m
     rest = (np.array([fp["R0"], h, 0.0]), np.zeros(3), np.zeros(3))
     landing = np.array([0.0, -flat.touchdown_speed_m_s, 0.0])
@@ -324,15 +341,19 @@ def _frame(model: FullModel, cycle: Cycle, e: StartTimes, standing: FloatArray, 
     for x, y, r in zip(right, swing, rest, strict=True):
         x[:, still] = r[:, None]
         x[:, swinging] = y[:, swinging]
-    # Hip height and arms: a Hermite curve from standing at rest to the cycle's at t_L1.
-    rows = [x[_ROWS] for x in states]
-    at_strike = tuple(x[_ROWS] for x in cycle(e.left_strike))
-    blend = _hermite((standing[_ROWS], np.zeros(5), np.zeros(5)), at_strike,  # type: ignore[arg-type]
-                     times - e.start, e.left_strike - e.start)
-    for x, y in zip(rows, blend, strict=True):
-        x[:, early] = y[:, early]
-    ankles = {"right": (right[0], right[1], right[2]), "left": (left[0], left[1], left[2])}
-    # Support: the ZMP's bounds, contacts, load share (module docstring).
+    return {"right": (right[0], right[1], right[2]), "left": (left[0], left[1], left[2])}
+
+
+def _start_support(model: FullModel, e: StartTimes, fp: dict[str, float], flat: FlatFootGait,
+                   settings: GaitInitiation, times: FloatArray, ankles: dict[str, Triple]
+                   ) -> tuple[FloatArray, FloatArray, tuple[tuple[FootContact, ...], ...], FloatArray,
+                              tuple[str, ...]]:
+    """The support at ``times`` (module docstring): the ZMP's bounds lo, hi (n,) [m] with the
+    margin, the contacts, the designed load (2, n) [right, left] and the leading feet."""
+    assert model.body is not None
+    n = times.size
+    h = model.body.right_leg.foot.ankle_height_m
+    tol = EVENT_TOLERANCE_S
     foot = model.body.right_leg.foot
     m = settings.margin_m
     lo, hi, share = np.empty(n), np.empty(n), np.zeros((2, n))
@@ -368,8 +389,7 @@ def _frame(model: FullModel, cycle: Cycle, e: StartTimes, standing: FloatArray, 
         hi[i] = (1.0 - w) * contact + w * (fp[stance] + foot.toe_m - m)
         contacts.append(tuple(sorted(on, key=lambda c: c.side != "right")))
         leading.append(lead)
-    return _Frame(times, ankles, (rows[0], rows[1], rows[2]), lo, hi, tuple(contacts), share, tuple(leading),
-                  _drop_basis(times, e.start, end))
+    return lo, hi, tuple(contacts), share, tuple(leading)
 
 
 def _state(model: FullModel, frame: _Frame, hip_x: Triple, drop: FloatArray, strict: bool, field: str,
@@ -498,14 +518,42 @@ def initiation_motion(model: FullModel, gait: SegmentReference, cycle: Cycle, st
     r2 = _footprint(model, cycle, "right", 0.5 * (e.right_strike + e.left_toe_off))
     fp = {"R0": l1 - settings.step_m, "L1": l1, "R2": r2}
     standing = standing_pose(model.body, fp["R0"], flat.min_knee_flexion_rad)
-    S = end - e.start
-    n = max(math.ceil(S / PLAN_SPACING_S) + 1, 8)
-    h = S / (n - 1)
+    n = max(math.ceil((end - e.start) / PLAN_SPACING_S) + 1, 8)
+    h = (end - e.start) / (n - 1)
     nodes = e.start + np.arange(n) * h
     plan = _frame(model, cycle, e, standing, fp, stride_m, flat, settings, nodes, end)
     gv, gx = _integration_matrices(h, n)
-    q_j, qd_j, qdd_j = cycle(end)
     x0 = float(standing[0])
+    accel = _hip_acceleration(model, cycle, e, plan, h, end, x0, flat, settings)
+    drop = _hip_drop(model, plan, x0 + gx @ accel, flat, settings)
+    frame = _frame(model, cycle, e, standing, fp, stride_m, flat, settings, times, end)
+    q, qd, qdd = _state(model, frame, tuple(x0 + y if k == 0 else y for k, y in  # type: ignore[arg-type]
+                                            enumerate(_between(accel, h, times - e.start, gv, gx))),
+                        drop, True, "step_m", settings.step_m)
+    zmp = np.array([zero_moment_point(model, np.ascontiguousarray(q[:, i]), np.ascontiguousarray(qd[:, i]),
+                                      np.ascontiguousarray(qdd[:, i])).x for i in range(times.size)])
+    _check_zmp_on_soles(frame, zmp, e, h, settings)
+    phases: list[Phase] = [DOUBLE_SUPPORT if len(on) == 2 else (RIGHT_SUPPORT if on[0].side == "right"
+                                                               else LEFT_SUPPORT) for on in frame.contacts]
+    ds = np.array([p == DOUBLE_SUPPORT for p in phases])
+    zero_ds = np.where(ds, 0.0, np.nan) * np.ones((2, 1))
+    cycle_hip = np.array([cycle(float(t))[0][:2] for t in times]).T
+    T = gait.period_s
+    return NominalMotion(times, np.mod(times, T) / T, q, qd, qdd, tuple(phases), frame.leading,  # type: ignore[arg-type]
+                         frame.contacts, zero_ds, zero_ds.copy(), stride_m, T, zero_ds.copy(), frame.share,
+                         q[:2] - cycle_hip, zmp, 0.0)
+
+
+def _hip_acceleration(model: FullModel, cycle: Cycle, e: StartTimes, plan: _Frame, h: float, end: float,
+                      x0: float, flat: FlatFootGait, settings: GaitInitiation) -> FloatArray:
+    """The hip's forward acceleration (n,) [m/s²] at the plan's nodes (``h`` apart from the start
+    to ``end``), from rest at x0 [m] to the cycle's hip state at ``end``: the smooth one whose ZMP
+    keeps to the plan's bounds nearest its target (a quadratic programme, iterated with the hip's
+    drop and the legs; module docstring)."""
+    nodes = plan.times
+    n, S = nodes.size, end - e.start
+    gv, gx = _integration_matrices(h, n)
+    q_j, qd_j, qdd_j = cycle(end)
     # First guess: a quintic from rest to the join's hip state.
     hip_end = (np.array([q_j[0] - x0]), np.array([qd_j[0]]), np.array([qdd_j[0]]))
     accel = _hermite((np.zeros(1), np.zeros(1), np.zeros(1)), hip_end, nodes - e.start, S)[2][0]
@@ -531,13 +579,14 @@ def initiation_motion(model: FullModel, gait: SegmentReference, cycle: Cycle, st
         f = 2.0 * Z.T @ (c - target)
         bounds = np.concatenate([c - plan.lo, plan.hi - c])
         accel = _quadratic_programme(H, f, C, d, np.vstack([Z, -Z]), bounds, accel)
-    drop = _hip_drop(model, plan, x0 + gx @ accel, flat, settings)
-    frame = _frame(model, cycle, e, standing, fp, stride_m, flat, settings, times, end)
-    q, qd, qdd = _state(model, frame, tuple(x0 + y if k == 0 else y for k, y in  # type: ignore[arg-type]
-                                            enumerate(_between(accel, h, times - e.start, gv, gx))),
-                        drop, True, "step_m", settings.step_m)
-    zmp = np.array([zero_moment_point(model, np.ascontiguousarray(q[:, i]), np.ascontiguousarray(qd[:, i]),
-                                      np.ascontiguousarray(qdd[:, i])).x for i in range(times.size)])
+    return accel
+
+
+def _check_zmp_on_soles(frame: _Frame, zmp: FloatArray, e: StartTimes, h: float,
+                        settings: GaitInitiation) -> None:
+    """Refuse a start whose ZMP (n,) [m] at the frame's times leaves its bounds by more than half
+    the margin (a node of ``h`` [s] after each heel strike excepted)."""
+    times = frame.times
     # The bounds carry the margin. At a heel strike the support steps to the new foot's designed
     # share, which the ZMP of a C¹ hip motion reaches within a node: not checked there.
     miss = np.maximum(frame.lo - zmp, zmp - frame.hi)
@@ -550,12 +599,3 @@ def initiation_motion(model: FullModel, gait: SegmentReference, cycle: Cycle, st
                              f"{miss[i] * 1000:.0f} mm past the support less its "
                              f"{settings.margin_m * 1000:.0f} mm margin, more than half of it; try a longer "
                              "first stance or another step_m)")
-    phases: list[Phase] = [DOUBLE_SUPPORT if len(on) == 2 else (RIGHT_SUPPORT if on[0].side == "right"
-                                                               else LEFT_SUPPORT) for on in frame.contacts]
-    ds = np.array([p == DOUBLE_SUPPORT for p in phases])
-    zero_ds = np.where(ds, 0.0, np.nan) * np.ones((2, 1))
-    cycle_hip = np.array([cycle(float(t))[0][:2] for t in times]).T
-    T = gait.period_s
-    return NominalMotion(times, np.mod(times, T) / T, q, qd, qdd, tuple(phases), frame.leading,  # type: ignore[arg-type]
-                         frame.contacts, zero_ds, zero_ds.copy(), stride_m, T, zero_ds.copy(), frame.share,
-                         q[:2] - cycle_hip, zmp, 0.0)

@@ -683,21 +683,7 @@ def nominal_motion(model: FullModel, gait: LegReference, t: npt.ArrayLike, trunk
         If the base foot's contact point leaves its sole (not for the built-in gait).
     """
     times = np.atleast_1d(np.asarray(t, dtype=float))
-    if times.ndim != 1 or not np.all(np.isfinite(times)):
-        raise ParameterError("t", t, "finite times [s], a scalar or a 1-D array")
-    if not callable(trunk_rad) and not math.isfinite(trunk_rad):
-        raise ParameterError("trunk_rad", trunk_rad, "a finite angle [rad]")
-    arms = np.asarray(arm_rad, dtype=float)
-    if arms.shape != (4,) or not np.all(np.isfinite(arms)):
-        raise ParameterError("arm_rad", arm_rad, "4 finite angles [rad]")
-    if base not in _BASES:
-        raise ParameterError("base", base, ", ".join(f"{b!r}" for b in _BASES))
-    if base != "rolling_foot" and not (isinstance(gait, SegmentReference) and (
-            gait.hat_com if base == "winter_hat_com" else gait.body_com) is not None):
-        raise ParameterError("gait", gait, f"a SegmentReference with the COM path for base={base!r}")
-    if base == "winter_zmp" and not (isinstance(gait, SegmentReference) and gait.cop_from_ankle is not None):
-        raise ParameterError("gait", gait, "a SegmentReference with Winter's centre of pressure for "
-                             "base='winter_zmp'")
+    arms = _checked_inputs(gait, t, times, trunk_rad, arm_rad, base)
     plan = _Plan(model, gait, trunk_rad, arms)
     q, qd, qdd = _full_state(model, gait, times, trunk_rad, arms)
     leading, trailing, slip, right_base, stance, x0, ds, w = _rolling_base(
@@ -722,10 +708,43 @@ def nominal_motion(model: FullModel, gait: LegReference, t: npt.ArrayLike, trunk
         w = zmp_transfer_weight(np.where(ds, plan.blend(times, right_base)[0], 1.0))
     share = np.array([np.where(ds, np.where(right_base, w, 1.0 - w), stance[Side.RIGHT]),
                       np.where(ds, np.where(right_base, 1.0 - w, w), stance[Side.LEFT])], dtype=float)
+    phases, bases, contacts = _supports(model, q, right_base, ds, x0, base)
+    fraction = np.mod(times - plan.hs["right"], plan.T) / plan.T
+    return NominalMotion(times, fraction, q, qd, qdd, tuple(phases), tuple(bases), tuple(contacts),
+                         trailing, slip, plan.stride, plan.T, leading, share, drift, zmp_x, delta)
+
+
+def _checked_inputs(gait: LegReference, t: npt.ArrayLike, times: FloatArray, trunk_rad: TrunkMotion,
+                    arm_rad: npt.ArrayLike, base: BaseModel) -> FloatArray:
+    """The arm angles (4,) [rad]; what :func:`nominal_motion` cannot make refused (its parameters,
+    named as it names them)."""
+    if times.ndim != 1 or not np.all(np.isfinite(times)):
+        raise ParameterError("t", t, "finite times [s], a scalar or a 1-D array")
+    if not callable(trunk_rad) and not math.isfinite(trunk_rad):
+        raise ParameterError("trunk_rad", trunk_rad, "a finite angle [rad]")
+    arms = np.asarray(arm_rad, dtype=float)
+    if arms.shape != (4,) or not np.all(np.isfinite(arms)):
+        raise ParameterError("arm_rad", arm_rad, "4 finite angles [rad]")
+    if base not in _BASES:
+        raise ParameterError("base", base, ", ".join(f"{b!r}" for b in _BASES))
+    if base != "rolling_foot" and not (isinstance(gait, SegmentReference) and (
+            gait.hat_com if base == "winter_hat_com" else gait.body_com) is not None):
+        raise ParameterError("gait", gait, f"a SegmentReference with the COM path for base={base!r}")
+    if base == "winter_zmp" and not (isinstance(gait, SegmentReference) and gait.cop_from_ankle is not None):
+        raise ParameterError("gait", gait, "a SegmentReference with Winter's centre of pressure for "
+                             "base='winter_zmp'")
+    return arms
+
+
+def _supports(model: FullModel, q: FloatArray, right_base: np.ndarray, ds: np.ndarray, x0: FloatArray,
+              base: BaseModel) -> tuple[list[Phase], list[Side], list[tuple[FootContact, ...]]]:
+    """At each sample: the phase, the base foot and the stance contacts (module docstring): with
+    the rolling base the single-support foot rolling at x₀; else each stance foot held where the
+    motion has it (``FootContact.at``, rolling, or flat past its sole)."""
     phases: list[Phase] = []
     bases: list[Side] = []
     contacts: list[tuple[FootContact, ...]] = []
-    for i in range(n):
+    for i in range(q.shape[1]):
         side_i = Side.RIGHT if right_base[i] else Side.LEFT
         bases.append(side_i)
         if not ds[i]:
@@ -743,9 +762,7 @@ def nominal_motion(model: FullModel, gait: LegReference, t: npt.ArrayLike, trunk
             except ContactError:
                 feet.append(FootContact.at(model, qi, side, "flat"))
         contacts.append(tuple(feet))
-    fraction = np.mod(times - plan.hs["right"], plan.T) / plan.T
-    return NominalMotion(times, fraction, q, qd, qdd, tuple(phases), tuple(bases), tuple(contacts),
-                         trailing, slip, plan.stride, plan.T, leading, share, drift, zmp_x, delta)
+    return phases, bases, contacts
 
 
 def switch_jumps(model: FullModel, gait: LegReference, trunk_rad: TrunkMotion = 0.0,

@@ -53,7 +53,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 import numpy.typing as npt
@@ -637,6 +637,45 @@ def simulate_msip(
         For an invalid initial state, stance leg longer than l0 or angle of attack.
     """
     l0 = params.rest_length_m
+    z0, alphas, feet = _checked_start(params, com_state, feet_x, angle_of_attack_rad, t_start, t_end)
+    y_min = 0.3 * l0 if min_height_m is None else float(min_height_m)
+
+    z = np.concatenate([z0, [0.0, 0.0]])
+    t = float(t_start)
+    phases: list[MSIPPhase] = []
+    log = _EventLog(stop_at)
+    stop_reason = "max_phases"
+    for _ in range(max_phases):
+        names, funs = _phase_events(params, feet, alphas, z, y_min, log)
+        stance_feet = tuple(f for f in feet if f is not None)
+
+        def rhs(tt: float, zz: FloatArray, stance_feet: tuple[float, ...] = stance_feet) -> FloatArray:
+            return msip_cartesian_rhs(tt, zz, stance_feet, params)
+
+        sol = solve_ivp(rhs, (t, float(t_end)), z, method="DOP853", rtol=rtol, atol=atol,
+                        events=funs, dense_output=True)
+        if sol.status == -1:
+            raise RuntimeError(f"MSIP integration failed at t = {sol.t[-1]}: {sol.message}")
+        phases.append(MSIPPhase(t, float(sol.t[-1]), (feet[0], feet[1]), sol.sol))
+        t, z = float(sol.t[-1]), np.array(sol.y[:, -1])
+        ended = _take_events(params, sol, names, feet, alphas, z, log)
+        if ended is not None:
+            stop_reason = ended
+            break
+        if sol.status == 0:
+            stop_reason = "t_end"
+            break
+    return MSIPTrajectory(params=params, angle_of_attack_rad=(alphas[0], alphas[1]), phases=tuple(phases),
+                          events=tuple(log.events), stop_reason=stop_reason)
+
+
+def _checked_start(params: MSIPParameters, com_state: npt.ArrayLike,
+                   feet_x: tuple[float | None, float | None],
+                   angle_of_attack_rad: float | tuple[float | None, float | None], t_start: float,
+                   t_end: float) -> tuple[FloatArray, list[float | None], list[float | None]]:
+    """:func:`simulate_msip`'s initial COM state (4,), the legs' angles of attack and contact
+    points (right, left), each checked (its Raises)."""
+    l0 = params.rest_length_m
     z0 = np.asarray(com_state, dtype=float)
     if z0.shape != (4,) or not np.all(np.isfinite(z0)) or z0[1] <= 0.0:
         raise ParameterError("com_state", com_state, "[x, y, ẋ, ẏ], finite, y > 0 (m, m/s)")
@@ -655,86 +694,87 @@ def simulate_msip(
                                  "where the leg pushes (k (l0 − r) − b ṙ ≥ 0)")
     if not t_end > t_start:
         raise ParameterError("t_end", t_end, f"a time after t_start = {t_start} s")
-    y_min = 0.3 * l0 if min_height_m is None else float(min_height_m)
+    return z0, alphas, feet
 
-    z = np.concatenate([z0, [0.0, 0.0]])
-    t = float(t_start)
-    phases: list[MSIPPhase] = []
-    events: list[MSIPEvent] = []
-    counts: dict[tuple[str, str], int] = {}
-    stop_reason = "max_phases"
 
-    def record(kind: EventKind, leg: Leg | None, te: float, ze: FloatArray, foot: float | None) -> bool:
+class _EventLog:
+    """The events so far, counted per kind and leg, against the ``stop_at`` of :func:`simulate_msip`."""
+
+    def __init__(self, stop_at: tuple[EventKind, Leg, int] | None) -> None:
+        self.stop_at = stop_at
+        self.events: list[MSIPEvent] = []
+        self.counts: dict[tuple[str, str], int] = {}
+
+    def record(self, kind: EventKind, leg: Leg | None, te: float, ze: FloatArray, foot: float | None) -> bool:
+        """Add an event; whether it is the one to stop at."""
         length = None if foot is None else math.hypot(ze[0] - foot, ze[1])
-        events.append(MSIPEvent(kind, leg, float(te), np.array(ze[:4], dtype=float), foot, length))
+        self.events.append(MSIPEvent(kind, leg, float(te), np.array(ze[:4], dtype=float), foot, length))
         key = (kind, str(leg))
-        counts[key] = counts.get(key, 0) + 1
-        return stop_at is not None and (kind, leg) == stop_at[:2] and counts[key] >= stop_at[2]
+        self.counts[key] = self.counts.get(key, 0) + 1
+        stop_at = self.stop_at
+        return stop_at is not None and (kind, leg) == stop_at[:2] and self.counts[key] >= stop_at[2]
 
-    for _ in range(max_phases):
-        names: list[tuple[EventKind, Leg | None]] = []
-        funs: list[_Event] = []
-        for j, leg in enumerate(LEGS):
-            foot, alpha = feet[j], alphas[j]
-            if foot is not None:
-                funs.append(_takeoff_event(foot, params))
-                names.append(("takeoff", leg))
-                if z[0] < foot:  # the COM is behind this contact point: midstance is ahead
-                    last = (stop_at is not None and stop_at[:2] == ("midstance", leg)
-                            and counts.get(("midstance", leg), 0) + 1 >= stop_at[2])
-                    funs.append(_midstance_event(foot, last))
-                    names.append(("midstance", leg))
-            elif alpha is not None:
-                funs.append(_height_event(l0 * math.sin(alpha)))
-                names.append(("touchdown", leg))
-        funs.append(_height_event(y_min))
-        names.append(("fall", None))
-        stance_feet = tuple(f for f in feet if f is not None)
+    def is_last(self, kind: EventKind, leg: Leg) -> bool:
+        """Whether the next such event is the one to stop at."""
+        stop_at = self.stop_at
+        return (stop_at is not None and stop_at[:2] == (kind, leg)
+                and self.counts.get((kind, leg), 0) + 1 >= stop_at[2])
 
-        def rhs(tt: float, zz: FloatArray, stance_feet: tuple[float, ...] = stance_feet) -> FloatArray:
-            return msip_cartesian_rhs(tt, zz, stance_feet, params)
 
-        sol = solve_ivp(rhs, (t, float(t_end)), z, method="DOP853", rtol=rtol, atol=atol,
-                        events=funs, dense_output=True)
-        if sol.status == -1:
-            raise RuntimeError(f"MSIP integration failed at t = {sol.t[-1]}: {sol.message}")
-        phases.append(MSIPPhase(t, float(sol.t[-1]), (feet[0], feet[1]), sol.sol))
-        hits = sorted((float(te), i, np.asarray(ze)) for i, (tes, zes)
-                      in enumerate(zip(sol.t_events, sol.y_events, strict=True))
-                      for te, ze in zip(tes, zes, strict=True))
-        t, z = float(sol.t[-1]), np.array(sol.y[:, -1])
-        stopped = fell = False
-        for te, i, ze in hits:  # non-terminal midstances first, then at most one terminal event
-            kind, which = names[i]
-            if which is None:
-                record("fall", None, te, ze, None)
-                fell = True
-                break
-            j = LEGS.index(which)
-            if kind == "midstance":
-                stopped = record(kind, which, te, ze, feet[j]) or stopped
-                continue
-            if kind == "takeoff":
-                stopped = record(kind, which, te, ze, feet[j]) or stopped
-                foot = feet[j]
-                assert foot is not None
-                # The spring energy left at a damped take-off goes with the massless leg.
-                z[4] += 0.5 * params.stiffness_N_per_m * (l0 - math.hypot(z[0] - foot, z[1])) ** 2
-                feet[j] = None
-            else:
-                alpha = alphas[j]
-                assert alpha is not None
-                feet[j] = float(ze[0]) + l0 * math.cos(alpha)
-                stopped = record(kind, which, te, ze, feet[j]) or stopped
-            break
-        if fell:
-            stop_reason = "fall"
-            break
-        if stopped:
-            stop_reason = "stop_at"
-            break
-        if sol.status == 0:
-            stop_reason = "t_end"
-            break
-    return MSIPTrajectory(params=params, angle_of_attack_rad=(alphas[0], alphas[1]), phases=tuple(phases),
-                          events=tuple(events), stop_reason=stop_reason)
+def _phase_events(params: MSIPParameters, feet: list[float | None], alphas: list[float | None], z: FloatArray,
+                  y_min: float, log: _EventLog) -> tuple[list[tuple[EventKind, Leg | None]], list[_Event]]:
+    """The events a phase that starts at z (6,) watches, named (kind, leg): each stance leg's
+    take-off (and its midstance while the COM is behind its foot), each swing leg's touchdown,
+    the fall."""
+    names: list[tuple[EventKind, Leg | None]] = []
+    funs: list[_Event] = []
+    for j, leg in enumerate(LEGS):
+        foot, alpha = feet[j], alphas[j]
+        if foot is not None:
+            funs.append(_takeoff_event(foot, params))
+            names.append(("takeoff", leg))
+            if z[0] < foot:  # the COM is behind this contact point: midstance is ahead
+                funs.append(_midstance_event(foot, log.is_last("midstance", leg)))
+                names.append(("midstance", leg))
+        elif alpha is not None:
+            funs.append(_height_event(params.rest_length_m * math.sin(alpha)))
+            names.append(("touchdown", leg))
+    funs.append(_height_event(y_min))
+    names.append(("fall", None))
+    return names, funs
+
+
+def _take_events(params: MSIPParameters, sol: Any, names: list[tuple[EventKind, Leg | None]],
+                 feet: list[float | None], alphas: list[float | None], z: FloatArray, log: _EventLog
+                 ) -> str | None:
+    """Record the phase's events in time order (non-terminal midstances first, then at most one
+    terminal event) and apply the terminal one to ``feet`` and z (in place): ``"fall"``,
+    ``"stop_at"`` (the event to stop at was reached) or None (walk on)."""
+    l0 = params.rest_length_m
+    hits = sorted((float(te), i, np.asarray(ze)) for i, (tes, zes)
+                  in enumerate(zip(sol.t_events, sol.y_events, strict=True))
+                  for te, ze in zip(tes, zes, strict=True))
+    stopped = False
+    for te, i, ze in hits:
+        kind, which = names[i]
+        if which is None:
+            log.record("fall", None, te, ze, None)
+            return "fall"
+        j = LEGS.index(which)
+        if kind == "midstance":
+            stopped = log.record(kind, which, te, ze, feet[j]) or stopped
+            continue
+        if kind == "takeoff":
+            stopped = log.record(kind, which, te, ze, feet[j]) or stopped
+            foot = feet[j]
+            assert foot is not None
+            # The spring energy left at a damped take-off goes with the massless leg.
+            z[4] += 0.5 * params.stiffness_N_per_m * (l0 - math.hypot(z[0] - foot, z[1])) ** 2
+            feet[j] = None
+        else:
+            alpha = alphas[j]
+            assert alpha is not None
+            feet[j] = float(ze[0]) + l0 * math.cos(alpha)
+            stopped = log.record(kind, which, te, ze, feet[j]) or stopped
+        break
+    return "stop_at" if stopped else None

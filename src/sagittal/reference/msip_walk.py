@@ -201,65 +201,18 @@ def find_periodic_gait(
         Invalid targets, or no periodic walking gait found from the guess (the message gives the
         residual).
     """
-    # A walk: faster than about 3 m/s or with steps over 2 m, people (and springs) run.
-    for name, value, high in (("speed_m_s", speed_m_s, 5.0), ("step_length_m", step_length_m, 2.0)):
-        if not (isinstance(value, int | float) and math.isfinite(value) and 0 < value <= high):
-            raise ParameterError(name, value, f"a walking one, in (0, {high:g}]")
-    for name in free_parameters:
-        if name not in _FREE_SCALE:
-            raise ParameterError("free_parameters", name, f"one of {sorted(_FREE_SCALE)}")
-    if "torque_N_m" in free_parameters and callable(params.torque_N_m):
-        raise ParameterError("torque_N_m", params.torque_N_m, "a constant when it is a free parameter")
-    v, L, l0 = float(speed_m_s), float(step_length_m), params.rest_length_m
-    free = tuple(free_parameters)
-    p0 = [float(getattr(params, n)) / _FREE_SCALE[n] for n in free]
-    t_max = 4.0 * L / v
-    fail = np.full(5, 10.0)
-
-    def unpack(u: FloatArray) -> tuple[MSIPParameters, float, float, float, float]:
-        if symmetric:
-            y, vx, alpha, rest = u[0], u[1], u[2], u[3:]
-            vy = 0.0
-        else:
-            y, vx, vy, alpha, rest = u[0], u[1], u[2], u[3], u[4:]
-        return _with_free(params, free, rest), float(y), float(vx), float(vy), float(alpha)
-
-    calls = [0]
-
-    def residual(u: FloatArray) -> FloatArray:
-        calls[0] += 1
-        try:
-            prm, y, vx, vy, alpha = unpack(u)
-            if not (0.0 < y < prm.rest_length_m and 0.0 < alpha < 0.5 * math.pi):
-                return fail
-            tr = _step(prm, y, vx, vy, alpha, t_max, rtol, atol)
-        except ParameterError:
-            return fail
-        if tr.stop_reason != "stop_at":
-            return fail
-        e = tr.events[-1]
-        assert e.foot_x_m is not None
-        return np.array([(e.com_state[1] - y) / prm.rest_length_m, (e.com_state[2] - vx) / v,
-                         (e.com_state[3] - vy) / v, (e.foot_x_m - L) / L, e.t * v / L - 1.0])
-
-    def start(y: float, vx: float, alpha: float) -> FloatArray:
-        return np.array([y, vx, alpha, *p0] if symmetric else [y, vx, 0.0, alpha, *p0], dtype=float)
-
-    if guess is not None:
-        u0 = start(*guess)
-    else:  # the best of a few starts: static compression or 2 % of l0, α from 60° to 76°
-        sag = min(0.05 * l0, params.mass_kg * params.gravity_m_s2 / params.stiffness_N_per_m)
-        starts = [start(y, v, math.radians(a)) for a in range(60, 78, 2) for y in (l0 - sag, 0.98 * l0)]
-        u0 = min(starts, key=lambda u: float(np.linalg.norm(residual(u))))
-    lo = [0.3 * l0, 0.05 * v] + ([] if symmetric else [-2.0 * v]) + [0.2] + [_FREE_BOUNDS[n][0] for n in free]
-    hi = [2.0 * l0, 5.0 * v] + ([] if symmetric else [2.0 * v]) + [1.55] + [_FREE_BOUNDS[n][1] for n in free]
-    sol = least_squares(residual, u0, bounds=(lo, hi), jac="3-point", diff_step=1e-6, x_scale="jac",
-                        xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=200)
-    prm, y, vx, vy, alpha = unpack(sol.x)
-    res = residual(sol.x)
+    _check_gait_targets(params, speed_m_s, step_length_m, free_parameters)
+    problem = _StepProblem(params, float(speed_m_s), float(step_length_m), tuple(free_parameters), symmetric,
+                           rtol, atol)
+    u0 = problem.start(*guess) if guess is not None else problem.best_start()
+    sol = least_squares(problem.residual, u0, bounds=problem.bounds(), jac="3-point", diff_step=1e-6,
+                        x_scale="jac", xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=200)
+    prm, y, vx, vy, alpha = problem.unpack(sol.x)
+    res = problem.residual(sol.x)
     if not np.all(np.abs(res) < 1e-6):
         raise ParameterError("guess", guess, f"a starting point that converges (residual {res}); "
                              "try another angle of attack, rest length or speed")
+    L, t_max = problem.step_length_m, problem.t_max
     stride = _step(prm, y, vx, vy, alpha, 2.0 * t_max, rtol, atol, stop=("right", 1))
     end = stride.events[-1]
     assert end.foot_x_m is not None
@@ -274,8 +227,85 @@ def find_periodic_gait(
     step_len = float(mid.foot_x_m or 0.0)
     return PeriodicGait(params=prm, angle_of_attack_rad=alpha, midstance_state=np.array([0.0, y, vx, vy]),
                         speed_m_s=step_len / step_time, step_length_m=step_len, step_time_s=step_time,
-                        free_parameters=free, residual=res, stride=stride, stride_periodicity_error=err,
-                        double_support_s=to - td, nfev=calls[0])
+                        free_parameters=problem.free, residual=res, stride=stride,
+                        stride_periodicity_error=err, double_support_s=to - td, nfev=problem.calls)
+
+
+def _check_gait_targets(params: MSIPParameters, speed_m_s: float, step_length_m: float,
+                        free_parameters: tuple[FreeParameter, ...]) -> None:
+    """Refuse targets :func:`find_periodic_gait` cannot walk, or free parameters it cannot solve for."""
+    # A walk: faster than about 3 m/s or with steps over 2 m, people (and springs) run.
+    for name, value, high in (("speed_m_s", speed_m_s, 5.0), ("step_length_m", step_length_m, 2.0)):
+        if not (isinstance(value, int | float) and math.isfinite(value) and 0 < value <= high):
+            raise ParameterError(name, value, f"a walking one, in (0, {high:g}]")
+    for name in free_parameters:
+        if name not in _FREE_SCALE:
+            raise ParameterError("free_parameters", name, f"one of {sorted(_FREE_SCALE)}")
+    if "torque_N_m" in free_parameters and callable(params.torque_N_m):
+        raise ParameterError("torque_N_m", params.torque_N_m, "a constant when it is a free parameter")
+
+
+class _StepProblem:
+    """:func:`find_periodic_gait`'s unknowns u — midstance (y, ẋ[, ẏ]), α and the free
+    parameters (scaled) — and the residual of one step from midstance to the next (module
+    docstring), counting its calls."""
+
+    def __init__(self, params: MSIPParameters, speed_m_s: float, step_length_m: float,
+                 free: tuple[FreeParameter, ...], symmetric: bool, rtol: float, atol: float) -> None:
+        self.params, self.speed_m_s, self.step_length_m = params, speed_m_s, step_length_m
+        self.free, self.symmetric, self.rtol, self.atol = free, symmetric, rtol, atol
+        self.p0 = [float(getattr(params, n)) / _FREE_SCALE[n] for n in free]
+        self.t_max = 4.0 * step_length_m / speed_m_s
+        self.calls = 0
+
+    def unpack(self, u: FloatArray) -> tuple[MSIPParameters, float, float, float, float]:
+        """(the model with the free parameters, y, ẋ, ẏ, α) of u."""
+        if self.symmetric:
+            y, vx, alpha, rest = u[0], u[1], u[2], u[3:]
+            vy = 0.0
+        else:
+            y, vx, vy, alpha, rest = u[0], u[1], u[2], u[3], u[4:]
+        return _with_free(self.params, self.free, rest), float(y), float(vx), float(vy), float(alpha)
+
+    def residual(self, u: FloatArray) -> FloatArray:
+        """(5,): the next midstance's height, speeds, contact point and time against the step's."""
+        self.calls += 1
+        v, L = self.speed_m_s, self.step_length_m
+        fail = np.full(5, 10.0)
+        try:
+            prm, y, vx, vy, alpha = self.unpack(u)
+            if not (0.0 < y < prm.rest_length_m and 0.0 < alpha < 0.5 * math.pi):
+                return fail
+            tr = _step(prm, y, vx, vy, alpha, self.t_max, self.rtol, self.atol)
+        except ParameterError:
+            return fail
+        if tr.stop_reason != "stop_at":
+            return fail
+        e = tr.events[-1]
+        assert e.foot_x_m is not None
+        return np.array([(e.com_state[1] - y) / prm.rest_length_m, (e.com_state[2] - vx) / v,
+                         (e.com_state[3] - vy) / v, (e.foot_x_m - L) / L, e.t * v / L - 1.0])
+
+    def start(self, y: float, vx: float, alpha: float) -> FloatArray:
+        """u at midstance (y [m], ẋ [m/s]) with angle of attack α [rad] and the free parameters' values."""
+        return np.array([y, vx, alpha, *self.p0] if self.symmetric else [y, vx, 0.0, alpha, *self.p0],
+                        dtype=float)
+
+    def best_start(self) -> FloatArray:
+        """The best of a few starts: static compression or 2 % of l0, α from 60° to 76°."""
+        params, l0 = self.params, self.params.rest_length_m
+        sag = min(0.05 * l0, params.mass_kg * params.gravity_m_s2 / params.stiffness_N_per_m)
+        starts = [self.start(y, self.speed_m_s, math.radians(a)) for a in range(60, 78, 2)
+                  for y in (l0 - sag, 0.98 * l0)]
+        return min(starts, key=lambda u: float(np.linalg.norm(self.residual(u))))
+
+    def bounds(self) -> tuple[list[float], list[float]]:
+        """The unknowns' bounds (lo, hi)."""
+        l0, v, free = self.params.rest_length_m, self.speed_m_s, self.free
+        extra_lo, extra_hi = ([], []) if self.symmetric else ([-2.0 * v], [2.0 * v])
+        lo = [0.3 * l0, 0.05 * v, *extra_lo, 0.2, *(_FREE_BOUNDS[n][0] for n in free)]
+        hi = [2.0 * l0, 5.0 * v, *extra_hi, 1.55, *(_FREE_BOUNDS[n][1] for n in free)]
+        return lo, hi
 
 
 # --- fitting a force plate --------------------------------------------------------------------------
@@ -497,6 +527,79 @@ def _left_estimate(plate: ForcePlate, t: FloatArray) -> FloatArray:
     return out
 
 
+@dataclass
+class _PlateResidual:
+    """:func:`fit_force_plate`'s residual of the free parameters x: the right spring's vertical
+    and horizontal force against the plate's [BW] on its ``times``, the rest length's prior and,
+    with ``left_estimate`` (n, 2), the left spring's against it, weighted; its calls counted."""
+
+    names: tuple[str, ...]
+    standing_com_height_m: float
+    mass_kg: float
+    t0: float
+    t_max: float
+    rtol: float
+    times: FloatArray
+    body_weight_N: float
+    measured: FloatArray
+    left_estimate: FloatArray | None
+    left_weight: float
+    calls: int = 0
+
+    def __call__(self, x: FloatArray) -> FloatArray:
+        self.calls += 1
+        h0, t = self.standing_com_height_m, self.times
+        prior = REST_LENGTH_PRIOR_WEIGHT * (x[self.names.index("rest_length_m")] - h0) / h0
+        try:
+            _, tr = _fit_model(self.names, x, self.mass_kg, self.t0, self.t_max, self.rtol)
+        except ParameterError:
+            return np.full(2 * t.size + 1 + (0 if self.left_estimate is None else 2 * t.size), 1.0)
+        right, left = _right_force(tr, t, self.body_weight_N)
+        measured = self.measured
+        parts: list[FloatArray] = [right[:, 1] - measured[:, 1], right[:, 0] - measured[:, 0],
+                                   np.array([prior])]
+        if self.left_estimate is not None:
+            parts += [self.left_weight * (left - self.left_estimate).ravel()]
+        return np.concatenate(parts)
+
+
+def _fit_start(two_springs: bool, guess: dict[str, float] | None
+               ) -> tuple[tuple[str, ...], FloatArray, FloatArray, FloatArray]:
+    """:func:`fit_force_plate`'s free parameters, their bounds (lo, hi) and starting values
+    (the guess over the default one, clipped to the bounds)."""
+    names = _FIT_NAMES if two_springs else _SINGLE_NAMES
+    start = WINTER_FIT_GUESS if two_springs else WINTER_SINGLE_SPRING_GUESS
+    start = {**start, **(guess or {})}
+    missing = [n for n in names if n not in start]
+    if missing:
+        raise ParameterError("guess", guess, f"values for {', '.join(missing)}")
+    lo = np.array([FIT_BOUNDS[n][0] for n in names])
+    hi = np.array([FIT_BOUNDS[n][1] for n in names])
+    return names, lo, hi, np.clip(np.array([start[n] for n in names], dtype=float), lo, hi)
+
+
+def _fitted_stance(tr: MSIPTrajectory, t0: float, two_springs: bool
+                   ) -> tuple[float, float, float, bool, float]:
+    """The fitted stance from its touchdown t0 [s]: the right take-off, the left take-off and
+    touchdown [s] (NaN where absent), whether both springs push all through the double supports,
+    and the mean speed [m/s] to the right take-off (or the end)."""
+    to_r = tr.events_of("takeoff", "right")
+    takeoff = to_r[0].t if to_r else math.nan
+    to_l = tr.events_of("takeoff", "left")
+    td_l = tr.events_of("touchdown", "left")
+    left_to = to_l[0].t if to_l else math.nan
+    left_td = td_l[0].t if td_l else math.nan
+    both = False
+    if two_springs and to_r and to_l and td_l:
+        samples = [tr.sample(np.linspace(t0, left_to, 50)[1:-1]),
+                   tr.sample(np.linspace(left_td, takeoff, 50)[1:-1])]
+        both = all(bool(np.all(s.grf_N[:, :, 1] > 0.0)) for s in samples)
+    end = to_r[0].com_state[0] if to_r else tr.sample([tr.t_end]).com_position[0, 0]
+    begin = tr.sample([t0]).com_position[0, 0]
+    speed = float((end - begin) / ((takeoff if to_r else tr.t_end) - t0))
+    return float(takeoff), float(left_to), float(left_td), both, speed
+
+
 def fit_force_plate(
     plate: ForcePlate | None = None,
     *,
@@ -542,42 +645,17 @@ def fit_force_plate(
     started = time.perf_counter()
     plate = load_winter_force_plate() if plate is None else plate
     h0 = standing_com_height() if standing_com_height_m is None else float(standing_com_height_m)
-    names = _FIT_NAMES if two_springs else _SINGLE_NAMES
-    start = WINTER_FIT_GUESS if two_springs else WINTER_SINGLE_SPRING_GUESS
-    start = {**start, **(guess or {})}
-    missing = [n for n in names if n not in start]
-    if missing:
-        raise ParameterError("guess", guess, f"values for {', '.join(missing)}")
-    lo = np.array([FIT_BOUNDS[n][0] for n in names])
-    hi = np.array([FIT_BOUNDS[n][1] for n in names])
-    x0 = np.clip(np.array([start[n] for n in names], dtype=float), lo, hi)
+    names, lo, hi, x0 = _fit_start(two_springs, guess)
     mask = plate.stance_mask(stance)
     t = np.asarray(plate.time_s[mask], dtype=float)
     measured = np.column_stack([plate.horizontal_bw[mask], plate.vertical_bw[mask]])
     bw = plate.body_weight_N
     mass = bw / GRAVITY_M_S2
     t0, t_max = float(t[0]), float(t[-1]) + 0.5
-    i_l0 = names.index("rest_length_m")
     left_est = _left_estimate(plate, t)
     use_left = two_springs and left_weight > 0.0
-
-    calls = [0]
-
-    def residual(x: FloatArray) -> FloatArray:
-        calls[0] += 1
-        prior = REST_LENGTH_PRIOR_WEIGHT * (x[i_l0] - h0) / h0
-        try:
-            _, tr = _fit_model(names, x, mass, t0, t_max, rtol)
-        except ParameterError:
-            return np.full(n_res, 1.0)
-        right, left = _right_force(tr, t, bw)
-        parts: list[FloatArray] = [right[:, 1] - measured[:, 1], right[:, 0] - measured[:, 0],
-                                   np.array([prior])]
-        if use_left:
-            parts += [left_weight * (left - left_est).ravel()]
-        return np.concatenate(parts)
-
-    n_res = 2 * t.size + 1 + (2 * t.size if use_left else 0)
+    residual = _PlateResidual(names, h0, mass, t0, t_max, rtol, t, bw, measured,
+                              left_est if use_left else None, float(left_weight))
     sol = least_squares(residual, x0, bounds=(lo, hi), x_scale="jac", diff_step=1e-6, max_nfev=max_nfev)
     prm, tr = _fit_model(names, sol.x, mass, t0, t_max, rtol)
     right, left = _right_force(tr, t, bw)
@@ -587,19 +665,7 @@ def fit_force_plate(
     span = hi - lo
     at_bound = tuple(n for n, x, a, b, s in zip(names, sol.x, lo, hi, span, strict=True)
                      if x - a < 1e-3 * s or b - x < 1e-3 * s)
-    to_r = tr.events_of("takeoff", "right")
-    takeoff = to_r[0].t if to_r else math.nan
-    to_l = tr.events_of("takeoff", "left")
-    td_l = tr.events_of("touchdown", "left")
-    left_to = to_l[0].t if to_l else math.nan
-    left_td = td_l[0].t if td_l else math.nan
-    both = False
-    if two_springs and to_r and to_l and td_l:
-        samples = [tr.sample(np.linspace(t0, left_to, 50)[1:-1]),
-                   tr.sample(np.linspace(left_td, takeoff, 50)[1:-1])]
-        both = all(bool(np.all(s.grf_N[:, :, 1] > 0.0)) for s in samples)
-    end = to_r[0].com_state[0] if to_r else tr.sample([tr.t_end]).com_position[0, 0]
-    begin = tr.sample([t0]).com_position[0, 0]
+    takeoff, left_to, left_td, both, speed = _fitted_stance(tr, t0, two_springs)
     values = dict(zip(names, (float(a) for a in sol.x), strict=True))
     return ForcePlateFit(params=prm, values=values, bounds={n: FIT_BOUNDS[n] for n in names},
                          at_bound=at_bound, two_springs=two_springs, standing_com_height_m=h0, time_s=t,
@@ -609,7 +675,7 @@ def fit_force_plate(
                          rms_vertical_bw=float(rms[1]), r_horizontal=corr[0], r_vertical=corr[1],
                          touchdown_s=t0, takeoff_s=float(takeoff), left_takeoff_s=float(left_to),
                          left_touchdown_s=float(left_td), both_springs_in_double_support=both,
-                         mean_speed_m_s=float((end - begin) / ((takeoff if to_r else tr.t_end) - t0)),
-                         trajectory=tr, cost=float(sol.cost), nfev=calls[0], converged=bool(sol.status > 0),
+                         mean_speed_m_s=speed, trajectory=tr, cost=float(sol.cost), nfev=residual.calls,
+                         converged=bool(sol.status > 0),
                          runtime_s=time.perf_counter() - started)
 
