@@ -363,7 +363,15 @@ def _parser() -> argparse.ArgumentParser:
         prog="sagittal",
         description="Planar biped dynamics after Kljuno & Williams (2010), derived and checked.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    for add in (_add_check_command, _add_export_command, _add_params_command, _add_reference_command,
+                _add_msip_command, _add_desired_command, _add_walk_command, _add_synthesize_command,
+                _add_audit_command):
+        add(sub)
+    return parser
 
+
+def _add_check_command(sub: Any) -> None:
+    """``sagittal check``: body summary and live verification."""
     p = sub.add_parser("check", help="body summary and live verification of both models")
     _add_body_options(p)
     p.add_argument("--json", action="store_true", help="print the report as JSON")
@@ -371,6 +379,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="seed of the random states (default 0)")
     p.set_defaults(run=_cmd_check)
 
+
+def _add_export_command(sub: Any) -> None:
+    """``sagittal export``: URDF or MJCF."""
     p = sub.add_parser("export", help="write the model as URDF or MJCF")
     p.add_argument("format", choices=["urdf", "mjcf"])
     _add_body_options(p)
@@ -378,11 +389,17 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", type=Path, metavar="FILE", help="output file (default stdout)")
     p.set_defaults(run=_cmd_export)
 
+
+def _add_params_command(sub: Any) -> None:
+    """``sagittal params``: body parameters as TOML."""
     p = sub.add_parser("params", help="write body parameters as TOML, to edit and load with --params")
     _add_body_options(p)
     p.add_argument("-o", "--output", type=Path, metavar="FILE", help="output file (default stdout)")
     p.set_defaults(run=_cmd_params)
 
+
+def _add_reference_command(sub: Any) -> None:
+    """``sagittal reference``: the reference gait's figures and series."""
     p = sub.add_parser("reference", help="the reference gait: Figs. 9-11 (PNG) and the series (CSV)")
     p.add_argument("-o", "--output", type=Path, default=Path("out/reference"),
                    help="output folder (default out/reference)")
@@ -391,6 +408,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--side", choices=["right", "left"], default="right")
     p.set_defaults(run=_cmd_reference, writes="folder")
 
+
+def _add_msip_command(sub: Any) -> None:
+    """``sagittal msip``: the MSIP reference model."""
     p = sub.add_parser("msip", help="the MSIP reference model: Figs. 4-5 (PNG), series (CSV), fit summary")
     _add_body_options(p)
     p.add_argument("-o", "--output", type=Path, default=Path("out/msip"),
@@ -405,6 +425,9 @@ def _parser() -> argparse.ArgumentParser:
                    help="weight of the half-stride-shifted plate on the left spring in the fit (default 0)")
     p.set_defaults(run=_cmd_msip, writes="folder")
 
+
+def _add_desired_command(sub: Any) -> None:
+    """``sagittal torques`` and ``sagittal zmp``: the desired motion's nominal torques and ZMP."""
     for name, helptext, run, default in (
             ("torques", "nominal torques of the desired motion: Figs. 15, 18 (PNG), CSV, summary",
              _cmd_torques, "out/torques"),
@@ -426,6 +449,9 @@ def _parser() -> argparse.ArgumentParser:
                                 "copy)")
         p.set_defaults(run=run, writes="folder")
 
+
+def _add_walk_command(sub: Any) -> None:
+    """``sagittal walk``: the closed-loop walk into a run folder."""
     p = sub.add_parser("walk", help="the main job: the closed-loop walk (10 cycles on built-in defaults) "
                                     "into a run folder: config, series, summary, Figs. 15-19, GIF and report")
     p.add_argument("--config", type=Path, metavar="FILE",
@@ -448,16 +474,21 @@ def _parser() -> argparse.ArgumentParser:
                    help="Winter's tables for Fig. 18 (default: the packaged copy)")
     p.set_defaults(run=_cmd_walk, writes="folder")
 
+
+def _add_synthesize_command(sub: Any) -> None:
+    """``sagittal synthesize`` (its parser and runner in :mod:`sagittal.synthesis.command`)."""
     # `sagittal synthesize` lives in sagittal.synthesis.command (CasADi is imported only when it runs).
     from sagittal.synthesis import command as synthesize
 
     synthesize.add_parser(sub, _add_body_options).set_defaults(
         run=lambda args: synthesize.run(args, _body(args)), writes="folder")
 
+
+def _add_audit_command(sub: Any) -> None:
+    """``sagittal audit``: the paper's printed equations against the derivation."""
     p = sub.add_parser("audit", help="check the paper's printed equations against the derivation")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     p.set_defaults(run=_cmd_audit)
-    return parser
 
 
 def _interrupted(signum: int, frame: Any) -> None:

@@ -192,14 +192,7 @@ def write_walk_gif(record: WalkRecord, path: str | os.PathLike[str], fps: float 
         ax.set_aspect("equal")
         ax.set_ylim(-0.15, 1.85)
         fig.subplots_adjust(left=0.01, right=0.99, bottom=0.01, top=0.99)
-        hip_x = record.q[FullCoordinate.HIP_X, idx] if idx.size else np.zeros(1)
-        lo, hi = float(np.min(hip_x)) - window_m, float(np.max(hip_x)) + window_m
-        ax.axhline(0.0, color="0.3", lw=1.2)
-        ticks = np.arange(np.floor(lo * 4.0) / 4.0, hi + 0.25, 0.25)
-        depth = np.where(np.isclose(np.mod(ticks + 1e-9, 1.0), 0.0, atol=1e-6), -0.1, -0.04)
-        ax.plot(np.repeat(ticks, 3), np.column_stack([np.zeros_like(ticks), depth,
-                                                       np.full_like(ticks, np.nan)]).ravel(),
-                color="0.5", lw=0.8)
+        _draw_ground(ax, record.q[FullCoordinate.HIP_X, idx] if idx.size else np.zeros(1), window_m)
         lines = [ax.plot([], [], "-", color=colour, lw=width, marker=marker or None, ms=3.5,
                          solid_capstyle="round", zorder=2.0 + 0.1 * k)[0]
                  for k, (_, colour, width, marker) in enumerate(_CHAINS)]
@@ -237,17 +230,34 @@ def write_walk_gif(record: WalkRecord, path: str | os.PathLike[str], fps: float 
         duration = float(t[idx[-1]] - t[idx[0]]) if idx.size > 1 else 0.0
         playback = (idx.size - 1) / duration if duration > 0.0 else fps  # per simulated second
         anim = FuncAnimation(fig, draw, frames=frames, blit=False, cache_frame_data=False, repeat=False)
-        target.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".gif", dir=target.parent)
-        os.close(fd)
-        try:
-            delay = max(20, round(1000.0 / playback))  # GIF: 10 ms steps; most viewers floor at 20 ms
-            anim.save(tmp, writer=_CanvasPillowWriter(delay), dpi=dpi)
-            os.chmod(tmp, 0o644)
-            os.replace(tmp, target)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
+        _save_gif(anim, target, playback, dpi)
     finally:
         plt.close(fig)
     return target
+
+
+def _draw_ground(ax: Any, hip_x: FloatArray, window_m: float) -> None:
+    """The ground line under the hip's range, a tick every 0.25 m and a longer one every metre."""
+    lo, hi = float(np.min(hip_x)) - window_m, float(np.max(hip_x)) + window_m
+    ax.axhline(0.0, color="0.3", lw=1.2)
+    ticks = np.arange(np.floor(lo * 4.0) / 4.0, hi + 0.25, 0.25)
+    depth = np.where(np.isclose(np.mod(ticks + 1e-9, 1.0), 0.0, atol=1e-6), -0.1, -0.04)
+    ax.plot(np.repeat(ticks, 3), np.column_stack([np.zeros_like(ticks), depth,
+                                                   np.full_like(ticks, np.nan)]).ravel(),
+            color="0.5", lw=0.8)
+
+
+def _save_gif(anim: FuncAnimation, target: Path, playback: float, dpi: int) -> None:
+    """Write the animation to ``target`` atomically (complete or absent), ``playback`` frames per
+    second [1/s]."""
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".gif", dir=target.parent)
+    os.close(fd)
+    try:
+        delay = max(20, round(1000.0 / playback))  # GIF: 10 ms steps; most viewers floor at 20 ms
+        anim.save(tmp, writer=_CanvasPillowWriter(delay), dpi=dpi)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, target)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise

@@ -957,11 +957,16 @@ def _check_concentrated_mass(eqs: Sequence[PrintedEquation], rng: np.random.Gene
     chain = _chain(ik)
     if chain is None:
         return
-    t = symbol_table()
-    r, Fr, phi1, phi2 = (t[x] for x in ("r", "Fr", "phi1", "phi2"))
     ev = _Evaluator()
     _check_notation(ik[0].label, chain, out)
-    # random geometry (l_P = 0, where (15) applies)
+    env = _random_geometry(chain, rng, n)
+    _check_ik_solution(eqs, chain, env, rng, n, ev, out)
+    _check_nominal_torques(eqs, chain, env, rng, n, ev, out)
+
+
+def _random_geometry(chain: _Chain, rng: np.random.Generator, n: int) -> dict[str, Array]:
+    """n random leg geometries, leg lengths r, angles θ and forces F_r of (14), with l_P = 0
+    (where (15) applies)."""
     lengths = chain.lengths
     L = [rng.uniform(0.35, 0.5, n) for _ in lengths]
     lo, hi = np.abs(L[0] - L[1]), L[0] + L[1]
@@ -969,6 +974,14 @@ def _check_concentrated_mass(eqs: Sequence[PrintedEquation], rng: np.random.Gene
                              for s in length.free_symbols}
     env |= {"r": lo + (hi - lo) * rng.uniform(0.1, 0.95, n), "theta": rng.uniform(-0.7, 0.7, n),
             "Fr": rng.uniform(100.0, 1200.0, n), "lP": np.zeros(n)}
+    return env
+
+
+def _check_ik_solution(eqs: Sequence[PrintedEquation], chain: _Chain, env: dict[str, Array],
+                       rng: np.random.Generator, n: int, ev: _Evaluator, out: _Collector) -> None:
+    """(15) against (14); the angles φ1, φ2 it gives (random ones without it) added to ``env``."""
+    t = symbol_table()
+    phi1, phi2 = t["phi1"], t["phi2"]
     solutions = {str(parse(e.lhs)): e for e in eqs if e.kind == "ik_solution"}
     cos_keys = (str(sp.cos(phi1)), str(sp.cos(phi2)))
     if all(k in solutions for k in cos_keys):
@@ -997,6 +1010,13 @@ def _check_concentrated_mass(eqs: Sequence[PrintedEquation], rng: np.random.Gene
                     "(15) gives cos φ only; the signs of sin φ come from the second line of (14)")
     else:
         env |= {"phi1": rng.uniform(-0.5, 0.5, n), "phi2": rng.uniform(-0.5, 0.5, n)}
+
+
+def _check_nominal_torques(eqs: Sequence[PrintedEquation], chain: _Chain, env: dict[str, Array],
+                           rng: np.random.Generator, n: int, ev: _Evaluator, out: _Collector) -> None:
+    """(17) against the quasi-static, massless-leg derivation (:func:`_check_concentrated_mass`)."""
+    t = symbol_table()
+    r, Fr, phi1, phi2 = (t[x] for x in ("r", "Fr", "phi1", "phi2"))
     force = tuple(Fr * x / r for x in chain.com)
     p_minus_a = tuple(-x for x in chain.ankle)
     p_minus_k = tuple(-x for x in chain.knee)

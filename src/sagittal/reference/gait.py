@@ -466,6 +466,37 @@ def _opensim_column(header: Sequence[str], name: str) -> int | None:
     return None
 
 
+def _opensim_header(file: Path, lines: list[str]) -> tuple[int, bool | None]:
+    """The index of an OpenSim file's ``endheader`` line, and its header's ``inDegrees`` (None
+    without one)."""
+    end = next((i for i, line in enumerate(lines) if line.strip().lower() == "endheader"), None)
+    if end is None:
+        raise DataFileError(str(file), "no 'endheader' line: not an OpenSim .mot/.sto file")
+    declared: bool | None = None
+    for line in lines[:end]:
+        match = re.fullmatch(r"\s*indegrees\s*=\s*(\S+)\s*", line, flags=re.IGNORECASE)
+        if match:
+            word = match.group(1).lower()
+            if word not in ("yes", "no"):
+                raise DataFileError(str(file), f"inDegrees={match.group(1)}: expected yes or no")
+            declared = word == "yes"
+    return end, declared
+
+
+def _opensim_columns(file: Path, lines: list[str], labels: list[str], index: dict[str, int]
+                     ) -> dict[str, FloatArray]:
+    """The columns ``index`` names (key → column) of an OpenSim file's data ``lines``, each (n,)."""
+    rows = [line.split() for line in lines]
+    data: dict[str, FloatArray] = {key: np.empty(len(rows)) for key in index}
+    for r, row in enumerate(rows, start=1):
+        if len(row) != len(labels):
+            raise DataFileError(str(file), f"has {len(row)} fields; there are {len(labels)} column labels",
+                                row=r)
+        for key, i in index.items():
+            data[key][r - 1] = parse_number(file, row[i], labels[i], r)
+    return data
+
+
 def load_opensim_motion(path: str | os.PathLike[str], side: str = "right", *, knee_flexion_sign: int = -1,
                         in_degrees: bool | None = None, check_units: bool = True) -> JointAngles:
     """Joint angles of one leg from an OpenSim motion (``.mot``) or storage (``.sto``) file.
@@ -515,17 +546,7 @@ def load_opensim_motion(path: str | os.PathLike[str], side: str = "right", *, kn
         lines = file.read_text(encoding="utf-8-sig").splitlines()
     except (OSError, UnicodeDecodeError) as exc:
         raise DataFileError(str(file), f"cannot be read as UTF-8 text ({exc})") from None
-    end = next((i for i, line in enumerate(lines) if line.strip().lower() == "endheader"), None)
-    if end is None:
-        raise DataFileError(str(file), "no 'endheader' line: not an OpenSim .mot/.sto file")
-    declared: bool | None = None
-    for line in lines[:end]:
-        match = re.fullmatch(r"\s*indegrees\s*=\s*(\S+)\s*", line, flags=re.IGNORECASE)
-        if match:
-            word = match.group(1).lower()
-            if word not in ("yes", "no"):
-                raise DataFileError(str(file), f"inDegrees={match.group(1)}: expected yes or no")
-            declared = word == "yes"
+    end, declared = _opensim_header(file, lines)
     degrees = in_degrees if in_degrees is not None else declared
     if degrees is None:
         raise DataFileError(str(file), "the header has no inDegrees=yes|no line, so the unit of the "
@@ -547,14 +568,7 @@ def load_opensim_motion(path: str | os.PathLike[str], side: str = "right", *, kn
             raise DataFileError(str(file), f"missing column (the labels are: {', '.join(labels)})",
                                 column=name)
         index[key] = i
-    rows = [line.split() for line in body[1:]]
-    data = {key: np.empty(len(rows)) for key in wanted}
-    for r, row in enumerate(rows, start=1):
-        if len(row) != len(labels):
-            raise DataFileError(str(file), f"has {len(row)} fields; there are {len(labels)} column labels",
-                                row=r)
-        for key, i in index.items():
-            data[key][r - 1] = parse_number(file, row[i], labels[i], r)
+    data = _opensim_columns(file, body[1:], labels, index)
     _check_time(file, data["time"], labels[index["time"]])
     values = {}
     for joint in JOINT_NAMES:
