@@ -108,7 +108,8 @@ WalkControllerFn = Callable[[float, FloatArray, FloatArray, Configuration, Float
 
 @dataclass(frozen=True)
 class WalkScenario:
-    """Numerics, disturbances and event thresholds of a walk (all settable).
+    """Numerics, disturbances and event thresholds of a walk (all settable; ``sagittal walk``'s from
+    :meth:`~sagittal.sim.walk_setup.WalkConfig.scenario`, which this validates).
 
     Attributes
     ----------

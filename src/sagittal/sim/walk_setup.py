@@ -209,7 +209,6 @@ class WalkConfig:
         need(isinstance(self.cycles, int) and not isinstance(self.cycles, bool)
              and 1 <= self.cycles <= 1000, "cycles", "an integer in 1 … 1000")
         need(self.controller in CONTROLLERS, "controller", f"one of {CONTROLLERS}")
-        need(self.foot in ("flat", "rolling"), "foot", "'flat' or 'rolling'")
         need(isinstance(self.impacts, bool), "impacts", "true or false")
         need(isinstance(self.ankle_limit, bool), "ankle_limit", "true or false")
         need(isinstance(self.support_limit, bool), "support_limit", "true or false")
@@ -220,7 +219,6 @@ class WalkConfig:
             value = getattr(self, name)
             need(isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
                  and lo <= value <= hi, name, f"a number in [{lo:g}, {hi:g}]")
-        need(self.method in ("semi_implicit_euler", "rk4"), "method", "'semi_implicit_euler' or 'rk4'")
         need(self.on_contact_violation in ("stop", "continue"), "on_contact_violation",
              "'stop' or 'continue'")
         shortest, what = _shortest_configuration_s(self.dt_ms * 1e-3)
@@ -230,6 +228,29 @@ class WalkConfig:
              f"(the gain schedule's points; the shortest, {what}, lasts {shortest:.3f} s): at most about "
              f"{largest_ms:g} ms")
         need(self.stance_design in ("reduced", "constrained"), "stance_design", "'reduced' or 'constrained'")
+        self.scenario()  # the loop's own settings (foot, method) checked where the loop defines them
+
+    @property
+    def dt_s(self) -> float:
+        """The control period [s]."""
+        return self.dt_ms * 1e-3
+
+    @property
+    def delay_steps(self) -> int:
+        """The sensor delay in whole control periods."""
+        return round(self.sensor_delay_ms * 1e-3 / self.dt_s)
+
+    def scenario(self) -> WalkScenario:
+        """What the loop (:func:`~sagittal.sim.walk.simulate_walk`) takes of this configuration, in
+        SI: ``cycles`` of the walks' gait (:func:`walk_gait`), the numerics, the disturbances; the
+        loop's own thresholds at their defaults."""
+        dt = self.dt_s
+        push = Push(self.push_time_s, (self.push_N_s, 0.0)) if self.push_N_s else None
+        return WalkScenario(duration_s=self.cycles * walk_gait(dt).period_s, dt_s=dt, method=self.method,
+                            impacts=self.impacts, sensor_delay_s=self.delay_steps * dt,
+                            angle_noise_rad=math.radians(self.noise_deg),
+                            rate_noise_rad_s=math.radians(self.noise_deg_s), seed=self.seed, push=push,
+                            foot=self.foot, stop_on_contact_violation=self.on_contact_violation == "stop")
 
     @property
     def flat_foot_gait(self) -> FlatFootGait:
@@ -313,19 +334,13 @@ def _simulate(config: WalkConfig, progress: Callable[[float], None] | None) -> W
     plant = FullModel(body)
     design = (plant if config.mass_mismatch == 0.0
               else FullModel(body.with_masses_scaled(1.0 + config.mass_mismatch)))
-    dt = config.dt_ms * 1e-3
+    dt = config.dt_s
     table = cycle_table(design, dt, foot=config.foot, gait_settings=config.flat_foot_gait)
     truth = DesiredMotion(table.motion if design is plant
                           else cycle_motion(plant, dt, config.foot, config.flat_foot_gait))
-    delay = round(config.sensor_delay_ms * 1e-3 / dt)
     table, truth, start = _start(config, plant, design, table, truth, dt)
-    controller = _controller(config, design, table, dt, delay)
-    push = Push(config.push_time_s, (config.push_N_s, 0.0)) if config.push_N_s else None
-    scenario = WalkScenario(duration_s=config.cycles * table.motion.period_s, dt_s=dt, method=config.method,
-                            impacts=config.impacts, sensor_delay_s=delay * dt,
-                            angle_noise_rad=math.radians(config.noise_deg),
-                            rate_noise_rad_s=math.radians(config.noise_deg_s), seed=config.seed, push=push,
-                            foot=config.foot, stop_on_contact_violation=config.on_contact_violation == "stop")
+    controller = _controller(config, design, table, dt, config.delay_steps)
+    scenario = config.scenario()
 
     def rate(t: float) -> float:
         return float(np.abs(truth.desired(t)[1][LEG_COORDINATES]).sum())
