@@ -1,6 +1,6 @@
 """Human inverse dynamics from Winter's (2009) data: net ankle, knee and hip loads of the right leg.
 
-Issue 4, item 3. The net joint forces and moments are computed **bottom-up**, Newton–Euler,
+The net joint forces and moments are computed **bottom-up**, Newton–Euler,
 segment by segment, from measured kinematics and the force plate:
 
 1. **foot**: the ground reaction force (Table A.5) acts at the centre of pressure

@@ -1,4 +1,4 @@
-"""Model-based (top-down) nominal torques against the human's bottom-up joint moments (issue 4, item 3).
+"""Model-based (top-down) nominal torques against the human's bottom-up joint moments.
 
 The inverse plant's joint torque acts + on the child segment, CCW (docs/conventions.md); that is
 the net moment on the distal segment that :mod:`sagittal.inverse.human` computes bottom-up from
