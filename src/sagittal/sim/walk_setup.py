@@ -43,12 +43,12 @@ from typing import Any
 import numpy as np
 import tomli_w
 
+from sagittal.control.cycle_table import CycleTable, DesiredMotion, SampledMotion
 from sagittal.control.estimation import ComplementaryFilter
 from sagittal.control.support_limits import SupportLimits
 from sagittal.control.tracking import TrackingChannel, leg_joint_errors
 from sagittal.control.walk_controller import (
     SCHEDULE_POINTS,
-    CycleTable,
     SoleLimits,
     TouchSensing,
     WalkComputedTorque,
@@ -57,7 +57,7 @@ from sagittal.control.walk_controller import (
     walk_channels,
     walk_weights,
 )
-from sagittal.control.walk_table import cycle_table, walk_gait, with_planned_start
+from sagittal.control.walk_table import cycle_motion, cycle_table, walk_gait, with_planned_start
 from sagittal.conventions import (
     LEG_COORDINATES,
     SIDES,
@@ -75,9 +75,9 @@ from sagittal.model.contact import (
 from sagittal.model.impact import plastic_impact
 from sagittal.model.planar import FullModel
 from sagittal.params.presets import PRESETS
-from sagittal.sim.closed_loop import Push
 from sagittal.sim.kernel_cache import compile_seconds
 from sagittal.sim.walk import LANDING_TOLERANCE_M, WalkControllerFn, WalkScenario, simulate_walk
+from sagittal.sim.walk_events import Push
 from sagittal.sim.walk_record import PHASE_NAMES, WalkRecord
 
 __all__ = ["CONTROLLERS", "WalkConfig", "heel_strike_errors", "load_walk_config", "run_walk",
@@ -209,7 +209,6 @@ class WalkConfig:
         need(isinstance(self.cycles, int) and not isinstance(self.cycles, bool)
              and 1 <= self.cycles <= 1000, "cycles", "an integer in 1 … 1000")
         need(self.controller in CONTROLLERS, "controller", f"one of {CONTROLLERS}")
-        need(self.foot in ("flat", "rolling"), "foot", "'flat' or 'rolling'")
         need(isinstance(self.impacts, bool), "impacts", "true or false")
         need(isinstance(self.ankle_limit, bool), "ankle_limit", "true or false")
         need(isinstance(self.support_limit, bool), "support_limit", "true or false")
@@ -220,7 +219,6 @@ class WalkConfig:
             value = getattr(self, name)
             need(isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
                  and lo <= value <= hi, name, f"a number in [{lo:g}, {hi:g}]")
-        need(self.method in ("semi_implicit_euler", "rk4"), "method", "'semi_implicit_euler' or 'rk4'")
         need(self.on_contact_violation in ("stop", "continue"), "on_contact_violation",
              "'stop' or 'continue'")
         shortest, what = _shortest_configuration_s(self.dt_ms * 1e-3)
@@ -230,6 +228,29 @@ class WalkConfig:
              f"(the gain schedule's points; the shortest, {what}, lasts {shortest:.3f} s): at most about "
              f"{largest_ms:g} ms")
         need(self.stance_design in ("reduced", "constrained"), "stance_design", "'reduced' or 'constrained'")
+        self.scenario()  # the loop's own settings (foot, method) checked where the loop defines them
+
+    @property
+    def dt_s(self) -> float:
+        """The control period [s]."""
+        return self.dt_ms * 1e-3
+
+    @property
+    def delay_steps(self) -> int:
+        """The sensor delay in whole control periods."""
+        return round(self.sensor_delay_ms * 1e-3 / self.dt_s)
+
+    def scenario(self) -> WalkScenario:
+        """What the loop (:func:`~sagittal.sim.walk.simulate_walk`) takes of this configuration, in
+        SI: ``cycles`` of the walks' gait (:func:`walk_gait`), the numerics, the disturbances; the
+        loop's own thresholds at their defaults."""
+        dt = self.dt_s
+        push = Push(self.push_time_s, (self.push_N_s, 0.0)) if self.push_N_s else None
+        return WalkScenario(duration_s=self.cycles * walk_gait(dt).period_s, dt_s=dt, method=self.method,
+                            impacts=self.impacts, sensor_delay_s=self.delay_steps * dt,
+                            angle_noise_rad=math.radians(self.noise_deg),
+                            rate_noise_rad_s=math.radians(self.noise_deg_s), seed=self.seed, push=push,
+                            foot=self.foot, stop_on_contact_violation=self.on_contact_violation == "stop")
 
     @property
     def flat_foot_gait(self) -> FlatFootGait:
@@ -313,25 +334,19 @@ def _simulate(config: WalkConfig, progress: Callable[[float], None] | None) -> W
     plant = FullModel(body)
     design = (plant if config.mass_mismatch == 0.0
               else FullModel(body.with_masses_scaled(1.0 + config.mass_mismatch)))
-    dt = config.dt_ms * 1e-3
+    dt = config.dt_s
     table = cycle_table(design, dt, foot=config.foot, gait_settings=config.flat_foot_gait)
-    truth = (table if design is plant else cycle_table(plant, dt, torques=False, foot=config.foot,
-                                                        gait_settings=config.flat_foot_gait))
-    delay = round(config.sensor_delay_ms * 1e-3 / dt)
+    truth = DesiredMotion(table.motion if design is plant
+                          else cycle_motion(plant, dt, config.foot, config.flat_foot_gait))
     table, truth, start = _start(config, plant, design, table, truth, dt)
-    controller = _controller(config, design, table, dt, delay)
-    push = Push(config.push_time_s, (config.push_N_s, 0.0)) if config.push_N_s else None
-    scenario = WalkScenario(duration_s=config.cycles * table.period_s, dt_s=dt, method=config.method,
-                            impacts=config.impacts, sensor_delay_s=delay * dt,
-                            angle_noise_rad=math.radians(config.noise_deg),
-                            rate_noise_rad_s=math.radians(config.noise_deg_s), seed=config.seed, push=push,
-                            foot=config.foot, stop_on_contact_violation=config.on_contact_violation == "stop")
+    controller = _controller(config, design, table, dt, config.delay_steps)
+    scenario = config.scenario()
 
     def rate(t: float) -> float:
         return float(np.abs(truth.desired(t)[1][LEG_COORDINATES]).sum())
 
     return simulate_walk(plant, controller, start.q, start.v, start.contacts, scenario, truth.desired, rate,
-                         config.mu_rad_s, table.period_s, config.controller, progress, start.time_s)
+                         config.mu_rad_s, table.motion.period_s, config.controller, progress, start.time_s)
 
 
 @dataclass(frozen=True)
@@ -344,8 +359,8 @@ class _Start:
     time_s: float
 
 
-def _start(config: WalkConfig, plant: FullModel, design: FullModel, table: CycleTable, truth: CycleTable,
-           dt: float) -> tuple[CycleTable, CycleTable, _Start]:
+def _start(config: WalkConfig, plant: FullModel, design: FullModel, table: CycleTable, truth: DesiredMotion,
+           dt: float) -> tuple[CycleTable, DesiredMotion, _Start]:
     """The start (module docstring, item 4): the controller's and the plant's desired motion with the
     planned start from standing where there is one, and the plant's first state."""
     t0 = round(config.start_time_s / dt) * dt  # on the control grid, as the gait's events (walk_gait)
@@ -360,7 +375,8 @@ def _start(config: WalkConfig, plant: FullModel, design: FullModel, table: Cycle
                                     first_swing_s=min(GaitInitiation.first_swing_s, config.first_stance_s))
         table, q0 = with_planned_start(design, table, config.flat_foot_gait, initiation)
         assert table.start is not None
-        t0, v0 = table.start.time_s, table.desired(table.start.time_s)[1]  # within a step of rest
+        t0 = table.start.motion.time_s
+        v0 = table.desired(t0)[1]  # within a step of rest
         # Both soles on the ground, the body's weight on the right: the left foot, unloaded, is
         # the first to lift (a sagittal model shifts weight by the load split alone, no sway).
         sides = [Side.RIGHT]
@@ -369,7 +385,8 @@ def _start(config: WalkConfig, plant: FullModel, design: FullModel, table: Cycle
         # On the controller's ZOH-consistent reference (walk_controller's module docstring).
         q0, v0 = q0.copy(), v0 + table.velocity_offset(t0, dt)
         q0[LEG_COORDINATES] += math.radians(config.initial_error_deg)
-        sides = [Side.RIGHT if truth.phase[truth.position(t0)[0]] != Phase.LEFT_SUPPORT else Side.LEFT]
+        cycle = truth.cycle
+        sides = [Side.RIGHT if cycle.phase[cycle.position(t0)[0]] != Phase.LEFT_SUPPORT else Side.LEFT]
     point, _ = lowest_sole_point(plant, q0, sides[0])
     q0[FullCoordinate.HIP_Y] -= point[1]  # the first stance foot on the ground, y = 0
     contacts = []
@@ -381,9 +398,9 @@ def _start(config: WalkConfig, plant: FullModel, design: FullModel, table: Cycle
         ankle = plant.point_positions(q0)[plant.point_names.index(f"{s[0]}_ankle")]
         contacts.append(FootContact(s, "rolling", (float(ankle[0] + H), 0.0)))
     v0 = plastic_impact(plant, q0, v0, contacts)
-    if config.start == "standing":
+    if table.start is not None:
         # The desired motion is the planned start until it joins the cycle (StartMotion).
-        truth = dataclasses.replace(truth, start=table.start)
+        truth = DesiredMotion(truth.cycle, table.start.motion)
     return table, truth, _Start(q0, v0, contacts, t0)
 
 
@@ -391,23 +408,24 @@ def _controller(config: WalkConfig, design: FullModel, table: CycleTable, dt: fl
                 ) -> WalkControllerFn:
     """The controller (module docstring, item 3) on the controller's model and table."""
     if config.controller == "pid":
-        return WalkPid(table, np.diag(design.mass_matrix(table.q[:, 0]))[3:], dt, config.bandwidth_hz)
+        return WalkPid(table, np.diag(design.mass_matrix(table.motion.q[:, 0]))[3:], dt, config.bandwidth_hz)
     if config.controller == "computed_torque":
         return WalkComputedTorque(design, table, config.bandwidth_hz, flat_feet=config.foot == "flat")
     soles = ({side: SoleLimits.of(design, side) for side in SIDES}
              if config.foot == "flat" and config.ankle_limit else None)
     # One cost for the whole walk: the start's channels take the cycle's weights (their torque
     # scale read in the walking configurations, not at the standing pose: walk_channels).
-    weights = walk_weights(design, table, config.bandwidth_hz, config.stance_design)
+    weights = walk_weights(design, table.motion, table.torques.tau, config.bandwidth_hz, config.stance_design)
 
-    def channels(of: CycleTable) -> dict[str, tuple[TrackingChannel, TrackingChannel]]:
-        return walk_channels(design, of, weights, sample_time_s=dt, bandwidth_hz=config.bandwidth_hz,
+    def channels(of: SampledMotion, tau: np.ndarray) -> dict[str, tuple[TrackingChannel, TrackingChannel]]:
+        return walk_channels(design, of, tau, weights, sample_time_s=dt, bandwidth_hz=config.bandwidth_hz,
                              stance_design=config.stance_design)
 
     flat = config.foot == "flat"
     estimator = ComplementaryFilter(dt, config.filter_hz) if config.filter_hz > 0.0 else None
-    return WalkController(table, channels(table), dt, delay, soles, estimator=estimator,
-                          start_channels=channels(table.start_table()) if table.start else None,
+    start = None if table.start is None else channels(table.start_motion(), table.start.tau)
+    return WalkController(table, channels(table.motion, table.torques.tau), dt, delay, soles,
+                          estimator=estimator, start_channels=start,
                           support_limits=SupportLimits(design) if flat and config.support_limit else None,
                           touch=TouchSensing(design, LANDING_TOLERANCE_M))
 
