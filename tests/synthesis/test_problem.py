@@ -35,10 +35,9 @@ def test_default_gait_is_consistent_with_the_projects_dynamics(default_gait) -> 
     c = consistency(default_gait)
     assert c.defect_position <= 1e-8 and c.defect_velocity <= 1e-8
     assert c.equation_of_motion_N <= 1e-6
-    # Single support: the project's constrained inverse dynamics gives back the solution.
+    # Every node, double support with the solution's split: the project's constrained inverse
+    # dynamics gives back the solution's torques and forces.
     assert c.id_torque_Nm <= 1e-6 and c.id_force_N <= 1e-6
-    # Double support: the solution's forces satisfy the same equations.
-    assert c.double_support_base_N <= 1e-6 and c.double_support_torque_Nm <= 1e-6
     assert c.contact_position_m <= 1e-9 and c.contact_velocity_m_s <= 1e-8
     assert c.normal_force_min_N >= -1e-8 and c.friction_excess_N <= 1e-6
     assert c.contact_off_sole_m == 0.0 and c.swing_clearance_min_m >= -1e-9

@@ -466,10 +466,58 @@ def _least_violation(A_eq: FloatArray, b_eq: FloatArray, G: FloatArray, A_joint:
     return sol.x * scale if sol.success else lp.x[:n] * scale
 
 
+def _share_rows(contacts: list[FootContact], normal_share: Sequence[float], nlam: int) -> FloatArray:
+    """Rows R with R λ = 0 imposing each contact's share of the total normal force (all but the
+    last contact), shape (len(contacts) − 1, nlam); see :func:`constrained_inverse_dynamics`."""
+    shares = np.asarray(normal_share, dtype=float)
+    if shares.shape != (len(contacts),) or np.any(shares < 0.0) or np.any(shares > 1.0) \
+            or abs(float(shares.sum()) - 1.0) > 1e-9:
+        raise ParameterError("normal_share", normal_share,
+                             f"{len(contacts)} shares in [0, 1], one per contact, summing to 1")
+    if all(c.kind == "rolling" for c in contacts):
+        raise ParameterError("normal_share", normal_share, "a flat contact among the feet (two rolling "
+                             "contact points leave the split to the moment balance alone)")
+    normal_rows = np.cumsum([0, *[c.rows for c in contacts[:-1]]]) + 1
+    share_rows = np.zeros((len(contacts) - 1, nlam))
+    for k, (row, share) in enumerate(zip(normal_rows[:-1], shares[:-1], strict=True)):
+        share_rows[k, row] = 1.0
+        share_rows[k, normal_rows] -= float(share)
+    return share_rows
+
+
+def _least_torque_split(A_eq: FloatArray, b_eq: FloatArray, G: FloatArray, A_joint: FloatArray,
+                        b_joint: FloatArray, w: FloatArray) -> FloatArray:
+    """λ of least ‖W τ‖² on A_eq λ = b_eq with G λ ≤ 0 (closed form, then the QP if the closed
+    form is inadmissible, then :func:`_least_violation` if the QP fails)."""
+    def torques(lam: FloatArray) -> FloatArray:
+        return b_joint - A_joint @ lam
+
+    nlam = A_eq.shape[1]
+    WA, Wb = w[:, None] * A_joint, w * b_joint
+    n_eq = A_eq.shape[0]
+    kkt = np.block([[WA.T @ WA, A_eq.T], [A_eq, np.zeros((n_eq, n_eq))]])
+    lam = np.linalg.lstsq(kkt, np.concatenate([WA.T @ Wb, b_eq]), rcond=None)[0][:nlam]
+    if not np.any(G @ lam > 1e-9 * max(1.0, float(np.abs(lam).max()))):
+        return np.asarray(lam)
+    scale = max(1.0, float(np.abs(lam).max()))
+    sol = minimize(
+        lambda x: 0.5 * float(np.sum((w * torques(x * scale)) ** 2)) / scale**2,
+        lam / scale,
+        jac=lambda x: -(A_joint.T @ (w * w * torques(x * scale))) / scale,
+        constraints=[{"type": "eq", "fun": lambda x: (A_eq @ x * scale - b_eq) / scale,
+                      "jac": lambda x: A_eq},
+                     {"type": "ineq", "fun": lambda x: -(G @ x), "jac": lambda x: -G}],
+        method="SLSQP", options={"ftol": 1e-14, "maxiter": 500})
+    if sol.success:
+        return np.asarray(sol.x * scale)
+    return _least_violation(A_eq, b_eq, G, A_joint, w, torques, lam, scale)
+
+
 def constrained_inverse_dynamics(model: FullModel, q: FloatArray, v: FloatArray, a: FloatArray,
                                  contacts: list[FootContact], strict: bool = False,
                                  torque_weights: FloatArray | None = None,
                                  normal_share: Sequence[float] | None = None,
+                                 split: FloatArray | None = None,
                                  ) -> ContactInverseDynamics:
     """Joint torques and ground forces that realise the acceleration a with the given contacts.
 
@@ -504,6 +552,15 @@ def constrained_inverse_dynamics(model: FullModel, q: FloatArray, v: FloatArray,
         1), imposed as equality constraints of the split (a designed load transfer); needs a
         flat contact among the feet; ignored in single support. None leaves the split to the
         least-torque resolution.
+    split : ndarray, shape (len(λ),), optional
+        Double support: a given force split (λ in the contacts' order, e.g. a trajectory
+        optimiser's). The forces returned are the nearest to it (least squares) that satisfy
+        the base equations, λ = s − A⁺ (A s − b) with A λ = b the base rows: only the split's
+        component the base equations leave free (with two rolling feet, how the total
+        horizontal force is shared) is taken from it; the rest follows from the motion, so
+        the returned λ differs from ``split`` exactly by what the base equations reject. The
+        torques follow from the joint rows; admissibility is reported, not imposed. Not with
+        ``normal_share``; ignored in single support.
     """
     q, v = np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(v, dtype=float)
     a = np.ascontiguousarray(a, dtype=float)
@@ -515,49 +572,22 @@ def constrained_inverse_dynamics(model: FullModel, q: FloatArray, v: FloatArray,
     w = np.ones(model.nu) if torque_weights is None else np.asarray(torque_weights, dtype=float)
     G, labels = admissibility(model, q, contacts)
     nlam = J.shape[0]
-    A_eq, b_eq = A_base, b_base
-    if normal_share is not None and nlam > 3:
-        shares = np.asarray(normal_share, dtype=float)
-        if shares.shape != (len(contacts),) or np.any(shares < 0.0) or np.any(shares > 1.0) \
-                or abs(float(shares.sum()) - 1.0) > 1e-9:
-            raise ParameterError("normal_share", normal_share,
-                                 f"{len(contacts)} shares in [0, 1], one per contact, summing to 1")
-        if all(c.kind == "rolling" for c in contacts):
-            raise ParameterError("normal_share", normal_share, "a flat contact among the feet (two rolling "
-                                 "contact points leave the split to the moment balance alone)")
-        normal_rows = np.cumsum([0, *[c.rows for c in contacts[:-1]]]) + 1
-        share_rows = np.zeros((len(contacts) - 1, nlam))
-        for k, (row, share) in enumerate(zip(normal_rows[:-1], normal_share[:-1], strict=True)):
-            share_rows[k, row] = 1.0
-            share_rows[k, normal_rows] -= float(share)
-        A_eq, b_eq = np.vstack([A_base, share_rows]), np.concatenate([b_base, np.zeros(len(contacts) - 1)])
-
-    def torques(lam: FloatArray) -> FloatArray:
-        return b_joint - A_joint @ lam
-
+    if split is not None and normal_share is not None:
+        raise ParameterError("split", "<given with normal_share>", "either split or normal_share, not both")
     if nlam <= 3:
         lam = np.linalg.lstsq(A_base, b_base, rcond=None)[0]
+    elif split is not None:
+        given = np.asarray(split, dtype=float)
+        if given.shape != (nlam,) or not np.all(np.isfinite(given)):
+            raise ParameterError("split", f"<array of shape {given.shape}>", f"{nlam} finite multipliers")
+        lam = given - np.linalg.lstsq(A_base, A_base @ given - b_base, rcond=None)[0]
+    elif normal_share is not None:
+        A_eq = np.vstack([A_base, _share_rows(contacts, normal_share, nlam)])
+        b_eq = np.concatenate([b_base, np.zeros(len(contacts) - 1)])
+        lam = _least_torque_split(A_eq, b_eq, G, A_joint, b_joint, w)
     else:
-        # Least ‖W τ‖² on the affine set A_base λ = b_base (closed form), then the QP.
-        WA, Wb = w[:, None] * A_joint, w * b_joint
-        n_eq = A_eq.shape[0]
-        kkt = np.block([[WA.T @ WA, A_eq.T], [A_eq, np.zeros((n_eq, n_eq))]])
-        lam = np.linalg.lstsq(kkt, np.concatenate([WA.T @ Wb, b_eq]), rcond=None)[0][:nlam]
-        if np.any(G @ lam > 1e-9 * max(1.0, float(np.abs(lam).max()))):
-            scale = max(1.0, float(np.abs(lam).max()))
-            sol = minimize(
-                lambda x: 0.5 * float(np.sum((w * torques(x * scale)) ** 2)) / scale**2,
-                lam / scale,
-                jac=lambda x: -(A_joint.T @ (w * w * torques(x * scale))) / scale,
-                constraints=[{"type": "eq", "fun": lambda x: (A_eq @ x * scale - b_eq) / scale,
-                              "jac": lambda x: A_eq},
-                             {"type": "ineq", "fun": lambda x: -(G @ x), "jac": lambda x: -G}],
-                method="SLSQP", options={"ftol": 1e-14, "maxiter": 500})
-            if sol.success:
-                lam = sol.x * scale
-            else:
-                lam = _least_violation(A_eq, b_eq, G, A_joint, w, torques, lam, scale)
-    tau = torques(lam)
+        lam = _least_torque_split(A_base, b_base, G, A_joint, b_joint, w)
+    tau = b_joint - A_joint @ lam
     residual = float(np.max(np.abs(A_base @ lam - b_base))) if nlam else float(np.abs(b_base).max())
     violated = [label for label, g in zip(labels, G @ lam, strict=True)
                 if g > 1e-6 * max(1.0, float(np.abs(lam).max()))]

@@ -7,12 +7,12 @@ and :mod:`sagittal.model.contact`), not with the CasADi expressions the optimise
 * **Equation of motion** at every point: M q̈ + C q̇ + G + B q̇ − D τ − J_cᵀ λ with the project's
   constraint Jacobian (:func:`~sagittal.model.contact.constraint_jacobian`) [N, N·m].
 * **Constrained inverse dynamics** at every node: the project's
-  :func:`~sagittal.model.contact.constrained_inverse_dynamics` on (q, q̇, q̈) and the contact set.
-  In single support (two multipliers, three base rows) its torques and forces are unique and
-  are compared with the solution's. In double support they are not (four multipliers): the
-  function returns its own least-torque split, which a human's is not; there the solution's
-  forces are checked through the same equations instead — the base rows' residual with the
-  solution's λ, and the torques the joint rows give for it.
+  :func:`~sagittal.model.contact.constrained_inverse_dynamics` on (q, q̇, q̈) and the contact set,
+  its torques and forces against the solution's. In single support (two multipliers, three
+  base rows) they are unique. In double support (four multipliers) they are not: the function
+  is given the solution's split (``split``) and returns the nearest forces the base equations
+  admit, with the joint rows' torques for them; its own least-torque split (which a human's
+  is not) is reported for information.
 * **Contact conditions** at every point: F_y ≥ 0, |F_x| ≤ μ F_y, the contact point on the sole
   or its heel/toe edge (:meth:`~sagittal.model.soles.SoleGeometry.pivoting`,
   ``contact_forward``), the rolling references held (position and velocity rows at the nodes),
@@ -26,7 +26,7 @@ from typing import cast
 
 import numpy as np
 
-from sagittal.conventions import FloatArray, FullCoordinate, FullSegment
+from sagittal.conventions import FloatArray, FullSegment
 from sagittal.model.contact import (
     FootContact,
     Side,
@@ -52,13 +52,8 @@ class Consistency:
     equation_of_motion_N : float
         Largest EOM residual over every point [N or N·m].
     id_torque_Nm, id_force_N : float
-        Single support: the project's constrained inverse dynamics against the solution's
-        torques [N·m] and forces [N], over the nodes.
-    double_support_base_N : float
-        Double support: the base rows' residual with the solution's forces [N, N·m].
-    double_support_torque_Nm : float
-        Double support: torques from the joint rows with the solution's forces, against its
-        torques [N·m].
+        The project's constrained inverse dynamics against the solution's torques [N·m] and
+        forces [N], over every node (double support with the solution's split).
     double_support_split_N : float
         Double support, for information: how far the inverse dynamics' least-torque split is
         from the solution's forces [N].
@@ -79,8 +74,6 @@ class Consistency:
     equation_of_motion_N: float
     id_torque_Nm: float
     id_force_N: float
-    double_support_base_N: float
-    double_support_torque_Nm: float
     double_support_split_N: float
     contact_position_m: float
     contact_velocity_m_s: float
@@ -112,10 +105,8 @@ def consistency(solution: GaitSolution) -> Consistency:
     model = problem.model
     mu = problem.limits.friction_coefficient
     refs = {"right": solution.references["right"], "left": solution.references["left"]}
-    base = slice(0, FullCoordinate.RIGHT_HIP)
-    joints = slice(FullCoordinate.RIGHT_HIP, None)
     D = model.torque_distribution()
-    out = dict.fromkeys(("dq", "dv", "eom", "id_tau", "id_lam", "ds_base", "ds_tau", "ds_split",
+    out = dict.fromkeys(("dq", "dv", "eom", "id_tau", "id_lam", "ds_split",
                          "pos", "vel", "off", "fric"), 0.0)
     fy_min, clearance = np.inf, np.inf
     for phase in solution.phases:
@@ -146,15 +137,12 @@ def consistency(solution: GaitSolution) -> Consistency:
                 continue
             out["pos"] = max(out["pos"], float(np.abs(constraint_residual(model, q, contacts)).max()))
             out["vel"] = max(out["vel"], float(np.abs(J @ v).max()))
-            result = constrained_inverse_dynamics(model, q, v, a, contacts)
-            if len(contacts) == 1:
-                out["id_tau"] = max(out["id_tau"], float(np.abs(result.tau - tau).max()))
-                out["id_lam"] = max(out["id_lam"], float(np.abs(result.multipliers - lam).max()))
-            else:
-                out["ds_base"] = max(out["ds_base"], float(np.abs(rhs[base] - J.T[base] @ lam).max()))
-                tau_from_lam = rhs[joints] - J.T[joints] @ lam
-                out["ds_tau"] = max(out["ds_tau"], float(np.abs(tau_from_lam - tau).max()))
-                out["ds_split"] = max(out["ds_split"], float(np.abs(result.multipliers - lam).max()))
-    return Consistency(out["dq"], out["dv"], out["eom"], out["id_tau"], out["id_lam"], out["ds_base"],
-                       out["ds_tau"], out["ds_split"], out["pos"], out["vel"], fy_min, out["fric"],
-                       out["off"], clearance)
+            result = constrained_inverse_dynamics(model, q, v, a, contacts,
+                                                  split=lam if len(contacts) > 1 else None)
+            out["id_tau"] = max(out["id_tau"], float(np.abs(result.tau - tau).max()))
+            out["id_lam"] = max(out["id_lam"], float(np.abs(result.multipliers - lam).max()))
+            if len(contacts) > 1:
+                own = constrained_inverse_dynamics(model, q, v, a, contacts).multipliers
+                out["ds_split"] = max(out["ds_split"], float(np.abs(own - lam).max()))
+    return Consistency(out["dq"], out["dv"], out["eom"], out["id_tau"], out["id_lam"], out["ds_split"],
+                       out["pos"], out["vel"], fy_min, out["fric"], out["off"], clearance)
