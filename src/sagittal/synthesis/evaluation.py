@@ -6,7 +6,8 @@ resampled on :data:`SAMPLES` uniform times of the stride (linear interpolation b
 collocation points, which are h/2 ≈ 8 ms apart) and compared there:
 
 * joint angles: the right hip, knee and ankle against the tracked reference (Winter's A.3
-  segment angles as the model's joints, :mod:`sagittal.synthesis.targets`), RMS [°];
+  segment angles as the model's joints with the problem's trunk, upright or Winter's,
+  :mod:`sagittal.synthesis.targets`), RMS [°]; and the trunk against the tracked trunk;
 * ground force: the right foot's F_x and F_y against Winter's force plate (right foot, his
   first stride), RMS [BW] and Pearson correlation; and each foot's smallest normal force over
   the interior of double support (both feet push when both are > 0);
@@ -21,7 +22,6 @@ collocation points, which are h/2 ≈ 8 ms apart) and compared there:
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -30,10 +30,8 @@ from sagittal.conventions import FloatArray, FullJoint, Side
 from sagittal.inverse.human import (
     CLINICAL_SIGN,
     JOINTS,
-    HumanJointMoments,
     bottom_up_inverse_dynamics,
     load_winter_kinematics,
-    winter_joint_moments,
     winter_leg_parameters,
 )
 from sagittal.model.contact import lowest_sole_point
@@ -41,7 +39,7 @@ from sagittal.reference.segment_reference import builtin_segment_reference
 from sagittal.synthesis.problem import GaitSolution
 from sagittal.synthesis.symmetry import MIRROR, TORQUE_MIRROR
 from sagittal.synthesis.targets import _plate as winter_plate
-from sagittal.synthesis.targets import right_foot_force_bw, winter_targets
+from sagittal.synthesis.targets import human_moment_data, right_foot_force_bw, winter_targets
 
 __all__ = ["SAMPLES", "HumanLikeness", "StrideSeries", "cop_ahead_of_ankle", "human_likeness",
            "moments_with_model_cop", "stride_series"]
@@ -110,7 +108,7 @@ class HumanLikeness:
     Attributes
     ----------
     angle_rms_deg : dict of str to float
-        hip, knee, ankle [°].
+        hip, knee, ankle, trunk [°].
     grf_rms_bw, grf_correlation : dict of str to float
         "horizontal", "vertical" [BW], [-].
     double_support_min_normal_bw : dict of str to float
@@ -143,11 +141,6 @@ class HumanLikeness:
         return {k: dict(v) if isinstance(v, dict) else v for k, v in self.__dict__.items()}
 
 
-@lru_cache(maxsize=1)
-def _human() -> HumanJointMoments:
-    return winter_joint_moments()
-
-
 def _rms(x: FloatArray) -> float:
     return float(np.sqrt(np.mean(np.square(x))))
 
@@ -160,8 +153,9 @@ def human_likeness(solution: GaitSolution) -> HumanLikeness:
     """Measure a solution against Winter's gait (module docstring)."""
     s = stride_series(solution)
     timing = solution.problem.timing
-    target = winter_targets(timing, s.time_s)
+    target = winter_targets(timing, s.time_s, solution.problem.trunk)
     angles = {name: float(np.degrees(_rms(s.q[3 + i] - target.joints[i]))) for i, name in enumerate(JOINTS)}
+    angles["trunk"] = float(np.degrees(_rms(s.q[2] - target.trunk)))
     bw = solution.problem.model.total_mass_kg * float(solution.problem.model.parameter_vector[-1])
     plate = right_foot_force_bw(winter_plate(), s.time_s / timing.period_s)
     model_f = s.forces[0] / bw
@@ -169,7 +163,7 @@ def human_likeness(solution: GaitSolution) -> HumanLikeness:
     grf_corr = {"horizontal": _corr(model_f[0], plate[0]), "vertical": _corr(model_f[1], plate[1])}
     ds = solution.phases[0]
     min_normal = {side: float(ds.forces[f, 1, 1:-1].min() / bw) for f, side in enumerate(("right", "left"))}
-    human = _human()
+    human = human_moment_data()
     mask = human.stride_mask() & human.grf_known
     pct = human.gait_cycle_pct[mask]
     mass = solution.problem.model.total_mass_kg
@@ -190,7 +184,7 @@ def moments_with_model_cop(solution: GaitSolution, series: StrideSeries) -> Floa
     """Winter's bottom-up clinical moments [N·m/kg], (3, frames), with his centre of pressure
     replaced, at each loaded frame, by his ankle's x plus the gait's contact point ahead of its
     ankle at the same fraction of the stance (:func:`cop_ahead_of_ankle`)."""
-    human = _human()
+    human = human_moment_data()
     kinematics = load_winter_kinematics()
     parameters = winter_leg_parameters()
     fraction, ahead = cop_ahead_of_ankle(solution, series)

@@ -20,9 +20,9 @@ import numpy as np
 from sagittal.conventions import FullJoint, FullSegment
 from sagittal.inverse.human import CLINICAL_SIGN, JOINTS
 from sagittal.reference.segment_reference import builtin_segment_reference
-from sagittal.synthesis.evaluation import _human, cop_ahead_of_ankle, stride_series
+from sagittal.synthesis.evaluation import cop_ahead_of_ankle, stride_series
 from sagittal.synthesis.problem import GaitSolution
-from sagittal.synthesis.targets import _plate, right_foot_force_bw, winter_targets
+from sagittal.synthesis.targets import _plate, human_moment_data, right_foot_force_bw, winter_targets
 
 __all__ = ["FIGURES", "plot_centre_of_pressure", "plot_ground_forces", "plot_joint_angles",
            "plot_joint_moments", "plot_stick_figures", "write_figures"]
@@ -40,7 +40,7 @@ def _pct(solution: GaitSolution, t: Any) -> Any:
 def plot_joint_angles(solution: GaitSolution) -> Any:
     """Right hip, knee, ankle over the stride [°] against the tracked Winter reference."""
     s = stride_series(solution)
-    target = winter_targets(solution.problem.timing, s.time_s)
+    target = winter_targets(solution.problem.timing, s.time_s, solution.problem.trunk)
     fig, axes = plt.subplots(3, 1, figsize=(7, 8), sharex=True)
     for i, (ax, name) in enumerate(zip(axes, JOINTS, strict=True)):
         ax.plot(_pct(solution, s.time_s), np.degrees(s.q[3 + i]), label="synthesised")
@@ -79,7 +79,7 @@ def plot_joint_moments(solution: GaitSolution) -> Any:
     """Right-leg torques (clinical: extensor / plantarflexor +) [N·m/kg] against the project's
     bottom-up moments of Winter's subject."""
     s = stride_series(solution)
-    human = _human()
+    human = human_moment_data()
     mask = human.stride_mask() & human.grf_known
     mass = solution.problem.model.total_mass_kg
     fig, axes = plt.subplots(3, 1, figsize=(7, 8), sharex=True)

@@ -7,7 +7,7 @@ Layout (written inside :func:`~sagittal.files.atomic_directory`: complete or abs
                       time, phase, node flag, q, q̇, q̈ (13 each), τ (10), each foot's force and
                       contact point x; SI units in the header; every number to 17 digits
       gait.toml       metadata: speed, stride, period, phases (times, intervals, feet), the feet's
-                      rolling references, sole, weights, limits, solver status
+                      rolling references, sole, weights, trunk setting, solver status
       summary.json    solver status, iterations, times, objective terms, every residual of
                       :func:`~sagittal.synthesis.checks.consistency`, the human-likeness figures
       *.png           :data:`~sagittal.synthesis.figures.FIGURES`
@@ -105,6 +105,7 @@ def _metadata(solution: GaitSolution, extra: dict[str, Any]) -> dict[str, Any]:
                     "friction_coefficient": p.limits.friction_coefficient},
         "model": {"total_mass_kg": p.model.total_mass_kg, **extra},
         "weights": {k: float(v) for k, v in p.weights.__dict__.items()},
+        "trunk": p.trunk,
         "solver": {"status": solution.status, "success": solution.success,
                    "iterations": solution.iterations, "solve_s": solution.solve_s},
     }

@@ -59,7 +59,7 @@ from sagittal.params.body import BodyParameters, Foot, TwoArcSole
 from sagittal.synthesis.dynamics import SIDES, CasadiFullModel, casadi_model
 from sagittal.synthesis.rolling import boundaries
 from sagittal.synthesis.symmetry import MIRROR
-from sagittal.synthesis.targets import GaitTiming, WinterTargets, gait_timing, winter_targets
+from sagittal.synthesis.targets import TRUNK_SETTINGS, GaitTiming, WinterTargets, gait_timing, winter_targets
 
 __all__ = ["GaitProblem", "GaitSolution", "Limits", "Weights", "solve_gait"]
 
@@ -89,7 +89,11 @@ class Weights:
     forces : float
         Each foot's F_x and F_y against Winter's plate, per (0.05 BW)².
     trunk : float
-        Trunk angle against upright, per (2°)².
+        Trunk angle against the tracked trunk (upright or Winter's, ``GaitProblem.trunk``),
+        per (2°)².
+    moments : float
+        The six leg torques against the human's bottom-up joint moments
+        (:func:`~sagittal.synthesis.targets.human_moments`), per (0.1 N·m/kg)².
     torque : float
         Joint torques, per (1 N·m/kg)².
     torque_rate : float
@@ -103,6 +107,7 @@ class Weights:
     angles: float = 1.0
     forces: float = 1.0
     trunk: float = 1.0
+    moments: float = 0.0
     torque: float = 1e-2
     torque_rate: float = 1e-2
     force_rate: float = 1e-3
@@ -166,6 +171,9 @@ class GaitProblem:
     optimise_sole : bool
         Make the sole's three shape parameters (both feet alike) decision variables within
         :func:`sole_bounds`, starting from the body's sole.
+    trunk : {"upright", "winter"}
+        The trunk the objective tracks (:data:`~sagittal.synthesis.targets.TRUNK_SETTINGS`);
+        the hip targets follow it, so the thighs in space are Winter's either way.
     """
 
     model: FullModel
@@ -174,8 +182,11 @@ class GaitProblem:
     limits: Limits = field(default_factory=Limits)
     intervals: tuple[int, int] = (6, 24)
     optimise_sole: bool = False
+    trunk: str = "upright"
 
     def __post_init__(self) -> None:
+        if self.trunk not in TRUNK_SETTINGS:
+            raise ParameterError("trunk", self.trunk, f"one of {', '.join(TRUNK_SETTINGS)}")
         if self.model.body is None:
             raise ParameterError("model", self.model, "a FullModel built from BodyParameters")
         if self.optimise_sole and self.model.body.right_leg.foot != self.model.body.left_leg.foot:
@@ -462,15 +473,14 @@ class _Transcription:
         self.foot_angle = {side: (lambda q, side=side: cm.foot_angle(q, side)) for side in SIDES}
 
         total_time = p.timing.half_period_s
-        cost = {name: ca.SX(0) for name in ("angles", "forces", "trunk", "torque", "torque_rate",
-                                            "force_rate", "arms")}
+        cost = {f.name: ca.SX(0) for f in fields(Weights)}
         deg2 = math.radians(2.0)
         phases = []
         for name, t0, t1, n, feet in self.phase_specs:
             npts = 2 * n + 1
             h = (t1 - t0) / n
             times = t0 + 0.5 * h * np.arange(npts)
-            target = winter_targets(p.timing, times)
+            target = winter_targets(p.timing, times, p.trunk)
             q = self._var(f"{name}.q", NQ, npts, q_lo, q_hi)
             v = self._var(f"{name}.v", NQ, npts, -30.0, 30.0)
             a = self._var(f"{name}.a", NQ, npts, -1000.0, 1000.0)
@@ -513,7 +523,9 @@ class _Transcription:
             for j in range(npts):
                 e = (q[LEG_JOINTS, j] - ref_q[:, j]) / deg2
                 cost["angles"] += w.angles * simpson[j] * ca.sumsqr(e) / 6.0
-                cost["trunk"] += w.trunk * simpson[j] * (q[2, j] / deg2) ** 2
+                cost["trunk"] += w.trunk * simpson[j] * ((q[2, j] - target.trunk[j]) / deg2) ** 2
+                cost["moments"] += w.moments * simpson[j] * ca.sumsqr(
+                    (tau[:6, j] / self.mass - target.moments_Nm_per_kg[:, j]) / 0.1) / 6.0
                 cost["arms"] += w.arms * simpson[j] * ca.sumsqr(q[9:, j] / math.radians(10.0)) / 4.0
                 cost["torque"] += w.torque * simpson[j] * ca.sumsqr(tau[:, j] / tau_scale) / NU
                 for f, side in enumerate(("right", "left")):
@@ -556,38 +568,29 @@ class _Transcription:
 
     # --- solve ---------------------------------------------------------------------------------
     def initial_guess(self) -> FloatArray:
-        """Winter's joint angles, trunk upright, arms hanging, the base from forward kinematics
+        """Winter's joint angles, the tracked trunk, arms hanging, the base from forward kinematics
         (the right foot on its rolling reference), rates by differences, forces from the plate."""
         model = self.problem.model
         values: dict[str, FloatArray] = {}
         all_times = np.concatenate([ph.times for ph in self.phases])
-        period = self.problem.timing.half_period_s
-        q_all = np.zeros((NQ, all_times.size))
-        q_all[LEG_JOINTS] = winter_targets(self.problem.timing, all_times).joints
-        for j in range(all_times.size):
-            qj = q_all[:, j].copy()
-            qj[:2] = 0.0
-            ankle = model.point_positions(qj)[model.point_names.index("r_ankle")]
-            point, H = lowest_sole_point(model, qj, Side.RIGHT)
-            q_all[0, j] = self.references["right"] - (ankle[0] + H)
-            q_all[1, j] = -point[1]
-        # Rates by central differences of a smooth fit in time (the guess need not be exact).
-        dt = 1e-3
 
         def at(t: FloatArray) -> FloatArray:
             out = np.zeros((NQ, t.size))
-            out[LEG_JOINTS] = winter_targets(self.problem.timing, t).joints
+            target = winter_targets(self.problem.timing, t, self.problem.trunk)
+            out[LEG_JOINTS] = target.joints
+            out[2] = target.trunk
             for j in range(t.size):
-                qj = out[:, j].copy()
-                ankle = model.point_positions(qj)[model.point_names.index("r_ankle")]
-                point, H = lowest_sole_point(model, qj, Side.RIGHT)
+                ankle = model.point_positions(out[:, j])[model.point_names.index("r_ankle")]
+                point, H = lowest_sole_point(model, out[:, j], Side.RIGHT)
                 out[0, j] = self.references["right"] - (ankle[0] + H)
                 out[1, j] = -point[1]
             return out
 
+        # Rates by central differences in time (the guess need not be exact).
+        dt = 1e-3
+        q_all = at(all_times)
         v_all = (at(all_times + dt) - at(all_times - dt)) / (2 * dt)
         a_all = (at(all_times + dt) - 2 * q_all + at(all_times - dt)) / dt**2
-        del period
         start = 0
         for ph in self.phases:
             n = ph.times.size

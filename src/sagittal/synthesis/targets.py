@@ -10,6 +10,17 @@
   stride, linearly interpolated, in body weights; the left foot's is the right's half a stride
   later (the gait taken as symmetric, as :meth:`~sagittal.reference.force_plate.ForcePlate.
   both_feet_bw` does for the total).
+* Trunk (``trunk="winter"``): Winter's ½HAT line (Table A.3, greater trochanter → rib cage) as
+  the model's trunk angle (:func:`~sagittal.reference.joint_mapping.lab_to_model_segment_angle`),
+  its half-stride-periodic part ½(φ(s) + φ(s + ½)) over his stride (s the cycle fraction): a
+  mirrored half stride repeats its trunk motion every half stride, and the once-per-stride part
+  (−11° … +8°, right-side markers; most likely the pelvis turning, PROVENANCE §4) is not a
+  motion a symmetric gait can have. The legs' targets are then ``hip = φ_thigh − θ_trunk``
+  (the legs in space stay Winter's); ``trunk="upright"`` holds θ_trunk = 0.
+* Joint moments: the project's bottom-up moments of Winter's right leg
+  (:func:`~sagittal.inverse.human.winter_joint_moments`, his plate and centre of pressure) over
+  his stride, in the model's torque signs per kg (clinical sign undone), linearly interpolated in
+  the cycle fraction; the left leg's are the right's half a stride later.
 * Speed: at another speed V than Winter's V_w = L_w / T_w (stride 1.414 m, period 0.9867 s,
   1.433 m/s) the stride length and the period scale as L = L_w (V/V_w)^½, T = L / V (cadence and
   step length both ∝ √V, a common human scaling); the tracked curves are Winter's on the
@@ -27,10 +38,21 @@ import numpy.typing as npt
 
 from sagittal.conventions import FloatArray
 from sagittal.errors import ParameterError
+from sagittal.inverse.human import (
+    CLINICAL_SIGN,
+    HumanJointMoments,
+    load_winter_kinematics,
+    winter_joint_moments,
+)
 from sagittal.reference.force_plate import ForcePlate, load_winter_force_plate
+from sagittal.reference.joint_mapping import lab_to_model_segment_angle
 from sagittal.reference.segment_reference import SegmentReference, builtin_segment_reference
 
-__all__ = ["SPEED_RANGE_M_S", "GaitTiming", "WinterTargets", "gait_timing", "winter_targets"]
+__all__ = ["SPEED_RANGE_M_S", "TRUNK_SETTINGS", "GaitTiming", "WinterTargets", "gait_timing",
+           "human_moments", "winter_targets", "winter_trunk"]
+
+#: The trunk the gait tracks: upright (the paper's controller regulates it to 0) or Winter's.
+TRUNK_SETTINGS = ("upright", "winter")
 
 #: Speeds the scaling of :func:`gait_timing` is offered for [m/s] (a human walking range).
 SPEED_RANGE_M_S = (0.5, 2.2)
@@ -105,11 +127,18 @@ class WinterTargets:
         Right hip, knee, ankle, left hip, knee, ankle: ``q[3:9]`` of the full model [rad].
     forces_bw : ndarray, shape (2, 2, n)
         [foot (right, left), component (x, y)] ground force on each foot [BW].
+    trunk : ndarray, shape (n,)
+        The trunk angle tracked, ``q[2]`` [rad] (0 when upright).
+    moments_Nm_per_kg : ndarray, shape (6, n)
+        The human's joint moments as the model's torques ``tau[0:6]`` (right hip, knee, ankle,
+        left hip, knee, ankle) per kg of body mass [N·m/kg].
     """
 
     time_s: FloatArray
     joints: FloatArray
     forces_bw: FloatArray
+    trunk: FloatArray
+    moments_Nm_per_kg: FloatArray
 
 
 @lru_cache(maxsize=1)
@@ -129,21 +158,67 @@ def right_foot_force_bw(plate: ForcePlate, cycle_fraction: npt.ArrayLike) -> Flo
                      for f in (plate.horizontal_bw, plate.vertical_bw)])
 
 
-def winter_targets(timing: GaitTiming, time_s: npt.ArrayLike) -> WinterTargets:
-    """Winter's joint angles and per-foot ground forces at times ``time_s`` of a stride at
-    ``timing`` (time scaled to his cycle).
+@lru_cache(maxsize=1)
+def human_moment_data() -> HumanJointMoments:
+    """The project's bottom-up moments of Winter's right leg (cached)."""
+    return winter_joint_moments()
+
+
+@lru_cache(maxsize=1)
+def _stride_curves() -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Knots s ∈ [0, 1] of Winter's stride, the symmetric ½HAT angle [rad] and the right leg's
+    moments in model signs per kg (3, knots), both closed periodically at s = 1."""
+    human = human_moment_data()
+    stride = human.stride_mask() & human.grf_known & (human.gait_cycle_pct < 100.0 - 1e-9)
+    s = human.gait_cycle_pct[stride] / 100.0
+    hat = lab_to_model_segment_angle(load_winter_kinematics().segment("half_hat").angle_rad, "trunk")[stride]
+    knots = np.r_[s, 1.0]
+
+    def periodic(y: FloatArray, shift: float) -> FloatArray:
+        return np.asarray(np.interp(np.mod(s + shift, 1.0), knots, np.r_[y, y[0]]))
+
+    trunk = 0.5 * (hat + periodic(hat, 0.5))
+    moments = np.asarray(CLINICAL_SIGN)[:, None] * human.clinical_Nm_per_kg[:, stride]
+    return knots, np.r_[trunk, trunk[0]], np.hstack([moments, moments[:, :1]])
+
+
+def winter_trunk(cycle_fraction: npt.ArrayLike) -> FloatArray:
+    """Winter's trunk as the model's ``q[2]`` [rad] at fractions of the cycle (module docstring)."""
+    knots, trunk, _ = _stride_curves()
+    return np.asarray(np.interp(np.mod(np.asarray(cycle_fraction, dtype=float), 1.0), knots, trunk))
+
+
+def human_moments(cycle_fraction: npt.ArrayLike) -> FloatArray:
+    """The human's moments as the model's ``tau[0:6]`` per kg [N·m/kg], (6, n), at fractions of
+    the cycle from right heel strike (the left leg half a cycle later)."""
+    knots, _, moments = _stride_curves()
+    s = np.asarray(cycle_fraction, dtype=float)
+    right = [np.interp(np.mod(s, 1.0), knots, m) for m in moments]
+    left = [np.interp(np.mod(s + 0.5, 1.0), knots, m) for m in moments]
+    return np.stack(right + left)
+
+
+def winter_targets(timing: GaitTiming, time_s: npt.ArrayLike, trunk: str = "upright") -> WinterTargets:
+    """Winter's joint angles, per-foot ground forces, trunk and joint moments at times ``time_s``
+    of a stride at ``timing`` (time scaled to his cycle).
 
     Parameters
     ----------
     timing : GaitTiming
     time_s : array_like, shape (n,)
         [s] from right heel strike.
+    trunk : {"upright", "winter"}
+        The trunk tracked (:data:`TRUNK_SETTINGS`, module docstring); the hips follow it.
     """
+    if trunk not in TRUNK_SETTINGS:
+        raise ParameterError("trunk", trunk, f"one of {', '.join(TRUNK_SETTINGS)}")
     ref = _reference()
     t = np.asarray(time_s, dtype=float)
     fraction = t / timing.period_s
-    joints = np.asarray(ref.full_joints(fraction * ref.period_s)[0], dtype=float)
+    theta = winter_trunk(fraction) if trunk == "winter" else np.zeros(t.shape)
+    zero = np.zeros(t.shape)
+    joints = np.asarray(ref.full_joints(fraction * ref.period_s, (theta, zero, zero))[0], dtype=float)
     plate = _plate()
     right = right_foot_force_bw(plate, fraction)
     left = right_foot_force_bw(plate, fraction + ref.left_phase_shift)
-    return WinterTargets(t, joints, np.stack([right, left]))
+    return WinterTargets(t, joints, np.stack([right, left]), theta, human_moments(fraction))
