@@ -10,7 +10,8 @@ import pytest
 from sagittal.cli import main
 
 BAD = [(["--speed", "3.5"], "speed"), (["--weights", "angles=-1"], "weights.angles"),
-       (["--weights", "legs=2"], "--weights"), (["--friction", "0"], "friction")]
+       (["--weights", "legs=2"], "--weights"), (["--friction", "0"], "friction"),
+       (["--weights", "angles=0,forces=0"], "weights"), (["--weights", "torque=1e9"], "weights.torque")]
 
 
 @pytest.mark.parametrize("args,field", BAD)
@@ -20,6 +21,32 @@ def test_bad_input_is_one_line_and_exit_2(args: list[str], field: str, tmp_path:
     assert main(["synthesize", *args, "-o", str(out)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and field in err[0] and not out.exists()
+
+
+def _params(tmp_path: Path, **changes: str) -> Path:
+    """Winter's subject as a parameter file with lines ``name = value`` changed (both legs)."""
+    text = tmp_path / "body.toml"
+    assert main(["params", "-o", str(text)]) == 0
+    lines = text.read_text().splitlines()
+    for name, value in changes.items():
+        lines = [f"{name} = {value}" if line.split("=")[0].strip() == name else line for line in lines]
+    text.write_text("\n".join(lines) + "\n")
+    return text
+
+
+@pytest.mark.parametrize("changes,field", [
+    ({"toe_radius_m": "0.1"}, "right_leg.foot.sole.toe_radius_m"),  # the arc cannot reach the toe
+    # Segments of 12 cm (legs, trunk and arms): Winter's step is beyond the legs' reach.
+    ({"length_m": "0.12", "com_from_proximal_m": "0.05"}, "speed"),
+])
+def test_a_body_that_cannot_take_the_stride_is_refused_before_the_solve(
+        changes: dict[str, str], field: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    params = _params(tmp_path, **changes)
+    capsys.readouterr()
+    out = tmp_path / "gait"
+    assert main(["synthesize", "--params", str(params), "-o", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and field in err[0] and not out.exists(), err
 
 
 def test_missing_casadi_says_how_to_install(monkeypatch: pytest.MonkeyPatch, tmp_path: Path,

@@ -76,3 +76,17 @@ def test_a_neighbouring_speed_converges_from_the_default_gait(default_gait) -> N
     faster = solve_gait(default_problem(default_gait.problem.timing.speed_m_s + 0.1), warm_start=default_gait)
     assert faster.success, faster.status
     assert consistency(faster).equation_of_motion_N <= 1e-6
+
+
+def test_an_ellipse_too_short_for_its_foot_is_named() -> None:
+    from dataclasses import replace
+
+    from sagittal.params.body import EllipseSole
+    from sagittal.synthesis.problem import check_sole_reaches_the_foot
+
+    foot = sg.presets.winter_subject().right_leg.foot
+    reaching = EllipseSole(foot.toe_m + 0.01, 0.05, 0.0)  # reaches the toe (and the nearer heel)
+    check_sole_reaches_the_foot(replace(foot, sole=reaching), "foot.sole")
+    short = replace(reaching, semi_axis_forward_m=foot.toe_m - 0.01)
+    with pytest.raises(ParameterError, match=r"foot\.sole\.semi_axis_forward_m"):
+        check_sole_reaches_the_foot(replace(foot, sole=short), "foot.sole")

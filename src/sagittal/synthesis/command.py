@@ -19,6 +19,7 @@ from typing import Any
 
 from sagittal.errors import ParameterError, SagittalError
 from sagittal.synthesis.soles import SOLES
+from sagittal.synthesis.targets import TRUNK_SETTINGS
 
 __all__ = ["INSTALL_HINT", "add_parser", "parse_weights", "run"]
 
@@ -40,9 +41,12 @@ def add_parser(sub: Any, add_body_options: Any) -> argparse.ArgumentParser:
     p.add_argument("--sole", choices=SOLES, default="two_arc", help="sole of both feet (default two_arc)")
     p.add_argument("--optimise-sole", action="store_true",
                    help="fit the sole's three shape parameters (both feet alike, within stated bounds) too")
+    p.add_argument("--trunk", choices=TRUNK_SETTINGS, default="upright",
+                   help="the trunk tracked: upright (the paper's controller) or Winter's ½HAT angle "
+                        "(its half-stride-periodic part); the hips follow it (default upright)")
     p.add_argument("--friction", type=float, default=0.6, help="friction coefficient μ (default 0.6)")
     p.add_argument("--weights", type=str, metavar="NAME=VALUE,...",
-                   help="objective weights, e.g. angles=1,forces=1,trunk=1,torque=1e-3 "
+                   help="objective weights, e.g. angles=1,forces=1,moments=1,trunk=1,torque=1e-3 "
                         "(names of sagittal.synthesis.problem.Weights)")
     p.add_argument("--max-iterations", type=int, default=1000, help="IPOPT's iteration limit (default 1000)")
     p.add_argument("--quiet", action="store_true", help="no IPOPT iteration table")
@@ -105,7 +109,7 @@ def run(args: argparse.Namespace, body: Any) -> int:
     if isinstance(args.max_iterations, bool) or args.max_iterations < 1:
         raise ParameterError("--max-iterations", args.max_iterations, "a whole number >= 1")
     model = FullModel(with_sole(body, args.sole))
-    problem = GaitProblem(model, timing, weights, limits, optimise_sole=args.optimise_sole)
+    problem = GaitProblem(model, timing, weights, limits, optimise_sole=args.optimise_sole, trunk=args.trunk)
     solution = solve_gait(problem, max_iterations=args.max_iterations, print_level=0 if args.quiet else 5)
     checks = consistency(solution)
     per_iteration_ms = 1e3 * solution.solve_s / max(1, solution.iterations)
@@ -123,7 +127,8 @@ def run(args: argparse.Namespace, body: Any) -> int:
                "solve_s": solution.solve_s, "build_s": solution.build_s, "objective": solution.objective,
                "objective_terms": solution.objective_terms, "consistency": checks.as_dict(),
                "human_likeness": likeness.as_dict(),
-               "timing": timing.__dict__, "sole": args.sole, "friction_coefficient": args.friction,
+               "timing": timing.__dict__, "sole": args.sole, "trunk": args.trunk,
+               "friction_coefficient": args.friction,
                "sole_parameters_m": _sole_parameters(solution), "sole_optimised": args.optimise_sole}
     folder = write_gait_folder(solution, args.output, summary,
                                {"sole": args.sole, "sole_optimised": args.optimise_sole,

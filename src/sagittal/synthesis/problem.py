@@ -59,9 +59,16 @@ from sagittal.params.body import BodyParameters, Foot, TwoArcSole
 from sagittal.synthesis.dynamics import SIDES, CasadiFullModel, casadi_model
 from sagittal.synthesis.rolling import boundaries
 from sagittal.synthesis.symmetry import MIRROR
-from sagittal.synthesis.targets import TRUNK_SETTINGS, GaitTiming, WinterTargets, gait_timing, winter_targets
+from sagittal.synthesis.targets import (
+    TRUNK_SETTINGS,
+    GaitTiming,
+    WinterTargets,
+    gait_timing,
+    winter_targets,
+)
 
-__all__ = ["GaitProblem", "GaitSolution", "Limits", "Weights", "solve_gait"]
+__all__ = ["GaitProblem", "GaitSolution", "Limits", "Weights", "check_sole_reaches_the_foot",
+           "check_step_reach", "solve_gait"]
 
 NQ, NU = 13, 10
 #: Solves at most per problem: each moves the points that a sole-branch boundary holds to the
@@ -69,6 +76,8 @@ NQ, NU = 13, 10
 MAX_SCHEDULE_PASSES = 4
 #: The tracked joints: q[3:9] (right hip, knee, ankle, left hip, knee, ankle).
 LEG_JOINTS = slice(3, 9)
+#: Bounds of the hip's height q[1] [m].
+HIP_HEIGHT_M = (0.3, 1.5)
 
 
 def _nonnegative(name: str, value: object) -> float:
@@ -76,6 +85,13 @@ def _nonnegative(name: str, value: object) -> float:
             math.isfinite(value) and value >= 0.0):
         raise ParameterError(name, value, "a finite number >= 0")
     return float(value)
+
+
+#: The weights of the human's curves; at least one must be > 0.
+TRACKING_WEIGHTS = ("angles", "forces", "moments")
+#: The largest weight accepted (the terms are O(1) at the scales below; beyond this IPOPT's
+#: scaling breaks down).
+MAX_WEIGHT = 1e6
 
 
 @dataclass(frozen=True)
@@ -115,7 +131,12 @@ class Weights:
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            _nonnegative(f"weights.{f.name}", getattr(self, f.name))
+            value = getattr(self, f.name)
+            if _nonnegative(f"weights.{f.name}", value) > MAX_WEIGHT:
+                raise ParameterError(f"weights.{f.name}", value, f"a number in [0, {MAX_WEIGHT:g}]")
+        if not any(getattr(self, name) > 0.0 for name in TRACKING_WEIGHTS):
+            raise ParameterError("weights", {n: getattr(self, n) for n in TRACKING_WEIGHTS},
+                                 f"at least one of {', '.join(TRACKING_WEIGHTS)} > 0 (a curve to track)")
 
 
 @dataclass(frozen=True)
@@ -195,6 +216,66 @@ class GaitProblem:
         for name, n in (("intervals.double_support", n_ds), ("intervals.single_support", n_ss)):
             if isinstance(n, bool) or not isinstance(n, int) or not 2 <= n <= 400:
                 raise ParameterError(name, n, "a whole number of collocation intervals in [2, 400]")
+        for side in ("right", "left"):
+            check_sole_reaches_the_foot(self.model.body.leg(side).foot, f"{side}_leg.foot.sole")
+        check_step_reach(self.model.body, self.timing)
+
+
+def check_sole_reaches_the_foot(foot: Foot, name: str) -> None:
+    """The sole's rolling range reaches the foot's heel and toe (the edges a foot pivots on).
+
+    A two-arc sole's toe arc reaches the toe when its radius is at least the toe's distance from
+    the arcs' contact point, ``toe_radius_m ≥ toe − contact_forward`` (the heel arc likewise);
+    an ellipse reaches both when its forward semi-axis is at least the distance from its centre
+    to either end. Past a sole too small for its foot the edges do not exist (the branch
+    boundaries of :func:`~sagittal.synthesis.rolling.edges` are undefined).
+
+    Raises
+    ------
+    ParameterError
+        Naming the parameter, its value and the least value that reaches the foot's end.
+    """
+    sole = foot.sole
+    needs: tuple[tuple[str, float, float, str], ...]
+    if isinstance(sole, TwoArcSole):
+        needs = (("toe_radius_m", sole.toe_radius_m, foot.toe_m - sole.contact_forward_m, "toe"),
+                 ("heel_radius_m", sole.heel_radius_m, foot.heel_m + sole.contact_forward_m, "heel"))
+    else:
+        reach = max(foot.toe_m - sole.center_forward_m, foot.heel_m + sole.center_forward_m)
+        needs = (("semi_axis_forward_m", sole.semi_axis_forward_m, reach, "heel and the toe"),)
+    for field_name, value, least, end in needs:
+        if not value > least:
+            raise ParameterError(f"{name}.{field_name}", value,
+                                 f"> {least:.4f} m, so that the sole reaches the foot's {end} (a sole "
+                                 "too small for its foot cannot roll to the edge it pivots on)")
+
+
+def check_step_reach(body: BodyParameters, timing: GaitTiming) -> None:
+    """The legs can span the step: half a stride between the feet's contact points in double
+    support, with the hip at least :data:`HIP_HEIGHT_M` [0] above the ground.
+
+    A necessary condition: each leg, stretched (thigh + shank + ankle to its heel or toe corner),
+    reaches at most √(ℓ² − y²) horizontally from a hip at height y; the front foot lands on its
+    heel, the rear one leaves from its toe, so half a stride must not exceed the two reaches.
+
+    Raises
+    ------
+    ParameterError
+        ``speed``: a speed whose stride (the scaling of
+        :func:`~sagittal.synthesis.targets.gait_timing`) these legs and feet cannot span.
+    """
+    y = HIP_HEIGHT_M[0]
+    reach = 0.0
+    for side, corner in (("right", "heel_m"), ("left", "toe_m")):
+        leg = body.leg(side)
+        length = (leg.thigh.length_m + leg.shank.length_m
+                  + math.hypot(getattr(leg.foot, corner), leg.foot.ankle_height_m))
+        reach += math.sqrt(max(0.0, length**2 - y**2))
+    step = 0.5 * timing.stride_length_m
+    if step >= reach:
+        raise ParameterError("speed", timing.speed_m_s,
+                             f"a speed this body can reach: its half stride {step:.3f} m is beyond "
+                             f"what the legs and feet span ({reach:.3f} m)")
 
 
 @dataclass(frozen=True)
@@ -419,7 +500,7 @@ class _Transcription:
         cm = self.cm
         q_lo = np.full(NQ, -np.inf)
         q_hi = np.full(NQ, np.inf)
-        q_lo[1], q_hi[1] = 0.3, 1.5
+        q_lo[1], q_hi[1] = HIP_HEIGHT_M
         q_lo[2], q_hi[2] = lim.trunk_rad
         for base in (3, 6):
             (q_lo[base], q_hi[base]), (q_lo[base + 1], q_hi[base + 1]), (q_lo[base + 2], q_hi[base + 2]) = (
