@@ -44,3 +44,39 @@ def test_both_feet_sum_to_the_plates_symmetric_total() -> None:
     # the plate's own HCR → HCR is 0.987 s: 0.3 ms apart, 2 mBW where the force changes fastest.
     np.testing.assert_allclose(per_foot.sum(axis=0), plate.both_feet_bw(t * plate_period / timing.period_s),
                                atol=1e-9)
+
+
+def test_winters_trunk_repeats_every_half_stride_and_the_hips_follow_it() -> None:
+    from sagittal.inverse.human import load_winter_kinematics, winter_joint_moments
+    from sagittal.reference.joint_mapping import lab_to_model_segment_angle
+    from sagittal.synthesis.targets import winter_trunk
+
+    s = np.linspace(0.0, 1.0, 37, endpoint=False)
+    np.testing.assert_allclose(winter_trunk(s + 0.5), winter_trunk(s), atol=1e-12)
+    human = winter_joint_moments()
+    stride = human.stride_mask() & (human.gait_cycle_pct < 100.0)
+    hat = lab_to_model_segment_angle(load_winter_kinematics().segment("half_hat").angle_rad, "trunk")[stride]
+    # The half-stride part keeps the ½HAT line's mean (its lean) and drops its once-a-stride sway.
+    assert math.isclose(float(winter_trunk(human.gait_cycle_pct[stride] / 100).mean()), float(hat.mean()),
+                        abs_tol=2e-3)
+    assert np.ptp(winter_trunk(s)) < 0.5 * np.ptp(hat)
+    timing = gait_timing()
+    t = s * timing.period_s
+    upright, leaning = winter_targets(timing, t), winter_targets(timing, t, "winter")
+    np.testing.assert_allclose(leaning.joints[[0, 3]] + leaning.trunk, upright.joints[[0, 3]], atol=1e-12)
+    np.testing.assert_allclose(leaning.joints[[1, 2, 4, 5]], upright.joints[[1, 2, 4, 5]], atol=1e-12)
+    with pytest.raises(ParameterError, match="trunk"):
+        winter_targets(timing, t, "slouched")
+
+
+def test_human_moments_are_the_bottom_up_right_leg_and_the_left_half_a_stride_later() -> None:
+    from sagittal.inverse.human import CLINICAL_SIGN, winter_joint_moments
+    from sagittal.synthesis.targets import human_moments
+
+    human = winter_joint_moments()
+    frames = human.stride_mask() & (human.gait_cycle_pct < 100.0)
+    s = human.gait_cycle_pct[frames] / 100.0
+    model_signs = human_moments(s)
+    np.testing.assert_allclose(model_signs[:3] * np.asarray(CLINICAL_SIGN)[:, None],
+                               human.clinical_Nm_per_kg[:, frames], atol=1e-12)
+    np.testing.assert_allclose(human_moments(s - 0.5)[3:], model_signs[:3], atol=1e-12)

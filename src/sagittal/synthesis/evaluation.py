@@ -196,17 +196,22 @@ def moments_with_model_cop(solution: GaitSolution, series: StrideSeries) -> Floa
     return np.asarray(CLINICAL_SIGN)[:, None] * moment / parameters.body_mass_kg
 
 
-def cop_ahead_of_ankle(solution: GaitSolution, series: StrideSeries) -> tuple[FloatArray, FloatArray]:
-    """Stance fraction and the right foot's contact point ahead of its ankle [m] over the right
-    stance of the unfolded stride (heel strike to toe off)."""
+def cop_ahead_of_ankle(solution: GaitSolution, series: StrideSeries, side: Side = Side.RIGHT
+                       ) -> tuple[FloatArray, FloatArray]:
+    """Stance fraction and a foot's contact point (its centre of pressure) ahead of its ankle [m]
+    over that foot's stance of the unfolded stride (its heel strike to its toe off: the right's
+    at 0, the left's half a stride later, wrapping round the stride's end)."""
     model = solution.problem.model
     timing = solution.problem.timing
     stance_s = timing.half_period_s + timing.double_support_s
-    on = (series.time_s <= stance_s) & (series.forces[0, 1] > 0.0)
-    ankle = model.point_names.index("r_ankle")
-    ahead = np.array([lowest_sole_point(model, series.q[:, k], Side.RIGHT)[0][0]
-                      - model.point_positions(series.q[:, k])[ankle][0] for k in np.flatnonzero(on)])
-    return series.time_s[on] / stance_s, ahead
+    f = 0 if side == Side.RIGHT else 1
+    since = np.mod(series.time_s - f * timing.half_period_s, timing.period_s)
+    on = np.flatnonzero((since <= stance_s) & (series.forces[f, 1] > 0.0))
+    on = on[np.argsort(since[on])]
+    ankle = model.point_names.index(f"{side.value[0]}_ankle")
+    ahead = np.array([lowest_sole_point(model, series.q[:, k], side)[0][0]
+                      - model.point_positions(series.q[:, k])[ankle][0] for k in on])
+    return since[on] / stance_s, ahead
 
 
 def _cop_rms(solution: GaitSolution, series: StrideSeries) -> float:

@@ -17,7 +17,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from sagittal.conventions import FullJoint, FullSegment
+from sagittal.conventions import FullJoint, FullSegment, Side
 from sagittal.inverse.human import CLINICAL_SIGN, JOINTS
 from sagittal.reference.segment_reference import builtin_segment_reference
 from sagittal.synthesis.evaluation import cop_ahead_of_ankle, stride_series
@@ -96,23 +96,28 @@ def plot_joint_moments(solution: GaitSolution) -> Any:
 
 
 def plot_centre_of_pressure(solution: GaitSolution) -> Any:
-    """The right foot's contact point (its centre of pressure) ahead of its ankle over its stance
-    [m], against Winter's; and the foot angle that decides it on a rolling sole [°]."""
+    """Each foot's contact point (its centre of pressure) ahead of its ankle over its stance [m],
+    against Winter's; and the foot angle that decides it on a rolling sole [°]."""
     s = stride_series(solution)
-    fraction, ahead = cop_ahead_of_ankle(solution, s)
-    timing = solution.problem.timing
-    stance_s = timing.half_period_s + timing.double_support_s
     fig, axes = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
-    axes[0].plot(100 * fraction, ahead, label="synthesised (rolling contact point)")
-    axes[0].plot(100 * fraction, builtin_segment_reference().cop_ahead_of_ankle(fraction), "--",
+    stance = np.linspace(0.0, 1.0, 101)
+    axes[0].plot(100 * stance, builtin_segment_reference().cop_ahead_of_ankle(stance), "k--",
                  label="Winter (force plate)")
+    model = solution.problem.model
+    for side, segment in ((Side.RIGHT, FullSegment.RIGHT_FOOT), (Side.LEFT, FullSegment.LEFT_FOOT)):
+        fraction, ahead = cop_ahead_of_ankle(solution, s, side)
+        axes[0].plot(100 * fraction, ahead, label=f"{side.value} foot (rolling contact point)")
+        stance_s = solution.problem.timing.half_period_s + solution.problem.timing.double_support_s
+        since = np.mod(s.time_s - (side == Side.LEFT) * solution.problem.timing.half_period_s,
+                       solution.problem.timing.period_s)
+        order = np.argsort(since)
+        on = order[since[order] <= stance_s]
+        foot = model.segment_angles(s.q[:, on])[segment]
+        axes[1].plot(100 * since[on] / stance_s, np.degrees(foot), label=f"{side.value} foot")
     axes[0].set_ylabel("ahead of the ankle [m]")
-    axes[0].legend()
-    on = s.time_s <= stance_s
-    foot = solution.problem.model.segment_angles(s.q[:, on])[FullSegment.RIGHT_FOOT]
-    axes[1].plot(100 * s.time_s[on] / stance_s, np.degrees(foot))
-    axes[1].set_ylabel("right foot angle [°]")
-    axes[1].set_xlabel("% right stance")
+    axes[0].legend(fontsize=8)
+    axes[1].set_ylabel("foot angle [°]")
+    axes[1].set_xlabel("% of the foot's stance")
     for ax in axes:
         ax.grid(alpha=0.3)
     fig.tight_layout()

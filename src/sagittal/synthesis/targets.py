@@ -166,26 +166,26 @@ def human_moment_data() -> HumanJointMoments:
 
 @lru_cache(maxsize=1)
 def _stride_curves() -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Knots s ∈ [0, 1] of Winter's stride, the symmetric ½HAT angle [rad] and the right leg's
-    moments in model signs per kg (3, knots), both closed periodically at s = 1."""
+    """Knots s ∈ [0, 1] of Winter's stride, his ½HAT angle as the model's trunk [rad] and the
+    right leg's moments in model signs per kg (3, knots), both closed periodically at s = 1."""
     human = human_moment_data()
     stride = human.stride_mask() & human.grf_known & (human.gait_cycle_pct < 100.0 - 1e-9)
-    s = human.gait_cycle_pct[stride] / 100.0
     hat = lab_to_model_segment_angle(load_winter_kinematics().segment("half_hat").angle_rad, "trunk")[stride]
-    knots = np.r_[s, 1.0]
-
-    def periodic(y: FloatArray, shift: float) -> FloatArray:
-        return np.asarray(np.interp(np.mod(s + shift, 1.0), knots, np.r_[y, y[0]]))
-
-    trunk = 0.5 * (hat + periodic(hat, 0.5))
     moments = np.asarray(CLINICAL_SIGN)[:, None] * human.clinical_Nm_per_kg[:, stride]
-    return knots, np.r_[trunk, trunk[0]], np.hstack([moments, moments[:, :1]])
+    return (np.r_[human.gait_cycle_pct[stride] / 100.0, 1.0], np.r_[hat, hat[0]],
+            np.hstack([moments, moments[:, :1]]))
+
+
+def _periodic(knots: FloatArray, y: FloatArray, s: FloatArray) -> FloatArray:
+    return np.asarray(np.interp(np.mod(s, 1.0), knots, y))
 
 
 def winter_trunk(cycle_fraction: npt.ArrayLike) -> FloatArray:
-    """Winter's trunk as the model's ``q[2]`` [rad] at fractions of the cycle (module docstring)."""
-    knots, trunk, _ = _stride_curves()
-    return np.asarray(np.interp(np.mod(np.asarray(cycle_fraction, dtype=float), 1.0), knots, trunk))
+    """Winter's trunk as the model's ``q[2]`` [rad] at fractions of the cycle: ½(φ(s) + φ(s + ½))
+    of his ½HAT angle φ (module docstring)."""
+    knots, hat, _ = _stride_curves()
+    s = np.asarray(cycle_fraction, dtype=float)
+    return 0.5 * (_periodic(knots, hat, s) + _periodic(knots, hat, s + 0.5))
 
 
 def human_moments(cycle_fraction: npt.ArrayLike) -> FloatArray:
@@ -193,9 +193,7 @@ def human_moments(cycle_fraction: npt.ArrayLike) -> FloatArray:
     the cycle from right heel strike (the left leg half a cycle later)."""
     knots, _, moments = _stride_curves()
     s = np.asarray(cycle_fraction, dtype=float)
-    right = [np.interp(np.mod(s, 1.0), knots, m) for m in moments]
-    left = [np.interp(np.mod(s + 0.5, 1.0), knots, m) for m in moments]
-    return np.stack(right + left)
+    return np.stack([_periodic(knots, m, s + shift) for shift in (0.0, 0.5) for m in moments])
 
 
 def winter_targets(timing: GaitTiming, time_s: npt.ArrayLike, trunk: str = "upright") -> WinterTargets:
