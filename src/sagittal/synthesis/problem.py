@@ -24,21 +24,27 @@ Transcription
   two-arc sole's curvature jumps at foot flat and at its edges). The one direction the rows
   leave free (the node and midpoint forces trading off, a zig-zag) is fixed by a penalty on
   the force rate between consecutive points.
-* **Sole branches scheduled.** Each point of a foot on the ground is held on one branch of
-  its sole (toe edge, toe arc, heel arc, heel edge; the ellipse has one rolling branch) by
-  bounds on its foot angle, taken from the initial guess; after a solve, points that a branch
-  boundary holds (active, with a multiplier pushing across) move to the neighbouring branch
-  and the problem is solved again from there, until none is held. Within one solve the
-  constraint functions are then smooth: h″ jumps at the boundaries, and an IPOPT iterate
-  sitting on one can cycle. Not with ``optimise_sole`` (the boundaries move with the fit).
+* **Sole branches free from the cold guess, scheduled otherwise.** The sole's branch at a point
+  (toe edge, toe arc, heel arc, heel edge; the ellipse has one rolling branch) follows from its
+  foot angle, so h″ jumps where a point crosses a branch boundary. From the cold guess the first
+  solve leaves every point free to cross (measured converging at 0.8, 1.2, 1.41 and 1.8 m/s, with
+  the ellipse and with moment tracking: 64–175 iterations). From a previous solution, whose
+  points sit on the boundaries (the foot flat), a free solve cycles there (measured: 1000
+  iterations at +0.1 m/s); then, and if the free solve fails, each point of a foot on the
+  ground is held on one branch by bounds on its foot angle, taken from the initial guess;
+  after a solve, points that a branch boundary holds (active, with a multiplier pushing
+  across) move to the neighbouring branch and the problem is solved again from there, until
+  none is held: within one solve the constraint functions are then smooth.
+  Not with ``optimise_sole`` (the boundaries move with the fit: free only).
 * **Contact conditions** at every point: F_y ≥ 0 and |F_x| ≤ μ F_y; the contact point is
   on the sole or its heel/toe edge by construction (:func:`~sagittal.synthesis.rolling.support`).
   The swing foot's lowest point stays above the ground (a clearance in mid swing).
 * **Objective** (:class:`Weights`): the time average over the half stride (Simpson's rule on
   the points) of squared, scaled errors — Winter's hip, knee and ankle angles (both legs, scale
   2°), his ground forces (both feet, both components, scale 0.05 BW), the trunk angle against
-  upright (scale 2°) — plus small regularisations of the joint torques (scale 1 N·m/kg), their
-  rates and the forces' rates (between consecutive points), and the arm angles (scale 10°).
+  upright or Winter's (``GaitProblem.trunk``, scale 2°), the project's bottom-up moments of his
+  legs (scale 0.1 N·m/kg) — plus small regularisations of the joint torques (scale 1 N·m/kg),
+  their rates and the forces' rates (between consecutive points), and the arm angles (scale 10°).
 """
 
 from __future__ import annotations
@@ -71,9 +77,13 @@ __all__ = ["GaitProblem", "GaitSolution", "Limits", "Weights", "check_sole_reach
            "check_step_reach", "solve_gait"]
 
 NQ, NU = 13, 10
-#: Solves at most per problem: each moves the points that a sole-branch boundary holds to the
-#: neighbouring branch and re-solves from the last one (warm), until no boundary holds a point.
+#: Solves of the sole-branch schedule at most, after a free solve that failed: each moves the
+#: points that a sole-branch boundary holds to the neighbouring branch and re-solves from the
+#: last one (warm), until no boundary holds a point.
 MAX_SCHEDULE_PASSES = 4
+#: The free solve's iteration limit before the sole-branch schedule takes over (it converges in
+#: 64–175 where it does; where it cycles at a branch boundary, it does not in 1000).
+FREE_PASS_ITERATIONS = 300
 #: The tracked joints: q[3:9] (right hip, knee, ankle, left hip, knee, ankle).
 LEG_JOINTS = slice(3, 9)
 #: Bounds of the hip's height q[1] [m].
@@ -109,7 +119,11 @@ class Weights:
         per (2°)².
     moments : float
         The six leg torques against the human's bottom-up joint moments
-        (:func:`~sagittal.synthesis.targets.human_moments`), per (0.1 N·m/kg)².
+        (:func:`~sagittal.synthesis.targets.human_moments`), per (0.1 N·m/kg)². Default 0.3:
+        at Winter's speed on the two-arc sole, measured against 0 (and 1), the moments' RMS
+        from the human's hip/knee/ankle 0.19/0.17/0.29 N·m/kg (0.60/0.35/0.34; 1: 0.13/0.13/
+        0.24) for angles 2.86/2.10/3.06° (2.85/2.04/2.24°; 1: 2.93/2.29/4.30°), the ground
+        forces within their targets (at 1 the horizontal is at its 0.04 BW limit).
     torque : float
         Joint torques, per (1 N·m/kg)².
     torque_rate : float
@@ -123,7 +137,7 @@ class Weights:
     angles: float = 1.0
     forces: float = 1.0
     trunk: float = 1.0
-    moments: float = 0.0
+    moments: float = 0.3
     torque: float = 1e-2
     torque_rate: float = 1e-2
     force_rate: float = 1e-3
@@ -334,8 +348,8 @@ class GaitSolution:
     multipliers : (ndarray, ndarray), optional
         IPOPT's multipliers of the bounds and of the constraints (a warm start's duals).
     passes : tuple of int
-        IPOPT's iterations in each solve of the sole-branch schedule (:data:`MAX_SCHEDULE_PASSES`);
-        ``iterations`` is their sum.
+        IPOPT's iterations in each solve: the free one (cold), then those of the sole-branch
+        schedule (:data:`MAX_SCHEDULE_PASSES`); ``iterations`` is their sum.
     """
 
     problem: GaitProblem
@@ -495,157 +509,183 @@ class _Transcription:
 
     # --- the problem ---------------------------------------------------------------------------
     def _build(self) -> None:
-        p = self.problem
-        lim, w = p.limits, p.weights
-        cm = self.cm
+        q_lo, q_hi, t_max = self._bounds()
+        self._functions()
+        cost = {f.name: ca.SX(0) for f in fields(Weights)}
+        phases = []
+        for name, t0, t1, n, feet in self.phase_specs:
+            ph = self._phase_variables(name, t0, t1, n, feet, q_lo, q_hi, t_max)
+            self._point_rows(ph)
+            self._defects(ph)
+            self._stance_rows(ph)
+            self._phase_cost(ph, cost)
+            phases.append(ph)
+        self._junction_swing_and_period(*phases)
+        self.phases = phases
+        self.terms = cost
+        self.objective = sum(cost.values(), ca.SX(0))
+
+    def _bounds(self) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Bounds of q (ranges of motion, hip height, arms ±80°) and |τ| (arms half the legs')."""
+        lim = self.problem.limits
         q_lo = np.full(NQ, -np.inf)
         q_hi = np.full(NQ, np.inf)
         q_lo[1], q_hi[1] = HIP_HEIGHT_M
         q_lo[2], q_hi[2] = lim.trunk_rad
         for base in (3, 6):
-            (q_lo[base], q_hi[base]), (q_lo[base + 1], q_hi[base + 1]), (q_lo[base + 2], q_hi[base + 2]) = (
-                lim.hip_rad, lim.knee_rad, lim.ankle_rad)
+            for i, (lo, hi) in enumerate((lim.hip_rad, lim.knee_rad, lim.ankle_rad)):
+                q_lo[base + i], q_hi[base + i] = lo, hi
         q_lo[9:], q_hi[9:] = -math.radians(80.0), math.radians(80.0)
         t_max = np.full(NU, lim.torque_n_m_per_kg * self.mass)
         t_max[6:] *= 0.5
-        tau_scale = self.mass  # 1 N·m/kg
-        bw = self.weight
-        mu = lim.friction_coefficient
-        # Pre-built functions (one SX graph each, called at every point), of the soles' shape
-        # parameters too (right then left, 3 each): numbers, or decision variables.
+        return q_lo, q_hi, t_max
+
+    def _functions(self) -> None:
+        """Pre-built functions (one SX graph each, called at every point) of the state, the forces
+        and the soles' shape parameters (right then left, 3 each: numbers, or with
+        ``optimise_sole`` decision variables): the equation of motion per phase, each foot's
+        contact position and Jacobian, and its sole-branch boundaries."""
+        p, cm, bw = self.problem, self.cm, self.weight
         qs, vs, as_, ts = (ca.SX.sym(n, k) for n, k in (("q", NQ), ("v", NQ), ("a", NQ), ("t", NU)))
         lr, ll = ca.SX.sym("lr", 2), ca.SX.sym("ll", 2)
         sp = ca.SX.sym("sole", 6)
         shapes = {side: replace(cm.soles[side], parameters=(sp[3 * i], sp[3 * i + 1], sp[3 * i + 2]))
                   for i, side in enumerate(SIDES)}
-        eom = {
+        self.eom = {
             "double": ca.Function("eom2", [qs, vs, as_, ts, lr, ll, sp],
                                   [cm.dynamics_residual(qs, vs, as_, ts, {"right": lr, "left": ll},
                                                         shapes) / bw]),
             "single": ca.Function("eom1", [qs, vs, as_, ts, lr, sp],
                                   [cm.dynamics_residual(qs, vs, as_, ts, {"right": lr}, shapes) / bw]),
         }
-        contact_f = {side: ca.Function(f"contact_{side}", [qs, vs, sp],
-                                       list(cm.contact(qs, vs, side, shapes[side]))[:2]) for side in SIDES}
+        self.contact_f = {side: ca.Function(f"contact_{side}", [qs, vs, sp],
+                                            list(cm.contact(qs, vs, side, shapes[side]))[:2])
+                          for side in SIDES}
         if p.optimise_sole:
             foot = p.model.body.right_leg.foot  # type: ignore[union-attr]
             _, lo, hi = sole_bounds(foot)
             sole = self._var("sole", 3, 1, lo, hi)
-            sole_args: Any = ca.vertcat(sole, sole)
-            if isinstance(foot.sole, TwoArcSole):  # the arcs reach the toe and the heel
-                self._ge(sole[1] - (foot.toe_m - sole[2]), SOLE_MARGIN_M)
-                self._ge(sole[0] - (foot.heel_m + sole[2]), SOLE_MARGIN_M)
-            else:
-                self._ge(sole[0] - (foot.toe_m - sole[2]), SOLE_MARGIN_M)
-                self._ge(sole[0] - (foot.heel_m + sole[2]), SOLE_MARGIN_M)
+            self.sole_args: Any = ca.vertcat(sole, sole)
+            # The rolling range reaches the toe and the heel (the arcs', or the ellipse's).
+            toe = sole[1] if isinstance(foot.sole, TwoArcSole) else sole[0]
+            self._ge(toe - (foot.toe_m - sole[2]), SOLE_MARGIN_M)
+            self._ge(sole[0] - (foot.heel_m + sole[2]), SOLE_MARGIN_M)
         else:
-            sole_args = ca.DM([float(x) for side in SIDES for x in cm.soles[side].parameters])
-
-        def contact(side: str, q: Any, v: Any) -> Any:
-            return contact_f[side](q, v, sole_args)
-
+            self.sole_args = ca.DM([float(x) for side in SIDES for x in cm.soles[side].parameters])
         # The sole's branch at every point of a foot on the ground (rolling on which arc, or
-        # pivoting on which edge) is fixed by a schedule (the bounds of these rows, set per solve):
-        # IPOPT then never steps across a jump of h″ inside a solve (it cycled there).
+        # pivoting on which edge): rows θ − boundaries, free or held by a schedule's bounds.
         bounds_f = {side: ca.Function(f"bounds_{side}", [sp], [ca.vertcat(*boundaries(shapes[side]))])
                     for side in SIDES}
-        self.branch_boundaries = {side: bounds_f[side](sole_args) for side in SIDES}
+        self.branch_boundaries = {side: bounds_f[side](self.sole_args) for side in SIDES}
         self.branch_rows: list[tuple[str, str, int, int, int]] = []  # phase, side, point, first row, count
-        self.foot_angle = {side: (lambda q, side=side: cm.foot_angle(q, side)) for side in SIDES}
 
-        total_time = p.timing.half_period_s
-        cost = {f.name: ca.SX(0) for f in fields(Weights)}
-        deg2 = math.radians(2.0)
-        phases = []
-        for name, t0, t1, n, feet in self.phase_specs:
-            npts = 2 * n + 1
-            h = (t1 - t0) / n
-            times = t0 + 0.5 * h * np.arange(npts)
-            target = winter_targets(p.timing, times, p.trunk)
-            q = self._var(f"{name}.q", NQ, npts, q_lo, q_hi)
-            v = self._var(f"{name}.v", NQ, npts, -30.0, 30.0)
-            a = self._var(f"{name}.a", NQ, npts, -1000.0, 1000.0)
-            tau = self._var(f"{name}.tau", NU, npts, -t_max, t_max)
-            # Contact forces in body weights (scaled variables), F_y ≥ 0.
-            lam = {side: self._var(f"{name}.force_{side}", 2, npts, np.array([-np.inf, 0.0]),
-                                   np.array([np.inf, 5.0])) for side in feet}
-            for j in range(npts):
-                # With a fitted sole the boundaries move with it: no schedule (held by the
-                # guess's branches the fit did not converge in 1000 iterations; free, it did).
-                for s_ in feet if not p.optimise_sole else ():
-                    rows = self.foot_angle[s_](q[:, j]) - self.branch_boundaries[s_]
-                    first = sum(g.shape[0] for g in self.g)
-                    self._free(rows)
-                    self.branch_rows.append((name, s_, j, first, rows.shape[0]))
-                forces = [lam[s][:, j] * bw for s in feet]
-                self._eq(eom[name](q[:, j], v[:, j], a[:, j], tau[:, j], *forces, sole_args))
-                for s in feet:
-                    self._ge(mu * lam[s][1, j] - lam[s][0, j])
-                    self._ge(mu * lam[s][1, j] + lam[s][0, j])
-            for k in range(n):
-                i0, im, i1 = 2 * k, 2 * k + 1, 2 * k + 2
-                self._eq((q[:, im] - 0.5 * (q[:, i0] + q[:, i1]) - h / 8.0 * (v[:, i0] - v[:, i1])) / h)
-                self._eq((v[:, im] - 0.5 * (v[:, i0] + v[:, i1]) - h / 8.0 * (a[:, i0] - a[:, i1])) / h)
-                self._eq((q[:, i1] - q[:, i0]) / h - (v[:, i0] + 4.0 * v[:, im] + v[:, i1]) / 6.0)
-                self._eq((v[:, i1] - v[:, i0]) / h - (a[:, i0] + 4.0 * a[:, im] + a[:, i1]) / 6.0)
-            # Node 0's rows are implied: double support's by the mirrored periodicity (the end's
-            # stance and landing rows), single support's by the junction (the same state).
-            for j in range(2, npts, 2):
-                for s in feet:
-                    pos, jac = contact(s, q[:, j], v[:, j])
-                    self._eq(pos - ca.DM([self.references[s], 0.0]))
-                    self._eq(ca.mtimes(jac, v[:, j]))
-            # Simpson weights of the points over the phase, as a fraction of the half stride.
-            simpson = np.zeros(npts)
-            for k in range(n):
-                simpson[2 * k:2 * k + 3] += np.array([1.0, 4.0, 1.0]) * h / 6.0
-            simpson /= total_time
-            ref_q = target.joints
-            for j in range(npts):
-                e = (q[LEG_JOINTS, j] - ref_q[:, j]) / deg2
-                cost["angles"] += w.angles * simpson[j] * ca.sumsqr(e) / 6.0
-                cost["trunk"] += w.trunk * simpson[j] * ((q[2, j] - target.trunk[j]) / deg2) ** 2
-                cost["moments"] += w.moments * simpson[j] * ca.sumsqr(
-                    (tau[:6, j] / self.mass - target.moments_Nm_per_kg[:, j]) / 0.1) / 6.0
-                cost["arms"] += w.arms * simpson[j] * ca.sumsqr(q[9:, j] / math.radians(10.0)) / 4.0
-                cost["torque"] += w.torque * simpson[j] * ca.sumsqr(tau[:, j] / tau_scale) / NU
-                for f, side in enumerate(("right", "left")):
-                    got: Any = lam[side][:, j] if side in lam else ca.DM.zeros(2)
-                    cost["forces"] += (w.forces * simpson[j] / 4.0
-                                       * ca.sumsqr((got - target.forces_bw[f, :, j]) / 0.05))
-            dt = 0.5 * h
-            for j in range(npts - 1):
-                share = dt / total_time
-                cost["torque_rate"] += (w.torque_rate * share / NU
-                                        * ca.sumsqr((tau[:, j + 1] - tau[:, j]) / dt / (10.0 * tau_scale)))
-                for s in feet:
-                    cost["force_rate"] += (w.force_rate * share / 4.0
-                                           * ca.sumsqr((lam[s][:, j + 1] - lam[s][:, j]) / dt / 10.0))
-            phases.append(_PhaseVars(name, q, v, a, tau, lam, times, feet, h, n, target))
-        ds, ss = phases
-        # Junction: the state is continuous at left toe off; the left foot leaves unloaded.
+    def contact(self, side: str, q: Any, v: Any) -> Any:
+        """A foot's contact position (2,) and Jacobian (2, 13) at (q, q̇) (:meth:`CasadiFullModel.contact`)."""
+        return self.contact_f[side](q, v, self.sole_args)
+
+    def _phase_variables(self, name: str, t0: float, t1: float, n: int, feet: tuple[str, ...],
+                         q_lo: FloatArray, q_hi: FloatArray, t_max: FloatArray) -> _PhaseVars:
+        """One phase's grid, targets and decision variables (forces in body weights, F_y ≥ 0)."""
+        npts = 2 * n + 1
+        h = (t1 - t0) / n
+        times = t0 + 0.5 * h * np.arange(npts)
+        q = self._var(f"{name}.q", NQ, npts, q_lo, q_hi)
+        v = self._var(f"{name}.v", NQ, npts, -30.0, 30.0)
+        a = self._var(f"{name}.a", NQ, npts, -1000.0, 1000.0)
+        tau = self._var(f"{name}.tau", NU, npts, -t_max, t_max)
+        lam = {side: self._var(f"{name}.force_{side}", 2, npts, np.array([-np.inf, 0.0]),
+                               np.array([np.inf, 5.0])) for side in feet}
+        return _PhaseVars(name, q, v, a, tau, lam, times, feet, h, n,
+                          winter_targets(self.problem.timing, times, self.problem.trunk))
+
+    def _point_rows(self, ph: _PhaseVars) -> None:
+        """At every point: the branch rows of the feet on the ground (not with a fitted sole,
+        whose boundaries move with it), the equation of motion, the friction cone."""
+        mu = self.problem.limits.friction_coefficient
+        for j in range(ph.times.size):
+            for side in ph.feet if not self.problem.optimise_sole else ():
+                rows = self.cm.foot_angle(ph.q[:, j], side) - self.branch_boundaries[side]
+                first = sum(g.shape[0] for g in self.g)
+                self._free(rows)
+                self.branch_rows.append((ph.name, side, j, first, rows.shape[0]))
+            forces = [ph.lam[side][:, j] * self.weight for side in ph.feet]
+            self._eq(self.eom[ph.name](ph.q[:, j], ph.v[:, j], ph.a[:, j], ph.tau[:, j], *forces,
+                                       self.sole_args))
+            for side in ph.feet:
+                self._ge(mu * ph.lam[side][1, j] - ph.lam[side][0, j])
+                self._ge(mu * ph.lam[side][1, j] + ph.lam[side][0, j])
+
+    def _defects(self, ph: _PhaseVars) -> None:
+        """Hermite–Simpson (separated): midpoint interpolation and Simpson quadrature of q and q̇,
+        each divided by the step h."""
+        q, v, a, h = ph.q, ph.v, ph.a, ph.h
+        for k in range(ph.n):
+            i0, im, i1 = 2 * k, 2 * k + 1, 2 * k + 2
+            self._eq((q[:, im] - 0.5 * (q[:, i0] + q[:, i1]) - h / 8.0 * (v[:, i0] - v[:, i1])) / h)
+            self._eq((v[:, im] - 0.5 * (v[:, i0] + v[:, i1]) - h / 8.0 * (a[:, i0] - a[:, i1])) / h)
+            self._eq((q[:, i1] - q[:, i0]) / h - (v[:, i0] + 4.0 * v[:, im] + v[:, i1]) / 6.0)
+            self._eq((v[:, i1] - v[:, i0]) / h - (a[:, i0] + 4.0 * a[:, im] + a[:, i1]) / 6.0)
+
+    def _stance_rows(self, ph: _PhaseVars) -> None:
+        """The feet on the ground hold their rolling references (position and velocity rows) at
+        the nodes. Node 0's are implied: double support's by the mirrored periodicity (the end's
+        stance and landing rows), single support's by the junction (the same state)."""
+        for j in range(2, ph.times.size, 2):
+            for side in ph.feet:
+                pos, jac = self.contact(side, ph.q[:, j], ph.v[:, j])
+                self._eq(pos - ca.DM([self.references[side], 0.0]))
+                self._eq(ca.mtimes(jac, ph.v[:, j]))
+
+    def _phase_cost(self, ph: _PhaseVars, cost: dict[str, Any]) -> None:
+        """Add the phase's terms to ``cost``: Simpson's rule over its points of the tracking and
+        regularisation terms, as a fraction of the half stride; rates between consecutive points."""
+        w, total, mass = self.problem.weights, self.problem.timing.half_period_s, self.mass
+        deg2, target, npts = math.radians(2.0), ph.target, ph.times.size
+        simpson = np.zeros(npts)
+        for k in range(ph.n):
+            simpson[2 * k:2 * k + 3] += np.array([1.0, 4.0, 1.0]) * ph.h / 6.0 / total
+        q, tau, lam = ph.q, ph.tau, ph.lam
+        for j in range(npts):
+            cost["angles"] += (w.angles * simpson[j] / 6.0
+                               * ca.sumsqr((q[LEG_JOINTS, j] - target.joints[:, j]) / deg2))
+            cost["trunk"] += w.trunk * simpson[j] * ((q[2, j] - target.trunk[j]) / deg2) ** 2
+            cost["moments"] += w.moments * simpson[j] * ca.sumsqr(
+                (tau[:6, j] / mass - target.moments_Nm_per_kg[:, j]) / 0.1) / 6.0
+            cost["arms"] += w.arms * simpson[j] * ca.sumsqr(q[9:, j] / math.radians(10.0)) / 4.0
+            cost["torque"] += w.torque * simpson[j] * ca.sumsqr(tau[:, j] / mass) / NU
+            for f, side in enumerate(SIDES):
+                got: Any = lam[side][:, j] if side in lam else ca.DM.zeros(2)
+                cost["forces"] += (w.forces * simpson[j] / 4.0
+                                   * ca.sumsqr((got - target.forces_bw[f, :, j]) / 0.05))
+        dt = 0.5 * ph.h
+        for j in range(npts - 1):
+            cost["torque_rate"] += (w.torque_rate * dt / total / NU
+                                    * ca.sumsqr((tau[:, j + 1] - tau[:, j]) / dt / (10.0 * mass)))
+            for side in ph.feet:
+                cost["force_rate"] += (w.force_rate * dt / total / 4.0
+                                       * ca.sumsqr((lam[side][:, j + 1] - lam[side][:, j]) / dt / 10.0))
+
+    def _junction_swing_and_period(self, ds: _PhaseVars, ss: _PhaseVars) -> None:
+        """The state continuous at left toe off, the left foot leaving unloaded; its swing above
+        the ground (the clearance over the middle 60 %) and its soft landing at the landing
+        reference; the mirrored periodicity (the end, left and right exchanged and moved back
+        half a stride, is the start)."""
         self._eq(ds.q[:, -1] - ss.q[:, 0])
         self._eq(ds.v[:, -1] - ss.v[:, 0])
         self._eq(ds.lam["left"][1, -1])
-        # Swing: the left foot above the ground; it lands softly at the landing reference.
         qss, vss = ss.q, ss.v
         npts = qss.shape[1]
         for j in range(1, npts - 1):
-            pos, _ = contact("left", qss[:, j], vss[:, j])
-            frac = j / (npts - 1)
-            self._ge(pos[1], lim.clearance_m if 0.2 <= frac <= 0.8 else 0.0)
-        pos, jac = contact("left", qss[:, -1], vss[:, -1])
+            pos, _ = self.contact("left", qss[:, j], vss[:, j])
+            self._ge(pos[1], self.problem.limits.clearance_m if 0.2 <= j / (npts - 1) <= 0.8 else 0.0)
+        pos, jac = self.contact("left", qss[:, -1], vss[:, -1])
         self._eq(pos - ca.DM([self.references["left_landing"], 0.0]))
         self._eq(ca.mtimes(jac, vss[:, -1]))
-        # Mirrored periodicity: the end, left and right exchanged and moved back half a stride.
         shift = np.zeros(NQ)
-        shift[0] = p.timing.stride_length_m / 2.0
+        shift[0] = self.problem.timing.stride_length_m / 2.0
         end_q, end_v = qss[:, -1], vss[:, -1]
         self._eq(ca.vertcat(*[end_q[int(i)] for i in MIRROR]) - ca.DM(shift) - ds.q[:, 0])
         self._eq(ca.vertcat(*[end_v[int(i)] for i in MIRROR]) - ds.v[:, 0])
-        self.phases = phases
-        self.terms = cost
-        self.objective = sum(cost.values(), ca.SX(0))
 
     # --- solve ---------------------------------------------------------------------------------
     def initial_guess(self) -> FloatArray:
@@ -701,6 +741,117 @@ class _Transcription:
                 for name, off, (r, c) in self.layout}
 
 
+#: IPOPT's options (single-threaded MUMPS; tight tolerances: the defects must reach 1e-8).
+IPOPT_OPTIONS: dict[str, Any] = {
+    "ipopt.tol": 1e-8, "ipopt.constr_viol_tol": 1e-10, "ipopt.acceptable_iter": 0,
+    "ipopt.linear_solver": "mumps", "ipopt.mu_strategy": "adaptive",
+    "ipopt.nlp_scaling_method": "gradient-based", "print_time": False}
+#: Added for a solve from a previous iterate and its multipliers: IPOPT starts near the central
+#: path instead of pushing the iterate into the interior, with a small barrier parameter that
+#: only decreases (the adaptive strategy would recompute μ from the complementarity at the
+#: start, ignoring μ_init: measured, the same iterations whatever μ_init, 129 for a warm
+#: re-solve at +0.1 m/s against 48 with these).
+WARM_OPTIONS: dict[str, Any] = {
+    "ipopt.warm_start_init_point": "yes", "ipopt.mu_strategy": "monotone", "ipopt.mu_init": 1e-4,
+    "ipopt.warm_start_bound_push": 1e-6,
+    "ipopt.warm_start_mult_bound_push": 1e-6, "ipopt.warm_start_slack_bound_push": 1e-6}
+
+
+class _Solvers:
+    """The NLP's IPOPT solvers (cold or warm, an iteration limit), each built once when first
+    asked for (a build generates the Hessian's code: seconds); ``build_s`` sums their build
+    times [s]."""
+
+    def __init__(self, nlp: dict[str, Any], max_iterations: int, print_level: int):
+        self.nlp = nlp
+        self.max_iterations = max_iterations
+        self.options = {**IPOPT_OPTIONS, "ipopt.print_level": print_level}
+        if print_level == 0:
+            self.options["ipopt.sb"] = "yes"
+        self.built: dict[tuple[bool, int], Any] = {}
+        self.build_s = 0.0
+
+    def get(self, warm: bool, max_iterations: int | None = None) -> Any:
+        limit = self.max_iterations if max_iterations is None else min(max_iterations, self.max_iterations)
+        key = (warm, limit)
+        if key not in self.built:
+            start = time.perf_counter()
+            self.built[key] = ca.nlpsol("gait", "ipopt", self.nlp, {
+                **self.options, "ipopt.max_iter": key[1], **(WARM_OPTIONS if warm else {})})
+            self.build_s += time.perf_counter() - start
+        return self.built[key]
+
+
+def _warm_guess(tr: _Transcription, problem: GaitProblem, warm_start: GaitSolution
+                ) -> tuple[FloatArray, dict[str, FloatArray]]:
+    """x₀ from a previous solution (base x scaled to this stride, rates to this period; what it
+    lacks from the cold guess) and its multipliers when the NLP has the same size."""
+    values = tr.unpack(tr.initial_guess())
+    values.update({k: v for k, v in warm_start.values.items() if k in values and k != "sole"})
+    scale = problem.timing.stride_length_m / warm_start.problem.timing.stride_length_m
+    tscale = warm_start.problem.timing.half_period_s / problem.timing.half_period_s
+    for key in list(values):
+        if key.endswith(".q"):
+            values[key] = values[key].copy()
+            values[key][0] *= scale
+        elif key.endswith(".v"):
+            values[key] = values[key] * tscale
+        elif key.endswith(".a"):
+            values[key] = values[key] * tscale**2
+    x0 = tr.pack(values)
+    m = warm_start.multipliers
+    if m is not None and m[0].size == x0.size and m[1].size == sum(g.size for g in tr.lbg):
+        return x0, {"lam_x0": m[0], "lam_g0": m[1]}
+    return x0, {}
+
+
+def _solve_schedule(tr: _Transcription, solvers: _Solvers, x0: FloatArray, duals: dict[str, FloatArray],
+                    free_first: bool) -> tuple[dict[str, Any], dict[str, Any], list[int]]:
+    """IPOPT with every point free to change sole branch (``free_first``, or without branch
+    rows); if that fails or is not asked for, on the sole-branch schedule of x₀, re-solved
+    (warm) with every point a branch boundary holds moved on, until none is or
+    :data:`MAX_SCHEDULE_PASSES`. The last solution, its stats and each pass's iterations."""
+    lbx, ubx = np.concatenate(tr.lbx), np.concatenate(tr.ubx)
+    x0 = np.clip(x0, lbx, ubx)
+    passes: list[int] = []
+    if free_first or not tr.branch_rows:
+        limit = FREE_PASS_ITERATIONS if tr.branch_rows else None
+        solver = solvers.get(warm=bool(duals), max_iterations=limit)
+        sol = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=np.concatenate(tr.lbg), ubg=np.concatenate(tr.ubg), **duals)
+        stats = solver.stats()
+        passes.append(int(stats["iter_count"]))
+        if stats["success"] or not tr.branch_rows:
+            return sol, stats, passes
+    schedule = tr.branch_schedule(x0)
+    for attempt in range(MAX_SCHEDULE_PASSES):
+        lbg, ubg = tr.branch_bounds(schedule)
+        solver = solvers.get(warm=bool(duals))
+        sol = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, **duals)
+        stats = solver.stats()
+        passes.append(int(stats["iter_count"]))
+        x0 = np.asarray(sol["x"]).ravel()
+        lam_g = np.asarray(sol["lam_g"]).ravel()
+        new = tr.switched(schedule, x0, lam_g)
+        if not stats["success"] or attempt == MAX_SCHEDULE_PASSES - 1 or new == schedule:
+            break
+        schedule = new
+        duals = {"lam_x0": np.asarray(sol["lam_x"]).ravel(), "lam_g0": lam_g}
+    return sol, stats, passes
+
+
+def _phases(tr: _Transcription, values: dict[str, FloatArray]) -> tuple[Phase, ...]:
+    """The solution's phases from the decision variables (forces in N)."""
+    phases = []
+    for ph in tr.phases:
+        forces = np.zeros((2, 2, ph.times.size))
+        for f, side in enumerate(SIDES):
+            if side in ph.feet:
+                forces[f] = values[f"{ph.name}.force_{side}"] * tr.weight
+        phases.append(Phase(ph.name, ph.times, values[f"{ph.name}.q"], values[f"{ph.name}.v"],
+                            values[f"{ph.name}.a"], values[f"{ph.name}.tau"], forces, ph.feet))
+    return tuple(phases)
+
+
 def solve_gait(problem: GaitProblem, warm_start: GaitSolution | None = None, *,
                max_iterations: int = 1000, print_level: int = 0) -> GaitSolution:
     """Solve the gait problem with IPOPT (single-threaded MUMPS).
@@ -711,8 +862,10 @@ def solve_gait(problem: GaitProblem, warm_start: GaitSolution | None = None, *,
     warm_start : GaitSolution, optional
         A previous solution of a problem with the same grid (another speed or sole): its
         decision variables, the base x scaled to this stride and the rates to this period,
-        start the solve (variables it lacks, e.g. a sole's shape, start from the cold guess).
+        start the solve, with its multipliers when the NLP has the same size (variables it
+        lacks, e.g. a sole's shape, start from the cold guess).
     max_iterations : int
+        Per solve of the sole-branch schedule.
     print_level : int
         IPOPT's print level (0 silent, 5 its iteration table).
 
@@ -720,85 +873,27 @@ def solve_gait(problem: GaitProblem, warm_start: GaitSolution | None = None, *,
     -------
     GaitSolution
         ``success`` False with IPOPT's status when it did not converge (the last iterate).
+        ``build_s`` counts the NLP's and its solvers' construction, ``solve_s`` IPOPT alone.
     """
     start = time.perf_counter()
     tr = _Transcription(problem)
     nlp = {"x": ca.vertcat(*tr.x), "f": tr.objective, "g": ca.vertcat(*tr.g)}
-    opts: dict[str, Any] = {
-        "ipopt.max_iter": max_iterations, "ipopt.print_level": print_level, "print_time": False,
-        "ipopt.tol": 1e-8, "ipopt.constr_viol_tol": 1e-10, "ipopt.acceptable_iter": 0,
-        "ipopt.linear_solver": "mumps", "ipopt.mu_strategy": "adaptive",
-        "ipopt.nlp_scaling_method": "gradient-based"}
-    if print_level == 0:
-        opts["ipopt.sb"] = "yes"
-    solver = ca.nlpsol("gait", "ipopt", nlp, opts)
-    duals: dict[str, Any] = {}
-    if warm_start is not None and warm_start.problem.intervals == problem.intervals:
-        values = tr.unpack(tr.initial_guess())
-        values.update({k: v for k, v in warm_start.values.items() if k in values and k != "sole"})
-        scale = problem.timing.stride_length_m / warm_start.problem.timing.stride_length_m
-        tscale = warm_start.problem.timing.half_period_s / problem.timing.half_period_s
-        for key in list(values):
-            if key.endswith(".q"):
-                values[key] = values[key].copy()
-                values[key][0] *= scale
-            elif key.endswith(".v"):
-                values[key] = values[key] * tscale
-            elif key.endswith(".a"):
-                values[key] = values[key] * tscale**2
-        x0 = tr.pack(values)
-        same_size = (warm_start.multipliers is not None and warm_start.multipliers[0].size == x0.size
-                     and warm_start.multipliers[1].size == sum(g.size for g in tr.lbg))
-        if same_size and warm_start.multipliers is not None:
-            # The same structure: IPOPT starts from the previous duals too, near the central path.
-            duals = {"lam_x0": warm_start.multipliers[0], "lam_g0": warm_start.multipliers[1]}
-            solver = ca.nlpsol("gait", "ipopt", nlp, {
-                **opts, "ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-4,
-                "ipopt.warm_start_bound_push": 1e-6, "ipopt.warm_start_mult_bound_push": 1e-6,
-                "ipopt.warm_start_slack_bound_push": 1e-6})
-    else:
-        x0 = tr.initial_guess()
-    lbx, ubx = np.concatenate(tr.lbx), np.concatenate(tr.ubx)
-    x0 = np.clip(x0, lbx, ubx)
     tr._g_function = ca.Function("g", [nlp["x"]], [nlp["g"]])
-    schedule = tr.branch_schedule(x0)
-    build_s = time.perf_counter() - start
+    solvers = _Solvers(nlp, max_iterations, print_level)
+    x0, duals = tr.initial_guess(), dict[str, FloatArray]()
+    if warm_start is not None and warm_start.problem.intervals == problem.intervals:
+        x0, duals = _warm_guess(tr, problem, warm_start)
+    solvers.get(warm=bool(duals))
+    setup_s, setup_builds_s = time.perf_counter() - start, solvers.build_s
     t0 = time.perf_counter()
-    iterations = 0
-    passes: list[int] = []
-    for attempt in range(MAX_SCHEDULE_PASSES):
-        lbg, ubg = tr.branch_bounds(schedule)
-        sol = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, **duals)
-        stats = solver.stats()
-        iterations += int(stats["iter_count"])
-        passes.append(int(stats["iter_count"]))
-        x0 = np.asarray(sol["x"]).ravel()
-        lam_g = np.asarray(sol["lam_g"]).ravel()
-        new = tr.switched(schedule, x0, lam_g)
-        if not stats["success"] or attempt == MAX_SCHEDULE_PASSES - 1 or new == schedule:
-            break
-        schedule = new
-        duals = {"lam_x0": np.asarray(sol["lam_x"]).ravel(), "lam_g0": lam_g}
-        solver = ca.nlpsol("gait", "ipopt", nlp, {
-            **opts, "ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-4,
-            "ipopt.warm_start_bound_push": 1e-6, "ipopt.warm_start_mult_bound_push": 1e-6,
-            "ipopt.warm_start_slack_bound_push": 1e-6})
-    solve_s = time.perf_counter() - t0
+    sol, stats, passes = _solve_schedule(tr, solvers, x0, duals, free_first=warm_start is None)
+    later_builds_s = solvers.build_s - setup_builds_s  # the warm solver, built in the schedule
+    solve_s = time.perf_counter() - t0 - later_builds_s
+    build_s = setup_s + later_builds_s
     x = np.asarray(sol["x"]).ravel()
-    terms_f = ca.Function("terms", [nlp["x"]], list(tr.terms.values()))
-    term_values = {k: float(v) for k, v in zip(tr.terms, terms_f(x), strict=True)}
+    terms = ca.Function("terms", [nlp["x"]], list(tr.terms.values()))(x)
+    term_values = {k: float(v) for k, v in zip(tr.terms, terms, strict=True)}
     values = tr.unpack(x)
-    bw = tr.weight
-    phases = []
-    for ph in tr.phases:
-        name = ph.name
-        npts = ph.times.size
-        forces = np.zeros((2, 2, npts))
-        for f, side in enumerate(("right", "left")):
-            if side in ph.feet:
-                forces[f] = values[f"{name}.force_{side}"] * bw
-        phases.append(Phase(name, ph.times, values[f"{name}.q"], values[f"{name}.v"],
-                            values[f"{name}.a"], values[f"{name}.tau"], forces, ph.feet))
     fitted = None
     if problem.optimise_sole:
         assert problem.model.body is not None
@@ -806,8 +901,8 @@ def solve_gait(problem: GaitProblem, warm_start: GaitSolution | None = None, *,
         fitted = {n: float(v) for n, v in zip(names, values["sole"].ravel(), strict=True)}
         body = fitted_body(problem.model.body, values["sole"].ravel())
         problem = replace(problem, model=FullModel(body, float(problem.model.parameter_vector[-1])))
-    return GaitSolution(problem, tuple(phases), bool(stats["success"]), str(stats["return_status"]),
-                        iterations, solve_s, build_s, float(sol["f"]), term_values,
+    return GaitSolution(problem, _phases(tr, values), bool(stats["success"]), str(stats["return_status"]),
+                        sum(passes), solve_s, build_s, float(sol["f"]), term_values,
                         dict(tr.references), values, fitted,
                         (np.asarray(sol["lam_x"]).ravel(), np.asarray(sol["lam_g"]).ravel()), tuple(passes))
 
