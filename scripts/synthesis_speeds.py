@@ -2,7 +2,7 @@
 
 Run as ``python scripts/synthesis_speeds.py [--sole two_arc|ellipse]``: the default problem
 (two-arc sole) at 1.41 m/s from the cold guess, then up (1.6, 1.8) and down (1.2, 1.0, 0.8)
-each from its neighbour; per speed the stride, IPOPT's status, iterations (schedule passes),
+each from its neighbour; per speed the stride, IPOPT's status, iterations (and per solve),
 solve time and the human-likeness figures of :func:`sagittal.synthesis.evaluation.human_likeness`.
 """
 

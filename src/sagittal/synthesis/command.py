@@ -114,7 +114,7 @@ def run(args: argparse.Namespace, body: Any) -> int:
     checks = consistency(solution)
     per_iteration_ms = 1e3 * solution.solve_s / max(1, solution.iterations)
     print(f"sagittal synthesize: {solution.status} after {solution.iterations} iterations "
-          f"(schedule passes {'+'.join(map(str, solution.passes))}), "
+          f"(per solve {'+'.join(map(str, solution.passes))}), "
           f"{solution.solve_s:.1f} s ({per_iteration_ms:.0f} ms/iteration)")
     if not solution.success:
         print("last iterate: " + json.dumps({"objective": solution.objective, **checks.as_dict()}),

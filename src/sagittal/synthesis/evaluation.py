@@ -41,8 +41,9 @@ from sagittal.synthesis.symmetry import MIRROR, TORQUE_MIRROR
 from sagittal.synthesis.targets import _plate as winter_plate
 from sagittal.synthesis.targets import human_moment_data, right_foot_force_bw, winter_targets
 
-__all__ = ["SAMPLES", "HumanLikeness", "StrideSeries", "cop_ahead_of_ankle", "human_likeness",
-           "moments_with_model_cop", "stride_series"]
+__all__ = ["SAMPLES", "HumanLikeness", "StrideSeries", "body_weight_N", "clinical_moments",
+           "cop_ahead_of_ankle", "human_likeness", "moments_with_model_cop", "stride_series",
+           "time_in_stance"]
 
 #: Uniform samples of the stride the comparisons use.
 SAMPLES = 400
@@ -156,7 +157,7 @@ def human_likeness(solution: GaitSolution) -> HumanLikeness:
     target = winter_targets(timing, s.time_s, solution.problem.trunk)
     angles = {name: float(np.degrees(_rms(s.q[3 + i] - target.joints[i]))) for i, name in enumerate(JOINTS)}
     angles["trunk"] = float(np.degrees(_rms(s.q[2] - target.trunk)))
-    bw = solution.problem.model.total_mass_kg * float(solution.problem.model.parameter_vector[-1])
+    bw = body_weight_N(solution)
     plate = right_foot_force_bw(winter_plate(), s.time_s / timing.period_s)
     model_f = s.forces[0] / bw
     grf_rms = {"horizontal": _rms(model_f[0] - plate[0]), "vertical": _rms(model_f[1] - plate[1])}
@@ -166,8 +167,7 @@ def human_likeness(solution: GaitSolution) -> HumanLikeness:
     human = human_moment_data()
     mask = human.stride_mask() & human.grf_known
     pct = human.gait_cycle_pct[mask]
-    mass = solution.problem.model.total_mass_kg
-    model_moments = np.asarray(CLINICAL_SIGN)[:, None] * s.tau[list(_RIGHT_LEG)] / mass
+    model_moments = clinical_moments(solution, s)
     fraction = s.time_s / timing.period_s * 100.0
     mom_rms, mom_corr, mom_cop = {}, {}, {}
     swapped = moments_with_model_cop(solution, s)
@@ -196,16 +196,36 @@ def moments_with_model_cop(solution: GaitSolution, series: StrideSeries) -> Floa
     return np.asarray(CLINICAL_SIGN)[:, None] * moment / parameters.body_mass_kg
 
 
+def clinical_moments(solution: GaitSolution, series: StrideSeries) -> FloatArray:
+    """The right leg's torques in Winter's clinical convention (hip extensor, knee extensor,
+    ankle plantarflexor +) per kg [N·m/kg], (3, n)."""
+    mass = solution.problem.model.total_mass_kg
+    return np.asarray(CLINICAL_SIGN)[:, None] * series.tau[list(_RIGHT_LEG)] / mass
+
+
+def body_weight_N(solution: GaitSolution) -> float:
+    """The model's body weight m g [N]."""
+    model = solution.problem.model
+    return model.total_mass_kg * float(model.parameter_vector[-1])
+
+
+def time_in_stance(solution: GaitSolution, series: StrideSeries, side: Side) -> tuple[FloatArray, float]:
+    """Each sample's time since the foot's heel strike (the right's at 0, the left's half a
+    stride later), modulo the stride [s], (n,); and the stance's duration [s]."""
+    timing = solution.problem.timing
+    start = 0.0 if side == Side.RIGHT else timing.half_period_s
+    return (np.mod(series.time_s - start, timing.period_s),
+            timing.half_period_s + timing.double_support_s)
+
+
 def cop_ahead_of_ankle(solution: GaitSolution, series: StrideSeries, side: Side = Side.RIGHT
                        ) -> tuple[FloatArray, FloatArray]:
     """Stance fraction and a foot's contact point (its centre of pressure) ahead of its ankle [m]
-    over that foot's stance of the unfolded stride (its heel strike to its toe off: the right's
-    at 0, the left's half a stride later, wrapping round the stride's end)."""
+    over that foot's stance of the unfolded stride (its heel strike to its toe off,
+    :func:`time_in_stance`), in order of the stance."""
     model = solution.problem.model
-    timing = solution.problem.timing
-    stance_s = timing.half_period_s + timing.double_support_s
+    since, stance_s = time_in_stance(solution, series, side)
     f = 0 if side == Side.RIGHT else 1
-    since = np.mod(series.time_s - f * timing.half_period_s, timing.period_s)
     on = np.flatnonzero((since <= stance_s) & (series.forces[f, 1] > 0.0))
     on = on[np.argsort(since[on])]
     ankle = model.point_names.index(f"{side.value[0]}_ankle")

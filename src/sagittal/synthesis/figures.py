@@ -17,10 +17,16 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from sagittal.conventions import FullJoint, FullSegment, Side
-from sagittal.inverse.human import CLINICAL_SIGN, JOINTS
+from sagittal.conventions import FullSegment, Side
+from sagittal.inverse.human import JOINTS
 from sagittal.reference.segment_reference import builtin_segment_reference
-from sagittal.synthesis.evaluation import cop_ahead_of_ankle, stride_series
+from sagittal.synthesis.evaluation import (
+    body_weight_N,
+    clinical_moments,
+    cop_ahead_of_ankle,
+    stride_series,
+    time_in_stance,
+)
 from sagittal.synthesis.problem import GaitSolution
 from sagittal.synthesis.targets import _plate, human_moment_data, right_foot_force_bw, winter_targets
 
@@ -57,7 +63,7 @@ def plot_ground_forces(solution: GaitSolution) -> Any:
     """Each foot's ground force (x, y) [BW] against Winter's plate (the left half a stride later)."""
     s = stride_series(solution)
     timing = solution.problem.timing
-    bw = solution.problem.model.total_mass_kg * float(solution.problem.model.parameter_vector[-1])
+    bw = body_weight_N(solution)
     fig, axes = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
     pct = _pct(solution, s.time_s)
     for f, side in enumerate(("right", "left")):
@@ -81,11 +87,10 @@ def plot_joint_moments(solution: GaitSolution) -> Any:
     s = stride_series(solution)
     human = human_moment_data()
     mask = human.stride_mask() & human.grf_known
-    mass = solution.problem.model.total_mass_kg
+    moments = clinical_moments(solution, s)
     fig, axes = plt.subplots(3, 1, figsize=(7, 8), sharex=True)
-    legs = (FullJoint.RIGHT_HIP, FullJoint.RIGHT_KNEE, FullJoint.RIGHT_ANKLE)
     for i, (ax, name) in enumerate(zip(axes, JOINTS, strict=True)):
-        ax.plot(_pct(solution, s.time_s), CLINICAL_SIGN[i] * s.tau[legs[i]] / mass, label="synthesised")
+        ax.plot(_pct(solution, s.time_s), moments[i], label="synthesised")
         ax.plot(human.gait_cycle_pct[mask], human.clinical(name)[mask], "--", label="bottom-up (Winter)")
         ax.set_ylabel(f"{name} [N·m/kg]")
         ax.grid(alpha=0.3)
@@ -107,9 +112,7 @@ def plot_centre_of_pressure(solution: GaitSolution) -> Any:
     for side, segment in ((Side.RIGHT, FullSegment.RIGHT_FOOT), (Side.LEFT, FullSegment.LEFT_FOOT)):
         fraction, ahead = cop_ahead_of_ankle(solution, s, side)
         axes[0].plot(100 * fraction, ahead, label=f"{side.value} foot (rolling contact point)")
-        stance_s = solution.problem.timing.half_period_s + solution.problem.timing.double_support_s
-        since = np.mod(s.time_s - (side == Side.LEFT) * solution.problem.timing.half_period_s,
-                       solution.problem.timing.period_s)
+        since, stance_s = time_in_stance(solution, s, side)
         order = np.argsort(since)
         on = order[since[order] <= stance_s]
         foot = model.segment_angles(s.q[:, on])[segment]

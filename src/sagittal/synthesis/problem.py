@@ -450,25 +450,27 @@ class _Transcription:
     def _var(self, name: str, rows: int, cols: int, lo: FloatArray | float, hi: FloatArray | float) -> ca.SX:
         x = ca.SX.sym(name, rows, cols)
         self.x.append(ca.vec(x))
-        self.lbx.append(np.broadcast_to(np.asarray(lo, dtype=float).reshape(-1, 1) if np.ndim(lo) else lo,
-                                        (rows, cols)).flatten(order="F"))
-        self.ubx.append(np.broadcast_to(np.asarray(hi, dtype=float).reshape(-1, 1) if np.ndim(hi) else hi,
-                                        (rows, cols)).flatten(order="F"))
+        for bounds, value in ((self.lbx, lo), (self.ubx, hi)):  # per row (a vector) or one number
+            column = np.asarray(value, dtype=float).reshape(-1, 1) if np.ndim(value) else value
+            bounds.append(np.broadcast_to(column, (rows, cols)).flatten(order="F"))
         self.layout.append((name, self._offset, (rows, cols)))
         self._offset += rows * cols
         return x
 
-    def _eq(self, expr: ca.SX) -> None:
+    def _rows(self, expr: ca.SX, lo: float, hi: float) -> None:
         e = ca.vec(expr)
         self.g.append(e)
-        self.lbg.append(np.zeros(e.shape[0]))
-        self.ubg.append(np.zeros(e.shape[0]))
+        self.lbg.append(np.full(e.shape[0], lo))
+        self.ubg.append(np.full(e.shape[0], hi))
+
+    def _eq(self, expr: ca.SX) -> None:
+        self._rows(expr, 0.0, 0.0)
 
     def _free(self, expr: ca.SX) -> None:
-        e = ca.vec(expr)
-        self.g.append(e)
-        self.lbg.append(np.full(e.shape[0], -np.inf))
-        self.ubg.append(np.full(e.shape[0], np.inf))
+        self._rows(expr, -np.inf, np.inf)
+
+    def _ge(self, expr: ca.SX, lo: float = 0.0) -> None:
+        self._rows(expr, lo, np.inf)
 
     def branch_schedule(self, x: FloatArray) -> dict[tuple[str, str, int], int]:
         """The branch of every scheduled point at decision vector x: the number of branch
@@ -500,12 +502,6 @@ class _Transcription:
             elif b < n and abs(g[first + b]) < 1e-7 and lam_g[first + b] > 1e-9:
                 out[(ph, side, j)] = b + 1
         return out
-
-    def _ge(self, expr: ca.SX, lo: float = 0.0) -> None:
-        e = ca.vec(expr)
-        self.g.append(e)
-        self.lbg.append(np.full(e.shape[0], lo))
-        self.ubg.append(np.full(e.shape[0], np.inf))
 
     # --- the problem ---------------------------------------------------------------------------
     def _build(self) -> None:
@@ -810,12 +806,14 @@ def _solve_schedule(tr: _Transcription, solvers: _Solvers, x0: FloatArray, duals
     """IPOPT with every point free to change sole branch (``free_first``, or without branch
     rows); if that fails or is not asked for, on the sole-branch schedule of x₀, re-solved
     (warm) with every point a branch boundary holds moved on, until none is or
-    :data:`MAX_SCHEDULE_PASSES`. The last solution, its stats and each pass's iterations."""
+    :data:`MAX_SCHEDULE_PASSES`. A free solve from the cold guess stops after
+    :data:`FREE_PASS_ITERATIONS` (the schedule, or for a fitted sole :func:`solve_gait`'s
+    fallback, takes over). The last solution, its stats and each pass's iterations."""
     lbx, ubx = np.concatenate(tr.lbx), np.concatenate(tr.ubx)
     x0 = np.clip(x0, lbx, ubx)
     passes: list[int] = []
     if free_first or not tr.branch_rows:
-        limit = FREE_PASS_ITERATIONS if tr.branch_rows else None
+        limit = FREE_PASS_ITERATIONS if free_first else None
         solver = solvers.get(warm=bool(duals), max_iterations=limit)
         sol = solver(x0=x0, lbx=lbx, ubx=ubx, lbg=np.concatenate(tr.lbg), ubg=np.concatenate(tr.ubg), **duals)
         stats = solver.stats()
@@ -894,17 +892,37 @@ def solve_gait(problem: GaitProblem, warm_start: GaitSolution | None = None, *,
     terms = ca.Function("terms", [nlp["x"]], list(tr.terms.values()))(x)
     term_values = {k: float(v) for k, v in zip(tr.terms, terms, strict=True)}
     values = tr.unpack(x)
-    fitted = None
+    fitted, original_model = None, problem.model
     if problem.optimise_sole:
         assert problem.model.body is not None
         names = sole_bounds(problem.model.body.right_leg.foot)[0]
         fitted = {n: float(v) for n, v in zip(names, values["sole"].ravel(), strict=True)}
         body = fitted_body(problem.model.body, values["sole"].ravel())
         problem = replace(problem, model=FullModel(body, float(problem.model.parameter_vector[-1])))
-    return GaitSolution(problem, _phases(tr, values), bool(stats["success"]), str(stats["return_status"]),
-                        sum(passes), solve_s, build_s, float(sol["f"]), term_values,
-                        dict(tr.references), values, fitted,
-                        (np.asarray(sol["lam_x"]).ravel(), np.asarray(sol["lam_g"]).ravel()), tuple(passes))
+    solution = GaitSolution(
+        problem, _phases(tr, values), bool(stats["success"]), str(stats["return_status"]), sum(passes),
+        solve_s, build_s, float(sol["f"]), term_values, dict(tr.references), values, fitted,
+        (np.asarray(sol["lam_x"]).ravel(), np.asarray(sol["lam_g"]).ravel()), tuple(passes))
+    if solution.success or not (problem.optimise_sole and warm_start is None):
+        return solution
+    return _fit_from_the_given_sole(replace(problem, model=original_model), solution, max_iterations,
+                                    print_level)
+
+
+def _fit_from_the_given_sole(problem: GaitProblem, failed: GaitSolution, max_iterations: int,
+                             print_level: int) -> GaitSolution:
+    """A fitted sole's solve from the cold guess failed: solve with the given sole, then fit the
+    sole from that solution (measured: the direct fit stopped at 1000 iterations with moment
+    tracking off; from the given sole's gait it converged in 124). Times and iterations are
+    those of all three solves; the failed one's result if the given sole's fails too."""
+    given = solve_gait(replace(problem, optimise_sole=False), max_iterations=max_iterations,
+                       print_level=print_level)
+    if not given.success:
+        return failed
+    fitted = solve_gait(problem, given, max_iterations=max_iterations, print_level=print_level)
+    runs = (failed, given, fitted)
+    return replace(fitted, iterations=sum(r.iterations for r in runs), solve_s=sum(r.solve_s for r in runs),
+                   build_s=sum(r.build_s for r in runs), passes=tuple(n for r in runs for n in r.passes))
 
 
 def default_problem(speed_m_s: float | None = None, model: FullModel | None = None) -> GaitProblem:
