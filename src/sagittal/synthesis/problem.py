@@ -743,14 +743,17 @@ IPOPT_OPTIONS: dict[str, Any] = {
     "ipopt.linear_solver": "mumps", "ipopt.mu_strategy": "adaptive",
     "ipopt.nlp_scaling_method": "gradient-based", "print_time": False}
 #: Added for a solve from a previous iterate and its multipliers: IPOPT starts near the central
-#: path instead of pushing the iterate into the interior, with a small barrier parameter that
-#: only decreases (the adaptive strategy would recompute μ from the complementarity at the
-#: start, ignoring μ_init: measured, the same iterations whatever μ_init, 129 for a warm
-#: re-solve at +0.1 m/s against 48 with these).
+#: path (bounds and multipliers pushed inward by 1e-6 only) with a small barrier parameter that
+#: only decreases (the adaptive strategy recomputes μ from the complementarity at the start,
+#: ignoring μ_init). Measured on the warm re-solve at +0.1 m/s (iterations per solve of the
+#: schedule), without moment tracking: adaptive 46+32+33+18 whatever μ_init, these 28+20;
+#: with the default moment tracking these 41+43+34+15, and μ_init 1e-6 with pushes of 1e-9
+#: 39+7+10+7, but its speed sequence (scripts/synthesis_speeds.py) failed at 0.8 m/s: these
+#: converge at every speed.
 WARM_OPTIONS: dict[str, Any] = {
     "ipopt.warm_start_init_point": "yes", "ipopt.mu_strategy": "monotone", "ipopt.mu_init": 1e-4,
-    "ipopt.warm_start_bound_push": 1e-6,
-    "ipopt.warm_start_mult_bound_push": 1e-6, "ipopt.warm_start_slack_bound_push": 1e-6}
+    "ipopt.warm_start_bound_push": 1e-6, "ipopt.warm_start_mult_bound_push": 1e-6,
+    "ipopt.warm_start_slack_bound_push": 1e-6}
 
 
 class _Solvers:
