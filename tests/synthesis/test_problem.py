@@ -35,10 +35,9 @@ def test_default_gait_is_consistent_with_the_projects_dynamics(default_gait) -> 
     c = consistency(default_gait)
     assert c.defect_position <= 1e-8 and c.defect_velocity <= 1e-8
     assert c.equation_of_motion_N <= 1e-6
-    # Single support: the project's constrained inverse dynamics gives back the solution.
+    # Every node, double support with the solution's split: the project's constrained inverse
+    # dynamics gives back the solution's torques and forces.
     assert c.id_torque_Nm <= 1e-6 and c.id_force_N <= 1e-6
-    # Double support: the solution's forces satisfy the same equations.
-    assert c.double_support_base_N <= 1e-6 and c.double_support_torque_Nm <= 1e-6
     assert c.contact_position_m <= 1e-9 and c.contact_velocity_m_s <= 1e-8
     assert c.normal_force_min_N >= -1e-8 and c.friction_excess_N <= 1e-6
     assert c.contact_off_sole_m == 0.0 and c.swing_clearance_min_m >= -1e-9
@@ -77,3 +76,17 @@ def test_a_neighbouring_speed_converges_from_the_default_gait(default_gait) -> N
     faster = solve_gait(default_problem(default_gait.problem.timing.speed_m_s + 0.1), warm_start=default_gait)
     assert faster.success, faster.status
     assert consistency(faster).equation_of_motion_N <= 1e-6
+
+
+def test_an_ellipse_too_short_for_its_foot_is_named() -> None:
+    from dataclasses import replace
+
+    from sagittal.params.body import EllipseSole
+    from sagittal.synthesis.problem import check_sole_reaches_the_foot
+
+    foot = sg.presets.winter_subject().right_leg.foot
+    reaching = EllipseSole(foot.toe_m + 0.01, 0.05, 0.0)  # reaches the toe (and the nearer heel)
+    check_sole_reaches_the_foot(replace(foot, sole=reaching), "foot.sole")
+    short = replace(reaching, semi_axis_forward_m=foot.toe_m - 0.01)
+    with pytest.raises(ParameterError, match=r"foot\.sole\.semi_axis_forward_m"):
+        check_sole_reaches_the_foot(replace(foot, sole=short), "foot.sole")

@@ -6,7 +6,8 @@ resampled on :data:`SAMPLES` uniform times of the stride (linear interpolation b
 collocation points, which are h/2 ≈ 8 ms apart) and compared there:
 
 * joint angles: the right hip, knee and ankle against the tracked reference (Winter's A.3
-  segment angles as the model's joints, :mod:`sagittal.synthesis.targets`), RMS [°];
+  segment angles as the model's joints with the problem's trunk, upright or Winter's,
+  :mod:`sagittal.synthesis.targets`), RMS [°]; and the trunk against the tracked trunk;
 * ground force: the right foot's F_x and F_y against Winter's force plate (right foot, his
   first stride), RMS [BW] and Pearson correlation; and each foot's smallest normal force over
   the interior of double support (both feet push when both are > 0);
@@ -21,7 +22,6 @@ collocation points, which are h/2 ≈ 8 ms apart) and compared there:
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -30,10 +30,8 @@ from sagittal.conventions import FloatArray, FullJoint, Side
 from sagittal.inverse.human import (
     CLINICAL_SIGN,
     JOINTS,
-    HumanJointMoments,
     bottom_up_inverse_dynamics,
     load_winter_kinematics,
-    winter_joint_moments,
     winter_leg_parameters,
 )
 from sagittal.model.contact import lowest_sole_point
@@ -41,10 +39,11 @@ from sagittal.reference.segment_reference import builtin_segment_reference
 from sagittal.synthesis.problem import GaitSolution
 from sagittal.synthesis.symmetry import MIRROR, TORQUE_MIRROR
 from sagittal.synthesis.targets import _plate as winter_plate
-from sagittal.synthesis.targets import right_foot_force_bw, winter_targets
+from sagittal.synthesis.targets import human_moment_data, right_foot_force_bw, winter_targets
 
-__all__ = ["SAMPLES", "HumanLikeness", "StrideSeries", "cop_ahead_of_ankle", "human_likeness",
-           "moments_with_model_cop", "stride_series"]
+__all__ = ["SAMPLES", "HumanLikeness", "StrideSeries", "body_weight_N", "clinical_moments",
+           "cop_ahead_of_ankle", "human_likeness", "moments_with_model_cop", "stride_series",
+           "time_in_stance"]
 
 #: Uniform samples of the stride the comparisons use.
 SAMPLES = 400
@@ -110,7 +109,7 @@ class HumanLikeness:
     Attributes
     ----------
     angle_rms_deg : dict of str to float
-        hip, knee, ankle [°].
+        hip, knee, ankle, trunk [°].
     grf_rms_bw, grf_correlation : dict of str to float
         "horizontal", "vertical" [BW], [-].
     double_support_min_normal_bw : dict of str to float
@@ -143,11 +142,6 @@ class HumanLikeness:
         return {k: dict(v) if isinstance(v, dict) else v for k, v in self.__dict__.items()}
 
 
-@lru_cache(maxsize=1)
-def _human() -> HumanJointMoments:
-    return winter_joint_moments()
-
-
 def _rms(x: FloatArray) -> float:
     return float(np.sqrt(np.mean(np.square(x))))
 
@@ -160,20 +154,20 @@ def human_likeness(solution: GaitSolution) -> HumanLikeness:
     """Measure a solution against Winter's gait (module docstring)."""
     s = stride_series(solution)
     timing = solution.problem.timing
-    target = winter_targets(timing, s.time_s)
+    target = winter_targets(timing, s.time_s, solution.problem.trunk)
     angles = {name: float(np.degrees(_rms(s.q[3 + i] - target.joints[i]))) for i, name in enumerate(JOINTS)}
-    bw = solution.problem.model.total_mass_kg * float(solution.problem.model.parameter_vector[-1])
+    angles["trunk"] = float(np.degrees(_rms(s.q[2] - target.trunk)))
+    bw = body_weight_N(solution)
     plate = right_foot_force_bw(winter_plate(), s.time_s / timing.period_s)
     model_f = s.forces[0] / bw
     grf_rms = {"horizontal": _rms(model_f[0] - plate[0]), "vertical": _rms(model_f[1] - plate[1])}
     grf_corr = {"horizontal": _corr(model_f[0], plate[0]), "vertical": _corr(model_f[1], plate[1])}
     ds = solution.phases[0]
     min_normal = {side: float(ds.forces[f, 1, 1:-1].min() / bw) for f, side in enumerate(("right", "left"))}
-    human = _human()
+    human = human_moment_data()
     mask = human.stride_mask() & human.grf_known
     pct = human.gait_cycle_pct[mask]
-    mass = solution.problem.model.total_mass_kg
-    model_moments = np.asarray(CLINICAL_SIGN)[:, None] * s.tau[list(_RIGHT_LEG)] / mass
+    model_moments = clinical_moments(solution, s)
     fraction = s.time_s / timing.period_s * 100.0
     mom_rms, mom_corr, mom_cop = {}, {}, {}
     swapped = moments_with_model_cop(solution, s)
@@ -190,7 +184,7 @@ def moments_with_model_cop(solution: GaitSolution, series: StrideSeries) -> Floa
     """Winter's bottom-up clinical moments [N·m/kg], (3, frames), with his centre of pressure
     replaced, at each loaded frame, by his ankle's x plus the gait's contact point ahead of its
     ankle at the same fraction of the stance (:func:`cop_ahead_of_ankle`)."""
-    human = _human()
+    human = human_moment_data()
     kinematics = load_winter_kinematics()
     parameters = winter_leg_parameters()
     fraction, ahead = cop_ahead_of_ankle(solution, series)
@@ -202,17 +196,42 @@ def moments_with_model_cop(solution: GaitSolution, series: StrideSeries) -> Floa
     return np.asarray(CLINICAL_SIGN)[:, None] * moment / parameters.body_mass_kg
 
 
-def cop_ahead_of_ankle(solution: GaitSolution, series: StrideSeries) -> tuple[FloatArray, FloatArray]:
-    """Stance fraction and the right foot's contact point ahead of its ankle [m] over the right
-    stance of the unfolded stride (heel strike to toe off)."""
+def clinical_moments(solution: GaitSolution, series: StrideSeries) -> FloatArray:
+    """The right leg's torques in Winter's clinical convention (hip extensor, knee extensor,
+    ankle plantarflexor +) per kg [N·m/kg], (3, n)."""
+    mass = solution.problem.model.total_mass_kg
+    return np.asarray(CLINICAL_SIGN)[:, None] * series.tau[list(_RIGHT_LEG)] / mass
+
+
+def body_weight_N(solution: GaitSolution) -> float:
+    """The model's body weight m g [N]."""
     model = solution.problem.model
+    return model.total_mass_kg * float(model.parameter_vector[-1])
+
+
+def time_in_stance(solution: GaitSolution, series: StrideSeries, side: Side) -> tuple[FloatArray, float]:
+    """Each sample's time since the foot's heel strike (the right's at 0, the left's half a
+    stride later), modulo the stride [s], (n,); and the stance's duration [s]."""
     timing = solution.problem.timing
-    stance_s = timing.half_period_s + timing.double_support_s
-    on = (series.time_s <= stance_s) & (series.forces[0, 1] > 0.0)
-    ankle = model.point_names.index("r_ankle")
-    ahead = np.array([lowest_sole_point(model, series.q[:, k], Side.RIGHT)[0][0]
-                      - model.point_positions(series.q[:, k])[ankle][0] for k in np.flatnonzero(on)])
-    return series.time_s[on] / stance_s, ahead
+    start = 0.0 if side == Side.RIGHT else timing.half_period_s
+    return (np.mod(series.time_s - start, timing.period_s),
+            timing.half_period_s + timing.double_support_s)
+
+
+def cop_ahead_of_ankle(solution: GaitSolution, series: StrideSeries, side: Side = Side.RIGHT
+                       ) -> tuple[FloatArray, FloatArray]:
+    """Stance fraction and a foot's contact point (its centre of pressure) ahead of its ankle [m]
+    over that foot's stance of the unfolded stride (its heel strike to its toe off,
+    :func:`time_in_stance`), in order of the stance."""
+    model = solution.problem.model
+    since, stance_s = time_in_stance(solution, series, side)
+    f = 0 if side == Side.RIGHT else 1
+    on = np.flatnonzero((since <= stance_s) & (series.forces[f, 1] > 0.0))
+    on = on[np.argsort(since[on])]
+    ankle = model.point_names.index(f"{side.value[0]}_ankle")
+    ahead = np.array([lowest_sole_point(model, series.q[:, k], side)[0][0]
+                      - model.point_positions(series.q[:, k])[ankle][0] for k in on])
+    return since[on] / stance_s, ahead
 
 
 def _cop_rms(solution: GaitSolution, series: StrideSeries) -> float:

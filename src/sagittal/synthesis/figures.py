@@ -17,12 +17,18 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from sagittal.conventions import FullJoint, FullSegment
-from sagittal.inverse.human import CLINICAL_SIGN, JOINTS
+from sagittal.conventions import FullSegment, Side
+from sagittal.inverse.human import JOINTS
 from sagittal.reference.segment_reference import builtin_segment_reference
-from sagittal.synthesis.evaluation import _human, cop_ahead_of_ankle, stride_series
+from sagittal.synthesis.evaluation import (
+    body_weight_N,
+    clinical_moments,
+    cop_ahead_of_ankle,
+    stride_series,
+    time_in_stance,
+)
 from sagittal.synthesis.problem import GaitSolution
-from sagittal.synthesis.targets import _plate, right_foot_force_bw, winter_targets
+from sagittal.synthesis.targets import _plate, human_moment_data, right_foot_force_bw, winter_targets
 
 __all__ = ["FIGURES", "plot_centre_of_pressure", "plot_ground_forces", "plot_joint_angles",
            "plot_joint_moments", "plot_stick_figures", "write_figures"]
@@ -40,7 +46,7 @@ def _pct(solution: GaitSolution, t: Any) -> Any:
 def plot_joint_angles(solution: GaitSolution) -> Any:
     """Right hip, knee, ankle over the stride [°] against the tracked Winter reference."""
     s = stride_series(solution)
-    target = winter_targets(solution.problem.timing, s.time_s)
+    target = winter_targets(solution.problem.timing, s.time_s, solution.problem.trunk)
     fig, axes = plt.subplots(3, 1, figsize=(7, 8), sharex=True)
     for i, (ax, name) in enumerate(zip(axes, JOINTS, strict=True)):
         ax.plot(_pct(solution, s.time_s), np.degrees(s.q[3 + i]), label="synthesised")
@@ -57,7 +63,7 @@ def plot_ground_forces(solution: GaitSolution) -> Any:
     """Each foot's ground force (x, y) [BW] against Winter's plate (the left half a stride later)."""
     s = stride_series(solution)
     timing = solution.problem.timing
-    bw = solution.problem.model.total_mass_kg * float(solution.problem.model.parameter_vector[-1])
+    bw = body_weight_N(solution)
     fig, axes = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
     pct = _pct(solution, s.time_s)
     for f, side in enumerate(("right", "left")):
@@ -79,13 +85,12 @@ def plot_joint_moments(solution: GaitSolution) -> Any:
     """Right-leg torques (clinical: extensor / plantarflexor +) [N·m/kg] against the project's
     bottom-up moments of Winter's subject."""
     s = stride_series(solution)
-    human = _human()
+    human = human_moment_data()
     mask = human.stride_mask() & human.grf_known
-    mass = solution.problem.model.total_mass_kg
+    moments = clinical_moments(solution, s)
     fig, axes = plt.subplots(3, 1, figsize=(7, 8), sharex=True)
-    legs = (FullJoint.RIGHT_HIP, FullJoint.RIGHT_KNEE, FullJoint.RIGHT_ANKLE)
     for i, (ax, name) in enumerate(zip(axes, JOINTS, strict=True)):
-        ax.plot(_pct(solution, s.time_s), CLINICAL_SIGN[i] * s.tau[legs[i]] / mass, label="synthesised")
+        ax.plot(_pct(solution, s.time_s), moments[i], label="synthesised")
         ax.plot(human.gait_cycle_pct[mask], human.clinical(name)[mask], "--", label="bottom-up (Winter)")
         ax.set_ylabel(f"{name} [N·m/kg]")
         ax.grid(alpha=0.3)
@@ -96,23 +101,26 @@ def plot_joint_moments(solution: GaitSolution) -> Any:
 
 
 def plot_centre_of_pressure(solution: GaitSolution) -> Any:
-    """The right foot's contact point (its centre of pressure) ahead of its ankle over its stance
-    [m], against Winter's; and the foot angle that decides it on a rolling sole [°]."""
+    """Each foot's contact point (its centre of pressure) ahead of its ankle over its stance [m],
+    against Winter's; and the foot angle that decides it on a rolling sole [°]."""
     s = stride_series(solution)
-    fraction, ahead = cop_ahead_of_ankle(solution, s)
-    timing = solution.problem.timing
-    stance_s = timing.half_period_s + timing.double_support_s
     fig, axes = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
-    axes[0].plot(100 * fraction, ahead, label="synthesised (rolling contact point)")
-    axes[0].plot(100 * fraction, builtin_segment_reference().cop_ahead_of_ankle(fraction), "--",
+    stance = np.linspace(0.0, 1.0, 101)
+    axes[0].plot(100 * stance, builtin_segment_reference().cop_ahead_of_ankle(stance), "k--",
                  label="Winter (force plate)")
+    model = solution.problem.model
+    for side, segment in ((Side.RIGHT, FullSegment.RIGHT_FOOT), (Side.LEFT, FullSegment.LEFT_FOOT)):
+        fraction, ahead = cop_ahead_of_ankle(solution, s, side)
+        axes[0].plot(100 * fraction, ahead, label=f"{side.value} foot (rolling contact point)")
+        since, stance_s = time_in_stance(solution, s, side)
+        order = np.argsort(since)
+        on = order[since[order] <= stance_s]
+        foot = model.segment_angles(s.q[:, on])[segment]
+        axes[1].plot(100 * since[on] / stance_s, np.degrees(foot), label=f"{side.value} foot")
     axes[0].set_ylabel("ahead of the ankle [m]")
-    axes[0].legend()
-    on = s.time_s <= stance_s
-    foot = solution.problem.model.segment_angles(s.q[:, on])[FullSegment.RIGHT_FOOT]
-    axes[1].plot(100 * s.time_s[on] / stance_s, np.degrees(foot))
-    axes[1].set_ylabel("right foot angle [°]")
-    axes[1].set_xlabel("% right stance")
+    axes[0].legend(fontsize=8)
+    axes[1].set_ylabel("foot angle [°]")
+    axes[1].set_xlabel("% of the foot's stance")
     for ax in axes:
         ax.grid(alpha=0.3)
     fig.tight_layout()
