@@ -38,8 +38,8 @@ from mujoco import rollout
 
 import sagittal as sg
 from sagittal.inverse.gait_initiation import standing_pose
-from sagittal.model._generated import full as kernels
 from sagittal.model.export import ExportedContact, mjcf_string
+from sagittal.model.kernels import full as kernels
 from sagittal.sim.contact_plant import ContactPlant, FloorContact, contact_step
 
 DT = 1e-3

@@ -30,7 +30,8 @@ import time
 import numpy as np
 
 import sagittal as sg
-from sagittal.control.walk_controller import CycleTable, TouchSensing, WalkController, walk_channels
+from sagittal.control.cycle_table import CycleMotion, CycleTable, NominalTorques, torque_rates
+from sagittal.control.walk_controller import TouchSensing, WalkController, walk_channels
 from sagittal.conventions import Configuration, FloatArray, Phase, Side
 from sagittal.model.contact import FootContact
 from sagittal.sim.compiled_contact import constraint_terms, contact_arrays
@@ -127,22 +128,28 @@ def open_loop(torques: GaitTorques, model: sg.FullModel) -> None:
 
 
 def cycle_table(torques: GaitTorques, dt: float) -> CycleTable:
+    """The gait on the control grid with its consistent torques, and those of either foot alone
+    (for a measured configuration that differs from the gait's: an early toe off, a late
+    landing). The torques' rates are the tables' own; no velocity offsets (B τ̇ zero)."""
     T = torques.gait.period_s
     samples = round(T / dt)
-    columns = [torques.consistent(t) for t in np.arange(samples) * (T / samples)]
+    times = np.arange(samples) * (T / samples)
+    columns = [torques.consistent(float(t)) for t in times]
     phase, leading = [], []
-    for t in np.arange(samples) * (T / samples):
+    for t in times:
         feet = torques.feet(float(t))
         phase.append(Phase.DOUBLE_SUPPORT.value if len(feet) == 2 else Phase.single(Side(feet[0])).value)
         leading.append(feet[0])
-    # The torques with one foot alone on the ground, for a measured configuration that differs
-    # from the gait's (an early toe off, a late landing): CycleTable.tau_single.
+    motion = CycleMotion(np.column_stack([c[1] for c in columns]), np.column_stack([c[2] for c in columns]),
+                         np.column_stack([c[3] for c in columns]), tuple(phase), tuple(leading),
+                         period_s=T, stride_m=torques.gait.stride_length_m)
+    tau = np.column_stack([c[0] for c in columns])
     single = {Configuration.single(side).value: np.column_stack(
-        [torques.consistent(float(t), [side.value])[0] for t in np.arange(samples) * (T / samples)])
-        for side in (Side.RIGHT, Side.LEFT)}
-    return CycleTable(T, torques.gait.stride_length_m, np.column_stack([c[1] for c in columns]),
-                      np.column_stack([c[2] for c in columns]), np.column_stack([c[3] for c in columns]),
-                      np.column_stack([c[0] for c in columns]), tuple(phase), tuple(leading), single)
+        [torques.consistent(float(t), [side.value])[0] for t in times]) for side in (Side.RIGHT, Side.LEFT)}
+    configurations = [motion.configuration(j) for j in range(samples)]
+    rates = {key: torque_rates(x, configurations, T / samples)
+             for key, x in (("nominal", tau), *single.items())}
+    return CycleTable(motion, NominalTorques(tau, single, rates, np.zeros((13, samples)), {}))
 
 
 def closed_loop(torques: GaitTorques, model: sg.FullModel, cycles: float, bandwidth_hz: float,
@@ -150,8 +157,8 @@ def closed_loop(torques: GaitTorques, model: sg.FullModel, cycles: float, bandwi
     dt = 1e-3
     table = cycle_table(torques, dt)
     tic = time.perf_counter()
-    channels = walk_channels(model, table, sample_time_s=dt, bandwidth_hz=bandwidth_hz,
-                             stance_design="constrained")
+    channels = walk_channels(model, table.motion, table.torques.tau, sample_time_s=dt,
+                             bandwidth_hz=bandwidth_hz, stance_design="constrained")
     print(f"3. gains designed in {time.perf_counter() - tic:.1f} s")
     controller = WalkController(table, channels, dt_s=dt, touch=TouchSensing(model, 1e-4))
     plant = ContactPlant(model, FloorContact(sole="rolling", friction_coefficient=0.8), dt=dt)
@@ -162,7 +169,7 @@ def closed_loop(torques: GaitTorques, model: sg.FullModel, cycles: float, bandwi
     # The walk's pressure-pad switch (sagittal.sim.walk's thresholds).
     switch = SupportSwitch(Configuration.RIGHT_SUPPORT, 0.05 * weight, 0.02 * weight, 10)
     errors, status = [], "walked"
-    for _ in range(int(cycles * table.period_s / dt)):
+    for _ in range(int(cycles * table.motion.period_s / dt)):
         switch.update({Side.RIGHT: float(pads[0, 1]), Side.LEFT: float(pads[1, 1])})
         configuration = switch.configuration
         tau, _ = controller(t, q, v, configuration, pads)
@@ -173,14 +180,14 @@ def closed_loop(torques: GaitTorques, model: sg.FullModel, cycles: float, bandwi
         q, v, pads, t = step.q, step.v, step.forces, t + dt
         errors.append(np.degrees(np.abs(q[2:9] - table.desired(t)[0][2:9])).max())
         if verbose and len(errors) % 20 == 0:
-            nominal = table.configuration(table.position(t)[0]).value
+            nominal = table.motion.configuration(table.motion.position(t)[0]).value
             print(f"   {t:.3f} {configuration.value:21s} (gait {nominal:21s}) Fy {pads[:, 1].round(0)} "
                   f"error {np.degrees(q[2:9] - table.desired(t)[0][2:9]).round(2)}")
         if q[1] < 0.5 or errors[-1] > 45.0:
             status = "fell"
             break
     quarters = " ".join(f"{max(errors[i:i + 250]):.2f}" for i in range(0, len(errors), 250))
-    print(f"   {status} after {len(errors) * dt:.3f} s of {cycles * table.period_s:.3f} s; "
+    print(f"   {status} after {len(errors) * dt:.3f} s of {cycles * table.motion.period_s:.3f} s; "
           f"largest trunk/leg error per 0.25 s [°]: {quarters}")
 
 

@@ -195,9 +195,15 @@ def test_an_interrupted_walk_exits_130_and_leaves_nothing(tmp_path: Path, signum
     out = tmp_path / "walk"
     command = [sys.executable, "-m", "sagittal.cli", "walk", "--cycles", "3", "-o", str(out)]
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(8.0)  # inside the set-up or the walk
+    # The first character on stderr (the compile note or the progress bar) comes from inside
+    # cli.main, after its handlers are installed: a signal sent during the imports would meet the
+    # parent's dispositions (ignored in some test runners' workers) and prove nothing.
+    assert process.stderr is not None
+    first = process.stderr.read(1)
+    time.sleep(1.0)  # inside the set-up, the compile or the walk
     process.send_signal(signum)
     _, err = process.communicate(timeout=120)
+    err = first + err
     assert process.returncode == 130, err
     assert "Traceback" not in err and "interrupted" in err
     assert list(tmp_path.iterdir()) == []

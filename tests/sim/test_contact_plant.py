@@ -13,7 +13,7 @@ import pytest
 import sagittal as sg
 from sagittal.errors import ParameterError
 from sagittal.inverse.gait_initiation import standing_pose
-from sagittal.model._generated import full as kernels
+from sagittal.model.kernels import full as kernels
 from sagittal.model.soles import sole_geometry
 from sagittal.sim.contact_plant import ContactPlant, FloorContact, simulate_contact
 from sagittal.sim.integrator import FORCE_ROUNDING_N

@@ -31,8 +31,8 @@ import pytest
 
 import sagittal as sg
 from sagittal.inverse.gait_initiation import standing_pose
-from sagittal.model._generated import full as kernels
 from sagittal.model.export import ExportedContact, mjcf_string
+from sagittal.model.kernels import full as kernels
 from sagittal.sim.contact_plant import ContactPlant, ContactTrajectory, FloorContact, simulate_contact
 
 mujoco = pytest.importorskip("mujoco")

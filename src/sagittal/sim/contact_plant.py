@@ -68,7 +68,7 @@ import numpy as np
 
 from sagittal.conventions import FloatArray, FullSegment
 from sagittal.errors import ParameterError
-from sagittal.model._generated import full as _k
+from sagittal.model.kernels import full as _k
 from sagittal.model.planar import FullModel
 from sagittal.sim.compiled_contact import FLAT, HEEL_POINT, ROLLING, TOE_POINT, sole_arrays, sole_height
 from sagittal.sim.lcp import LCP_SOLVED, lemke, residual
