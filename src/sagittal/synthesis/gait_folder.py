@@ -167,23 +167,26 @@ class SynthesizedGait:
         return float(self.metadata["gait"]["stride_length_m"])
 
     def _stride_points(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """The stride's points: the half stride, its mirror, the first point a stride later. A
+        contact event's time appears twice, with each side's acceleration (q̈ jumps there): the
+        stored toe off, the heel strike between the halves (the half's last point, then the
+        mirror of its first) and the one at the stride's end."""
         half = 0.5 * self.period_s
-        keep = np.r_[np.diff(self.time_s) > 1e-12, True]
-        t, q, v, a = self.time_s[keep], self.q[:, keep], self.v[:, keep], self.a[:, keep]
+        t, q, v, a = self.time_s, self.q, self.v, self.a
         q2 = q[MIRROR].copy()
         q2[0] += 0.5 * self.stride_length_m
-        # Second half from the mirror, then the first point a stride later (periodic wrap).
         q3 = q[:, :1].copy()
         q3[0] += self.stride_length_m
-        return (np.r_[t, t[1:] + half, 2 * half],
-                np.hstack([q, q2[:, 1:], q3]), np.hstack([v, v[MIRROR][:, 1:], v[:, :1]]),
-                np.hstack([a, a[MIRROR][:, 1:], a[:, :1]]))
+        return (np.r_[t, t + half, 2 * half], np.hstack([q, q2, q3]), np.hstack([v, v[MIRROR], v[:, :1]]),
+                np.hstack([a, a[MIRROR], a[:, :1]]))
 
     def motion(self, t: npt.ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
         """q, q̇, q̈ at times t [s] (any; periodic in the stride, the base x advancing by the
         stride length each period), each (13, *shape(t)).
 
-        Quintic Hermite through the stored points: exactly the solution's at the points.
+        Quintic Hermite through the stored points: exactly the solution's at the points; each
+        interval between two of them uses its own side's values at a contact event (a time at
+        an event is read as just after it).
         """
         tp, qp, vp, ap = self._stride_points()
         T = self.period_s
