@@ -30,95 +30,39 @@ import time
 import numpy as np
 
 import sagittal as sg
-from sagittal.control.cycle_table import CycleMotion, CycleTable, NominalTorques, torque_rates
+from sagittal.control.synthesized_table import GaitSampler, synthesized_cycle_table
 from sagittal.control.walk_controller import TouchSensing, WalkController, walk_channels
-from sagittal.conventions import Configuration, FloatArray, Phase, Side
-from sagittal.model.contact import FootContact
-from sagittal.sim.compiled_contact import constraint_terms, contact_arrays
+from sagittal.conventions import Configuration, FloatArray, Side
+from sagittal.model.contact import FootContact, constraint_drift, constraint_jacobian
 from sagittal.sim.contact_plant import ContactPlant, FloorContact, simulate_contact
 from sagittal.sim.support_switch import SupportSwitch
-from sagittal.synthesis.gait_folder import SynthesizedGait, default_gait
-from sagittal.synthesis.symmetry import TORQUE_MIRROR
+from sagittal.synthesis.gait_folder import default_gait
 
 
-class GaitTorques:
-    """The gait's stance feet, torques and forces at any time, and the consistent torques."""
-
-    def __init__(self, model: sg.FullModel, gait: SynthesizedGait):
-        self.model, self.gait = model, gait
-        T, half = gait.period_s, 0.5 * gait.period_s
-        keep = np.r_[np.diff(gait.time_s) > 1e-12, True]
-        t, tau, forces = gait.time_s[keep], gait.tau[:, keep], gait.forces[:, :, keep]
-        self.t = np.r_[t, t[1:] + half, T]
-        self.tau = np.hstack([tau, tau[TORQUE_MIRROR][:, 1:], tau[:, :1]])
-        self.forces = np.concatenate([forces, forces[::-1][:, :, 1:], forces[:, :, :1]], axis=2)
-        self.double_s = float(gait.metadata["gait"]["double_support_s"])
-
-    def feet(self, t: float) -> list[str]:
-        """The stance feet at time t, leading (the last to strike) first."""
-        x = t % self.gait.period_s
-        half = 0.5 * self.gait.period_s
-        lead = "right" if x < half else "left"
-        trail = "left" if lead == "right" else "right"
-        return [lead, trail] if x % half < self.double_s else [lead]
-
-    def interpolated(self, t: float) -> tuple[FloatArray, FloatArray]:
-        """The gait's torques (10,) and the stance feet's forces (2 per foot) at time t."""
-        x = t % self.gait.period_s
-        tau = np.array([np.interp(x, self.t, row) for row in self.tau])
-        lam = [np.interp(x, self.t, self.forces[Side(s).row, c]) for s in self.feet(t) for c in (0, 1)]
-        return tau, np.array(lam)
-
-    def contact_terms(self, q: FloatArray, v: FloatArray, t: float, feet: list[str] | None = None
-                      ) -> tuple[FloatArray, FloatArray]:
-        """J (m, 13) and J̇ q̇ (m,) of the stance feet (default: the gait's at t) rolling where they are."""
-        contacts = [FootContact.at(self.model, q, s, "rolling")  # type: ignore[arg-type]
-                    for s in (feet or self.feet(t))]
-        arrays = contact_arrays(self.model, contacts)
-        _, J, drift = constraint_terms(q, v, arrays.kinds, arrays.references, arrays.soles,
-                                       self.model.parameter_vector)
-        return J, drift
-
-    def consistent(self, t: float, feet: list[str] | None = None
-                   ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-        """(τ_c (10,), q, q̇, q̈_c (13,)) at time t (module docstring, item 2), on the gait's
-        stance feet or on ``feet``."""
-        q, v, a = self.gait.motion(t)
-        J, drift = self.contact_terms(q, v, t, feet)
-        M = self.model.mass_matrix(q)
-        MinvJt = np.linalg.solve(M, J.T)
-        a_c = a - MinvJt @ np.linalg.solve(J @ MinvJt, J @ a + drift)
-        generalized = M @ a_c + self.model.bias_forces(q, v) + self.model.friction_matrix() @ v
-        A = np.hstack([self.model.torque_distribution(q), J.T])
-        tau, lam = self.interpolated(t)
-        if feet is not None and feet != self.feet(t):
-            lam = np.linalg.lstsq(J.T, generalized - self.model.torque_distribution(q) @ tau, rcond=None)[0]
-        y0 = np.r_[tau, lam]
-        y = y0 + np.linalg.lstsq(A, generalized - A @ y0, rcond=None)[0]
-        return y[:10], q, v, a_c
-
-
-def consistency(torques: GaitTorques) -> None:
-    gait = torques.gait
+def consistency(torques: GaitSampler) -> None:
+    gait, model = torques.gait, torques.model
     worst: dict[str, float] = {}
     for i in range(gait.q.shape[1]):
         # The stored half stride starts at the right heel strike: right (and left) on the ground.
-        feet = ["right"] if gait.phase[i] == "single" else ["right", "left"]
-        J, drift = torques.contact_terms(gait.q[:, i], gait.v[:, i], 0.0, feet)
+        q, v = gait.q[:, i], gait.v[:, i]
+        contacts = [FootContact.at(model, q, s, "rolling")
+                    for s in (("right",) if gait.phase[i] == "single" else ("right", "left"))]
+        J, drift = constraint_jacobian(model, q, contacts), constraint_drift(model, q, v, contacts)
         implied = float(np.abs(J @ gait.a[:, i] + drift).max())
         worst[gait.phase[i]] = max(worst.get(gait.phase[i], 0.0), implied)
     print("1. contact-point acceleration implied by the gait's q̈ (0 if consistent): "
           + ", ".join(f"{k} support ≤ {v:.2f} m/s²" for k, v in worst.items()))
 
 
-def open_loop(torques: GaitTorques, model: sg.FullModel) -> None:
+def open_loop(torques: GaitSampler, model: sg.FullModel) -> None:
     t0, duration, dt = 0.15, 0.2, 5e-4
     plant = ContactPlant(model, FloorContact(sole="rolling", friction_coefficient=0.8), dt=dt)
     q0, v0, _ = torques.gait.motion(t0)
     for name in ("gait's", "consistent"):
         def law(t: float, q: FloatArray, v: FloatArray, name: str = name) -> FloatArray:
             at = t + t0
-            return torques.interpolated(at)[0] if name == "gait's" else torques.consistent(at)[0]
+            return (torques.gait_torques(at, torques.feet(at))[0] if name == "gait's"
+                    else torques.consistent(at)[0])
 
         run = simulate_contact(plant, q0, v0, duration, law)
         error = [np.degrees(np.abs(run.q[round(x / dt), 2:] - torques.gait.motion(x + t0)[0][2:]).max())
@@ -127,35 +71,10 @@ def open_loop(torques: GaitTorques, model: sg.FullModel) -> None:
               + " / ".join(f"{e:.2f}°" for e in error))
 
 
-def cycle_table(torques: GaitTorques, dt: float) -> CycleTable:
-    """The gait on the control grid with its consistent torques, and those of either foot alone
-    (for a measured configuration that differs from the gait's: an early toe off, a late
-    landing). The torques' rates are the tables' own; no velocity offsets (B τ̇ zero)."""
-    T = torques.gait.period_s
-    samples = round(T / dt)
-    times = np.arange(samples) * (T / samples)
-    columns = [torques.consistent(float(t)) for t in times]
-    phase, leading = [], []
-    for t in times:
-        feet = torques.feet(float(t))
-        phase.append(Phase.DOUBLE_SUPPORT.value if len(feet) == 2 else Phase.single(Side(feet[0])).value)
-        leading.append(feet[0])
-    motion = CycleMotion(np.column_stack([c[1] for c in columns]), np.column_stack([c[2] for c in columns]),
-                         np.column_stack([c[3] for c in columns]), tuple(phase), tuple(leading),
-                         period_s=T, stride_m=torques.gait.stride_length_m)
-    tau = np.column_stack([c[0] for c in columns])
-    single = {Configuration.single(side).value: np.column_stack(
-        [torques.consistent(float(t), [side.value])[0] for t in times]) for side in (Side.RIGHT, Side.LEFT)}
-    configurations = [motion.configuration(j) for j in range(samples)]
-    rates = {key: torque_rates(x, configurations, T / samples)
-             for key, x in (("nominal", tau), *single.items())}
-    return CycleTable(motion, NominalTorques(tau, single, rates, np.zeros((13, samples)), {}))
-
-
-def closed_loop(torques: GaitTorques, model: sg.FullModel, cycles: float, bandwidth_hz: float,
+def closed_loop(torques: GaitSampler, model: sg.FullModel, cycles: float, bandwidth_hz: float,
                 verbose: bool = False) -> None:
     dt = 1e-3
-    table = cycle_table(torques, dt)
+    table = synthesized_cycle_table(model, torques.gait, dt)
     tic = time.perf_counter()
     channels = walk_channels(model, table.motion, table.torques.tau, sample_time_s=dt,
                              bandwidth_hz=bandwidth_hz, stance_design="constrained")
@@ -196,7 +115,7 @@ def main(argv: list[str]) -> int:
     cycles = float(numbers[0]) if numbers else 3.0
     bandwidth_hz = float(numbers[1]) if len(numbers) > 1 else 8.0
     model = sg.FullModel(sg.presets.winter_subject())
-    torques = GaitTorques(model, default_gait())
+    torques = GaitSampler(model, default_gait())
     consistency(torques)
     open_loop(torques, model)
     closed_loop(torques, model, cycles, bandwidth_hz, verbose="-v" in argv)

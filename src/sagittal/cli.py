@@ -316,7 +316,9 @@ def _cmd_walk(args: argparse.Namespace) -> int:
     overrides: dict[str, Any] = {}
     for option, key in (("cycles", "cycles"), ("controller", "controller"), ("start", "start"),
                         ("initial_error_deg", "initial_error_deg"), ("mass_mismatch", "mass_mismatch"),
-                        ("delay_ms", "sensor_delay_ms"), ("noise_deg", "noise_deg"), ("seed", "seed")):
+                        ("delay_ms", "sensor_delay_ms"), ("noise_deg", "noise_deg"), ("seed", "seed"),
+                        ("foot", "foot"), ("plant", "plant"), ("gait", "gait"),
+                        ("stance_design", "stance_design")):
         if getattr(args, option) is not None:
             overrides[key] = getattr(args, option)
     if args.no_impacts:
@@ -462,6 +464,15 @@ def _add_walk_command(sub: Any) -> None:
     p.add_argument("--controller", choices=["scheduled", "pid", "computed_torque"],
                    help="the paper's gain-scheduled scheme (default) or a baseline")
     p.add_argument("--start", choices=["single_support", "standing"], help="initial state")
+    p.add_argument("--foot", choices=["flat", "rolling"], help="flat soles (default) or rolling ones")
+    p.add_argument("--gait", metavar="winter|synthesized|FOLDER",
+                   help="the desired gait: Winter's (default), the shipped synthesized one or a gait folder "
+                        "of `sagittal synthesize` (these two on --foot rolling)")
+    p.add_argument("--stance-design", choices=["reduced", "constrained"],
+                   help="rolling feet: single support designed on the reduced or the constrained model")
+    p.add_argument("--plant", choices=["welded", "contact"],
+                   help="the stance feet welded to the floor by the walk's events (default), or the "
+                        "honest contact plant where the floor decides each step what every foot does")
     p.add_argument("--initial-error-deg", type=float, help="error added to every leg joint at the start")
     p.add_argument("--mass-mismatch", type=float, help="controller model masses × (1 + this)")
     p.add_argument("--delay-ms", type=float, help="sensor delay [ms]")

@@ -24,7 +24,7 @@ import pytest
 
 import sagittal.sim.walk_setup as walk_setup
 from sagittal.control.cycle_table import CycleTable
-from sagittal.sim.integrator import PULLS
+from sagittal.sim.integrator import COP_OFF_SOLE, PULLS, SLIPS, SOLE_IN_FLOOR
 from sagittal.sim.walk_record import WalkRecord
 from sagittal.sim.walk_setup import WalkConfig, run_walk, walk_gait
 
@@ -56,17 +56,29 @@ def test_the_ideal_walks_feet_leave_the_friction_cone_where_load_transfer_ends(r
     """Tracked exactly, the walk's forces are its desired motion's: the soft landing's designed
     load transfer asks the landing foot for |Fx|/Fy up to 1.22 over its first 12 ms and the
     leaving foot for 0.81 over its last 10 ms, past μ = 0.8. A real foot slips there; the run says
-    so (CONTACT_VIOLATED, never COMPLETED), and nothing else breaks a contact law."""
+    so (CONTACT_VIOLATED, never COMPLETED). The trailing foot's toe corner goes into the floor in
+    pre-swing and early swing (:class:`~sagittal.sim.walk_events.SoleInFloor`: the flat sole
+    rolling on its rolling profile's toe arc); nothing else breaks a contact law."""
     assert record.status == "CONTACT_VIOLATED" and "would slip" in record.reason
-    bad = np.flatnonzero(record.flags.any(axis=0))
-    assert bad.size > 0
-    assert np.all((record.flags[:, bad] & PULLS) == 0)
+    flags = record.flags
+    assert np.all(flags & PULLS == 0)
+    slips = np.flatnonzero((flags & (SLIPS | COP_OFF_SOLE)).any(axis=0))
+    assert slips.size > 0
     landings = [e.time_s for e in record.events if e.kind == "heel_strike"]
     lifts = [e.time_s for e in record.events if e.kind == "toe_off"]
-    for i in bad:
+    for i in slips:
         t = record.time_s[i]
         near = any(0.0 <= t - x < 0.015 for x in landings) or any(0.0 < x - t <= 0.015 for x in lifts)
-        assert near, f"a slip at t = {t:.3f} s, away from any landing or toe off"
+        assert near, f"a slip or a CoP off the sole at t = {t:.3f} s, away from any landing or toe off"
+    after = []
+    for i in np.flatnonzero((flags & SOLE_IN_FLOOR).any(axis=0)):
+        t = record.time_s[i]
+        lift = min((y for y in lifts if y > min(landings, key=lambda x: abs(x - t)) - 1e-9), default=np.inf)
+        after.append(t - lift)
+        # From the first pre-swing to early swing (measured: until 57 ms after the toe off: the
+        # desired swing clears the rolling profile, not the flat sole's toe corner).
+        assert any(x <= t for x in landings) and t - lift < 0.08, f"a sole in the floor at t = {t:.3f} s"
+    print(f"toe in the floor until {1e3 * max(after):.0f} ms after its toe off")
 
 
 def test_the_ideal_walk_tracks_to_a_micro_radian(record: WalkRecord) -> None:

@@ -67,15 +67,19 @@ def test_a_diverging_integration_fails_and_says_so(plant) -> None:
     assert np.abs(record.v).max() <= DIVERGED_RATE  # the diverged state is not recorded
 
 
-def test_an_unheld_body_falls_and_says_so(plant) -> None:
-    q, contacts = double_stance_pose(plant), []
+@pytest.mark.parametrize("which", ["welded", "contact"])
+def test_an_unheld_body_falls_and_says_so(plant, which: str) -> None:
+    """No torques: the body falls on either plant (on the welded one its stance foot goes through
+    the floor first, so that run is walked on past it)."""
+    q = double_stance_pose(plant)
     contacts = [FootContact.at(plant, q, "right", "rolling")]
+
     def limp(t, q, v, c, pads):  # type: ignore[no-untyped-def]
         return np.zeros(10), np.zeros(10)
 
-    record = simulate_walk(plant, limp, q, np.zeros(13), contacts,
-                           WalkScenario(duration_s=3.0), lambda t: (q, np.zeros(13), np.zeros(13)),
-                           lambda t: 0.0, 6.0, 1.0, "none")
+    scenario = WalkScenario(duration_s=3.0, plant=which, stop_on_contact_violation=False)
+    record = simulate_walk(plant, limp, q, np.zeros(13), contacts, scenario,
+                           lambda t: (q, np.zeros(13), np.zeros(13)), lambda t: 0.0, 6.0, 1.0, "none")
     assert record.status == "FALLEN" and "fell at t" in record.reason
     assert record.events[-1].kind == "fall"
     n = len(record)
@@ -89,9 +93,9 @@ def walked():  # type: ignore[no-untyped-def]
 
 def test_a_computed_torque_walk_steps_with_alternating_heel_strikes(walked) -> None:
     """The computed-torque baseline walks a cycle (measured: 5 heel strikes over 2 cycles) — on
-    welded feet: it knows nothing of its soles, and from its first toe off (0.601 s) a flat foot's
-    centre of pressure leaves the sole, so the run ends CONTACT_VIOLATED."""
-    assert walked.status == "CONTACT_VIOLATED" and "off the sole" in walked.reason, walked.reason
+    welded feet, walked on past what no real foot does: the trailing toe goes through the floor
+    in pre-swing (from 0.513 s, as in the default walk); the run ends CONTACT_VIOLATED."""
+    assert walked.status == "CONTACT_VIOLATED" and "below the floor" in walked.reason, walked.reason
     strikes = [e for e in walked.events if e.kind == "heel_strike"]
     print(f"\ncomputed torque, 1 cycle: {len(strikes)} heel strikes, RMS from the start "
           f"{walked.metrics['rms_error_deg_from_cycle_2']}")
@@ -133,9 +137,11 @@ def test_the_walk_starts_from_standing_and_takes_its_planned_steps(disturbed: bo
     extra = {"mass_mismatch": 0.1, "sensor_delay_ms": 5.0, "noise_deg": 0.1} if disturbed else {}
     record = run_walk(WalkConfig(cycles=2, start="standing", on_contact_violation="continue",
                                  **extra))  # type: ignore[arg-type]
-    # A just-landed foot leaves the friction cone (measured: |Fx|/Fy = 0.8007 at 1.579 s, 0.816
-    # at 1.485 s with the disturbances; μ = 0.8): a real foot would slip there.
-    assert record.status == "CONTACT_VIOLATED" and "would slip" in record.reason, record.reason
+    # The first thing no real foot does: undisturbed, the trailing toe goes through the floor in
+    # the first pre-swing of the cycle (measured: 1.501 s, as in the default walk); disturbed, a
+    # just-landed foot leaves the friction cone first (|Fx|/Fy = 0.816 at 1.485 s; μ = 0.8).
+    assert record.status == "CONTACT_VIOLATED", record.reason
+    assert ("would slip" if disturbed else "toe is") in record.reason, record.reason
     assert record.contact[:, 0].tolist() == [CONTACT_NAMES.index("flat"), 0]
     assert record.body is not None
     model = FullModel(record.body)
@@ -177,7 +183,7 @@ def test_a_foot_leaves_the_ground_in_the_step_its_force_would_pull() -> None:
     """Toe off is an active-set step: the trailing foot whose force would pull at a step's start
     is off the ground in that very step (the step taken again without it), so the record never
     holds a pulling trailing foot (the landing foot's first MIN_STANCE_S excepted)."""
-    record = run_walk(WalkConfig(cycles=1))
+    record = run_walk(WalkConfig(cycles=1, on_contact_violation="continue"))
     offs = [e for e in record.events if e.kind == "toe_off"]
     assert offs
     for e in offs:
@@ -207,7 +213,7 @@ def test_the_landing_foot_pad_reads_the_impact(monkeypatch: pytest.MonkeyPatch) 
         return call(self, t, q, v, configuration, pads)
 
     monkeypatch.setattr(wc.WalkController, "__call__", spy)
-    record = run_walk(WalkConfig(cycles=1))
+    record = run_walk(WalkConfig(cycles=1, on_contact_violation="continue"))
     weight = record.body.total_mass_kg * 9.81 if record.body is not None else 0.0
     strikes = [e for e in record.events if e.kind == "heel_strike"]
     assert len(strikes) == 2

@@ -70,18 +70,18 @@ def test_missing_and_broken_files(tmp_path: Path) -> None:
 
 @pytest.fixture(scope="module")
 def default_walk():  # type: ignore[no-untyped-def]
-    """Two cycles of the default walk (flat feet, scheduled controller, no disturbance)."""
-    return run_walk(WalkConfig(cycles=2))
+    """Two cycles of the default walk (flat feet, scheduled controller, no disturbance), walked on
+    past the samples where the welded plant does what no real foot can."""
+    return run_walk(WalkConfig(cycles=2, on_contact_violation="continue"))
 
 
-def test_the_default_walk_completes_on_time_and_tracks(default_walk) -> None:
+def test_the_default_walk_is_on_time_and_tracks(default_walk) -> None:
     """No disturbance, controller model = plant: every heel strike within 2 ms of the designed
     one, leg-joint RMS error from the second cycle below 0.3° (measured ≤ 0.18°), trunk within
-    ±0.3° (measured −0.08 … 0.01° before the support limit, −0.21 … +0.16° over 10 cycles with
-    it), the ZMP inside the support polygon on every sample where it is defined (the support
-    limit, :mod:`sagittal.control.support_limits`; without it, 99.55 % over 10 cycles)."""
+    ±0.3° (measured −0.21 … +0.16° over 10 cycles), the ZMP inside the support polygon on every
+    sample where it is defined (the support limit, :mod:`sagittal.control.support_limits`;
+    without it, 99.55 % over 10 cycles)."""
     r = default_walk
-    assert r.status == "COMPLETED"
     T = r.period_s
     strikes = [e for e in r.events if e.kind == "heel_strike"]
     assert len(strikes) == 4
@@ -93,6 +93,24 @@ def test_the_default_walk_completes_on_time_and_tracks(default_walk) -> None:
     lo, hi = r.metrics["trunk_deg_range_from_cycle_2"]
     assert -0.3 < lo <= hi < 0.3
     assert _zmp_outside(r) == 0
+
+
+def test_the_default_walk_puts_a_toe_through_the_floor_in_pre_swing(default_walk) -> None:
+    """The flat-footed walk's trailing foot rolls on its rolling profile's toe arc in pre-swing
+    while the flat sole's toe corner lies outside that arc: the welded plant lets the corner go
+    into the floor (measured: 1.14 mm at 0.517 s, 39 mm at its deepest), so the run is not
+    COMPLETED but CONTACT_VIOLATED, from the first pre-swing on, and says which foot and point."""
+    r = default_walk
+    assert r.status == "CONTACT_VIOLATED" and "toe is" in r.reason and "below the floor" in r.reason
+    first = next(e for e in r.events if e.kind == "contact_violation")
+    strike = next(e for e in r.events if e.kind == "heel_strike")
+    lift = next(e for e in r.events if e.kind == "toe_off")
+    assert strike.time_s <= first.time_s <= lift.time_s and first.side != strike.side
+    assert r.body is not None
+    model = sg.FullModel(r.body)
+    toe = model.point_names.index(f"{first.side[0]}_toe")
+    depth = [-model.point_positions(np.ascontiguousarray(r.q[:, i]))[toe, 1] for i in range(len(r))]
+    assert max(depth) > 0.01
 
 
 def _zmp_outside(record) -> int:  # type: ignore[no-untyped-def]

@@ -34,7 +34,7 @@ from sagittal.analysis import walk_animation, walk_figures
 from sagittal.conventions import FullCoordinate, FullJoint
 from sagittal.files import atomic_directory
 from sagittal.reference.force_plate import ForcePlate
-from sagittal.sim.integrator import COP_OFF_SOLE, PULLS, SLIPS
+from sagittal.sim.integrator import COP_OFF_SOLE, PULLS, SLIPS, SOLE_IN_FLOOR
 from sagittal.sim.walk_record import CONTACT_NAMES, PHASE_NAMES, WalkRecord
 
 __all__ = ["FIGURES", "GIF_NAME", "KEY_FIGURES", "contact_violations", "mu_bound_sentence", "reading",
@@ -54,7 +54,8 @@ FIGURES: tuple[tuple[str, str, str], ...] = (
     ("mu_bound.png", "plot_mu_bound", "Frozen-time bound ‖q̇_des‖₁ ≤ μ (eq. 28)"),
 )
 GIF_NAME = "walk.gif"
-_FLAG_KINDS = (("pulls", PULLS), ("slips", SLIPS), ("cop_off_sole", COP_OFF_SOLE))
+_FLAG_KINDS = (("pulls", PULLS), ("slips", SLIPS), ("cop_off_sole", COP_OFF_SOLE),
+               ("sole_in_floor", SOLE_IN_FLOOR))
 _SIDES = ("right", "left")
 
 
@@ -124,7 +125,7 @@ def contact_violations(record: WalkRecord) -> dict[str, dict[str, int]]:
     """
     flags = np.asarray(record.flags, dtype=np.int64).reshape(2, -1)
     out: dict[str, dict[str, int]] = {}
-    for kind, bit in (*_FLAG_KINDS, ("any", PULLS | SLIPS | COP_OFF_SOLE)):
+    for kind, bit in (*_FLAG_KINDS, ("any", PULLS | SLIPS | COP_OFF_SOLE | SOLE_IN_FLOOR)):
         hit = (flags & bit) != 0
         out[kind] = {"right": int(hit[0].sum()), "left": int(hit[1].sum()),
                      "total": int(np.any(hit, axis=0).sum())}
@@ -243,7 +244,8 @@ _JOINTS = ("hip", "knee", "ankle")
 _FLAG_LABELS = {"pulls": "pulls on the floor", "slips": "slips", "cop_off_sole": "CoP off the sole",
                 "any": "any of these"}
 _FLAG_SENTENCE = {"pulls": "pulling on the floor", "slips": "slipping",
-                  "cop_off_sole": "with the centre of pressure off the sole"}
+                  "cop_off_sole": "with the centre of pressure off the sole",
+                  "sole_in_floor": "with a sole in the floor"}
 #: The summary keys the report's own tables show; any other key goes to the table "Other".
 _SHOWN = {"status", "reason", "controller", "samples", "dt_s", "duration_s", "period_s", "cycles",
           "wall_time_s", "mu_bound", "contact_violations", "first_contact_violation", "zmp", "events",
@@ -442,13 +444,13 @@ def _support_sentences(s: dict[str, Any]) -> list[tuple[str, bool]]:
         n = int(s.get("samples") or 0)
         if total == 0:
             out.append(("No sample broke the unilateral-contact conditions: no foot pulled on the floor, "
-                        "slipped, or had its centre of pressure off its sole.", False))
+                        "slipped, had its centre of pressure off its sole or its sole in the floor.", False))
         else:
             kinds = ", ".join(f"{int(cv[k]['total'])} {_FLAG_SENTENCE[k]}" for k, _ in _FLAG_KINDS
                               if int((cv.get(k) or {}).get("total") or 0) > 0)
-            text = (f"On {_count(total, 'sample')} ({_pct(total / n) if n else '—'}) a foot carried a "
-                    f"force a real foot cannot ({kinds}): the plant's feet are held to the floor while "
-                    "in contact, which a real foot's are not")
+            text = (f"On {_count(total, 'sample')} ({_pct(total / n) if n else '—'}) a foot did what a "
+                    f"real foot cannot ({kinds}): the plant's feet are held to the floor at their "
+                    "contact points while in contact, which a real foot's are not")
             first = s.get("first_contact_violation")
             if first:
                 text += (f". The run stops at the first such sample (t = {_num(first.get('time_s'))} s, the "

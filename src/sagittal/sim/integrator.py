@@ -71,6 +71,7 @@ __all__ = [
     "RK4",
     "SEMI_IMPLICIT_EULER",
     "SLIPS",
+    "SOLE_IN_FLOOR",
     "Trajectory",
     "contact_flags",
     "describe_flags",
@@ -86,15 +87,15 @@ METHODS = {"semi_implicit_euler": SEMI_IMPLICIT_EULER, "rk4": RK4}
 #: Baumgarte (α, β) [1/s] of the simulation: critically damped constraint error, 50 ms time
 #: constant; α dt, β dt ≪ 1 at 1 ms, so both schemes integrate the error dynamics stably.
 DEFAULT_STABILISATION = (20.0, 20.0)
-#: Contact-check flags (bits).
-PULLS, SLIPS, COP_OFF_SOLE = 1, 2, 4
+#: Contact-check flags (bits). SOLE_IN_FLOOR is the walk's (:class:`~sagittal.sim.walk_events.SoleInFloor`).
+PULLS, SLIPS, COP_OFF_SOLE, SOLE_IN_FLOOR = 1, 2, 4, 8
 #: What the contact checks forgive as rounding: a force within this of the condition's boundary
 #: [N] (the KKT solve's forces are exact to ~1e-9 N at walking loads) and a centre of pressure
 #: within this of the sole's edge [m]. Anything past these is a force a real foot cannot carry.
 FORCE_ROUNDING_N = 1e-6
 COP_ROUNDING_M = 1e-6
 _FLAG_TEXT = {PULLS: "pulls on the ground (Fy < 0)", SLIPS: "slips (|Fx| > μ Fy)",
-              COP_OFF_SOLE: "centre of pressure off the sole"}
+              COP_OFF_SOLE: "centre of pressure off the sole", SOLE_IN_FLOOR: "sole in the floor"}
 _NQ = int(_k.NQ)
 _NU = int(_k.NU)
 _KKT_ROWS = KKT_WORK_SHAPE[0]

@@ -50,10 +50,16 @@ FAILED when the integration produces non-finite numbers or rates no body reaches
 and CONTACT_VIOLATED at the first sample where a stance foot carries a force a real foot
 cannot: a pull, a force outside the friction cone, or (flat) a centre of pressure off the sole,
 each by more than rounding (:data:`~sagittal.sim.integrator.FORCE_ROUNDING_N`, 1e-6 N;
-:data:`~sagittal.sim.integrator.COP_ROUNDING_M`, 1e-6 m). The stance contacts are welded
-constraints, which would carry such a force; what follows it is no real body's motion, so the
-run stops there (or, with ``stop_on_contact_violation=False``, walks on and still ends
-CONTACT_VIOLATED). The record then holds the samples so far and the reason.
+:data:`~sagittal.sim.integrator.COP_ROUNDING_M`, 1e-6 m), or where a sole is more than
+:data:`~sagittal.sim.walk_events.PENETRATION_M` below the floor (the welded contacts hold only
+the stance feet's contact points on it: the flat-footed walk's trailing foot, rolling on its
+rolling profile's toe arc in pre-swing, puts its flat sole's toe corner into the floor). The
+stance contacts are welded constraints, which would carry such a force; what follows it is no
+real body's motion, so the run stops there (or, with ``stop_on_contact_violation=False``, walks
+on and still ends CONTACT_VIOLATED). The record then holds the samples so far and the reason.
+
+``WalkScenario(plant="contact")`` runs the same controller on the honest contact plant
+instead, where the floor decides every foot's contact each step (:mod:`sagittal.sim.contact_walk`).
 
 Each event is an object with its guard and its reset (:mod:`sagittal.sim.walk_events`); the
 switch (:mod:`sagittal.sim.support_switch`), the measurement (:mod:`sagittal.sim.sensor`) and the
@@ -73,6 +79,7 @@ from sagittal.conventions import SIDES, Configuration, FloatArray
 from sagittal.errors import ParameterError, SagittalError
 from sagittal.model.contact import FootContact
 from sagittal.model.planar import FullModel
+from sagittal.sim.contact_walk import ContactWalk
 from sagittal.sim.integrator import DEFAULT_STABILISATION, METHODS
 from sagittal.sim.sensor import Sensor
 from sagittal.sim.support_switch import SupportSwitch
@@ -89,6 +96,7 @@ from sagittal.sim.walk_events import (
     HipPush,
     PlantStep,
     Push,
+    SoleInFloor,
     StepForces,
     TangentialLanding,
     ToeOff,
@@ -98,7 +106,10 @@ from sagittal.sim.walk_record import WalkEvent, WalkRecord
 from sagittal.sim.walk_recorder import ZMP_MIN_LOAD, WalkRecorder
 
 __all__ = ["CLEARANCE_M", "DIVERGED_RATE", "LANDING_SPEED_M_S", "LANDING_TOLERANCE_M", "MIN_STANCE_S",
-           "ZMP_MIN_LOAD", "WalkControllerFn", "WalkScenario", "simulate_walk"]
+           "PLANTS", "ZMP_MIN_LOAD", "WalkControllerFn", "WalkScenario", "simulate_walk"]
+
+#: The walk's plants: the stance feet welded by events (this module), or the honest contact plant.
+PLANTS = ("welded", "contact")
 
 #: Walk controllers: (t, q_measured, v_measured, configuration, pads) → (τ, τ_nominal); pads (2, 2)
 #: are the (Fx, Fy) [N] the (right, left) foot's pressure pads read at the last step.
@@ -140,6 +151,12 @@ class WalkScenario:
         docstring; default). False walks on — the welded contacts carry it — for studies of
         the numerics; the run still ends CONTACT_VIOLATED (unless it falls or fails), never
         COMPLETED.
+    plant : {"welded", "contact"}
+        ``"welded"`` (default): this module's plant, the stance feet as contact constraints
+        switched by the events above. ``"contact"``: the honest contact plant, where the floor
+        decides every foot's contact each step (:mod:`sagittal.sim.contact_walk`); the events,
+        the contact violation guards and ``impacts`` do not apply there (its landings are
+        always plastic impacts).
     """
 
     duration_s: float = 1.0
@@ -159,10 +176,13 @@ class WalkScenario:
     stabilisation: tuple[float, float] = DEFAULT_STABILISATION
     foot: str = "rolling"
     stop_on_contact_violation: bool = True
+    plant: str = "welded"
 
     def __post_init__(self) -> None:
         if self.foot not in ("rolling", "flat"):
             raise ParameterError("foot", self.foot, "'rolling' or 'flat'")
+        if self.plant not in PLANTS:
+            raise ParameterError("plant", self.plant, f"one of {PLANTS}")
         if not (math.isfinite(self.duration_s) and self.duration_s > 0.0):
             raise ParameterError("duration_s", self.duration_s, "a duration > 0 [s]")
         if not (math.isfinite(self.dt_s) and 0.0 < self.dt_s <= 0.01):
@@ -210,7 +230,8 @@ def simulate_walk(plant: FullModel, controller: WalkControllerFn, q0: FloatArray
     -------
     WalkRecord
     """
-    walk = _Walk(plant, q0, v0, contacts0, scenario, time_offset_s)
+    walk = (ContactWalk if scenario.plant == "contact" else _Walk)(plant, q0, v0, contacts0, scenario,
+                                                                   time_offset_s)
     events, status, reason = walk.run(controller, desired, rate_norm, progress)
     return walk.recorder.record(events, status, reason, mu_rad_s, period_s, scenario.dt_s, controller_name)
 
@@ -259,13 +280,16 @@ class _Walk:
                 else:  # the last sample: the state reached, read as the last step read
                     taken = StepForces(*recorder.last, self.stepper.arrays(state.active))
                 q_d, v_d, _ = desired(t)
+                below = SoleInFloor.flags(self.plant, q_start, self.plant.point_positions(q_start),
+                                          self.scenario.foot)
                 flags, points = recorder.add(t, q_start, v_start, (q_d, v_d), tau, tau_nom, taken,
-                                             state.contacts, switch.configuration, rate_norm(t))
+                                             state.contacts, switch.configuration, rate_norm(t), below)
                 state.measured_fy = {s: float(taken.forces[s.row, 1]) for s in SIDES}
                 state.pads = np.array(taken.forces[:, :2], dtype=float)
                 if progress is not None and k % 500 == 0:
                     progress(k / max(n_steps, 1))
-                violation = None if violated else ContactViolation.check(self.plant, t, flags, taken, points)
+                violation = None if violated else ContactViolation.check(self.plant, t, flags, taken, points,
+                                                                         q_start, self.scenario.foot)
                 if violation is not None:
                     violated = violation.reason
                     events.append(violation.event)

@@ -34,12 +34,13 @@ from sagittal.sim.compiled_contact import (
     contact_arrays,
     foot_forces_from,
 )
-from sagittal.sim.integrator import METHODS, PULLS, SLIPS, step
+from sagittal.sim.integrator import COP_OFF_SOLE, METHODS, PULLS, SLIPS, SOLE_IN_FLOOR, step
 from sagittal.sim.walk_record import WalkEvent
 
 __all__ = ["CLEARANCE_M", "DIVERGED_RATE", "LANDING_SPEED_M_S", "LANDING_TOLERANCE_M", "MIN_STANCE_S",
-           "ContactViolation", "Diverged", "Ending", "Fall", "HeelStrike", "HipPush", "PlantStep", "Push",
-           "StepForces", "TangentialLanding", "ToeOff", "WalkState", "landed_contacts"]
+           "PENETRATION_M", "ContactViolation", "Diverged", "Ending", "Fall", "HeelStrike", "HipPush",
+           "PlantStep", "Push", "SoleInFloor", "StepForces", "TangentialLanding", "ToeOff", "WalkState",
+           "landed_contacts"]
 
 #: A foot lifts off only after standing this long [s] (no bounce right after its heel strike).
 MIN_STANCE_S = 0.05
@@ -316,14 +317,17 @@ class Ending:
 class ContactViolation:
     """Guard: a stance foot carries a force a real foot cannot — a pull, a force outside the
     friction cone, or (flat) a centre of pressure off the sole, each past rounding
-    (:func:`~sagittal.sim.integrator.contact_flags`). The welded stance contacts would carry it;
+    (:func:`~sagittal.sim.integrator.contact_flags`) — or a sole is in the floor
+    (:class:`SoleInFloor`). The welded stance contacts would carry it;
     what follows is no real body's motion: the run ends CONTACT_VIOLATED, at that sample unless
     the scenario walks on past it (``stop_on_contact_violation``)."""
 
     @staticmethod
-    def check(plant: FullModel, t: float, flags: np.ndarray, taken: StepForces, points: FloatArray
-              ) -> Ending | None:
-        """``flags`` (2,) the sample's contact checks, ``points`` (n_points, 2) [m] its point positions."""
+    def check(plant: FullModel, t: float, flags: np.ndarray, taken: StepForces, points: FloatArray,
+              q: FloatArray, foot: str) -> Ending | None:
+        """``flags`` (2,) the sample's contact checks (with :class:`SoleInFloor`'s bits), ``q``
+        (13,) and ``points`` (n_points, 2) [m] its state and point positions, ``foot`` the
+        scenario's."""
         if not flags.any():
             return None
         f = int(np.flatnonzero(flags)[0])
@@ -336,14 +340,58 @@ class ContactViolation:
         elif word & SLIPS:
             what = (f"would slip: |Fx| = {abs(fx):.4g} N > μ Fy = {float(friction[f]) * fy:.4g} N "
                     f"(|Fx|/Fy = {abs(fx) / fy:.4g}, μ = {float(friction[f]):g})")
-        else:
+        elif word & COP_OFF_SOLE:
             heel = float(points[plant.point_names.index(f"{side[0]}_heel"), 0])
             toe = float(points[plant.point_names.index(f"{side[0]}_toe"), 0])
             what = (f"has its centre of pressure off the sole (x = {float(taken.cop[f]):.4f} m, sole "
                     f"{heel:.4f} … {toe:.4f} m)")
+        else:
+            where, depth = SoleInFloor.depth(plant, q, points, foot, side)
+            reason = (f"at t = {t:.3f} s the {side} foot's {where} is {1e3 * depth:.2f} mm below the floor "
+                      f"(more than {1e3 * PENETRATION_M:g} mm): a foot cannot go through the floor (the "
+                      "welded plant holds only the stance feet's contact points on it)")
+            return Ending("CONTACT_VIOLATED", reason, WalkEvent(t, "contact_violation", side.value, reason))
         reason = (f"at t = {t:.3f} s the {side} foot {what}: a force a real foot cannot carry (the welded "
                   "stance contact carried it)")
         return Ending("CONTACT_VIOLATED", reason, WalkEvent(t, "contact_violation", side.value, reason))
+
+
+#: How deep a foot may be below the floor before the run ends [m]: a landing foot is up to its
+#: speed × dt below it in the step it lands in (0.3 mm at 0.3 m/s and 1 ms), and the welded
+#: contacts drift by µm.
+PENETRATION_M = 1e-3
+
+
+class SoleInFloor:
+    """Check: a foot's sole deeper than :data:`PENETRATION_M` in the floor, in stance or in swing —
+    for ``foot="flat"`` the lower of its sole's heel and toe corners, for ``foot="rolling"`` its
+    rolling profile's lowest point (:func:`~sagittal.model.contact.lowest_sole_point`); the
+    sample's :data:`~sagittal.sim.integrator.SOLE_IN_FLOOR` bits, which
+    :class:`ContactViolation` reads with the force checks.
+
+    The welded plant holds only the stance feet's contact points on the floor; nothing stops the
+    rest of a foot going through it. A flat foot that rolls on the curved toe edge of its rolling
+    profile in pre-swing (the flat-footed walk's toe off) puts its flat sole's toe corner into the
+    floor: one foot cannot be both shapes."""
+
+    @staticmethod
+    def depth(plant: FullModel, q: FloatArray, points: FloatArray, foot: str, side: Side
+              ) -> tuple[str, float]:
+        """Which point of the ``side`` sole is lowest and how deep it is below the floor [m]
+        (negative above it); ``q`` (13,), ``points`` (n_points, 2) [m] at q."""
+        if foot == "flat":
+            depths = {c: -float(points[plant.point_names.index(f"{side.value[0]}_{c}"), 1])
+                      for c in ("heel", "toe")}
+            where = max(depths, key=lambda c: depths[c])
+            return where, depths[where]
+        return "sole", -float(lowest_sole_point(plant, q, side)[0][1])
+
+    @staticmethod
+    def flags(plant: FullModel, q: FloatArray, points: FloatArray, foot: str) -> np.ndarray:
+        """(2,) int: :data:`~sagittal.sim.integrator.SOLE_IN_FLOOR` for each foot (right, left)
+        deeper than :data:`PENETRATION_M`, else 0."""
+        return np.array([SOLE_IN_FLOOR if SoleInFloor.depth(plant, q, points, foot, s)[1] > PENETRATION_M
+                         else 0 for s in SIDES], dtype=np.int64)
 
 
 class Diverged:

@@ -81,8 +81,10 @@ class WalkRecord:
         The bound μ.
     events : tuple of WalkEvent
     status : str
-        ``"COMPLETED"``, ``"FALLEN"``, ``"FAILED"`` or ``"CONTACT_VIOLATED"`` (a stance foot
-        carried a force a real foot cannot: :mod:`sagittal.sim.walk`).
+        ``"COMPLETED"``, ``"FALLEN"``, ``"FAILED"``, ``"CONTACT_VIOLATED"`` (on the welded plant:
+        a stance foot carried a force a real foot cannot, or a sole went into the floor;
+        :mod:`sagittal.sim.walk`) or ``"CONTACT_UNSOLVED"`` (on the contact plant: a step's
+        contact problem had no solution; :mod:`sagittal.sim.contact_walk`).
     reason : str
         Why it ended, when not COMPLETED.
     period_s : float

@@ -12,7 +12,9 @@ its default), and
    Winter's rolling-foot one (:func:`~sagittal.inverse.nominal_motion.nominal_motion`,
    ``base="winter_zmp"``) — and its nominal torques (the exact inverse plant, eq. 13, with the
    motion's own contacts and designed load transfer for flat feet), tabled at the control period
-   (:func:`~sagittal.control.walk_table.cycle_table`);
+   (:func:`~sagittal.control.walk_table.cycle_table`); or, with ``gait="synthesized"`` (or a
+   gait folder), a synthesized gait on the rolling soles with its contact-consistent nominal
+   torques (:func:`~sagittal.control.synthesized_table.synthesized_cycle_table`);
 3. the controller: the paper's scheme (:func:`~sagittal.control.walk_controller.walk_channels`,
    sampled LQR, delay predictor for ``sensor_delay_ms``, the flat stance foot's ankle torque held
    to its sole, a complementary filter on the measured angles), or a baseline (PID, computed
@@ -31,6 +33,7 @@ its default), and
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import os
 import time
@@ -46,6 +49,7 @@ import tomli_w
 from sagittal.control.cycle_table import CycleTable, DesiredMotion, SampledMotion
 from sagittal.control.estimation import ComplementaryFilter
 from sagittal.control.support_limits import SupportLimits
+from sagittal.control.synthesized_table import synthesized_cycle_table
 from sagittal.control.tracking import TrackingChannel, leg_joint_errors
 from sagittal.control.walk_controller import (
     SCHEDULE_POINTS,
@@ -65,7 +69,7 @@ from sagittal.conventions import (
     Phase,
     Side,
 )
-from sagittal.errors import DataFileError, ParameterError
+from sagittal.errors import DataFileError, ParameterError, shown
 from sagittal.inverse.flat_foot_motion import FlatFootGait
 from sagittal.inverse.gait_initiation import GaitInitiation
 from sagittal.model.contact import (
@@ -79,6 +83,7 @@ from sagittal.sim.kernel_cache import compile_seconds
 from sagittal.sim.walk import LANDING_TOLERANCE_M, WalkControllerFn, WalkScenario, simulate_walk
 from sagittal.sim.walk_events import Push
 from sagittal.sim.walk_record import PHASE_NAMES, WalkRecord
+from sagittal.synthesis.gait_folder import SynthesizedGait, default_gait, load_gait
 
 __all__ = ["CONTROLLERS", "WalkConfig", "heel_strike_errors", "load_walk_config", "run_walk",
            "walk_config_toml", "walk_gait", "walk_metrics"]
@@ -114,6 +119,13 @@ class WalkConfig:
         :func:`~sagittal.inverse.flat_foot_motion.flat_foot_motion`; rolling on its sole in
         pre-swing) or ``"rolling"`` (the Fig. 7 soles throughout, along Winter's rolling
         ``winter_zmp`` motion: underactuated in single support).
+    gait : str
+        ``"winter"`` (default): the walks' gait, Winter's retimed onto the control grid
+        (:func:`~sagittal.control.walk_table.walk_gait`), as the motion ``foot`` names;
+        ``"synthesized"``: the shipped gait of ``sagittal synthesize`` (Winter's speed, the
+        two-arc sole: :func:`~sagittal.synthesis.gait_folder.default_gait`); or the path of a
+        gait folder ``sagittal synthesize`` wrote. A synthesized gait needs ``foot="rolling"``
+        and ``start="single_support"``.
     dt_ms : float
         Control period = plant step [ms].
     method : str
@@ -171,6 +183,11 @@ class WalkConfig:
         real foot cannot (status CONTACT_VIOLATED, :mod:`sagittal.sim.walk`); ``"continue"``
         walks on with the welded contacts carrying it, for studies of the numerics, and still
         ends CONTACT_VIOLATED, never COMPLETED.
+    plant : str
+        ``"welded"`` (default): the stance feet held by contact constraints that the walk's events
+        switch (:mod:`sagittal.sim.walk`); ``"contact"``: the honest contact plant, the floor
+        deciding every foot's contact each step (:mod:`sagittal.sim.contact_walk`), with the
+        soles of ``foot``. The controller is the same.
     """
 
     preset: str = "winter_subject"
@@ -199,6 +216,8 @@ class WalkConfig:
     support_limit: bool = True
     filter_hz: float = 5.0
     on_contact_violation: str = "stop"
+    plant: str = "welded"
+    gait: str = "winter"
 
     def __post_init__(self) -> None:
         def need(ok: bool, name: str, expected: str) -> None:
@@ -221,7 +240,14 @@ class WalkConfig:
                  and lo <= value <= hi, name, f"a number in [{lo:g}, {hi:g}]")
         need(self.on_contact_violation in ("stop", "continue"), "on_contact_violation",
              "'stop' or 'continue'")
-        shortest, what = _shortest_configuration_s(self.dt_ms * 1e-3)
+        need(isinstance(self.gait, str) and self.gait != "", "gait",
+             "'winter', 'synthesized' or a gait folder of `sagittal synthesize`")
+        if self.gait != "winter":
+            need(self.foot == "rolling", "foot", f"'rolling' with gait = {shown(self.gait)} (a synthesized "
+                 "gait walks on the rolling soles)")
+            need(self.start == "single_support", "start", f"'single_support' with gait = {shown(self.gait)}")
+            self.synthesized_gait()  # readable, or a clear error naming the folder
+        shortest, what = _shortest_configuration_s(self.dt_ms * 1e-3, self.synthesized_gait())
         largest_ms = math.floor(1e3 * shortest / SCHEDULE_POINTS * 100) / 100
         need(round(shortest / (self.dt_ms * 1e-3)) >= SCHEDULE_POINTS, "dt_ms",
              f"a control period with at least {SCHEDULE_POINTS} steps in each support configuration "
@@ -240,17 +266,28 @@ class WalkConfig:
         """The sensor delay in whole control periods."""
         return round(self.sensor_delay_ms * 1e-3 / self.dt_s)
 
+    def synthesized_gait(self) -> SynthesizedGait | None:
+        """The synthesized gait ``gait`` names, or None for Winter's."""
+        return None if self.gait == "winter" else _load_synthesized(self.gait)
+
+    @property
+    def period_s(self) -> float:
+        """The desired gait's cycle at the control period [s]."""
+        gait = self.synthesized_gait()
+        return walk_gait(self.dt_s).period_s if gait is None else gait.period_s
+
     def scenario(self) -> WalkScenario:
         """What the loop (:func:`~sagittal.sim.walk.simulate_walk`) takes of this configuration, in
         SI: ``cycles`` of the walks' gait (:func:`walk_gait`), the numerics, the disturbances; the
         loop's own thresholds at their defaults."""
         dt = self.dt_s
         push = Push(self.push_time_s, (self.push_N_s, 0.0)) if self.push_N_s else None
-        return WalkScenario(duration_s=self.cycles * walk_gait(dt).period_s, dt_s=dt, method=self.method,
+        return WalkScenario(duration_s=self.cycles * self.period_s, dt_s=dt, method=self.method,
                             impacts=self.impacts, sensor_delay_s=self.delay_steps * dt,
                             angle_noise_rad=math.radians(self.noise_deg),
                             rate_noise_rad_s=math.radians(self.noise_deg_s), seed=self.seed, push=push,
-                            foot=self.foot, stop_on_contact_violation=self.on_contact_violation == "stop")
+                            foot=self.foot, stop_on_contact_violation=self.on_contact_violation == "stop",
+                            plant=self.plant)
 
     @property
     def flat_foot_gait(self) -> FlatFootGait:
@@ -266,9 +303,14 @@ class WalkConfig:
         return FlatFootGait(touchdown_speed_m_s=0.0, strike_load_share=0.0)
 
 
-def _shortest_configuration_s(dt: float) -> tuple[float, str]:
-    """The shortest support configuration of the walks' gait at control period ``dt`` [s], and
-    its name: the gait's contact events split its cycle into the four configurations."""
+def _shortest_configuration_s(dt: float, synthesized: SynthesizedGait | None = None) -> tuple[float, str]:
+    """The shortest support configuration of the walk's gait at control period ``dt`` [s] (Winter's,
+    or ``synthesized``), and its name: the gait's contact events split its cycle into the four
+    configurations."""
+    if synthesized is not None:
+        double = float(synthesized.metadata["gait"]["double_support_s"])
+        single = 0.5 * synthesized.period_s - double
+        return min((double, "double support"), (single, "single support"))
     gait = walk_gait(dt)
     T = gait.period_s
     events = sorted(((gait.heel_strike_s("right"), "double support after the right heel strike"),
@@ -277,6 +319,12 @@ def _shortest_configuration_s(dt: float) -> tuple[float, str]:
                      (gait.toe_off_s("right"), "left single support")))
     spans = [((events[(i + 1) % 4][0] - t) % T, name) for i, (t, name) in enumerate(events)]
     return min(spans)
+
+
+@functools.cache
+def _load_synthesized(name: str) -> SynthesizedGait:
+    """The shipped synthesized gait (``"synthesized"``) or the gait folder at ``name``."""
+    return default_gait() if name == "synthesized" else load_gait(name)
 
 
 def walk_config_toml(config: WalkConfig) -> str:
@@ -335,9 +383,14 @@ def _simulate(config: WalkConfig, progress: Callable[[float], None] | None) -> W
     design = (plant if config.mass_mismatch == 0.0
               else FullModel(body.with_masses_scaled(1.0 + config.mass_mismatch)))
     dt = config.dt_s
-    table = cycle_table(design, dt, foot=config.foot, gait_settings=config.flat_foot_gait)
-    truth = DesiredMotion(table.motion if design is plant
-                          else cycle_motion(plant, dt, config.foot, config.flat_foot_gait))
+    synthesized = config.synthesized_gait()
+    if synthesized is not None:  # the motion is the gait's on any model; the torques the design's
+        table = synthesized_cycle_table(design, synthesized, dt)
+        truth = DesiredMotion(table.motion)
+    else:
+        table = cycle_table(design, dt, foot=config.foot, gait_settings=config.flat_foot_gait)
+        truth = DesiredMotion(table.motion if design is plant
+                              else cycle_motion(plant, dt, config.foot, config.flat_foot_gait))
     table, truth, start = _start(config, plant, design, table, truth, dt)
     controller = _controller(config, design, table, dt, config.delay_steps)
     scenario = config.scenario()

@@ -1,0 +1,140 @@
+"""The walk controller's table along a synthesized gait (:mod:`sagittal.synthesis`, rolling soles).
+
+A gait from ``sagittal synthesize`` (or the shipped default,
+:func:`~sagittal.synthesis.gait_folder.default_gait`) holds a half stride at its collocation
+points: (q, q̇, q̈), the torques and each foot's floor force. :func:`synthesized_cycle_table`
+tables one whole stride (the second half the left–right mirror of the first) at the control
+period, on the controller's model, as the walk's :class:`~sagittal.control.cycle_table.CycleTable`:
+
+* **The motion** is the gait's (its quintic Hermite interpolant, exact at the points) with q̈
+  made consistent with the rolling contacts of its stance feet: the collocation enforces their
+  position and velocity rows at its points, not J q̈ + J̇ q̇ = 0, and its q̈ implies contact-point
+  accelerations of up to 38 m/s² in double support (1.6 m/s² in single support) for the shipped
+  gait. The least change in the M-norm that removes them, ::
+
+      q̈_c = q̈ − M⁻¹Jᵀ (J M⁻¹ Jᵀ)⁻¹ (J q̈ + J̇ q̇),
+
+  is what a rigid rolling contact lets the body do; open loop from mid single support it halves
+  the drift of the gait's own torques ten times over (0.33° against 2.66° after 50 ms on the
+  honest contact plant, ``scripts/rolling_walk_probe.py``).
+* **The nominal torques** are the constrained inverse dynamics of (q, q̇, q̈_c) on those contacts
+  nearest (least squares in [τ; λ]) to the gait's own torques and forces, so they carry the
+  gait's double-support split. In single support the rolling stance is underactuated by one (12
+  unknowns for 13 equations) and q̈_c is not exactly reachable: the tabled accelerations are then
+  the constrained forward dynamics of these torques, so that (q̈, τ) is exact on the contacts
+  everywhere. **On either foot alone** (for a measured configuration that
+  differs from the gait's: a late toe off, an early landing) the same with that foot's forces
+  those the equations need. Their rates are the table's own inside each configuration; the
+  contact events' velocity offsets are zero (the gait lands and lifts its feet softly: no
+  impact, no jump in the held torques' effect).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from sagittal.control.cycle_table import CycleMotion, CycleTable, NominalTorques, torque_rates
+from sagittal.conventions import Configuration, FloatArray, Phase, Side
+from sagittal.model.contact import (
+    FootContact,
+    constrained_forward_dynamics,
+    constraint_drift,
+    constraint_jacobian,
+)
+from sagittal.model.planar import FullModel
+from sagittal.synthesis.gait_folder import SynthesizedGait
+from sagittal.synthesis.symmetry import TORQUE_MIRROR
+
+__all__ = ["GaitSampler", "synthesized_cycle_table"]
+
+
+class GaitSampler:
+    """A synthesized gait at any time of its stride, on a model: its stance feet, its torques and
+    forces, and the contact-consistent state and torques (module docstring).
+
+    Parameters
+    ----------
+    model : FullModel
+        The controller's model (its dynamics make the torques consistent).
+    gait : SynthesizedGait
+    """
+
+    def __init__(self, model: FullModel, gait: SynthesizedGait) -> None:
+        self.model, self.gait = model, gait
+        T, half = gait.period_s, 0.5 * gait.period_s
+        # The stride's points as the gait's motion has them: a contact event's time twice, with
+        # each side's torques and forces (np.interp reads a time between as its interval's).
+        t, tau, forces = gait.time_s, gait.tau, gait.forces
+        self._t = np.r_[t, t + half, T]
+        self._tau = np.hstack([tau, tau[TORQUE_MIRROR], tau[:, :1]])
+        self._forces = np.concatenate([forces, forces[::-1], forces[:, :, :1]], axis=2)
+        self.double_support_s = float(gait.metadata["gait"]["double_support_s"])
+
+    def feet(self, t: float) -> list[Side]:
+        """The stance feet at time t [s], the leading one (the last to strike) first: the stored
+        half stride starts at the right heel strike."""
+        x = t % self.gait.period_s
+        half = 0.5 * self.gait.period_s
+        lead = Side.RIGHT if x < half else Side.LEFT
+        return [lead, lead.other] if x % half < self.double_support_s else [lead]
+
+    def gait_torques(self, t: float, feet: list[Side]) -> tuple[FloatArray, FloatArray]:
+        """The gait's torques (10,) [N·m] and the ``feet``'s (Fx, Fy) stacked (2 per foot) [N] at t,
+        interpolated linearly between its points."""
+        x = t % self.gait.period_s
+        tau = np.array([np.interp(x, self._t, row) for row in self._tau])
+        lam = [np.interp(x, self._t, self._forces[s.row, c]) for s in feet for c in (0, 1)]
+        return tau, np.array(lam)
+
+    def consistent(self, t: float, feet: list[Side] | None = None
+                   ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """(τ (10,), q, q̇, q̈_c (13,)) at t [s] on the gait's stance feet or on ``feet``, each
+        rolling where it stands (module docstring)."""
+        model = self.model
+        q, v, a = self.gait.motion(t)
+        stance = self.feet(t)
+        on = stance if feet is None else feet
+        contacts = [FootContact.at(model, q, s, "rolling") for s in on]
+        J, drift = constraint_jacobian(model, q, contacts), constraint_drift(model, q, v, contacts)
+        M = model.mass_matrix(q)
+        MinvJt = np.linalg.solve(M, J.T)
+        a_c = a - MinvJt @ np.linalg.solve(J @ MinvJt, J @ a + drift)
+        generalized = M @ a_c + model.bias_forces(q, v) + model.friction(v)
+        D = model.torque_distribution(q)
+        tau, lam = self.gait_torques(t, stance)
+        if on != stance:  # another foot set than the gait's: its forces are what the equations need
+            lam = np.linalg.lstsq(J.T, generalized - D @ tau, rcond=None)[0]
+        A = np.hstack([D, J.T])
+        y0 = np.r_[tau, lam]
+        tau_c = (y0 + np.linalg.lstsq(A, generalized - A @ y0, rcond=None)[0])[:model.nu]
+        # In single support the rolling stance is underactuated by one: no torques give q̈_c
+        # exactly, and the triple is made exact by the accelerations these torques give.
+        return tau_c, q, v, constrained_forward_dynamics(model, q, v, tau_c, contacts).acceleration
+
+
+def synthesized_cycle_table(model: FullModel, gait: SynthesizedGait, dt: float) -> CycleTable:
+    """One stride of ``gait`` at the control period ``dt`` [s] on ``model`` (the controller's),
+    with its nominal torques (module docstring).
+
+    The stride is sampled at ``round(T / dt)`` equal steps of its period T (within a step of dt).
+    """
+    sampler = GaitSampler(model, gait)
+    T = gait.period_s
+    samples = round(T / dt)
+    times = np.arange(samples) * (T / samples)
+    columns = [sampler.consistent(float(t)) for t in times]
+    phase, leading = [], []
+    for t in times:
+        feet = sampler.feet(float(t))
+        phase.append(Phase.DOUBLE_SUPPORT.value if len(feet) == 2 else Phase.single(feet[0]).value)
+        leading.append(feet[0].value)
+    q, v, a = (np.column_stack([c[i] for c in columns]) for i in (1, 2, 3))
+    motion = CycleMotion(q, v, a, tuple(phase), tuple(leading), period_s=T, stride_m=gait.stride_length_m)
+    tau = np.column_stack([c[0] for c in columns])
+    single = {Configuration.single(side).value: np.column_stack([sampler.consistent(float(t), [side])[0]
+                                                                 for t in times])
+              for side in (Side.RIGHT, Side.LEFT)}
+    configurations = [motion.configuration(j) for j in range(samples)]
+    rates = {key: torque_rates(x, configurations, T / samples)
+             for key, x in (("nominal", tau), *single.items())}
+    return CycleTable(motion, NominalTorques(tau, single, rates, np.zeros((model.nq, samples)), {}))

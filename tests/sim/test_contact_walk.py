@@ -1,0 +1,111 @@
+"""The walk on the honest contact plant: its loop, read-outs, push and statuses."""
+
+from __future__ import annotations
+
+from functools import cache
+
+import numpy as np
+import pytest
+
+import sagittal as sg
+from sagittal.inverse.gait_initiation import standing_pose
+from sagittal.model.contact import FootContact
+from sagittal.sim.contact_walk import TOUCH_STEPS, FootTouch
+from sagittal.sim.walk import WalkScenario, simulate_walk
+from sagittal.sim.walk_events import Push
+from sagittal.sim.walk_record import CONTACT_NAMES, WalkRecord
+from sagittal.sim.walk_setup import WalkConfig, run_walk
+
+
+@cache
+def _model() -> sg.FullModel:
+    return sg.FullModel(sg.presets.winter_subject())
+
+
+def _stand(duration_s: float, push: Push | None = None, foot: str = "flat") -> WalkRecord:
+    """Standing on both feet, every joint held by PD at the standing pose."""
+    model = _model()
+    assert model.body is not None
+    q0 = standing_pose(model.body, 0.0, 0.1)
+    ref = q0[3:]
+    contacts = [FootContact.at(model, q0, "right", "flat"), FootContact.at(model, q0, "left", "flat")]
+
+    def hold(t, q, v, c, pads):  # type: ignore[no-untyped-def]
+        tau = -3000.0 * (q[3:] - ref) - 3.0 * v[3:]  # kd small enough for a foot in the air at 1 ms
+        return tau, np.zeros(10)
+
+    scenario = WalkScenario(duration_s=duration_s, plant="contact", foot=foot, push=push)
+    return simulate_walk(model, hold, q0, np.zeros(13), contacts, scenario,
+                         lambda t: (q0, np.zeros(13), np.zeros(13)), lambda t: 0.0, 6.0, 1.0, "hold")
+
+
+def _honest(record: WalkRecord, mu: float = 0.8) -> None:
+    """Every recorded floor force pushes and lies in the friction cone; a foot is recorded in
+    contact exactly when it carries a force."""
+    F = record.foot_forces_N
+    assert F[:, 1].min() >= 0.0
+    assert (np.abs(F[:, 0]) <= mu * F[:, 1] * (1 + 1e-9) + 1e-9).all()
+    assert ((record.contact != CONTACT_NAMES.index("none")) == (F[:, 1] > 0.0)).all()
+    assert (record.flags == 0).all()
+
+
+def test_a_held_body_stands_on_the_contact_plant() -> None:
+    record = _stand(1.0)
+    assert record.status == "COMPLETED", record.reason
+    weight = _model().total_mass_kg * _model().gravity_m_s2
+    assert record.foot_forces_N[:, 1, -1].sum() == pytest.approx(weight, rel=1e-3)
+    assert not [e for e in record.events if e.kind in ("heel_strike", "toe_off")]
+    _honest(record)
+
+
+def test_a_push_is_an_impulse_at_the_hip_and_a_big_one_fells_the_body() -> None:
+    small, big = _stand(1.5, Push(0.2, (5.0, 0.0))), _stand(1.5, Push(0.2, (40.0, 0.0)))
+    assert small.status == "COMPLETED", small.reason
+    assert any(e.kind == "push" for e in small.events)
+    # The push is an impulse on the body: over its step the horizontal momentum changes by it
+    # plus the floor's friction impulse — exactly, in the step's own mass matrix (the momentum
+    # is the row of the hip's x, a translation of the whole body).
+    model = _model()
+    i = int(np.argmin(np.abs(small.time_s - 0.2)))
+    assert small.time_s[i] == pytest.approx(0.2)
+    change = model.mass_matrix(small.q[:, i])[0] @ (small.v[:, i + 1] - small.v[:, i])
+    floor = small.foot_forces_N[:, 0, i].sum() * small.dt_s
+    assert change == pytest.approx(5.0 + floor, abs=1e-7)  # the solves' rounding: 5e-9
+    assert big.status == "FALLEN", big.reason
+    _honest(small)
+    _honest(big)
+
+
+def test_foot_touch_reads_landings_and_lift_offs_after_their_debounce() -> None:
+    touch = FootTouch({s: True for s in sg.conventions.SIDES})
+    dt, events = 1e-3, []
+    loads = [(500.0, 500.0)] * 3 + [(500.0, 0.0)] * 2 + [(500.0, 400.0)] + [(500.0, 0.0)] * TOUCH_STEPS
+    for k, (r, l_) in enumerate(loads):
+        events += touch.update(k * dt, np.array([r, l_]), dt)
+    assert [(e.kind, e.side) for e in events] == [("toe_off", "left")]  # the 2-step flicker is not one
+    assert events[0].time_s == pytest.approx(6 * dt)
+    assert not touch.on[sg.conventions.Side.LEFT]
+
+
+@pytest.fixture(scope="module")
+def default_on_contact() -> WalkRecord:
+    """The default walk's controller and motion on the contact plant, flat soles, one cycle."""
+    return run_walk(WalkConfig(cycles=1, plant="contact"))
+
+
+def test_the_default_walk_on_the_contact_plant_is_honest_and_says_how_it_ends(default_on_contact) -> None:
+    """The flat-footed walk lands its first foot and walks into the second step before it
+    falls or diverges (measured: FAILED at 1.066 s, both feet off the floor after a bounce):
+    whatever happens, no sample has a pulling or slipping-beyond-the-cone force, and the run is
+    not COMPLETED."""
+    r = default_on_contact
+    assert r.status in ("FALLEN", "FAILED"), (r.status, r.reason)
+    assert r.time_s[-1] > 0.6
+    assert any(e.kind == "heel_strike" for e in r.events)
+    _honest(r)
+    assert (r.flags == 0).all()
+
+
+def test_config_and_cli_name_a_bad_plant() -> None:
+    with pytest.raises(sg.errors.ParameterError, match="plant"):
+        WalkConfig(plant="magnetic")
