@@ -106,7 +106,7 @@ def test_kinetic_energy_matches_segment_sum(model: PlanarModel) -> None:
     names = model.parameter_names
     p = model.parameter_vector
     inertia_names = (["I2", "I3", "I4", "I3", "I2p"] if model.nq == 5 else
-                     [n.replace("m_", "I_", 1) for n in model._mass_parameter_names()])
+                     [n.replace("m_", "I_", 1) for n in model.mass_parameter_names()])
     inertias = np.array([p[names.index(n)] for n in inertia_names])
     for _ in range(50):
         q, v, _ = random_state(rng, model.nq)

@@ -19,6 +19,7 @@ from __future__ import annotations
 import io
 import os
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -181,51 +182,12 @@ def write_walk_gif(record: WalkRecord, path: str | os.PathLike[str], fps: float 
     target = Path(path)
     idx = frame_indices(record, fps, max_frames)
     names, pts = stick_points(record, idx)
-    where = {n: k for k, n in enumerate(names)}
     t = np.asarray(record.time_s, dtype=float)
 
     fig, ax = plt.subplots(figsize=(6.0, 4.0), dpi=dpi)
     try:
-        # No axis (its tick labels would be the most of the drawing time): the ground carries a
-        # tick every 0.25 m, a longer one every metre, and the label states the hip x.
-        ax.set_axis_off()
-        ax.set_aspect("equal")
-        ax.set_ylim(-0.15, 1.85)
-        fig.subplots_adjust(left=0.01, right=0.99, bottom=0.01, top=0.99)
-        _draw_ground(ax, record.q[FullCoordinate.HIP_X, idx] if idx.size else np.zeros(1), window_m)
-        lines = [ax.plot([], [], "-", color=colour, lw=width, marker=marker or None, ms=3.5,
-                         solid_capstyle="round", zorder=2.0 + 0.1 * k)[0]
-                 for k, (_, colour, width, marker) in enumerate(_CHAINS)]
-        chains = [[where[n] for n in chain] for chain, _, _, _ in _CHAINS]
-        head = Circle((0.0, 0.0), 0.1, fc="white", ec=TRUNK_COLOUR, lw=2.0, zorder=2.0)
-        ax.add_patch(head)
-        zmp_dot, = ax.plot([], [], "o", color="tab:red", ms=5)
-        status = "" if record.status == "COMPLETED" else f"  [{record.status}]"
-        ax.text(0.98, 0.99, f"{record.controller} controller{status}\nred dot: ZMP", transform=ax.transAxes,
-                va="top", ha="right", fontsize=8, color="tab:red" if status else "0.2")
-        label = ax.text(0.02, 0.99, "", transform=ax.transAxes, va="top", fontsize=8, family="monospace")
-
-        def draw(k: int) -> list[Artist]:
-            if idx.size == 0:
-                label.set_text("no samples recorded")
-                return [label]
-            p = pts[k]
-            for line, chain in zip(lines, chains, strict=True):
-                line.set_data(p[chain, 0], p[chain, 1])
-            up = p[where["shoulder"]] - p[where["hip"]]
-            up = up / max(float(np.hypot(*up)), 1e-9)
-            head.center = (float(p[where["shoulder"], 0] + 0.13 * up[0]),
-                           float(p[where["shoulder"], 1] + 0.13 * up[1]))
-            i = int(idx[k])
-            zmp_dot.set_data([record.zmp_x_m[i]], [0.0])
-            x = float(record.q[FullCoordinate.HIP_X, i])
-            ax.set_xlim(x - window_m / 2.0, x + window_m / 2.0)
-            phase = int(record.phase[i])
-            phase_name = PHASE_NAMES[phase] if 0 <= phase < len(PHASE_NAMES) else str(phase)
-            cycle = int(np.floor(t[i] / record.period_s)) + 1
-            label.set_text(f"t = {t[i]:6.3f} s  cycle {cycle}  hip x = {x:5.2f} m\n{phase_name}{status}")
-            return [*lines, head, zmp_dot, label]
-
+        _set_up_view(fig, ax, record, idx, window_m)
+        draw = _frame_drawer(ax, record, idx, names, pts, window_m)
         frames = max(int(idx.size), 1)
         duration = float(t[idx[-1]] - t[idx[0]]) if idx.size > 1 else 0.0
         playback = (idx.size - 1) / duration if duration > 0.0 else fps  # per simulated second
@@ -234,6 +196,59 @@ def write_walk_gif(record: WalkRecord, path: str | os.PathLike[str], fps: float 
     finally:
         plt.close(fig)
     return target
+
+
+def _set_up_view(fig: Figure, ax: Any, record: WalkRecord, idx: npt.NDArray[np.int_],
+                 window_m: float) -> None:
+    """The frame without axes: the ground carries a tick every 0.25 m, a longer one every metre,
+    and the label states the hip x (tick labels would be the most of the drawing time)."""
+    ax.set_axis_off()
+    ax.set_aspect("equal")
+    ax.set_ylim(-0.15, 1.85)
+    fig.subplots_adjust(left=0.01, right=0.99, bottom=0.01, top=0.99)
+    _draw_ground(ax, record.q[FullCoordinate.HIP_X, idx] if idx.size else np.zeros(1), window_m)
+
+
+def _frame_drawer(ax: Any, record: WalkRecord, idx: npt.NDArray[np.int_], names: tuple[str, ...],
+                  pts: FloatArray, window_m: float) -> Callable[[int], list[Artist]]:
+    """The stick figure's artists, the ZMP dot and the labels, and the function that moves them
+    to frame k (sample ``idx[k]``) and returns them."""
+    where = {n: k for k, n in enumerate(names)}
+    t = np.asarray(record.time_s, dtype=float)
+    lines = [ax.plot([], [], "-", color=colour, lw=width, marker=marker or None, ms=3.5,
+                     solid_capstyle="round", zorder=2.0 + 0.1 * k)[0]
+             for k, (_, colour, width, marker) in enumerate(_CHAINS)]
+    chains = [[where[n] for n in chain] for chain, _, _, _ in _CHAINS]
+    head = Circle((0.0, 0.0), 0.1, fc="white", ec=TRUNK_COLOUR, lw=2.0, zorder=2.0)
+    ax.add_patch(head)
+    zmp_dot, = ax.plot([], [], "o", color="tab:red", ms=5)
+    status = "" if record.status == "COMPLETED" else f"  [{record.status}]"
+    ax.text(0.98, 0.99, f"{record.controller} controller{status}\nred dot: ZMP", transform=ax.transAxes,
+            va="top", ha="right", fontsize=8, color="tab:red" if status else "0.2")
+    label = ax.text(0.02, 0.99, "", transform=ax.transAxes, va="top", fontsize=8, family="monospace")
+
+    def draw(k: int) -> list[Artist]:
+        if idx.size == 0:
+            label.set_text("no samples recorded")
+            return [label]
+        p = pts[k]
+        for line, chain in zip(lines, chains, strict=True):
+            line.set_data(p[chain, 0], p[chain, 1])
+        up = p[where["shoulder"]] - p[where["hip"]]
+        up = up / max(float(np.hypot(*up)), 1e-9)
+        head.center = (float(p[where["shoulder"], 0] + 0.13 * up[0]),
+                       float(p[where["shoulder"], 1] + 0.13 * up[1]))
+        i = int(idx[k])
+        zmp_dot.set_data([record.zmp_x_m[i]], [0.0])
+        x = float(record.q[FullCoordinate.HIP_X, i])
+        ax.set_xlim(x - window_m / 2.0, x + window_m / 2.0)
+        phase = int(record.phase[i])
+        phase_name = PHASE_NAMES[phase] if 0 <= phase < len(PHASE_NAMES) else str(phase)
+        cycle = int(np.floor(t[i] / record.period_s)) + 1
+        label.set_text(f"t = {t[i]:6.3f} s  cycle {cycle}  hip x = {x:5.2f} m\n{phase_name}{status}")
+        return [*lines, head, zmp_dot, label]
+
+    return draw
 
 
 def _draw_ground(ax: Any, hip_x: FloatArray, window_m: float) -> None:

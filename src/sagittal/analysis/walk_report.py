@@ -616,24 +616,12 @@ def report_html(record: WalkRecord, summary_: dict[str, Any], figures: tuple[str
     """
     where = Path(folder) if folder is not None else None
     names = figures if figures is not None else tuple(f for f, _, _ in FIGURES)
-    captions = {f: c for f, _, c in FIGURES}
     status = str(summary_.get("status") or record.status or "UNKNOWN")
     cls = _STATUS_CLASS.get(status, "status-other")
     sentences = " ".join(f'<span class="caveat">{_esc(t)}</span>' if caveat else _esc(t)
                          for t, caveat in reading(summary_))
-
-    def fig(name: str) -> str:
-        how = mu_bound_sentence(summary_) if name == "mu_bound.png" else _HOW_TO_READ.get(name, "")
-        return _figure(where, name, captions.get(name, name), how)
-
-    key = "\n".join(fig(f) for f in KEY_FIGURES if f in names)
-    rest = "\n".join(fig(f) for f in names if f not in KEY_FIGURES)
-    walk = _figure(where, gif, "Stick figure, the camera following the hip",
-                   "Blue: legs; orange with dots: arms; grey bar: trunk; the far (left) side lighter; "
-                   "red dot: the ZMP.")
-    files = [f for f in summary_.get("files", ["config.toml", "timeseries.csv", "summary.json"])
-             if not f.endswith((".png", ".gif", ".html"))]
-    links = ", ".join(f'<a href="{_esc(f)}">{_esc(f)}</a>' for f in files)
+    key, walk, rest = _figure_sections(where, names, gif, summary_)
+    links = _data_links(summary_)
     return f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>sagittal walk: {_esc(status)}</title>
 <style>{_CSS}</style></head><body>
@@ -651,6 +639,31 @@ def report_html(record: WalkRecord, summary_: dict[str, Any], figures: tuple[str
 and the data beside it: {links}.</p>
 </body></html>
 """
+
+
+def _figure_sections(where: Path | None, names: tuple[str, ...], gif: str,
+                     summary_: dict[str, Any]) -> tuple[str, str, str]:
+    """The page's key figures (:data:`KEY_FIGURES` among ``names``), the GIF and the remaining
+    figures, each as HTML."""
+    captions = {f: c for f, _, c in FIGURES}
+
+    def fig(name: str) -> str:
+        how = mu_bound_sentence(summary_) if name == "mu_bound.png" else _HOW_TO_READ.get(name, "")
+        return _figure(where, name, captions.get(name, name), how)
+
+    key = "\n".join(fig(f) for f in KEY_FIGURES if f in names)
+    rest = "\n".join(fig(f) for f in names if f not in KEY_FIGURES)
+    walk = _figure(where, gif, "Stick figure, the camera following the hip",
+                   "Blue: legs; orange with dots: arms; grey bar: trunk; the far (left) side lighter; "
+                   "red dot: the ZMP.")
+    return key, walk, rest
+
+
+def _data_links(summary_: dict[str, Any]) -> str:
+    """Relative links to the run folder's data files (not its images or pages)."""
+    files = [f for f in summary_.get("files", ["config.toml", "timeseries.csv", "summary.json"])
+             if not f.endswith((".png", ".gif", ".html"))]
+    return ", ".join(f'<a href="{_esc(f)}">{_esc(f)}</a>' for f in files)
 
 
 def write_run_folder(record: WalkRecord, folder: str | os.PathLike[str], config_toml_text: str,

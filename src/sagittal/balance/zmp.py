@@ -136,7 +136,7 @@ class InertialWrenches:
 
 def _inertia_parameter_names(model: PlanarModel) -> tuple[str, ...]:
     # Inertias are named like the masses with I for m: m_thigh_r -> I_thigh_r, m2p -> I2p.
-    return tuple("I" + name[1:] for name in model._mass_parameter_names())
+    return tuple("I" + name[1:] for name in model.mass_parameter_names())
 
 
 def segment_inertial_wrenches(model: PlanarModel, q: FloatArray, v: FloatArray,

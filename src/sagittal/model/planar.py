@@ -213,9 +213,11 @@ class PlanarModel:
     def segment_masses(self) -> FloatArray:
         """Mass of each segment [kg], in :attr:`segment_names` order."""
         names = self.parameter_names
-        return np.array([self._p[names.index(n)] for n in self._mass_parameter_names()])
+        return np.array([self._p[names.index(n)] for n in self.mass_parameter_names()])
 
-    def _mass_parameter_names(self) -> tuple[str, ...]:
+    def mass_parameter_names(self) -> tuple[str, ...]:
+        """Names in :attr:`parameter_names` of each segment's mass, in :attr:`segment_names` order
+        (a name repeats where the model shares one mass between segments)."""
         raise NotImplementedError
 
     @property
@@ -422,7 +424,7 @@ class ReducedModel(PlanarModel):
         model._D_inv = np.linalg.inv(model._D)
         return model
 
-    def _mass_parameter_names(self) -> tuple[str, ...]:
+    def mass_parameter_names(self) -> tuple[str, ...]:
         return ("m2", "m3", "m4", "m3", "m2p")
 
     def paper_parameters(self) -> dict[str, float]:
@@ -451,7 +453,7 @@ class FullModel(PlanarModel):
             raise ParameterError("body", body, "a sagittal.BodyParameters")
         super().__init__(body, full_parameter_vector(body, g), g)
 
-    def _mass_parameter_names(self) -> tuple[str, ...]:
+    def mass_parameter_names(self) -> tuple[str, ...]:
         return tuple(f"m_{n}" if n == "trunk" else f"m_{n[2:]}_{n[0]}" for n in self.segment_names)
 
     def inverse_dynamics(self, q: FloatArray, v: FloatArray, a: FloatArray) -> FloatArray:

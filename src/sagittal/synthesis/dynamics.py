@@ -59,7 +59,7 @@ class CasadiFullModel:
 
     def foot_angle(self, q: Any, side: str) -> Any:
         """The foot's absolute angle [rad] (a row of the segment-angle map)."""
-        row = np.asarray(self.model._kernels.SEGMENT_ANGLE_MAP[_FOOT[side]], dtype=float)
+        row = np.asarray(self.model.kernels.SEGMENT_ANGLE_MAP[_FOOT[side]], dtype=float)
         return ca.mtimes(ca.DM(row).T, q)
 
     def contact(self, q: Any, v: Any, side: str, sole: SoleShape | None = None,
@@ -92,7 +92,7 @@ class CasadiFullModel:
         _, _, _, x, J, Jdv = terms if terms is not None else self.terms(q, v)
         i = 0 if side == "right" else 2
         ankle = x[self.model.point_names.index(f"{side[0]}_ankle"), :].T
-        row = np.asarray(self.model._kernels.SEGMENT_ANGLE_MAP[_FOOT[side]], dtype=float)
+        row = np.asarray(self.model.kernels.SEGMENT_ANGLE_MAP[_FOOT[side]], dtype=float)
         e = ca.DM(row).T
         theta = ca.mtimes(e, q)
         omega = ca.mtimes(e, v)

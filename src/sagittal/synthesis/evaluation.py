@@ -38,8 +38,7 @@ from sagittal.model.contact import lowest_sole_point
 from sagittal.reference.segment_reference import builtin_segment_reference
 from sagittal.synthesis.problem import GaitSolution
 from sagittal.synthesis.symmetry import MIRROR, TORQUE_MIRROR
-from sagittal.synthesis.targets import _plate as winter_plate
-from sagittal.synthesis.targets import human_moment_data, right_foot_force_bw, winter_targets
+from sagittal.synthesis.targets import human_moment_data, right_foot_force_bw, winter_plate, winter_targets
 
 __all__ = ["SAMPLES", "HumanLikeness", "StrideSeries", "body_weight_N", "clinical_moments",
            "cop_ahead_of_ankle", "human_likeness", "moments_with_model_cop", "stride_series",

@@ -28,7 +28,7 @@ from sagittal.synthesis.evaluation import (
     time_in_stance,
 )
 from sagittal.synthesis.problem import GaitSolution
-from sagittal.synthesis.targets import _plate, human_moment_data, right_foot_force_bw, winter_targets
+from sagittal.synthesis.targets import human_moment_data, right_foot_force_bw, winter_plate, winter_targets
 
 __all__ = ["FIGURES", "plot_centre_of_pressure", "plot_ground_forces", "plot_joint_angles",
            "plot_joint_moments", "plot_stick_figures", "write_figures"]
@@ -67,7 +67,7 @@ def plot_ground_forces(solution: GaitSolution) -> Any:
     fig, axes = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
     pct = _pct(solution, s.time_s)
     for f, side in enumerate(("right", "left")):
-        plate = right_foot_force_bw(_plate(), s.time_s / timing.period_s + 0.5 * f)
+        plate = right_foot_force_bw(winter_plate(), s.time_s / timing.period_s + 0.5 * f)
         for c, ax in enumerate(axes):
             line = ax.plot(pct, s.forces[f, c] / bw, label=f"{side} foot")[0]
             ax.plot(pct, plate[c], "--", color=line.get_color(), label=f"Winter, {side}")

@@ -49,7 +49,7 @@ from sagittal.reference.joint_mapping import lab_to_model_segment_angle
 from sagittal.reference.segment_reference import SegmentReference, builtin_segment_reference
 
 __all__ = ["SPEED_RANGE_M_S", "TRUNK_SETTINGS", "GaitTiming", "WinterTargets", "gait_timing",
-           "human_moments", "winter_targets", "winter_trunk"]
+           "human_moments", "winter_plate", "winter_targets", "winter_trunk"]
 
 #: The trunk the gait tracks: upright (the paper's controller regulates it to 0) or Winter's.
 TRUNK_SETTINGS = ("upright", "winter")
@@ -142,7 +142,9 @@ class WinterTargets:
 
 
 @lru_cache(maxsize=1)
-def _plate() -> ForcePlate:
+def winter_plate() -> ForcePlate:
+    """Winter's force-plate record (:func:`~sagittal.reference.force_plate.load_winter_force_plate`),
+    loaded once and shared by the targets, the evaluation and the figures."""
     return load_winter_force_plate()
 
 
@@ -216,7 +218,7 @@ def winter_targets(timing: GaitTiming, time_s: npt.ArrayLike, trunk: str = "upri
     theta = winter_trunk(fraction) if trunk == "winter" else np.zeros(t.shape)
     zero = np.zeros(t.shape)
     joints = np.asarray(ref.full_joints(fraction * ref.period_s, (theta, zero, zero))[0], dtype=float)
-    plate = _plate()
+    plate = winter_plate()
     right = right_foot_force_bw(plate, fraction)
     left = right_foot_force_bw(plate, fraction + ref.left_phase_shift)
     return WinterTargets(t, joints, np.stack([right, left]), theta, human_moments(fraction))
