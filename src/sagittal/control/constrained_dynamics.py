@@ -241,45 +241,61 @@ def constraint_derivatives(model: FullModel, q: FloatArray, v: FloatArray,
     E = np.asarray(model.kernels.SEGMENT_ANGLE_MAP, dtype=float)
     hip = P[names.index("hip")]
     n = model.nq
-    jac, hess, drift, dq, dv = [], [], [], [], []
+    rows: list[_AnkleTerms] = []
     for c in contacts:
         s = c.side[0]
         thigh, shank, foot = _SEGMENTS[c.side]
         knee, ankle = P[names.index(f"{s}_knee")], P[names.index(f"{s}_ankle")]
         links = ((knee - hip, E[thigh]), (ankle - knee, E[shank]))
-        # Ankle point a(q) = hip + Σ r_k: J_a, Hessian, drift and its derivatives.
-        Ja = np.zeros((2, n))
-        Ja[:, :2] = np.eye(2)
-        Ha = np.zeros((2, n, n))
-        da, da_q, da_v = np.zeros(2), np.zeros((2, n)), np.zeros((2, n))
-        for r, e in links:
-            w = float(e @ v)
-            Ja += np.outer(_OMEGA @ r, e)
-            Ha -= np.einsum("a,i,j->aij", r, e, e)
-            da -= r * w * w
-            da_q -= np.outer(_OMEGA @ r, e) * w * w
-            da_v -= 2.0 * np.outer(r, e) * w
-        e = E[foot]
-        omega = float(e @ v)
-        ee = np.outer(e, e)
-        if c.kind == "flat":
-            jac.append(np.vstack([Ja, e]))
-            hess.append(np.concatenate([Ha, np.zeros((1, n, n))]))
-            drift.append(np.append(da, 0.0))
-            dq.append(np.vstack([da_q, np.zeros(n)]))
-            dv.append(np.vstack([da_v, np.zeros(n)]))
-        else:
-            theta = float(e @ q)
-            h, dh, ddh, dddh, _ = _sole(model, c.side).support(theta)
-            # c_x = a_x + H(θ), c_y = a_y − h(θ); H′ = h.
-            jac.append(np.vstack([Ja[0] + h * e, Ja[1] - dh * e]))
-            hess.append(np.stack([Ha[0] + dh * ee, Ha[1] - ddh * ee]))
-            drift.append(np.array([da[0] + dh * omega**2, da[1] - ddh * omega**2]))
-            dq.append(np.vstack([da_q[0] + ddh * omega**2 * e, da_q[1] - dddh * omega**2 * e]))
-            dv.append(np.vstack([da_v[0] + 2.0 * dh * omega * e, da_v[1] - 2.0 * ddh * omega * e]))
+        rows.append(_foot_rows(model, c, E[foot], q, v, _ankle_derivatives(links, v, n)))
+    jac, hess, drift, dq, dv = (list(parts) for parts in zip(*rows, strict=True))
     return ConstraintDerivatives(constraint_residual(model, q, contacts), np.vstack(jac),
                                  np.concatenate(hess), np.concatenate(drift), np.vstack(dq),
                                  np.vstack(dv))
+
+
+_AnkleTerms = tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]
+
+
+def _ankle_derivatives(links: tuple[tuple[FloatArray, FloatArray], ...], v: FloatArray,
+                       n: int) -> _AnkleTerms:
+    """The ankle point a(q) = hip + Σ r_k over the leg's links (r_k, its row e_k of the segment
+    angle map): J_a (2, n), its Hessian (2, n, n), the drift J̇_a q̇ (2,) and the drift's
+    derivatives in q and q̇ (2, n) each."""
+    Ja = np.zeros((2, n))
+    Ja[:, :2] = np.eye(2)
+    Ha = np.zeros((2, n, n))
+    da, da_q, da_v = np.zeros(2), np.zeros((2, n)), np.zeros((2, n))
+    for r, e in links:
+        w = float(e @ v)
+        Ja += np.outer(_OMEGA @ r, e)
+        Ha -= np.einsum("a,i,j->aij", r, e, e)
+        da -= r * w * w
+        da_q -= np.outer(_OMEGA @ r, e) * w * w
+        da_v -= 2.0 * np.outer(r, e) * w
+    return Ja, Ha, da, da_q, da_v
+
+
+def _foot_rows(model: FullModel, c: FootContact, e: FloatArray, q: FloatArray, v: FloatArray,
+               ankle: _AnkleTerms) -> _AnkleTerms:
+    """One contact's rows of J, ∂²c/∂q², J̇q̇ and its q, q̇ derivatives from the ankle's terms and
+    the foot's row e of the segment angle map: a flat foot adds its angle's row; a rolling one
+    moves the ankle's rows by the sole's support function."""
+    Ja, Ha, da, da_q, da_v = ankle
+    n = model.nq
+    omega = float(e @ v)
+    ee = np.outer(e, e)
+    if c.kind == "flat":
+        return (np.vstack([Ja, e]), np.concatenate([Ha, np.zeros((1, n, n))]), np.append(da, 0.0),
+                np.vstack([da_q, np.zeros(n)]), np.vstack([da_v, np.zeros(n)]))
+    theta = float(e @ q)
+    h, dh, ddh, dddh, _ = _sole(model, c.side).support(theta)
+    # c_x = a_x + H(θ), c_y = a_y − h(θ); H′ = h.
+    return (np.vstack([Ja[0] + h * e, Ja[1] - dh * e]),
+            np.stack([Ha[0] + dh * ee, Ha[1] - ddh * ee]),
+            np.array([da[0] + dh * omega**2, da[1] - ddh * omega**2]),
+            np.vstack([da_q[0] + ddh * omega**2 * e, da_q[1] - dddh * omega**2 * e]),
+            np.vstack([da_v[0] + 2.0 * dh * omega * e, da_v[1] - 2.0 * ddh * omega * e]))
 
 
 # --- the KKT system and its derivatives ------------------------------------------------------
@@ -555,41 +571,71 @@ def linearise_minimal(model: FullModel, q: FloatArray, v: FloatArray, tau: Float
     q, v, tau = _vector("q", q, nq), _vector("v", v, nq), _vector("tau", tau, nu)
     coords, P = _selection(model, coordinates, contacts)
     cd = constraint_derivatives(model, q, v, contacts)
-    J, r = cd.jacobian, cd.jacobian.shape[0]
-    scale_v = max(1.0, float(np.abs(v).max()))
-    if np.max(np.abs(cd.residual)) > 1e-8 or np.max(np.abs(J @ v)) > 1e-8 * scale_v:
-        raise ContactError("linearise_minimal needs a state on the stance manifold: "
-                           f"|c| = {np.max(np.abs(cd.residual)):.2e}, |J q̇| = {np.max(np.abs(J @ v)):.2e}")
-    W = _null_basis(J, P)
-    Phi = W[:, r:]  # ∂q/∂s
-    dv_ds = -W[:, :r] @ np.einsum("rij,i->rj", cd.hessian, v) @ Phi  # ∂q̇/∂s at fixed ṡ
+    _check_on_manifold(cd, v)
+    Phi, dv_ds = _manifold_lift(cd, P, v)
     sel = list(range(len(coords))) if joints is None else _joint_rows(coords, joints, nu)
-    tsel = list(range(nu)) if joints is None else [int(j) for j in joints]
-    tau_free = np.zeros(nu) if joints is None else tau.copy()
-    tau_free[tsel] = 0.0
+    tsel, tau_free = _torque_split(tau, joints)
     full = constrained_dynamics_derivatives(model, q, v, tau, contacts)
     free = constrained_dynamics_derivatives(model, q, v, tau_free, contacts)
     m = len(sel)
     Ps = P[sel]  # selected coordinates' rows
     Ls = Phi[:, sel]  # their lift, the other minimal coordinates held
-
-    def accel(d: ConstrainedDerivatives) -> tuple[FloatArray, FloatArray]:
-        return Ps @ (d.acc_q @ Ls + d.acc_v @ dv_ds[:, sel]), Ps @ d.acc_v @ Ls
-
+    A_total, A = (_state_matrix(d, Ps, Ls, dv_ds[:, sel]) for d in (full, free))
     eye, zero = np.eye(m), np.zeros((m, m))
-    aq, av = accel(full)
-    A_total = np.block([[zero, eye], [aq, av]])
-    aq0, av0 = accel(free)
-    A = np.block([[zero, eye], [aq0, av0]])
-    b = np.vstack([np.zeros((m, len(tsel))), Ps @ full.acc_tau[:, tsel]])
-    bd_q = constrained_input_derivative(model, q, contacts)[:, :, tsel]  # [l, i, j]
-    bd_s = np.einsum("ai,lij,lk->kaj", Ps, bd_q, Ls)
-    b_d = state_form_input_derivative(bd_s, 2 * m)
+    b, b_d = _input_terms(model, q, contacts, full, Ps, Ls, tsel)
     if joints is None:
         joint_rows = [i for i, c in enumerate(coords) if c >= _NBASE]
         output = np.hstack([np.eye(m)[joint_rows], np.zeros((len(joint_rows), m))])
         return ErrorDynamics(A, A_total, b, b_d, tau, output, q[[coords[i] for i in joint_rows]], None)
     return ErrorDynamics(A, A_total, b, b_d, tau[tsel], np.hstack([eye, zero]), Ps @ q, tuple(tsel))
+
+
+def _torque_split(tau: FloatArray, joints: Sequence[int] | None) -> tuple[list[int], FloatArray]:
+    """The selected torques' indices (all without ``joints``) and τ with them zeroed: the other
+    torques held at τ̄ (none without ``joints``)."""
+    nu = tau.shape[0]
+    tsel = list(range(nu)) if joints is None else [int(j) for j in joints]
+    tau_free = np.zeros(nu) if joints is None else tau.copy()
+    tau_free[tsel] = 0.0
+    return tsel, tau_free
+
+
+def _input_terms(model: FullModel, q: FloatArray, contacts: Sequence[FootContact],
+                 full: ConstrainedDerivatives, Ps: FloatArray, Ls: FloatArray,
+                 tsel: list[int]) -> tuple[FloatArray, FloatArray]:
+    """The input matrix b = [0; ∂s̈/∂τ] of the selected torques and its state derivative (eq. 24)."""
+    m = Ps.shape[0]
+    b = np.vstack([np.zeros((m, len(tsel))), Ps @ full.acc_tau[:, tsel]])
+    bd_q = constrained_input_derivative(model, q, contacts)[:, :, tsel]  # [l, i, j]
+    bd_s = np.einsum("ai,lij,lk->kaj", Ps, bd_q, Ls)
+    return b, state_form_input_derivative(bd_s, 2 * m)
+
+
+def _check_on_manifold(cd: ConstraintDerivatives, v: FloatArray) -> None:
+    """Raise ContactError unless c(q) = 0 and J q̇ = 0 (tolerance 1e-8, q̇'s scale above 1)."""
+    J = cd.jacobian
+    scale_v = max(1.0, float(np.abs(v).max()))
+    if np.max(np.abs(cd.residual)) > 1e-8 or np.max(np.abs(J @ v)) > 1e-8 * scale_v:
+        raise ContactError("linearise_minimal needs a state on the stance manifold: "
+                           f"|c| = {np.max(np.abs(cd.residual)):.2e}, |J q̇| = {np.max(np.abs(J @ v)):.2e}")
+
+
+def _manifold_lift(cd: ConstraintDerivatives, P: FloatArray, v: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """∂q/∂s (13, m) of the minimal coordinates s = P q, and ∂q̇/∂s at fixed ṡ (13, m)."""
+    r = cd.jacobian.shape[0]
+    W = _null_basis(cd.jacobian, P)
+    Phi = W[:, r:]  # ∂q/∂s
+    dv_ds = -W[:, :r] @ np.einsum("rij,i->rj", cd.hessian, v) @ Phi  # ∂q̇/∂s at fixed ṡ
+    return Phi, dv_ds
+
+
+def _state_matrix(d: ConstrainedDerivatives, Ps: FloatArray, Ls: FloatArray,
+                  dv_ds: FloatArray) -> FloatArray:
+    """The state matrix [[0, I], [∂s̈/∂s, ∂s̈/∂ṡ]] of the selected coordinates (rows Ps, lift Ls,
+    ∂q̇/∂s of them dv_ds) from the full model's derivatives d."""
+    m = Ps.shape[0]
+    aq, av = Ps @ (d.acc_q @ Ls + d.acc_v @ dv_ds), Ps @ d.acc_v @ Ls
+    return np.block([[np.zeros((m, m)), np.eye(m)], [aq, av]])
 
 
 def _joint_rows(coords: list[int], joints: Sequence[int], nu: int) -> list[int]:

@@ -240,6 +240,15 @@ def design_lqr(dynamics: ErrorDynamics, weights: LqrWeights | None = None,
     A_aug, B_aug = augment(dynamics)
     m_a = dynamics.angle_output.shape[0]
     Q, R = weights.matrices(dynamics.n_state // 2, m_a, dynamics.n_input)
+    _check_design_problem(A_aug, B_aug, Q)
+    if sample_time_s is not None:
+        return _sampled_design(A_aug, B_aug, Q, R, float(sample_time_s))
+    return _continuous_design(A_aug, B_aug, Q, R)
+
+
+def _check_design_problem(A_aug: FloatArray, B_aug: FloatArray, Q: FloatArray) -> None:
+    """Raise GainDesignError unless (A_aug, B_aug) is finite and stabilisable and (Q^{1/2}, A_aug)
+    detectable (PBH tests)."""
     if not np.all(np.isfinite(A_aug)) or not np.all(np.isfinite(B_aug)):
         raise GainDesignError("the linearisation holds NaN or infinite entries")
     lam = _pbh_defect(A_aug, B_aug, "right")
@@ -255,8 +264,11 @@ def design_lqr(dynamics: ErrorDynamics, weights: LqrWeights | None = None,
         raise GainDesignError(
             f"(Q^1/2, A_aug) is not detectable: the mode with eigenvalue {lam:.6g} is not weighted "
             "in Q (e.g. a zero integral or angle weight)")
-    if sample_time_s is not None:
-        return _sampled_design(A_aug, B_aug, Q, R, float(sample_time_s))
+
+
+def _continuous_design(A_aug: FloatArray, B_aug: FloatArray, Q: FloatArray, R: FloatArray) -> LqrDesign:
+    """Gains from the continuous Riccati equation, the closed loop checked stable and the
+    equation's relative residual recorded."""
     try:
         P = scipy.linalg.solve_continuous_are(A_aug, B_aug, Q, R)
     except (np.linalg.LinAlgError, ValueError) as exc:

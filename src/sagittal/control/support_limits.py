@@ -55,7 +55,7 @@ from scipy.optimize import nnls
 
 from sagittal.conventions import FloatArray, Side
 from sagittal.errors import ParameterError
-from sagittal.model.contact import FootContact, admissibility, constrained_torque_maps
+from sagittal.model.contact import FootContact, TorqueMaps, admissibility, constrained_torque_maps
 from sagittal.model.planar import FullModel
 
 __all__ = ["REGULARISATION", "SupportLimits", "SupportProjection", "least_distance"]
@@ -176,13 +176,8 @@ class SupportLimits:
         contacts = [FootContact.at(model, q, leading, "flat", mu),  # type: ignore[arg-type]
                     FootContact.at(model, q, other, "rolling", mu)]  # type: ignore[arg-type]
         rows = {leading: [0, 1], other: [3, 4]}  # (Fx, Fy) of each foot among the multipliers
-        G, labels = admissibility(model, q, contacts, self.cop_margin_m)
         weight = model.total_mass_kg * model.gravity_m_s2
-        # Once released the trailing foot's rows all go: a foot whose force passes through zero
-        # cannot be held inside its friction cone without being held down.
-        if float(pads[Side(other).row, 1]) <= self.release * weight and since_strike_s >= self.hold_s:
-            keep = [i for i, label in enumerate(labels) if not label.startswith(f"{other} ")]
-            G, labels = G[keep], [labels[i] for i in keep]
+        G, labels = self._admissible_rows(q, contacts, other, pads, since_strike_s, weight)
         # Normal forces held at min_load body weights or more: the model's prediction is a step
         # old and of the controller's model, not the plant's. (Capped at what the pads read, or at
         # the pads' error against the last prediction, so as not to press a soft landing whose
@@ -198,35 +193,59 @@ class SupportLimits:
         slack = b - A @ tau
         out, moved = np.asarray(tau, dtype=float), False
         if np.any(slack < 0.0):
-            # 1. Redistribute: along the torques that move no joint, B Δτ = 0 (D Δτ ∈ range(Jᵀ):
-            #    the closed chain's internal forces, kinematic, so the same for the plant's masses).
-            _, sv, vt = np.linalg.svd(maps.acceleration_map)
-            internal = vt[int(np.sum(sv > 1e-9 * sv[0])):].T  # (10, k), orthonormal columns
-            z = least_distance(-(A @ internal), -slack) if internal.shape[1] else None
+            z, internal = _redistribution(maps, A, slack)
             if z is not None:
                 out, moved = out + internal @ z, True
             else:
-                # 2. The nearest torques in the metric W that keep the body carried: the feet's
-                #    normal forces together at least half its weight (W alone would let a command
-                #    that pulls the body down drop it, the cheapest way to satisfy rows that are
-                #    homogeneous in λ).
-                carried = np.zeros(lam0.size)
-                for r in rows.values():
-                    carried[r[1]] = -1.0
-                A = np.vstack([A, carried @ maps.multiplier_map])
-                slack = np.append(slack, -CARRIED * weight - carried @ (lam0 + maps.multiplier_map @ tau))
-                B = maps.acceleration_map
-                W = B.T @ model.mass_matrix(q) @ B
-                W += REGULARISATION * float(np.trace(W)) * np.eye(W.shape[0])
-                R = np.linalg.cholesky(W).T  # W = Rᵀ R
-                y = least_distance(-np.linalg.solve(R.T, A.T).T, -slack)  # A Δτ ≤ slack, Δτ = R⁻¹ y
-                if y is not None:
-                    out, moved = out + np.linalg.solve(R, y), True
+                step = self._carried_nearest(q, maps, A, slack, lam0, tau, rows, weight)
+                if step is not None:
+                    out, moved = out + step, True
         lam = maps.multipliers + maps.multiplier_map @ out
         predicted = np.zeros((2, 2))
         for side, r in rows.items():
             predicted[Side(side).row] = lam[r]
         return SupportProjection(out, moved, predicted)
+
+    def _admissible_rows(self, q: FloatArray, contacts: list[FootContact], other: str, pads: FloatArray,
+                         since_strike_s: float, weight: float) -> tuple[FloatArray, list[str]]:
+        """The admissibility rows G λ ≤ 0 of both feet (:func:`admissibility`) and their labels;
+        once released the trailing foot's rows all go: a foot whose force passes through zero
+        cannot be held inside its friction cone without being held down."""
+        G, labels = admissibility(self.model, q, contacts, self.cop_margin_m)
+        if float(pads[Side(other).row, 1]) <= self.release * weight and since_strike_s >= self.hold_s:
+            keep = [i for i, label in enumerate(labels) if not label.startswith(f"{other} ")]
+            G, labels = G[keep], [labels[i] for i in keep]
+        return G, labels
+
+    def _carried_nearest(self, q: FloatArray, maps: TorqueMaps, A: FloatArray,
+                         slack: FloatArray, lam0: FloatArray, tau: FloatArray,
+                         rows: dict[str, list[int]], weight: float) -> FloatArray | None:
+        """Step 2 of the projection, Δτ or None if infeasible: the nearest torques in the metric
+        W that keep the body carried, the feet's normal forces together at least half its weight
+        (W alone would let a command that pulls the body down drop it, the cheapest way to
+        satisfy rows that are homogeneous in λ)."""
+        carried = np.zeros(lam0.size)
+        for r in rows.values():
+            carried[r[1]] = -1.0
+        A = np.vstack([A, carried @ maps.multiplier_map])
+        slack = np.append(slack, -CARRIED * weight - carried @ (lam0 + maps.multiplier_map @ tau))
+        B = maps.acceleration_map
+        W = B.T @ self.model.mass_matrix(q) @ B
+        W += REGULARISATION * float(np.trace(W)) * np.eye(W.shape[0])
+        R = np.linalg.cholesky(W).T  # W = Rᵀ R
+        y = least_distance(-np.linalg.solve(R.T, A.T).T, -slack)  # A Δτ ≤ slack, Δτ = R⁻¹ y
+        return None if y is None else np.linalg.solve(R, y)
+
+
+def _redistribution(maps: TorqueMaps, A: FloatArray,
+                    slack: FloatArray) -> tuple[FloatArray | None, FloatArray]:
+    """Step 1 of the projection: z (or None if infeasible) and the basis of the torques that move
+    no joint, B Δτ = 0 with Δτ = internal z (D Δτ ∈ range(Jᵀ): the closed chain's internal
+    forces, kinematic, so the same for the plant's masses)."""
+    _, sv, vt = np.linalg.svd(maps.acceleration_map)
+    internal = vt[int(np.sum(sv > 1e-9 * sv[0])):].T  # (10, k), orthonormal columns
+    z = least_distance(-(A @ internal), -slack) if internal.shape[1] else None
+    return z, internal
 
 
 @dataclass(frozen=True)

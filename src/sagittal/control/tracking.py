@@ -311,31 +311,47 @@ def single_support_channels(design: FullModel, q: FloatArray, qd: FloatArray, qd
     """
     q, qd, qdd, tau_nominal = (np.asarray(x, dtype=float) for x in (q, qd, qdd, tau_nominal))
     candidates = _design_steps(design, stance, q.shape[1], design_mask)
-    if grid_points < 2 or grid_points > candidates.size:
-        raise ParameterError("grid_points", grid_points, f"an integer in 2 … {candidates.size}")
-    if stance_design not in ("reduced", "constrained"):
-        raise ParameterError("stance_design", stance_design, "'reduced' or 'constrained'")
-    grid = candidates[np.unique(np.linspace(0, candidates.size - 1, grid_points).round().astype(int))]
-    if weights is None:
-        stance_w, swing_w = single_support_weights(design, q, qd, qdd, tau_nominal, stance, bandwidth_hz,
-                                                   design_mask, stance_design)
-    elif isinstance(weights, LqrWeights):
-        stance_w = swing_w = weights
-    elif (isinstance(weights, tuple) and len(weights) == 2
-          and all(isinstance(w, LqrWeights) for w in weights)):
-        stance_w, swing_w = weights
-    else:
-        raise ParameterError("weights", weights, "LqrWeights, or a (stance, swing) pair of them")
+    grid = _design_grid(candidates, grid_points, stance_design)
+    stance_w, swing_w = (_weight_pair(weights) if weights is not None else single_support_weights(
+        design, q, qd, qdd, tau_nominal, stance, bandwidth_hz, design_mask, stance_design))
     h = 1e-3 if sample_time_s is None else float(sample_time_s)
     phase = grid.astype(float)
-    swing = "left" if stance == "right" else "right"
     if stance_design == "constrained":
         stance_channel = _constrained_stance_channel(design, q, qd, tau_nominal, stance, grid, phase,
                                                      stance_w, sample_time_s, h)
     else:
         stance_channel = _reduced_stance_channel(design, q, qd, qdd, stance, grid, phase, stance_w,
                                                  sample_time_s, h)
-    # Swing leg: the full model's rows of that leg.
+    return stance_channel, _swing_channel(design, q, qd, tau_nominal, stance, grid, phase, swing_w,
+                                          sample_time_s, h)
+
+
+def _design_grid(candidates: np.ndarray, grid_points: int,
+                 stance_design: str) -> np.ndarray:
+    """``grid_points`` scheduling steps spread evenly over the candidate steps (the arguments
+    checked)."""
+    if grid_points < 2 or grid_points > candidates.size:
+        raise ParameterError("grid_points", grid_points, f"an integer in 2 … {candidates.size}")
+    if stance_design not in ("reduced", "constrained"):
+        raise ParameterError("stance_design", stance_design, "'reduced' or 'constrained'")
+    return candidates[np.unique(np.linspace(0, candidates.size - 1, grid_points).round().astype(int))]
+
+
+def _weight_pair(weights: LqrWeights | WeightPair) -> WeightPair:
+    """The (stance, swing) weights: one LqrWeights for both, or a pair as given."""
+    if isinstance(weights, LqrWeights):
+        return weights, weights
+    if (isinstance(weights, tuple) and len(weights) == 2
+            and all(isinstance(w, LqrWeights) for w in weights)):
+        return weights
+    raise ParameterError("weights", weights, "LqrWeights, or a (stance, swing) pair of them")
+
+
+def _swing_channel(design: FullModel, q: FloatArray, qd: FloatArray, tau_nominal: FloatArray,
+                   stance: str, grid: np.ndarray, phase: FloatArray, swing_w: LqrWeights,
+                   sample_time_s: float | None, h: float) -> TrackingChannel:
+    """The swing leg's channel (the leg other than ``stance``): the full model's rows of that leg."""
+    swing = "left" if stance == "right" else "right"
     joints_full = leg_joints(design, swing)
     schedule_full = design_schedule(design, q[:, grid], qd[:, grid], tau_nominal[:, grid], phase,
                                     joints_full, swing_w, sample_time_s=sample_time_s)
@@ -345,9 +361,8 @@ def single_support_channels(design: FullModel, q: FloatArray, qd: FloatArray, qd
         C_swing[col, _FREE + index] = 1.0
         E_swing[index, col] = 1.0
     y = C_swing @ q
-    swing_channel = TrackingChannel(f"{swing} swing leg (full model rows)", C_swing, E_swing,
-                                    *channel_tracks(schedule_full, y, C_swing @ qd, h))
-    return stance_channel, swing_channel
+    return TrackingChannel(f"{swing} swing leg (full model rows)", C_swing, E_swing,
+                           *channel_tracks(schedule_full, y, C_swing @ qd, h))
 
 
 def leg_joint_errors(q: FloatArray, q_desired: FloatArray) -> FloatArray:
