@@ -611,6 +611,21 @@ def flat_foot_motion(
     place, x_path, drop_path = _planned_hip(model, feet, grid, T, ref, speed, settings)
     q, qd, qdd = _legs(model, feet, times, _hip(times, speed, place, x_path, base, drop_path), settings)
     q[FullCoordinate.RIGHT_SHOULDER :] = base.q[FullCoordinate.RIGHT_SHOULDER :]
+    return _flat_foot_record(times, base, (q, qd, qdd), feet, stride, T, settings)
+
+
+def _flat_foot_record(
+    times: FloatArray,
+    base: NominalMotion,
+    motion: tuple[FloatArray, FloatArray, FloatArray],
+    feet: dict[Side, _Foot],
+    stride: float,
+    T: float,
+    settings: FlatFootGait,
+) -> NominalMotion:
+    """The motion (q, q̇, q̈) with its supports, designed ZMP and drift from the ``winter_zmp``
+    base; the violations and slip 0 in double support, NaN in single support."""
+    q, qd, qdd = motion
     phases, contacts, share = _supports(feet, times, base.base_side, settings)
     zmp = _zmp_reference(feet, times, list(base.base_side), settings)
     ds = np.array([p == DOUBLE_SUPPORT for p in phases])

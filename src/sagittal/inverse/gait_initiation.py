@@ -508,19 +508,10 @@ def initiation_motion(model: FullModel, gait: SegmentReference, cycle: Cycle, st
     assert model.body is not None
     e = StartTimes.of(gait, settings)
     times = np.asarray(times, dtype=float)
-    end = e.join if join_s is None else float(join_s)
-    if not e.left_toe_off < end <= e.join + 1e-12:
-        raise ParameterError("join_s", join_s, f"a time in ({e.left_toe_off:.4f}, {e.join:.4f}] s")
-    if times.ndim != 1 or np.any(times < e.start - 1e-9) or np.any(times > end + 1e-9):
-        raise ParameterError("times", times, f"times in [{e.start:.4f}, {end:.4f}] s (the start)")
-    # Footprints, read where each foot of the cycle stands flat and still.
-    l1 = _footprint(model, cycle, "left", 0.5 * (e.left_strike + e.right_toe_off))
-    r2 = _footprint(model, cycle, "right", 0.5 * (e.right_strike + e.left_toe_off))
-    fp = {"R0": l1 - settings.step_m, "L1": l1, "R2": r2}
+    end = _plan_end(e, times, join_s)
+    fp = _footprints(model, cycle, e, settings)
     standing = standing_pose(model.body, fp["R0"], flat.min_knee_flexion_rad)
-    n = max(math.ceil((end - e.start) / PLAN_SPACING_S) + 1, 8)
-    h = (end - e.start) / (n - 1)
-    nodes = e.start + np.arange(n) * h
+    n, h, nodes = _plan_nodes(e, end)
     plan = _frame(model, cycle, e, standing, fp, stride_m, flat, settings, nodes, end)
     gv, gx = _integration_matrices(h, n)
     x0 = float(standing[0])
@@ -530,6 +521,41 @@ def initiation_motion(model: FullModel, gait: SegmentReference, cycle: Cycle, st
     q, qd, qdd = _state(model, frame, tuple(x0 + y if k == 0 else y for k, y in  # type: ignore[arg-type]
                                             enumerate(_between(accel, h, times - e.start, gv, gx))),
                         drop, True, "step_m", settings.step_m)
+    return _initiation_record(model, gait, cycle, frame, (q, qd, qdd), times, stride_m, e, h, settings)
+
+
+def _plan_nodes(e: StartTimes, end: float) -> tuple[int, float, FloatArray]:
+    """The plan's n nodes from the start to ``end``, evenly spaced h apart (at most
+    PLAN_SPACING_S, at least 8 nodes)."""
+    n = max(math.ceil((end - e.start) / PLAN_SPACING_S) + 1, 8)
+    h = (end - e.start) / (n - 1)
+    return n, h, e.start + np.arange(n) * h
+
+
+def _plan_end(e: StartTimes, times: FloatArray, join_s: float | None) -> float:
+    """The plan's last time [s] (``join_s`` or the join), the times checked to lie in the start."""
+    end = e.join if join_s is None else float(join_s)
+    if not e.left_toe_off < end <= e.join + 1e-12:
+        raise ParameterError("join_s", join_s, f"a time in ({e.left_toe_off:.4f}, {e.join:.4f}] s")
+    if times.ndim != 1 or np.any(times < e.start - 1e-9) or np.any(times > end + 1e-9):
+        raise ParameterError("times", times, f"times in [{e.start:.4f}, {end:.4f}] s (the start)")
+    return end
+
+
+def _footprints(model: FullModel, cycle: Cycle, e: StartTimes, settings: GaitInitiation) -> dict[str, float]:
+    """The start's footprints R0, L1, R2 (ankle x [m]), read where each foot of the cycle stands
+    flat and still; R0 a step behind L1."""
+    l1 = _footprint(model, cycle, "left", 0.5 * (e.left_strike + e.right_toe_off))
+    r2 = _footprint(model, cycle, "right", 0.5 * (e.right_strike + e.left_toe_off))
+    return {"R0": l1 - settings.step_m, "L1": l1, "R2": r2}
+
+
+def _initiation_record(model: FullModel, gait: SegmentReference, cycle: Cycle, frame: _Frame,
+                       motion: Triple, times: FloatArray, stride_m: float, e: StartTimes, h: float,
+                       settings: GaitInitiation) -> NominalMotion:
+    """The start's motion with its ZMP (checked on the soles), phases and the hip minus the
+    cycle's; the violations and slip 0 in double support, NaN in single support."""
+    q, qd, qdd = motion
     zmp = np.array([zero_moment_point(model, np.ascontiguousarray(q[:, i]), np.ascontiguousarray(qd[:, i]),
                                       np.ascontiguousarray(qdd[:, i])).x for i in range(times.size)])
     _check_zmp_on_soles(frame, zmp, e, h, settings)

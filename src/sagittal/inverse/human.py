@@ -428,8 +428,22 @@ def load_winter_kinematics(data_dir: str | os.PathLike[str] | None = None) -> Wi
         the two tables hold different frames.
     """
     folder = winter_folder(data_dir, _A3_FILE)
-
     a3_path = folder / _A3_FILE
+    a3, frame, time_s = _read_a3(a3_path)
+    a2_path = folder / _A2_FILE
+    a2, frame2 = _read_a2(a2_path)
+    if frame2.size != frame.size:
+        raise DataFileError(str(a2_path), f"has {frame2.size} frames; {a3_path.name} has {frame.size}",
+                            column="frame")
+    segments = tuple(_segment_kinematics(seg, a3) for seg in _A3_SEGMENTS)
+    joints = _readonly(np.stack([_xy(m, "x_m", "y_m", a2) for m in _JOINT_MARKERS]))
+    return WinterKinematics(frame=_readonly_int(frame), time_s=_readonly(time_s),
+                            printed_time_s=_readonly(a3["time_s"]), segments=segments,
+                            joint_centres_m=joints, source=(str(a2_path), str(a3_path)))
+
+
+def _read_a3(a3_path: Path) -> tuple[dict[str, FloatArray], npt.NDArray[np.int_], FloatArray]:
+    """Table A.3's columns (each segment's angle, rates and COM kinematics), its frames and times."""
     header, rows = _read_table(a3_path)
     names = ["frame", "time_s"]
     for seg in _A3_SEGMENTS:
@@ -437,35 +451,33 @@ def load_winter_kinematics(data_dir: str | os.PathLike[str] | None = None) -> Wi
         names += [f"{seg}_com_{q}" for q in ("x_m", "y_m", "vx_m_s", "vy_m_s", "ax_m_s2", "ay_m_s2")]
     a3 = numeric_columns(a3_path, header, rows, names, exact_width=False)
     frame, time_s = _frames_and_time(a3_path, a3)
+    return a3, frame, time_s
 
-    a2_path = folder / _A2_FILE
+
+def _read_a2(a2_path: Path) -> tuple[dict[str, FloatArray], npt.NDArray[np.int_]]:
+    """Table A.2's columns (the joint markers' x and y) and its frames."""
     header, rows = _read_table(a2_path)
     names = ["frame", "time_s"] + [f"{m}_{q}" for m in _JOINT_MARKERS for q in ("x_m", "y_m")]
     a2 = numeric_columns(a2_path, header, rows, names, exact_width=False)
     frame2, _ = _frames_and_time(a2_path, a2)
-    if frame2.size != frame.size:
-        raise DataFileError(str(a2_path), f"has {frame2.size} frames; {a3_path.name} has {frame.size}",
-                            column="frame")
+    return a2, frame2
 
-    def xy(stem: str, x: str, y: str, cols: dict[str, FloatArray]) -> FloatArray:
-        return _readonly(np.column_stack([cols[f"{stem}_{x}"], cols[f"{stem}_{y}"]]))
 
-    segments = tuple(
-        SegmentKinematics(
-            name=seg,
-            angle_rad=_readonly(np.deg2rad(a3[f"{seg}_angle_deg"])),
-            omega_rad_s=_readonly(a3[f"{seg}_omega_rad_s"]),
-            alpha_rad_s2=_readonly(a3[f"{seg}_alpha_rad_s2"]),
-            com_m=xy(f"{seg}_com", "x_m", "y_m", a3),
-            com_velocity_m_s=xy(f"{seg}_com", "vx_m_s", "vy_m_s", a3),
-            com_acceleration_m_s2=xy(f"{seg}_com", "ax_m_s2", "ay_m_s2", a3),
-        )
-        for seg in _A3_SEGMENTS
+def _xy(stem: str, x: str, y: str, cols: dict[str, FloatArray]) -> FloatArray:
+    return _readonly(np.column_stack([cols[f"{stem}_{x}"], cols[f"{stem}_{y}"]]))
+
+
+def _segment_kinematics(seg: str, a3: dict[str, FloatArray]) -> SegmentKinematics:
+    """One segment's kinematics from Table A.3's columns, its angle in radians."""
+    return SegmentKinematics(
+        name=seg,
+        angle_rad=_readonly(np.deg2rad(a3[f"{seg}_angle_deg"])),
+        omega_rad_s=_readonly(a3[f"{seg}_omega_rad_s"]),
+        alpha_rad_s2=_readonly(a3[f"{seg}_alpha_rad_s2"]),
+        com_m=_xy(f"{seg}_com", "x_m", "y_m", a3),
+        com_velocity_m_s=_xy(f"{seg}_com", "vx_m_s", "vy_m_s", a3),
+        com_acceleration_m_s2=_xy(f"{seg}_com", "ax_m_s2", "ay_m_s2", a3),
     )
-    joints = _readonly(np.stack([xy(m, "x_m", "y_m", a2) for m in _JOINT_MARKERS]))
-    return WinterKinematics(frame=_readonly_int(frame), time_s=_readonly(time_s),
-                            printed_time_s=_readonly(a3["time_s"]), segments=segments,
-                            joint_centres_m=joints, source=(str(a2_path), str(a3_path)))
 
 
 def _rows_by_key(path: Path, key: str) -> tuple[list[str], dict[str, tuple[int, list[str]]]]:
@@ -577,6 +589,18 @@ def bottom_up_inverse_dynamics(kinematics: WinterKinematics, grf_N: npt.ArrayLik
     n = kinematics.n_frames
     grf = np.array(grf_N, dtype=float)
     cop = np.array(cop_x_m, dtype=float)
+    free = _check_ground_load(grf, cop, n)
+    if not (math.isfinite(gravity_m_s2) and gravity_m_s2 >= 0.0):
+        raise ParameterError("gravity_m_s2", gravity_m_s2, "a finite number ≥ 0 (m/s²)")
+    moments, forces = _newton_euler_up(kinematics, grf, cop, free, parameters, gravity_m_s2)
+    moments.setflags(write=False)
+    forces.setflags(write=False)
+    return moments, forces
+
+
+def _check_ground_load(grf: FloatArray, cop: FloatArray, n: int) -> npt.NDArray[np.bool_]:
+    """The frames where the foot is free (GRF 0), the GRF (n, 2) and COP (n,) checked: finite,
+    and a finite COP wherever the GRF is not 0."""
     if grf.shape != (n, 2) or not np.all(np.isfinite(grf)):
         raise ParameterError("grf_N", f"<array of shape {grf.shape}>", f"finite values of shape ({n}, 2)")
     if cop.shape != (n,):
@@ -586,9 +610,14 @@ def bottom_up_inverse_dynamics(kinematics: WinterKinematics, grf_N: npt.ArrayLik
         i = int(np.flatnonzero(~free & ~np.isfinite(cop))[0])
         raise ParameterError("cop_x_m", f"<{cop[i]} at frame index {i}>",
                              "a finite COP where the GRF is not 0")
-    if not (math.isfinite(gravity_m_s2) and gravity_m_s2 >= 0.0):
-        raise ParameterError("gravity_m_s2", gravity_m_s2, "a finite number ≥ 0 (m/s²)")
+    return free
 
+
+def _newton_euler_up(kinematics: WinterKinematics, grf: FloatArray, cop: FloatArray,
+                     free: npt.NDArray[np.bool_], parameters: LegSegmentParameters,
+                     gravity_m_s2: float) -> tuple[FloatArray, FloatArray]:
+    """The moments (3, n) and forces (3, n, 2) on the distal segments, foot, leg, thigh in turn."""
+    n = kinematics.n_frames
     g = np.array([0.0, -gravity_m_s2])
     # Distal load on the foot: the GRF at the COP on the floor (lever 0 where the foot is free).
     r_distal = np.column_stack([np.where(free, 0.0, cop), np.zeros(n)])
@@ -607,8 +636,6 @@ def bottom_up_inverse_dynamics(kinematics: WinterKinematics, grf_N: npt.ArrayLik
         moments[i], forces[i] = m_prox, f_prox
         # Newton's third law: the next segment up carries the opposite load at this joint.
         r_distal, f_distal, m_distal = r_prox, -f_prox, -m_prox
-    moments.setflags(write=False)
-    forces.setflags(write=False)
     return moments, forces
 
 

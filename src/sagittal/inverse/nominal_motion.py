@@ -688,30 +688,53 @@ def nominal_motion(model: FullModel, gait: LegReference, t: npt.ArrayLike, trunk
     q, qd, qdd = _full_state(model, gait, times, trunk_rad, arms)
     leading, trailing, slip, right_base, stance, x0, ds, w = _rolling_base(
         model, gait, plan, times, q, qd, qdd, trunk_rad, arms)
-    n = times.size
-    drift = np.zeros((2, n))
+    drift: FloatArray = np.zeros((2, times.size))
     zmp_x: FloatArray | None = None
     delta = 0.0
     if base != "rolling_foot":
-        assert isinstance(gait, SegmentReference)
-        cycle = _rolling_cycle(model, gait, plan, trunk_rad, arms)
-        if base == "winter_zmp":
-            (hip, hip_d, hip_dd), delta = _zmp_base(model, gait, plan, times, q, qd, qdd, cycle)
-        else:
-            hip, hip_d, hip_dd = _com_path_base(model, gait, plan, times, q, qd, qdd, cycle, base)
-        drift, drift_rate = hip - q[:2], hip_d - qd[:2]
-        leading, trailing, slip = leading + drift, trailing + drift, slip + drift_rate
-        q[:2], qd[:2], qdd[:2] = hip, hip_d, hip_dd
-        if base == "winter_zmp":
-            zmp_x = _zmp_reference(model, gait, plan, times, q, delta)
-    if base == "winter_zmp":
-        w = zmp_transfer_weight(np.where(ds, plan.blend(times, right_base)[0], 1.0))
-    share = np.array([np.where(ds, np.where(right_base, w, 1.0 - w), stance[Side.RIGHT]),
-                      np.where(ds, np.where(right_base, 1.0 - w, w), stance[Side.LEFT])], dtype=float)
+        drift, zmp_x, delta, (leading, trailing, slip) = _winter_base(
+            model, gait, plan, times, (q, qd, qdd), (leading, trailing, slip), trunk_rad, arms, base)
+    share = _load_share(plan, times, right_base, stance, ds, w, base)
     phases, bases, contacts = _supports(model, q, right_base, ds, x0, base)
     fraction = np.mod(times - plan.hs["right"], plan.T) / plan.T
     return NominalMotion(times, fraction, q, qd, qdd, tuple(phases), tuple(bases), tuple(contacts),
                          trailing, slip, plan.stride, plan.T, leading, share, drift, zmp_x, delta)
+
+
+def _load_share(plan: _Plan, times: FloatArray, right_base: npt.NDArray[np.bool_],
+                stance: dict[Side, npt.NDArray[np.bool_]], ds: npt.NDArray[np.bool_], w: FloatArray,
+                base: BaseModel) -> FloatArray:
+    """Each foot's share (right, left) of the load, (2, n): the base foot's weight w in double
+    support (the ZMP transfer's for ``winter_zmp``), the stance foot's whole load in single."""
+    if base == "winter_zmp":
+        w = zmp_transfer_weight(np.where(ds, plan.blend(times, right_base)[0], 1.0))
+    return np.array([np.where(ds, np.where(right_base, w, 1.0 - w), stance[Side.RIGHT]),
+                     np.where(ds, np.where(right_base, 1.0 - w, w), stance[Side.LEFT])], dtype=float)
+
+
+def _winter_base(model: FullModel, gait: LegReference, plan: _Plan, times: FloatArray,
+                 state: tuple[FloatArray, FloatArray, FloatArray],
+                 feet: tuple[FloatArray, FloatArray, FloatArray], trunk_rad: TrunkMotion,
+                 arms: FloatArray, base: BaseModel
+                 ) -> tuple[FloatArray, FloatArray | None, float, tuple[FloatArray, FloatArray, FloatArray]]:
+    """Put the hip of the state (q, q̇, q̈, changed in place) on a ``winter_*`` base; returns the
+    hip's drift from the rolling base (2, n), the designed ZMP x (``winter_zmp``; else None), the
+    ZMP base's Δ (else 0) and the feet's (leading violation, trailing violation, trailing slip)
+    moved by the drift."""
+    assert isinstance(gait, SegmentReference)
+    q, qd, qdd = state
+    leading, trailing, slip = feet
+    delta = 0.0
+    cycle = _rolling_cycle(model, gait, plan, trunk_rad, arms)
+    if base == "winter_zmp":
+        (hip, hip_d, hip_dd), delta = _zmp_base(model, gait, plan, times, q, qd, qdd, cycle)
+    else:
+        hip, hip_d, hip_dd = _com_path_base(model, gait, plan, times, q, qd, qdd, cycle, base)
+    drift, drift_rate = hip - q[:2], hip_d - qd[:2]
+    moved = (leading + drift, trailing + drift, slip + drift_rate)
+    q[:2], qd[:2], qdd[:2] = hip, hip_d, hip_dd
+    zmp_x = _zmp_reference(model, gait, plan, times, q, delta) if base == "winter_zmp" else None
+    return drift, zmp_x, delta, moved
 
 
 def _checked_inputs(gait: LegReference, t: npt.ArrayLike, times: FloatArray, trunk_rad: TrunkMotion,
