@@ -254,28 +254,12 @@ def load_winter_force_plate(data_dir: str | os.PathLike[str] | None = None) -> F
     """
     folder = winter_data_dir(data_dir)
     path = folder / _GRF_FILE
-    header, rows = _read(path)
-    index = {c: _index(path, header, c) for c in (*_GRF_COLUMNS, _COP_COLUMN)}
-    if len(rows) < 2:
-        raise DataFileError(str(path), f"has {len(rows)} data row(s); at least 2 are needed")
-    cols = {c: np.array([_cell(path, rows, r, index[c], c) for r in range(len(rows))]) for c in _GRF_COLUMNS}
-    cop = np.array([_cell(path, rows, r, index[_COP_COLUMN], _COP_COLUMN, optional=True)
-                    for r in range(len(rows))])
+    cols, cop = _read_plate_columns(path)
     time_s = cols["time_s"]
-    bad = np.flatnonzero(np.diff(time_s) <= 0.0)
-    if bad.size:
-        r = int(bad[0]) + 1
-        raise DataFileError(str(path), f"time is not increasing ({time_s[r]:g} after {time_s[r - 1]:g})",
-                            column="time_s", row=r + 1)
+    _check_increasing_time(path, time_s)
     vertical = cols["grf_vertical_N"]
     body_weight = WINTER_BODY_MASS_KG * GRAVITY_M_S2
-    for r, fy in enumerate(vertical):
-        if not -PLATE_NOISE_BW * body_weight <= fy <= MAX_VERTICAL_BW * body_weight:
-            low, high = -PLATE_NOISE_BW * body_weight, MAX_VERTICAL_BW * body_weight
-            raise DataFileError(str(path), f"vertical force {fy:.6g} N is not one a walking subject of "
-                                f"{WINTER_BODY_MASS_KG:g} kg puts on a plate: expected {low:.4g} … "
-                                f"{high:.4g} N (−{PLATE_NOISE_BW:g} … {MAX_VERTICAL_BW:g} body weights)",
-                                column="grf_vertical_N", row=r + 1)
+    _check_vertical_force(path, vertical, body_weight)
     loaded = vertical > 0.0
     missing = np.flatnonzero(loaded & np.isnan(cop))
     if missing.size:
@@ -287,20 +271,7 @@ def load_winter_force_plate(data_dir: str | os.PathLike[str] | None = None) -> F
     events_path = folder / _EVENTS_FILE
     events = _load_events(events_path)
     frames = cols["frame"]
-    for r, e in enumerate(events):
-        if e.name not in ("HCR", "TOR"):
-            continue
-        hit = np.flatnonzero(frames == e.frame)
-        if hit.size == 0:
-            raise DataFileError(str(events_path), f"{e.name} at frame {e.frame:g}, which {path.name} does "
-                                "not hold", column="frame", row=r + 1)
-        j = int(hit[0])
-        # The plate caught one step: a heel contact must not fall inside a loaded stretch, a toe
-        # off must be unloaded (the second heel contact, frame 97, is off the plate).
-        ok = (j == 0 or not loaded[j - 1]) if e.name == "HCR" else not loaded[j]
-        if not ok:
-            raise DataFileError(str(events_path), f"{e.name} at frame {e.frame:g} does not match the loading "
-                                f"of the right foot in {path.name}", column="frame", row=r + 1)
+    _check_events_match_loading(events_path, events, path, frames, loaded)
 
     for a in (time_s, cols["grf_horizontal_N"], vertical, cop):
         a.setflags(write=False)
@@ -309,3 +280,54 @@ def load_winter_force_plate(data_dir: str | os.PathLike[str] | None = None) -> F
     return ForcePlate(time_s=time_s, frame=frame_int, horizontal_N=cols["grf_horizontal_N"],
                       vertical_N=vertical, cop_x_m=cop, body_weight_N=body_weight,
                       events=events, source=str(path))
+
+
+def _read_plate_columns(path: Path) -> tuple[dict[str, FloatArray], FloatArray]:
+    """Table A.5's force and time columns (every cell a number) and its COP column (NaN where
+    empty); at least 2 rows."""
+    header, rows = _read(path)
+    index = {c: _index(path, header, c) for c in (*_GRF_COLUMNS, _COP_COLUMN)}
+    if len(rows) < 2:
+        raise DataFileError(str(path), f"has {len(rows)} data row(s); at least 2 are needed")
+    cols = {c: np.array([_cell(path, rows, r, index[c], c) for r in range(len(rows))]) for c in _GRF_COLUMNS}
+    cop = np.array([_cell(path, rows, r, index[_COP_COLUMN], _COP_COLUMN, optional=True)
+                    for r in range(len(rows))])
+    return cols, cop
+
+
+def _check_increasing_time(path: Path, time_s: FloatArray) -> None:
+    bad = np.flatnonzero(np.diff(time_s) <= 0.0)
+    if bad.size:
+        r = int(bad[0]) + 1
+        raise DataFileError(str(path), f"time is not increasing ({time_s[r]:g} after {time_s[r - 1]:g})",
+                            column="time_s", row=r + 1)
+
+
+def _check_vertical_force(path: Path, vertical: FloatArray, body_weight: float) -> None:
+    """Refuse a vertical force a walking subject of Winter's mass does not put on a plate."""
+    for r, fy in enumerate(vertical):
+        if not -PLATE_NOISE_BW * body_weight <= fy <= MAX_VERTICAL_BW * body_weight:
+            low, high = -PLATE_NOISE_BW * body_weight, MAX_VERTICAL_BW * body_weight
+            raise DataFileError(str(path), f"vertical force {fy:.6g} N is not one a walking subject of "
+                                f"{WINTER_BODY_MASS_KG:g} kg puts on a plate: expected {low:.4g} … "
+                                f"{high:.4g} N (−{PLATE_NOISE_BW:g} … {MAX_VERTICAL_BW:g} body weights)",
+                                column="grf_vertical_N", row=r + 1)
+
+
+def _check_events_match_loading(events_path: Path, events: tuple[GaitEvent, ...], path: Path,
+                                frames: FloatArray, loaded: npt.NDArray[np.bool_]) -> None:
+    """Each right heel contact and toe off of the events file on a frame of the plate, matching
+    its loading: the plate caught one step, so a heel contact must not fall inside a loaded
+    stretch and a toe off must be unloaded (the second heel contact, frame 97, is off the plate)."""
+    for r, e in enumerate(events):
+        if e.name not in ("HCR", "TOR"):
+            continue
+        hit = np.flatnonzero(frames == e.frame)
+        if hit.size == 0:
+            raise DataFileError(str(events_path), f"{e.name} at frame {e.frame:g}, which {path.name} does "
+                                "not hold", column="frame", row=r + 1)
+        j = int(hit[0])
+        ok = (j == 0 or not loaded[j - 1]) if e.name == "HCR" else not loaded[j]
+        if not ok:
+            raise DataFileError(str(events_path), f"{e.name} at frame {e.frame:g} does not match the loading "
+                                f"of the right foot in {path.name}", column="frame", row=r + 1)

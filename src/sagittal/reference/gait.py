@@ -348,6 +348,27 @@ def load_winter_angles(data_dir: str | os.PathLike[str] | None = None) -> Winter
     """
     folder = winter_folder(data_dir, _WINTER_FILES["angles"])
     path = folder / _WINTER_FILES["angles"]
+    cols, frames, time_s = _read_winter_angle_table(path)
+    hip, knee, ankle = (np.radians(cols[f"{j}_deg"]) for j in JOINT_NAMES)
+    angles = JointAngles(time_s, hip, knee, ankle, side="right",
+                         source=f"Winter (2009) Table A.4, right side ({path})")
+    omega = np.vstack([cols[f"{_WINTER_STEMS[j]}_omega_rad_s"] for j in JOINT_NAMES])
+    alpha = np.vstack([cols[f"{_WINTER_STEMS[j]}_alpha_rad_s2"] for j in JOINT_NAMES])
+    for array in (omega, alpha, frames):
+        array.setflags(write=False)
+
+    events_path = folder / _WINTER_FILES["events"]
+    found = _read_right_events(events_path, int(frames[-1]))
+    hcr, tor = tuple(sorted(found["HCR"])), tuple(sorted(found["TOR"]))
+    events = GaitEvents((np.array(hcr) - 1) * WINTER_FRAME_INTERVAL_S,
+                        (np.array(tor) - 1) * WINTER_FRAME_INTERVAL_S, side="right",
+                        source=f"Winter (2009) STATE column ({events_path})")
+    return WinterAngles(angles, omega, alpha, frames, events, hcr, tor)
+
+
+def _read_winter_angle_table(path: Path) -> tuple[dict[str, FloatArray], npt.NDArray[np.int_], FloatArray]:
+    """Table A.4's columns, its frames (1, 2, … checked) and their times (the printed times checked
+    against them to their 0.5 ms rounding)."""
     header, rows, _ = read_csv(path)
     names = ["frame", "time_s"]
     for joint, stem in _WINTER_STEMS.items():
@@ -366,15 +387,12 @@ def load_winter_angles(data_dir: str | os.PathLike[str] | None = None) -> Winter
         r = int(off[0])
         raise DataFileError(str(path), f"time {cols['time_s'][r]:g} s is not frame {frames[r]} × "
                             f"{WINTER_FRAME_INTERVAL_S} s rounded to 1 ms", column="time_s", row=r + 1)
-    hip, knee, ankle = (np.radians(cols[f"{j}_deg"]) for j in JOINT_NAMES)
-    angles = JointAngles(time_s, hip, knee, ankle, side="right",
-                         source=f"Winter (2009) Table A.4, right side ({path})")
-    omega = np.vstack([cols[f"{_WINTER_STEMS[j]}_omega_rad_s"] for j in JOINT_NAMES])
-    alpha = np.vstack([cols[f"{_WINTER_STEMS[j]}_alpha_rad_s2"] for j in JOINT_NAMES])
-    for array in (omega, alpha, frames):
-        array.setflags(write=False)
+    return cols, frames, time_s
 
-    events_path = folder / _WINTER_FILES["events"]
+
+def _read_right_events(events_path: Path, last_frame: int) -> dict[str, list[int]]:
+    """The frames of the right heel contacts (HCR) and toe offs (TOR) in the events file, each
+    one of the table's frames 1 … last_frame; at least one of each."""
     header, rows, _ = read_csv(events_path)
     for name in ("event", "frame"):
         if name not in header:
@@ -388,18 +406,14 @@ def load_winter_angles(data_dir: str | os.PathLike[str] | None = None) -> Winter
         kind = row[header.index("event")].strip()
         if kind in found:  # TOL_est / HCL_est are estimates, not events
             frame = parse_number(events_path, row[header.index("frame")], "frame", r)
-            if frame != int(frame) or not 1 <= frame <= frames[-1]:
+            if frame != int(frame) or not 1 <= frame <= last_frame:
                 raise DataFileError(str(events_path), f"frame {frame:g} is not one of the table's frames "
-                                    f"1…{frames[-1]}", column="frame", row=r)
+                                    f"1…{last_frame}", column="frame", row=r)
             found[kind].append(int(frame))
     for kind, label in (("HCR", "right heel contact"), ("TOR", "right toe off")):
         if not found[kind]:
             raise DataFileError(str(events_path), f"no {kind} ({label}) event", column="event")
-    hcr, tor = tuple(sorted(found["HCR"])), tuple(sorted(found["TOR"]))
-    events = GaitEvents((np.array(hcr) - 1) * WINTER_FRAME_INTERVAL_S,
-                        (np.array(tor) - 1) * WINTER_FRAME_INTERVAL_S, side="right",
-                        source=f"Winter (2009) STATE column ({events_path})")
-    return WinterAngles(angles, omega, alpha, frames, events, hcr, tor)
+    return found
 
 
 # --- generic files -------------------------------------------------------------------------------
@@ -540,17 +554,52 @@ def load_opensim_motion(path: str | os.PathLike[str], side: str = "right", *, kn
     if knee_flexion_sign not in (-1, 1):
         raise ParameterError("knee_flexion_sign", knee_flexion_sign,
                              "-1 (knee_angle negative in flexion, gait2392) or +1 (Rajagopal 2016)")
-    if not file.is_file():
-        raise DataFileError(str(file), "file not found")
-    try:
-        lines = file.read_text(encoding="utf-8-sig").splitlines()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise DataFileError(str(file), f"cannot be read as UTF-8 text ({exc})") from None
+    lines = _read_lines(file)
     end, declared = _opensim_header(file, lines)
     degrees = in_degrees if in_degrees is not None else declared
     if degrees is None:
         raise DataFileError(str(file), "the header has no inDegrees=yes|no line, so the unit of the "
                             "angles is unknown; pass in_degrees=True or False")
+    body = _opensim_body(file, lines, end)
+    labels = [label.strip() for label in (body[0].split("\t") if "\t" in body[0] else body[0].split())]
+    index = _opensim_index(file, labels, s)
+    data = _opensim_columns(file, body[1:], labels, index)
+    _check_time(file, data["time"], labels[index["time"]])
+    values = _opensim_angles(file, data, [labels[index[joint]] for joint in JOINT_NAMES], degrees,
+                             check_units, knee_flexion_sign)
+    return JointAngles(data["time"], values["hip_flexion"], values["knee_flexion"],
+                       values["ankle_dorsiflexion"], side=side,
+                       source=f"{file} (OpenSim, knee_flexion_sign={knee_flexion_sign:+d})")
+
+
+def _opensim_angles(file: Path, data: dict[str, FloatArray], labels: list[str], degrees: bool,
+                    check_units: bool, knee_flexion_sign: int) -> dict[str, FloatArray]:
+    """Each joint's angles in radians (``labels``: their columns' labels, in JOINT_NAMES order),
+    units and range checked, the knee's sign made + in flexion."""
+    values = {}
+    for joint, label in zip(JOINT_NAMES, labels, strict=True):
+        raw = data[joint]
+        if check_units:
+            _check_units(file, raw, label, degrees)
+        _check_angle_range(file, raw, label, degrees)
+        values[joint] = np.radians(raw) if degrees else raw
+    values["knee_flexion"] = knee_flexion_sign * values["knee_flexion"]
+    return values
+
+
+def _read_lines(file: Path) -> list[str]:
+    """The file's lines (UTF-8, a byte-order mark dropped)."""
+    if not file.is_file():
+        raise DataFileError(str(file), "file not found")
+    try:
+        return file.read_text(encoding="utf-8-sig").splitlines()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise DataFileError(str(file), f"cannot be read as UTF-8 text ({exc})") from None
+
+
+def _opensim_body(file: Path, lines: list[str], end: int) -> list[str]:
+    """The lines after ``endheader`` (line ``end``), blank lines at either end dropped: the column
+    labels, then the rows."""
     body = lines[end + 1:]
     while body and not body[0].strip():
         body.pop(0)
@@ -558,7 +607,11 @@ def load_opensim_motion(path: str | os.PathLike[str], side: str = "right", *, kn
         body.pop()
     if not body:
         raise DataFileError(str(file), "no column labels after 'endheader'")
-    labels = [label.strip() for label in (body[0].split("\t") if "\t" in body[0] else body[0].split())]
+    return body
+
+
+def _opensim_index(file: Path, labels: list[str], s: str) -> dict[str, int]:
+    """The column of time and of each joint angle of side ``s`` ("r" or "l") among the labels."""
     wanted = {"time": "time", "hip_flexion": f"hip_flexion_{s}", "knee_flexion": f"knee_angle_{s}",
               "ankle_dorsiflexion": f"ankle_angle_{s}"}
     index: dict[str, int] = {}
@@ -568,19 +621,7 @@ def load_opensim_motion(path: str | os.PathLike[str], side: str = "right", *, kn
             raise DataFileError(str(file), f"missing column (the labels are: {', '.join(labels)})",
                                 column=name)
         index[key] = i
-    data = _opensim_columns(file, body[1:], labels, index)
-    _check_time(file, data["time"], labels[index["time"]])
-    values = {}
-    for joint in JOINT_NAMES:
-        raw = data[joint]
-        if check_units:
-            _check_units(file, raw, labels[index[joint]], degrees)
-        _check_angle_range(file, raw, labels[index[joint]], degrees)
-        values[joint] = np.radians(raw) if degrees else raw
-    values["knee_flexion"] = knee_flexion_sign * values["knee_flexion"]
-    return JointAngles(data["time"], values["hip_flexion"], values["knee_flexion"],
-                       values["ankle_dorsiflexion"], side=side,
-                       source=f"{file} (OpenSim, knee_flexion_sign={knee_flexion_sign:+d})")
+    return index
 
 
 # --- events and strides --------------------------------------------------------------------------

@@ -579,20 +579,11 @@ def _height_event(height: float) -> _Event:
     return _Event(lambda _t, s: s[1] - height, -1.0, True)
 
 
-def simulate_msip(
-    params: MSIPParameters,
-    com_state: npt.ArrayLike,
-    feet_x: tuple[float | None, float | None],
-    *,
-    angle_of_attack_rad: float | tuple[float | None, float | None],
-    t_end: float,
-    t_start: float = 0.0,
-    stop_at: tuple[EventKind, Leg, int] | None = None,
-    min_height_m: float | None = None,
-    max_phases: int = 64,
-    rtol: float = 1e-10,
-    atol: float = 1e-12,
-) -> MSIPTrajectory:
+def simulate_msip(params: MSIPParameters, com_state: npt.ArrayLike, feet_x: tuple[float | None, float | None],
+                  *, angle_of_attack_rad: float | tuple[float | None, float | None], t_end: float,
+                  t_start: float = 0.0, stop_at: tuple[EventKind, Leg, int] | None = None,
+                  min_height_m: float | None = None, max_phases: int = 64, rtol: float = 1e-10,
+                  atol: float = 1e-12) -> MSIPTrajectory:
     """Simulate the hybrid MSIP walker: single and double support with touchdown and take-off events.
 
     The Cartesian form of eq. (1) (:func:`msip_cartesian_rhs`) is integrated with DOP853 phase by
@@ -636,37 +627,49 @@ def simulate_msip(
     ParameterError
         For an invalid initial state, stance leg longer than l0 or angle of attack.
     """
-    l0 = params.rest_length_m
     z0, alphas, feet = _checked_start(params, com_state, feet_x, angle_of_attack_rad, t_start, t_end)
-    y_min = 0.3 * l0 if min_height_m is None else float(min_height_m)
-
-    z = np.concatenate([z0, [0.0, 0.0]])
-    t = float(t_start)
-    phases: list[MSIPPhase] = []
+    y_min = 0.3 * params.rest_length_m if min_height_m is None else float(min_height_m)
     log = _EventLog(stop_at)
-    stop_reason = "max_phases"
+    phases, stop_reason = _run_phases(params, np.concatenate([z0, [0.0, 0.0]]), float(t_start), float(t_end),
+                                      feet, alphas, y_min, log, max_phases, rtol, atol)
+    return MSIPTrajectory(params=params, angle_of_attack_rad=(alphas[0], alphas[1]), phases=tuple(phases),
+                          events=tuple(log.events), stop_reason=stop_reason)
+
+
+def _run_phases(params: MSIPParameters, z: FloatArray, t: float, t_end: float, feet: list[float | None],
+                alphas: list[float | None], y_min: float, log: _EventLog, max_phases: int, rtol: float,
+                atol: float) -> tuple[list[MSIPPhase], str]:
+    """The phases from (t, z) until an event ends the walk (its reason), t_end ("t_end") or
+    ``max_phases`` ("max_phases"); ``feet`` and ``log`` are updated at each phase's events."""
+    phases: list[MSIPPhase] = []
     for _ in range(max_phases):
-        names, funs = _phase_events(params, feet, alphas, z, y_min, log)
-        stance_feet = tuple(f for f in feet if f is not None)
-
-        def rhs(tt: float, zz: FloatArray, stance_feet: tuple[float, ...] = stance_feet) -> FloatArray:
-            return msip_cartesian_rhs(tt, zz, stance_feet, params)
-
-        sol = solve_ivp(rhs, (t, float(t_end)), z, method="DOP853", rtol=rtol, atol=atol,
-                        events=funs, dense_output=True)
-        if sol.status == -1:
-            raise RuntimeError(f"MSIP integration failed at t = {sol.t[-1]}: {sol.message}")
+        sol, names = _integrate_phase(params, feet, alphas, z, y_min, log, t, t_end, rtol, atol)
         phases.append(MSIPPhase(t, float(sol.t[-1]), (feet[0], feet[1]), sol.sol))
         t, z = float(sol.t[-1]), np.array(sol.y[:, -1])
         ended = _take_events(params, sol, names, feet, alphas, z, log)
         if ended is not None:
-            stop_reason = ended
-            break
+            return phases, ended
         if sol.status == 0:
-            stop_reason = "t_end"
-            break
-    return MSIPTrajectory(params=params, angle_of_attack_rad=(alphas[0], alphas[1]), phases=tuple(phases),
-                          events=tuple(log.events), stop_reason=stop_reason)
+            return phases, "t_end"
+    return phases, "max_phases"
+
+
+def _integrate_phase(params: MSIPParameters, feet: list[float | None], alphas: list[float | None],
+                     z: FloatArray, y_min: float, log: _EventLog, t: float, t_end: float, rtol: float,
+                     atol: float) -> tuple[Any, list[tuple[EventKind, Leg | None]]]:
+    """One phase with the feet as they stand, from (t, z) to its first terminal event or t_end
+    (DOP853): the solver's result and the names of its events."""
+    names, funs = _phase_events(params, feet, alphas, z, y_min, log)
+    stance_feet = tuple(f for f in feet if f is not None)
+
+    def rhs(tt: float, zz: FloatArray, stance_feet: tuple[float, ...] = stance_feet) -> FloatArray:
+        return msip_cartesian_rhs(tt, zz, stance_feet, params)
+
+    sol = solve_ivp(rhs, (t, t_end), z, method="DOP853", rtol=rtol, atol=atol,
+                    events=funs, dense_output=True)
+    if sol.status == -1:
+        raise RuntimeError(f"MSIP integration failed at t = {sol.t[-1]}: {sol.message}")
+    return sol, names
 
 
 def _checked_start(params: MSIPParameters, com_state: npt.ArrayLike,

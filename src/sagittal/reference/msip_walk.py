@@ -204,22 +204,8 @@ def find_periodic_gait(
     _check_gait_targets(params, speed_m_s, step_length_m, free_parameters)
     problem = _StepProblem(params, float(speed_m_s), float(step_length_m), tuple(free_parameters), symmetric,
                            rtol, atol)
-    u0 = problem.start(*guess) if guess is not None else problem.best_start()
-    sol = least_squares(problem.residual, u0, bounds=problem.bounds(), jac="3-point", diff_step=1e-6,
-                        x_scale="jac", xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=200)
-    prm, y, vx, vy, alpha = problem.unpack(sol.x)
-    res = problem.residual(sol.x)
-    if not np.all(np.abs(res) < 1e-6):
-        raise ParameterError("guess", guess, f"a starting point that converges (residual {res}); "
-                             "try another angle of attack, rest length or speed")
-    L, t_max = problem.step_length_m, problem.t_max
-    stride = _step(prm, y, vx, vy, alpha, 2.0 * t_max, rtol, atol, stop=("right", 1))
-    end = stride.events[-1]
-    assert end.foot_x_m is not None
-    err = max(float(np.max(np.abs(end.com_state[1:] - [y, vx, vy]))), abs(end.foot_x_m - 2.0 * L))
-    kinds = [(e.kind, e.leg) for e in stride.events if e.kind != "midstance"]
-    if kinds[:2] != [("touchdown", "left"), ("takeoff", "right")]:
-        raise ParameterError("speed_m_s", speed_m_s, f"a walking gait (found the event sequence {kinds})")
+    prm, y, vx, vy, alpha, res = _solve_step_problem(problem, guess)
+    stride, err = _periodic_stride(problem, prm, y, vx, vy, alpha, rtol, atol, speed_m_s)
     td = stride.events_of("touchdown", "left")[0].t
     to = stride.events_of("takeoff", "right")[0].t
     mid = stride.events_of("midstance", "left")[0]
@@ -229,6 +215,37 @@ def find_periodic_gait(
                         speed_m_s=step_len / step_time, step_length_m=step_len, step_time_s=step_time,
                         free_parameters=problem.free, residual=res, stride=stride,
                         stride_periodicity_error=err, double_support_s=to - td, nfev=problem.calls)
+
+
+def _solve_step_problem(problem: _StepProblem, guess: tuple[float, float, float] | None
+                        ) -> tuple[MSIPParameters, float, float, float, float, FloatArray]:
+    """The periodic step's unknowns (the model, y, ẋ, ẏ, α) and residual by least squares from the
+    guess (else the problem's best start); refused if the residual is not below 1e-6."""
+    u0 = problem.start(*guess) if guess is not None else problem.best_start()
+    sol = least_squares(problem.residual, u0, bounds=problem.bounds(), jac="3-point", diff_step=1e-6,
+                        x_scale="jac", xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=200)
+    prm, y, vx, vy, alpha = problem.unpack(sol.x)
+    res = problem.residual(sol.x)
+    if not np.all(np.abs(res) < 1e-6):
+        raise ParameterError("guess", guess, f"a starting point that converges (residual {res}); "
+                             "try another angle of attack, rest length or speed")
+    return prm, y, vx, vy, alpha, res
+
+
+def _periodic_stride(problem: _StepProblem, prm: MSIPParameters, y: float, vx: float, vy: float, alpha: float,
+                     rtol: float, atol: float, speed_m_s: float) -> tuple[MSIPTrajectory, float]:
+    """The stride (two steps, from the right's midstance to its next) of the solved gait and its
+    periodicity error (state and foot placement); refused unless it walks (left touchdown, then
+    right take-off)."""
+    L, t_max = problem.step_length_m, problem.t_max
+    stride = _step(prm, y, vx, vy, alpha, 2.0 * t_max, rtol, atol, stop=("right", 1))
+    end = stride.events[-1]
+    assert end.foot_x_m is not None
+    err = max(float(np.max(np.abs(end.com_state[1:] - [y, vx, vy]))), abs(end.foot_x_m - 2.0 * L))
+    kinds = [(e.kind, e.leg) for e in stride.events if e.kind != "midstance"]
+    if kinds[:2] != [("touchdown", "left"), ("takeoff", "right")]:
+        raise ParameterError("speed_m_s", speed_m_s, f"a walking gait (found the event sequence {kinds})")
+    return stride, err
 
 
 def _check_gait_targets(params: MSIPParameters, speed_m_s: float, step_length_m: float,
@@ -600,17 +617,10 @@ def _fitted_stance(tr: MSIPTrajectory, t0: float, two_springs: bool
     return float(takeoff), float(left_to), float(left_td), both, speed
 
 
-def fit_force_plate(
-    plate: ForcePlate | None = None,
-    *,
-    two_springs: bool = True,
-    guess: dict[str, float] | None = None,
-    standing_com_height_m: float | None = None,
-    stance: int = 0,
-    left_weight: float = 0.0,
-    rtol: float = 1e-8,
-    max_nfev: int = 200,
-) -> ForcePlateFit:
+def fit_force_plate(plate: ForcePlate | None = None, *, two_springs: bool = True,
+                    guess: dict[str, float] | None = None, standing_com_height_m: float | None = None,
+                    stance: int = 0, left_weight: float = 0.0, rtol: float = 1e-8,
+                    max_nfev: int = 200) -> ForcePlateFit:
     """Fit the MSIP's right spring to the right foot's force plate over one whole stance.
 
     Parameters
@@ -639,19 +649,14 @@ def fit_force_plate(
     -------
     ForcePlateFit
     """
-    if isinstance(left_weight, bool) or not (isinstance(left_weight, int | float)
-                                             and 0.0 <= left_weight <= 1.0):
-        raise ParameterError("left_weight", left_weight, "a weight in [0, 1]")
+    _check_left_weight(left_weight)
     started = time.perf_counter()
     plate = load_winter_force_plate() if plate is None else plate
     h0 = standing_com_height() if standing_com_height_m is None else float(standing_com_height_m)
     names, lo, hi, x0 = _fit_start(two_springs, guess)
-    mask = plate.stance_mask(stance)
-    t = np.asarray(plate.time_s[mask], dtype=float)
-    measured = np.column_stack([plate.horizontal_bw[mask], plate.vertical_bw[mask]])
+    t, measured = _stance_samples(plate, stance)
     bw = plate.body_weight_N
-    mass = bw / GRAVITY_M_S2
-    t0, t_max = float(t[0]), float(t[-1]) + 0.5
+    mass, t0, t_max = bw / GRAVITY_M_S2, float(t[0]), float(t[-1]) + 0.5
     left_est = _left_estimate(plate, t)
     use_left = two_springs and left_weight > 0.0
     residual = _PlateResidual(names, h0, mass, t0, t_max, rtol, t, bw, measured,
@@ -659,23 +664,43 @@ def fit_force_plate(
     sol = least_squares(residual, x0, bounds=(lo, hi), x_scale="jac", diff_step=1e-6, max_nfev=max_nfev)
     prm, tr = _fit_model(names, sol.x, mass, t0, t_max, rtol)
     right, left = _right_force(tr, t, bw)
-    err = right - measured
-    rms = np.sqrt(np.mean(err**2, axis=0))
-    corr = [float(np.corrcoef(right[:, j], measured[:, j])[0, 1]) for j in range(2)]
-    span = hi - lo
-    at_bound = tuple(n for n, x, a, b, s in zip(names, sol.x, lo, hi, span, strict=True)
-                     if x - a < 1e-3 * s or b - x < 1e-3 * s)
+    rms, corr, at_bound = _fit_quality(right, measured, names, sol.x, lo, hi)
     takeoff, left_to, left_td, both, speed = _fitted_stance(tr, t0, two_springs)
     values = dict(zip(names, (float(a) for a in sol.x), strict=True))
     return ForcePlateFit(params=prm, values=values, bounds={n: FIT_BOUNDS[n] for n in names},
                          at_bound=at_bound, two_springs=two_springs, standing_com_height_m=h0, time_s=t,
-                         measured_bw=measured,
-                         model_right_bw=right, model_left_bw=left, left_estimate_bw=left_est,
-                         left_weight=float(left_weight) if use_left else 0.0, rms_horizontal_bw=float(rms[0]),
-                         rms_vertical_bw=float(rms[1]), r_horizontal=corr[0], r_vertical=corr[1],
-                         touchdown_s=t0, takeoff_s=float(takeoff), left_takeoff_s=float(left_to),
-                         left_touchdown_s=float(left_td), both_springs_in_double_support=both,
-                         mean_speed_m_s=speed, trajectory=tr, cost=float(sol.cost), nfev=residual.calls,
-                         converged=bool(sol.status > 0),
+                         measured_bw=measured, model_right_bw=right, model_left_bw=left,
+                         left_estimate_bw=left_est, left_weight=float(left_weight) if use_left else 0.0,
+                         rms_horizontal_bw=float(rms[0]), rms_vertical_bw=float(rms[1]),
+                         r_horizontal=corr[0], r_vertical=corr[1], touchdown_s=t0, takeoff_s=float(takeoff),
+                         left_takeoff_s=float(left_to), left_touchdown_s=float(left_td),
+                         both_springs_in_double_support=both, mean_speed_m_s=speed, trajectory=tr,
+                         cost=float(sol.cost), nfev=residual.calls, converged=bool(sol.status > 0),
                          runtime_s=time.perf_counter() - started)
+
+
+def _check_left_weight(left_weight: float) -> None:
+    if isinstance(left_weight, bool) or not (isinstance(left_weight, int | float)
+                                             and 0.0 <= left_weight <= 1.0):
+        raise ParameterError("left_weight", left_weight, "a weight in [0, 1]")
+
+
+def _stance_samples(plate: ForcePlate, stance: int) -> tuple[FloatArray, FloatArray]:
+    """The times (n,) [s] and the right foot's measured force (x, y) (n, 2) [BW] of one stance."""
+    mask = plate.stance_mask(stance)
+    t = np.asarray(plate.time_s[mask], dtype=float)
+    return t, np.column_stack([plate.horizontal_bw[mask], plate.vertical_bw[mask]])
+
+
+def _fit_quality(right: FloatArray, measured: FloatArray, names: tuple[str, ...], x: FloatArray,
+                 lo: FloatArray, hi: FloatArray) -> tuple[FloatArray, list[float], tuple[str, ...]]:
+    """The fit's RMS error (x, y) [BW], correlations (x, y) with the plate, and the parameters
+    within 1e-3 of their range of a bound."""
+    err = right - measured
+    rms = np.sqrt(np.mean(err**2, axis=0))
+    corr = [float(np.corrcoef(right[:, j], measured[:, j])[0, 1]) for j in range(2)]
+    span = hi - lo
+    at_bound = tuple(n for n, v, a, b, s in zip(names, x, lo, hi, span, strict=True)
+                     if v - a < 1e-3 * s or b - v < 1e-3 * s)
+    return rms, corr, at_bound
 
