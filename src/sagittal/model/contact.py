@@ -20,6 +20,27 @@ constrained inverse dynamics returns joint torques and ground forces, and in dou
 where they are not unique, chooses the least-squares torques subject to unilateral contact,
 a linearised friction cone and the centre of pressure on the sole (see
 :func:`constrained_inverse_dynamics`).
+
+Constrained inverse dynamics
+----------------------------
+With M a + C q̇ + G + B q̇ = D τ + Jᵀ λ and D = [0; I], the three base rows fix λ up to the
+redundancy of the contacts, and the joint rows then give τ:
+
+* fewer multipliers than 3 (single rolling support, which is underactuated): λ by least
+  squares; ``residual`` says how far a is from dynamically consistent;
+* exactly 3 (single flat support): unique;
+* more (double support, a closed chain): not unique. The resolution is the physically
+  motivated one: least weighted joint torques ‖W τ‖² subject to the base equations, every
+  foot pushing (Fy ≥ 0), a linearised friction cone |Fx| ≤ μ Fy and, for a flat foot, the
+  centre of pressure between heel and toe. It is a convex QP (solved with scipy's SLSQP).
+  If no admissible forces exist, the forces that violate the conditions least (a penalty
+  on the violations, ``_least_violation``; the least-torque unconstrained solution if
+  that fails too) are returned with ``admissible=False`` and the violated condition in
+  ``message`` (``strict=True`` raises :class:`~sagittal.errors.ContactError` instead). The
+  least violation joins the admissible solutions continuously where they cease to exist
+  (a just-landed foot whose designed load starts from 0 cannot take the horizontal force
+  the least-torque split gives it: the unconstrained fallback's torques jump by 40 N·m
+  there for 0.8 ms).
 """
 
 from __future__ import annotations
@@ -532,24 +553,9 @@ def constrained_inverse_dynamics(model: FullModel, q: FloatArray, v: FloatArray,
                                  ) -> ContactInverseDynamics:
     """Joint torques and ground forces that realise the acceleration a with the given contacts.
 
-    With M a + C q̇ + G + B q̇ = D τ + Jᵀ λ and D = [0; I], the three base rows fix λ up to
-    the redundancy of the contacts, and the joint rows then give τ:
-
-    * fewer multipliers than 3 (single rolling support, which is underactuated): λ by least
-      squares; ``residual`` says how far a is from dynamically consistent;
-    * exactly 3 (single flat support): unique;
-    * more (double support, a closed chain): not unique. The resolution is the physically
-      motivated one: least weighted joint torques ‖W τ‖² subject to the base equations, every
-      foot pushing (Fy ≥ 0), a linearised friction cone |Fx| ≤ μ Fy and, for a flat foot, the
-      centre of pressure between heel and toe. It is a convex QP (solved with scipy's SLSQP).
-      If no admissible forces exist, the forces that violate the conditions least (a penalty
-      on the violations, :func:`_least_violation`; the least-torque unconstrained solution if
-      that fails too) are returned with ``admissible=False`` and the violated condition in
-      ``message`` (``strict=True`` raises :class:`~sagittal.errors.ContactError` instead). The
-      least violation joins the admissible solutions continuously where they cease to exist
-      (a just-landed foot whose designed load starts from 0 cannot take the horizontal force
-      the least-torque split gives it: measured, the unconstrained fallback's torques jump by
-      40 N·m there for 0.8 ms).
+    The three base rows of M a + C q̇ + G + B q̇ = D τ + Jᵀ λ fix λ up to the redundancy of the
+    contacts, and the joint rows then give τ; in double support, least weighted torques subject
+    to admissible forces (module docstring, "Constrained inverse dynamics").
 
     Parameters
     ----------
@@ -585,19 +591,7 @@ def constrained_inverse_dynamics(model: FullModel, q: FloatArray, v: FloatArray,
     nlam = J.shape[0]
     if split is not None and normal_share is not None:
         raise ParameterError("split", "<given with normal_share>", "either split or normal_share, not both")
-    if nlam <= 3:
-        lam = np.linalg.lstsq(A_base, b_base, rcond=None)[0]
-    elif split is not None:
-        given = np.asarray(split, dtype=float)
-        if given.shape != (nlam,) or not np.all(np.isfinite(given)):
-            raise ParameterError("split", f"<array of shape {given.shape}>", f"{nlam} finite multipliers")
-        lam = given - np.linalg.lstsq(A_base, A_base @ given - b_base, rcond=None)[0]
-    elif normal_share is not None:
-        A_eq = np.vstack([A_base, _share_rows(contacts, normal_share, nlam)])
-        b_eq = np.concatenate([b_base, np.zeros(len(contacts) - 1)])
-        lam = _least_torque_split(A_eq, b_eq, G, A_joint, b_joint, w)
-    else:
-        lam = _least_torque_split(A_base, b_base, G, A_joint, b_joint, w)
+    lam = _multipliers((A_base, b_base), (A_joint, b_joint), G, w, contacts, split, normal_share)
     tau = b_joint - A_joint @ lam
     residual = float(np.max(np.abs(A_base @ lam - b_base))) if nlam else float(np.abs(b_base).max())
     violated = [label for label, g in zip(labels, G @ lam, strict=True)
@@ -607,3 +601,26 @@ def constrained_inverse_dynamics(model: FullModel, q: FloatArray, v: FloatArray,
         raise ContactError(f"no admissible ground forces for this motion: {message}")
     return ContactInverseDynamics(tau, lam, ground_reaction(model, q, contacts, lam), residual,
                                   not violated, message)
+
+
+def _multipliers(base_rows: tuple[FloatArray, FloatArray], joint_rows: tuple[FloatArray, FloatArray],
+                 G: FloatArray, w: FloatArray, contacts: list[FootContact], split: FloatArray | None,
+                 normal_share: Sequence[float] | None) -> FloatArray:
+    """λ from the base rows A λ = b (module docstring): least squares for 3 multipliers or fewer;
+    in double support the given split's nearest, or the least-torque split (with the normal
+    shares as equality rows if given)."""
+    A_base, b_base = base_rows
+    A_joint, b_joint = joint_rows
+    nlam = A_base.shape[1]
+    if nlam <= 3:
+        return np.linalg.lstsq(A_base, b_base, rcond=None)[0]
+    if split is not None:
+        given = np.asarray(split, dtype=float)
+        if given.shape != (nlam,) or not np.all(np.isfinite(given)):
+            raise ParameterError("split", f"<array of shape {given.shape}>", f"{nlam} finite multipliers")
+        return given - np.linalg.lstsq(A_base, A_base @ given - b_base, rcond=None)[0]
+    if normal_share is not None:
+        A_eq = np.vstack([A_base, _share_rows(contacts, normal_share, nlam)])
+        b_eq = np.concatenate([b_base, np.zeros(len(contacts) - 1)])
+        return _least_torque_split(A_eq, b_eq, G, A_joint, b_joint, w)
+    return _least_torque_split(A_base, b_base, G, A_joint, b_joint, w)
