@@ -27,7 +27,8 @@ from sympy.printing.pycode import PythonCodePrinter
 
 from sagittal.model.symbolic import Derivation, PlanarSystem, derive
 
-__all__ = ["GENERATED_DIR", "generate_module", "source_hash", "write_module"]
+__all__ = ["GENERATED_DIR", "KernelOutput", "flat_entries", "generate_module", "source_hash",
+           "write_module"]
 
 GENERATED_DIR = Path(__file__).resolve().parent / "_generated"
 _SOURCES = ("symbolic.py", "systems.py", "codegen.py", "codegen_c.py")
@@ -55,19 +56,24 @@ class _Printer(PythonCodePrinter):
 
 
 @dataclass
-class _Output:
+class KernelOutput:
+    """One output array of a generated kernel (numba or C, :mod:`sagittal.model.codegen_c`): its
+    name in the generated code, its shape and its entries' expressions, flat in C order."""
+
     name: str
     shape: tuple[int, ...]
     exprs: list[sp.Expr]  # flat, C order
 
 
-def _flat(m: sp.Matrix | Sequence[sp.Matrix]) -> list[sp.Expr]:
+def flat_entries(m: sp.Matrix | Sequence[sp.Matrix]) -> list[sp.Expr]:
+    """The entries of a matrix, or of a sequence of matrices one after the other, flat in C order
+    (the order of :attr:`KernelOutput.exprs`)."""
     if isinstance(m, sp.MatrixBase):
         return list(m)
     return [e for mat in m for e in mat]
 
 
-def _kernel(name: str, args: list[tuple[str, list[sp.Symbol]]], outputs: list[_Output],
+def _kernel(name: str, args: list[tuple[str, list[sp.Symbol]]], outputs: list[KernelOutput],
             doc: str, into: bool = False) -> str:
     """The source of one kernel; ``into``: the outputs are arguments after the inputs, every entry
     written (their shapes checked), nothing returned."""
@@ -131,64 +137,91 @@ def _array_literal(m: sp.Matrix) -> str:
 def generate_module(system: PlanarSystem, derivation: Derivation | None = None) -> str:
     """Python source of the kernel module of one model."""
     d = derivation or derive(system)
-    q, v, a, p = system.q, system.v, system.a, system.params
-    n, m = len(q), d.torque_distribution.cols
+    kernels = _term_kernels(system, d)
+    if system.contact_points:
+        kernels.append(_step_terms_kernel(system, d))
+    return _module_header(system, d) + "\n\n".join(kernels) + "\n\n" + _DYNAMICS
+
+
+def _arguments(system: PlanarSystem) -> tuple[tuple[str, list[sp.Symbol]], ...]:
+    """The kernels' array arguments (q, v, a, p), each with the symbols of its entries; the
+    torques enter only through the constant D."""
+    return ("q", system.q), ("v", system.v), ("a", system.a), ("p", system.params)
+
+
+def _term_kernels(system: PlanarSystem, d: Derivation) -> list[str]:
+    """The source of the kernel of each term of the model (M, C q̇ + G, C, G, B, V, the points'
+    and bodies' kinematics, the derivatives), in the module's order."""
+    n = len(system.q)
     npts, nb = len(d.point_names), len(system.bodies)
-    tau = list(sp.symbols(f"u0:{m}"))
-    Q, V, A, P, T = ("q", q), ("v", v), ("a", a), ("p", p), ("tau", tau)
-    kernels = [
-        _kernel("mass_matrix", [Q, P], [_Output("M", (n, n), _flat(d.mass_matrix))],
+    Q, V, A, P = _arguments(system)
+    return [
+        _kernel("mass_matrix", [Q, P], [KernelOutput("M", (n, n), flat_entries(d.mass_matrix))],
                 "Mass matrix M(q), (n, n) [kg, kg·m, kg·m²]."),
-        _kernel("bias_forces", [Q, V, P], [_Output("b", (n,), _flat(d.bias))],
+        _kernel("bias_forces", [Q, V, P], [KernelOutput("b", (n,), flat_entries(d.bias))],
                 "Coriolis, centrifugal and gravity forces C(q, v) v + G(q), (n,); no friction."),
         _kernel("dynamics_terms", [Q, V, P],
-                [_Output("M", (n, n), _flat(d.mass_matrix)), _Output("b", (n,), _flat(d.bias))],
+                [KernelOutput("M", (n, n), flat_entries(d.mass_matrix)),
+                 KernelOutput("b", (n,), flat_entries(d.bias))],
                 "M(q) and C(q, v) v + G(q) in one pass (shared subexpressions)."),
-        _kernel("coriolis_matrix", [Q, V, P], [_Output("C", (n, n), _flat(d.coriolis_matrix))],
+        _kernel("coriolis_matrix", [Q, V, P], [KernelOutput("C", (n, n), flat_entries(d.coriolis_matrix))],
                 "Coriolis/centrifugal matrix C(q, v), (n, n), with M' - 2C skew-symmetric."),
-        _kernel("gravity_forces", [Q, P], [_Output("G", (n,), _flat(d.gravity))],
+        _kernel("gravity_forces", [Q, P], [KernelOutput("G", (n,), flat_entries(d.gravity))],
                 "Gravity vector G(q) = dV/dq, (n,)."),
-        _kernel("friction_matrix", [P], [_Output("B", (n, n), _flat(d.friction_matrix))],
+        _kernel("friction_matrix", [P], [KernelOutput("B", (n, n), flat_entries(d.friction_matrix))],
                 "Viscous friction matrix B = d²R/dv² (constant in q), (n, n)."),
-        _kernel("potential_energy", [Q, P], [_Output("V", (), [d.potential_energy])],
+        _kernel("potential_energy", [Q, P], [KernelOutput("V", (), [d.potential_energy])],
                 "Gravitational potential energy V(q) [J]."),
-        _kernel("point_positions", [Q, P], [_Output("x", (npts, 2), _flat(d.point_positions))],
+        _kernel("point_positions", [Q, P], [KernelOutput("x", (npts, 2), flat_entries(d.point_positions))],
                 "World positions of the named points, (npts, 2) [m]."),
-        _kernel("point_jacobians", [Q, P], [_Output("J", (npts, 2, n), _flat(d.point_jacobians))],
+        _kernel("point_jacobians", [Q, P], [KernelOutput("J", (npts, 2, n), flat_entries(d.point_jacobians))],
                 "Jacobians of the named points, (npts, 2, n)."),
-        _kernel("point_drifts", [Q, V, P], [_Output("Jdv", (npts, 2), _flat(d.point_drifts))],
+        _kernel("point_drifts", [Q, V, P], [KernelOutput("Jdv", (npts, 2), flat_entries(d.point_drifts))],
                 "Point accelerations at zero q-acceleration, J'(q, v) v, (npts, 2) [m/s²]."),
-        _kernel("body_coms", [Q, P], [_Output("x", (nb, 2), _flat(d.body_com))],
+        _kernel("body_coms", [Q, P], [KernelOutput("x", (nb, 2), flat_entries(d.body_com))],
                 "Segment centre-of-mass positions, (nbodies, 2) [m]."),
         _kernel("body_com_jacobians", [Q, P],
-                [_Output("J", (nb, 2, n), _flat(d.body_com_jacobians))],
+                [KernelOutput("J", (nb, 2, n), flat_entries(d.body_com_jacobians))],
                 "Segment centre-of-mass Jacobians, (nbodies, 2, n)."),
-        _kernel("body_com_drifts", [Q, V, P], [_Output("Jdv", (nb, 2), _flat(d.body_com_drifts))],
+        _kernel("body_com_drifts", [Q, V, P], [KernelOutput("Jdv", (nb, 2), flat_entries(d.body_com_drifts))],
                 "Segment centre-of-mass accelerations at zero q-acceleration, (nbodies, 2)."),
         _kernel("mass_matrix_derivative", [Q, P],
-                [_Output("dM", (n, n, n), _flat(d.mass_matrix_derivative))],
+                [KernelOutput("dM", (n, n, n), flat_entries(d.mass_matrix_derivative))],
                 "dM[k, i, j] = dM_ij/dq_k, (n, n, n)."),
         _kernel("bias_jacobians", [Q, V, P],
-                [_Output("db_dq", (n, n), _flat(d.bias_jacobian_q)),
-                 _Output("db_dv", (n, n), _flat(d.bias_jacobian_v))],
+                [KernelOutput("db_dq", (n, n), flat_entries(d.bias_jacobian_q)),
+                 KernelOutput("db_dv", (n, n), flat_entries(d.bias_jacobian_v))],
                 "d(C v + G)/dq and d(C v)/dv, each (n, n)."),
         _kernel("inertia_jacobian", [Q, A, P],
-                [_Output("dMa_dq", (n, n), _flat(d.inertia_jacobian_q))],
+                [KernelOutput("dMa_dq", (n, n), flat_entries(d.inertia_jacobian_q))],
                 "d(M(q) a)/dq, (n, n)."),
     ]
-    if system.contact_points:
-        rows = [d.point_names.index(name) for name in system.contact_points]
-        kernels.append(_kernel(
-            "step_terms", [Q, V, P],
-            [_Output("M", (n, n), _flat(d.mass_matrix)), _Output("b", (n,), _flat(d.bias)),
-             _Output("x", (npts, 2), _flat(d.point_positions)),
-             _Output("J", (2 * len(rows), n), _flat([d.point_jacobians[i] for i in rows])),
-             _Output("Jdv", (len(rows), 2), [d.point_drifts[i, c] for i in rows for c in range(2)])],
-            "Into M (n, n), b = C(q, v) v + G (n,), the point positions x (npts, 2) [m], the "
-            "CONTACT_POINTS' Jacobians J (2 ncontact, n) (rows 2i, 2i + 1: x and y of point i) "
-            "and drifts Jdv = J'(q, v) v (ncontact, 2) [m/s²], in one pass.", into=True))
-    del T  # torques enter only through the constant D
-    header = f'''"""Kernels of the {system.name} model. GENERATED by sagittal.model.codegen: do not edit.
+
+
+def _step_terms_kernel(system: PlanarSystem, d: Derivation) -> str:
+    """``step_terms``: what one contact-constrained step needs, in one pass, written into
+    caller-owned arrays (module docstring)."""
+    n = len(system.q)
+    npts = len(d.point_names)
+    Q, V, _, P = _arguments(system)
+    rows = [d.point_names.index(name) for name in system.contact_points]
+    return _kernel(
+        "step_terms", [Q, V, P],
+        [KernelOutput("M", (n, n), flat_entries(d.mass_matrix)),
+         KernelOutput("b", (n,), flat_entries(d.bias)),
+         KernelOutput("x", (npts, 2), flat_entries(d.point_positions)),
+         KernelOutput("J", (2 * len(rows), n), flat_entries([d.point_jacobians[i] for i in rows])),
+         KernelOutput("Jdv", (len(rows), 2), [d.point_drifts[i, c] for i in rows for c in range(2)])],
+        "Into M (n, n), b = C(q, v) v + G (n,), the point positions x (npts, 2) [m], the "
+        "CONTACT_POINTS' Jacobians J (2 ncontact, n) (rows 2i, 2i + 1: x and y of point i) "
+        "and drifts Jdv = J'(q, v) v (ncontact, 2) [m/s²], in one pass.", into=True)
+
+
+def _module_header(system: PlanarSystem, d: Derivation) -> str:
+    """The generated module's docstring, imports and constants, up to its first kernel."""
+    p = system.params
+    n, m = len(system.q), d.torque_distribution.cols
+    return f'''"""Kernels of the {system.name} model. GENERATED by sagittal.model.codegen: do not edit.
 
 Regenerate with ``python scripts/regenerate_kernels.py``.
 """
@@ -215,7 +248,6 @@ TORQUE_DISTRIBUTION = {_array_literal(d.torque_distribution)}
 SEGMENT_ANGLE_MAP = {_array_literal(d.segment_angle_map)}
 
 '''
-    return header + "\n\n".join(kernels) + "\n\n" + _DYNAMICS
 
 
 #: Dynamics built on the generated terms; the same text for every model.

@@ -33,7 +33,7 @@ import sympy as sp
 from sympy.printing.c import C99CodePrinter
 from sympy.printing.precedence import PRECEDENCE
 
-from sagittal.model.codegen import GENERATED_DIR, _flat, _Output, source_hash
+from sagittal.model.codegen import GENERATED_DIR, KernelOutput, flat_entries, source_hash
 from sagittal.model.symbolic import Derivation, PlanarSystem, derive
 
 __all__ = ["C_SOURCE_NAME", "generate_c_source", "write_c_source"]
@@ -55,12 +55,12 @@ class _CPrinter(C99CodePrinter):
         return str(super()._print_Pow(expr, rational))
 
 
-def _c_function(name: str, args: list[tuple[str, list[sp.Symbol]]], outputs: list[_Output],
+def _c_function(name: str, args: list[tuple[str, list[sp.Symbol]]], outputs: list[KernelOutput],
                 doc: str) -> str:
     """A static C function ``void name(const double *arg..., double *out...)``.
 
-    The same CSE as :func:`sagittal.model.codegen._kernel`, so the same operations in the same
-    order; every output entry is written (zeros included).
+    The same CSE as the numba kernels' (:func:`sagittal.model.codegen.generate_module`), so the
+    same operations in the same order; every output entry is written (zeros included).
     """
     printer = _CPrinter()
     exprs = [e for out in outputs for e in out.exprs]
@@ -130,19 +130,23 @@ def _model_block(system: PlanarSystem, d: Derivation) -> str:
     parts = [
         f"/* ==== {system.name} model: NQ = {n}, NU = {m}, {len(p)} parameters "
         + "=" * 40 + " */\n",
-        _c_function(f"{prefix}_mass_matrix", [Q, P], [_Output("M", (n, n), _flat(d.mass_matrix))],
+        _c_function(f"{prefix}_mass_matrix", [Q, P],
+                    [KernelOutput("M", (n, n), flat_entries(d.mass_matrix))],
                     "Mass matrix M(q), (n, n), row-major."),
-        _c_function(f"{prefix}_bias_forces", [Q, V, P], [_Output("b", (n,), _flat(d.bias))],
+        _c_function(f"{prefix}_bias_forces", [Q, V, P], [KernelOutput("b", (n,), flat_entries(d.bias))],
                     "Coriolis, centrifugal and gravity forces C(q, v) v + G(q), (n,)."),
         _c_function(f"{prefix}_dynamics_terms", [Q, V, P],
-                    [_Output("M", (n, n), _flat(d.mass_matrix)), _Output("b", (n,), _flat(d.bias))],
+                    [KernelOutput("M", (n, n), flat_entries(d.mass_matrix)),
+                     KernelOutput("b", (n,), flat_entries(d.bias))],
                     "M(q) and C(q, v) v + G(q) in one pass (shared subexpressions)."),
         _c_function(f"{prefix}_coriolis_matrix", [Q, V, P],
-                    [_Output("C", (n, n), _flat(d.coriolis_matrix))],
+                    [KernelOutput("C", (n, n), flat_entries(d.coriolis_matrix))],
                     "Coriolis/centrifugal matrix C(q, v), (n, n)."),
-        _c_function(f"{prefix}_gravity_forces", [Q, P], [_Output("G", (n,), _flat(d.gravity))],
+        _c_function(f"{prefix}_gravity_forces", [Q, P],
+                    [KernelOutput("G", (n,), flat_entries(d.gravity))],
                     "Gravity vector G(q), (n,)."),
-        _c_function(f"{prefix}_friction_matrix", [P], [_Output("B", (n, n), _flat(d.friction_matrix))],
+        _c_function(f"{prefix}_friction_matrix", [P],
+                    [KernelOutput("B", (n, n), flat_entries(d.friction_matrix))],
                     "Viscous friction matrix B, (n, n)."),
         _friction_forces(prefix, d.friction_matrix),
         "/* Generalized forces D tau of the joint torques, (NQ,); D as constants. */\n"

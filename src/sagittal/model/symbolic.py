@@ -143,42 +143,15 @@ def _drift(position: sp.Matrix, jac: sp.Matrix, q: list[sp.Symbol], v: list[sp.S
 def derive(system: PlanarSystem) -> Derivation:
     """Apply Lagrange's equations (3) to a planar system; see the module docstring."""
     q, v, a = system.q, system.v, system.a
-    n = len(q)
     vq = sp.Matrix(v)
     angle_map = _linear_map([b.angle for b in system.bodies], q)
 
-    mass = sp.zeros(n, n)
-    coriolis = sp.zeros(n, n)
-    potential = sp.Integer(0)
-    com_rows, com_jacs, com_drifts = [], [], []
-    for k, body in enumerate(system.bodies):
-        jac = body.com.jacobian(q)
-        jdot = sp.Matrix(2, n, lambda r, c, jac=jac: sum(
-            sp.diff(jac[r, c], q[i]) * v[i] for i in range(n)))
-        jw = angle_map[k, :]
-        mass += body.mass * jac.T * jac + body.inertia * jw.T * jw
-        coriolis += body.mass * jac.T * jdot
-        potential += body.mass * system.gravity * body.com[1]
-        com_rows.append(list(body.com))
-        com_jacs.append(jac)
-        com_drifts.append(list(jdot * vq))
-
+    mass, coriolis, potential, com_rows, com_jacs, com_drifts = _body_terms(system, angle_map)
     gravity = sp.Matrix([sp.diff(potential, x) for x in q])
     bias = coriolis * vq + gravity
-    theta_map = _linear_map(system.joint_angles, q)
-    friction = sp.zeros(n, n)
-    for j, b in enumerate(system.joint_friction):
-        friction += b * theta_map[j, :].T * theta_map[j, :]
+    theta_map, friction = _joint_friction(system)
     kinetic = (vq.T * mass * vq)[0] / 2
-
-    names = list(system.points)
-    positions, jacs, drifts = [], [], []
-    for name in names:
-        pos = system.points[name]
-        jac = pos.jacobian(q)
-        positions.append(list(pos))
-        jacs.append(jac)
-        drifts.append(list(_drift(pos, jac, q, v)))
+    names, positions, jacs, drifts = _point_terms(system)
 
     dmass = [mass.diff(x) for x in q]
     av = sp.Matrix(a)
@@ -204,3 +177,54 @@ def derive(system: PlanarSystem) -> Derivation:
         body_com_jacobians=com_jacs,
         body_com_drifts=sp.Matrix(com_drifts),
     )
+
+
+def _body_terms(system: PlanarSystem, angle_map: sp.Matrix) -> tuple[
+        sp.Matrix, sp.Matrix, sp.Expr, list[list[sp.Expr]], list[sp.Matrix], list[list[sp.Expr]]]:
+    """Sums over the bodies: M(q), the Coriolis matrix (from the COM velocity Jacobians and their
+    rates) and V(q); and each body's COM position, Jacobian and drift J̇ q̇."""
+    q, v = system.q, system.v
+    n = len(q)
+    vq = sp.Matrix(v)
+    mass = sp.zeros(n, n)
+    coriolis = sp.zeros(n, n)
+    potential = sp.Integer(0)
+    com_rows, com_jacs, com_drifts = [], [], []
+    for k, body in enumerate(system.bodies):
+        jac = body.com.jacobian(q)
+        jdot = sp.Matrix(2, n, lambda r, c, jac=jac: sum(
+            sp.diff(jac[r, c], q[i]) * v[i] for i in range(n)))
+        jw = angle_map[k, :]
+        mass += body.mass * jac.T * jac + body.inertia * jw.T * jw
+        coriolis += body.mass * jac.T * jdot
+        potential += body.mass * system.gravity * body.com[1]
+        com_rows.append(list(body.com))
+        com_jacs.append(jac)
+        com_drifts.append(list(jdot * vq))
+    return mass, coriolis, potential, com_rows, com_jacs, com_drifts
+
+
+def _joint_friction(system: PlanarSystem) -> tuple[sp.Matrix, sp.Matrix]:
+    """The joint angles' map θ = Θ q and the viscous friction matrix Σ_j b_j Θ_jᵀ Θ_j."""
+    q = system.q
+    n = len(q)
+    theta_map = _linear_map(system.joint_angles, q)
+    friction = sp.zeros(n, n)
+    for j, b in enumerate(system.joint_friction):
+        friction += b * theta_map[j, :].T * theta_map[j, :]
+    return theta_map, friction
+
+
+def _point_terms(system: PlanarSystem
+                 ) -> tuple[list[str], list[list[sp.Expr]], list[sp.Matrix], list[list[sp.Expr]]]:
+    """The named points: their names, positions, Jacobians and drifts J̇ q̇."""
+    q, v = system.q, system.v
+    names = list(system.points)
+    positions, jacs, drifts = [], [], []
+    for name in names:
+        pos = system.points[name]
+        jac = pos.jacobian(q)
+        positions.append(list(pos))
+        jacs.append(jac)
+        drifts.append(list(_drift(pos, jac, q, v)))
+    return names, positions, jacs, drifts

@@ -64,37 +64,9 @@ def generate_casadi_module(system: PlanarSystem, derivation: Derivation | None =
     d = derivation or derive(system)
     if not system.contact_points:
         raise ValueError(f"the {system.name} model has no contact points")
-    q, v, p = system.q, system.v, system.params
-    n, npts = len(q), len(d.point_names)
-    rows = [d.point_names.index(name) for name in system.contact_points]
-    outputs: list[tuple[str, tuple[int, int], list[sp.Expr]]] = [
-        ("M", (n, n), list(d.mass_matrix)),
-        ("b", (n, 1), list(d.bias)),
-        ("B", (n, n), list(d.friction_matrix)),
-        ("x", (npts, 2), list(d.point_positions)),
-        ("J", (2 * len(rows), n), [e for i in rows for e in d.point_jacobians[i]]),
-        ("Jdv", (2 * len(rows), 1), [d.point_drifts[i, c] for i in rows for c in range(2)]),
-    ]
-    exprs = [e for _, _, out in outputs for e in out]
-    subexprs, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("t"), order="none")
-    printer = _CasadiPrinter({"fully_qualified_modules": True, "standard": "python3"})
-    used = set().union(*(e.free_symbols for e in exprs))
-    lines = []
-    for arg, symbols in (("q", q), ("v", v), ("p", p)):
-        for i, s in enumerate(symbols):
-            if s in used:
-                lines.append(f"{s.name} = {arg}[{i}]")
-    lines += [f"{sym} = {printer.doprint(sub)}" for sym, sub in subexprs]
-    pos = 0
-    for name, shape, out in outputs:
-        values = reduced[pos:pos + len(out)]
-        pos += len(out)
-        lines.append(f"{name} = zeros({shape[0]}, {shape[1]})")
-        for k, value in enumerate(values):
-            if value != 0:
-                i, j = divmod(k, shape[1])
-                lines.append(f"{name}[{i}, {j}] = {printer.doprint(value)}")
-    lines.append("return M, b, B, x, J, Jdv")
+    q, p = system.q, system.params
+    n = len(q)
+    lines = _function_body(system, _outputs(system, d))
     body = textwrap.indent("\n".join(lines), "    ")
     return f'''"""CasADi terms of the {system.name} model.
 
@@ -120,6 +92,49 @@ def full_terms(q, v, p):
     zeros = (ca.SX if isinstance(q, ca.SX) else ca.MX).zeros
 {body}
 '''
+
+
+_CasadiOutput = tuple[str, tuple[int, int], list[sp.Expr]]
+
+
+def _outputs(system: PlanarSystem, d: Derivation) -> list[_CasadiOutput]:
+    """``full_terms``' outputs in order, each (name, shape, entries flat in row order)."""
+    n, npts = len(system.q), len(d.point_names)
+    rows = [d.point_names.index(name) for name in system.contact_points]
+    return [
+        ("M", (n, n), list(d.mass_matrix)),
+        ("b", (n, 1), list(d.bias)),
+        ("B", (n, n), list(d.friction_matrix)),
+        ("x", (npts, 2), list(d.point_positions)),
+        ("J", (2 * len(rows), n), [e for i in rows for e in d.point_jacobians[i]]),
+        ("Jdv", (2 * len(rows), 1), [d.point_drifts[i, c] for i in rows for c in range(2)]),
+    ]
+
+
+def _function_body(system: PlanarSystem, outputs: list[_CasadiOutput]) -> list[str]:
+    """The lines of ``full_terms``' body: the arguments' entries it uses, one CSE over all outputs,
+    each output's non-zero entries, the return."""
+    exprs = [e for _, _, out in outputs for e in out]
+    subexprs, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("t"), order="none")
+    printer = _CasadiPrinter({"fully_qualified_modules": True, "standard": "python3"})
+    used = set().union(*(e.free_symbols for e in exprs))
+    lines = []
+    for arg, symbols in (("q", system.q), ("v", system.v), ("p", system.params)):
+        for i, s in enumerate(symbols):
+            if s in used:
+                lines.append(f"{s.name} = {arg}[{i}]")
+    lines += [f"{sym} = {printer.doprint(sub)}" for sym, sub in subexprs]
+    pos = 0
+    for name, shape, out in outputs:
+        values = reduced[pos:pos + len(out)]
+        pos += len(out)
+        lines.append(f"{name} = zeros({shape[0]}, {shape[1]})")
+        for k, value in enumerate(values):
+            if value != 0:
+                i, j = divmod(k, shape[1])
+                lines.append(f"{name}[{i}, {j}] = {printer.doprint(value)}")
+    lines.append("return M, b, B, x, J, Jdv")
+    return lines
 
 
 def write_casadi_module(system: PlanarSystem, derivation: Derivation | None = None,

@@ -17,7 +17,7 @@
 #include <math.h>
 #include <string.h>
 
-#define SOURCE_HASH "5a81caa19a90e790e0fa7ae402a2bab3cebf4c4b4b552dbd9cdef73c80b667a0"
+#define SOURCE_HASH "77a58718313287bee2fe6fa5d4c4b5e5a034bffc16aa0315b0765b3843b4f795"
 
 static PyObject *LinAlgError = NULL; /* numpy.linalg.LinAlgError */
 

@@ -11,7 +11,7 @@ import numpy as np
 
 from sagittal.model._linalg import cholesky_solve
 
-SOURCE_HASH = "5a81caa19a90e790e0fa7ae402a2bab3cebf4c4b4b552dbd9cdef73c80b667a0"
+SOURCE_HASH = "77a58718313287bee2fe6fa5d4c4b5e5a034bffc16aa0315b0765b3843b4f795"
 NQ = 13
 NU = 10
 PARAMETER_NAMES = ('m_trunk', 'I_trunk', 'c_trunk', 'L_trunk', 'm_thigh_r', 'I_thigh_r', 'c_thigh_r', 'L_thigh_r', 'm_shank_r', 'I_shank_r', 'c_shank_r', 'L_shank_r', 'm_foot_r', 'I_foot_r', 'foot_com_x_r', 'foot_com_y_r', 'heel_r', 'toe_r', 'ankle_h_r', 'm_upper_arm_r', 'I_upper_arm_r', 'c_upper_arm_r', 'L_upper_arm_r', 'm_forearm_r', 'I_forearm_r', 'c_forearm_r', 'L_forearm_r', 'm_thigh_l', 'I_thigh_l', 'c_thigh_l', 'L_thigh_l', 'm_shank_l', 'I_shank_l', 'c_shank_l', 'L_shank_l', 'm_foot_l', 'I_foot_l', 'foot_com_x_l', 'foot_com_y_l', 'heel_l', 'toe_l', 'ankle_h_l', 'm_upper_arm_l', 'I_upper_arm_l', 'c_upper_arm_l', 'L_upper_arm_l', 'm_forearm_l', 'I_forearm_l', 'c_forearm_l', 'L_forearm_l', 'b_ankle', 'b_knee', 'b_hip', 'b_shoulder', 'b_elbow', 'g')

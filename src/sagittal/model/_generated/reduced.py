@@ -11,7 +11,7 @@ import numpy as np
 
 from sagittal.model._linalg import cholesky_solve
 
-SOURCE_HASH = "5a81caa19a90e790e0fa7ae402a2bab3cebf4c4b4b552dbd9cdef73c80b667a0"
+SOURCE_HASH = "77a58718313287bee2fe6fa5d4c4b5e5a034bffc16aa0315b0765b3843b4f795"
 NQ = 5
 NU = 5
 PARAMETER_NAMES = ('m2', 'm2p', 'm3', 'm4', 'l1', 'l2', 'l1u', 'l1d', 'l2u', 'l2d', 'l3d', 'I2', 'I2p', 'I3', 'I4', 'b1', 'b2', 'b3', 'g')

@@ -8,7 +8,7 @@ Regenerate with ``python scripts/regenerate_casadi_model.py``.
 # fmt: off
 import casadi as ca
 
-SOURCE_HASH = "2d0be88960620429afb4e7933c99d147dc3a28290cd793968bd17b674bab2901"
+SOURCE_HASH = "d218c6fee69c1a5bacb60cc56ea1816f562a89c03b9b9a97215b8ad54042a48f"
 NQ = 13
 PARAMETER_NAMES = ('m_trunk', 'I_trunk', 'c_trunk', 'L_trunk', 'm_thigh_r', 'I_thigh_r', 'c_thigh_r', 'L_thigh_r', 'm_shank_r', 'I_shank_r', 'c_shank_r', 'L_shank_r', 'm_foot_r', 'I_foot_r', 'foot_com_x_r', 'foot_com_y_r', 'heel_r', 'toe_r', 'ankle_h_r', 'm_upper_arm_r', 'I_upper_arm_r', 'c_upper_arm_r', 'L_upper_arm_r', 'm_forearm_r', 'I_forearm_r', 'c_forearm_r', 'L_forearm_r', 'm_thigh_l', 'I_thigh_l', 'c_thigh_l', 'L_thigh_l', 'm_shank_l', 'I_shank_l', 'c_shank_l', 'L_shank_l', 'm_foot_l', 'I_foot_l', 'foot_com_x_l', 'foot_com_y_l', 'heel_l', 'toe_l', 'ankle_h_l', 'm_upper_arm_l', 'I_upper_arm_l', 'c_upper_arm_l', 'L_upper_arm_l', 'm_forearm_l', 'I_forearm_l', 'c_forearm_l', 'L_forearm_l', 'b_ankle', 'b_knee', 'b_hip', 'b_shoulder', 'b_elbow', 'g')
 POINT_NAMES = ('hip', 'shoulder', 'r_knee', 'r_ankle', 'r_heel', 'r_toe', 'l_knee', 'l_ankle', 'l_heel', 'l_toe', 'r_elbow', 'r_hand', 'l_elbow', 'l_hand')
