@@ -570,47 +570,17 @@ def kkt_into(q, v, tau, kinds, references, soles, p, alpha, beta, work, acc, lam
     """
     m = _rows(kinds)
     P = _step_terms_into(q, v, p, work)
-    nfree = _NQ - tau.shape[0]
-    for i in range(_NQ):
-        fi = _FRICTION_INDEX[i]
-        work[_R_W, i] = -work[_R_B, i] - (p[fi] * v[i] if fi >= 0 else 0.0)
-    for j in range(tau.shape[0]):
-        work[_R_W, nfree + j] += tau[j]
+    _force_rhs_into(v, tau, p, work)
     if m > 0:
         _fill_terms(work, P, q, v, kinds, references, soles)
-        for r in range(m):
-            jv = 0.0
-            for j in range(_NQ):
-                jv += work[_R_W + 1 + r, j] * v[j]
-            work[_R_GAP, r] = -work[_R_CDRIFT, r] - 2.0 * alpha * jv - beta * beta * work[_R_RES, r]
+        _gap_into(v, alpha, beta, work, m)
     inv_d = work[_R_INV_D]
     if not tree_ltdl(work, _NQ, TREE_PARENT, inv_d):
         raise np.linalg.LinAlgError("mass matrix is not positive definite")
     _tree_solve_transposed(work, _NQ, TREE_PARENT, work, _R_W, 1 + m)
     if m > 0:
-        for r in range(m):
-            y = _R_W + 1 + r
-            s = 0.0
-            for j in range(_NQ):
-                s += work[y, j] * inv_d[j] * work[_R_W, j]
-            work[_R_GAP, r] -= s  # J a₀ = Yᵀ D⁻¹ z
-            for c in range(r, m):
-                s = 0.0
-                for j in range(_NQ):
-                    s += work[y, j] * inv_d[j] * work[_R_W + 1 + c, j]
-                work[_R_S + r, c] = s
-                work[_R_S + c, r] = s
-                work[_R_S0 + r, c] = s
-                work[_R_S0 + c, r] = s
-        S = work[_R_S:_R_S + m, :m]
-        if cholesky_upper(S, m, 1e-12):
-            for i in range(m):
-                lam[i] = work[_R_GAP, i]
-            _forward_upper_vector(S, lam, m)
-            backward_upper(S, lam, m)
-        else:
-            # Kinematically singular closed chain: q̈ is unique, λ is not; least-norm λ.
-            lam[:m] = np.linalg.lstsq(work[_R_S0:_R_S0 + m, :m].copy(), work[_R_GAP, :m].copy())[0]
+        _schur_into(work, inv_d, m)
+        _multipliers_into(work, lam, m)
     for i in range(_NQ):
         s = work[_R_W, i]
         for r in range(m):
@@ -618,6 +588,61 @@ def kkt_into(q, v, tau, kinds, references, soles, p, alpha, beta, work, acc, lam
         acc[i] = s * inv_d[i]
     _tree_solve(work, _NQ, TREE_PARENT, acc)
     return m, P
+
+
+@nb.njit(cache=True, inline="always")
+def _force_rhs_into(v, tau, p, work):
+    """Row ``_R_W``: D τ − (C q̇ + G) − B q̇ (the friction diagonal, its parameters p[fi])."""
+    nfree = _NQ - tau.shape[0]
+    for i in range(_NQ):
+        fi = _FRICTION_INDEX[i]
+        work[_R_W, i] = -work[_R_B, i] - (p[fi] * v[i] if fi >= 0 else 0.0)
+    for j in range(tau.shape[0]):
+        work[_R_W, nfree + j] += tau[j]
+
+
+@nb.njit(cache=True, inline="always")
+def _gap_into(v, alpha, beta, work, m):
+    """Row ``_R_GAP``: the constraint rows' target J q̈ = −J̇ q̇ − 2α J q̇ − β² c."""
+    for r in range(m):
+        jv = 0.0
+        for j in range(_NQ):
+            jv += work[_R_W + 1 + r, j] * v[j]
+        work[_R_GAP, r] = -work[_R_CDRIFT, r] - 2.0 * alpha * jv - beta * beta * work[_R_RES, r]
+
+
+@nb.njit(cache=True, inline="always")
+def _schur_into(work, inv_d, m):
+    """After the substitution W = [z | Y]: the gap less J a₀ = Yᵀ D⁻¹ z, and S = Yᵀ D⁻¹ Y into
+    rows ``_R_S`` (factorised next) and ``_R_S0`` (kept for the least-norm fallback)."""
+    for r in range(m):
+        y = _R_W + 1 + r
+        s = 0.0
+        for j in range(_NQ):
+            s += work[y, j] * inv_d[j] * work[_R_W, j]
+        work[_R_GAP, r] -= s  # J a₀ = Yᵀ D⁻¹ z
+        for c in range(r, m):
+            s = 0.0
+            for j in range(_NQ):
+                s += work[y, j] * inv_d[j] * work[_R_W + 1 + c, j]
+            work[_R_S + r, c] = s
+            work[_R_S + c, r] = s
+            work[_R_S0 + r, c] = s
+            work[_R_S0 + c, r] = s
+
+
+@nb.njit(cache=True, inline="always")
+def _multipliers_into(work, lam, m):
+    """λ (its first m entries) from S λ = gap: Cholesky, or least-norm when S is singular (a
+    kinematically singular closed chain: q̈ is unique, λ is not)."""
+    S = work[_R_S:_R_S + m, :m]
+    if cholesky_upper(S, m, 1e-12):
+        for i in range(m):
+            lam[i] = work[_R_GAP, i]
+        _forward_upper_vector(S, lam, m)
+        backward_upper(S, lam, m)
+    else:
+        lam[:m] = np.linalg.lstsq(work[_R_S0:_R_S0 + m, :m].copy(), work[_R_GAP, :m].copy())[0]
 
 
 @nb.njit(cache=True)

@@ -222,9 +222,19 @@ def step(q, v, tau, stiffness, rest, kinds, references, soles, p, dt, alpha, bet
             v[i] += dt * acc[i]
             q[i] += dt * v[i]
         return m, P
-    # Classical RK4 on x = (q, v): rates (v_s, a(q_s, v_s)) at the stages.
+    _rk4_stages(q, v, acc, u, tau, stiffness, rest, kinds, references, soles, p, dt, alpha, beta, work,
+                stage)
+    return m, P
+
+
+@nb.njit(cache=True, inline="always")
+def _rk4_stages(q, v, acc, u, tau, stiffness, rest, kinds, references, soles, p, dt, alpha, beta, work,
+                stage):
+    """The rest of a classical RK4 step on x = (q, v), in place, from the first stage's q̈ ``acc``
+    (u: the stage torques' scratch): rates (v_s, a(q_s, v_s)) at the other three stages, each its
+    own KKT solve in the stages' own scratch (so that P, in the first block of ``work``, stays the
+    step's start)."""
     qs, vs, sq, sv, ac = stage[1], stage[2], stage[3], stage[4], stage[5]
-    # The stages' own scratch, so that P (in the first block) stays the step's start.
     stage_work = work[_KKT_ROWS:2 * _KKT_ROWS]
     scratch = work[2 * _KKT_ROWS, :MAX_ROWS]
     for i in range(_NQ):
@@ -248,7 +258,6 @@ def step(q, v, tau, stiffness, rest, kinds, references, soles, p, dt, alpha, bet
     for i in range(_NQ):
         q[i] += dt / 6.0 * sq[i]
         v[i] += dt / 6.0 * sv[i]
-    return m, P
 
 
 @nb.njit(cache=True)
