@@ -23,8 +23,8 @@ G (λ₀ + Λ τ) ≤ 0, and the projection is done in two steps:
    together pulling the body down after a hard strike), the nearest admissible torques in
    W = Bᵀ M B, the change of the accelerations in the kinetic-energy metric (Gauss's least
    constraint), keeping the feet's normal forces together at least :data:`CARRIED` body
-   weights: without that row, the cheapest way to meet constraints homogeneous in λ was to drop
-   the body (measured, start from standing: both feet at 10 N for 10 ms after the first strike).
+   weights: without that row, the cheapest way to meet constraints homogeneous in λ is to drop
+   the body (start from standing: both feet at 10 N for 10 ms after the first strike).
 
 Each step is a least-distance programme (min ‖y‖, G y ≥ h; step 2 with y = R (τ − τ_c),
 W = RᵀR), solved exactly by one non-negative least squares (Lawson & Hanson, *Solving Least
@@ -37,9 +37,9 @@ lifts it, its force passing through zero (:class:`~sagittal.inverse.flat_foot_mo
 — so its rows are kept only while its pad still reads more than ``release`` body weights, or
 within ``hold_s`` of both feet touching down (the impact's transient unloads it for a moment):
 unloading it is the gait, not a violation. All its rows go, the friction cone too, which would
-hold a force passing through zero down (measured, paper scenario: keeping the cone, the walk
-fell at 5.9 s, 29° heel-strike peaks at every right strike; default walk, without it: trunk
-−0.20 … +0.19° against −0.07 … +0.05°). A normal force that is held is held at ``min_load``
+hold a force passing through zero down (paper scenario with the cone kept: the walk falls at
+5.9 s, 29° heel-strike peaks at every right strike; default walk: trunk −0.20 … +0.19° with the
+cone kept, −0.07 … +0.05° without it). A normal force that is held is held at ``min_load``
 body weights or more, and the model's forces are corrected by
 what the pads read against what the model predicted one step before (``bias``): the prediction
 is of the controller's model (10 % heavier in the paper's scenario) at a state the sensors'
@@ -115,8 +115,8 @@ class SupportLimits:
         unloads it for a moment).
     min_load : float
         The feet's normal forces are held at least this large [body weights]: the prediction is
-        of the controller's model, from a measurement that may be old (measured, paper scenario
-        from standing: at 0.02 a just-landed foot still pulled 34–38 N on 2 samples of 9868).
+        of the controller's model, from a measurement that may be old (paper scenario from
+        standing: at 0.02 a just-landed foot still pulls 34–38 N on 2 samples of 9868).
     friction_margin : float
         The feet's forces stay inside the friction cone narrowed to μ (1 − this). The command
         is shaped on the controller's estimate of the state, which lags the velocity jump of a

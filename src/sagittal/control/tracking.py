@@ -406,10 +406,10 @@ def computed_torques(model: FullModel, q: FloatArray, v: FloatArray, q_desired: 
     (zero torque): with q̈ = a₀ + B τ (:func:`~sagittal.model.contact.constrained_torque_maps`),
     the leg torques solve B_legs τ_legs = a_c − a₀,legs — exactly on one flat foot; on two feet,
     a closed chain, the leg accelerations nearest a_c the chain allows, by the least torques
-    (least squares, least norm). Commanding the arms' desired accelerations too, as inverse
-    dynamics of a whole desired acceleration does, the torques were computed for arm motions the
-    undriven arms do not make (measured, default gait from single support: the swing foot landed
-    10 ms early and the walk fell within its first cycle).
+    (least squares, least norm). The arms' desired accelerations are not commanded: inverse
+    dynamics of a whole desired acceleration would compute the torques for arm motions the
+    undriven arms do not make (default gait from single support: the swing foot then lands
+    10 ms early and the walk falls within its first cycle).
     """
     q, v = np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(v, dtype=float)
     w = 2.0 * np.pi * bandwidth_hz

@@ -205,8 +205,8 @@ def _hermite(start: Triple, end: Triple, s: FloatArray, duration: float) -> Trip
     rows = [quintic_hermite(np.array([start[0][i], start[1][i] * duration, start[2][i] * duration**2,
                                       end[0][i], end[1][i] * duration, end[2][i] * duration**2]), tau)
             for i in range(len(start[0]))]
-    # From the curve's first instant on: its start state at s = 0 (measured: zeroed there, the
-    # right swing's first sample — the toe off, on the control grid — had its rates at rest).
+    # From the curve's first instant on: its start state at s = 0 (zeroed there, the right
+    # swing's first sample — the toe off, on the control grid — would have its rates at rest).
     inside = (s >= 0.0) & (s < duration)
     return (np.array([r[0] for r in rows]), np.array([r[1] for r in rows]) / duration * inside,
             np.array([r[2] for r in rows]) / duration**2 * inside)

@@ -10,7 +10,7 @@ only the six leg joints; this module completes the motion:
     builtin_gait`, Table A.4 **joint** angles): the hip angle is Winter's thigh relative to his
     ½HAT line, which sways ±9°, so with the model's trunk held upright the thighs turn by that
     sway (measured along the built-in gait: stride 0.80 m instead of 1.414 m, hip vx −0.08 …
-    2.19 m/s); kept for compatibility; or
+    2.19 m/s); or
   - a :class:`~sagittal.reference.segment_reference.SegmentReference` (:func:`~sagittal.
     reference.segment_reference.builtin_segment_reference`, Table A.3 **absolute** segment
     angles, the recommended input): the thighs, shanks and feet turn in space as Winter's, and

@@ -23,7 +23,7 @@ Two schemes (``method``):
   error O(dt⁴): 2.4e-8 rad against ``solve_ivp`` over the same 0.2 s at dt = 1 ms, energy
   error 2.5e-11 relative over 2 s.
 
-A velocity-level projection (MuJoCo-like) was not chosen: it needs the Jacobian at the new
+No velocity-level projection (MuJoCo-like) is made: it needs the Jacobian at the new
 configuration and a second M-weighted solve per step, about the cost of a second KKT solve,
 for no gain in order over semi-implicit Euler with Baumgarte, whose constraint drift stays
 bounded at a few 1e-6 m over 2 s of stance (flat 1.5e-6, rolling 2.9e-6; without Baumgarte
