@@ -121,9 +121,9 @@ class SupportLimits:
         The feet's forces stay inside the friction cone narrowed to μ (1 − this). The command
         is shaped on the controller's estimate of the state, which lags the velocity jump of a
         heel strike (the complementary filter), so the plant's force on the step after a strike
-        lies up to ~2.5 % of μ beyond the shaped one: measured, default walk, with 2 % the
-        just-landed foot carried |Fx| / Fy = 0.803 > μ = 0.8 on 2 of 9861 samples (a force a
-        real foot cannot carry); with 5 % the largest is 0.798.
+        lies up to ~2.5 % of μ beyond the shaped one: default walk, with 2 % the just-landed
+        foot carries |Fx| / Fy = 0.803 > μ = 0.8 on 2 of 9861 samples (a force a real foot
+        cannot carry); with 5 % the largest is 0.798.
     """
 
     model: FullModel

@@ -253,8 +253,8 @@ class WalkController:
         on :meth:`~sagittal.control.cycle_table.CycleTable.start_motion`, with the cycle's
         weights: :func:`walk_weights`), used
         while the start lasts: the cycle's schedules, looked up at the cycle's angles, fit a body
-        that stands and takes its first steps poorly (measured, 5 ms delay from standing: the
-        first stance diverged within 0.1 s).
+        that stands and takes its first steps poorly (5 ms delay from standing: with them the
+        first stance diverges within 0.1 s).
     support_limits : SupportLimits, optional
         While both pads read a load, the command (nominal torque plus corrections) is projected
         onto torques whose ground forces both feet can take (:mod:`~sagittal.control.support_limits`,
@@ -350,8 +350,8 @@ class WalkController:
             # The predictor carries what the channels' own models respond to: in single support
             # the clipped correction; in double support the channels' correction before the
             # support projection, whose change is mostly the closed chain's internal forces,
-            # which move no joint (measured, paper scenario from standing: carrying the projected
-            # correction it fell at 8.5 s).
+            # which move no joint (paper scenario from standing: carrying the projected
+            # correction, the walk falls at 8.5 s).
             self._sent = [*self._sent[1:], carried]
         return tau + correction, tau_nom
 
@@ -463,9 +463,9 @@ class WalkComputedTorque:
     With ``flat_feet`` the feet stand as the flat-footed plant's do: the single-support stance
     foot and the leading foot of a double support flat (a welded contact, which takes a moment),
     the trailing foot rolling on its sole. Holding every foot as a rolling contact, a flat
-    stance foot's ankle torque has no moment to push against (measured, the default gait from
-    single support: a just-landed leading foot unloaded and left the ground 0.1 s after its
-    strike, and the walk fell at 0.8 s)."""
+    stance foot's ankle torque has no moment to push against (the default gait from single
+    support: a just-landed leading foot then unloads and leaves the ground 0.1 s after its
+    strike, and the walk falls at 0.8 s)."""
 
     model: FullModel
     table: CycleTable

@@ -146,8 +146,8 @@ class FlatFootGait:
     lift_acceleration_m_s2 : float
         Upward acceleration the swing adds to the ankle's at toe off [m/s²]. With the swing's
         acceleration continuous (C²) the trailing foot's force only creeps back from 0 after its
-        designed toe off, and the ground held it (measured, ideal walk: 9 ms late, the error
-        growing to 2e-2 rad); with the step, its force turns negative at the toe off and it
+        designed toe off, and the ground holds it (ideal walk: 9 ms late, the error growing to
+        2e-2 rad); with the step, its force turns negative at the toe off and it
         leaves then (ideal walk over 2 cycles: 2.2e-3 rad).
     """
 

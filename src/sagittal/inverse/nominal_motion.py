@@ -102,7 +102,7 @@ of the base are continuous at every heel strike and toe off (C²), and single su
 Why not a weighted blend of the two feet's full solutions: the trailing foot's chain (rolling,
 then pivoting on its toe edge once its contact point leaves the sole at ≈ −30°) drifts from the
 leading foot's by up to 64 mm in y by its toe off (segment reference), and s̈·(difference) of a
-quintic weight made the vertical hip acceleration swing by ±20 m/s² in double support (measured:
+quintic weight makes the vertical hip acceleration swing by ±20 m/s² in double support (force
 plate vertical correlation 0.29 instead of 0.70). The fade uses the trailing foot only at the
 strike, where the two chains are closest.
 

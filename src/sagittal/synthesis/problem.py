@@ -915,8 +915,8 @@ def solve_gait(problem: GaitProblem, warm_start: GaitSolution | None = None, *,
 def _fit_from_the_given_sole(problem: GaitProblem, failed: GaitSolution, max_iterations: int,
                              print_level: int) -> GaitSolution:
     """A fitted sole's solve from the cold guess failed: solve with the given sole, then fit the
-    sole from that solution (measured: the direct fit stopped at 1000 iterations with moment
-    tracking off; from the given sole's gait it converged in 124). Times and iterations are
+    sole from that solution (with moment tracking off the direct fit stops at 1000 iterations;
+    from the given sole's gait it converges in 124). Times and iterations are
     those of all three solves; the failed one's result if the given sole's fails too."""
     given = solve_gait(replace(problem, optimise_sole=False), max_iterations=max_iterations,
                        print_level=print_level)
