@@ -23,8 +23,8 @@ G (λ₀ + Λ τ) ≤ 0, and the projection is done in two steps:
    together pulling the body down after a hard strike), the nearest admissible torques in
    W = Bᵀ M B, the change of the accelerations in the kinetic-energy metric (Gauss's least
    constraint), keeping the feet's normal forces together at least :data:`CARRIED` body
-   weights: without that row, the cheapest way to meet constraints homogeneous in λ was to drop
-   the body (measured, start from standing: both feet at 10 N for 10 ms after the first strike).
+   weights: without that row, the cheapest way to meet constraints homogeneous in λ is to drop
+   the body (start from standing: both feet at 10 N for 10 ms after the first strike).
 
 Each step is a least-distance programme (min ‖y‖, G y ≥ h; step 2 with y = R (τ − τ_c),
 W = RᵀR), solved exactly by one non-negative least squares (Lawson & Hanson, *Solving Least
@@ -37,9 +37,9 @@ lifts it, its force passing through zero (:class:`~sagittal.inverse.flat_foot_mo
 — so its rows are kept only while its pad still reads more than ``release`` body weights, or
 within ``hold_s`` of both feet touching down (the impact's transient unloads it for a moment):
 unloading it is the gait, not a violation. All its rows go, the friction cone too, which would
-hold a force passing through zero down (measured, paper scenario: keeping the cone, the walk
-fell at 5.9 s, 29° heel-strike peaks at every right strike; default walk, without it: trunk
-−0.20 … +0.19° against −0.07 … +0.05°). A normal force that is held is held at ``min_load``
+hold a force passing through zero down (paper scenario with the cone kept: the walk falls at
+5.9 s, 29° heel-strike peaks at every right strike; default walk: trunk −0.20 … +0.19° with the
+cone kept, −0.07 … +0.05° without it). A normal force that is held is held at ``min_load``
 body weights or more, and the model's forces are corrected by
 what the pads read against what the model predicted one step before (``bias``): the prediction
 is of the controller's model (10 % heavier in the paper's scenario) at a state the sensors'
@@ -55,7 +55,7 @@ from scipy.optimize import nnls
 
 from sagittal.conventions import FloatArray, Side
 from sagittal.errors import ParameterError
-from sagittal.model.contact import FootContact, admissibility, constrained_torque_maps
+from sagittal.model.contact import FootContact, TorqueMaps, admissibility, constrained_torque_maps
 from sagittal.model.planar import FullModel
 
 __all__ = ["REGULARISATION", "SupportLimits", "SupportProjection", "least_distance"]
@@ -115,15 +115,15 @@ class SupportLimits:
         unloads it for a moment).
     min_load : float
         The feet's normal forces are held at least this large [body weights]: the prediction is
-        of the controller's model, from a measurement that may be old (measured, paper scenario
-        from standing: at 0.02 a just-landed foot still pulled 34–38 N on 2 samples of 9868).
+        of the controller's model, from a measurement that may be old (paper scenario from
+        standing: at 0.02 a just-landed foot still pulls 34–38 N on 2 samples of 9868).
     friction_margin : float
         The feet's forces stay inside the friction cone narrowed to μ (1 − this). The command
         is shaped on the controller's estimate of the state, which lags the velocity jump of a
         heel strike (the complementary filter), so the plant's force on the step after a strike
-        lies up to ~2.5 % of μ beyond the shaped one: measured, default walk, with 2 % the
-        just-landed foot carried |Fx| / Fy = 0.803 > μ = 0.8 on 2 of 9861 samples (a force a
-        real foot cannot carry); with 5 % the largest is 0.798.
+        lies up to ~2.5 % of μ beyond the shaped one: default walk, with 2 % the just-landed
+        foot carries |Fx| / Fy = 0.803 > μ = 0.8 on 2 of 9861 samples (a force a real foot
+        cannot carry); with 5 % the largest is 0.798.
     """
 
     model: FullModel
@@ -176,13 +176,8 @@ class SupportLimits:
         contacts = [FootContact.at(model, q, leading, "flat", mu),  # type: ignore[arg-type]
                     FootContact.at(model, q, other, "rolling", mu)]  # type: ignore[arg-type]
         rows = {leading: [0, 1], other: [3, 4]}  # (Fx, Fy) of each foot among the multipliers
-        G, labels = admissibility(model, q, contacts, self.cop_margin_m)
         weight = model.total_mass_kg * model.gravity_m_s2
-        # Once released the trailing foot's rows all go: a foot whose force passes through zero
-        # cannot be held inside its friction cone without being held down.
-        if float(pads[Side(other).row, 1]) <= self.release * weight and since_strike_s >= self.hold_s:
-            keep = [i for i, label in enumerate(labels) if not label.startswith(f"{other} ")]
-            G, labels = G[keep], [labels[i] for i in keep]
+        G, labels = self._admissible_rows(q, contacts, other, pads, since_strike_s, weight)
         # Normal forces held at min_load body weights or more: the model's prediction is a step
         # old and of the controller's model, not the plant's. (Capped at what the pads read, or at
         # the pads' error against the last prediction, so as not to press a soft landing whose
@@ -198,35 +193,59 @@ class SupportLimits:
         slack = b - A @ tau
         out, moved = np.asarray(tau, dtype=float), False
         if np.any(slack < 0.0):
-            # 1. Redistribute: along the torques that move no joint, B Δτ = 0 (D Δτ ∈ range(Jᵀ):
-            #    the closed chain's internal forces, kinematic, so the same for the plant's masses).
-            _, sv, vt = np.linalg.svd(maps.acceleration_map)
-            internal = vt[int(np.sum(sv > 1e-9 * sv[0])):].T  # (10, k), orthonormal columns
-            z = least_distance(-(A @ internal), -slack) if internal.shape[1] else None
+            z, internal = _redistribution(maps, A, slack)
             if z is not None:
                 out, moved = out + internal @ z, True
             else:
-                # 2. The nearest torques in the metric W that keep the body carried: the feet's
-                #    normal forces together at least half its weight (W alone would let a command
-                #    that pulls the body down drop it, the cheapest way to satisfy rows that are
-                #    homogeneous in λ).
-                carried = np.zeros(lam0.size)
-                for r in rows.values():
-                    carried[r[1]] = -1.0
-                A = np.vstack([A, carried @ maps.multiplier_map])
-                slack = np.append(slack, -CARRIED * weight - carried @ (lam0 + maps.multiplier_map @ tau))
-                B = maps.acceleration_map
-                W = B.T @ model.mass_matrix(q) @ B
-                W += REGULARISATION * float(np.trace(W)) * np.eye(W.shape[0])
-                R = np.linalg.cholesky(W).T  # W = Rᵀ R
-                y = least_distance(-np.linalg.solve(R.T, A.T).T, -slack)  # A Δτ ≤ slack, Δτ = R⁻¹ y
-                if y is not None:
-                    out, moved = out + np.linalg.solve(R, y), True
+                step = self._carried_nearest(q, maps, A, slack, lam0, tau, rows, weight)
+                if step is not None:
+                    out, moved = out + step, True
         lam = maps.multipliers + maps.multiplier_map @ out
         predicted = np.zeros((2, 2))
         for side, r in rows.items():
             predicted[Side(side).row] = lam[r]
         return SupportProjection(out, moved, predicted)
+
+    def _admissible_rows(self, q: FloatArray, contacts: list[FootContact], other: str, pads: FloatArray,
+                         since_strike_s: float, weight: float) -> tuple[FloatArray, list[str]]:
+        """The admissibility rows G λ ≤ 0 of both feet (:func:`admissibility`) and their labels;
+        once released the trailing foot's rows all go: a foot whose force passes through zero
+        cannot be held inside its friction cone without being held down."""
+        G, labels = admissibility(self.model, q, contacts, self.cop_margin_m)
+        if float(pads[Side(other).row, 1]) <= self.release * weight and since_strike_s >= self.hold_s:
+            keep = [i for i, label in enumerate(labels) if not label.startswith(f"{other} ")]
+            G, labels = G[keep], [labels[i] for i in keep]
+        return G, labels
+
+    def _carried_nearest(self, q: FloatArray, maps: TorqueMaps, A: FloatArray,
+                         slack: FloatArray, lam0: FloatArray, tau: FloatArray,
+                         rows: dict[str, list[int]], weight: float) -> FloatArray | None:
+        """Step 2 of the projection, Δτ or None if infeasible: the nearest torques in the metric
+        W that keep the body carried, the feet's normal forces together at least half its weight
+        (W alone would let a command that pulls the body down drop it, the cheapest way to
+        satisfy rows that are homogeneous in λ)."""
+        carried = np.zeros(lam0.size)
+        for r in rows.values():
+            carried[r[1]] = -1.0
+        A = np.vstack([A, carried @ maps.multiplier_map])
+        slack = np.append(slack, -CARRIED * weight - carried @ (lam0 + maps.multiplier_map @ tau))
+        B = maps.acceleration_map
+        W = B.T @ self.model.mass_matrix(q) @ B
+        W += REGULARISATION * float(np.trace(W)) * np.eye(W.shape[0])
+        R = np.linalg.cholesky(W).T  # W = Rᵀ R
+        y = least_distance(-np.linalg.solve(R.T, A.T).T, -slack)  # A Δτ ≤ slack, Δτ = R⁻¹ y
+        return None if y is None else np.linalg.solve(R, y)
+
+
+def _redistribution(maps: TorqueMaps, A: FloatArray,
+                    slack: FloatArray) -> tuple[FloatArray | None, FloatArray]:
+    """Step 1 of the projection: z (or None if infeasible) and the basis of the torques that move
+    no joint, B Δτ = 0 with Δτ = internal z (D Δτ ∈ range(Jᵀ): the closed chain's internal
+    forces, kinematic, so the same for the plant's masses)."""
+    _, sv, vt = np.linalg.svd(maps.acceleration_map)
+    internal = vt[int(np.sum(sv > 1e-9 * sv[0])):].T  # (10, k), orthonormal columns
+    z = least_distance(-(A @ internal), -slack) if internal.shape[1] else None
+    return z, internal
 
 
 @dataclass(frozen=True)
