@@ -238,6 +238,47 @@ def _contact_lcp(W, k, drift, gap, foot, friction, dt, kappa):
 _STICK, _SEPARATE, _SLIDE_FORWARD, _SLIDE_BACK = 0, 1, 2, 3
 
 
+@nb.njit(cache=True, inline="always")
+def _mode_basis(modes, k, friction, foot):
+    """For one mode per point: the impulses x = G y in the free unknowns y (pₙ of each touching
+    point, pₜ of each sticking one), and the rows of the conditions that fix y (the vanishing
+    velocities); (G (2k, m), rows (m,), m)."""
+    n = 2 * k
+    G = np.zeros((n, n))
+    rows = np.zeros(n, dtype=np.int64)
+    m = 0
+    for i in range(k):
+        if modes[i] == _SEPARATE:
+            continue
+        G[i, m] = 1.0
+        if modes[i] != _STICK:
+            G[k + i, m] = -friction[foot[i]] if modes[i] == _SLIDE_FORWARD else friction[foot[i]]
+        rows[m] = i
+        m += 1
+        if modes[i] == _STICK:
+            G[k + i, m] = 1.0
+            rows[m] = k + i
+            m += 1
+    return np.ascontiguousarray(G[:, :m]), rows, m
+
+
+@nb.njit(cache=True, inline="always")
+def _modes_hold(x, v, modes, k, friction, foot, tol):
+    """Whether impulses x and velocities v (2k,) satisfy every point's conditions in its mode."""
+    for i in range(k):
+        mu = friction[foot[i]]
+        pn, pt, vn, vt = x[i], x[k + i], v[i], v[k + i]
+        if pn < -tol or vn < -tol or abs(pn * vn) > tol:
+            return False
+        if modes[i] == _STICK and (abs(pt) > mu * pn + tol or abs(vt) > tol):
+            return False
+        if modes[i] == _SLIDE_FORWARD and vt < -tol:
+            return False
+        if modes[i] == _SLIDE_BACK and vt > tol:
+            return False
+    return True
+
+
 @nb.njit(cache=True)
 def _contact_modes(W, k, b, friction, foot, z):
     """The LCP of :func:`_contact_lcp` solved by trying each point's mode (stick, separate, slide
@@ -256,23 +297,7 @@ def _contact_modes(W, k, b, friction, foot, z):
         for i in range(k):
             modes[i] = c % 4
             c //= 4
-        # Impulses x = G y: y holds pₙ of each touching point and pₜ of each sticking one.
-        G = np.zeros((n, n))
-        rows = np.zeros(n, dtype=np.int64)
-        m = 0
-        for i in range(k):
-            if modes[i] == _SEPARATE:
-                continue
-            G[i, m] = 1.0
-            if modes[i] != _STICK:
-                G[k + i, m] = -friction[foot[i]] if modes[i] == _SLIDE_FORWARD else friction[foot[i]]
-            rows[m] = i
-            m += 1
-            if modes[i] == _STICK:
-                G[k + i, m] = 1.0
-                rows[m] = k + i
-                m += 1
-        Gm = np.ascontiguousarray(G[:, :m])
+        Gm, rows, m = _mode_basis(modes, k, friction, foot)
         WG = W @ Gm
         K = np.empty((m, m))
         rhs = np.empty(m)
@@ -284,19 +309,7 @@ def _contact_modes(W, k, b, friction, foot, z):
         v = W @ x
         for i in range(n):
             v[i] += b[i]
-        ok = True
-        for i in range(k):
-            mu = friction[foot[i]]
-            pn, pt, vn, vt = x[i], x[k + i], v[i], v[k + i]
-            if pn < -tol or vn < -tol or abs(pn * vn) > tol:
-                ok = False
-            elif modes[i] == _STICK and (abs(pt) > mu * pn + tol or abs(vt) > tol):
-                ok = False
-            elif modes[i] == _SLIDE_FORWARD and vt < -tol:
-                ok = False
-            elif modes[i] == _SLIDE_BACK and vt > tol:
-                ok = False
-        if not ok:
+        if not _modes_hold(x, v, modes, k, friction, foot, tol):
             continue
         for i in range(k):
             pt, vt = x[k + i], v[k + i]
@@ -307,6 +320,69 @@ def _contact_modes(W, k, b, friction, foot, z):
             z[3 * k + i] = 0.0 if modes[i] == _STICK else abs(vt)
         return True
     return False
+
+
+@nb.njit(cache=True, inline="always")
+def _finite(q, v, tau, q_ext):
+    """Whether every input of a step is finite (a diverged run's are not)."""
+    return np.all(np.isfinite(q)) and np.all(np.isfinite(v)) and np.all(np.isfinite(tau)) and np.all(
+        np.isfinite(q_ext))
+
+
+@nb.njit(cache=True, inline="always")
+def _free_step(q, v, tau, q_ext, p, dt):
+    """The step without contact: the mass matrix's Cholesky factor L, the point positions P
+    (n_points, 2), the ankles' Jacobians (4, 13) and the free velocity at the step's end (13,)."""
+    M = np.empty((_NQ, _NQ))
+    bias = np.empty(_NQ)
+    P = np.empty((_NPTS, 2))
+    Jank = np.empty((4, _NQ))
+    Jdv = np.empty((2, 2))
+    _k.step_terms(q, v, p, M, bias, P, Jank, Jdv)
+    rhs = _k.generalized_forces(tau) - bias - _k.friction_forces(v, p) + q_ext
+    L = np.linalg.cholesky(M)  # once: the free acceleration and M⁻¹ Jᵀ both need it
+    v_free = v + dt * _cholesky_solve(L, rhs.reshape(_NQ, 1))[:, 0]
+    return L, P, Jank, v_free
+
+
+@nb.njit(cache=True, inline="always")
+def _solve_contacts(W, k, Jv, gap, foot, friction, dt, kappa):
+    """The contact LCP of k points (W = J M⁻¹ Jᵀ (2k, 2k), regularised here; Jv = J v_free):
+    its solution z (4k,) and residual [m/s], by Lemke or else the mode search; residual inf
+    when neither solves it."""
+    for i in range(2 * k):
+        W[i, i] += REGULARISATION * np.max(np.diag(W))
+    A, b = _contact_lcp(W, k, Jv, gap, foot, friction, dt, kappa)
+    z = np.zeros(4 * k)
+    solved = lemke(A, b, z) == LCP_SOLVED and residual(A, b, z) <= LCP_TOLERANCE
+    if not solved and not _contact_modes(W, k, b[:2 * k], friction, foot, z):
+        return z, np.inf
+    return z, residual(A, b, z)
+
+
+@nb.njit(cache=True, inline="always")
+def _feet_forces(impulse, z, x, foot, k, dt):
+    """(2, 4) per foot: mean floor force (Fx, Fy) [N], centre of pressure x [m] (NaN unloaded) and
+    sliding speed [m/s] (:func:`contact_step`'s ``forces``) from the points' impulses (2k,)."""
+    forces = np.zeros((2, 4))
+    forces[:, 2] = np.nan
+    moment = np.zeros(2)
+    slip = np.full(2, np.inf)
+    for i in range(k):
+        f = foot[i]
+        forces[f, 0] += impulse[k + i] / dt
+        forces[f, 1] += impulse[i] / dt
+        moment[f] += x[i] * impulse[i] / dt
+        if impulse[i] > 0.0:
+            # σ is the sliding speed of a loaded point (free for an unloaded one). A rigid foot
+            # slides when all its loaded points do: the least σ (a corner whose own cone binds
+            # while the other sticks creeps at ε's ~1e-6 m/s only).
+            slip[f] = min(slip[f], z[3 * k + i])
+    for f in range(2):
+        if forces[f, 1] > 0.0:
+            forces[f, 2] = moment[f] / forces[f, 1]
+        forces[f, 3] = slip[f] if np.isfinite(slip[f]) else 0.0
+    return forces
 
 
 @nb.njit(cache=True)
@@ -351,18 +427,9 @@ def contact_step(q, v, tau, q_ext, shapes, soles, friction, floor, p, dt, kappa)
     """
     forces = np.zeros((2, 4))
     forces[:, 2] = np.nan
-    if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v)) and np.all(np.isfinite(tau))
-            and np.all(np.isfinite(q_ext))):
+    if not _finite(q, v, tau, q_ext):
         return q.copy(), v.copy(), forces, STEP_NOT_FINITE, np.inf
-    M = np.empty((_NQ, _NQ))
-    bias = np.empty(_NQ)
-    P = np.empty((_NPTS, 2))
-    Jank = np.empty((4, _NQ))
-    Jdv = np.empty((2, 2))
-    _k.step_terms(q, v, p, M, bias, P, Jank, Jdv)
-    rhs = _k.generalized_forces(tau) - bias - _k.friction_forces(v, p) + q_ext
-    L = np.linalg.cholesky(M)  # once: the free acceleration and M⁻¹ Jᵀ both need it
-    v_free = v + dt * _cholesky_solve(L, rhs.reshape(_NQ, 1))[:, 0]
+    L, P, Jank, v_free = _free_step(q, v, tau, q_ext, p, dt)
     rows = np.zeros((2 * MAX_POINTS, _NQ))
     foot = np.zeros(MAX_POINTS, dtype=np.int64)
     gap = np.zeros(MAX_POINTS)
@@ -370,40 +437,14 @@ def contact_step(q, v, tau, q_ext, shapes, soles, friction, floor, p, dt, kappa)
     k = candidates(q, P, Jank, shapes, soles, floor, rows, foot, gap, x)
     if k == 0:
         return q + dt * v_free, v_free, forces, STEP_OK, 0.0
-    J = np.empty((2 * k, _NQ))
-    J[:k] = rows[:k]
-    J[k:] = rows[MAX_POINTS:MAX_POINTS + k]
+    J = np.vstack((rows[:k], rows[MAX_POINTS:MAX_POINTS + k]))  # normal rows, then tangential
     MinvJt = _cholesky_solve(L, np.ascontiguousarray(J.T))
-    W = J @ MinvJt
-    J @ v_free
-    for i in range(2 * k):
-        W[i, i] += REGULARISATION * np.max(np.diag(W))
-    A, b = _contact_lcp(W, k, J @ v_free, gap, foot, friction, dt, kappa)
-    z = np.zeros(4 * k)
-    solved = lemke(A, b, z) == LCP_SOLVED and residual(A, b, z) <= LCP_TOLERANCE
-    if not solved and not _contact_modes(W, k, b[:2 * k], friction, foot, z):
+    z, error = _solve_contacts(J @ MinvJt, k, J @ v_free, gap, foot, friction, dt, kappa)
+    if not np.isfinite(error):
         return q.copy(), v.copy(), forces, STEP_CONTACT_UNSOLVED, np.inf
-    impulse = np.empty(2 * k)
-    impulse[:k] = z[:k]
-    impulse[k:] = z[k:2 * k] - z[2 * k:3 * k]
+    impulse = np.concatenate((z[:k], z[k:2 * k] - z[2 * k:3 * k]))  # (pₙ, pₜ = β⁺ − β⁻)
     v_next = v_free + MinvJt @ impulse
-    moment = np.zeros(2)
-    slip = np.full(2, np.inf)
-    for i in range(k):
-        f = foot[i]
-        forces[f, 0] += impulse[k + i] / dt
-        forces[f, 1] += impulse[i] / dt
-        moment[f] += x[i] * impulse[i] / dt
-        if impulse[i] > 0.0:
-            # σ is the sliding speed of a loaded point (free for an unloaded one). A rigid foot
-            # slides when all its loaded points do: the least σ (a corner whose own cone binds
-            # while the other sticks creeps at ε's ~1e-6 m/s only).
-            slip[f] = min(slip[f], z[3 * k + i])
-    for f in range(2):
-        if forces[f, 1] > 0.0:
-            forces[f, 2] = moment[f] / forces[f, 1]
-        forces[f, 3] = slip[f] if np.isfinite(slip[f]) else 0.0
-    return q + dt * v_next, v_next, forces, STEP_OK, residual(A, b, z)
+    return q + dt * v_next, v_next, _feet_forces(impulse, z, x, foot, k, dt), STEP_OK, error
 
 
 # --- Python side ---------------------------------------------------------------------------------
