@@ -91,3 +91,34 @@ def test_a_synthesized_gait_is_named_and_checked_in_the_walk_config(tmp_path) ->
         WalkConfig(gait="synthesized", foot="rolling", start="standing")
     with pytest.raises(sg.errors.SagittalError, match="nowhere"):
         WalkConfig(gait=str(tmp_path / "nowhere"), foot="rolling")
+
+
+def _gait_copy(tmp_path, **model) -> str:  # type: ignore[no-untyped-def]
+    """The shipped gait folder copied, its [model] table updated."""
+    import shutil
+    import tomllib
+
+    import tomli_w
+
+    from sagittal.synthesis.gait_folder import DEFAULT_GAIT_DIR
+
+    folder = tmp_path / "gait"
+    shutil.copytree(DEFAULT_GAIT_DIR, folder)
+    meta = tomllib.loads((folder / "gait.toml").read_text(encoding="utf-8"))
+    meta["model"].update(model)
+    (folder / "gait.toml").write_text(tomli_w.dumps(meta), encoding="utf-8")
+    return str(folder)
+
+
+def test_the_walk_stands_on_the_gaits_soles_and_body(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    shipped = WalkConfig(gait="synthesized", foot="rolling").body()
+    assert shipped == sg.presets.winter_subject()  # the shipped gait's two arcs are the preset's
+    fitted = {"semi_axis_forward_m": 0.12, "semi_axis_vertical_m": 0.05, "center_forward_m": 0.05}
+    folder = _gait_copy(tmp_path, sole="ellipse", sole_parameters_m=fitted)
+    body = WalkConfig(gait=folder, foot="rolling").body()
+    for side in ("right", "left"):
+        sole = body.leg(side).foot.sole
+        assert sole.kind == "ellipse"
+        assert {k: getattr(sole, k) for k in fitted} == fitted
+    with pytest.raises(sg.errors.ParameterError, match="gait"):
+        WalkConfig(gait="synthesized", foot="rolling", preset="adult")

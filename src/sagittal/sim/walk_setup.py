@@ -78,6 +78,7 @@ from sagittal.model.contact import (
 )
 from sagittal.model.impact import plastic_impact
 from sagittal.model.planar import FullModel
+from sagittal.params.body import BodyParameters
 from sagittal.params.presets import PRESETS
 from sagittal.sim.kernel_cache import compile_seconds
 from sagittal.sim.walk import LANDING_TOLERANCE_M, WalkControllerFn, WalkScenario, simulate_walk
@@ -125,7 +126,8 @@ class WalkConfig:
         ``"synthesized"``: the shipped gait of ``sagittal synthesize`` (Winter's speed, the
         two-arc sole: :func:`~sagittal.synthesis.gait_folder.default_gait`); or the path of a
         gait folder ``sagittal synthesize`` wrote. A synthesized gait needs ``foot="rolling"``
-        and ``start="single_support"``.
+        and ``start="single_support"``, and is walked on the soles it was made on (the ellipse
+        of ``--sole ellipse``, a fitted sole) by the body it was made for (the preset's mass).
     dt_ms : float
         Control period = plant step [ms].
     method : str
@@ -246,7 +248,7 @@ class WalkConfig:
             need(self.foot == "rolling", "foot", f"'rolling' with gait = {shown(self.gait)} (a synthesized "
                  "gait walks on the rolling soles)")
             need(self.start == "single_support", "start", f"'single_support' with gait = {shown(self.gait)}")
-            self.synthesized_gait()  # readable, or a clear error naming the folder
+            self.body()  # the gait readable (or a clear error naming the folder) and made for this body
         shortest, what = _shortest_configuration_s(self.dt_ms * 1e-3, self.synthesized_gait())
         largest_ms = math.floor(1e3 * shortest / SCHEDULE_POINTS * 100) / 100
         need(round(shortest / (self.dt_ms * 1e-3)) >= SCHEDULE_POINTS, "dt_ms",
@@ -265,6 +267,13 @@ class WalkConfig:
     def delay_steps(self) -> int:
         """The sensor delay in whole control periods."""
         return round(self.sensor_delay_ms * 1e-3 / self.dt_s)
+
+    def body(self) -> BodyParameters:
+        """The plant's body: the preset's, on a synthesized gait's soles when ``gait`` names one
+        (:meth:`~sagittal.synthesis.gait_folder.SynthesizedGait.body_for`)."""
+        body = PRESETS[self.preset]()
+        gait = self.synthesized_gait()
+        return body if gait is None else gait.body_for(body)
 
     def synthesized_gait(self) -> SynthesizedGait | None:
         """The synthesized gait ``gait`` names, or None for Winter's."""
@@ -378,7 +387,7 @@ def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None
 
 def _simulate(config: WalkConfig, progress: Callable[[float], None] | None) -> WalkRecord:
     """:func:`run_walk`'s set-up and simulation."""
-    body = PRESETS[config.preset]()
+    body = config.body()
     plant = FullModel(body)
     design = (plant if config.mass_mismatch == 0.0
               else FullModel(body.with_masses_scaled(1.0 + config.mass_mismatch)))

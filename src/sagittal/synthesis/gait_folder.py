@@ -24,7 +24,7 @@ import json
 import math
 import os
 import tomllib
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -33,9 +33,11 @@ import numpy.typing as npt
 import tomli_w
 
 from sagittal.conventions import FloatArray, FullCoordinate, FullJoint
-from sagittal.errors import DataFileError
+from sagittal.errors import DataFileError, ParameterError
 from sagittal.files import RUN_MARKER, atomic_directory
 from sagittal.interpolation import QUINTIC_HERMITE
+from sagittal.params.body import BodyParameters
+from sagittal.synthesis.soles import with_sole
 from sagittal.synthesis.symmetry import MIRROR
 from sagittal.tables import numeric_columns, read_csv
 
@@ -165,6 +167,31 @@ class SynthesizedGait:
     def stride_length_m(self) -> float:
         """[m]."""
         return float(self.metadata["gait"]["stride_length_m"])
+
+    def body_for(self, body: BodyParameters) -> BodyParameters:
+        """``body`` with the soles this gait was synthesized on (its ``model.sole`` and, where the
+        folder records them, their fitted ``sole_parameters_m``), for a walk along it.
+
+        Raises
+        ------
+        ParameterError
+            ``body`` is not the one the gait was made for (its total mass differs by more than
+            1e-9 relative from the gait's ``model.total_mass_kg``).
+        """
+        model = self.metadata.get("model", {})
+        mass = float(model.get("total_mass_kg", body.total_mass_kg))
+        if abs(body.total_mass_kg - mass) > 1e-9 * mass:
+            raise ParameterError("gait", f"a gait for a body of {mass:.4g} kg",
+                                 f"a gait synthesized for this body ({body.total_mass_kg:.4g} kg)")
+        shaped = with_sole(body, str(model.get("sole", "two_arc")))
+        values = model.get("sole_parameters_m")
+        if not values:
+            return shaped
+        foot = shaped.right_leg.foot
+        sole: Any = foot.sole  # either design; the recorded names are its fields
+        new_foot = replace(foot, sole=replace(sole, **{k: float(v) for k, v in values.items()}))
+        return replace(shaped, right_leg=replace(shaped.right_leg, foot=new_foot),
+                       left_leg=replace(shaped.left_leg, foot=new_foot))
 
     def _stride_points(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         """The stride's points: the half stride, its mirror, the first point a stride later. A
