@@ -1,7 +1,10 @@
 """Probe: the shipped synthesized gait on the honest contact plant, rolling soles (issue 16's ground).
 
-``python scripts/rolling_walk_probe.py [cycles] [bandwidth_hz] [-v]`` prints three measurements
-(``-v``: item 3's configuration, forces and errors every 20 ms):
+``python scripts/rolling_walk_probe.py [cycles] [bandwidth_hz] [-v] [gait=FOLDER] [min_swing=S]
+[min_double=S]`` prints three measurements (``-v``: item 3's configuration, forces and errors
+every 20 ms). ``gait`` is a folder of ``sagittal synthesize`` (default the shipped gait), walked on
+the soles it was made on; ``min_swing`` and ``min_double`` [s] debounce item 3's pad switch
+(:class:`DebouncedSwitch`).
 
 1. **Contact consistency of the gait at the acceleration level.** The collocation enforces the
    rolling contact's position and velocity rows at its points, not J q̈ + J̇ q̇ = 0; this is the
@@ -17,7 +20,7 @@
    the gait's own state in right single support, the configuration switched on the feet's
    forces as the walk does (:class:`~sagittal.sim.support_switch.SupportSwitch`), a touching
    foot given the nominal torques (:class:`~sagittal.control.walk_controller.TouchSensing`,
-   0.1 mm): how long it walks and the largest error per quarter second.
+   0.1 mm), no estimator filter: how long it walks and the largest error per quarter second.
 
 The gains of 3 take about 20 s to design.
 """
@@ -26,6 +29,7 @@ from __future__ import annotations
 
 import sys
 import time
+from collections.abc import Mapping
 
 import numpy as np
 
@@ -36,7 +40,7 @@ from sagittal.conventions import Configuration, FloatArray, Side
 from sagittal.model.contact import FootContact, constraint_drift, constraint_jacobian
 from sagittal.sim.contact_plant import ContactPlant, FloorContact, simulate_contact
 from sagittal.sim.support_switch import SupportSwitch
-from sagittal.synthesis.gait_folder import default_gait
+from sagittal.synthesis.gait_folder import default_gait, load_gait
 
 
 def consistency(torques: GaitSampler) -> None:
@@ -71,8 +75,32 @@ def open_loop(torques: GaitSampler, model: sg.FullModel) -> None:
               + " / ".join(f"{e:.2f}°" for e in error))
 
 
+class DebouncedSwitch(SupportSwitch):
+    """The pad switch, a foot that left the floor not read as landing for ``min_swing`` steps (a
+    trailing toe that touches again is no heel strike), a just-landed foot not read as off for
+    ``min_double`` steps (a bouncing landing is no lift-off)."""
+
+    def __init__(self, configuration: Configuration, on_N: float, off_N: float, off_steps: int,
+                 min_swing: int, min_double: int) -> None:
+        super().__init__(configuration, on_N, off_N, off_steps)
+        self.min_swing, self.min_double, self.since = min_swing, min_double, 10**9
+
+    def update(self, fy: Mapping[Side, float]) -> bool:
+        self.since += 1
+        fy = dict(fy)
+        c = self.configuration
+        if not c.is_double and self.since < self.min_swing:
+            fy[c.stance.other] = 0.0
+        if c.is_double and self.since < self.min_double:
+            fy[c.stance] = max(fy[c.stance], 2.0 * self.on_N)
+        changed = super().update(fy)
+        if changed:
+            self.since = 0
+        return changed
+
+
 def closed_loop(torques: GaitSampler, model: sg.FullModel, cycles: float, bandwidth_hz: float,
-                verbose: bool = False) -> None:
+                verbose: bool = False, min_swing_s: float = 0.0, min_double_s: float = 0.0) -> None:
     dt = 1e-3
     table = synthesized_cycle_table(model, torques.gait, dt)
     tic = time.perf_counter()
@@ -86,7 +114,8 @@ def closed_loop(torques: GaitSampler, model: sg.FullModel, cycles: float, bandwi
     q, v, _ = torques.gait.motion(t)
     pads: FloatArray = np.zeros((2, 2))
     # The walk's pressure-pad switch (sagittal.sim.walk's thresholds).
-    switch = SupportSwitch(Configuration.RIGHT_SUPPORT, 0.05 * weight, 0.02 * weight, 10)
+    switch = DebouncedSwitch(Configuration.RIGHT_SUPPORT, 0.05 * weight, 0.02 * weight, 10,
+                             round(min_swing_s / dt), round(min_double_s / dt))
     errors, status = [], "walked"
     for _ in range(int(cycles * table.motion.period_s / dt)):
         switch.update({Side.RIGHT: float(pads[0, 1]), Side.LEFT: float(pads[1, 1])})
@@ -111,14 +140,18 @@ def closed_loop(torques: GaitSampler, model: sg.FullModel, cycles: float, bandwi
 
 
 def main(argv: list[str]) -> int:
-    numbers = [a for a in argv if a != "-v"]
+    options = dict(a.split("=", 1) for a in argv if "=" in a)
+    numbers = [a for a in argv if a != "-v" and "=" not in a]
     cycles = float(numbers[0]) if numbers else 3.0
     bandwidth_hz = float(numbers[1]) if len(numbers) > 1 else 8.0
-    model = sg.FullModel(sg.presets.winter_subject())
-    torques = GaitSampler(model, default_gait())
+    gait = load_gait(options["gait"]) if "gait" in options else default_gait()
+    model = sg.FullModel(gait.body_for(sg.presets.winter_subject()))
+    torques = GaitSampler(model, gait)
     consistency(torques)
     open_loop(torques, model)
-    closed_loop(torques, model, cycles, bandwidth_hz, verbose="-v" in argv)
+    closed_loop(torques, model, cycles, bandwidth_hz, verbose="-v" in argv,
+                min_swing_s=float(options.get("min_swing", 0.0)),
+                min_double_s=float(options.get("min_double", 0.0)))
     return 0
 
 
