@@ -4,7 +4,7 @@
 [min_double=S]`` prints three measurements (``-v``: item 3's configuration, forces and errors
 every 20 ms). ``gait`` is a folder of ``sagittal synthesize`` (default the shipped gait), walked on
 the soles it was made on; ``min_swing`` and ``min_double`` [s] debounce item 3's pad switch
-(:class:`DebouncedSwitch`).
+(:class:`~sagittal.sim.support_switch.SupportSwitch`; default 0, none).
 
 1. **Contact consistency of the gait at the acceleration level.** The collocation enforces the
    rolling contact's position and velocity rows at its points, not J q̈ + J̇ q̇ = 0; this is the
@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import sys
 import time
-from collections.abc import Mapping
 
 import numpy as np
 
@@ -75,30 +74,6 @@ def open_loop(torques: GaitSampler, model: sg.FullModel) -> None:
               + " / ".join(f"{e:.2f}°" for e in error))
 
 
-class DebouncedSwitch(SupportSwitch):
-    """The pad switch, a foot that left the floor not read as landing for ``min_swing`` steps (a
-    trailing toe that touches again is no heel strike), a just-landed foot not read as off for
-    ``min_double`` steps (a bouncing landing is no lift-off)."""
-
-    def __init__(self, configuration: Configuration, on_N: float, off_N: float, off_steps: int,
-                 min_swing: int, min_double: int) -> None:
-        super().__init__(configuration, on_N, off_N, off_steps)
-        self.min_swing, self.min_double, self.since = min_swing, min_double, 10**9
-
-    def update(self, fy: Mapping[Side, float]) -> bool:
-        self.since += 1
-        fy = dict(fy)
-        c = self.configuration
-        if not c.is_double and self.since < self.min_swing:
-            fy[c.stance.other] = 0.0
-        if c.is_double and self.since < self.min_double:
-            fy[c.stance] = max(fy[c.stance], 2.0 * self.on_N)
-        changed = super().update(fy)
-        if changed:
-            self.since = 0
-        return changed
-
-
 def closed_loop(torques: GaitSampler, model: sg.FullModel, cycles: float, bandwidth_hz: float,
                 verbose: bool = False, min_swing_s: float = 0.0, min_double_s: float = 0.0) -> None:
     dt = 1e-3
@@ -114,8 +89,8 @@ def closed_loop(torques: GaitSampler, model: sg.FullModel, cycles: float, bandwi
     q, v, _ = torques.gait.motion(t)
     pads: FloatArray = np.zeros((2, 2))
     # The walk's pressure-pad switch (sagittal.sim.walk's thresholds).
-    switch = DebouncedSwitch(Configuration.RIGHT_SUPPORT, 0.05 * weight, 0.02 * weight, 10,
-                             round(min_swing_s / dt), round(min_double_s / dt))
+    switch = SupportSwitch(Configuration.RIGHT_SUPPORT, 0.05 * weight, 0.02 * weight, 10,
+                           round(min_swing_s / dt), round(min_double_s / dt))
     errors, status = [], "walked"
     for _ in range(int(cycles * table.motion.period_s / dt)):
         switch.update({Side.RIGHT: float(pads[0, 1]), Side.LEFT: float(pads[1, 1])})

@@ -109,3 +109,32 @@ def test_the_default_walk_on_the_contact_plant_is_honest_and_says_how_it_ends(de
 def test_config_and_cli_name_a_bad_plant() -> None:
     with pytest.raises(sg.errors.ParameterError, match="plant"):
         WalkConfig(plant="magnetic")
+
+
+def test_the_pad_switch_debounces_a_retouch_and_a_bounce() -> None:
+    """A trailing toe touching again 5 steps after its lift-off is no landing with a 10-step minimum
+    swing; a landed foot bouncing off 3 steps later is no lift-off with a 10-step minimum double
+    support. Without them, both switch."""
+    from sagittal.conventions import Configuration as C
+    from sagittal.conventions import Side
+    from sagittal.sim.support_switch import SupportSwitch
+
+    R, L = Side.RIGHT, Side.LEFT
+
+    def run(switch: SupportSwitch, loads: list[tuple[float, float]]) -> list[str]:
+        seen = []
+        for r, l_ in loads:
+            switch.update({R: r, L: l_})
+            seen.append(switch.configuration.value)
+        return seen
+
+    retouch = [(500.0, 100.0)] + [(500.0, 0.0)] * 5 + [(500.0, 100.0)] * 3
+    plain = run(SupportSwitch(C.DOUBLE_RIGHT_LEADING, 50.0, 10.0, 10), retouch)
+    held = run(SupportSwitch(C.DOUBLE_RIGHT_LEADING, 50.0, 10.0, 10, min_swing_steps=10), retouch)
+    assert plain[-1] == C.DOUBLE_LEFT_LEADING.value  # the re-touch read as a landing
+    assert held[1:] == [C.RIGHT_SUPPORT.value] * 8
+    bounce = [(500.0, 0.0), (500.0, 300.0)] + [(500.0, 300.0)] * 2 + [(500.0, 0.0)] * 3
+    plain = run(SupportSwitch(C.RIGHT_SUPPORT, 50.0, 10.0, 10), bounce)
+    held = run(SupportSwitch(C.RIGHT_SUPPORT, 50.0, 10.0, 10, min_double_steps=10), bounce)
+    assert plain[-1] == C.RIGHT_SUPPORT.value  # the bounce read as a lift-off
+    assert held[1:] == [C.DOUBLE_LEFT_LEADING.value] * 6

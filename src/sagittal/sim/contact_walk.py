@@ -12,6 +12,10 @@ decides a contact.
 * **The soles** are the scenario's ``foot``: ``"rolling"``, each foot's rolling profile (Fig. 7)
   with its heel and toe edges; ``"flat"``, each foot's flat heel–toe segment (it tips when the
   centre of pressure reaches a corner).
+* **The pad switch** can be debounced (``min_swing_s``, ``min_double_s`` of the scenario; off by
+  default): a rigid sole's force flickers at a landing and a trailing toe may touch again after
+  its toe off, which the welded plant's events (its minimum stance, its clearance before a
+  landing) keep from the controller there.
 * **Read-outs**: a foot *lands* (event ``heel_strike``) when its floor force turns positive after
   :data:`TOUCH_STEPS` steps off the floor, and *lifts* (``toe_off``) once it has carried nothing
   for :data:`TOUCH_STEPS` steps (the events' times are the first step of the new state). The pads
@@ -106,7 +110,8 @@ class ContactWalk:
         self.state = WalkState.start(plant, q0, v0, contacts0)
         weight = plant.total_mass_kg * plant.gravity_m_s2
         self.switch = SupportSwitch.on(self.state.contacts, sc.contact_on * weight, sc.contact_off * weight,
-                                       sc.switch_off_steps)
+                                       sc.switch_off_steps, round(sc.min_swing_s / sc.dt_s),
+                                       round(sc.min_double_s / sc.dt_s))
         self.touch = FootTouch({s: self.state.contacts[s] is not None for s in SIDES})
         self.sensor = Sensor(self.state.q, self.state.v, round(sc.sensor_delay_s / sc.dt_s),
                              sc.angle_noise_rad, sc.rate_noise_rad_s, sc.seed)

@@ -157,6 +157,14 @@ class WalkScenario:
         decides every foot's contact each step (:mod:`sagittal.sim.contact_walk`); the events,
         the contact violation guards and ``impacts`` do not apply there (its landings are
         always plastic impacts).
+    min_swing_s, min_double_s : float
+        ``plant="contact"``: the pad switch's debounces
+        (:class:`~sagittal.sim.support_switch.SupportSwitch`) [s], default 0 (none) — a foot that
+        left is no landing for ``min_swing_s``, a landed foot no lift-off for ``min_double_s``, as
+        the welded plant's events hold (:data:`MIN_STANCE_S`, :data:`CLEARANCE_M`). Measured on
+        the synthesized rolling walk they trade one failure for another: with 0.15 / 0.1 s the
+        ellipse gait walks 1.23 s instead of 0.70 s, the two-arc gait diverges at 0.55 s instead
+        of falling at 1.08 s (a foot held in double support while in the air).
     """
 
     duration_s: float = 1.0
@@ -177,12 +185,18 @@ class WalkScenario:
     foot: str = "rolling"
     stop_on_contact_violation: bool = True
     plant: str = "welded"
+    min_swing_s: float = 0.0
+    min_double_s: float = 0.0
 
     def __post_init__(self) -> None:
         if self.foot not in ("rolling", "flat"):
             raise ParameterError("foot", self.foot, "'rolling' or 'flat'")
         if self.plant not in PLANTS:
             raise ParameterError("plant", self.plant, f"one of {PLANTS}")
+        for name in ("min_swing_s", "min_double_s"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and 0.0 <= value < 1.0):
+                raise ParameterError(name, value, "a time in [0, 1) s")
         if not (math.isfinite(self.duration_s) and self.duration_s > 0.0):
             raise ParameterError("duration_s", self.duration_s, "a duration > 0 [s]")
         if not (math.isfinite(self.dt_s) and 0.0 < self.dt_s <= 0.01):
