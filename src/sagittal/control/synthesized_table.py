@@ -86,12 +86,14 @@ class GaitSampler:
         lam = [np.interp(x, self._t, self._forces[s.row, c]) for s in feet for c in (0, 1)]
         return tau, np.array(lam)
 
-    def consistent(self, t: float, feet: list[Side] | None = None
+    def consistent(self, t: float, feet: list[Side] | None = None,
+                   state: tuple[FloatArray, FloatArray, FloatArray] | None = None
                    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         """(τ (10,), q, q̇, q̈_c (13,)) at t [s] on the gait's stance feet or on ``feet``, each
-        rolling where it stands (module docstring)."""
+        rolling where it stands (module docstring); ``state`` the gait's (q, q̇, q̈) at t when
+        the caller has it (default: ``gait.motion(t)``)."""
         model = self.model
-        q, v, a = self.gait.motion(t)
+        q, v, a = self.gait.motion(t) if state is None else state
         stance = self.feet(t)
         on = stance if feet is None else feet
         contacts = [FootContact.at(model, q, s, "rolling") for s in on]
@@ -122,7 +124,8 @@ def synthesized_cycle_table(model: FullModel, gait: SynthesizedGait, dt: float) 
     T = gait.period_s
     samples = round(T / dt)
     times = np.arange(samples) * (T / samples)
-    columns = [sampler.consistent(float(t)) for t in times]
+    states = [gait.motion(float(t)) for t in times]  # once for all three tables
+    columns = [sampler.consistent(float(t), state=x) for t, x in zip(times, states, strict=True)]
     phase, leading = [], []
     for t in times:
         feet = sampler.feet(float(t))
@@ -131,8 +134,9 @@ def synthesized_cycle_table(model: FullModel, gait: SynthesizedGait, dt: float) 
     q, v, a = (np.column_stack([c[i] for c in columns]) for i in (1, 2, 3))
     motion = CycleMotion(q, v, a, tuple(phase), tuple(leading), period_s=T, stride_m=gait.stride_length_m)
     tau = np.column_stack([c[0] for c in columns])
-    single = {Configuration.single(side).value: np.column_stack([sampler.consistent(float(t), [side])[0]
-                                                                 for t in times])
+    single = {Configuration.single(side).value:
+              np.column_stack([sampler.consistent(float(t), [side], x)[0]
+                               for t, x in zip(times, states, strict=True)])
               for side in (Side.RIGHT, Side.LEFT)}
     configurations = [motion.configuration(j) for j in range(samples)]
     rates = {key: torque_rates(x, configurations, T / samples)
