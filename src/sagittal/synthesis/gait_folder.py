@@ -24,7 +24,7 @@ import json
 import math
 import os
 import tomllib
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -37,7 +37,7 @@ from sagittal.errors import DataFileError, ParameterError
 from sagittal.files import RUN_MARKER, atomic_directory
 from sagittal.interpolation import QUINTIC_HERMITE
 from sagittal.params.body import BodyParameters
-from sagittal.synthesis.soles import with_sole
+from sagittal.synthesis.soles import with_sole, with_sole_parameters
 from sagittal.synthesis.symmetry import MIRROR
 from sagittal.tables import numeric_columns, read_csv
 
@@ -185,13 +185,7 @@ class SynthesizedGait:
                                  f"a gait synthesized for this body ({body.total_mass_kg:.4g} kg)")
         shaped = with_sole(body, str(model.get("sole", "two_arc")))
         values = model.get("sole_parameters_m")
-        if not values:
-            return shaped
-        foot = shaped.right_leg.foot
-        sole: Any = foot.sole  # either design; the recorded names are its fields
-        new_foot = replace(foot, sole=replace(sole, **{k: float(v) for k, v in values.items()}))
-        return replace(shaped, right_leg=replace(shaped.right_leg, foot=new_foot),
-                       left_leg=replace(shaped.left_leg, foot=new_foot))
+        return with_sole_parameters(shaped, values) if values else shaped
 
     def _stride_points(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         """The stride's points: the half stride, its mirror, the first point a stride later. A

@@ -64,6 +64,7 @@ from sagittal.model.planar import FullModel
 from sagittal.params.body import BodyParameters, Foot, TwoArcSole
 from sagittal.synthesis.dynamics import SIDES, CasadiFullModel, casadi_model
 from sagittal.synthesis.rolling import boundaries
+from sagittal.synthesis.soles import with_sole_parameters
 from sagittal.synthesis.symmetry import MIRROR
 from sagittal.synthesis.targets import (
     TRUNK_SETTINGS,
@@ -391,13 +392,8 @@ def sole_bounds(foot: Foot) -> tuple[tuple[str, str, str], FloatArray, FloatArra
 
 def fitted_body(body: BodyParameters, values: FloatArray) -> BodyParameters:
     """``body`` with both soles' shape parameters set to ``values`` (:func:`sole_bounds` order)."""
-    foot = body.right_leg.foot
-    names = sole_bounds(foot)[0]
-    current: Any = foot.sole
-    sole = replace(current, **{n: float(v) for n, v in zip(names, values, strict=True)})
-    new_foot = replace(foot, sole=sole)
-    return replace(body, right_leg=replace(body.right_leg, foot=new_foot),
-                   left_leg=replace(body.left_leg, foot=new_foot))
+    names = sole_bounds(body.right_leg.foot)[0]
+    return with_sole_parameters(body, dict(zip(names, values, strict=True)))
 
 
 @dataclass

@@ -9,12 +9,14 @@ toe, with the vertical semi-axis :data:`ELLIPSE_VERTICAL_M`; its lowest point is
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import replace
+from typing import Any
 
 from sagittal.errors import ParameterError
 from sagittal.params.body import BodyParameters, EllipseSole, Leg
 
-__all__ = ["ELLIPSE_OVERHANG_M", "ELLIPSE_VERTICAL_M", "SOLES", "with_sole"]
+__all__ = ["ELLIPSE_OVERHANG_M", "ELLIPSE_VERTICAL_M", "SOLES", "with_sole", "with_sole_parameters"]
 
 #: Sole names of ``sagittal synthesize --sole``.
 SOLES = ("two_arc", "ellipse")
@@ -50,3 +52,13 @@ def with_sole(body: BodyParameters, sole: str) -> BodyParameters:
                                      "a two-arc sole for --sole two_arc")
         return body
     return replace(body, right_leg=_ellipse_leg(body.right_leg), left_leg=_ellipse_leg(body.left_leg))
+
+
+def with_sole_parameters(body: BodyParameters, values: Mapping[str, float]) -> BodyParameters:
+    """``body`` with both feet as its right foot, the sole's shape parameters set to ``values``
+    (field name → value [m], of the sole's own design: two arcs or ellipse)."""
+    foot = body.right_leg.foot
+    sole: Any = foot.sole  # either design; the names are its fields
+    new_foot = replace(foot, sole=replace(sole, **{k: float(v) for k, v in values.items()}))
+    return replace(body, right_leg=replace(body.right_leg, foot=new_foot),
+                   left_leg=replace(body.left_leg, foot=new_foot))
