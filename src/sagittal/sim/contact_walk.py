@@ -175,7 +175,7 @@ class ContactWalk:
         flags = np.zeros(2, dtype=np.int64)
         self.recorder.add_sample(t, self.state.q, self.state.v, (q_d, v_d), np.asarray(tau, dtype=float),
                                  np.asarray(tau_nom, dtype=float), forces, step.cop, kinds, flags,
-                                 self.switch.configuration, rate)
+                                 self.switch.configuration, rate, self.plant.point_positions(self.state.q))
 
     @staticmethod
     def _unsolved(step: ContactStep, t: float) -> Ending:

@@ -294,10 +294,10 @@ class _Walk:
                 else:  # the last sample: the state reached, read as the last step read
                     taken = StepForces(*recorder.last, self.stepper.arrays(state.active))
                 q_d, v_d, _ = desired(t)
-                below = SoleInFloor.flags(self.plant, q_start, self.plant.point_positions(q_start),
-                                          self.scenario.foot)
-                flags, points = recorder.add(t, q_start, v_start, (q_d, v_d), tau, tau_nom, taken,
-                                             state.contacts, switch.configuration, rate_norm(t), below)
+                points = self.plant.point_positions(q_start)
+                below = SoleInFloor.flags(self.plant, q_start, points, self.scenario.foot)
+                flags = recorder.add(t, q_start, v_start, (q_d, v_d), tau, tau_nom, taken, state.contacts,
+                                     switch.configuration, rate_norm(t), points, below)
                 state.measured_fy = {s: float(taken.forces[s.row, 1]) for s in SIDES}
                 state.pads = np.array(taken.forces[:, :2], dtype=float)
                 if progress is not None and k % 500 == 0:

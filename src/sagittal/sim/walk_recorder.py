@@ -50,35 +50,34 @@ class WalkRecorder:
     def add(self, t: float, q: FloatArray, v: FloatArray, desired: tuple[FloatArray, FloatArray],
             tau: FloatArray, tau_nominal: FloatArray, taken: StepForces,
             contacts: dict[Side, FootContact | None], configuration: Configuration, rate: float,
-            extra_flags: np.ndarray | None = None) -> tuple[np.ndarray, FloatArray]:
-        """One sample of the welded plant: the state (q, v) (13,) at t and the step from it
-        (``taken``); its contact checks (2,) (:func:`~sagittal.sim.integrator.contact_flags`, OR
-        ``extra_flags`` (2,): the walk's own checks' bits) and point positions at q
-        (n_points, 2) [m]."""
+            points: FloatArray, extra_flags: np.ndarray | None = None) -> np.ndarray:
+        """One sample of the welded plant: the state (q, v) (13,) at t, its point positions
+        (n_points, 2) [m] and the step from it (``taken``); its contact checks (2,)
+        (:func:`~sagittal.sim.integrator.contact_flags`, OR ``extra_flags`` (2,): the walk's own
+        checks' bits)."""
         forces, cop, arrays = taken.forces, taken.cop, taken.arrays
         flags = np.array(contact_flags(q, arrays.kinds, arrays.friction, arrays.soles, forces, cop, self._p))
         if extra_flags is not None:
             flags |= extra_flags
         kinds = {s: (c.kind if (c := contacts[s]) is not None else None) for s in SIDES}
-        points = self.add_sample(t, q, v, desired, tau, tau_nominal, forces, cop, kinds, flags, configuration,
-                                 rate)
-        return flags, points
+        self.add_sample(t, q, v, desired, tau, tau_nominal, forces, cop, kinds, flags, configuration, rate,
+                        points)
+        return flags
 
     def add_sample(self, t: float, q: FloatArray, v: FloatArray, desired: tuple[FloatArray, FloatArray],
                    tau: FloatArray, tau_nominal: FloatArray, forces: FloatArray, cop: FloatArray,
                    kinds: Mapping[Side, str | None], flags: np.ndarray, configuration: Configuration,
-                   rate: float) -> FloatArray:
+                   rate: float, points: FloatArray) -> None:
         """One sample of any plant: the state (q, v) (13,) at t, the feet's (Fx, Fy, M) (2, 3)
         [N, N, N·m] and centres of pressure x (2,) [m] over the step from it, each foot's contact
-        kind (``"flat"``, ``"rolling"`` or None in the air) and check bits (2,); the point
+        kind (``"flat"``, ``"rolling"`` or None in the air), check bits (2,) and the point
         positions at q (n_points, 2) [m]."""
         fy = forces[:, 1]
         total = float(fy.sum())
         loaded = np.where(fy > 0, fy * np.nan_to_num(cop), 0.0)
         zmp = float(np.nansum(loaded) / total) if total > ZMP_MIN_LOAD * self._body_weight else math.nan
-        P0 = self.plant.point_positions(q)
         names = self.plant.point_names
-        stance_x = [P0[names.index(f"{s.value[0]}_{pt}"), 0]
+        stance_x = [points[names.index(f"{s.value[0]}_{pt}"), 0]
                     for s in SIDES if kinds[s] is not None for pt in ("heel", "toe")]
         codes = [CONTACT_NAMES.index(kinds[s] or "none") for s in SIDES]
         for key, value in (("t", t), ("q", q), ("v", v), ("qd", desired[0]), ("vd", desired[1]), ("tau", tau),
@@ -87,7 +86,6 @@ class WalkRecorder:
                            ("hi", max(stance_x) if stance_x else math.nan), ("contact", codes),
                            ("phase", configuration.phase.code), ("flags", flags), ("rate", rate)):
             self._rows[key].append(value)
-        return P0
 
     def truncate(self) -> None:
         """Drop a sample left half-added (a step that raised): every series ends at the same one."""
