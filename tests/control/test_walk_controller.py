@@ -262,3 +262,32 @@ def test_a_landing_on_time_late_or_beyond_the_window_keeps_the_clock(setup) -> N
         assert ctrl.phase_offset_s == 0.0
     with pytest.raises(sg.errors.ParameterError, match="phase_reset_s"):
         WalkController(table, channels, 2e-3, phase_reset_s=-0.01)
+
+
+def test_an_overdue_landing_keeps_the_single_support_extended(setup) -> None:
+    """A swing foot not down 20 ms after its planned strike: the single support's last held step's
+    nominal torques and gains, and its desired motion extended at that step's rates (zero error
+    on the extension gives the nominal torque; the same state read on the clock does not)."""
+    _, table, channels = setup
+    dt = 2e-3
+    strike, _ = _next_double_support(table, 0.3)
+    single = _configuration(table, strike - 0.05)
+    last = strike - dt  # the single support's last held step
+    t = strike + 0.02
+    q_e, v_e, _ = table.desired(last)
+    v_e = v_e + table.velocity_offset(last, dt)
+    q = q_e + (t - last) * v_e
+    ctrl = WalkController(table, channels, dt, landing_extension_s=0.05)
+    tau, tau_nom = ctrl(t, q, v_e, single)
+    np.testing.assert_allclose(tau_nom, table.nominal_torque(last, single, hold_s=dt))
+    np.testing.assert_allclose(tau, tau_nom, atol=1e-6 * np.abs(tau_nom).max())
+    off = WalkController(table, channels, dt)
+    tau_off, tau_nom_off = off(t, q, v_e, single)
+    assert np.abs(tau_nom_off - tau_nom).max() > 1.0 and np.abs(tau_off - tau_nom_off).max() > 1.0
+    # Beyond the window, or with the foot down, the table is read on the clock.
+    for window, configuration in ((0.01, single), (0.05, _configuration(table, t))):
+        ctrl = WalkController(table, channels, dt, landing_extension_s=window)
+        np.testing.assert_allclose(ctrl(t, q, v_e, configuration)[1],
+                                   table.nominal_torque(t, configuration, hold_s=dt))
+    with pytest.raises(sg.errors.ParameterError, match="landing_extension_s"):
+        WalkController(table, channels, dt, landing_extension_s=float("nan"))

@@ -162,3 +162,16 @@ def test_the_rolling_walk_on_the_contact_plant_completes_and_tracks(rolling_walk
             assert rms[f"{side}_{joint}"] <= 0.5
     later = r.time_s >= r.time_s[0] + r.period_s
     assert np.degrees(np.abs(r.q[2, later] - r.q_desired[2, later])).max() <= 0.5
+
+
+def test_a_late_landing_extended_walks_the_heavier_model_that_falls_without() -> None:
+    """A 10 % heavier controller model holds the hip 4 mm high, and the swing foot lands 47 ms
+    late. Read on the clock, the double support's reference holds the late foot up and the walk
+    falls in its fourth cycle (measured 4.01 s); the single support extended past the planned
+    strike (``landing_extension_ms``, default 60) walks on (10 cycles measured: COMPLETED)."""
+    settings = dict(cycles=4, mass_mismatch=0.1)
+    extended = run_walk(WalkConfig(**settings))  # type: ignore[arg-type]
+    assert extended.status == "COMPLETED", (extended.status, extended.reason)
+    _honest(extended)
+    on_clock = run_walk(WalkConfig(landing_extension_ms=0.0, **settings))  # type: ignore[arg-type]
+    assert on_clock.status == "FALLEN", (on_clock.status, on_clock.reason)

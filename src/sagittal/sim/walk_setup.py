@@ -111,7 +111,7 @@ _RANGES = (("dt_ms", 0.05, 10.0), ("start_time_s", 0.0, 100.0), ("first_stance_s
            ("mass_mismatch", -0.5, 1.0), ("sensor_delay_ms", 0.0, 100.0), ("noise_deg", 0.0, 10.0),
            ("noise_deg_s", 0.0, 1000.0), ("push_time_s", 0.0, 1e4), ("push_N_s", -1e3, 1e3),
            ("bandwidth_hz", 0.1, 100.0), ("filter_hz", 0.0, 500.0), ("mu_rad_s", 0.0, 1e3),
-           ("phase_reset_ms", 0.0, 200.0))
+           ("phase_reset_ms", 0.0, 200.0), ("landing_extension_ms", 0.0, 200.0))
 
 
 @dataclass(frozen=True)
@@ -221,6 +221,12 @@ class WalkConfig:
         does sets the controller's reference clock on to it
         (:attr:`~sagittal.control.walk_controller.WalkController.phase_reset_s`); the
         record's desired motion is read on that clock. 0 (default): off.
+    landing_extension_ms : float
+        Scheduled controller: a swing foot not yet down at its planned strike keeps the single
+        support's reference, extended at its strike rates, for up to this many ms
+        (:attr:`~sagittal.control.walk_controller.WalkController.landing_extension_s`). Default
+        60 (measured on the rolling walk with a 10 % heavier controller model: FALLEN at 4.0 s
+        with 0, COMPLETED over 10 cycles with 60); 0: off.
     nominal : str
         The scheduled controller's nominal torques (:mod:`sagittal.control.nominal_sources`):
         ``"exact"`` (default: the inverse plant tabled along the known gait), ``"causal"`` (the
@@ -258,6 +264,7 @@ class WalkConfig:
     plant: str = "auto"
     gait: str = "auto"
     phase_reset_ms: float = 0.0
+    landing_extension_ms: float = 60.0
     nominal: str = "exact"
 
     def __post_init__(self) -> None:
@@ -562,6 +569,7 @@ def _controller(config: WalkConfig, design: FullModel, table: CycleTable, dt: fl
                           support_limits=SupportLimits(design) if flat and config.support_limit else None,
                           touch=TouchSensing(design, LANDING_TOLERANCE_M),
                           phase_reset_s=config.phase_reset_ms * 1e-3,
+                          landing_extension_s=config.landing_extension_ms * 1e-3,
                           nominal=_nominal_source(config, design, table, dt))
 
 
