@@ -224,9 +224,11 @@ class WalkConfig:
     landing_extension_ms : float
         Scheduled controller: a swing foot not yet down at its planned strike keeps the single
         support's reference, extended at its strike rates, for up to this many ms
-        (:attr:`~sagittal.control.walk_controller.WalkController.landing_extension_s`). Default
-        60 (measured on the rolling walk with a 10 % heavier controller model: FALLEN at 4.0 s
-        with 0, COMPLETED over 10 cycles with 60); 0: off.
+        (:attr:`~sagittal.control.walk_controller.WalkController.landing_extension_s`); 0: off.
+        ``"auto"`` (default): 60 along a synthesized gait on rolling feet (measured on the
+        rolling walk with a 10 % heavier controller model: FALLEN at 4.0 s with 0, COMPLETED
+        over 10 cycles with 60), else 0 (the flat walk's feet land on their nominal samples, and
+        its switch, a step behind them, would read the single support extended).
     nominal : str
         The scheduled controller's nominal torques (:mod:`sagittal.control.nominal_sources`):
         ``"exact"`` (default: the inverse plant tabled along the known gait), ``"causal"`` (the
@@ -264,7 +266,7 @@ class WalkConfig:
     plant: str = "auto"
     gait: str = "auto"
     phase_reset_ms: float = 0.0
-    landing_extension_ms: float = 60.0
+    landing_extension_ms: float | str = "auto"
     nominal: str = "exact"
 
     def __post_init__(self) -> None:
@@ -325,6 +327,8 @@ class WalkConfig:
         if self.stance_design == "auto":
             design = "time_varying" if synthesized and rolling else "reduced"
             object.__setattr__(self, "stance_design", design)
+        if self.landing_extension_ms == "auto":
+            object.__setattr__(self, "landing_extension_ms", 60.0 if synthesized and rolling else 0.0)
 
     @property
     def dt_s(self) -> float:
