@@ -573,7 +573,7 @@ def _controller(config: WalkConfig, design: FullModel, table: CycleTable, dt: fl
                           support_limits=SupportLimits(design) if flat and config.support_limit else None,
                           touch=TouchSensing(design, LANDING_TOLERANCE_M),
                           phase_reset_s=config.phase_reset_ms * 1e-3,
-                          landing_extension_s=config.landing_extension_ms * 1e-3,
+                          landing_extension_s=float(config.landing_extension_ms) * 1e-3,
                           nominal=_nominal_source(config, design, table, dt))
 
 
