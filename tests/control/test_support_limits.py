@@ -193,3 +193,24 @@ def test_the_bias_shifts_the_predicted_forces(stance) -> None:  # type: ignore[n
 def test_bad_settings_are_refused(field: str, value: float) -> None:
     with pytest.raises(ParameterError, match=field):
         SupportLimits(MODEL, **{field: value})
+
+
+def test_a_pulling_rolling_foot_is_relieved_and_its_rows_are_its_own() -> None:
+    """Both feet rolling (``leading_kind="rolling"``, two point contacts: 4 rows, one internal
+    force): a command whose leading foot pulls is moved onto forces both feet can take, and the
+    prediction reads each foot's (Fx, Fy) from its own rows."""
+    q = double_stance_pose(MODEL)
+    v = np.zeros(13)
+    contacts = [FootContact.at(MODEL, q, "right", "rolling"), FootContact.at(MODEL, q, "left", "rolling")]
+    static = constrained_inverse_dynamics(MODEL, q, v, np.zeros(13), contacts).tau
+    command = _lifting(q, v, contacts, static)
+    assert _forces(q, v, command, contacts)[1] < -99.0
+    limits = SupportLimits(MODEL, leading_kind="rolling")
+    result = limits.project(q, v, command, "right", np.array([[0.0, 300.0], [0.0, 300.0]]))
+    assert result.moved
+    lam = constrained_forward_dynamics(MODEL, q, v, result.tau, contacts).multipliers
+    np.testing.assert_allclose(result.predicted, [lam[[0, 1]], lam[[2, 3]]], atol=1e-8)
+    G, _ = admissibility(MODEL, q, _narrowed(contacts, limits))
+    assert np.all(G @ lam <= 1e-6) and min(lam[1], lam[3]) >= limits.min_load * WEIGHT - 1e-6
+    with pytest.raises(ParameterError, match="leading_kind"):
+        SupportLimits(MODEL, leading_kind="pointy")

@@ -175,3 +175,16 @@ def test_a_late_landing_extended_walks_the_heavier_model_that_falls_without() ->
     _honest(extended)
     on_clock = run_walk(WalkConfig(landing_extension_ms=0.0, **settings))  # type: ignore[arg-type]
     assert on_clock.status == "FALLEN", (on_clock.status, on_clock.reason)
+
+
+def test_the_support_limit_keeps_a_delayed_rolling_walk_on_its_feet() -> None:
+    """5 ms sensor delay: after a strike the corrections come from the pre-impact measurement;
+    unprojected they pull the foot that has just struck off the floor, it bounces at its second
+    strike and the walk falls (measured 1.60 s); projected onto forces both rolling feet can take
+    (``support_limit``, the default) it walks (10 cycles measured: COMPLETED)."""
+    settings = dict(cycles=3, sensor_delay_ms=5.0)
+    limited = run_walk(WalkConfig(**settings))  # type: ignore[arg-type]
+    assert limited.status == "COMPLETED", (limited.status, limited.reason)
+    _honest(limited)
+    free = run_walk(WalkConfig(support_limit=False, **settings))  # type: ignore[arg-type]
+    assert free.status == "FALLEN", (free.status, free.reason)

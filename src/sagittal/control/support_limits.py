@@ -31,7 +31,8 @@ W = RᵀR), solved exactly by one non-negative least squares (Lawson & Hanson, *
 Squares Problems*, 1974, ch. 23) with scipy's :func:`~scipy.optimize.nnls`: a handful of rows,
 no iterative QP solver needed.
 
-Which rows: the leading foot (it struck last; flat on the ground) keeps all of them. The
+Which rows: the leading foot (it struck last; flat on the ground, or rolling on its sole with
+``leading_kind="rolling"``) keeps all of them. The
 trailing foot, rolling in pre-swing, is to leave the ground at its toe off — the motion's swing
 lifts it, its force passing through zero (:class:`~sagittal.inverse.flat_foot_motion.FlatFootGait`)
 — so its rows are kept only while its pad still reads more than ``release`` body weights, or
@@ -117,6 +118,10 @@ class SupportLimits:
         The feet's normal forces are held at least this large [body weights]: the prediction is
         of the controller's model, from a measurement that may be old (paper scenario from
         standing: at 0.02 a just-landed foot still pulls 34–38 N on 2 samples of 9868).
+    leading_kind : {"flat", "rolling"}
+        The leading foot's contact: flat on its sole (its centre of pressure held inside it) or
+        rolling on its sole (a point contact: its normal force and friction cone only); the
+        trailing foot rolls.
     friction_margin : float
         The feet's forces stay inside the friction cone narrowed to μ (1 − this). The command
         is shaped on the controller's estimate of the state, which lags the velocity jump of a
@@ -132,8 +137,11 @@ class SupportLimits:
     hold_s: float = 0.05
     min_load: float = 0.05
     friction_margin: float = 0.05
+    leading_kind: str = "flat"
 
     def __post_init__(self) -> None:
+        if self.leading_kind not in ("flat", "rolling"):
+            raise ParameterError("leading_kind", self.leading_kind, "'flat' or 'rolling'")
         if not 0.0 <= self.cop_margin_m < 0.05:
             raise ParameterError("cop_margin_m", self.cop_margin_m, "a margin in [0, 0.05) m")
         if not 0.0 <= self.release < 1.0:
@@ -156,7 +164,7 @@ class SupportLimits:
         tau : ndarray, shape (10,)
             The command [N·m].
         leading : {"right", "left"}
-            The foot that struck last, flat on the ground; the other rolls in pre-swing.
+            The foot that struck last (``leading_kind``); the other rolls in pre-swing.
         pads : ndarray, shape (2, 2)
             The (right, left) pads' (Fx, Fy) [N] of the last step.
         since_strike_s : float
@@ -173,9 +181,10 @@ class SupportLimits:
         model = self.model
         other = "left" if leading == "right" else "right"
         mu = FootContact.friction_coefficient * (1.0 - self.friction_margin)
-        contacts = [FootContact.at(model, q, leading, "flat", mu),  # type: ignore[arg-type]
+        contacts = [FootContact.at(model, q, leading, self.leading_kind, mu),  # type: ignore[arg-type]
                     FootContact.at(model, q, other, "rolling", mu)]  # type: ignore[arg-type]
-        rows = {leading: [0, 1], other: [3, 4]}  # (Fx, Fy) of each foot among the multipliers
+        first = contacts[0].rows
+        rows = {leading: [0, 1], other: [first, first + 1]}  # (Fx, Fy) of each foot among the multipliers
         weight = model.total_mass_kg * model.gravity_m_s2
         G, labels = self._admissible_rows(q, contacts, other, pads, since_strike_s, weight)
         # Normal forces held at min_load body weights or more: the model's prediction is a step

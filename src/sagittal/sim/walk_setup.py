@@ -195,13 +195,16 @@ class WalkConfig:
         the foot can pass to the ground with its centre of pressure 10 mm inside heel and toe,
         from the pads' measured force (:class:`~sagittal.control.walk_controller.SoleLimits`).
     support_limit : bool
-        ``foot="flat"``, scheduled controller: in double support, keep the torques within what
-        both feet can pass to the ground — no pull, inside the friction cone, the leading foot's
-        centre of pressure 10 mm inside its sole (:class:`~sagittal.control.support_limits.SupportLimits`).
-        Measured over 10 cycles, with the pads reading the impacts (:mod:`sagittal.sim.walk`),
-        the ZMP inside the support on every sample of the default walk and of the paper's
-        scenario from single support and from standing (99.55 %, 99.64 % and 99.61 % without
-        either).
+        Scheduled controller: in double support, keep the torques within what both feet can pass
+        to the ground — no pull, inside the friction cone and, on flat feet, the leading foot's
+        centre of pressure 10 mm inside its sole (:class:`~sagittal.control.support_limits.SupportLimits`;
+        on rolling feet both are point contacts). Measured over 10 cycles, flat feet, with the
+        pads reading the impacts (:mod:`sagittal.sim.walk`), the ZMP inside the support on every
+        sample of the default walk and of the paper's scenario from single support and from
+        standing (99.55 %, 99.64 % and 99.61 % without either). Rolling walk, 5 ms sensor delay:
+        without it the foot that has just struck is pulled off the floor by corrections computed
+        from the pre-impact measurement, bounces at its second strike and the walk falls at
+        1.6 s; with it, COMPLETED over 10 cycles.
     filter_hz : float
         Scheduled controller: crossover of the complementary filter on the measured angles
         (:class:`~sagittal.control.estimation.ComplementaryFilter`); 0 feeds them in unfiltered.
@@ -565,12 +568,12 @@ def _controller(config: WalkConfig, design: FullModel, table: CycleTable, dt: fl
         return walk_channels(design, of, tau, weights, sample_time_s=dt, bandwidth_hz=config.bandwidth_hz,
                              stance_design=config.stance_design)
 
-    flat = config.foot == "flat"
     estimator = ComplementaryFilter(dt, config.filter_hz) if config.filter_hz > 0.0 else None
     start = None if table.start is None else channels(table.start_motion(), table.start.tau)
     return WalkController(table, channels(table.motion, table.torques.tau), dt, delay, soles,
                           estimator=estimator, start_channels=start,
-                          support_limits=SupportLimits(design) if flat and config.support_limit else None,
+                          support_limits=(SupportLimits(design, leading_kind=config.foot)
+                                          if config.support_limit else None),
                           touch=TouchSensing(design, LANDING_TOLERANCE_M),
                           phase_reset_s=config.phase_reset_ms * 1e-3,
                           landing_extension_s=float(config.landing_extension_ms) * 1e-3,
