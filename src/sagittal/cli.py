@@ -316,7 +316,8 @@ def _cmd_walk(args: argparse.Namespace) -> int:
                         ("delay_ms", "sensor_delay_ms"), ("noise_deg", "noise_deg"), ("seed", "seed"),
                         ("foot", "foot"), ("plant", "plant"), ("gait", "gait"),
                         ("stance_design", "stance_design"), ("phase_reset_ms", "phase_reset_ms"),
-                        ("landing_extension_ms", "landing_extension_ms"), ("nominal", "nominal")):
+                        ("landing_extension_ms", "landing_extension_ms"),
+                        ("impact_window_ms", "impact_window_ms"), ("nominal", "nominal")):
         if getattr(args, option) is not None:
             overrides[key] = getattr(args, option)
     if args.no_impacts:
@@ -479,6 +480,9 @@ def _add_walk_command(sub: Any) -> None:
     p.add_argument("--landing-extension-ms", type=float, metavar="MS",
                    help="a swing foot not down at its planned strike keeps the single support's "
                         "reference, extended at its strike rates, for up to MS ms (default 60; 0: off)")
+    p.add_argument("--impact-window-ms", type=float, metavar="MS",
+                   help="rolling feet: within MS ms of a planned heel strike the rate errors are fed back "
+                        "impact-invariantly (default 30; 0: off)")
     p.add_argument("--plant", choices=["welded", "contact"],
                    help="the stance feet welded to the floor by the walk's events (Winter's gait's default), "
                         "or the honest contact plant where the floor decides each step what every foot "

@@ -183,8 +183,7 @@ class SupportLimits:
         mu = FootContact.friction_coefficient * (1.0 - self.friction_margin)
         contacts = [FootContact.at(model, q, leading, self.leading_kind, mu),  # type: ignore[arg-type]
                     FootContact.at(model, q, other, "rolling", mu)]  # type: ignore[arg-type]
-        first = contacts[0].rows
-        rows = {leading: [0, 1], other: [first, first + 1]}  # (Fx, Fy) of each foot among the multipliers
+        rows = {leading: [0, 1], other: [contacts[0].rows, contacts[0].rows + 1]}  # (Fx, Fy) among the λ
         weight = model.total_mass_kg * model.gravity_m_s2
         G, labels = self._admissible_rows(q, contacts, other, pads, since_strike_s, weight)
         # Normal forces held at min_load body weights or more: the model's prediction is a step

@@ -41,9 +41,9 @@ from sagittal.control.tracking import (
     single_support_channels,
     single_support_weights,
 )
-from sagittal.conventions import Configuration, FloatArray, Side
+from sagittal.conventions import SIDES, Configuration, FloatArray, Side
 from sagittal.errors import ParameterError
-from sagittal.model.contact import FootContact, lowest_sole_point
+from sagittal.model.contact import FootContact, constraint_jacobian, lowest_sole_point
 from sagittal.model.planar import FullModel
 
 __all__ = ["CONFIGURATIONS", "SCHEDULE_POINTS", "SoleLimits", "TouchSensing", "WalkComputedTorque",
@@ -316,6 +316,18 @@ class WalkController:
         4 mm high at the strike lands the swing foot 47 ms late and the walk falls at 4.0 s;
         with 60 ms it walks 10 cycles. 0 (default) reads the table on the clock. Within it the
         record's desired motion stays the gait's (on the clock).
+    impact_window_s : float
+        Rolling feet (``impact_model``): within this many seconds of a planned heel strike the
+        rate errors are fed back impact-invariantly (Yang & Posa, "Impact-invariant control
+        with applications to bipedal locomotion", IROS 2021): both the measured and the desired
+        rates are projected by P = I − M⁻¹Jᵀ(JM⁻¹Jᵀ)⁻¹J, J both rolling feet's contact rows at
+        the measured q, M the controller model's mass matrix. P q̇ is the plastic impact's q̇⁺
+        (:func:`~sagittal.model.impact.plastic_impact`), so the error does not depend on whether
+        the strike has happened yet, in the plant (a foot landing early or late) or in the
+        measurement (a sensor delay that still reports the pre-impact rates), and the
+        controller does not answer the impact's velocity jump. 0 (default): off.
+    impact_model : FullModel, optional
+        The controller's model, for ``impact_window_s``.
     """
 
     table: CycleTable
@@ -331,6 +343,8 @@ class WalkController:
     touch: TouchSensing | None = None
     phase_reset_s: float = 0.0
     landing_extension_s: float = 0.0
+    impact_window_s: float = 0.0
+    impact_model: FullModel | None = None
     nominal: Callable[[float, Configuration | None, float], FloatArray] | None = None
     _zeta: dict[str, list[FloatArray]] = field(init=False, repr=False)
     _sent: list[FloatArray] = field(init=False, repr=False)
@@ -347,6 +361,12 @@ class WalkController:
                 < 0.5 * self.table.motion.period_s):
             raise ParameterError("landing_extension_s", self.landing_extension_s,
                                  "a time in [0, half the gait's period) s")
+        if not (math.isfinite(self.impact_window_s) and 0.0 <= self.impact_window_s
+                < 0.25 * self.table.motion.period_s):
+            raise ParameterError("impact_window_s", self.impact_window_s,
+                                 "a time in [0, a quarter of the gait's period) s")
+        if self.impact_window_s > 0.0 and self.impact_model is None:
+            raise ParameterError("impact_model", None, "the controller's model with impact_window_s > 0")
         self.reset()
 
     def reset(self) -> None:
@@ -364,6 +384,11 @@ class WalkController:
             self.estimator.reset()
         self.phase_offset_s = 0.0
         self._extension_s = 0.0
+        self._invariant: FloatArray | None = None
+        cycle = self.table.motion
+        # The planned heel strikes: the samples that open a double support.
+        self._strikes = [k for k in range(cycle.samples) if cycle.configuration(k).is_double
+                         and not cycle.configuration(k - 1).is_double]
         self._last_configuration: Configuration | None = None
         reset = getattr(self.nominal, "reset", None)
         if reset is not None:
@@ -409,6 +434,9 @@ class WalkController:
             # state (the delay line is filled with it): compare it with that state, not with the
             # cycle's motion d steps earlier.
             past = max(past, self.table.start.motion.time_s)
+        self._invariant = self._impact_invariance(t, q)
+        if self._invariant is not None:
+            v = self._invariant @ v
         correction = self._feedback(t, past, q, v, configuration)
         correction, carried = self._limited(t, q, v, tau, correction, configuration, pads)
         if d:
@@ -419,6 +447,23 @@ class WalkController:
             # correction, the walk falls at 8.5 s).
             self._sent = [*self._sent[1:], carried]
         return tau + correction, tau_nom
+
+    def _impact_invariance(self, t: float, q: FloatArray) -> FloatArray | None:
+        """Within ``impact_window_s`` of a planned heel strike (``t`` on the reference clock), the
+        projector P (13, 13) of ``impact_window_s`` at the measured q; else None."""
+        if self.impact_window_s == 0.0 or self.impact_model is None:
+            return None
+        cycle = self.table.motion
+        step = cycle.period_s / cycle.samples
+        half = 0.5 * cycle.period_s
+        if not any(abs((t - k * step + half) % cycle.period_s - half) <= self.impact_window_s
+                   for k in self._strikes):
+            return None
+        model = self.impact_model
+        feet = [FootContact.at(model, q, side, "rolling") for side in SIDES]
+        J = constraint_jacobian(model, q, feet)
+        MinvJt = np.linalg.solve(model.mass_matrix(q), J.T)
+        return np.eye(q.size) - MinvJt @ np.linalg.solve(J @ MinvJt, J)
 
     def _landing_overdue(self, t: float, configuration: Configuration) -> tuple[float, float]:
         """(the time to read the table at, the extension past it [s]): a single support's last
@@ -465,6 +510,8 @@ class WalkController:
         correction = np.zeros(10)
         q_d, v_d, _ = self.table.desired(past)  # the outputs are linear in q: y_d = C q_d
         v_d = v_d + self.table.velocity_offset(past, self.dt_s)
+        if self._invariant is not None:
+            v_d = self._invariant @ v_d
         q_d = q_d + self._extension_s * v_d  # a late landing's single support extended (0 else)
         for c, zeta in zip(channels, zetas, strict=True):
             y_d = c.output @ q_d

@@ -111,7 +111,8 @@ _RANGES = (("dt_ms", 0.05, 10.0), ("start_time_s", 0.0, 100.0), ("first_stance_s
            ("mass_mismatch", -0.5, 1.0), ("sensor_delay_ms", 0.0, 100.0), ("noise_deg", 0.0, 10.0),
            ("noise_deg_s", 0.0, 1000.0), ("push_time_s", 0.0, 1e4), ("push_N_s", -1e3, 1e3),
            ("bandwidth_hz", 0.1, 100.0), ("filter_hz", 0.0, 500.0), ("mu_rad_s", 0.0, 1e3),
-           ("phase_reset_ms", 0.0, 200.0), ("landing_extension_ms", 0.0, 200.0))
+           ("phase_reset_ms", 0.0, 200.0), ("landing_extension_ms", 0.0, 200.0),
+           ("impact_window_ms", 0.0, 200.0))
 
 
 @dataclass(frozen=True)
@@ -201,13 +202,16 @@ class WalkConfig:
         on rolling feet both are point contacts). Measured over 10 cycles, flat feet, with the
         pads reading the impacts (:mod:`sagittal.sim.walk`), the ZMP inside the support on every
         sample of the default walk and of the paper's scenario from single support and from
-        standing (99.55 %, 99.64 % and 99.61 % without either). Rolling walk, 5 ms sensor delay:
-        without it the foot that has just struck is pulled off the floor by corrections computed
-        from the pre-impact measurement, bounces at its second strike and the walk falls at
-        1.6 s; with it, COMPLETED over 10 cycles.
+        standing (99.55 %, 99.64 % and 99.61 % without either). Rolling walk, the paper's
+        scenario: without it the double support's corrections pull a foot that has just struck
+        off the floor and the walk falls at 1.18 s; with it, COMPLETED over 10 cycles.
     filter_hz : float
         Scheduled controller: crossover of the complementary filter on the measured angles
         (:class:`~sagittal.control.estimation.ComplementaryFilter`); 0 feeds them in unfiltered.
+        ``"auto"`` (default): 5 on flat feet (whose ankle torque noise would move the centre of
+        pressure off the sole), 0 along a synthesized gait on rolling feet (paper scenario, 10
+        cycles, noise seeds 0–4, with the impact window: 5/5 COMPLETED unfiltered, 4/5 at 5 Hz;
+        without the window 4/5 and 0/5).
     on_contact_violation : str
         ``"stop"`` (default): the run ends at the first sample a stance foot carries a force a
         real foot cannot (status CONTACT_VIOLATED, :mod:`sagittal.sim.walk`); ``"continue"``
@@ -232,6 +236,11 @@ class WalkConfig:
         rolling walk with a 10 % heavier controller model: FALLEN at 4.0 s with 0, COMPLETED
         over 10 cycles with 60), else 0 (the flat walk's feet land on their nominal samples, and
         its switch, a step behind them, would read the single support extended).
+    impact_window_ms : float
+        Scheduled controller, rolling feet: within this many ms of a planned heel strike the rate
+        errors are fed back impact-invariantly
+        (:attr:`~sagittal.control.walk_controller.WalkController.impact_window_s`); 0: off.
+        ``"auto"`` (default): 30 along a synthesized gait on rolling feet, else 0.
     nominal : str
         The scheduled controller's nominal torques (:mod:`sagittal.control.nominal_sources`):
         ``"exact"`` (default: the inverse plant tabled along the known gait), ``"causal"`` (the
@@ -264,12 +273,13 @@ class WalkConfig:
     stance_design: str = "auto"
     ankle_limit: bool = True
     support_limit: bool = True
-    filter_hz: float = 5.0
+    filter_hz: float | str = "auto"
     on_contact_violation: str = "stop"
     plant: str = "auto"
     gait: str = "auto"
     phase_reset_ms: float = 0.0
     landing_extension_ms: float | str = "auto"
+    impact_window_ms: float | str = "auto"
     nominal: str = "exact"
 
     def __post_init__(self) -> None:
@@ -330,8 +340,11 @@ class WalkConfig:
         if self.stance_design == "auto":
             design = "time_varying" if synthesized and rolling else "reduced"
             object.__setattr__(self, "stance_design", design)
-        if self.landing_extension_ms == "auto":
-            object.__setattr__(self, "landing_extension_ms", 60.0 if synthesized and rolling else 0.0)
+        rolling_gait = synthesized and rolling
+        for name, on_rolling, otherwise in (("landing_extension_ms", 60.0, 0.0),
+                                            ("impact_window_ms", 30.0, 0.0), ("filter_hz", 0.0, 5.0)):
+            if getattr(self, name) == "auto":
+                object.__setattr__(self, name, on_rolling if rolling_gait else otherwise)
 
     @property
     def dt_s(self) -> float:
@@ -568,7 +581,8 @@ def _controller(config: WalkConfig, design: FullModel, table: CycleTable, dt: fl
         return walk_channels(design, of, tau, weights, sample_time_s=dt, bandwidth_hz=config.bandwidth_hz,
                              stance_design=config.stance_design)
 
-    estimator = ComplementaryFilter(dt, config.filter_hz) if config.filter_hz > 0.0 else None
+    filter_hz = float(config.filter_hz)
+    estimator = ComplementaryFilter(dt, filter_hz) if filter_hz > 0.0 else None
     start = None if table.start is None else channels(table.start_motion(), table.start.tau)
     return WalkController(table, channels(table.motion, table.torques.tau), dt, delay, soles,
                           estimator=estimator, start_channels=start,
@@ -577,6 +591,8 @@ def _controller(config: WalkConfig, design: FullModel, table: CycleTable, dt: fl
                           touch=TouchSensing(design, LANDING_TOLERANCE_M),
                           phase_reset_s=config.phase_reset_ms * 1e-3,
                           landing_extension_s=float(config.landing_extension_ms) * 1e-3,
+                          impact_window_s=float(config.impact_window_ms) * 1e-3,
+                          impact_model=design if config.foot == "rolling" else None,
                           nominal=_nominal_source(config, design, table, dt))
 
 
