@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-__all__ = ["ContactError", "DataFileError", "OutputError", "ParameterError", "SagittalError", "shown"]
+__all__ = ["ClusterError", "ContactError", "DataFileError", "OutputError", "ParameterError", "SagittalError",
+           "shown"]
 
 #: An error line quotes at most this many characters of a bad value.
 SHOWN_CHARACTERS = 80
@@ -94,3 +95,8 @@ class OutputError(SagittalError, OSError):
 
     def __str__(self) -> str:
         return f"{self.path}: {self.problem}"
+
+
+class ClusterError(SagittalError, RuntimeError):
+    """A compute cluster that cannot be reached or used (``sagittal sweep --scheduler``), or that
+    lost the work it was given."""

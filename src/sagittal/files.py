@@ -6,6 +6,11 @@ run before any work, so a destination that cannot be written fails in the first 
 after a long simulation. A folder is built in a hidden sibling ``.NAME.PID-XXXX.partial`` and
 moved into place when complete; what a killed run left there is removed by the next run into
 the same place (a partial folder whose process is no longer alive).
+
+A study folder (``sagittal sweep``) is the other kind: it is appended to as a study's walks
+finish and resumed by the next run, never replaced, so it carries its own marker
+(:data:`STUDY_MARKER`), not the run folder's; a run command refuses it, and a study is written
+only into a new, an empty or a study folder (:func:`check_study_folder`, :func:`open_study_folder`).
 """
 
 from __future__ import annotations
@@ -14,18 +19,23 @@ import os
 import re
 import shutil
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
 
 from sagittal.errors import OutputError
 
-__all__ = ["RUN_MARKER", "atomic_directory", "check_output_file", "check_output_folder", "write_atomic"]
+__all__ = ["RUN_MARKER", "STUDY_MARKER", "atomic_directory", "check_output_file", "check_output_folder",
+           "check_study_folder", "open_study_folder", "write_atomic"]
 
 #: The file that marks a folder as a sagittal run folder, which the next run may replace whole.
 RUN_MARKER = ".sagittal-run"
 _MARKER_TEXT = ("This folder was written by sagittal. The next run with the same output folder "
                 "replaces it whole.\n")
+#: The file that marks a folder as a study folder: appended to and resumed, never replaced.
+STUDY_MARKER = ".sagittal-study"
+_STUDY_MARKER_TEXT = ("This folder holds a sagittal study (`sagittal sweep`). A run of the study into it "
+                      "resumes it: the walks already done are kept and not run again.\n")
 
 
 def _nearest_existing(path: Path) -> Path:
@@ -48,6 +58,16 @@ def _check_writable_parent(target: Path, shown: str) -> None:
         raise OutputError(shown, f"cannot be written ({exc.strerror or exc} in {parent})") from None
 
 
+def _check_not_here(target: Path, shown: str) -> None:
+    """``target`` is not the current folder or one above it."""
+    here = Path.cwd().resolve()
+    resolved = target.resolve()
+    if target.name in ("", ".", "..") or resolved == here or resolved in here.parents:
+        raise OutputError(shown, "is the current folder or one above it; name a new folder, e.g. out/run")
+    if target.is_symlink() and not target.exists():
+        raise OutputError(shown, "is a broken symbolic link; remove it or name another folder")
+
+
 def check_output_folder(path: str | os.PathLike[str]) -> Path:
     """Fail now, with one line, if ``path`` cannot become a run folder.
 
@@ -62,19 +82,91 @@ def check_output_folder(path: str | os.PathLike[str]) -> Path:
     """
     target = Path(path)
     shown = str(path)
-    here = Path.cwd().resolve()
-    resolved = target.resolve()
-    if target.name in ("", ".", "..") or resolved == here or resolved in here.parents:
-        raise OutputError(shown, "is the current folder or one above it; name a new folder, e.g. out/run")
-    if target.is_symlink() and not target.exists():
-        raise OutputError(shown, "is a broken symbolic link; remove it or name another folder")
+    _check_not_here(target, shown)
     if target.exists():
         if not target.is_dir():
             raise OutputError(shown, "is a file, not a folder; name a folder for the run's output")
+        if (target / STUDY_MARKER).is_file():
+            raise OutputError(shown, f"is a sagittal study folder (it has a {STUDY_MARKER} file; `sagittal "
+                                     "sweep` appends to it), so it is not replaced; name another folder")
         if any(target.iterdir()) and not (target / RUN_MARKER).is_file():
             raise OutputError(shown, f"exists and is not a sagittal run folder (it has no {RUN_MARKER} "
                                      "file), so it is left as it is; name a new folder, or empty this one")
     _check_writable_parent(target, shown)
+    return target
+
+
+def check_study_folder(path: str | os.PathLike[str]) -> Path:
+    """Fail now, with one line, if ``path`` cannot hold a study.
+
+    Accepted: a path that does not exist yet, an empty folder, or a study folder (it holds
+    :data:`STUDY_MARKER`), which the study is appended to. A run folder is refused: it is
+    another command's, replaced whole by its next run.
+
+    Raises
+    ------
+    OutputError
+        ``path`` is the current folder or one above it, is a file, is a run folder, is a folder
+        holding files of someone else's (no marker), or cannot be written.
+    """
+    target = Path(path)
+    shown = str(path)
+    _check_not_here(target, shown)
+    if target.exists():
+        if not target.is_dir():
+            raise OutputError(shown, "is a file, not a folder; name a folder for the study")
+        if (target / RUN_MARKER).is_file():
+            raise OutputError(shown, f"is a sagittal run folder (it has a {RUN_MARKER} file), not a study "
+                                     "folder; name another folder for the study")
+        if any(target.iterdir()) and not (target / STUDY_MARKER).is_file():
+            raise OutputError(shown, f"exists and is not a sagittal study folder (it has no {STUDY_MARKER} "
+                                     "file), so it is left as it is; name a new folder, or empty this one")
+        _check_writable_parent(target / STUDY_MARKER, shown)
+    else:
+        _check_writable_parent(target, shown)
+    return target
+
+
+def open_study_folder(path: str | os.PathLike[str], first_files: Mapping[str, str | bytes]) -> Path:
+    """The study folder at ``path``, made if it is not one yet.
+
+    A new folder is built whole in a hidden sibling (:data:`STUDY_MARKER` and ``first_files``)
+    and moved into place, so that a study folder always has its marker; an empty folder gets the
+    marker and the files (each written atomically); an existing study folder is returned as it
+    is, for the caller to append to.
+
+    Parameters
+    ----------
+    path : path-like
+    first_files : mapping of str to str or bytes
+        File name (in the folder) → contents, written into a folder made here.
+
+    Raises
+    ------
+    OutputError
+        :func:`check_study_folder`.
+    """
+    target = check_study_folder(path)
+    if (target / STUDY_MARKER).is_file():
+        return target
+    if target.is_dir():  # empty
+        for name, data in first_files.items():
+            write_atomic(target / name, data)
+        write_atomic(target / STUDY_MARKER, _STUDY_MARKER_TEXT)
+        return target
+    target.parent.mkdir(parents=True, exist_ok=True)
+    _remove_stale_siblings(target)
+    work = Path(tempfile.mkdtemp(prefix=f".{target.name}.{os.getpid()}-", suffix=".partial",
+                                 dir=target.parent))
+    try:
+        for name, data in first_files.items():
+            (work / name).write_bytes(data.encode("utf-8") if isinstance(data, str) else data)
+        (work / STUDY_MARKER).write_text(_STUDY_MARKER_TEXT, encoding="utf-8")
+        work.chmod(0o755)
+        work.rename(target)
+    except BaseException:
+        shutil.rmtree(work, ignore_errors=True)
+        raise
     return target
 
 
