@@ -20,7 +20,7 @@ from typing import Any, NoReturn
 import numpy as np
 
 from sagittal.errors import SagittalError, shown
-from sagittal.files import check_output_file, check_output_folder, write_atomic
+from sagittal.files import check_output_file, check_output_folder, check_study_folder, write_atomic
 from sagittal.params import BodyParameters, load_params, presets, save_params
 
 __all__ = ["main"]
@@ -351,6 +351,50 @@ def _cmd_walk(args: argparse.Namespace) -> int:
     return 0 if record.status == "COMPLETED" else 1
 
 
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    import importlib.util
+
+    missing = [m for m in ("distributed", "pyarrow") if importlib.util.find_spec(m) is None]
+    if missing:
+        raise _UsageError(f"needs {' and '.join(missing)}: pip install 'sagittal[study]'")
+    from sagittal.sim.kernel_cache import walk_kernels_cold
+    from sagittal.study import example_text
+    from sagittal.study.results import ERROR, done_ids
+    from sagittal.study.study_config import load_study, study_from_text
+    from sagittal.study.sweep import ProgressLine, available_cores, run_study
+
+    if (args.study is None) == (args.example is None):
+        raise _UsageError("give one study: a STUDY.toml file or --example NAME")
+    if args.workers is not None and not 1 <= args.workers <= 1024:
+        raise _UsageError(f"--workers {args.workers}: expected an integer in 1 … 1024")
+    out = args.output if args.output is not None else Path("out/sweep") / (args.example or args.study.stem)
+    check_study_folder(out)
+    study = (load_study(args.study) if args.study is not None
+             else study_from_text(example_text(args.example), f"example {args.example}", args.example))
+    done = len({p.point_id for p in study.points} & (done_ids(out) if out.is_dir() else set()))
+    todo = len(study.points) - done
+    where = (f"the cluster at {args.scheduler}" if args.scheduler is not None
+             else f"{min(args.workers or available_cores(), todo)} local workers")
+    print(f"sagittal sweep: study {study.name!r}: {len(study.points)} walks, {done} done in {out}"
+          + (f"; walking {todo} on {where}" if todo else ""), file=sys.stderr, flush=True)
+    if todo and walk_kernels_cold():
+        print("sagittal sweep: the workers compile the numba kernels for this machine first (first run only, "
+              "about a minute and a half) ...", file=sys.stderr, flush=True)
+    try:
+        result = run_study(study, out, workers=args.workers, scheduler=args.scheduler,
+                           progress=None if args.no_progress else ProgressLine())
+    except KeyboardInterrupt:
+        raise KeyboardInterrupt(f"the walks finished so far are saved in {out}; run the same command "
+                                "again to walk the rest") from None
+    counts = ", ".join(f"{s} {n}" for s, n in result.statuses.most_common())
+    rate = (f" ({len(result.ran) / result.wall_s:.2f} walks/s on {result.workers} workers)"
+            if result.ran else "")
+    print(f"{len(result.ran)} walks in {result.wall_s:.0f} s{rate}; {sum(result.statuses.values())} of "
+          f"{result.points} done: {counts}")
+    print(f"wrote {out / 'report.html'}")
+    return 1 if result.statuses[ERROR] else 0
+
+
 def _cmd_audit(args: argparse.Namespace) -> int:
     from sagittal.audit import run_audit
 
@@ -365,8 +409,8 @@ def _parser() -> argparse.ArgumentParser:
         description="Planar biped dynamics after Kljuno & Williams (2010), derived and checked.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for add in (_add_check_command, _add_export_command, _add_params_command, _add_reference_command,
-                _add_msip_command, _add_desired_command, _add_walk_command, _add_synthesize_command,
-                _add_audit_command):
+                _add_msip_command, _add_desired_command, _add_walk_command, _add_sweep_command,
+                _add_synthesize_command, _add_audit_command):
         add(sub)
     return parser
 
@@ -499,6 +543,28 @@ def _add_walk_command(sub: Any) -> None:
     p.set_defaults(run=_cmd_walk, writes="folder")
 
 
+def _add_sweep_command(sub: Any) -> None:
+    """``sagittal sweep``: a study of many walks on Dask into a study folder."""
+    from sagittal.study import EXAMPLES
+
+    p = sub.add_parser("sweep", help="a study over walk settings (grid or random), each point a walk, on "
+                                     "Dask: a resumable study folder with the table (Parquet), maps, report")
+    p.add_argument("study", nargs="?", type=Path, metavar="STUDY.toml",
+                   help="the study: [study] mode, [base] walk settings, [axes] the settings varied, [maps]")
+    p.add_argument("--example", choices=EXAMPLES,
+                   help="run a built-in example study instead (its settings are copied to the study folder)")
+    p.add_argument("-o", "--out", dest="output", type=Path, metavar="FOLDER",
+                   help="the study folder (default out/sweep/<study name>); a re-run into it resumes")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=int, metavar="N",
+                       help="local worker processes (default: one per core)")
+    where.add_argument("--scheduler", metavar="ADDRESS",
+                       help="run on an existing Dask cluster, e.g. tcp://10.0.0.5:8786 (its workers need "
+                            "sagittal)")
+    p.add_argument("--no-progress", action="store_true", help="no progress line on stderr")
+    p.set_defaults(run=_cmd_sweep, writes="study")
+
+
 def _add_synthesize_command(sub: Any) -> None:
     """``sagittal synthesize`` (its parser and runner in :mod:`sagittal.synthesis.command`)."""
     # `sagittal synthesize` lives in sagittal.synthesis.command (CasADi is imported only when it runs).
@@ -527,11 +593,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     previous = {s: signal.signal(s, _interrupted) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         output = getattr(args, "output", None)
+        checks = {"folder": check_output_folder, "study": check_study_folder}
         if output is not None:
-            (check_output_folder if getattr(args, "writes", "") == "folder" else check_output_file)(output)
+            checks.get(getattr(args, "writes", ""), check_output_file)(output)
         status: int = args.run(args)
-    except KeyboardInterrupt:
-        print(f"\nsagittal {args.command}: interrupted; nothing was written", file=sys.stderr)
+    except KeyboardInterrupt as exc:  # a command that keeps what it finished says so in the exception
+        print(f"\nsagittal {args.command}: interrupted; {exc or 'nothing was written'}", file=sys.stderr)
         return 130
     except SagittalError as err:
         print(f"sagittal {args.command}: error: {err}", file=sys.stderr)
