@@ -11,7 +11,7 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "sagittal"
 
 #: Lower layers never import higher ones (docs/architecture.md).
 LAYERS = ["conventions", "errors", "files", "tables", "params", "model", "reference", "balance",
-          "inverse", "synthesis", "control", "sim", "audit", "analysis", "cli"]
+          "inverse", "synthesis", "control", "sim", "audit", "analysis", "study", "cli"]
 
 
 def test_models_work_without_importing_sympy() -> None:

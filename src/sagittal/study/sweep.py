@@ -16,6 +16,12 @@
    finishes the rest without repeating a done point;
 5. draws the maps and writes the report (:mod:`sagittal.study.report`) from the rows of this
    study's points.
+
+A worker runs one walk at a time with one BLAS thread (Dask gives its worker processes
+``OMP_NUM_THREADS=1``, ``OPENBLAS_NUM_THREADS=1``, ``MKL_NUM_THREADS=1``): its row equals, bit for
+bit, the same walk run alone with those settings (``tests/study/test_sweep.py``). With more BLAS
+threads the walk's numbers differ in their last digits (about 1e-13 relative, measured on the
+default walk): the set-up's linear algebra sums in another order.
 """
 
 from __future__ import annotations
