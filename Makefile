@@ -39,6 +39,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_dynamics.py
 	$(BIN)/python benchmarks/bench_plant.py
 	$(BIN)/python benchmarks/bench_closed_loop.py
+	$(BIN)/python benchmarks/bench_sweep.py
 
 ## Regenerate the committed kernels from the symbolic models, then rebuild the C extension.
 regenerate: $(STAMP)
