@@ -377,7 +377,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
              else f"{min(args.workers or available_cores(), todo)} local workers")
     print(f"sagittal sweep: study {study.name!r}: {len(study.points)} walks, {done} done in {out}"
           + (f"; walking {todo} on {where}" if todo else ""), file=sys.stderr, flush=True)
-    if todo and walk_kernels_cold():
+    if todo and args.scheduler is None and walk_kernels_cold():
         print("sagittal sweep: the workers compile the numba kernels for this machine first (first run only, "
               "about a minute and a half) ...", file=sys.stderr, flush=True)
     try:

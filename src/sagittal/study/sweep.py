@@ -228,7 +228,7 @@ def _client(workers: int | None, scheduler: str | None, n_todo: int) -> Iterator
 
     if scheduler is not None:
         try:
-            client = Client(scheduler, timeout=30)
+            client = Client(scheduler, timeout=15)
         except (OSError, TimeoutError, ValueError) as exc:
             raise ClusterError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
         with client:
