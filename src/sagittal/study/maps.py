@@ -34,7 +34,7 @@ __all__ = ["AXIS_LABELS", "RMS_COLUMN", "map_files", "rms_map", "survival_map"]
 RMS_COLUMN = "rms_mean_deg"
 #: Axis labels of the usual study fields (any other field is labelled by its name).
 AXIS_LABELS = {"push_N_s": "push impulse at the hip [N·s] (+ forward)",
-               "push_time_s": "push time after the start [s] (gait phase)",
+               "push_time_s": "push time after the start [s]",
                "mass_mismatch": "mass mismatch (controller's model / plant − 1)",
                "sensor_delay_ms": "sensor delay [ms]", "noise_deg": "angle noise (s.d.) [deg]",
                "noise_deg_s": "rate noise (s.d.) [deg/s]", "initial_error_deg": "initial joint error [deg]",
@@ -131,10 +131,10 @@ def _grid_panel(ax: Axes, study: Study, axes: tuple[str, ...], data: dict[str, n
                         bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none", "alpha": 0.75})
     image = ax.imshow(shade, origin="lower", cmap=cmap, vmin=0.0, vmax=vmax, aspect="auto")
     ax.set_xticks(range(xs.size), [_tick(study, axes[0], x) for x in xs], fontsize=8)
-    ax.set_xlabel(AXIS_LABELS.get(axes[0], axes[0]), fontsize=9)
+    ax.set_xlabel(_label(study, axes[0]), fontsize=9)
     if len(axes) == 2:
         ax.set_yticks(range(ys.size), [_tick(study, axes[1], y) for y in ys], fontsize=8)
-        ax.set_ylabel(AXIS_LABELS.get(axes[1], axes[1]), fontsize=9)
+        ax.set_ylabel(_label(study, axes[1]), fontsize=9)
     else:
         ax.set_yticks([])
     return image
@@ -177,6 +177,14 @@ def _scatter_panel(ax: Axes, study: Study, axes: tuple[str, ...], data: dict[str
         ax.set_yticks([])
     ax.legend(fontsize=7, loc="best")
     return image
+
+
+def _label(study: Study, name: str) -> str:
+    """An axis's label; a push time's on a grid says its ticks give the gait phase too."""
+    text = AXIS_LABELS.get(name, name)
+    if name == "push_time_s" and study.points and _phase_percent(study.points[0].settings, 0.0) is not None:
+        text += " (gait phase, % from the right heel strike)"
+    return text
 
 
 def _tick(study: Study, name: str, value: float) -> str:
