@@ -12,13 +12,17 @@ for C gait cycles with 0.1° of angle noise, noise seeds 0 … N−1 — into a 
 Parquet parts included, the maps and the report not. Printed per count: walks/s, simulated gait
 cycles/s (from each row's simulated time), the speed-up over the first count, and what a sweep of
 10 000 cycles would take at that rate (issue 17's target: under 60 s on this two-core machine,
-which needs the compiled walk; this is the Python walk). A report, not a test: it always exits 0.
+which needs the compiled walk; this is the Python walk). Beside them, the machine's own ceiling:
+the speed-up of a CPU-bound pure-Python loop from one process to as many as the largest worker
+count, and the load average before the run (a busy machine's speed-up says little about the
+sweep's). A report, not a test: it always exits 0.
 """
 
 from __future__ import annotations
 
 import argparse
 import logging
+import os
 import sys
 import tempfile
 import time
@@ -42,6 +46,32 @@ def _warm() -> float:
     started = time.perf_counter()
     run_walk(WalkConfig(cycles=1))
     return time.perf_counter() - started
+
+
+def _spin(_: int) -> float:
+    """A CPU-bound loop [s of wall time]."""
+    started = time.perf_counter()
+    total = 0
+    for i in range(3_000_000):
+        total += i * i
+    return time.perf_counter() - started
+
+
+def machine_ceiling(processes: int) -> float:
+    """The speed-up of :func:`_spin` from one process to ``processes`` (best of three)."""
+    import multiprocessing
+
+    with multiprocessing.get_context("spawn").Pool(processes) as pool:
+        pool.map(_spin, range(processes))  # started
+        best = {}
+        for n in (1, processes):
+            runs = []
+            for _ in range(3):
+                t0 = time.perf_counter()
+                pool.map(_spin, range(n), chunksize=1)
+                runs.append(time.perf_counter() - t0)
+            best[n] = min(runs) / n
+    return best[1] / best[processes]
 
 
 def _study_text(walks: int, cycles: int) -> str:
@@ -79,6 +109,9 @@ def main() -> int:
     args = parser.parse_args()
     counts = [int(n) for n in args.workers.split(",")]
     print(machine_line().replace("; one thread", f"; {available_cores()} cores for the workers"))
+    load = " ".join(f"{x:.2f}" for x in os.getloadavg())
+    print(f"load average before the run: {load}; a CPU-bound loop in {max(counts)} processes: "
+          f"{machine_ceiling(max(counts)):.2f}× one (the machine's ceiling for the speed-up)")
     print(f"study: {args.walks} walks × {args.cycles} cycles of the default walk (0.1° noise, seeds "
           f"0 … {args.walks - 1}), Python walk")
     first = None
