@@ -21,7 +21,6 @@ sweep's). A report, not a test: it always exits 0.
 from __future__ import annotations
 
 import argparse
-import logging
 import os
 import sys
 import tempfile
@@ -33,7 +32,7 @@ from _timing import machine_line
 
 from sagittal.study.results import read_results
 from sagittal.study.study_config import study_from_text
-from sagittal.study.sweep import available_cores, run_study
+from sagittal.study.sweep import available_cores, local_cluster, run_study
 
 TARGET_CYCLES = 10_000
 TARGET_S = 60.0
@@ -81,12 +80,11 @@ def _study_text(walks: int, cycles: int) -> str:
 
 def _run(workers: int, walks: int, cycles: int) -> tuple[float, float, float, str]:
     """(warm-up s, sweep s, simulated cycles, statuses) of the study on ``workers`` workers."""
-    from dask.distributed import Client, LocalCluster
+    from dask.distributed import Client
 
     study = study_from_text(_study_text(walks, cycles), "bench")
     started = time.perf_counter()
-    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
-                      silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
+    with local_cluster(workers) as cluster, Client(cluster) as client:
         client.run(_warm)
         warm = time.perf_counter() - started
         with tempfile.TemporaryDirectory() as tmp:

@@ -8,7 +8,6 @@ loaded the kernels; the PID baseline falls in its second cycle, so both outcomes
 from __future__ import annotations
 
 import json
-import logging
 import math
 import os
 import signal
@@ -31,7 +30,7 @@ from sagittal.study.results import (
     record_row,
 )
 from sagittal.study.study_config import Study, study_from_text
-from sagittal.study.sweep import LOCK_NAME, run_study, walk_row
+from sagittal.study.sweep import LOCK_NAME, local_cluster, run_study, walk_row
 
 pytestmark = pytest.mark.slow
 
@@ -161,10 +160,7 @@ def test_a_sweep_killed_half_way_and_run_again_walks_only_the_rest(tmp_path: Pat
 @pytest.fixture(scope="module")
 def scheduler() -> Iterator[str]:
     """A running two-worker LocalCluster, as an existing cluster a sweep is pointed at."""
-    from dask.distributed import LocalCluster
-
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
-                      silence_logs=logging.ERROR) as cluster:
+    with local_cluster(2) as cluster:
         yield cluster.scheduler_address
 
 

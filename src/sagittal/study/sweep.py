@@ -52,8 +52,8 @@ from sagittal.study.results import (
 )
 from sagittal.study.study_config import Study, StudyPoint
 
-__all__ = ["LOCK_NAME", "STUDY_FILE", "ProgressLine", "SweepResult", "available_cores", "run_study",
-           "walk_row"]
+__all__ = ["LOCK_NAME", "STUDY_FILE", "ProgressLine", "SweepResult", "available_cores", "local_cluster",
+           "run_study", "walk_row"]
 
 #: The study's settings as given, in the study folder.
 STUDY_FILE = "study.toml"
@@ -224,7 +224,7 @@ def _alive(pid: int) -> bool:
 def _client(workers: int | None, scheduler: str | None, n_todo: int) -> Iterator[tuple[Any, int]]:
     """A Dask client, and how many workers it has: on ``scheduler``, or on a new LocalCluster
     of ``workers`` single-threaded processes (closed after the block)."""
-    from dask.distributed import Client, LocalCluster
+    from dask.distributed import Client
 
     if scheduler is not None:
         try:
@@ -235,9 +235,19 @@ def _client(workers: int | None, scheduler: str | None, n_todo: int) -> Iterator
             yield client, len(client.scheduler_info().get("workers", {}))
         return
     n = max(1, min(workers or available_cores(), n_todo))
-    with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                      silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
+    with local_cluster(n) as cluster, Client(cluster) as client:
         yield client, n
+
+
+def local_cluster(workers: int) -> Any:
+    """A ``dask.distributed.LocalCluster`` as a sweep starts one: ``workers`` worker processes of
+    one thread each, its logs quiet but for errors, its dashboard (if bokeh is installed) on a
+    free local port. Use it as a context manager; a script that starts one needs the
+    ``if __name__ == "__main__":`` guard (the workers are spawned processes)."""
+    from dask.distributed import LocalCluster
+
+    return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                        dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
 
 
 def _collect(client: Any, todo: list[StudyPoint], folder: Path, progress: Progress | None,
