@@ -76,7 +76,7 @@ def test_the_survival_map_counts_the_walks_that_survived_per_cell_and_controller
     texts = _cell_texts(fig, study)
     assert texts == _expected(study, rows, "survival")
     assert Counter(texts.values())["1/2"] > 0 and "0/2" in texts.values() and "1/1" in texts.values()
-    assert fig.get_suptitle() == f"Survive or fall: made up ({len(rows) - 1} walks)"
+    assert fig.get_suptitle() == f"Survive or fall: made up ({len(rows) - 1} walks; 1 raised, left out)"
 
 
 def test_the_rms_map_averages_the_surviving_walks_and_marks_cells_where_none_did() -> None:

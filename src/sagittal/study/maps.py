@@ -91,7 +91,9 @@ def _faceted(study: Study, columns: Columns, axes: tuple[str, ...], kind: str, d
                  else "RMS error from cycle 2, mean of 6 leg joints [deg]")
         fig.colorbar(image, ax=list(panels), label=label, shrink=0.9)
     what = "Survive or fall" if kind == "survival" else "Tracking error of the surviving walks"
-    fig.suptitle(f"{what}: {study.name} ({int(kept.sum())} walks)", fontsize=11)
+    raised = int((~kept).sum())
+    note = f"; {raised} raised, left out" if raised else ""
+    fig.suptitle(f"{what}: {study.name} ({int(kept.sum())} walks{note})", fontsize=11)
     return fig
 
 
