@@ -14,8 +14,8 @@ cycles/s (from each row's simulated time), the speed-up over the first count, an
 10 000 cycles would take at that rate (issue 17's target: under 60 s on this two-core machine,
 which needs the compiled walk; this is the Python walk). Beside them, the machine's own ceiling:
 the speed-up of a CPU-bound pure-Python loop from one process to as many as the largest worker
-count, and the load average before the run (a busy machine's speed-up says little about the
-sweep's). A report, not a test: it always exits 0.
+count, before and after, and the load average before the run (a busy machine's speed-up says
+little about the sweep's). A report, not a test: it always exits 0.
 """
 
 from __future__ import annotations
@@ -108,8 +108,9 @@ def main() -> int:
     counts = [int(n) for n in args.workers.split(",")]
     print(machine_line().replace("; one thread", f"; {available_cores()} cores for the workers"))
     load = " ".join(f"{x:.2f}" for x in os.getloadavg())
+    ceiling = machine_ceiling(max(counts))
     print(f"load average before the run: {load}; a CPU-bound loop in {max(counts)} processes: "
-          f"{machine_ceiling(max(counts)):.2f}× one (the machine's ceiling for the speed-up)")
+          f"{ceiling:.2f}× one (the machine's ceiling for the speed-up)")
     print(f"study: {args.walks} walks × {args.cycles} cycles of the default walk (0.1° noise, seeds "
           f"0 … {args.walks - 1}), Python walk")
     first = None
@@ -123,6 +124,9 @@ def main() -> int:
               f"(start and warm-up {warm:.1f} s apart); {TARGET_CYCLES} cycles would take "
               f"{target / 60:.0f} min ({'PASS' if target < TARGET_S else 'FAIL'} against {TARGET_S:.0f} s)")
         sys.stdout.flush()
+    after = machine_ceiling(max(counts))
+    busy = " — the machine was busy: the speed-up says little" if min(after, ceiling) < 1.6 else ""
+    print(f"the CPU-bound loop again after the run: {after:.2f}×{busy}")
     return 0
 
 
