@@ -554,7 +554,8 @@ def _add_sweep_command(sub: Any) -> None:
     p.add_argument("--example", choices=EXAMPLES,
                    help="run a built-in example study instead (its settings are copied to the study folder)")
     p.add_argument("-o", "--out", dest="output", type=Path, metavar="FOLDER",
-                   help="the study folder (default out/sweep/<study name>); a re-run into it resumes")
+                   help="the study folder (default out/sweep/<the study file's name>); a re-run into it "
+                        "resumes")
     where = p.add_mutually_exclusive_group()
     where.add_argument("--workers", type=int, metavar="N",
                        help="local worker processes (default: one per core)")
