@@ -12,7 +12,15 @@ import pytest
 from sagittal.errors import DataFileError, ParameterError
 from sagittal.sim.walk_setup import WalkConfig
 from sagittal.study import EXAMPLES, example_text
-from sagittal.study.study_config import MAX_POINTS, load_study, point_id, study_from_text
+from sagittal.study.results import schema
+from sagittal.study.study_config import (
+    MAX_POINTS,
+    WALK_FIELDS,
+    WALK_INPUTS,
+    load_study,
+    point_id,
+    study_from_text,
+)
 
 GRID = """
 [base]
@@ -154,3 +162,16 @@ def test_a_study_file_is_read_with_its_name(tmp_path: Path) -> None:
     study = load_study(path)
     assert study.name == "pushes" and study.text == GRID and study.source == str(path)
     assert len(study.points) == 18
+
+
+def test_an_auto_setting_is_a_point_by_what_it_resolves_to() -> None:
+    unions = [n for n, kinds in WALK_INPUTS.items() if len(kinds) > 1]
+    if not unions:
+        pytest.skip("WalkConfig has no setting that may be 'auto'")
+    name = unions[0]
+    resolved = getattr(WalkConfig(), name)
+    study = study_from_text(f'[axes]\n{name} = ["auto", {resolved!r}]\n', "auto.toml")
+    assert len(study.points) == 1 and study.duplicates == 1
+    assert type(study.points[0].settings[name]) is WALK_FIELDS[name] is type(resolved)
+    schema_type = {f.name: f.type for f in schema()}[name]
+    assert str(schema_type) == {float: "double", int: "int64", str: "string", bool: "bool"}[WALK_FIELDS[name]]

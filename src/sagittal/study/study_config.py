@@ -56,16 +56,33 @@ import numpy as np
 from sagittal.errors import DataFileError, ParameterError, shown
 from sagittal.sim.walk_setup import WalkConfig
 
-__all__ = ["MAX_POINTS", "MODES", "WALK_FIELDS", "Axis", "MapSpec", "Study", "StudyPoint", "load_study",
-           "point_id", "study_from_text"]
+__all__ = ["MAX_POINTS", "MODES", "WALK_FIELDS", "WALK_INPUTS", "Axis", "MapSpec", "Study", "StudyPoint",
+           "load_study", "point_id", "study_from_text"]
 
 #: The ways a study's points are made from its axes.
 MODES = ("grid", "random")
 #: The largest study (points) accepted: more is a typing error more often than a plan.
 MAX_POINTS = 100_000
-#: WalkConfig's fields and their types (str, int, float, bool), in its order.
-WALK_FIELDS: dict[str, type] = typing.get_type_hints(WalkConfig)
 _NUMERIC = (int, float)
+_KINDS = (str, int, float, bool)
+
+
+def _inputs(hint: Any) -> tuple[type, ...]:
+    """The types a WalkConfig field's annotation accepts (a union's members: ``float | str`` for a
+    setting that may be ``"auto"``)."""
+    members = typing.get_args(hint) or (hint,)
+    assert all(m in _KINDS for m in members), f"a WalkConfig field of type {hint}: not a study's"
+    return tuple(members)
+
+
+#: WalkConfig's fields and the types each accepts as given (str, int, float, bool, or a union of
+#: them for an ``"auto"`` setting), in its order.
+WALK_INPUTS: dict[str, tuple[type, ...]] = {name: _inputs(hint)
+                                            for name, hint in typing.get_type_hints(WalkConfig).items()}
+#: Each field's type once the configuration is made (its ``"auto"`` resolved): its annotation's, or
+#: for a union the type of its resolved default. The table's columns have these types.
+WALK_FIELDS: dict[str, type] = {n: k[0] if len(k) == 1 else type(getattr(WalkConfig(), n))
+                                for n, k in WALK_INPUTS.items()}
 _TABLES: dict[str, set[str] | None] = {"study": {"name", "description", "mode", "samples", "seed"},
                                         "base": None, "axes": None, "maps": {"survival", "rms", "by"}}
 _KIND_TEXT = {float: "a finite number", int: "an integer", bool: "true or false", str: "a string"}
@@ -326,16 +343,16 @@ def _sampling(head: dict[str, Any], mode: str) -> tuple[int, int]:
             _integer(head.get("seed", 0), "study.seed", 0, 2**63 - 1))
 
 
-def _typed(value: Any, name: str, field: str) -> Any:
-    """``value`` in the type of WalkConfig field ``name`` (an integer for a float field becomes a
-    float); ``field`` names it in the error."""
-    kind = WALK_FIELDS[name]
-    ok = {float: isinstance(value, _NUMERIC) and not isinstance(value, bool) and math.isfinite(value),
-          int: isinstance(value, int) and not isinstance(value, bool),
-          bool: isinstance(value, bool), str: isinstance(value, str)}[kind]
-    if not ok:
-        raise ParameterError(field, value, f"{_KIND_TEXT[kind]} (the type of WalkConfig.{name})")
-    return float(value) if kind is float else value
+def _typed(value: Any, name: str, field: str, kinds: tuple[type, ...] | None = None) -> Any:
+    """``value`` in a type WalkConfig field ``name`` accepts (``kinds``, default all it accepts;
+    an integer for a float becomes a float); ``field`` names it in the error."""
+    for kind in kinds or WALK_INPUTS[name]:
+        if {float: isinstance(value, _NUMERIC) and not isinstance(value, bool) and math.isfinite(value),
+                int: isinstance(value, int) and not isinstance(value, bool),
+                bool: isinstance(value, bool), str: isinstance(value, str)}[kind]:
+            return float(value) if kind is float else value
+    expected = " or ".join(_KIND_TEXT[k] for k in kinds or WALK_INPUTS[name])
+    raise ParameterError(field, value, f"{expected} (the type of WalkConfig.{name})")
 
 
 def _field(name: str, value: Any, table: str) -> None:
@@ -380,7 +397,7 @@ def _list_axis(name: str, spec: list[Any]) -> Axis:
 
 def _range_axis(name: str, spec: Any, mode: str) -> Axis:
     field = f"axes.{name}"
-    kind = WALK_FIELDS[name]
+    numbers = tuple(k for k in WALK_INPUTS[name] if k in _NUMERIC)
     counted = mode == "grid"
     expected = ("a list of values, or { range = [lo, hi], count = n }" if counted
                 else "a list of values, or { range = [lo, hi] }")
@@ -389,12 +406,12 @@ def _range_axis(name: str, spec: Any, mode: str) -> Axis:
         hint = "" if counted or not isinstance(spec, dict) or "count" not in spec else \
             " (random mode draws study.samples points; a range takes no count)"
         raise ParameterError(field, spec, expected + hint)
-    if kind not in _NUMERIC:
+    if not numbers or WALK_FIELDS[name] not in _NUMERIC:
         raise ParameterError(field, spec, f"a list of values (WalkConfig.{name} is not a number)")
     bounds = spec["range"]
     if not (isinstance(bounds, list) and len(bounds) == 2):
         raise ParameterError(f"{field}.range", bounds, "[lo, hi]")
-    lo, hi = (_typed(b, name, f"{field}.range") for b in bounds)
+    lo, hi = (_typed(b, name, f"{field}.range", numbers) for b in bounds)
     if not lo < hi:
         raise ParameterError(f"{field}.range", bounds, "[lo, hi] with lo < hi")
     count = _integer(spec["count"], f"{field}.count", 2, MAX_POINTS) if counted else None
@@ -452,13 +469,26 @@ def _points(base: dict[str, Any], axes: tuple[Axis, ...], mode: str, samples: in
     seen: set[str] = set()
     for n, combo in enumerate(combos):
         values = dict(zip(names, combo, strict=True))
-        config = _walk(base, values, n, total)
-        settings = dataclasses.asdict(config)
+        settings = _settings(_walk(base, values, n, total), values, base)
         pid = point_id(settings)
         if pid not in seen:
             seen.add(pid)
             points.append(StudyPoint(len(points), pid, settings, values))
     return tuple(points), total - len(points)
+
+
+def _settings(config: WalkConfig, values: dict[str, Any], base: dict[str, Any]) -> dict[str, Any]:
+    """The made configuration as a dict, each value in its column's type (:data:`WALK_FIELDS`)."""
+    settings = dataclasses.asdict(config)
+    for name, value in settings.items():
+        kind = WALK_FIELDS[name]
+        if kind is float and isinstance(value, int) and not isinstance(value, bool):
+            settings[name] = float(value)
+        elif not isinstance(value, kind) or (kind is int and isinstance(value, bool)):
+            table = "axes" if name in values else "base" if name in base else "walk (default)"
+            raise ParameterError(f"{table}.{name}", value, f"a value that resolves to {_KIND_TEXT[kind]} "
+                                 "(the study's table has a column of that type for it)")
+    return settings
 
 
 def _walk(base: dict[str, Any], values: dict[str, Any], n: int, total: int) -> WalkConfig:
