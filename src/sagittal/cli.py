@@ -332,7 +332,7 @@ def _cmd_walk(args: argparse.Namespace) -> int:
               else WalkConfig(**overrides))
     data_dir = _winter_data(args)
     plate = load_winter_force_plate(data_dir) if data_dir is not None else None
-    if walk_kernels_cold():
+    if walk_kernels_cold(config.plant):
         print("sagittal walk: compiling the numba kernels for this machine (first run only, about a "
               "minute and a half) ...", file=sys.stderr, flush=True)
 

@@ -167,3 +167,10 @@ def test_the_default_is_the_rolling_walk_and_flat_feet_take_their_own_defaults(t
     again = tmp_path / "again.toml"
     again.write_text(walk_config_toml(rolling), encoding="utf-8")
     assert load_walk_config(again) == rolling
+
+
+def test_a_start_from_standing_on_rolling_feet_is_refused_when_the_config_is_made() -> None:
+    """Before any set-up (a sweep checks its points by making their configurations)."""
+    with pytest.raises(sg.errors.ParameterError, match=r"start = 'standing'.*flat-footed"):
+        WalkConfig(start="standing", foot="rolling", gait="winter")
+    assert WalkConfig(start="standing", foot="flat").start == "standing"

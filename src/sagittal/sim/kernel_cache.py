@@ -14,7 +14,7 @@ from typing import Any
 
 from numba.core import event
 
-from sagittal.sim import compiled_contact, integrator
+from sagittal.sim import contact_plant, integrator
 
 __all__ = ["compile_seconds", "kernels_cold", "walk_kernels_cold"]
 
@@ -33,10 +33,13 @@ def kernels_cold(dispatchers: tuple[Any, ...]) -> bool:
         return False
 
 
-def walk_kernels_cold() -> bool:
-    """:func:`kernels_cold` of kernels every walk calls (the contact step, its force read-out
-    and its checks): the step alone takes most of the compile time."""
-    return kernels_cold((integrator.step, integrator.contact_flags, compiled_contact.foot_forces))
+def walk_kernels_cold(plant: str = "contact") -> bool:
+    """:func:`kernels_cold` of the kernels a walk on ``plant`` calls: the honest contact plant's
+    step (``"contact"``), or the welded plant's step and its contact checks (``"welded"``); the
+    step takes most of the compile time."""
+    if plant == "contact":
+        return kernels_cold((contact_plant.contact_step,))
+    return kernels_cold((integrator.step, integrator.contact_flags))
 
 
 @contextmanager

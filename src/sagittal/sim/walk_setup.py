@@ -296,6 +296,8 @@ class WalkConfig:
         need(isinstance(self.ankle_limit, bool), "ankle_limit", "true or false")
         need(isinstance(self.support_limit, bool), "support_limit", "true or false")
         need(self.start in ("single_support", "standing"), "start", "'single_support' or 'standing'")
+        need(self.start == "single_support" or self.foot == "flat", "start",
+             "'single_support' with foot = 'rolling' (the planned start from standing is flat-footed)")
         need(isinstance(self.seed, int) and not isinstance(self.seed, bool) and 0 <= self.seed < 2**63,
              "seed", "an integer in 0 … 2⁶³ − 1")
         for name, lo, hi in _RANGES:
