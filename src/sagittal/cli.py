@@ -525,8 +525,8 @@ def _add_walk_command(sub: Any) -> None:
                    help="a swing foot not down at its planned strike keeps the single support's "
                         "reference, extended at its strike rates, for up to MS ms (default 60; 0: off)")
     p.add_argument("--impact-window-ms", type=float, metavar="MS",
-                   help="rolling feet: within MS ms of a planned heel strike the rate errors are fed back "
-                        "impact-invariantly (default 30; 0: off)")
+                   help="rolling feet: for MS ms after a planned or a sensed heel strike the rate errors are "
+                        "fed back impact-invariantly (default 10; 0: off)")
     p.add_argument("--plant", choices=["welded", "contact"],
                    help="the stance feet welded to the floor by the walk's events (Winter's gait's default), "
                         "or the honest contact plant where the floor decides each step what every foot "

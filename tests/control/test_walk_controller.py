@@ -293,23 +293,24 @@ def test_an_overdue_landing_keeps_the_single_support_extended(setup) -> None:
         WalkController(table, channels, dt, landing_extension_s=float("nan"))
 
 
-def test_rate_errors_near_a_planned_strike_are_fed_back_impact_invariantly(setup) -> None:
-    """Within the window a rate change any impulse on the feet could make (q̇ + M⁻¹Jᵀ Λ, the
-    plastic impact's own kind) changes no torque; outside it, it is answered."""
+def test_rate_errors_after_a_strike_are_fed_back_impact_invariantly(setup) -> None:
+    """Within the window after a planned strike (or a sensed one) a rate change any impulse on
+    the feet could make (q̇ + M⁻¹Jᵀ Λ, the plastic impact's own kind) changes no torque; before
+    the strike (the landing foot's approach) and after the window, it is answered."""
     from sagittal.conventions import SIDES
     from sagittal.model.contact import constraint_jacobian
 
     model, table, channels = setup
     dt = 2e-3
     strike, _ = _next_double_support(table, 0.3)
-    for t, invariant in ((strike - 0.01, True), (strike - 0.1, False)):
+    for t, invariant in ((strike + 0.006, True), (strike - 0.006, False), (strike + 0.1, False)):
         configuration = _configuration(table, t)
         q, v, _ = table.desired(t)
         v = v + table.velocity_offset(t, dt)
         feet = [FootContact.at(model, q, side, "rolling") for side in SIDES]
         J = constraint_jacobian(model, q, feet)
         kick = np.linalg.solve(model.mass_matrix(q), J.T @ np.array([5.0, 40.0, -3.0, 20.0]))
-        ctrl = WalkController(table, channels, dt, impact_window_s=0.03, impact_model=model)
+        ctrl = WalkController(table, channels, dt, impact_window_s=0.01, impact_model=model)
         tau = ctrl(t, q, v, configuration)[0]
         ctrl.reset()
         kicked = ctrl(t, q, v + kick, configuration)[0]

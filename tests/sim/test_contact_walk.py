@@ -179,22 +179,23 @@ def test_a_late_landing_extended_walks_the_heavier_model_that_falls_without() ->
 
 def test_the_support_limit_keeps_the_paper_scenario_on_its_feet() -> None:
     """The paper's scenario: unprojected, the double support's corrections pull a foot that has
-    just struck off the floor and the walk falls (measured 1.18 s; with the 5 ms delay alone and
-    no impact window, 1.89 s); projected onto forces both rolling feet can take
-    (``support_limit``, the default) it walks (10 cycles measured: COMPLETED)."""
+    just struck off the floor and the walk is lost (measured: FAILED, diverging at 1.08 s; with
+    the 5 ms delay alone and no impact window, FALLEN at 1.89 s); projected onto forces both
+    rolling feet can take (``support_limit``, the default) it walks (10 cycles measured:
+    COMPLETED)."""
     settings = dict(cycles=3, mass_mismatch=0.1, sensor_delay_ms=5.0, noise_deg=0.1)
     limited = run_walk(WalkConfig(**settings))  # type: ignore[arg-type]
     assert limited.status == "COMPLETED", (limited.status, limited.reason)
     _honest(limited)
     free = run_walk(WalkConfig(support_limit=False, **settings))  # type: ignore[arg-type]
-    assert free.status == "FALLEN", (free.status, free.reason)
+    assert free.status in ("FALLEN", "FAILED"), (free.status, free.reason)
 
 
 def test_the_paper_scenario_on_rolling_feet_completes_its_ten_cycles() -> None:
     """10 % mass mismatch, 5 ms delay, 0.1° noise, from mid single support: COMPLETED and honest
-    on every sample. Measured: ankle 1.78/1.99°, knee 0.63/0.65° RMS from cycle 2 (the paper's
-    0.5° is not reached: the time-varying single support has no integral action for the
-    mismatch's torque bias), COMPLETED for noise seeds 0–4."""
+    on every sample. Measured: ankle 1.96/1.97°, knee 0.64/0.61° RMS from cycle 2 (the paper's
+    0.5° is not reached: the error is the mismatch's torque bias, mostly in the double
+    supports), COMPLETED for noise seeds 0–4."""
     r = run_walk(WalkConfig(mass_mismatch=0.1, sensor_delay_ms=5.0, noise_deg=0.1))
     assert r.status == "COMPLETED", (r.status, r.reason)
     _honest(r)

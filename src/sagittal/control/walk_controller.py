@@ -317,15 +317,18 @@ class WalkController:
         with 60 ms it walks 10 cycles. 0 (default) reads the table on the clock. Within it the
         record's desired motion stays the gait's (on the clock).
     impact_window_s : float
-        Rolling feet (``impact_model``): within this many seconds of a planned heel strike the
-        rate errors are fed back impact-invariantly (Yang & Posa, "Impact-invariant control
-        with applications to bipedal locomotion", IROS 2021): both the measured and the desired
-        rates are projected by P = I − M⁻¹Jᵀ(JM⁻¹Jᵀ)⁻¹J, J both rolling feet's contact rows at
-        the measured q, M the controller model's mass matrix. P q̇ is the plastic impact's q̇⁺
-        (:func:`~sagittal.model.impact.plastic_impact`), so the error does not depend on whether
-        the strike has happened yet, in the plant (a foot landing early or late) or in the
-        measurement (a sensor delay that still reports the pre-impact rates), and the
-        controller does not answer the impact's velocity jump. 0 (default): off.
+        Rolling feet (``impact_model``): for this many seconds after a planned heel strike and
+        after a sensed one the rate errors are fed back impact-invariantly (after Yang & Posa,
+        "Impact-invariant control with applications to bipedal locomotion", IROS 2021): both
+        the measured and the desired rates are projected by P = I − M⁻¹Jᵀ(JM⁻¹Jᵀ)⁻¹J, J both
+        rolling feet's contact rows at the measured q, M the controller model's mass matrix.
+        P q̇ is the plastic impact's q̇⁺ (:func:`~sagittal.model.impact.plastic_impact`), so the
+        error does not depend on whether the strike has happened yet, in the plant (a foot
+        landing late) or in the measurement (a sensor delay that still reports the pre-impact
+        rates), and the controller does not answer the impact's velocity jump. Not before a
+        strike: the landing foot's approach stays under control (measured, 20 hip pushes of
+        ±3–9 N·s over a cycle: 18 survived with 10 ms after, 10 with 30 ms on either side of the
+        planned strike, 19 without). 0 (default): off.
     impact_model : FullModel, optional
         The controller's model, for ``impact_window_s``.
     """
@@ -385,6 +388,8 @@ class WalkController:
         self.phase_offset_s = 0.0
         self._extension_s = 0.0
         self._invariant: FloatArray | None = None
+        self._struck_at: float | None = None
+        self._single_before = False
         cycle = self.table.motion
         # The planned heel strikes: the samples that open a double support.
         self._strikes = [k for k in range(cycle.samples) if cycle.configuration(k).is_double
@@ -434,7 +439,7 @@ class WalkController:
             # state (the delay line is filled with it): compare it with that state, not with the
             # cycle's motion d steps earlier.
             past = max(past, self.table.start.motion.time_s)
-        self._invariant = self._impact_invariance(t, q)
+        self._invariant = self._impact_invariance(t, q, configuration)
         if self._invariant is not None:
             v = self._invariant @ v
         correction = self._feedback(t, past, q, v, configuration)
@@ -448,16 +453,20 @@ class WalkController:
             self._sent = [*self._sent[1:], carried]
         return tau + correction, tau_nom
 
-    def _impact_invariance(self, t: float, q: FloatArray) -> FloatArray | None:
-        """Within ``impact_window_s`` of a planned heel strike (``t`` on the reference clock), the
-        projector P (13, 13) of ``impact_window_s`` at the measured q; else None."""
+    def _impact_invariance(self, t: float, q: FloatArray, configuration: Configuration) -> FloatArray | None:
+        """Up to ``impact_window_s`` after a planned heel strike (``t`` on the reference clock) or a
+        sensed one (the switch turning to a double support), the projector P (13, 13) of
+        ``impact_window_s`` at the measured q; else None."""
         if self.impact_window_s == 0.0 or self.impact_model is None:
             return None
+        if configuration.is_double and self._single_before:
+            self._struck_at = t
+        self._single_before = not configuration.is_double
         cycle = self.table.motion
         step = cycle.period_s / cycle.samples
-        half = 0.5 * cycle.period_s
-        if not any(abs((t - k * step + half) % cycle.period_s - half) <= self.impact_window_s
-                   for k in self._strikes):
+        planned = any((t - k * step) % cycle.period_s <= self.impact_window_s for k in self._strikes)
+        sensed = self._struck_at is not None and t - self._struck_at <= self.impact_window_s
+        if not (planned or sensed):
             return None
         model = self.impact_model
         feet = [FootContact.at(model, q, side, "rolling") for side in SIDES]

@@ -237,10 +237,10 @@ class WalkConfig:
         over 10 cycles with 60), else 0 (the flat walk's feet land on their nominal samples, and
         its switch, a step behind them, would read the single support extended).
     impact_window_ms : float
-        Scheduled controller, rolling feet: within this many ms of a planned heel strike the rate
-        errors are fed back impact-invariantly
+        Scheduled controller, rolling feet: for this many ms after a planned or a sensed heel
+        strike the rate errors are fed back impact-invariantly
         (:attr:`~sagittal.control.walk_controller.WalkController.impact_window_s`); 0: off.
-        ``"auto"`` (default): 30 along a synthesized gait on rolling feet, else 0.
+        ``"auto"`` (default): 10 along a synthesized gait on rolling feet, else 0.
     nominal : str
         The scheduled controller's nominal torques (:mod:`sagittal.control.nominal_sources`):
         ``"exact"`` (default: the inverse plant tabled along the known gait), ``"causal"`` (the
@@ -344,7 +344,7 @@ class WalkConfig:
             object.__setattr__(self, "stance_design", design)
         rolling_gait = synthesized and rolling
         for name, on_rolling, otherwise in (("landing_extension_ms", 60.0, 0.0),
-                                            ("impact_window_ms", 30.0, 0.0), ("filter_hz", 0.0, 5.0)):
+                                            ("impact_window_ms", 10.0, 0.0), ("filter_hz", 0.0, 5.0)):
             if getattr(self, name) == "auto":
                 object.__setattr__(self, name, on_rolling if rolling_gait else otherwise)
 
