@@ -167,7 +167,8 @@ def test_the_rolling_walk_on_the_contact_plant_completes_and_tracks(rolling_walk
 def test_a_late_landing_extended_walks_the_heavier_model_that_falls_without() -> None:
     """A 10 % heavier controller model holds the hip 4 mm high, and the swing foot lands 47 ms
     late. Read on the clock, the double support's reference holds the late foot up and the walk
-    falls in its fourth cycle (measured 4.01 s); the single support extended past the planned
+    falls (measured 2.74 s with the other defaults of the rolling walk; 4.01 s before its impact
+    window and unfiltered angles); the single support extended past the planned
     strike (``landing_extension_ms``, default 60) walks on (10 cycles measured: COMPLETED)."""
     settings = dict(cycles=4, mass_mismatch=0.1)
     extended = run_walk(WalkConfig(**settings))  # type: ignore[arg-type]

@@ -313,7 +313,8 @@ class WalkController:
         the foot keeps coming down at the gait's strike speed. Without it the controller reads
         the double support's motion, whose landing foot is on the floor at rest, and holds the
         late foot up: measured on the rolling walk with a 10 % heavier controller model, the hip
-        4 mm high at the strike lands the swing foot 47 ms late and the walk falls at 4.0 s;
+        4 mm high at the strike lands the swing foot 47 ms late and the walk falls at 4.0 s (2.7 s
+        with the rolling walk's impact window and unfiltered angles);
         with 60 ms it walks 10 cycles. 0 (default) reads the table on the clock. Within it the
         record's desired motion stays the gait's (on the clock).
     impact_window_s : float
@@ -327,7 +328,7 @@ class WalkController:
         landing late) or in the measurement (a sensor delay that still reports the pre-impact
         rates), and the controller does not answer the impact's velocity jump. Not before a
         strike: the landing foot's approach stays under control (measured, 20 hip pushes of
-        ±3–9 N·s over a cycle: 18 survived with 10 ms after, 10 with 30 ms on either side of the
+        −6 … 9 N·s over a cycle: 18 survived with 10 ms after, 10 with 30 ms on either side of the
         planned strike, 19 without). 0 (default): off.
     impact_model : FullModel, optional
         The controller's model, for ``impact_window_s``.

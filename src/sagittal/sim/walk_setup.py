@@ -233,7 +233,7 @@ class WalkConfig:
         support's reference, extended at its strike rates, for up to this many ms
         (:attr:`~sagittal.control.walk_controller.WalkController.landing_extension_s`); 0: off.
         ``"auto"`` (default): 60 along a synthesized gait on rolling feet (measured on the
-        rolling walk with a 10 % heavier controller model: FALLEN at 4.0 s with 0, COMPLETED
+        rolling walk with a 10 % heavier controller model: FALLEN at 2.7 s with 0, COMPLETED
         over 10 cycles with 60), else 0 (the flat walk's feet land on their nominal samples, and
         its switch, a step behind them, would read the single support extended).
     impact_window_ms : float
