@@ -193,7 +193,9 @@ def test_argument_errors_are_one_line() -> None:
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
 def test_an_interrupted_walk_exits_130_and_leaves_nothing(tmp_path: Path, signum: int) -> None:
     out = tmp_path / "walk"
-    command = [sys.executable, "-m", "sagittal.cli", "walk", "--cycles", "3", "-o", str(out)]
+    # Long enough to be still walking a second after its first output on a warm cache (3 cycles
+    # take about a second: the signal came after the walk had ended).
+    command = [sys.executable, "-m", "sagittal.cli", "walk", "--cycles", "100", "-o", str(out)]
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     # The first character on stderr (the compile note or the progress bar) comes from inside
     # cli.main, after its handlers are installed: a signal sent during the imports would meet the
