@@ -150,7 +150,7 @@ def rolling_walk() -> WalkRecord:
 
 def test_the_rolling_walk_on_the_contact_plant_completes_and_tracks(rolling_walk) -> None:
     """Measured: COMPLETED, 10 cycles too (``sagittal walk --plant contact --foot rolling --gait
-    heel_strike --stance-design time_varying``), RMS ankle 0.32/0.33°, knee 0.15/0.16° from the
+    heel_strike --stance-design time_varying``), RMS ankle 0.46/0.45°, knee 0.18/0.18° from the
     second cycle."""
     r = rolling_walk
     assert r.status == "COMPLETED", (r.status, r.reason)
@@ -167,7 +167,7 @@ def test_the_rolling_walk_on_the_contact_plant_completes_and_tracks(rolling_walk
 def test_a_late_landing_extended_walks_the_heavier_model_that_falls_without() -> None:
     """A 10 % heavier controller model holds the hip 4 mm high, and the swing foot lands 47 ms
     late. Read on the clock, the double support's reference holds the late foot up and the walk
-    falls (measured 1.95 s with the other defaults of the rolling walk; 4.01 s before its impact
+    falls (measured 2.74 s with the other defaults of the rolling walk; 4.01 s before its impact
     window and unfiltered angles); the single support extended past the planned
     strike (``landing_extension_ms``, default 60) walks on (10 cycles measured: COMPLETED)."""
     settings = dict(cycles=4, mass_mismatch=0.1)
@@ -180,7 +180,7 @@ def test_a_late_landing_extended_walks_the_heavier_model_that_falls_without() ->
 
 def test_the_support_limit_keeps_the_paper_scenario_on_its_feet() -> None:
     """The paper's scenario: unprojected, the double support's corrections pull a foot that has
-    just struck off the floor and the walk is lost (measured: FALLEN at 1.29 s; with
+    just struck off the floor and the walk is lost (measured: FAILED, diverging at 1.08 s; with
     the 5 ms delay alone and no impact window, FALLEN at 1.89 s); projected onto forces both
     rolling feet can take (``support_limit``, the default) it walks (10 cycles measured:
     COMPLETED)."""
@@ -194,7 +194,7 @@ def test_the_support_limit_keeps_the_paper_scenario_on_its_feet() -> None:
 
 def test_the_paper_scenario_on_rolling_feet_completes_its_ten_cycles() -> None:
     """10 % mass mismatch, 5 ms delay, 0.1° noise, from mid single support: COMPLETED and honest
-    on every sample. Measured: ankle 1.69/2.13°, knee 0.56/0.65° RMS from cycle 2 (the paper's
+    on every sample. Measured: ankle 1.96/1.97°, knee 0.64/0.61° RMS from cycle 2 (the paper's
     0.5° is not reached: the error is the mismatch's torque bias, mostly in the double
     supports), COMPLETED for noise seeds 0–4."""
     r = run_walk(WalkConfig(mass_mismatch=0.1, sensor_delay_ms=5.0, noise_deg=0.1))

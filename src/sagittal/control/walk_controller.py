@@ -313,7 +313,7 @@ class WalkController:
         the foot keeps coming down at the gait's strike speed. Without it the controller reads
         the double support's motion, whose landing foot is on the floor at rest, and holds the
         late foot up: measured on the rolling walk with a 10 % heavier controller model, the hip
-        4 mm high at the strike lands the swing foot 47 ms late and the walk falls at 4.0 s (2.0 s
+        4 mm high at the strike lands the swing foot 47 ms late and the walk falls at 4.0 s (2.7 s
         with the rolling walk's impact window and unfiltered angles);
         with 60 ms it walks 10 cycles. 0 (default) reads the table on the clock. Within it the
         record's desired motion stays the gait's (on the clock).

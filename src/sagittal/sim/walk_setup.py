@@ -204,7 +204,7 @@ class WalkConfig:
         sample of the default walk and of the paper's scenario from single support and from
         standing (99.55 %, 99.64 % and 99.61 % without either). Rolling walk, the paper's
         scenario: without it the double support's corrections pull a foot that has just struck
-        off the floor and the walk falls at 1.3 s; with it, COMPLETED over 10 cycles.
+        off the floor and the walk falls at 1.18 s; with it, COMPLETED over 10 cycles.
     filter_hz : float
         Scheduled controller: crossover of the complementary filter on the measured angles
         (:class:`~sagittal.control.estimation.ComplementaryFilter`); 0 feeds them in unfiltered.
@@ -233,7 +233,7 @@ class WalkConfig:
         support's reference, extended at its strike rates, for up to this many ms
         (:attr:`~sagittal.control.walk_controller.WalkController.landing_extension_s`); 0: off.
         ``"auto"`` (default): 60 along a synthesized gait on rolling feet (measured on the
-        rolling walk with a 10 % heavier controller model: FALLEN at 2.0 s with 0, COMPLETED
+        rolling walk with a 10 % heavier controller model: FALLEN at 2.7 s with 0, COMPLETED
         over 10 cycles with 60), else 0 (the flat walk's feet land on their nominal samples, and
         its switch, a step behind them, would read the single support extended).
     impact_window_ms : float
