@@ -79,8 +79,38 @@ def test_a_trunk_error_dies_out_over_the_single_support_in_the_design_model(sing
 def test_bad_settings_are_refused(single_support) -> None:  # type: ignore[no-untyped-def]
     model, table, mask, _ = single_support
     for kwargs, field in (({"stance": "middle"}, "stance"), ({"trunk_weight": 0.0}, "trunk_weight"),
-                          ({"every": 0}, "every")):
+                          ({"every": 0}, "every"), ({"landing_height_m": -0.001}, "landing_height_m"),
+                          ({"landing_window_s": float("nan")}, "landing_window_s")):
         args = {"design": model, "motion": table.motion, "tau": table.torques.tau, "stance": "right",
                 "mask": mask, **kwargs}
         with pytest.raises(sg.errors.ParameterError, match=field):
             time_varying_stance_channel(**args)
+
+
+def test_the_landing_cost_weighs_the_swing_soles_height_over_the_last_of_the_phase(single_support) -> None:  # type: ignore[no-untyped-def]
+    """Q_k − Q is zero before the window and, in it, the swing sole's squared height change per
+    (scale)² of any move along the stance manifold (checked against the height of the moved
+    configuration)."""
+    from sagittal.control.constrained_dynamics import minimal_configuration
+    from sagittal.control.time_varying import _landing_costs
+    from sagittal.conventions import FullCoordinate, Side
+    from sagittal.model.contact import FootContact, lowest_sole_point
+
+    model, table, mask, _ = single_support
+    motion, h, scale, window = table.motion, 1e-3, 0.003, 0.08
+    samples = phase_samples(mask)
+    state = [int(FullCoordinate.TRUNK), *range(3, 13)]
+    m = len(state)
+    Q = np.eye(2 * m)
+    costs = _landing_costs(model, motion, "right", samples, state, Q, h, scale, window)
+    start = samples.size - round(window / h)
+    np.testing.assert_array_equal(costs[:start], np.broadcast_to(Q, costs[:start].shape))
+    rng = np.random.default_rng(0)
+    for k in (start, samples.size - 1):
+        q0 = np.ascontiguousarray(motion.q[:, samples[k]])
+        held = [FootContact.at(model, q0, "right", "rolling")]
+        step = 1e-5 * rng.normal(size=m)
+        q1 = minimal_configuration(model, q0[state] + step, held, q0, coordinates=state)
+        rise = lowest_sole_point(model, q1, Side.LEFT)[0][1] - lowest_sole_point(model, q0, Side.LEFT)[0][1]
+        added = step @ (costs[k] - Q)[:m, :m] @ step * scale**2 / h
+        assert added == pytest.approx(rise**2, rel=1e-3), k

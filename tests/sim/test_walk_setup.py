@@ -174,3 +174,9 @@ def test_a_start_from_standing_on_rolling_feet_is_refused_when_the_config_is_mad
     with pytest.raises(sg.errors.ParameterError, match=r"start = 'standing'.*flat-footed"):
         WalkConfig(start="standing", foot="rolling", gait="winter")
     assert WalkConfig(start="standing", foot="flat").start == "standing"
+
+
+def test_the_landing_height_weight_reaches_the_design_and_a_bad_one_is_refused() -> None:
+    with pytest.raises(sg.errors.ParameterError, match="landing_height_mm"):
+        WalkConfig(landing_height_mm=-1.0)
+    assert WalkConfig(landing_height_mm=3.0).landing_height_mm == 3.0

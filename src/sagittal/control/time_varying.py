@@ -20,10 +20,17 @@ account:
   minimal coordinates s = (trunk, leg joints[, arm joints]), the inputs the leg (and arm)
   torques, everything else held at its nominal value; sampled with the control period under a
   zero-order hold, (A_k, B_k). It is linearised every ``every`` samples and interpolated between.
-* **Cost.** Σ_k (x_kᵀ Q x_k + u_kᵀ R u_k) over the phase, x the angle and rate errors: Bryson
+* **Cost.** Σ_k (x_kᵀ Q_k x_k + u_kᵀ R u_k) over the phase, x the angle and rate errors: Bryson
   weights as :func:`~sagittal.control.gain_design.bandwidth_weights` (1°, 10°/s; each torque's
   weight from its joint's effective inertia at the phase's first sample and the bandwidth), the
-  trunk's angle weighted ``trunk_weight`` times a joint's.
+  trunk's angle weighted ``trunk_weight`` times a joint's; optionally (``landing_height_m`` > 0)
+  over the phase's last ``landing_window_s`` the swing sole's height above the floor too (its
+  lowest point, linearised on the stance manifold): what decides the landing's time is that
+  height, which the joint angles' weights spread over every coordinate. Measured, default walk,
+  10 cycles, at 3 mm: ankle RMS 0.50 → 0.32°, 19 of 20 hip pushes survived against 18, the
+  paper's scenario completed for noise seeds 0–4 either way; but the vertical ground force
+  against Winter's plate 0.088 → 0.175 BW RMS (r 0.981 → 0.929): the foot lands on time and
+  harder. Off by default.
 * **Horizon.** The Riccati recursion P_k = Q + A_kᵀ P_{k+1} (A_k − B_k K_k),
   K_k = (R + B_kᵀ P_{k+1} B_k)⁻¹ B_kᵀ P_{k+1} A_k runs backward from the phase's end, where P is
   the infinite-horizon (discrete algebraic Riccati) solution of the last sample's model.
@@ -47,7 +54,7 @@ from sagittal.control.cycle_table import SampledMotion
 from sagittal.control.error_dynamics import ErrorDynamics, leg_joints
 from sagittal.control.gain_design import discretise
 from sagittal.control.tracking import TrackingChannel, rolling_stance_point
-from sagittal.conventions import FloatArray, FullCoordinate, FullJoint
+from sagittal.conventions import FloatArray, FullCoordinate, FullJoint, Side
 from sagittal.errors import ParameterError
 from sagittal.model.planar import FullModel
 
@@ -72,25 +79,27 @@ def phase_samples(mask: np.ndarray) -> np.ndarray:
 
 def finite_horizon_gains(A: FloatArray, B: FloatArray, Q: FloatArray, R: FloatArray,
                          P_end: FloatArray) -> FloatArray:
-    """K_k of the discrete finite-horizon LQR (module docstring), shape (K, m, n).
+    """K_k of the discrete finite-horizon LQR (module docstring), shape (K, m, n); Q of shape
+    (n, n), or (K, n, n) per step.
 
     Parameters
     ----------
     A : ndarray, shape (K, n, n)
     B : ndarray, shape (K, n, m)
         The sampled models along the horizon.
-    Q : ndarray, shape (n, n)
+    Q : ndarray, shape (n, n) or (K, n, n)
     R : ndarray, shape (m, m)
         Per-step weights (positive semi-definite, positive definite).
     P_end : ndarray, shape (n, n)
         The cost-to-go after the last step.
     """
     P = np.asarray(P_end, dtype=float)
+    Qk = np.broadcast_to(Q, (A.shape[0], *np.shape(Q)[-2:]))
     gains = np.empty((A.shape[0], B.shape[2], A.shape[1]))
     for k in range(A.shape[0] - 1, -1, -1):
         BtP = B[k].T @ P
         gains[k] = np.linalg.solve(R + BtP @ B[k], BtP @ A[k])
-        P = Q + A[k].T @ P @ (A[k] - B[k] @ gains[k])
+        P = Qk[k] + A[k].T @ P @ (A[k] - B[k] @ gains[k])
         P = 0.5 * (P + P.T)
     return gains
 
@@ -114,6 +123,30 @@ def _models(design: FullModel, motion: SampledMotion, tau: FloatArray, stance: s
     return A, B, linear[0]
 
 
+def _landing_costs(design: FullModel, motion: SampledMotion, stance: str, samples: np.ndarray,
+                   state: list[int], Q: FloatArray, h: float, height_m: float, window_s: float) -> FloatArray:
+    """Q_k (K, n, n): Q, plus over the last ``window_s`` the swing sole's height at ``height_m``:
+    its gradient in the minimal coordinates g = (∂y/∂q) Φ, Φ = ∂q/∂s on the stance manifold."""
+    from sagittal.model.contact import FootContact, constraint_jacobian, lowest_sole_point
+
+    swing = Side.LEFT if stance == "right" else Side.RIGHT
+    m, eps = len(state), 1e-6
+    costs = np.broadcast_to(Q, (samples.size, *Q.shape)).copy()
+    if height_m == 0.0:
+        return costs
+    for k in range(max(0, samples.size - round(window_s / h)), samples.size):
+        q = np.ascontiguousarray(motion.q[:, samples[k]])
+        J = constraint_jacobian(design, q, [FootContact.at(design, q, stance, "rolling")])  # type: ignore[arg-type]
+        lift = np.linalg.inv(np.vstack([J, np.eye(_NQ)[state]]))[:, J.shape[0]:]
+        # The lowest point switches between the sole and its edges: a central difference, not
+        # one branch's derivative.
+        dy = [lowest_sole_point(design, q + e, swing)[0][1] - lowest_sole_point(design, q - e, swing)[0][1]
+              for e in eps * np.eye(_NQ)]
+        g = np.asarray(dy) / (2.0 * eps) @ lift
+        costs[k, :m, :m] += np.outer(g, g) * h / height_m**2
+    return costs
+
+
 def _weights(first: ErrorDynamics, n_joints: int, h: float, bandwidth_hz: float,
              trunk_weight: float) -> tuple[FloatArray, FloatArray]:
     """Per-step (Q, R) of the module docstring: the state is (trunk, joints), the inputs the joints."""
@@ -129,7 +162,8 @@ def _weights(first: ErrorDynamics, n_joints: int, h: float, bandwidth_hz: float,
 
 def time_varying_stance_channel(design: FullModel, motion: SampledMotion, tau: FloatArray, stance: str,
                                 mask: np.ndarray, sample_time_s: float = 1e-3, bandwidth_hz: float = 8.0,
-                                trunk_weight: float = 10.0, arms: bool = True, every: int = 5
+                                trunk_weight: float = 10.0, arms: bool = True, every: int = 5,
+                                landing_height_m: float = 0.0, landing_window_s: float = 0.08
                                 ) -> TrackingChannel:
     """The single support's channel: the whole body's finite-horizon LQR (module docstring).
 
@@ -155,6 +189,9 @@ def time_varying_stance_channel(design: FullModel, motion: SampledMotion, tau: F
         nominal angles in the design, their nominal torques in the walk).
     every : int
         Linearise every this many samples (interpolated between).
+    landing_height_m, landing_window_s : float
+        The swing sole's height weighted at this scale [m] (0, default: not weighted) over the
+        phase's last this many seconds (module docstring).
 
     Returns
     -------
@@ -162,12 +199,7 @@ def time_varying_stance_channel(design: FullModel, motion: SampledMotion, tau: F
         Outputs the trunk and the joints; gains on the phase's samples (the first sample's
         elsewhere), their integral columns zero; the sampled model for the delay predictor.
     """
-    if stance not in ("right", "left"):
-        raise ParameterError("stance", stance, "'right' or 'left'")
-    if not (math.isfinite(trunk_weight) and trunk_weight > 0.0):
-        raise ParameterError("trunk_weight", trunk_weight, "a weight > 0")
-    if not (isinstance(every, int) and every >= 1):
-        raise ParameterError("every", every, "a whole number of samples >= 1")
+    _check_settings(stance, trunk_weight, every, landing_height_m, landing_window_s)
     joints = [int(j) for j in (*leg_joints(design, "right"), *leg_joints(design, "left"))]
     if arms:
         joints += [int(j) for j in FullJoint if int(j) not in joints]
@@ -179,9 +211,24 @@ def time_varying_stance_channel(design: FullModel, motion: SampledMotion, tau: F
     A, B, first = _models(design, motion, tau, stance, samples, state, joints, h, every)
     Q, R = _weights(first, len(joints), h, bandwidth_hz, trunk_weight)
     P_end = scipy.linalg.solve_discrete_are(A[-1], B[-1], Q, R)
-    K = finite_horizon_gains(A, B, Q, R, P_end)
+    costs = _landing_costs(design, motion, stance, samples, state, Q, h, landing_height_m, landing_window_s)
+    K = finite_horizon_gains(A, B, costs, R, P_end)
     return _channel(f"{stance} single support (whole body, time-varying LQR)", motion.samples, samples,
                     state, joints, K, A, B, h, motion)
+
+
+def _check_settings(stance: str, trunk_weight: float, every: int, landing_height_m: float,
+                    landing_window_s: float) -> None:
+    """:func:`time_varying_stance_channel`'s settings, or a ParameterError naming the bad one."""
+    if stance not in ("right", "left"):
+        raise ParameterError("stance", stance, "'right' or 'left'")
+    if not (math.isfinite(trunk_weight) and trunk_weight > 0.0):
+        raise ParameterError("trunk_weight", trunk_weight, "a weight > 0")
+    if not (isinstance(every, int) and every >= 1):
+        raise ParameterError("every", every, "a whole number of samples >= 1")
+    for name, value in (("landing_height_m", landing_height_m), ("landing_window_s", landing_window_s)):
+        if not (math.isfinite(value) and value >= 0.0):
+            raise ParameterError(name, value, "a number >= 0")
 
 
 def _channel(name: str, n: int, samples: np.ndarray, state: Sequence[int], joints: Sequence[int],

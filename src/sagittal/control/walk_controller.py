@@ -183,7 +183,8 @@ def walk_weights(design: FullModel, motion: SampledMotion, tau: FloatArray, band
 def walk_channels(design: FullModel, motion: SampledMotion, tau: FloatArray,
                   weights: LqrWeights | Mapping[str, WeightPair] | None = None,
                   sample_time_s: float = 1e-3, bandwidth_hz: float = 5.0, grid_points: int = SCHEDULE_POINTS,
-                  stance_design: str = "reduced") -> dict[str, tuple[TrackingChannel, ...]]:
+                  stance_design: str = "reduced", landing_height_m: float = 0.0
+                  ) -> dict[str, tuple[TrackingChannel, ...]]:
     """The channel sets of the four configurations along a motion (module docstring).
 
     Parameters
@@ -217,6 +218,9 @@ def walk_channels(design: FullModel, motion: SampledMotion, tau: FloatArray,
         ``"time_varying"``: each single support one channel, the whole body's finite-horizon LQR
         on its rolling stance foot (:func:`~sagittal.control.time_varying.
         time_varying_stance_channel`); the double supports' channels the constrained design's.
+    landing_height_m : float
+        ``"time_varying"``: the swing sole's height weighted at this scale [m] over the last
+        80 ms of each single support (0: not weighted; :mod:`~sagittal.control.time_varying`).
 
     Returns
     -------
@@ -224,17 +228,17 @@ def walk_channels(design: FullModel, motion: SampledMotion, tau: FloatArray,
         Configuration → (stance channel, swing channel), or (whole-body channel,).
     """
     out: dict[str, tuple[TrackingChannel, ...]] = {}
-    scheduled = _scheduled_design(stance_design)
     for name, mask in _configuration_masks(motion).items():
         if stance_design == "time_varying" and not Configuration(name).is_double:
-            out[name] = (time_varying_stance_channel(design, motion, tau, _stance_side(name).value, mask,
-                                                     sample_time_s, bandwidth_hz),)
+            side = _stance_side(name).value
+            out[name] = (time_varying_stance_channel(design, motion, tau, side, mask, sample_time_s,
+                                                     bandwidth_hz, landing_height_m=landing_height_m),)
             continue
         if mask.sum() < grid_points:
             raise ParameterError("table", name, f"at least {grid_points} samples of each configuration")
-        out[name] = single_support_channels(design, motion.q, motion.qd, motion.qdd, tau,
-                                            _stance_side(name), _chosen(weights, name), grid_points,
-                                            sample_time_s, bandwidth_hz, mask, scheduled)
+        out[name] = single_support_channels(design, motion.q, motion.qd, motion.qdd, tau, _stance_side(name),
+                                            _chosen(weights, name), grid_points, sample_time_s, bandwidth_hz,
+                                            mask, _scheduled_design(stance_design))
     return out
 
 

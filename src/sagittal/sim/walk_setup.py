@@ -112,7 +112,7 @@ _RANGES = (("dt_ms", 0.05, 10.0), ("start_time_s", 0.0, 100.0), ("first_stance_s
            ("noise_deg_s", 0.0, 1000.0), ("push_time_s", 0.0, 1e4), ("push_N_s", -1e3, 1e3),
            ("bandwidth_hz", 0.1, 100.0), ("filter_hz", 0.0, 500.0), ("mu_rad_s", 0.0, 1e3),
            ("phase_reset_ms", 0.0, 200.0), ("landing_extension_ms", 0.0, 200.0),
-           ("impact_window_ms", 0.0, 200.0))
+           ("impact_window_ms", 0.0, 200.0), ("landing_height_mm", 0.0, 100.0))
 
 
 @dataclass(frozen=True)
@@ -241,6 +241,11 @@ class WalkConfig:
         strike the rate errors are fed back impact-invariantly
         (:attr:`~sagittal.control.walk_controller.WalkController.impact_window_s`); 0: off.
         ``"auto"`` (default): 10 along a synthesized gait on rolling feet, else 0.
+    landing_height_mm : float
+        ``stance_design="time_varying"``: the swing sole's height above the floor weighed at this
+        scale [mm] over the last 80 ms of each single support
+        (:mod:`~sagittal.control.time_varying`); 0 (default): not weighed. Measured at 3 mm:
+        ankle RMS 0.50 → 0.32°, but the vertical ground force 0.088 → 0.175 BW RMS from Winter's.
     nominal : str
         The scheduled controller's nominal torques (:mod:`sagittal.control.nominal_sources`):
         ``"exact"`` (default: the inverse plant tabled along the known gait), ``"causal"`` (the
@@ -280,6 +285,7 @@ class WalkConfig:
     phase_reset_ms: float = 0.0
     landing_extension_ms: float | str = "auto"
     impact_window_ms: float | str = "auto"
+    landing_height_mm: float = 0.0
     nominal: str = "exact"
 
     def __post_init__(self) -> None:
@@ -581,7 +587,8 @@ def _controller(config: WalkConfig, design: FullModel, table: CycleTable, dt: fl
 
     def channels(of: SampledMotion, tau: np.ndarray) -> dict[str, tuple[TrackingChannel, ...]]:
         return walk_channels(design, of, tau, weights, sample_time_s=dt, bandwidth_hz=config.bandwidth_hz,
-                             stance_design=config.stance_design)
+                             stance_design=config.stance_design,
+                             landing_height_m=config.landing_height_mm * 1e-3)
 
     filter_hz = float(config.filter_hz)
     estimator = ComplementaryFilter(dt, filter_hz) if filter_hz > 0.0 else None
