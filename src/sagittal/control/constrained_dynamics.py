@@ -102,6 +102,7 @@ __all__ = [
     "default_minimal_coordinates",
     "linearise_constrained",
     "linearise_minimal",
+    "manifold_basis",
     "minimal_configuration",
     "minimal_velocity",
 ]
@@ -518,16 +519,24 @@ def minimal_configuration(model: FullModel, s: FloatArray, contacts: Sequence[Fo
     raise ContactError("the stance configuration for these minimal coordinates did not converge")
 
 
+def manifold_basis(model: FullModel, q: FloatArray, contacts: Sequence[FootContact],
+                   coordinates: Sequence[int] | None = None) -> FloatArray:
+    """Φ(q) = ∂q/∂s, shape (13, m): the stance manifold's tangent in the minimal coordinates s
+    (J Φ = 0, P Φ = I; ``coordinates`` as :func:`minimal_configuration`'s)."""
+    model = _check_model(model)
+    contacts = _check_contacts(contacts)
+    _, P = _selection(model, coordinates, contacts)
+    J = constraint_derivatives(model, _vector("q", q, model.nq), np.zeros(model.nq), contacts).jacobian
+    return _null_basis(J, P)[:, J.shape[0]:]
+
+
 def minimal_velocity(model: FullModel, q: FloatArray, s_dot: FloatArray,
                      contacts: Sequence[FootContact],
                      coordinates: Sequence[int] | None = None) -> FloatArray:
-    """q̇ = Φ(q) ṡ: the rates with J q̇ = 0 and P q̇ = ṡ, shape (13,) [m/s, rad/s]."""
-    model = _check_model(model)
-    contacts = _check_contacts(contacts)
-    coords, P = _selection(model, coordinates, contacts)
-    q = _vector("q", q, model.nq)
-    J = constraint_derivatives(model, q, np.zeros(model.nq), contacts).jacobian
-    return _null_basis(J, P)[:, J.shape[0]:] @ _vector("s_dot", s_dot, len(coords))
+    """q̇ = Φ(q) ṡ (:func:`manifold_basis`): the rates with J q̇ = 0 and P q̇ = ṡ, shape (13,)
+    [m/s, rad/s]."""
+    basis = manifold_basis(model, q, contacts, coordinates)
+    return basis @ _vector("s_dot", s_dot, basis.shape[1])
 
 
 def linearise_minimal(model: FullModel, q: FloatArray, v: FloatArray, tau: FloatArray,

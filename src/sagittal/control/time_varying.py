@@ -126,23 +126,23 @@ def _models(design: FullModel, motion: SampledMotion, tau: FloatArray, stance: s
 def _landing_costs(design: FullModel, motion: SampledMotion, stance: str, samples: np.ndarray,
                    state: list[int], Q: FloatArray, h: float, height_m: float, window_s: float) -> FloatArray:
     """Q_k (K, n, n): Q, plus over the last ``window_s`` the swing sole's height at ``height_m``:
-    its gradient in the minimal coordinates g = (∂y/∂q) Φ, Φ = ∂q/∂s on the stance manifold."""
-    from sagittal.model.contact import FootContact, constraint_jacobian, lowest_sole_point
+    its gradient in the minimal coordinates g = (∂y/∂q) Φ, Φ = ∂q/∂s on the stance manifold
+    (:func:`~sagittal.control.constrained_dynamics.manifold_basis`), ∂y/∂q the rate of
+    :func:`~sagittal.model.contact.lowest_sole_point`'s height per unit rate of each coordinate."""
+    from sagittal.control.constrained_dynamics import manifold_basis
+    from sagittal.model.contact import FootContact, lowest_sole_point_rate
 
     swing = Side.LEFT if stance == "right" else Side.RIGHT
-    m, eps = len(state), 1e-6
+    m = len(state)
     costs = np.broadcast_to(Q, (samples.size, *Q.shape)).copy()
     if height_m == 0.0:
         return costs
     for k in range(max(0, samples.size - round(window_s / h)), samples.size):
         q = np.ascontiguousarray(motion.q[:, samples[k]])
-        J = constraint_jacobian(design, q, [FootContact.at(design, q, stance, "rolling")])  # type: ignore[arg-type]
-        lift = np.linalg.inv(np.vstack([J, np.eye(_NQ)[state]]))[:, J.shape[0]:]
-        # The lowest point switches between the sole and its edges: a central difference, not
-        # one branch's derivative.
-        dy = [lowest_sole_point(design, q + e, swing)[0][1] - lowest_sole_point(design, q - e, swing)[0][1]
-              for e in eps * np.eye(_NQ)]
-        g = np.asarray(dy) / (2.0 * eps) @ lift
+        basis = manifold_basis(design, q, [FootContact.at(design, q, stance, "rolling")],  # type: ignore[arg-type]
+                               coordinates=state)
+        dy_dq = np.array([lowest_sole_point_rate(design, q, e, swing) for e in np.eye(_NQ)])
+        g = dy_dq @ basis
         costs[k, :m, :m] += np.outer(g, g) * h / height_m**2
     return costs
 
