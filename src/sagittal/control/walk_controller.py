@@ -43,7 +43,8 @@ from sagittal.control.tracking import (
 )
 from sagittal.conventions import SIDES, Configuration, FloatArray, Side
 from sagittal.errors import ParameterError
-from sagittal.model.contact import FootContact, constraint_jacobian, lowest_sole_point
+from sagittal.model.contact import FootContact, lowest_sole_point
+from sagittal.model.impact import plastic_impact
 from sagittal.model.planar import FullModel
 
 __all__ = ["CONFIGURATIONS", "SCHEDULE_POINTS", "SoleLimits", "TouchSensing", "WalkComputedTorque",
@@ -361,20 +362,17 @@ class WalkController:
         missing = [c for c in CONFIGURATIONS if c not in self.channels]
         if missing:
             raise ParameterError("channels", sorted(self.channels), f"all of {CONFIGURATIONS}")
-        if not (math.isfinite(self.phase_reset_s) and 0.0 <= self.phase_reset_s
-                < 0.5 * self.table.motion.period_s):
-            raise ParameterError("phase_reset_s", self.phase_reset_s,
-                                 "a time in [0, half the gait's period) s")
-        if not (math.isfinite(self.landing_extension_s) and 0.0 <= self.landing_extension_s
-                < 0.5 * self.table.motion.period_s):
-            raise ParameterError("landing_extension_s", self.landing_extension_s,
-                                 "a time in [0, half the gait's period) s")
-        if not (math.isfinite(self.impact_window_s) and 0.0 <= self.impact_window_s
-                < 0.25 * self.table.motion.period_s):
-            raise ParameterError("impact_window_s", self.impact_window_s,
-                                 "a time in [0, a quarter of the gait's period) s")
+        for name, share, of in (("phase_reset_s", 0.5, "half"), ("landing_extension_s", 0.5, "half"),
+                                ("impact_window_s", 0.25, "a quarter of")):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and 0.0 <= value < share * self.table.motion.period_s):
+                raise ParameterError(name, value, f"a time in [0, {of} the gait's period) s")
         if self.impact_window_s > 0.0 and self.impact_model is None:
             raise ParameterError("impact_model", None, "the controller's model with impact_window_s > 0")
+        cycle = self.table.motion
+        # The planned heel strikes: the samples that open a double support.
+        self._strikes = [k for k in range(cycle.samples) if cycle.configuration(k).is_double
+                         and not cycle.configuration(k - 1).is_double]
         self.reset()
 
     def reset(self) -> None:
@@ -392,13 +390,7 @@ class WalkController:
             self.estimator.reset()
         self.phase_offset_s = 0.0
         self._extension_s = 0.0
-        self._invariant: FloatArray | None = None
         self._struck_at: float | None = None
-        self._single_before = False
-        cycle = self.table.motion
-        # The planned heel strikes: the samples that open a double support.
-        self._strikes = [k for k in range(cycle.samples) if cycle.configuration(k).is_double
-                         and not cycle.configuration(k - 1).is_double]
         self._last_configuration: Configuration | None = None
         reset = getattr(self.nominal, "reset", None)
         if reset is not None:
@@ -425,8 +417,12 @@ class WalkController:
         """(τ, τ_nom) (10,) [N·m] at time t from the measurement q, q̇ (of t − d·dt) and the pads'
         (Fx, Fy) (2, 2) [N] of the last step."""
         configuration = Configuration(configuration)
-        t = t + self._phase_offset(t, configuration)
+        previous, self._last_configuration = self._last_configuration, configuration
+        switched = previous is not None and configuration != previous
+        t = t + self._phase_offset(t, configuration, switched)
         t, self._extension_s = self._landing_overdue(t, configuration)
+        if previous is not None and configuration.is_double and not previous.is_double:
+            self._struck_at = t  # a sensed heel strike
         if self.estimator is not None:
             q = self.estimator(q, v)
         # Held over the period: the ZOH-consistent torque and reference (cycle_table's module docstring).
@@ -444,10 +440,10 @@ class WalkController:
             # state (the delay line is filled with it): compare it with that state, not with the
             # cycle's motion d steps earlier.
             past = max(past, self.table.start.motion.time_s)
-        self._invariant = self._impact_invariance(t, q, configuration)
-        if self._invariant is not None:
-            v = self._invariant @ v
-        correction = self._feedback(t, past, q, v, configuration)
+        through_impact = self._impact_invariance(t, q)
+        if through_impact is not None:
+            v = through_impact(v)
+        correction = self._feedback(t, past, q, v, configuration, through_impact)
         correction, carried = self._limited(t, q, v, tau, correction, configuration, pads)
         if d:
             # The predictor carries what the channels' own models respond to: in single support
@@ -458,26 +454,22 @@ class WalkController:
             self._sent = [*self._sent[1:], carried]
         return tau + correction, tau_nom
 
-    def _impact_invariance(self, t: float, q: FloatArray, configuration: Configuration) -> FloatArray | None:
+    def _impact_invariance(self, t: float, q: FloatArray) -> Callable[[FloatArray], FloatArray] | None:
         """Up to ``impact_window_s`` after a planned heel strike (``t`` on the reference clock) or a
-        sensed one (the switch turning to a double support), the projector P (13, 13) of
-        ``impact_window_s`` at the measured q; else None."""
-        if self.impact_window_s == 0.0 or self.impact_model is None:
+        sensed one, the projection P of ``impact_window_s`` at the measured q: rates → their
+        plastic impact with both rolling feet held (:func:`~sagittal.model.impact.plastic_impact`);
+        else None."""
+        model = self.impact_model
+        if self.impact_window_s == 0.0 or model is None:
             return None
-        if configuration.is_double and self._single_before:
-            self._struck_at = t
-        self._single_before = not configuration.is_double
         cycle = self.table.motion
         step = cycle.period_s / cycle.samples
         planned = any((t - k * step) % cycle.period_s <= self.impact_window_s for k in self._strikes)
         sensed = self._struck_at is not None and t - self._struck_at <= self.impact_window_s
         if not (planned or sensed):
             return None
-        model = self.impact_model
         feet = [FootContact.at(model, q, side, "rolling") for side in SIDES]
-        J = constraint_jacobian(model, q, feet)
-        MinvJt = np.linalg.solve(model.mass_matrix(q), J.T)
-        return np.eye(q.size) - MinvJt @ np.linalg.solve(J @ MinvJt, J)
+        return lambda rates: plastic_impact(model, q, rates, feet)
 
     def _landing_overdue(self, t: float, configuration: Configuration) -> tuple[float, float]:
         """(the time to read the table at, the extension past it [s]): a single support's last
@@ -499,11 +491,9 @@ class WalkController:
                 break  # the motion left this single support longer ago than a double support
         return t, 0.0
 
-    def _phase_offset(self, t: float, configuration: Configuration) -> float:
-        """:attr:`phase_offset_s`, set on when the switch turns to a configuration the table's
-        motion has not reached yet (``phase_reset_s``)."""
-        switched = self._last_configuration is not None and configuration != self._last_configuration
-        self._last_configuration = configuration
+    def _phase_offset(self, t: float, configuration: Configuration, switched: bool) -> float:
+        """:attr:`phase_offset_s`, set on when the switch has turned (``switched``) to a configuration
+        the table's motion has not reached yet (``phase_reset_s``)."""
         if switched and self.phase_reset_s > 0.0:
             cycle = self.table.motion
             now = t + self.phase_offset_s
@@ -516,16 +506,17 @@ class WalkController:
                         break
         return self.phase_offset_s
 
-    def _feedback(self, t: float, past: float, q: FloatArray, v: FloatArray, configuration: Configuration
-                  ) -> FloatArray:
+    def _feedback(self, t: float, past: float, q: FloatArray, v: FloatArray, configuration: Configuration,
+                  through_impact: Callable[[FloatArray], FloatArray] | None = None) -> FloatArray:
         """The channels' correction (10,) [N·m] from the measurement (q, q̇) of time ``past``, and
-        the integrators advanced."""
+        the integrators advanced; with ``through_impact`` the desired rates taken through it as
+        the measured ones are (``impact_window_s``)."""
         channels, zetas, k_now, ahead = self._where(t, past, configuration)
         correction = np.zeros(10)
         q_d, v_d, _ = self.table.desired(past)  # the outputs are linear in q: y_d = C q_d
         v_d = v_d + self.table.velocity_offset(past, self.dt_s)
-        if self._invariant is not None:
-            v_d = self._invariant @ v_d
+        if through_impact is not None:
+            v_d = through_impact(v_d)
         q_d = q_d + self._extension_s * v_d  # a late landing's single support extended (0 else)
         for c, zeta in zip(channels, zetas, strict=True):
             y_d = c.output @ q_d
