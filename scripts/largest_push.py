@@ -1,7 +1,7 @@
 """The largest push at the hip the walk survives, forward and backward (bisection).
 
-Each trial walks ``--cycles`` cycles of the default scenario (optionally with the paper's
-disturbances, ``--paper``) with one impulse at the hip ``--at`` seconds after the start (by
+Each trial walks ``--cycles`` cycles of the default scenario (the paper's disturbances, or
+none with ``--disturbances none``) with one impulse at the hip ``--at`` seconds after the start (by
 default 2.02 s: the start is at 0.25 s of the gait clock, so the push comes at 0.30 s of the
 third cycle, in right single support). It survives when it ends COMPLETED *and*, in single
 support from :data:`SETTLE_S` after the push to the next heel strike, the stance foot neither
@@ -10,8 +10,8 @@ welded, so a push it "survives" only by a glued foot or a moment no sole can car
 The bisection assumes survival is monotone in the impulse's size (checked only at the
 bracket's ends), and stops at ``--resolution`` N·s.
 
-    .venv/bin/python scripts/largest_push.py [--foot flat|rolling] [--paper] [--cycles 4] [--at 2.02]
-                                             [--resolution 1]
+    .venv/bin/python scripts/largest_push.py [--foot flat|rolling] [--disturbances paper|none]
+                                             [--cycles 4] [--at 2.02] [--resolution 1]
 
 ``--foot rolling`` walks the default rolling walk on the contact plant, whose feet can only do
 what real ones can (the stance checks then never fire); ``flat`` (default here) the flat-footed
@@ -68,17 +68,17 @@ def largest(config: WalkConfig, sign: float, high: float, resolution: float) -> 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--paper", action="store_true",
-                        help="with 10 %% mass mismatch, 5 ms sensor delay and 0.1° noise")
+    parser.add_argument("--disturbances", choices=["paper", "none"], default="paper",
+                        help="the walk's (default: the paper's, 10 %% mass mismatch, 5 ms sensor delay "
+                             "and 0.1° noise)")
     parser.add_argument("--cycles", type=int, default=4)
     parser.add_argument("--at", type=float, default=2.02, help="push time after the start [s]")
     parser.add_argument("--resolution", type=float, default=1.0, help="[N·s]")
     parser.add_argument("--max", type=float, default=80.0, help="largest impulse tried [N·s]")
     parser.add_argument("--foot", choices=["flat", "rolling"], default="flat")
     args = parser.parse_args()
-    config = WalkConfig(cycles=args.cycles, push_time_s=args.at, foot=args.foot)
-    if args.paper:
-        config = dataclasses.replace(config, mass_mismatch=0.1, sensor_delay_ms=5.0, noise_deg=0.1)
+    config = WalkConfig(cycles=args.cycles, push_time_s=args.at, foot=args.foot,
+                        disturbances=args.disturbances)
     mass = FullModel(winter_subject()).total_mass_kg
     for name, sign in (("forward", 1.0), ("backward", -1.0)):
         ok, fell = largest(config, sign, args.max, args.resolution)

@@ -4,7 +4,7 @@ The run summary aggregates from the second cycle on; this prints every cycle (cy
 from the start, as the summary does), to see where a start settles or a disturbance bites.
 Any :class:`~sagittal.sim.walk_setup.WalkConfig` field as ``key=value`` (Python literals)::
 
-    python scripts/walk_cycles.py start="'standing'" mass_mismatch=0.1 sensor_delay_ms=5 noise_deg=0.1
+    python scripts/walk_cycles.py disturbances="'none'" mass_mismatch=0.1
 """
 
 from __future__ import annotations

@@ -87,7 +87,7 @@ def test_walk_writes_a_complete_run_folder_and_reruns_from_its_config(tmp_path: 
     out = tmp_path / "walk"
     config = tmp_path / "few.toml"
     # The keys a user changes; the rest default.
-    config.write_text('[walk]\ncycles = 1\nfoot = "flat"\n', encoding="utf-8")
+    config.write_text('[walk]\ncycles = 1\nfoot = "flat"\ndisturbances = "none"\n', encoding="utf-8")
     # The flat-footed walk on welded feet puts a trailing toe through the floor in its
     # first pre-swing (tests/sim/test_walk_setup.py): the run ends CONTACT_VIOLATED, exit 1, and
     # its folder is complete all the same.
@@ -111,7 +111,8 @@ def test_walk_that_falls_still_writes_its_report_and_exits_1(tmp_path: Path) -> 
     # at 1.004 s, the trunk at 30°; with a 5 ms delay instead its loop diverges: FAILED), walked on
     # past the samples where its feet carry forces a real foot cannot.
     config = tmp_path / "on.toml"
-    config.write_text('[walk]\non_contact_violation = "continue"\nfoot = "flat"\n', encoding="utf-8")
+    config.write_text('[walk]\non_contact_violation = "continue"\nfoot = "flat"\ndisturbances = "none"\n',
+                      encoding="utf-8")
     assert main(["walk", "--config", str(config), "--cycles", "1", "--controller", "pid",
                  "--initial-error-deg", "5", "-o", str(out)]) == 1
     summary = json.loads((out / "summary.json").read_text())

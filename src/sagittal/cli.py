@@ -305,14 +305,15 @@ def _cmd_zmp(args: argparse.Namespace) -> int:
 
 
 def _cmd_walk(args: argparse.Namespace) -> int:
-    from sagittal.analysis.walk_report import write_run_folder
+    from sagittal.analysis.walk_report import disturbance_sentence, write_run_folder
     from sagittal.reference.force_plate import load_winter_force_plate
     from sagittal.sim.kernel_cache import walk_kernels_cold
     from sagittal.sim.walk_setup import WalkConfig, load_walk_config, run_walk, walk_config_toml
 
     overrides: dict[str, Any] = {}
     for option, key in (("cycles", "cycles"), ("controller", "controller"), ("start", "start"),
-                        ("initial_error_deg", "initial_error_deg"), ("mass_mismatch", "mass_mismatch"),
+                        ("initial_error_deg", "initial_error_deg"), ("disturbances", "disturbances"),
+                        ("mass_mismatch", "mass_mismatch"),
                         ("delay_ms", "sensor_delay_ms"), ("noise_deg", "noise_deg"), ("seed", "seed"),
                         ("foot", "foot"), ("plant", "plant"), ("gait", "gait"),
                         ("stance_design", "stance_design"), ("phase_reset_ms", "phase_reset_ms"),
@@ -344,6 +345,7 @@ def _cmd_walk(args: argparse.Namespace) -> int:
     print(file=sys.stderr)
     folder = write_run_folder(record, args.output, walk_config_toml(config), plate)
     rms = record.metrics["rms_error_deg_from_cycle_2"]
+    print(disturbance_sentence(record.metrics["disturbances"]))
     print(f"{record.status}{': ' + record.reason if record.reason else ''}; "
           f"{record.metrics['simulated_s']:.2f} s walked, {record.metrics['heel_strikes']} heel strikes, "
           f"RMS ankle {rms['right_ankle']:.2f}/{rms['left_ankle']:.2f}°, knee "
@@ -535,6 +537,9 @@ def _add_walk_command(sub: Any) -> None:
                    help="the nominal torques: the inverse plant tabled along the gait (exact, default), the "
                         "causal inverse plant online (causal) or the MSIP's stance torques, Fig. 3 (msip)")
     p.add_argument("--initial-error-deg", type=float, help="error added to every leg joint at the start")
+    p.add_argument("--disturbances", choices=["paper", "none"],
+                   help="the defaults of the next three: the paper's scenario (default: mismatch 0.1, "
+                        "delay 5 ms, noise 0.1°) or none (the ideal model and measurement)")
     p.add_argument("--mass-mismatch", type=float, help="controller model masses × (1 + this)")
     p.add_argument("--delay-ms", type=float, help="sensor delay [ms]")
     p.add_argument("--noise-deg", type=float, help="angle measurement noise (standard deviation) [deg]")

@@ -269,3 +269,18 @@ def test_human_likeness_without_a_stride_says_so() -> None:
     page = _page()  # 2.5 cycles: no stride from cycle 3 on
     table = page[page.index("<h3>Human likeness"):]
     assert "no complete stride" in table[:table.index("</section>")]
+
+
+def test_the_reading_says_what_disturbed_the_walk() -> None:
+    from sagittal.sim.walk_setup import WalkConfig, walk_disturbances
+
+    paper = walk_report.disturbance_sentence(walk_disturbances(WalkConfig()))
+    assert paper == ("Disturbances (the paper's disturbances): the controller's model 10 % heavier than the "
+                     "body in every segment; a 5 ms sensor delay; 0.1° of measurement noise (s.d., seed 0).")
+    pushed = walk_disturbances(WalkConfig(disturbances="none", push_N_s=-4.0, push_time_s=1.5))
+    assert walk_report.disturbance_sentence(pushed) == "Disturbances: a -4 N·s push at the hip at t = 1.5 s."
+    assert walk_report.disturbance_sentence(walk_disturbances(WalkConfig(disturbances="none"))).startswith(
+        "Nothing disturbed the walk")
+    metrics = {**WALKED.metrics, "disturbances": walk_disturbances(WalkConfig())}
+    s = walk_report.summary(dataclasses.replace(WALKED, metrics=metrics))
+    assert paper in " ".join(t for t, _ in walk_report.reading(s))

@@ -90,7 +90,7 @@ def test_foot_touch_reads_landings_and_lift_offs_after_their_debounce() -> None:
 @pytest.fixture(scope="module")
 def default_on_contact() -> WalkRecord:
     """The default walk's controller and motion on the contact plant, flat soles, one cycle."""
-    return run_walk(WalkConfig(cycles=1, plant="contact", foot="flat"))
+    return run_walk(WalkConfig(cycles=1, plant="contact", foot="flat", disturbances="none"))
 
 
 def test_the_default_walk_on_the_contact_plant_is_honest_and_says_how_it_ends(default_on_contact) -> None:
@@ -142,16 +142,15 @@ def test_the_pad_switch_debounces_a_retouch_and_a_bounce() -> None:
 
 @pytest.fixture(scope="module")
 def rolling_walk() -> WalkRecord:
-    """The rolling walk: the heel-strike gait on the contact plant, two-arc soles, each single
-    support the whole body's time-varying LQR, two cycles."""
+    """The rolling walk undisturbed: the heel-strike gait on the contact plant, two-arc soles,
+    each single support the whole body's time-varying LQR, two cycles."""
     return run_walk(WalkConfig(cycles=2, plant="contact", foot="rolling", gait="heel_strike",
-                               stance_design="time_varying"))
+                               stance_design="time_varying", disturbances="none"))
 
 
 def test_the_rolling_walk_on_the_contact_plant_completes_and_tracks(rolling_walk) -> None:
-    """Measured: COMPLETED, 10 cycles too (``sagittal walk --plant contact --foot rolling --gait
-    heel_strike --stance-design time_varying``), RMS ankle 0.46/0.45°, knee 0.18/0.18° from the
-    second cycle."""
+    """Measured: COMPLETED, 10 cycles too (``sagittal walk --disturbances none``), RMS ankle
+    0.50/0.50°, knee 0.18/0.18° from the second cycle."""
     r = rolling_walk
     assert r.status == "COMPLETED", (r.status, r.reason)
     assert sum(e.kind == "heel_strike" for e in r.events) >= 3
@@ -170,7 +169,7 @@ def test_a_late_landing_extended_walks_the_heavier_model_that_falls_without() ->
     falls (measured 2.74 s with the other defaults of the rolling walk; 4.01 s before its impact
     window and unfiltered angles); the single support extended past the planned
     strike (``landing_extension_ms``, default 60) walks on (10 cycles measured: COMPLETED)."""
-    settings = dict(cycles=4, mass_mismatch=0.1)
+    settings = dict(cycles=4, disturbances="none", mass_mismatch=0.1)
     extended = run_walk(WalkConfig(**settings))  # type: ignore[arg-type]
     assert extended.status == "COMPLETED", (extended.status, extended.reason)
     _honest(extended)
@@ -184,7 +183,7 @@ def test_the_support_limit_keeps_the_paper_scenario_on_its_feet() -> None:
     the 5 ms delay alone and no impact window, FALLEN at 1.89 s); projected onto forces both
     rolling feet can take (``support_limit``, the default) it walks (10 cycles measured:
     COMPLETED)."""
-    settings = dict(cycles=3, mass_mismatch=0.1, sensor_delay_ms=5.0, noise_deg=0.1)
+    settings = dict(cycles=3)  # the defaults: the paper's scenario
     limited = run_walk(WalkConfig(**settings))  # type: ignore[arg-type]
     assert limited.status == "COMPLETED", (limited.status, limited.reason)
     _honest(limited)
@@ -192,12 +191,14 @@ def test_the_support_limit_keeps_the_paper_scenario_on_its_feet() -> None:
     assert free.status in ("FALLEN", "FAILED"), (free.status, free.reason)
 
 
-def test_the_paper_scenario_on_rolling_feet_completes_its_ten_cycles() -> None:
-    """10 % mass mismatch, 5 ms delay, 0.1° noise, from mid single support: COMPLETED and honest
-    on every sample. Measured: ankle 1.96/1.97°, knee 0.64/0.61° RMS from cycle 2 (the paper's
-    0.5° is not reached: the error is the mismatch's torque bias, mostly in the double
-    supports), COMPLETED for noise seeds 0–4."""
-    r = run_walk(WalkConfig(mass_mismatch=0.1, sensor_delay_ms=5.0, noise_deg=0.1))
+def test_the_default_walk_is_the_paper_scenario_on_rolling_feet_and_completes_its_ten_cycles() -> None:
+    """The default walk (``sagittal walk``): 10 % mass mismatch, 5 ms delay, 0.1° noise, from mid
+    single support: COMPLETED and honest on every sample. Measured: ankle 1.96/1.97°, knee
+    0.64/0.61° RMS from cycle 2 (the paper's 0.5° is not reached: the error is the mismatch's
+    torque bias, mostly in the double supports), COMPLETED for noise seeds 0–9."""
+    r = run_walk(WalkConfig())
+    assert r.metrics["disturbances"] == {**r.metrics["disturbances"], "name": "paper", "mass_mismatch": 0.1,
+                                         "sensor_delay_ms": 5.0, "noise_deg": 0.1}
     assert r.status == "COMPLETED", (r.status, r.reason)
     _honest(r)
     rms = r.metrics["rms_error_deg_from_cycle_2"]

@@ -32,8 +32,8 @@ from sagittal.sim.walk_setup import WalkConfig, run_walk, walk_gait
 # limit's load floor presses a soft landing whose designed load grows from 0. The walk goes on past
 # the samples where its feet leave the friction cone (test_the_ideal_walks_feet_...): this is a
 # test of the numerics, the welded contacts carry them.
-IDEAL = WalkConfig(foot="flat", impacts=False, cycles=2, filter_hz=0.0, ankle_limit=False,
-                   support_limit=False, on_contact_violation="continue")
+IDEAL = WalkConfig(disturbances="none", foot="flat", impacts=False, cycles=2, filter_hz=0.0,
+                   ankle_limit=False, support_limit=False, on_contact_violation="continue")
 
 
 @pytest.fixture(scope="module")

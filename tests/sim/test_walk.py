@@ -88,8 +88,8 @@ def test_an_unheld_body_falls_and_says_so(plant, which: str) -> None:
 
 @pytest.fixture(scope="module")
 def walked():  # type: ignore[no-untyped-def]
-    return run_walk(WalkConfig(cycles=1, controller="computed_torque", on_contact_violation="continue",
-                               foot="flat"))
+    return run_walk(WalkConfig(disturbances="none", cycles=1, controller="computed_torque",
+                               on_contact_violation="continue", foot="flat"))
 
 
 def test_a_computed_torque_walk_steps_with_alternating_heel_strikes(walked) -> None:
@@ -114,10 +114,11 @@ def test_a_computed_torque_walk_steps_with_alternating_heel_strikes(walked) -> N
 
 
 def test_same_configuration_same_numbers() -> None:
-    config = WalkConfig(cycles=1, controller="pid", noise_deg=0.1, seed=5, foot="flat")
+    config = WalkConfig(disturbances="none", cycles=1, controller="pid", noise_deg=0.1, seed=5, foot="flat")
     a, b = run_walk(config), run_walk(config)
     np.testing.assert_array_equal(a.q, b.q)
-    c = run_walk(WalkConfig(cycles=1, controller="pid", noise_deg=0.1, seed=6, foot="flat"))
+    c = run_walk(WalkConfig(disturbances="none", cycles=1, controller="pid", noise_deg=0.1, seed=6,
+                            foot="flat"))
     n = min(len(a), len(c))
     assert np.abs(a.q[:, :n] - c.q[:, :n]).max() > 0.0
 
@@ -136,8 +137,8 @@ def test_the_walk_starts_from_standing_and_takes_its_planned_steps(disturbed: bo
     the paper's disturbances (10 % mass mismatch, 5 ms delay, 0.1° noise), whose delay line once
     compared the standing body with the cycle's motion 5 ms earlier."""
     extra = {"mass_mismatch": 0.1, "sensor_delay_ms": 5.0, "noise_deg": 0.1} if disturbed else {}
-    record = run_walk(WalkConfig(cycles=2, start="standing", on_contact_violation="continue", foot="flat",
-                                 **extra))  # type: ignore[arg-type]
+    record = run_walk(WalkConfig(disturbances="none", cycles=2, start="standing",  # type: ignore[arg-type]
+                                 on_contact_violation="continue", foot="flat", **extra))
     # The first thing no real foot does: undisturbed, the trailing toe goes through the floor in
     # the first pre-swing of the cycle (measured: 1.501 s, as in the default walk); disturbed, a
     # just-landed foot leaves the friction cone first (|Fx|/Fy = 0.816 at 1.485 s; μ = 0.8).
@@ -184,7 +185,7 @@ def test_a_foot_leaves_the_ground_in_the_step_its_force_would_pull() -> None:
     """Toe off is an active-set step: the trailing foot whose force would pull at a step's start
     is off the ground in that very step (the step taken again without it), so the record never
     holds a pulling trailing foot (the landing foot's first MIN_STANCE_S excepted)."""
-    record = run_walk(WalkConfig(cycles=1, on_contact_violation="continue", foot="flat"))
+    record = run_walk(WalkConfig(disturbances="none", cycles=1, on_contact_violation="continue", foot="flat"))
     offs = [e for e in record.events if e.kind == "toe_off"]
     assert offs
     for e in offs:
@@ -196,9 +197,9 @@ def test_a_foot_leaves_the_ground_in_the_step_its_force_would_pull() -> None:
 
 def test_a_start_that_cannot_be_planned_names_its_setting() -> None:
     with pytest.raises(sg.errors.ParameterError, match=r"first_step_m = 0\.9"):
-        run_walk(WalkConfig(cycles=1, start="standing", first_step_m=0.9, foot="flat"))
+        run_walk(WalkConfig(disturbances="none", cycles=1, start="standing", first_step_m=0.9, foot="flat"))
     with pytest.raises(sg.errors.ParameterError, match="start = 'standing'"):
-        run_walk(WalkConfig(cycles=1, start="standing", foot="rolling", gait="winter"))
+        run_walk(WalkConfig(disturbances="none", cycles=1, start="standing", foot="rolling", gait="winter"))
 
 
 def test_the_landing_foot_pad_reads_the_impact(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -214,7 +215,7 @@ def test_the_landing_foot_pad_reads_the_impact(monkeypatch: pytest.MonkeyPatch) 
         return call(self, t, q, v, configuration, pads)
 
     monkeypatch.setattr(wc.WalkController, "__call__", spy)
-    record = run_walk(WalkConfig(cycles=1, on_contact_violation="continue", foot="flat"))
+    record = run_walk(WalkConfig(disturbances="none", cycles=1, on_contact_violation="continue", foot="flat"))
     weight = record.body.total_mass_kg * 9.81 if record.body is not None else 0.0
     strikes = [e for e in record.events if e.kind == "heel_strike"]
     assert len(strikes) == 2

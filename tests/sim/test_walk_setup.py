@@ -73,7 +73,7 @@ def test_missing_and_broken_files(tmp_path: Path) -> None:
 def default_walk():  # type: ignore[no-untyped-def]
     """Two cycles of the default walk (flat feet, scheduled controller, no disturbance), walked on
     past the samples where the welded plant does what no real foot can."""
-    return run_walk(WalkConfig(cycles=2, on_contact_violation="continue", foot="flat"))
+    return run_walk(WalkConfig(cycles=2, on_contact_violation="continue", foot="flat", disturbances="none"))
 
 
 def test_the_default_walk_is_on_time_and_tracks(default_walk) -> None:
@@ -124,7 +124,7 @@ def test_without_the_support_limit_a_landing_foot_pulls() -> None:
     """The same walk without the double-support projection: right after the first heel strike the
     new foot pulls (the corrections answer the impact's velocity jump), a force no real foot
     carries: the run ends there, CONTACT_VIOLATED, with the foot and the force."""
-    r = run_walk(WalkConfig(cycles=1, support_limit=False, foot="flat"))
+    r = run_walk(WalkConfig(cycles=1, support_limit=False, foot="flat", disturbances="none"))
     assert r.status == "CONTACT_VIOLATED"
     strike = next(e for e in r.events if e.kind == "heel_strike")
     assert strike.time_s <= r.time_s[-1] < strike.time_s + 0.05
@@ -180,3 +180,27 @@ def test_the_landing_height_weight_reaches_the_design_and_a_bad_one_is_refused()
     with pytest.raises(sg.errors.ParameterError, match="landing_height_mm"):
         WalkConfig(landing_height_mm=-1.0)
     assert WalkConfig(landing_height_mm=3.0).landing_height_mm == 3.0
+
+
+def test_the_paper_disturbances_are_the_default_and_none_turns_them_off(tmp_path: Path) -> None:
+    from sagittal.sim.walk_setup import DISTURBANCES, walk_disturbances
+
+    paper = WalkConfig()
+    applied = (paper.mass_mismatch, paper.sensor_delay_ms, paper.noise_deg)
+    assert applied == DISTURBANCES["paper"] == (0.1, 5.0, 0.1)
+    none = WalkConfig(disturbances="none")
+    assert (none.mass_mismatch, none.sensor_delay_ms, none.noise_deg) == (0.0, 0.0, 0.0)
+    # A value given is kept over its set's, and the record then says the set is not what ran.
+    mine = WalkConfig(disturbances="none", sensor_delay_ms=2.0)
+    assert (mine.mass_mismatch, mine.sensor_delay_ms, mine.noise_deg) == (0.0, 2.0, 0.0)
+    assert walk_disturbances(mine)["name"] == "custom" and walk_disturbances(none)["name"] == "none"
+    assert walk_disturbances(paper)["name"] == "paper" and walk_disturbances(paper)["push_N_s"] is None
+    # The delay as applied: whole control periods (4.6 ms at 1 ms is 5 ms).
+    assert walk_disturbances(WalkConfig(sensor_delay_ms=4.6))["sensor_delay_ms"] == 5.0
+    # The written configuration holds the values that ran, so it reruns the same walk.
+    path = tmp_path / "w.toml"
+    path.write_text(walk_config_toml(mine), encoding="utf-8")
+    assert load_walk_config(path) == mine
+    for bad in ("paper's", 3, ["paper"]):
+        with pytest.raises(sg.errors.ParameterError, match="disturbances"):
+            WalkConfig(disturbances=bad)  # type: ignore[arg-type]

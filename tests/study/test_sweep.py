@@ -107,7 +107,9 @@ def test_a_sweeps_rows_equal_the_same_walks_run_one_by_one(tmp_path: Path) -> No
         assert [row["trunk_min_deg"], row["trunk_max_deg"]] == record.metrics["trunk_deg_range_from_cycle_2"]
         expected = _steady(record_row(record, point.point_id, point.index, point.settings))  # type: ignore[arg-type]
         assert all(_same(_steady(row)[k], v) for k, v in expected.items()), point.describe()
-    assert {r["status"] for r in rows.values()} == {"COMPLETED", "FALLEN"}
+    # The grid holds walks that end both ways (the scheme completes; PID, under the paper's
+    # disturbances, diverges), so the rows are compared on both.
+    assert {r["status"] for r in rows.values()} == {"COMPLETED", "FAILED"}
 
 
 def test_a_walk_that_raises_is_an_error_row(monkeypatch: pytest.MonkeyPatch) -> None:

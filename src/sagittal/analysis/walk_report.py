@@ -43,9 +43,9 @@ from sagittal.reference.force_plate import ForcePlate
 from sagittal.sim.integrator import COP_OFF_SOLE, PULLS, SLIPS, SOLE_IN_FLOOR
 from sagittal.sim.walk_record import CONTACT_NAMES, PHASE_NAMES, WalkRecord
 
-__all__ = ["FIGURES", "GIF_NAME", "KEY_FIGURES", "contact_violations", "mu_bound_sentence", "reading",
-           "report_html", "status_line", "summary", "timeseries_columns", "timeseries_csv",
-           "write_run_folder"]
+__all__ = ["FIGURES", "GIF_NAME", "KEY_FIGURES", "contact_violations", "disturbance_sentence",
+           "mu_bound_sentence", "reading", "report_html", "status_line", "summary", "timeseries_columns",
+           "timeseries_csv", "write_run_folder"]
 
 #: (file name, plot function of :mod:`~sagittal.analysis.walk_figures`, caption), in report order.
 FIGURES: tuple[tuple[str, str, str], ...] = (
@@ -434,6 +434,8 @@ def _ending_sentences(s: dict[str, Any], m: dict[str, Any]) -> list[tuple[str, b
     if s.get("dt_s") is not None:
         walked += f" at a {1000.0 * float(s['dt_s']):g} ms control step"
     out.append((walked + f", with {_count(strikes, 'heel strike')}.", False))
+    if isinstance(m.get("disturbances"), dict):
+        out.append((disturbance_sentence(m["disturbances"]), False))
     status = str(s.get("status") or "UNKNOWN")
     reason = str(s.get("reason") or "")
     when = _end_time(s)
@@ -449,6 +451,28 @@ def _ending_sentences(s: dict[str, Any], m: dict[str, Any]) -> list[tuple[str, b
     else:
         out.append((f"The run ended {status}" + (f": {reason}." if reason else "."), True))
     return out
+
+
+def disturbance_sentence(d: dict[str, Any]) -> str:
+    """What disturbed the walk, in words, from the summary's ``metrics.disturbances``
+    (:func:`~sagittal.sim.walk_setup.walk_disturbances`)."""
+    parts = []
+    if d.get("mass_mismatch"):
+        more = "heavier" if float(d["mass_mismatch"]) > 0 else "lighter"
+        parts.append(f"the controller's model {abs(100 * float(d['mass_mismatch'])):.3g} % {more} than the "
+                     "body in every segment")
+    if d.get("sensor_delay_ms"):
+        parts.append(f"a {float(d['sensor_delay_ms']):g} ms sensor delay")
+    noise = [f"{float(d[k]):g}{unit}" for k, unit in (("noise_deg", "°"), ("noise_deg_s", "°/s")) if d.get(k)]
+    if noise:
+        parts.append(f"{' and '.join(noise)} of measurement noise (s.d., seed {d.get('seed')})")
+    if d.get("push_N_s"):
+        parts.append(f"a {float(d['push_N_s']):g} N·s push at the hip at t = {float(d['push_time_s']):g} s")
+    if not parts:
+        return ("Nothing disturbed the walk: the controller's model is the body, measured without delay "
+                "or noise.")
+    named = " (the paper's disturbances)" if d.get("name") == "paper" else ""
+    return "Disturbances" + named + ": " + "; ".join(parts) + "."
 
 
 def _support_sentences(s: dict[str, Any]) -> list[tuple[str, bool]]:

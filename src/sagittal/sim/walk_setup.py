@@ -95,10 +95,16 @@ from sagittal.sim.walk_events import Push
 from sagittal.sim.walk_record import PHASE_NAMES, WalkRecord
 from sagittal.synthesis.gait_folder import SynthesizedGait, default_gait, heel_strike_gait, load_gait
 
-__all__ = ["CONTROLLERS", "WalkConfig", "heel_strike_errors", "load_walk_config", "run_walk",
-           "walk_config_toml", "walk_gait", "walk_metrics"]
+__all__ = ["CONTROLLERS", "DISTURBANCES", "WalkConfig", "heel_strike_errors", "load_walk_config", "run_walk",
+           "walk_config_toml", "walk_disturbances", "walk_gait", "walk_metrics"]
 
 CONTROLLERS = ("scheduled", "pid", "computed_torque")
+
+#: ``WalkConfig.disturbances``: the values of (mass_mismatch, sensor_delay_ms, noise_deg) each names.
+#: "paper": the disturbances §2.2.4 lists (a model error, sensor delay, measurement error), at the
+#: sizes this project's paper scenario fixes (the paper gives none): every segment's mass 10 % off
+#: in the controller's model, 5 ms of delay, 0.1° of angle noise.
+DISTURBANCES = {"paper": (0.1, 5.0, 0.1), "none": (0.0, 0.0, 0.0)}
 
 
 #: Accepted ranges of the numeric settings.
@@ -170,6 +176,12 @@ class WalkConfig:
         step's length [m] (:class:`~sagittal.inverse.gait_initiation.GaitInitiation`).
     initial_error_deg : float
         Added to every leg joint at the start.
+    disturbances : str
+        The defaults of ``mass_mismatch``, ``sensor_delay_ms`` and ``noise_deg`` (those left
+        ``"auto"``): ``"paper"`` (default), the paper's scenario — the controller's model 10 %
+        heavier on every segment, a 5 ms sensor delay, 0.1° angle noise (:data:`DISTURBANCES`);
+        ``"none"``: the ideal measurement and model (0, 0, 0). A value given for one of the three
+        is kept over it.
     mass_mismatch : float
         The controller model's masses are (1 + this) × the plant's.
     sensor_delay_ms, noise_deg, noise_deg_s : float
@@ -266,9 +278,10 @@ class WalkConfig:
     first_stance_s: float = GaitInitiation.first_stance_s
     first_step_m: float = GaitInitiation.step_m
     initial_error_deg: float = 0.0
-    mass_mismatch: float = 0.0
-    sensor_delay_ms: float = 0.0
-    noise_deg: float = 0.0
+    disturbances: str = "paper"
+    mass_mismatch: float | str = "auto"
+    sensor_delay_ms: float | str = "auto"
+    noise_deg: float | str = "auto"
     noise_deg_s: float = 0.0
     seed: int = 0
     push_time_s: float = 2.0
@@ -338,7 +351,13 @@ class WalkConfig:
         self.scenario()  # the loop's own settings (foot, method) checked where the loop defines them
 
     def _resolve_automatic(self) -> None:
-        """The ``"auto"`` settings made concrete (``foot``'s docstring)."""
+        """The ``"auto"`` settings made concrete (``foot``'s and ``disturbances``' docstrings)."""
+        if not isinstance(self.disturbances, str) or self.disturbances not in DISTURBANCES:
+            raise ParameterError("disturbances", self.disturbances, f"one of {sorted(DISTURBANCES)}")
+        for name, value in zip(("mass_mismatch", "sensor_delay_ms", "noise_deg"),
+                               DISTURBANCES[self.disturbances], strict=True):
+            if getattr(self, name) == "auto":
+                object.__setattr__(self, name, value)
         rolling = self.foot == "rolling"
         if self.gait == "auto":
             object.__setattr__(self, "gait", "heel_strike" if rolling else "winter")
@@ -362,7 +381,7 @@ class WalkConfig:
     @property
     def delay_steps(self) -> int:
         """The sensor delay in whole control periods."""
-        return round(self.sensor_delay_ms * 1e-3 / self.dt_s)
+        return round(float(self.sensor_delay_ms) * 1e-3 / self.dt_s)
 
     def body(self) -> BodyParameters:
         """The plant's body: the preset's, on a synthesized gait's soles when ``gait`` names one
@@ -389,7 +408,7 @@ class WalkConfig:
         push = Push(self.push_time_s, (self.push_N_s, 0.0)) if self.push_N_s else None
         return WalkScenario(duration_s=self.cycles * self.period_s, dt_s=dt, method=self.method,
                             impacts=self.impacts, sensor_delay_s=self.delay_steps * dt,
-                            angle_noise_rad=math.radians(self.noise_deg),
+                            angle_noise_rad=math.radians(float(self.noise_deg)),
                             rate_noise_rad_s=math.radians(self.noise_deg_s), seed=self.seed, push=push,
                             foot=self.foot, stop_on_contact_violation=self.on_contact_violation == "stop",
                             plant=self.plant)
@@ -484,7 +503,24 @@ def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None
     with compile_seconds() as compiling:
         record = _simulate(config, progress)
     wall = time.perf_counter() - started
-    return dataclasses.replace(record, metrics=walk_metrics(record, wall - compiling[0], compiling[0]))
+    metrics = walk_metrics(record, wall - compiling[0], compiling[0])
+    return dataclasses.replace(record, metrics={**metrics, "disturbances": walk_disturbances(config)})
+
+
+def walk_disturbances(config: WalkConfig) -> dict[str, Any]:
+    """What disturbed the walk (the summary's ``metrics.disturbances``): ``name`` (``disturbances``,
+    or ``"custom"`` when a value differs from its set), ``mass_mismatch``, ``sensor_delay_ms`` (as
+    applied: whole control periods), ``noise_deg``, ``noise_deg_s``, ``seed``, ``push_time_s`` and
+    ``push_N_s`` (None without a push)."""
+    applied = (config.mass_mismatch, config.delay_steps * config.dt_ms, config.noise_deg)
+    named = all(math.isclose(float(a), b, abs_tol=1e-12)
+                for a, b in zip(applied, DISTURBANCES[config.disturbances], strict=True))
+    push = config.push_N_s != 0.0
+    return {"name": config.disturbances if named and config.noise_deg_s == 0.0 else "custom",
+            "mass_mismatch": float(config.mass_mismatch), "sensor_delay_ms": float(applied[1]),
+            "noise_deg": float(config.noise_deg), "noise_deg_s": float(config.noise_deg_s),
+            "seed": config.seed, "push_time_s": config.push_time_s if push else None,
+            "push_N_s": config.push_N_s if push else None}
 
 
 def _simulate(config: WalkConfig, progress: Callable[[float], None] | None) -> WalkRecord:
@@ -492,7 +528,7 @@ def _simulate(config: WalkConfig, progress: Callable[[float], None] | None) -> W
     body = config.body()
     plant = FullModel(body)
     design = (plant if config.mass_mismatch == 0.0
-              else FullModel(body.with_masses_scaled(1.0 + config.mass_mismatch)))
+              else FullModel(body.with_masses_scaled(1.0 + float(config.mass_mismatch))))
     dt = config.dt_s
     synthesized = config.synthesized_gait()
     if synthesized is not None:  # the motion is the gait's on any model; the torques the design's
