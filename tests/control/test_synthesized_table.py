@@ -122,3 +122,21 @@ def test_the_walk_stands_on_the_gaits_soles_and_body(tmp_path) -> None:  # type:
         assert {k: getattr(sole, k) for k in fitted} == fitted
     with pytest.raises(sg.errors.ParameterError, match="gait"):
         WalkConfig(gait="synthesized", foot="rolling", preset="adult")
+
+
+def test_a_uniformly_heavier_model_gets_the_gaits_table_at_its_own_scale() -> None:
+    """A controller's model 10 % heavier in every segment (the paper's mismatch), without joint
+    friction (which does not scale with mass): the same motion and 1.1 × the torques, so the double
+    support's split of the load is the gait's (nearest to the gait's unscaled torques and forces it
+    was not: the split moved towards them)."""
+    import dataclasses
+
+    light = sg.presets.winter_subject()
+    light = dataclasses.replace(light, friction=sg.params.body.JointFriction(0.0, 0.0, 0.0, 0.0, 0.0))
+    gait, dt = default_gait(), default_gait().period_s / 100
+    true = synthesized_cycle_table(sg.FullModel(light), gait, dt)
+    heavy = synthesized_cycle_table(sg.FullModel(light.with_masses_scaled(1.1)), gait, dt)
+    assert GaitSampler(sg.FullModel(light.with_masses_scaled(1.1)), gait).mass_ratio == pytest.approx(1.1)
+    np.testing.assert_allclose(heavy.motion.qdd, true.motion.qdd, rtol=0, atol=1e-8)
+    scale = np.abs(true.torques.tau).max()
+    np.testing.assert_allclose(heavy.torques.tau, 1.1 * true.torques.tau, rtol=0, atol=1e-9 * scale)

@@ -19,10 +19,13 @@ period, on the controller's model, as the walk's :class:`~sagittal.control.cycle
   honest contact plant, ``scripts/rolling_walk_probe.py``).
 * **The nominal torques** are the constrained inverse dynamics of (q, q̇, q̈_c) on those contacts
   nearest (least squares in [τ; λ]) to the gait's own torques and forces, so they carry the
-  gait's double-support split. In single support the rolling stance is underactuated by one (12
-  unknowns for 13 equations) and q̈_c is not exactly reachable: the tabled accelerations are then
-  the constrained forward dynamics of these torques, so that (q̈, τ) is exact on the contacts
-  everywhere. **On either foot alone** (for a measured configuration that
+  gait's double-support split. On a model of another mass than the gait's body (a controller's
+  model 10 % heavier) the gait's torques and forces are taken in proportion to the masses: the
+  nearest to the unscaled ones would move the split towards them, where a uniformly heavier
+  body carries the same split at its own scale. In single support the rolling stance is
+  underactuated by one (12 unknowns for 13 equations) and q̈_c is not exactly reachable: the
+  tabled accelerations are then the constrained forward dynamics of these torques, so that
+  (q̈, τ) is exact on the contacts everywhere. **On either foot alone** (for a measured configuration that
   differs from the gait's: a late toe off, an early landing) the same with that foot's forces
   those the equations need. Their rates are the table's own inside each configuration; the
   contact events' velocity offsets are zero (the gait lands and lifts its feet softly: no
@@ -69,6 +72,11 @@ class GaitSampler:
         self._tau = np.hstack([tau, tau[TORQUE_MIRROR], tau[:, :1]])
         self._forces = np.concatenate([forces, forces[::-1], forces[:, :, :1]], axis=2)
         self.double_support_s = float(gait.metadata["gait"]["double_support_s"])
+        # The gait's torques and forces are its body's; a model of another mass (a controller's
+        # model 10 % heavier) is given them in proportion, so that its double support keeps the
+        # gait's split of the load and its single support the gait's torques, at its own scale.
+        made_for = float(gait.metadata.get("model", {}).get("total_mass_kg", model.total_mass_kg))
+        self.mass_ratio = model.total_mass_kg / made_for
 
     def feet(self, t: float) -> list[Side]:
         """The stance feet at time t [s], the leading one (the last to strike) first: the stored
@@ -80,11 +88,12 @@ class GaitSampler:
 
     def gait_torques(self, t: float, feet: list[Side]) -> tuple[FloatArray, FloatArray]:
         """The gait's torques (10,) [N·m] and the ``feet``'s (Fx, Fy) stacked (2 per foot) [N] at t,
-        interpolated linearly between its points."""
+        interpolated linearly between its points, in proportion to the model's mass
+        (:attr:`mass_ratio`: the model's total mass over the gait's body's)."""
         x = t % self.gait.period_s
         tau = np.array([np.interp(x, self._t, row) for row in self._tau])
         lam = [np.interp(x, self._t, self._forces[s.row, c]) for s in feet for c in (0, 1)]
-        return tau, np.array(lam)
+        return self.mass_ratio * tau, self.mass_ratio * np.array(lam)
 
     def consistent(self, t: float, feet: list[Side] | None = None,
                    state: tuple[FloatArray, FloatArray, FloatArray] | None = None
