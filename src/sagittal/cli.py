@@ -323,6 +323,8 @@ def _cmd_walk(args: argparse.Namespace) -> int:
             overrides[key] = getattr(args, option)
     if args.no_impacts:
         overrides["impacts"] = False
+    if args.calibrate_mass:
+        overrides["calibrate_mass"] = True
     if args.push is not None:
         try:
             when, impulse = (float(x) for x in args.push.split(":"))
@@ -547,6 +549,9 @@ def _add_walk_command(sub: Any) -> None:
     p.add_argument("--push", type=str, metavar="TIME:IMPULSE",
                    help="an impulse at the hip: time [s] and forward impulse [N·s], e.g. 2.0:20")
     p.add_argument("--no-impacts", action="store_true", help="switch heel-strike impacts off")
+    p.add_argument("--calibrate-mass", action="store_true",
+                   help="beyond the paper: scale the controller's model to the body's weight as the pads "
+                        "read it over the last gait cycle")
     p.add_argument("--data", type=Path, metavar="DIR",
                    help="Winter's tables for Fig. 18 (default: the packaged copy)")
     p.set_defaults(run=_cmd_walk, writes="folder")

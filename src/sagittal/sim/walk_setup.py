@@ -50,6 +50,7 @@ import tomli_w
 
 from sagittal.control.cycle_table import CycleTable, DesiredMotion, SampledMotion
 from sagittal.control.estimation import ComplementaryFilter
+from sagittal.control.mass_calibration import MassCalibrated, PadWeighing
 from sagittal.control.nominal_sources import CausalNominal, ExactNominal, MsipNominal, check_nominal
 from sagittal.control.support_limits import SupportLimits
 from sagittal.control.synthesized_table import synthesized_cycle_table
@@ -258,6 +259,12 @@ class WalkConfig:
         scale [mm] over the last 80 ms of each single support
         (:mod:`~sagittal.control.time_varying`); 0 (default): not weighed. Measured at 3 mm:
         ankle RMS 0.50 → 0.32°, but the vertical ground force 0.088 → 0.175 BW RMS from Winter's.
+    calibrate_mass : bool
+        Scheduled controller (beyond the paper): its model scaled to the body's weight as the
+        pads read it over the last gait cycle (:mod:`~sagittal.control.mass_calibration`), from
+        the second cycle on. Measured, the paper's scenario, 10 cycles, noise seeds 0–9, RMS from
+        cycle 3: right ankle 0.82–2.08°, left 0.65–1.10°, trunk error within −0.49 … +0.33°
+        (without: 1.84–2.82°, 2.03–2.30°, −0.49 … +0.92°). Off (default): the paper's controller.
     nominal : str
         The scheduled controller's nominal torques (:mod:`sagittal.control.nominal_sources`):
         ``"exact"`` (default: the inverse plant tabled along the known gait), ``"causal"`` (the
@@ -299,6 +306,7 @@ class WalkConfig:
     landing_extension_ms: float | str = "auto"
     impact_window_ms: float | str = "auto"
     landing_height_mm: float = 0.0
+    calibrate_mass: bool = False
     nominal: str = "exact"
 
     def __post_init__(self) -> None:
@@ -314,6 +322,9 @@ class WalkConfig:
         need(isinstance(self.impacts, bool), "impacts", "true or false")
         need(isinstance(self.ankle_limit, bool), "ankle_limit", "true or false")
         need(isinstance(self.support_limit, bool), "support_limit", "true or false")
+        need(isinstance(self.calibrate_mass, bool), "calibrate_mass", "true or false")
+        need(not self.calibrate_mass or self.controller == "scheduled", "calibrate_mass",
+             "false with a baseline controller (the scheduled controller's model is what it scales)")
         need(self.start in ("single_support", "standing"), "start", "'single_support' or 'standing'")
         need(self.start == "single_support" or self.foot == "flat", "start",
              "'single_support' with foot = 'rolling' (the planned start from standing is flat-footed)")
@@ -629,7 +640,7 @@ def _controller(config: WalkConfig, design: FullModel, table: CycleTable, dt: fl
     filter_hz = float(config.filter_hz)
     estimator = ComplementaryFilter(dt, filter_hz) if filter_hz > 0.0 else None
     start = None if table.start is None else channels(table.start_motion(), table.start.tau)
-    return WalkController(table, channels(table.motion, table.torques.tau), dt, delay, soles,
+    scheme = WalkController(table, channels(table.motion, table.torques.tau), dt, delay, soles,
                           estimator=estimator, start_channels=start,
                           support_limits=(SupportLimits(design, leading_kind=config.foot)
                                           if config.support_limit else None),
@@ -639,6 +650,10 @@ def _controller(config: WalkConfig, design: FullModel, table: CycleTable, dt: fl
                           impact_window_s=float(config.impact_window_ms) * 1e-3,
                           impact_model=design if config.foot == "rolling" else None,
                           nominal=_nominal_source(config, design, table, dt))
+    if not config.calibrate_mass:
+        return scheme
+    weighing = PadWeighing(design.total_mass_kg * design.gravity_m_s2, round(table.motion.period_s / dt))
+    return MassCalibrated(scheme, weighing)
 
 
 def _nominal_source(config: WalkConfig, design: FullModel, table: CycleTable, dt: float

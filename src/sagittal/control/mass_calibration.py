@@ -1,0 +1,123 @@
+"""The controller's model scaled to the body's weight as the pressure pads read it (beyond the paper).
+
+A controller whose model is heavier than the body by a factor c (the paper's scenario: every
+segment 10 % heavier) asks c times the torques the body needs, and its corrections answer that
+bias at their finite, delay-limited gain. Measured on the rolling walk, 10 cycles, the paper's
+scenario: the RMS ankle error is 2.0° against 0.6° with the delay and the noise alone, whatever
+the loop's bandwidth (6, 8, 10, 12, 15 Hz: right ankle 2.6, 2.0, 2.5, 2.8, 6.1°). Calibrated,
+noise seeds 0–9 from cycle 3: right ankle 0.82–2.08°, left 0.65–1.10°, trunk error within
+−0.49 … +0.33° (uncalibrated 1.84–2.82°, 2.03–2.30°, −0.49 … +0.92°). The right–left difference
+is the heel strikes': the landing foot bounces off the floor for 5–17 ms after most strikes of
+one side, and the pads read single support meanwhile.
+
+The body's weight is what the pads carry on average: over a whole gait cycle the vertical ground
+force's mean is m g (the centre of mass's vertical momentum returns). :class:`PadWeighing`
+keeps that mean over the last cycle, and the scale ŝ = mean / (model mass · g) is the body's mass
+over the model's. For a uniform error the model scaled by ŝ is the body: its inverse dynamics,
+contact forces and torque weights all scale with the masses, so its LQR gains do too (the gains
+of a Bryson-weighted design on masses × ŝ are ŝ × the model's), and the impact map does not
+change. :class:`MassCalibrated` therefore runs the controller as it is, in its model's units — the
+pads it reads divided by ŝ, its torques multiplied by ŝ — which is the same controller designed on
+the calibrated model, without designing it again. An error that is not uniform is corrected in
+its total only.
+
+Before a whole cycle has been read ŝ = 1 (the model as given). ŝ is held within
+[:data:`SCALE_RANGE`]: a body that falls puts no weight on its pads, and its walk has ended.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from sagittal.conventions import Configuration, FloatArray
+from sagittal.errors import ParameterError
+
+__all__ = ["SCALE_RANGE", "MassCalibrated", "PadWeighing"]
+
+#: The body's mass over the model's, as estimated, is held within this range (a controller's model
+#: 0.5 … 2 times the body; WalkConfig.mass_mismatch spans −0.5 … +1).
+SCALE_RANGE = (0.5, 2.0)
+
+
+@dataclass
+class PadWeighing:
+    """The body's mass over the model's from the pads' vertical forces (module docstring).
+
+    Parameters
+    ----------
+    model_weight_N : float
+        The controller's model's weight, total mass × g [N].
+    window_steps : int
+        One gait cycle in control steps: the mean is over the last this many steps.
+    """
+
+    model_weight_N: float
+    window_steps: int
+    scale: float = field(init=False, default=1.0)
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.model_weight_N) and self.model_weight_N > 0.0):
+            raise ParameterError("model_weight_N", self.model_weight_N, "a weight > 0 N")
+        if not (isinstance(self.window_steps, int) and self.window_steps >= 1):
+            raise ParameterError("window_steps", self.window_steps, "a whole number of steps >= 1")
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget what was read: ŝ = 1 until a whole window has been read again."""
+        self._loads = np.zeros(self.window_steps)
+        self._read = 0
+        self.scale = 1.0
+
+    def update(self, pads: FloatArray) -> float:
+        """Read the step's pads, (right, left) × (Fx, Fy) (2, 2) [N]; ŝ after it."""
+        self._loads[self._read % self.window_steps] = float(pads[0, 1] + pads[1, 1])
+        self._read += 1
+        if self._read >= self.window_steps:
+            estimate = float(self._loads.mean()) / self.model_weight_N
+            self.scale = float(np.clip(estimate, *SCALE_RANGE))
+        return self.scale
+
+
+@dataclass
+class MassCalibrated:
+    """A walk controller run on its model scaled by :class:`PadWeighing`'s ŝ (module docstring):
+    it reads the pads / ŝ, and its (τ, τ_nom) are multiplied by ŝ.
+
+    Parameters
+    ----------
+    controller : callable
+        ``controller(t, q, v, configuration, pads) -> (τ, τ_nom)`` (a
+        :data:`~sagittal.sim.walk.WalkControllerFn` with a model, e.g. the scheduled
+        :class:`~sagittal.control.walk_controller.WalkController`).
+    weighing : PadWeighing
+    """
+
+    controller: Any
+    weighing: PadWeighing
+
+    @property
+    def phase_offset_s(self) -> float:
+        """The wrapped controller's reference clock offset [s] (0 if it has none)."""
+        return float(getattr(self.controller, "phase_offset_s", 0.0))
+
+    @property
+    def scale(self) -> float:
+        """ŝ now: the body's mass over the model's."""
+        return self.weighing.scale
+
+    def reset(self) -> None:
+        """Reset the wrapped controller and the weighing."""
+        reset = getattr(self.controller, "reset", None)
+        if reset is not None:
+            reset()
+        self.weighing.reset()
+
+    def __call__(self, t: float, q: FloatArray, v: FloatArray, configuration: str | Configuration,
+                 pads: FloatArray | None = None) -> tuple[FloatArray, FloatArray]:
+        """(τ, τ_nom) (10,) [N·m] at t, as the wrapped controller's on its scaled model."""
+        s = self.weighing.update(pads) if pads is not None else self.weighing.scale
+        tau, tau_nom = self.controller(t, q, v, configuration, None if pads is None else pads / s)
+        return s * tau, s * tau_nom

@@ -1,0 +1,73 @@
+"""The controller's model scaled to the body's weight as the pads read it."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import sagittal as sg
+from sagittal.control.mass_calibration import SCALE_RANGE, MassCalibrated, PadWeighing
+from sagittal.control.tracking import leg_joint_errors
+from sagittal.sim.walk_record import WalkRecord
+from sagittal.sim.walk_setup import WalkConfig, run_walk
+
+
+def _pads(right_N: float, left_N: float) -> np.ndarray:
+    return np.array([[5.0, right_N], [-5.0, left_N]])
+
+
+def test_the_weighing_is_the_mean_load_over_a_cycle_once_a_cycle_is_read() -> None:
+    weighing = PadWeighing(model_weight_N=600.0, window_steps=4)
+    loads = [(700.0, 0.0), (300.0, 300.0), (0.0, 520.0), (100.0, 400.0), (500.0, 0.0)]
+    scales = [weighing.update(_pads(*x)) for x in loads]
+    assert scales[:3] == [1.0, 1.0, 1.0]  # the model as given until a whole cycle is read
+    assert scales[3] == pytest.approx((700 + 600 + 520 + 500) / 4 / 600.0)
+    assert scales[4] == pytest.approx((600 + 520 + 500 + 500) / 4 / 600.0)  # the last cycle only
+    for _ in range(4):
+        weighing.update(_pads(0.0, 0.0))  # a body on the floor puts nothing on its pads
+    assert weighing.scale == SCALE_RANGE[0]
+    weighing.reset()
+    assert weighing.update(_pads(900.0, 0.0)) == 1.0
+    for bad in ({"model_weight_N": 0.0, "window_steps": 3}, {"model_weight_N": 600.0, "window_steps": 0}):
+        with pytest.raises(sg.errors.ParameterError):
+            PadWeighing(**bad)  # type: ignore[arg-type]
+
+
+def test_the_wrapped_controller_reads_pads_and_answers_in_its_models_units() -> None:
+    seen = []
+
+    def controller(t, q, v, configuration, pads):  # type: ignore[no-untyped-def]
+        seen.append(pads)
+        return np.full(10, 2.0), np.full(10, 1.0)
+
+    wrapped = MassCalibrated(controller, PadWeighing(model_weight_N=800.0, window_steps=2))
+    q = v = np.zeros(13)
+    wrapped(0.0, q, v, "right_support", _pads(400.0, 0.0))
+    tau, nominal = wrapped(0.001, q, v, "right_support", _pads(400.0, 0.0))
+    assert wrapped.scale == pytest.approx(0.5) and wrapped.phase_offset_s == 0.0
+    np.testing.assert_allclose(seen[-1], _pads(400.0, 0.0) / 0.5)
+    np.testing.assert_allclose(tau, 1.0)
+    np.testing.assert_allclose(nominal, 0.5)
+
+
+def _from_cycle_3(record: WalkRecord) -> tuple[float, float]:
+    """(the ankles' RMS error, the trunk's largest error) from the third cycle on [deg]."""
+    later = record.time_s >= record.time_s[0] + 2 * record.period_s
+    ankles = np.degrees(leg_joint_errors(record.q, record.q_desired))[[0, 3]][:, later]
+    trunk = np.degrees(record.q[2, later] - record.q_desired[2, later])
+    return float(np.sqrt(np.mean(ankles**2))), float(np.abs(trunk).max())
+
+
+def test_calibrated_the_paper_scenario_tracks_closer_and_keeps_the_trunk_in_its_band() -> None:
+    """The paper's scenario (the defaults), 4 cycles. Measured over 10 cycles, noise seeds 0–9,
+    from cycle 3: right ankle 0.82–2.08°, left 0.65–1.10°, knees 0.24–0.63°, trunk error within
+    −0.49 … +0.33°; the paper's controller alone 1.84–2.82°, 2.03–2.30°, 0.59–0.92° and
+    −0.49 … +0.92°."""
+    calibrated = run_walk(WalkConfig(cycles=4, calibrate_mass=True))
+    paper = run_walk(WalkConfig(cycles=4))
+    assert calibrated.status == paper.status == "COMPLETED", (calibrated.reason, paper.reason)
+    (ankle, trunk), (ankle_paper, trunk_paper) = _from_cycle_3(calibrated), _from_cycle_3(paper)
+    assert ankle < 0.75 * ankle_paper, (ankle, ankle_paper)
+    assert trunk <= 0.5 < trunk_paper, (trunk, trunk_paper)
+    with pytest.raises(sg.errors.ParameterError, match="calibrate_mass"):
+        WalkConfig(calibrate_mass=True, controller="pid")
