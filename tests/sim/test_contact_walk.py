@@ -193,7 +193,7 @@ def test_the_support_limit_keeps_the_paper_scenario_on_its_feet() -> None:
 
 def test_the_default_walk_is_the_paper_scenario_on_rolling_feet_and_completes_its_ten_cycles() -> None:
     """The default walk (``sagittal walk``): 10 % mass mismatch, 5 ms delay, 0.1° noise, from mid
-    single support: COMPLETED and honest on every sample. Measured: ankle 1.96/1.97°, knee
+    single support: COMPLETED and honest on every sample. Measured: ankle 2.00/2.03°, knee
     0.64/0.61° RMS from cycle 2 (the paper's 0.5° is not reached: the error is the mismatch's
     torque bias, mostly in the double supports), COMPLETED for noise seeds 0–9."""
     r = run_walk(WalkConfig())
