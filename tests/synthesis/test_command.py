@@ -12,7 +12,8 @@ from sagittal.cli import main
 BAD = [(["--speed", "3.5"], "speed"), (["--weights", "angles=-1"], "weights.angles"),
        (["--weights", "legs=2"], "--weights"), (["--friction", "0"], "friction"),
        (["--weights", "angles=0,forces=0,moments=0"], "weights"),
-       (["--weights", "torque=1e9"], "weights.torque")]
+       (["--weights", "torque=1e9"], "weights.torque"),
+       (["--heel-strike", "0.2", "--heel-approach", "-0.5"], "heel_approach_m_s")]
 
 
 @pytest.mark.parametrize("args,field", BAD)

@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import json
+import math
 import os
 import sys
 from pathlib import Path
@@ -48,6 +49,10 @@ def add_parser(sub: Any, add_body_options: Any) -> argparse.ArgumentParser:
     p.add_argument("--heel-strike", type=float, default=0.0, metavar="M_S",
                    help="land in a plastic heel strike, the heel coming down at M_S m/s (default 0: a soft, "
                         "tangential touchdown)")
+    p.add_argument("--heel-approach", type=float, default=math.inf, metavar="M_S",
+                   help="with --heel-strike: the heel's horizontal speed at most M_S m/s over the last "
+                        "15 %% of the swing too, so that an early strike lands on a heel nearly at rest "
+                        "(default: bounded only at the strike; the shipped ellipse gait uses 0.5)")
     p.add_argument("--weights", type=str, metavar="NAME=VALUE,...",
                    help="objective weights, e.g. angles=1,forces=1,moments=1,trunk=1,torque=1e-3 "
                         "(names of sagittal.synthesis.problem.Weights)")
@@ -113,7 +118,7 @@ def run(args: argparse.Namespace, body: Any) -> int:
         raise ParameterError("--max-iterations", args.max_iterations, "a whole number >= 1")
     model = FullModel(with_sole(body, args.sole))
     problem = GaitProblem(model, timing, weights, limits, optimise_sole=args.optimise_sole, trunk=args.trunk,
-                          heel_strike_m_s=args.heel_strike)
+                          heel_strike_m_s=args.heel_strike, heel_approach_m_s=args.heel_approach)
     solution = solve_gait(problem, max_iterations=args.max_iterations, print_level=0 if args.quiet else 5)
     checks = consistency(solution)
     per_iteration_ms = 1e3 * solution.solve_s / max(1, solution.iterations)
@@ -133,6 +138,7 @@ def run(args: argparse.Namespace, body: Any) -> int:
                "human_likeness": likeness.as_dict(),
                "timing": timing.__dict__, "sole": args.sole, "trunk": args.trunk,
                "heel_strike_m_s": args.heel_strike,
+               "heel_approach_m_s": args.heel_approach if math.isfinite(args.heel_approach) else None,
                "friction_coefficient": args.friction,
                "sole_parameters_m": _sole_parameters(solution), "sole_optimised": args.optimise_sole}
     folder = write_gait_folder(solution, args.output, summary,

@@ -20,7 +20,9 @@ Transcription
   heel's contact point comes down at that speed, after descending at half of it or more over the
   last 15 % of the swing, moving forward or back at most ``heel_slide_m_s``, and the impulses on
   both feet push (Λ_y ≥ 0) inside the friction cone; the double support starts from the
-  post-impact rates. The leaving foot's normal force is zero at toe off.
+  post-impact rates. Optionally (``heel_approach_m_s``) the heel's horizontal speed is bounded
+  over that window too, so that a foot landing early lands on a heel nearly at rest. The
+  leaving foot's normal force is zero at toe off.
 * **Hermite–Simpson collocation** (separated form): q, q̇, q̈, τ and the contact forces at the
   nodes and the interval midpoints; q̈ enters through the implicit equation of motion
   M q̈ + C q̇ + G + B q̇ = D τ + Σ J_cᵀ λ at every point. Fourth order in the step (backward
@@ -238,6 +240,18 @@ class GaitProblem:
         [m/s]. Unbounded, the optimiser lands the heel sliding forward at 3.4 m/s (at 0.2 m/s
         down), a horizontal impact the rolling walk does not survive (it falls in its second
         step); with 0.5 m/s it walks.
+    heel_approach_m_s : float
+        With a heel strike: the heel's contact point's (the landing foot's lowest sole point's)
+        horizontal material speed at most this [m/s] over the last 15 % of the swing before the
+        strike, where the descent is bounded; ``math.inf`` (default): only at the strike
+        (``heel_slide_m_s``). The swing's sole is millimetres above the floor there, so a
+        tracking error of a tenth of a degree lands it early, at the speed the gait has then.
+        Measured at 0.2 m/s down (``sagittal walk``, 10 cycles, no disturbance): the ellipse sole
+        unbounded lands its second strike 12 ms early with the heel at 1.37 m/s forward and
+        falls at 4.3 s; bounded at 0.5 m/s it walks (ankle RMS 0.51/0.57°), at 0.25 and 0.75 m/s it
+        does not, at 1.0 m/s it does (0.93/0.95°). The two-arc sole's shipped gait is unbounded:
+        bounded at 0.5 m/s its solution tracks Winter closer (objective 7.7 against 13.4) but
+        the walk along it falls at 2.7 s.
     """
 
     model: FullModel
@@ -249,11 +263,15 @@ class GaitProblem:
     trunk: str = "upright"
     heel_strike_m_s: float = 0.0
     heel_slide_m_s: float = 0.5
+    heel_approach_m_s: float = math.inf
 
     def __post_init__(self) -> None:
         if not (isinstance(self.heel_slide_m_s, int | float) and math.isfinite(self.heel_slide_m_s)
                 and self.heel_slide_m_s >= 0.0):
             raise ParameterError("heel_slide_m_s", self.heel_slide_m_s, "a speed >= 0 [m/s]")
+        if not (isinstance(self.heel_approach_m_s, int | float) and self.heel_approach_m_s >= 0.0):
+            raise ParameterError("heel_approach_m_s", self.heel_approach_m_s,
+                                 "a speed >= 0 [m/s] (inf: unbounded)")
         if not (isinstance(self.heel_strike_m_s, int | float) and math.isfinite(self.heel_strike_m_s)
                 and 0.0 <= self.heel_strike_m_s <= 1.0):
             raise ParameterError("heel_strike_m_s", self.heel_strike_m_s, "a speed in [0, 1] m/s")
@@ -734,9 +752,11 @@ class _Transcription:
 
     def _heel_strike(self, ss: _PhaseVars) -> Any:
         """The plastic heel strike at the end of single support (module docstring): the left
-        heel's descent, the impact M (q̇⁺ − q̇⁻) = Jᵀ Λ with both feet held after it (J q̇⁺ = 0),
+        heel's descent and its horizontal speed (at the strike, and before it with
+        ``heel_approach_m_s``), the impact M (q̇⁺ − q̇⁻) = Jᵀ Λ with both feet held after it (J q̇⁺ = 0),
         Λ (4,) [BW·s] pushing inside the friction cone; the post-impact rates q̇⁺ (13,)."""
         speed, mu = self.problem.heel_strike_m_s, self.problem.limits.friction_coefficient
+        slide, approach = self.problem.heel_slide_m_s, self.problem.heel_approach_m_s
         qss, vss = ss.q, ss.v
         npts = qss.shape[1]
         for j in range(int(0.85 * (npts - 1)), npts):
@@ -744,10 +764,11 @@ class _Transcription:
             rate = ca.mtimes(jac, vss[:, j])
             if j == npts - 1:
                 self._eq(rate[1] + speed)
-                slide = self.problem.heel_slide_m_s
                 self._rows(rate[0], -slide, slide)
             else:
                 self._ge(-rate[1], 0.5 * speed)
+                if math.isfinite(approach):  # no rows when unbounded: the shipped two-arc NLP unchanged
+                    self._rows(rate[0], -approach, approach)
         q, v = qss[:, -1], vss[:, -1]
         J = ca.vertcat(self.contact("right", q, v)[1], self.contact("left", q, v)[1])
         after = self._var("heel_strike.v", NQ, 1, -30.0, 30.0)
