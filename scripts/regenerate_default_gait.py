@@ -1,16 +1,16 @@
-"""Regenerate the shipped synthesized gaits (sagittal.synthesis.gait_folder's DEFAULT_GAIT_DIR and
-HEEL_STRIKE_GAIT_DIR).
+"""Regenerate the shipped synthesized gaits (sagittal.synthesis.gait_folder's DEFAULT_GAIT_DIR,
+HEEL_STRIKE_GAIT_DIR and ELLIPSE_HEEL_STRIKE_GAIT_DIR).
 
-``python scripts/regenerate_default_gait.py [default|heel_strike]`` (both without an argument):
-solves the default problem (Winter's subject and speed, the two-arc sole, default weights;
-:func:`sagittal.synthesis.problem.default_problem`) with its soft touchdown, and the same problem
-landing in a plastic heel strike at ``HEEL_STRIKE_M_S``, and writes each gait folder (CSV, TOML,
-summary; no figures) as package data.
+``python scripts/regenerate_default_gait.py [default|heel_strike|ellipse_heel_strike]`` (all
+without an argument): solves the default problem (Winter's subject and speed, the two-arc sole,
+default weights; :func:`sagittal.synthesis.problem.default_problem`) with its soft touchdown, the
+same problem landing in a plastic heel strike at ``HEEL_STRIKE_M_S``, and that heel strike on the
+ellipse soles (:func:`sagittal.synthesis.problem.heel_strike_problem`), and writes each gait
+folder (CSV, TOML, summary; no figures) as package data.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import os
 import sys
 
@@ -20,26 +20,32 @@ from sagittal.synthesis.checks import consistency
 from sagittal.synthesis.evaluation import human_likeness
 from sagittal.synthesis.gait_folder import (
     DEFAULT_GAIT_DIR,
+    ELLIPSE_HEEL_STRIKE_GAIT_DIR,
     HEEL_STRIKE_GAIT_DIR,
-    HEEL_STRIKE_M_S,
     write_gait_folder,
 )
-from sagittal.synthesis.problem import default_problem, solve_gait
+from sagittal.synthesis.problem import GaitProblem, default_problem, heel_strike_problem, solve_gait
 
-GAITS = {"default": (DEFAULT_GAIT_DIR, 0.0), "heel_strike": (HEEL_STRIKE_GAIT_DIR, HEEL_STRIKE_M_S)}
+GAITS = {"default": (DEFAULT_GAIT_DIR, default_problem, "two_arc"),
+         "heel_strike": (HEEL_STRIKE_GAIT_DIR, lambda: heel_strike_problem("two_arc"), "two_arc"),
+         "ellipse_heel_strike": (ELLIPSE_HEEL_STRIKE_GAIT_DIR, lambda: heel_strike_problem("ellipse"),
+                                 "ellipse")}
 
 
 def regenerate(name: str) -> None:
-    folder, heel_strike = GAITS[name]
-    solution = solve_gait(dataclasses.replace(default_problem(), heel_strike_m_s=heel_strike))
+    folder, make_problem, sole = GAITS[name]
+    problem: GaitProblem = make_problem()
+    solution = solve_gait(problem)
     if not solution.success:
         raise SystemExit(f"{name}: not converged: {solution.status}")
     summary = {"status": solution.status, "iterations": solution.iterations,
                "schedule_passes": list(solution.passes), "objective": solution.objective,
                "objective_terms": solution.objective_terms, "consistency": consistency(solution).as_dict(),
-               "human_likeness": human_likeness(solution).as_dict(), "sole": "two_arc",
-               "heel_strike_m_s": heel_strike}
-    path = write_gait_folder(solution, folder, summary, {"sole": "two_arc"}, figures=False)
+               "human_likeness": human_likeness(solution).as_dict(), "sole": sole,
+               "heel_strike_m_s": problem.heel_strike_m_s}
+    if problem.heel_approach_m_s != float("inf"):
+        summary["heel_approach_m_s"] = problem.heel_approach_m_s
+    path = write_gait_folder(solution, folder, summary, {"sole": sole}, figures=False)
     print(f"wrote {path} ({solution.iterations} iterations, {solution.solve_s:.1f} s)")
 
 

@@ -511,10 +511,11 @@ def _add_walk_command(sub: Any) -> None:
     p.add_argument("--foot", choices=["flat", "rolling"],
                    help="rolling soles (default: the heel-strike gait on the contact plant, the time-varying "
                         "single support) or flat ones (default: Winter's flat-footed motion, welded plant)")
-    p.add_argument("--gait", metavar="winter|synthesized|heel_strike|FOLDER",
+    p.add_argument("--gait", metavar="winter|synthesized|heel_strike|ellipse_heel_strike|FOLDER",
                    help="the desired gait: Winter's (flat feet's default), the shipped synthesized ones "
-                        "(soft touchdown; heel_strike, rolling feet's default: landing at 0.2 m/s) or a "
-                        "gait folder of `sagittal synthesize` (these on --foot rolling)")
+                        "(soft touchdown; heel_strike, rolling feet's default: landing at 0.2 m/s; "
+                        "ellipse_heel_strike: the same on the ellipse soles) or a gait folder of "
+                        "`sagittal synthesize` (these on --foot rolling)")
     p.add_argument("--stance-design", choices=["reduced", "constrained", "time_varying"],
                    help="single support designed on the reduced or the constrained model, or the whole "
                         "body's time-varying LQR over each single support (default along a synthesized gait)")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 from functools import cache
 
 import numpy as np
@@ -160,6 +161,28 @@ def test_the_rolling_walk_on_the_contact_plant_completes_and_tracks(rolling_walk
     for joint in ("ankle", "knee"):
         for side in ("right", "left"):
             assert rms[f"{side}_{joint}"] <= 0.5
+    later = r.time_s >= r.time_s[0] + r.period_s
+    assert np.degrees(np.abs(r.q[2, later] - r.q_desired[2, later])).max() <= 0.5
+
+
+def test_the_ellipse_soles_walk_their_heel_strike_gait() -> None:
+    """The shipped ellipse gait (its heel's approach bounded, ``GaitProblem.heel_approach_m_s``)
+    on the ellipse soles, the rolling walk's other defaults, no disturbance: the strikes
+    alternate, the contact is honest and the joints track. Measured over 3 cycles: RMS ankle
+    0.52/0.70°, knee 0.13/0.12° from the second cycle, trunk within 0.11°; over 10 cycles
+    (``sagittal walk --gait ellipse_heel_strike``) COMPLETED, ankle 0.51/0.57°. (The paper's
+    scenario does not complete on it: 1.1 s.)"""
+    config = WalkConfig(cycles=3, gait="ellipse_heel_strike")
+    assert config.body().right_leg.foot.sole.kind == "ellipse" and config.plant == "contact"
+    r = run_walk(config)
+    assert r.status == "COMPLETED", (r.status, r.reason)
+    strikes = [e.side for e in r.events if e.kind == "heel_strike"]
+    assert len(strikes) >= 5 and all(a != b for a, b in itertools.pairwise(strikes))
+    _honest(r)
+    rms = r.metrics["rms_error_deg_from_cycle_2"]
+    for joint in ("ankle", "knee"):
+        for side in ("right", "left"):
+            assert rms[f"{side}_{joint}"] <= 1.0
     later = r.time_s >= r.time_s[0] + r.period_s
     assert np.degrees(np.abs(r.q[2, later] - r.q_desired[2, later])).max() <= 0.5
 

@@ -9,7 +9,7 @@ its default), and
    keeps the true body);
 2. the desired motion on one cycle — by default (rolling feet) the shipped heel-strike gait of
    ``sagittal synthesize`` on the two-arc soles (``gait="heel_strike"``; or ``"synthesized"``,
-   a gait folder) with its contact-consistent nominal torques
+   ``"ellipse_heel_strike"``, a gait folder) with its contact-consistent nominal torques
    (:func:`~sagittal.control.synthesized_table.synthesized_cycle_table`); with ``gait="winter"``
    Winter's gait: on ``foot="flat"`` the flat-footed motion
    (:func:`~sagittal.inverse.flat_foot_motion.flat_foot_motion`), on rolling feet his
@@ -93,7 +93,13 @@ from sagittal.sim.kernel_cache import compile_seconds
 from sagittal.sim.walk import LANDING_TOLERANCE_M, WalkControllerFn, WalkScenario, simulate_walk
 from sagittal.sim.walk_events import Push
 from sagittal.sim.walk_record import PHASE_NAMES, WalkRecord
-from sagittal.synthesis.gait_folder import SynthesizedGait, default_gait, heel_strike_gait, load_gait
+from sagittal.synthesis.gait_folder import (
+    SynthesizedGait,
+    default_gait,
+    ellipse_heel_strike_gait,
+    heel_strike_gait,
+    load_gait,
+)
 
 __all__ = ["CONTROLLERS", "WalkConfig", "heel_strike_errors", "load_walk_config", "run_walk",
            "walk_config_toml", "walk_gait", "walk_metrics"]
@@ -146,9 +152,12 @@ class WalkConfig:
         two-arc sole: :func:`~sagittal.synthesis.gait_folder.default_gait`); ``"heel_strike"``:
         the same problem landing in a plastic heel strike at 0.2 m/s
         (:func:`~sagittal.synthesis.gait_folder.heel_strike_gait`, the one the rolling walk on
-        the contact plant with ``stance_design="time_varying"`` walks); or the path of a
-        gait folder ``sagittal synthesize`` wrote. A synthesized gait needs ``foot="rolling"``
-        and ``start="single_support"``, and is walked on the soles it was made on (the ellipse
+        the contact plant with ``stance_design="time_varying"`` walks);
+        ``"ellipse_heel_strike"``: that heel strike on the ellipse soles, its heel's approach
+        bounded (:func:`~sagittal.synthesis.gait_folder.ellipse_heel_strike_gait`; it walks
+        undisturbed, not the paper's scenario); or the path of a gait folder ``sagittal
+        synthesize`` wrote. A synthesized gait needs ``foot="rolling"`` and
+        ``start="single_support"``, and is walked on the soles it was made on (the ellipse
         of ``--sole ellipse``, a fitted sole) by the body it was made for (the preset's mass).
     dt_ms : float
         Control period = plant step [ms].
@@ -313,7 +322,8 @@ class WalkConfig:
         need(self.on_contact_violation in ("stop", "continue"), "on_contact_violation",
              "'stop' or 'continue'")
         need(isinstance(self.gait, str) and self.gait != "", "gait",
-             "'winter', 'synthesized', 'heel_strike' or a gait folder of `sagittal synthesize`")
+             "'winter', 'synthesized', 'heel_strike', 'ellipse_heel_strike' or a gait folder of "
+             "`sagittal synthesize`")
         if self.gait != "winter":
             need(self.foot == "rolling", "foot", f"'rolling' with gait = {shown(self.gait)} (a synthesized "
                  "gait walks on the rolling soles)")
@@ -428,11 +438,11 @@ def _shortest_configuration_s(dt: float, synthesized: SynthesizedGait | None = N
 
 @functools.cache
 def _load_synthesized(name: str) -> SynthesizedGait:
-    """The shipped synthesized gaits (``"synthesized"``, ``"heel_strike"``) or the gait folder at
-    ``name``."""
-    if name == "synthesized":
-        return default_gait()
-    return heel_strike_gait() if name == "heel_strike" else load_gait(name)
+    """The shipped synthesized gaits (``"synthesized"``, ``"heel_strike"``,
+    ``"ellipse_heel_strike"``) or the gait folder at ``name``."""
+    shipped = {"synthesized": default_gait, "heel_strike": heel_strike_gait,
+               "ellipse_heel_strike": ellipse_heel_strike_gait}
+    return shipped[name]() if name in shipped else load_gait(name)
 
 
 def walk_config_toml(config: WalkConfig) -> str:

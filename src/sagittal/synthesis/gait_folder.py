@@ -46,11 +46,14 @@ if TYPE_CHECKING:
 
 __all__ = [
     "DEFAULT_GAIT_DIR",
+    "ELLIPSE_HEEL_APPROACH_M_S",
+    "ELLIPSE_HEEL_STRIKE_GAIT_DIR",
     "FORMAT",
     "HEEL_STRIKE_GAIT_DIR",
     "HEEL_STRIKE_M_S",
     "SynthesizedGait",
     "default_gait",
+    "ellipse_heel_strike_gait",
     "gait_columns",
     "heel_strike_gait",
     "load_gait",
@@ -64,8 +67,16 @@ DEFAULT_GAIT_DIR = Path(__file__).resolve().parent / "data" / "default_gait"
 #: The shipped heel-strike gait: the default problem with a plastic heel strike at
 #: :data:`HEEL_STRIKE_M_S` (``GaitProblem.heel_strike_m_s``), the rolling walk's reference.
 HEEL_STRIKE_GAIT_DIR = Path(__file__).resolve().parent / "data" / "heel_strike_gait"
-#: The heel's speed at the shipped heel-strike gait's landing [m/s].
+#: The heel's speed at the shipped heel-strike gaits' landing [m/s].
 HEEL_STRIKE_M_S = 0.2
+#: The shipped heel-strike gait on the ellipse soles (``sagittal synthesize --sole ellipse``):
+#: :func:`~sagittal.synthesis.problem.heel_strike_problem` ``("ellipse")``. The rolling walk
+#: along it completes undisturbed; the paper's scenario (10 % mass mismatch, 5 ms delay, 0.1°
+#: noise) it does not (it fails at 1.1 s).
+ELLIPSE_HEEL_STRIKE_GAIT_DIR = Path(__file__).resolve().parent / "data" / "ellipse_heel_strike_gait"
+#: The heel's horizontal speed bound over the end of the swing of the shipped ellipse gait
+#: (``GaitProblem.heel_approach_m_s``) [m/s], measured: unbounded its walk falls (its docstring).
+ELLIPSE_HEEL_APPROACH_M_S = 0.5
 _Q = [c.name.lower() for c in FullCoordinate]
 _TAU = [j.name.lower() for j in FullJoint]
 
@@ -302,3 +313,9 @@ def default_gait() -> SynthesizedGait:
 def heel_strike_gait() -> SynthesizedGait:
     """The shipped heel-strike gait (:data:`HEEL_STRIKE_GAIT_DIR`), without solving (or CasADi)."""
     return load_gait(HEEL_STRIKE_GAIT_DIR)
+
+
+def ellipse_heel_strike_gait() -> SynthesizedGait:
+    """The shipped heel-strike gait on the ellipse soles (:data:`ELLIPSE_HEEL_STRIKE_GAIT_DIR`),
+    without solving (or CasADi)."""
+    return load_gait(ELLIPSE_HEEL_STRIKE_GAIT_DIR)

@@ -89,7 +89,7 @@ from sagittal.synthesis.targets import (
 )
 
 __all__ = ["GaitProblem", "GaitSolution", "Limits", "Weights", "check_sole_reaches_the_foot",
-           "check_step_reach", "solve_gait"]
+           "check_step_reach", "default_problem", "heel_strike_problem", "solve_gait"]
 
 NQ, NU = 13, 10
 #: Solves of the sole-branch schedule at most, after a free solve that failed: each moves the
@@ -248,10 +248,11 @@ class GaitProblem:
         tracking error of a tenth of a degree lands it early, at the speed the gait has then.
         Measured at 0.2 m/s down (``sagittal walk``, 10 cycles, no disturbance): the ellipse sole
         unbounded lands its second strike 12 ms early with the heel at 1.37 m/s forward and
-        falls at 4.3 s; bounded at 0.5 m/s it walks (ankle RMS 0.51/0.57°), at 0.25 and 0.75 m/s it
-        does not, at 1.0 m/s it does (0.93/0.95°). The two-arc sole's shipped gait is unbounded:
-        bounded at 0.5 m/s its solution tracks Winter closer (objective 7.7 against 13.4) but
-        the walk along it falls at 2.7 s.
+        falls at 4.3 s; bounded at 0.5 m/s (the shipped ellipse gait's
+        :data:`~sagittal.synthesis.gait_folder.ELLIPSE_HEEL_APPROACH_M_S`) it walks (ankle RMS
+        0.51/0.57°), at 0.25 and 0.75 m/s it does not, at 1.0 m/s it does (0.93/0.95°). The
+        two-arc sole's shipped gait is unbounded: bounded at 0.5 m/s its solution tracks Winter
+        closer (objective 7.7 against 13.4) but the walk along it falls at 2.7 s.
     """
 
     model: FullModel
@@ -1065,3 +1066,18 @@ def default_problem(speed_m_s: float | None = None, model: FullModel | None = No
     from sagittal.params.presets import winter_subject
 
     return GaitProblem(model or FullModel(winter_subject(), GRAVITY_M_S2), gait_timing(speed_m_s))
+
+
+def heel_strike_problem(sole: str = "two_arc") -> GaitProblem:
+    """The problem of a shipped heel-strike gait: :func:`default_problem` on both feet's ``sole``
+    (:func:`~sagittal.synthesis.soles.with_sole`), landing at
+    :data:`~sagittal.synthesis.gait_folder.HEEL_STRIKE_M_S`; on the ellipse the heel's approach
+    bounded at :data:`~sagittal.synthesis.gait_folder.ELLIPSE_HEEL_APPROACH_M_S`
+    (``GaitProblem.heel_approach_m_s``, measured there), on the two arcs not."""
+    from sagittal.params.presets import winter_subject
+    from sagittal.synthesis.gait_folder import ELLIPSE_HEEL_APPROACH_M_S, HEEL_STRIKE_M_S
+    from sagittal.synthesis.soles import with_sole
+
+    model = FullModel(with_sole(winter_subject(), sole), GRAVITY_M_S2)
+    approach = ELLIPSE_HEEL_APPROACH_M_S if sole == "ellipse" else math.inf
+    return replace(default_problem(model=model), heel_strike_m_s=HEEL_STRIKE_M_S, heel_approach_m_s=approach)
