@@ -169,9 +169,9 @@ def test_the_ellipse_soles_walk_their_heel_strike_gait() -> None:
     on the ellipse soles, the rolling walk's other defaults, no disturbance: the strikes
     alternate, the contact is honest and the joints track. Measured over 3 cycles: RMS ankle
     0.52/0.70°, knee 0.13/0.12° from the second cycle, trunk within 0.11°; over 10 cycles
-    (``sagittal walk --gait ellipse_heel_strike``) COMPLETED, ankle 0.51/0.57°. (The paper's
-    scenario does not complete on it: 1.1 s.)"""
-    config = WalkConfig(cycles=3, gait="ellipse_heel_strike")
+    (``sagittal walk --gait ellipse_heel_strike --disturbances none``) COMPLETED, ankle
+    0.51/0.57°. (The paper's scenario does not complete on it: 1.1 s.)"""
+    config = WalkConfig(cycles=3, gait="ellipse_heel_strike", disturbances="none")
     assert config.body().right_leg.foot.sole.kind == "ellipse" and config.plant == "contact"
     r = run_walk(config)
     assert r.status == "COMPLETED", (r.status, r.reason)
