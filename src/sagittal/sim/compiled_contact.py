@@ -86,8 +86,10 @@ from sagittal.model.soles import sole_geometry
 from sagittal.params.body import EllipseSole, Foot, TwoArcSole
 
 __all__ = [
+    "ANKLE_POINT",
     "ELLIPSE",
     "FLAT",
+    "FOOT_ANGLE",
     "KKT_WORK_SHAPE",
     "MAX_ROWS",
     "NONE",
@@ -132,6 +134,8 @@ TOE_POINT = np.array([_POINTS.index("r_toe"), _POINTS.index("l_toe")], dtype=np.
 #: Rows of SEGMENT_ANGLE_MAP giving each foot's absolute angle, (2, 13).
 _FOOT_ANGLE = np.ascontiguousarray(
     np.asarray(_k.SEGMENT_ANGLE_MAP)[[FullSegment.RIGHT_FOOT, FullSegment.LEFT_FOOT]], dtype=np.float64)
+#: The same, public: the ankles' point indices and the feet's angle rows (compiled controllers read them).
+ANKLE_POINT, FOOT_ANGLE = _ANKLE, _FOOT_ANGLE
 
 # 16-point Gauss–Legendre nodes and weights on [-1, 1].
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(16)

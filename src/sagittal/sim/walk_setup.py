@@ -95,8 +95,8 @@ from sagittal.sim.walk_events import Push
 from sagittal.sim.walk_record import PHASE_NAMES, WalkRecord
 from sagittal.synthesis.gait_folder import SynthesizedGait, default_gait, heel_strike_gait, load_gait
 
-__all__ = ["CONTROLLERS", "WalkConfig", "heel_strike_errors", "load_walk_config", "run_walk",
-           "walk_config_toml", "walk_gait", "walk_metrics"]
+__all__ = ["CONTROLLERS", "WalkConfig", "WalkParts", "heel_strike_errors", "load_walk_config", "run_walk",
+           "walk_config_toml", "walk_gait", "walk_metrics", "walk_parts"]
 
 CONTROLLERS = ("scheduled", "pid", "computed_torque")
 
@@ -489,6 +489,52 @@ def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None
 
 def _simulate(config: WalkConfig, progress: Callable[[float], None] | None) -> WalkRecord:
     """:func:`run_walk`'s set-up and simulation."""
+    parts = walk_parts(config)
+    return simulate_walk(parts.plant, parts.controller, parts.start.q, parts.start.v, parts.start.contacts,
+                         parts.scenario, parts.desired, parts.rate, config.mu_rad_s, parts.period_s,
+                         config.controller, progress, parts.start.time_s)
+
+
+@dataclass(frozen=True)
+class _Start:
+    """The plant's first state: (q, q̇) (13,), its stance contacts and the gait-clock time [s]."""
+
+    q: np.ndarray
+    v: np.ndarray
+    contacts: list[FootContact]
+    time_s: float
+
+
+@dataclass(frozen=True)
+class WalkParts:
+    """What :func:`walk_parts` makes of a configuration: the loop's inputs.
+
+    Attributes
+    ----------
+    plant : FullModel
+    controller : WalkControllerFn
+    start : _Start
+        The plant's first state, its stance contacts and the gait-clock time.
+    scenario : WalkScenario
+    desired : callable
+        ``t → (q_d, q̇_d, q̈_d)`` of the plant's desired motion, on the controller's clock.
+    rate : callable
+        ``t → ‖q̇_d‖₁`` of the leg joints (eq. 28).
+    period_s : float
+        The desired gait's cycle [s].
+    """
+
+    plant: FullModel
+    controller: WalkControllerFn
+    start: _Start
+    scenario: WalkScenario
+    desired: Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray]]
+    rate: Callable[[float], float]
+    period_s: float
+
+
+def walk_parts(config: WalkConfig) -> WalkParts:
+    """The set-up of a walk (module docstring, items 1–4): models, table, controller, start."""
     body = config.body()
     plant = FullModel(body)
     design = (plant if config.mass_mismatch == 0.0
@@ -504,7 +550,6 @@ def _simulate(config: WalkConfig, progress: Callable[[float], None] | None) -> W
                               else cycle_motion(plant, dt, config.foot, config.flat_foot_gait))
     table, truth, start = _start(config, plant, design, table, truth, dt)
     controller = _controller(config, design, table, dt, config.delay_steps)
-    scenario = config.scenario()
 
     def desired(t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         # On the controller's reference clock (set on by early support events, WalkConfig.phase_reset_ms).
@@ -513,18 +558,7 @@ def _simulate(config: WalkConfig, progress: Callable[[float], None] | None) -> W
     def rate(t: float) -> float:
         return float(np.abs(desired(t)[1][LEG_COORDINATES]).sum())
 
-    return simulate_walk(plant, controller, start.q, start.v, start.contacts, scenario, desired, rate,
-                         config.mu_rad_s, table.motion.period_s, config.controller, progress, start.time_s)
-
-
-@dataclass(frozen=True)
-class _Start:
-    """The plant's first state: (q, q̇) (13,), its stance contacts and the gait-clock time [s]."""
-
-    q: np.ndarray
-    v: np.ndarray
-    contacts: list[FootContact]
-    time_s: float
+    return WalkParts(plant, controller, start, config.scenario(), desired, rate, table.motion.period_s)
 
 
 def _start(config: WalkConfig, plant: FullModel, design: FullModel, table: CycleTable, truth: DesiredMotion,

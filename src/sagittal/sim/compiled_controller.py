@@ -1,0 +1,734 @@
+"""The scheduled walk controller's step compiled (numba): the same equations as
+:class:`~sagittal.control.walk_controller.WalkController`, on its tables as plain arrays.
+
+:func:`controller_tables` reads a made :class:`WalkController` into :class:`ControllerTables`
+(the cycle's motion, nominal torques and their rates and event offsets, the four
+configurations' channels, the controller model's parameters and soles) and
+:func:`controller_step` is one call of the controller on them, with its state in
+:class:`ControllerState`'s arrays. :class:`CompiledWalkController` wraps the two as a
+:data:`~sagittal.sim.walk.WalkControllerFn`, so that it runs in the Python walk too (the
+per-call test: ``tests/sim/test_compiled_controller.py``).
+
+What it computes, as the Python controller's ``__call__``: the landing extension (a late
+landing's single support extended), the sensed heel strike, the torque configuration (with
+touch sensing on the controller model's soles), the ZOH-consistent nominal torque, the impact
+window's plastic impact projection of the measured and desired rates, the channels' correction
+through the delay predictor with the shared integral, and in double support the support limit
+(:class:`~sagittal.control.support_limits.SupportLimits` on two rolling feet: the internal-force
+redistribution, else the carried nearest torques, each a least-distance programme by
+Lawson–Hanson NNLS, :func:`nnls`). Settings it does not implement are refused when the tables are
+made (:func:`check_compiled_controller`, a :class:`~sagittal.errors.ParameterError` naming the
+setting): a planned start, the complementary filter, the flat sole's ankle limit, the phase
+reset, per-configuration integrals, a nominal source other than the exact table, a flat
+leading foot in the support limit.
+
+Configurations are codes: the index in :data:`~sagittal.control.walk_controller.CONFIGURATIONS`
+(0 right support, 1 left support, 2 double right leading, 3 double left leading), so that a
+configuration's stance side is ``code % 2`` (0 right, 1 left) and it is double when ``code >= 2``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numba as nb
+import numpy as np
+
+from sagittal.control.cycle_table import CycleTable
+from sagittal.control.nominal_sources import ExactNominal
+from sagittal.control.support_limits import CARRIED, REGULARISATION
+from sagittal.control.walk_controller import CONFIGURATIONS, WalkController
+from sagittal.conventions import Configuration, FloatArray
+from sagittal.errors import ParameterError
+from sagittal.interpolation import QUINTIC_HERMITE
+from sagittal.model.contact import FootContact
+from sagittal.model.kernels import full as _k
+from sagittal.model.planar import FullModel
+from sagittal.sim.compiled_contact import (
+    ANKLE_POINT,
+    FOOT_ANGLE,
+    ROLLING,
+    constraint_terms,
+    sole_arrays,
+    sole_height,
+)
+
+__all__ = ["CompiledWalkController", "ControllerState", "ControllerTables", "check_compiled_controller",
+           "configuration_code", "controller_state", "controller_step", "controller_tables", "nnls"]
+
+_NQ, _NU = 13, 10
+#: The rate tables' keys in :attr:`ControllerTables.rate` (the nominal, then either foot alone).
+_RATE_KEYS = ("nominal", "right_support", "left_support")
+
+
+def configuration_code(configuration: str | Configuration) -> int:
+    """The code (module docstring) of a configuration."""
+    return CONFIGURATIONS.index(Configuration(configuration))
+
+
+class ControllerTables(NamedTuple):
+    """A :class:`WalkController` as arrays (module docstring); M samples of the cycle.
+
+    Attributes
+    ----------
+    period_s, spacing_s, stride_m : float
+        The cycle's period, its samples' spacing T / M [s] and base advance [m].
+    q, qd, qdd : ndarray, shape (13, M)
+        The cycle's desired motion.
+    configuration : ndarray of int64, shape (M,)
+        Its configuration codes.
+    tau : ndarray, shape (3, 10, M)
+        τ_nom [N·m]: the nominal table, then the right and the left foot alone.
+    rate, acc : ndarray, shape (3, 10, M)
+        Their τ̇, τ̈; ``limits`` (3, 3, 10, M) their left limits (τ, τ̇, τ̈).
+    jerk : ndarray, shape (13, M)
+        B τ̇_nom (:attr:`~sagittal.control.cycle_table.NominalTorques.driven_jerk`).
+    event : ndarray of bool, shape (M,)
+        The contact events' samples; ``event_jerk`` (13, M) and ``event_torque`` (10, M) their
+        offsets (B⁻ τ̇⁻, D), zero elsewhere.
+    strikes : ndarray of int64
+        The planned heel strikes' samples.
+    channel_of : ndarray of int64, shape (4, 2)
+        Per configuration code its channels' indices into the next five tuples (−1: none).
+    outputs, torque_maps, gains, transitions, inputs : tuple of ndarray
+        Per channel C (m, 13), E (10, n), K (M, n, 3 m), A_d (M, 3 m, 3 m), B_d (M, 3 m, n).
+    params, soles : ndarray
+        The controller model's parameter vector and soles
+        (:func:`~sagittal.sim.compiled_contact.sole_arrays`).
+    settings : ndarray, shape (12,)
+        dt [s], delay [steps], landing extension [s], impact window [s], touch tolerance [m]
+        (< 0: no touch sensing), support limit on (1/0), weight [N], μ of the limit, release,
+        hold [s], min_load [body weights], carried [body weights].
+    """
+
+    period_s: float
+    spacing_s: float
+    stride_m: float
+    q: FloatArray
+    qd: FloatArray
+    qdd: FloatArray
+    configuration: np.ndarray
+    tau: FloatArray
+    rate: FloatArray
+    acc: FloatArray
+    limits: FloatArray
+    jerk: FloatArray
+    event: np.ndarray
+    event_jerk: FloatArray
+    event_torque: FloatArray
+    strikes: np.ndarray
+    channel_of: np.ndarray
+    outputs: tuple[FloatArray, ...]
+    torque_maps: tuple[FloatArray, ...]
+    gains: tuple[FloatArray, ...]
+    transitions: tuple[FloatArray, ...]
+    inputs: tuple[FloatArray, ...]
+    params: FloatArray
+    soles: FloatArray
+    settings: FloatArray
+
+
+class ControllerState(NamedTuple):
+    """The controller's state between calls (arrays, updated in place).
+
+    Attributes
+    ----------
+    integral : ndarray, shape (13,)
+        Z = ∫ (q − q_d) dt.
+    sent : ndarray, shape (d, 10)
+        The corrections the delay predictor carries, oldest first.
+    scalars : ndarray, shape (5,)
+        The last configuration code (−1: none yet), the sensed strike's time, the time both pads
+        first read a load (NaN: none), whether a double-support prediction is held (1/0), the
+        landing extension [s].
+    predicted : ndarray, shape (2, 2)
+        The model's (Fx, Fy) [N] of each foot under the last projected command.
+    """
+
+    integral: FloatArray
+    sent: FloatArray
+    scalars: FloatArray
+    predicted: FloatArray
+
+
+def controller_state(delay_steps: int) -> ControllerState:
+    """A reset controller's state (``WalkController.reset``)."""
+    return ControllerState(np.zeros(_NQ), np.zeros((delay_steps, _NU)),
+                           np.array([-1.0, math.nan, math.nan, 0.0, 0.0]), np.zeros((2, 2)))
+
+
+# --- the tables ----------------------------------------------------------------------------------
+def check_compiled_controller(controller: WalkController) -> None:
+    """Refuse what :func:`controller_step` does not implement (module docstring).
+
+    Raises
+    ------
+    ParameterError
+        Naming the controller's setting.
+    """
+    refused = (("start_channels", controller.start_channels is not None or controller.table.start is not None,
+                "no planned start (start = 'single_support')"),
+               ("estimator", controller.estimator is not None, "None (filter_hz = 0)"),
+               ("soles", controller.soles is not None, "None (no flat-sole ankle limit)"),
+               ("phase_reset_s", controller.phase_reset_s != 0.0, "0 (no phase reset)"),
+               ("shared_integral", not controller.shared_integral, "True"),
+               ("nominal", not (controller.nominal is None or isinstance(controller.nominal, ExactNominal)),
+                "the exact table (nominal = 'exact')"),
+               ("support_limits", controller.support_limits is not None
+                and controller.support_limits.leading_kind != "rolling", "rolling feet (foot = 'rolling')"))
+    for name, bad, expected in refused:
+        if bad:
+            raise ParameterError(name, getattr(controller, name), f"{expected} in the compiled controller")
+
+
+def _torque_tables(table: CycleTable) -> tuple[FloatArray, ...]:
+    """(τ, τ̇, τ̈ (3, 10, M), left limits (3, 3, 10, M)) of the nominal table and either foot alone."""
+    torques = table.torques
+    tau = np.stack([torques.tau if key == "nominal" else torques.single[key] for key in _RATE_KEYS])
+    rates = [torques.rates[key] for key in _RATE_KEYS]
+    return (tau, *(np.ascontiguousarray(np.stack([r[n] for r in rates])) for n in range(3)))
+
+
+def _event_tables(table: CycleTable) -> tuple[np.ndarray, FloatArray, FloatArray]:
+    """The contact events' samples (bool (M,)) and their offsets (13, M), (10, M)."""
+    m = table.motion.samples
+    event, jerk, torque = np.zeros(m, dtype=bool), np.zeros((_NQ, m)), np.zeros((_NU, m))
+    for j, (b_rate, d) in table.torques.event_offsets.items():
+        event[j], jerk[:, j], torque[:, j] = True, b_rate, d
+    return event, jerk, torque
+
+
+def _channel_tables(controller: WalkController) -> tuple[np.ndarray, tuple[tuple[FloatArray, ...], ...]]:
+    """channel_of (4, 2) and the five per-channel tuples of :class:`ControllerTables`."""
+    channel_of = np.full((4, 2), -1, dtype=np.int64)
+    found: list[tuple[FloatArray, ...]] = []
+    for code, name in enumerate(CONFIGURATIONS):
+        for slot, c in enumerate(controller.channels[name]):
+            channel_of[code, slot] = len(found)
+            found.append(tuple(np.ascontiguousarray(x, dtype=float) for x in (
+                c.output, c.torque_map, c.gains, c.transition, c.input_matrix)))
+    return channel_of, tuple(tuple(ch[n] for ch in found) for n in range(5))
+
+
+def _settings(controller: WalkController, model: FullModel | None) -> FloatArray:
+    """:attr:`ControllerTables.settings`."""
+    limits, touch = controller.support_limits, controller.touch
+    weight = 0.0 if model is None else model.total_mass_kg * model.gravity_m_s2
+    mu = FootContact.friction_coefficient * (1.0 - (limits.friction_margin if limits else 0.0))
+    return np.array([controller.dt_s, controller.delay_steps, controller.landing_extension_s,
+                     controller.impact_window_s, -1.0 if touch is None else touch.tolerance_m,
+                     float(limits is not None), weight, mu, limits.release if limits else 0.0,
+                     limits.hold_s if limits else 0.0, limits.min_load if limits else 0.0, CARRIED])
+
+
+def controller_tables(controller: WalkController) -> ControllerTables:
+    """The arrays of a made controller (:class:`ControllerTables`), after
+    :func:`check_compiled_controller`."""
+    check_compiled_controller(controller)
+    models = [m for m in (controller.impact_model,
+                          None if controller.touch is None else controller.touch.model,
+                          None if controller.support_limits is None else controller.support_limits.model)
+              if m is not None]
+    if any(m is not models[0] for m in models):
+        raise ParameterError("support_limits", "<another model>", "one controller model for the impact "
+                             "window, the touch sensing and the support limit in the compiled controller")
+    model = models[0] if models else None
+    table, cycle = controller.table, controller.table.motion
+    configuration = np.array([configuration_code(cycle.configuration(j)) for j in range(cycle.samples)],
+                             dtype=np.int64)
+    channel_of, channels = _channel_tables(controller)
+    strikes = np.array([k for k in range(cycle.samples) if configuration[k] >= 2 > configuration[k - 1]],
+                       dtype=np.int64)
+    params = np.zeros(1) if model is None else np.asarray(model.parameter_vector, dtype=float)
+    soles = np.zeros((2, 15)) if model is None else sole_arrays(model)
+    q, qd, qdd = (np.ascontiguousarray(x, dtype=float) for x in (cycle.q, cycle.qd, cycle.qdd))
+    tau, rate, acc, limits = _torque_tables(table)
+    event, event_jerk, event_torque = _event_tables(table)
+    outputs, torque_maps, gains, transitions, inputs = channels
+    jerk = np.ascontiguousarray(table.torques.driven_jerk, dtype=float)
+    return ControllerTables(float(cycle.period_s), float(cycle.period_s / cycle.samples),
+                            float(cycle.stride_m), q, qd, qdd, configuration, tau, rate, acc, limits, jerk,
+                            event, event_jerk, event_torque, strikes, channel_of, outputs, torque_maps, gains,
+                            transitions, inputs, params, soles, _settings(controller, model))
+
+
+# --- the cycle's tables, read ----------------------------------------------------------------------
+_QH = np.ascontiguousarray(QUINTIC_HERMITE)
+_D = np.ascontiguousarray(np.asarray(_k.TORQUE_DISTRIBUTION, dtype=float))
+#: numpy's lstsq cutoff (rcond=None) for the impact's 17 × 17 KKT system.
+_RCOND = 17 * np.finfo(float).eps
+
+
+@nb.njit(cache=True)
+def _position(tb, t):
+    """(sample i, next sample, fraction) of time t on the cycle (``CycleMotion.position``)."""
+    m = tb.q.shape[1]
+    x = (t % tb.period_s) / tb.period_s * m
+    if abs(x - round(x)) < 1e-9:  # on a sample, up to rounding
+        x = float(round(x))
+    low = math.floor(x)
+    i = int(low) % m
+    return i, (i + 1) % m, x - low
+
+
+@nb.njit(cache=True)
+def _quintic(a0, a1, a2, b0, b1, b2, s, step):
+    """(q, q̇, q̈) at fraction s of an interval ``step`` [s] long from (q, q̇, q̈) at its ends
+    (``cycle_table._quintic``, the coefficients :data:`~sagittal.interpolation.QUINTIC_HERMITE`'s)."""
+    n = a0.shape[0]
+    ends = np.empty((6, n))
+    ends[0], ends[1], ends[2] = a0, step * a1, step**2 * a2
+    ends[3], ends[4], ends[5] = b0, step * b1, step**2 * b2
+    c = _QH @ ends
+    p, dp, ddp = np.zeros(n), np.zeros(n), np.zeros(n)
+    for k in range(6):
+        p += s**k * c[k]
+        if k >= 1:
+            dp += s ** (k - 1) * (k * c[k])
+        if k >= 2:
+            ddp += s ** (k - 2) * (k * (k - 1) * c[k])
+    return p, dp / step, ddp / step**2
+
+
+@nb.njit(cache=True)
+def _desired(tb, t):
+    """q, q̇, q̈ (13,) of the cycle at t, the base advanced by the cycles (``CycleMotion.desired``)."""
+    i, j, s = _position(tb, t)
+    q_j = tb.q[:, j].copy()
+    if j == 0:  # across the cycle end: the next cycle's base x
+        q_j[0] += tb.stride_m
+    q, qd, qdd = _quintic(tb.q[:, i], tb.qd[:, i], tb.qdd[:, i], q_j, tb.qd[:, j], tb.qdd[:, j], s,
+                          tb.spacing_s)
+    q[0] += math.floor(t / tb.period_s) * tb.stride_m
+    return q, qd, qdd
+
+
+@nb.njit(cache=True)
+def _velocity_offset(tb, t, hold):
+    """ε (13,) = −h²/12 B τ̇_nom at t (``CycleTable.velocity_offset``, no planned start)."""
+    if hold == 0.0:
+        return np.zeros(_NQ)
+    i, j, s = _position(tb, t)
+    if s == 0.0 and tb.event[i]:
+        return -(hold**2 / 12.0) * tb.event_jerk[:, i]  # what the held torques carry in
+    return -(hold**2 / 12.0) * ((1.0 - s) * tb.jerk[:, i] + s * tb.jerk[:, j])
+
+
+@nb.njit(cache=True)
+def _nominal_torque(tb, t, fed, hold):
+    """τ_nom (10,) to hold over [t, t + h] for the torque configuration ``fed`` (code, −1: the
+    nominal one) (``CycleTable.nominal_torque``, no planned start)."""
+    i0, _, s0 = _position(tb, t)
+    event = hold != 0.0 and s0 == 0.0 and tb.event[i0]
+    i, j, s = _position(tb, t + 0.5 * hold)
+    key = 1 + fed if (fed == 0 or fed == 1) and fed != tb.configuration[i] else 0
+    step = tb.spacing_s
+    h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, 3 * s**2 - 2 * s**3, s**3 - s**2
+    tau = np.empty(_NU)
+    for r in range(_NU):
+        lim = tb.limits[key, :, r, j]  # the interval's own configuration's (τ, τ̇, τ̈) at its end
+        x = h00 * tb.tau[key, r, i] + h10 * step * tb.rate[key, r, i] + h01 * lim[0] + h11 * step * lim[1]
+        tau[r] = x - (hold**2 / 24.0) * ((1.0 - s) * tb.acc[key, r, i] + s * lim[2])
+        if key == 0 and event:
+            tau[r] += -(hold / 12.0) * tb.event_torque[r, i0]
+    return tau
+
+
+@nb.njit(cache=True)
+def _touching(tb, q, side):
+    """Whether the ``side`` (0, 1) sole's lowest point lies within the touch tolerance of the floor
+    (``TouchSensing.touching``)."""
+    points = _k.point_positions(q, tb.params)
+    theta = 0.0
+    for j in range(_NQ):
+        theta += FOOT_ANGLE[side, j] * q[j]
+    h = sole_height(tb.soles[side], theta)[0]
+    return abs(points[ANKLE_POINT[side], 1] - h) <= tb.settings[4]
+
+
+@nb.njit(cache=True)
+def _fed(tb, code, nominal, pads, q):
+    """The configuration whose nominal torques to feed: a single support's only while the other
+    foot's pad reads nothing and it does not touch the floor, else −1 (``_torque_configuration``)."""
+    if code >= 2 or code == nominal:
+        return code
+    other = 1 - code
+    if pads[other, 1] != 0.0 or (tb.settings[4] >= 0.0 and _touching(tb, q, other)):
+        return -1
+    return code
+
+
+@nb.njit(cache=True)
+def _landing_overdue(tb, t, code):
+    """(the time to read the table at, the extension past it [s]) (``WalkController._landing_overdue``)."""
+    extension = tb.settings[2]
+    if extension == 0.0 or code >= 2:
+        return t, 0.0
+    i = _position(tb, t)[0]
+    if tb.configuration[i] == code:
+        return t, 0.0
+    m, step = tb.q.shape[1], tb.period_s / tb.q.shape[1]
+    into = t % tb.period_s - i * step  # how far t is into its sample i
+    for back in range(1, math.ceil(extension / step) + 1):
+        before = tb.configuration[(i - back) % m]
+        if before == code:
+            last = t - into - (back - 1) * step - tb.settings[0]  # the single support's last held step
+            return last, t - last
+        if before < 2:
+            break  # the motion left this single support longer ago than a double support
+    return t, 0.0
+
+
+# --- the impact window -------------------------------------------------------------------------------
+@nb.njit(cache=True)
+def _in_impact_window(tb, st, t):
+    """Whether t (reference clock) is within the impact window after a planned or the sensed
+    heel strike (``WalkController._impact_invariance``)."""
+    window = tb.settings[3]
+    if window == 0.0:
+        return False
+    step = tb.period_s / tb.q.shape[1]
+    for k in tb.strikes:
+        if (t - k * step) % tb.period_s <= window:
+            return True
+    return not math.isnan(st.scalars[1]) and t - st.scalars[1] <= window
+
+
+@nb.njit(cache=True)
+def _both_rolling_rows(tb, q, v, leading):
+    """J (4, 13) and J̇ q̇ (4,) of both feet rolling at q, the ``leading`` foot's rows first."""
+    kinds = np.full(2, ROLLING, dtype=np.int64)
+    _, J, drift = constraint_terms(q, v, kinds, np.zeros((2, 3)), tb.soles, tb.params)
+    if leading == 1:  # constraint_terms stacks the right foot first
+        J, drift = J[np.array([2, 3, 0, 1])], drift[np.array([2, 3, 0, 1])]
+    return np.ascontiguousarray(J), drift
+
+
+@nb.njit(cache=True)
+def _impact_system(tb, q):
+    """The plastic impact's KKT matrix [[M, −Jᵀ], [J, 0]] (17, 17) and J (4, 13) of both rolling
+    feet at q (``model.impact.impulsive_event``)."""
+    J = _both_rolling_rows(tb, q, np.zeros(_NQ), 0)[0]
+    kkt = np.zeros((_NQ + 4, _NQ + 4))
+    kkt[:_NQ, :_NQ] = _k.mass_matrix(q, tb.params)
+    kkt[:_NQ, _NQ:] = -J.T
+    kkt[_NQ:, :_NQ] = J
+    return kkt, J
+
+
+@nb.njit(cache=True)
+def _plastic_impact(kkt, J, rates):
+    """q̇⁺ (13,) of the plastic impact of ``rates`` with both feet held (``plastic_impact``)."""
+    rhs = np.zeros(_NQ + 4)
+    rhs[_NQ:] = -(J @ rates)
+    return rates + np.linalg.lstsq(kkt, rhs, _RCOND)[0][:_NQ]
+
+
+# --- the channels ------------------------------------------------------------------------------------
+@nb.njit(cache=True)
+def _feedback(tb, st, t, past, q, v, code, impact, kkt, J):
+    """The channels' correction (10,) [N·m] from the measurement of time ``past``, the shared
+    integral advanced (``WalkController._feedback``)."""
+    dt, m = tb.settings[0], tb.q.shape[1]
+    k_now, i = _position(tb, t)[0], _position(tb, past)[0]
+    q_d, v_d, _ = _desired(tb, past)  # the outputs are linear in q: y_d = C q_d
+    v_d = v_d + _velocity_offset(tb, past, dt)
+    if impact:
+        v_d = _plastic_impact(kkt, J, v_d)
+    q_d = q_d + st.scalars[4] * v_d  # a late landing's single support extended (0 else)
+    correction = np.zeros(_NU)
+    for slot in range(2):
+        c = tb.channel_of[code, slot]
+        if c < 0:
+            continue
+        C, E, n = tb.outputs[c], tb.torque_maps[c], tb.outputs[c].shape[0]
+        x = np.empty(3 * n)
+        x[:n] = C @ q - C @ q_d
+        x[n:2 * n] = C @ v - C @ v_d
+        x[2 * n:] = C @ st.integral
+        for back in range(st.sent.shape[0]):  # the delay predictor, oldest correction first
+            j = (i + back) % m
+            x = tb.transitions[c][j] @ x + tb.inputs[c][j] @ (E.T @ st.sent[back])
+        correction += E @ (-(tb.gains[c][k_now] @ x))
+    st.integral[:] += dt * (q - q_d)
+    return correction
+
+
+# --- the support limit -------------------------------------------------------------------------------
+@nb.njit(cache=True)
+def nnls(A, b, maxiter):
+    """argmin ‖A x − b‖ over x ≥ 0 by Lawson & Hanson's active set (*Solving Least Squares
+    Problems*, 1974, ch. 23), as :func:`scipy.optimize.nnls`; the residual A x − b is unique.
+
+    Parameters
+    ----------
+    A : ndarray, shape (m, n)
+    b : ndarray, shape (m,)
+    maxiter : int
+        Most least-squares solves.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+    """
+    m, n = A.shape
+    x, passive, excluded = np.zeros(n), np.zeros(n, dtype=np.bool_), np.zeros(n, dtype=np.bool_)
+    tol = 10.0 * np.finfo(np.float64).eps * max(m, n) * max(1.0, np.abs(A).sum(axis=0).max())
+    w = A.T @ (b - A @ x)
+    s, solves = np.zeros(n), 0
+    while solves < maxiter:
+        j, best = -1, tol
+        for k in range(n):
+            if not passive[k] and not excluded[k] and w[k] > best:
+                j, best = k, w[k]
+        if j < 0:
+            break
+        passive[j] = True
+        while solves < maxiter:
+            solves += 1
+            cols = np.flatnonzero(passive)
+            s = np.zeros(n)
+            s[cols] = np.linalg.lstsq(np.ascontiguousarray(A[:, cols]), b, -1.0)[0]
+            if np.all(s[cols] > tol):
+                break
+            alpha = 1.0
+            for k in cols:
+                if s[k] <= tol and x[k] - s[k] > 0.0:
+                    alpha = min(alpha, x[k] / (x[k] - s[k]))
+            x = x + alpha * (s - x)
+            passive &= x > tol
+            if not passive[j]:  # the column just taken cannot carry the fit (rounding): set aside
+                excluded[j] = True
+            x[~passive] = 0.0
+            if not passive.any():
+                s = x.copy()
+                break
+        if passive[j]:
+            excluded[:] = False
+        x = np.where(passive, s, 0.0)
+        w = A.T @ (b - A @ x)
+    return x
+
+
+@nb.njit(cache=True)
+def _least_distance(G, h):
+    """(found, the shortest y with G y ≥ h) (``support_limits.least_distance``: one NNLS)."""
+    n = G.shape[1]
+    if np.all(h <= 0.0):
+        return True, np.zeros(n)
+    E = np.empty((n + 1, G.shape[0]))
+    E[:n] = G.T
+    E[n] = h
+    f = np.zeros(n + 1)
+    f[n] = 1.0
+    r = E @ nnls(E, f, 50 * (n + 1)) - f
+    if abs(r[n]) < 1e-12:
+        return False, np.zeros(n)
+    return True, -r[:n] / r[n]
+
+
+@nb.njit(cache=True)
+def _cholesky_solve(M, X):
+    """M⁻¹ X by M = L Lᵀ (``scipy.linalg.cho_solve``)."""
+    L = np.linalg.cholesky(M)
+    n, Y = M.shape[0], X.copy()
+    for i in range(n):  # L Y = X
+        for k in range(i):
+            Y[i] -= L[i, k] * Y[k]
+        Y[i] /= L[i, i]
+    for i in range(n - 1, -1, -1):  # Lᵀ Z = Y
+        for k in range(i + 1, n):
+            Y[i] -= L[k, i] * Y[k]
+        Y[i] /= L[i, i]
+    return Y
+
+
+@nb.njit(cache=True)
+def _torque_maps(tb, q, v, leading):
+    """(λ₀ (4,), Λ (4, 10), B (13, 10)) of both feet rolling, the ``leading`` foot's rows first
+    (``model.contact.constrained_torque_maps``, no stabilisation)."""
+    M, b = _k.dynamics_terms(q, v, tb.params)
+    J, drift = _both_rolling_rows(tb, q, v, leading)
+    X = np.empty((_NQ, 1 + _NU + 4))
+    X[:, 0] = -b - _k.friction_forces(v, tb.params)
+    X[:, 1:1 + _NU] = _D
+    X[:, 1 + _NU:] = J.T
+    free = _cholesky_solve(M, X)  # M⁻¹ [rhs₀, D, Jᵀ]
+    a_rhs, a_tau, a_lam = free[:, 0].copy(), free[:, 1:1 + _NU].copy(), free[:, 1 + _NU:].copy()
+    gaps = np.empty((4, 1 + _NU))
+    gaps[:, 0] = -drift - J @ a_rhs
+    gaps[:, 1:] = -(J @ a_tau)
+    schur = J @ a_lam
+    try:
+        solved = np.linalg.solve(schur, gaps)
+    except Exception:  # a kinematically singular closed chain: the least-norm multipliers
+        solved = np.linalg.lstsq(schur, gaps, 4 * np.finfo(np.float64).eps)[0]
+    lam0, lam_map = solved[:, 0].copy(), solved[:, 1:].copy()
+    return lam0, lam_map, a_tau + a_lam @ lam_map
+
+
+@nb.njit(cache=True)
+def _admissible_rows(tb, pads, other, since):
+    """G (k, 4) with G λ ≤ 0 for the admissible forces of both rolling feet (leading first), the
+    trailing foot's rows dropped once released, and each row's floor [N] (the held normal
+    forces' min_load) (``SupportLimits._admissible_rows``, ``model.contact.admissibility``)."""
+    mu, weight = tb.settings[7], tb.settings[6]
+    keep_trailing = not (pads[other, 1] <= tb.settings[8] * weight and since >= tb.settings[9])
+    k = 6 if keep_trailing else 3
+    G, floor = np.zeros((k, 4)), np.zeros(k)
+    for foot in range(k // 3):
+        x, y, r = 2 * foot, 2 * foot + 1, 3 * foot
+        G[r, y] = -1.0  # pulls on the ground (Fy < 0)
+        G[r + 1, x], G[r + 1, y] = 1.0, -mu  # slips forward
+        G[r + 2, x], G[r + 2, y] = -1.0, -mu  # slips backward
+        floor[r] = tb.settings[10] * weight
+    return G, floor
+
+
+@nb.njit(cache=True)
+def _carried_nearest(tb, q, lam0, lam_map, B, A, slack, tau):
+    """(found, Δτ): the nearest torques in W = Bᵀ M B that keep the body carried
+    (``SupportLimits._carried_nearest``)."""
+    carried = np.zeros(4)
+    carried[1], carried[3] = -1.0, -1.0
+    A2 = np.empty((A.shape[0] + 1, _NU))
+    A2[:-1], A2[-1] = A, carried @ lam_map
+    slack2 = np.empty(slack.size + 1)
+    slack2[:-1] = slack
+    slack2[-1] = -tb.settings[11] * tb.settings[6] - carried @ (lam0 + lam_map @ tau)
+    W = B.T @ _k.mass_matrix(q, tb.params) @ B
+    W += REGULARISATION * np.trace(W) * np.eye(_NU)
+    R = np.ascontiguousarray(np.linalg.cholesky(W).T)  # W = Rᵀ R
+    found, y = _least_distance(-np.linalg.solve(np.ascontiguousarray(R.T), np.ascontiguousarray(A2.T)).T,
+                               -slack2)
+    return found, np.linalg.solve(R, y) if found else np.zeros(_NU)
+
+
+@nb.njit(cache=True)
+def _project(tb, q, v, tau, leading, pads, since, bias, biased):
+    """(the admissible command nearest ``tau`` (10,), the model's (Fx, Fy) (2, 2) of each foot
+    under it) (``SupportLimits.project`` on two rolling feet)."""
+    other = 1 - leading
+    G, floor = _admissible_rows(tb, pads, other, since)
+    lam_free, lam_map, B = _torque_maps(tb, q, v, leading)
+    lam0 = lam_free.copy()
+    if biased:
+        lam0[:2] += bias[leading]
+        lam0[2:] += bias[other]
+    A = G @ lam_map
+    slack = (-(G @ lam0) - floor) - A @ tau
+    out = tau.copy()
+    if np.any(slack < 0.0):
+        _, sv, vt = np.linalg.svd(B)
+        internal = np.ascontiguousarray(vt[np.sum(sv > 1e-9 * sv[0]):].T)  # B Δτ = 0: internal forces
+        found = False
+        if internal.shape[1]:
+            found, z = _least_distance(-(A @ internal), -slack)
+            if found:
+                out = out + internal @ z
+        if not found:
+            found, step = _carried_nearest(tb, q, lam0, lam_map, B, A, slack, tau)
+            if found:
+                out = out + step
+    lam = lam_free + lam_map @ out
+    predicted = np.empty((2, 2))
+    predicted[leading], predicted[other] = lam[:2], lam[2:]
+    return out, predicted
+
+
+@nb.njit(cache=True)
+def _limited(tb, st, t, q, v, tau, correction, code, pads):
+    """(the correction within what the feet can pass to the ground, the one the delay predictor
+    carries) (``WalkController._limited`` with the support limit, no sole limits)."""
+    on_both = pads[0, 1] != 0.0 and pads[1, 1] != 0.0
+    if not on_both:
+        st.scalars[2] = math.nan
+    elif math.isnan(st.scalars[2]):
+        st.scalars[2] = t
+    carried = correction.copy()
+    if tb.settings[5] != 0.0 and on_both:
+        # The leading foot struck last: the configuration's, or the one that has just landed.
+        leading = code % 2 if code >= 2 else 1 - code % 2
+        projected, predicted = _project(tb, q, v, tau + correction, leading, pads, t - st.scalars[2],
+                                        pads - st.predicted, st.scalars[3] != 0.0)
+        st.predicted[:], st.scalars[3] = predicted, 1.0
+        return projected - tau, carried
+    st.scalars[3] = 0.0
+    return correction, correction.copy()
+
+
+@nb.njit(cache=True)
+def controller_step(tb, st, t, q, v, code, pads):
+    """One call of the controller (``WalkController.__call__``).
+
+    Parameters
+    ----------
+    tb : ControllerTables
+    st : ControllerState
+        Updated in place.
+    t : float
+        The walk's clock [s].
+    q, v : ndarray, shape (13,)
+        The measurement.
+    code : int
+        The support switch's configuration (module docstring).
+    pads : ndarray, shape (2, 2)
+        The pads' (Fx, Fy) [N] of the last step.
+
+    Returns
+    -------
+    tau, tau_nominal : ndarray, shape (10,)
+        [N·m].
+    """
+    dt, d = tb.settings[0], st.sent.shape[0]
+    previous = int(st.scalars[0])
+    st.scalars[0] = code
+    t, st.scalars[4] = _landing_overdue(tb, t, code)
+    if previous >= 0 and code >= 2 > previous:
+        st.scalars[1] = t  # a sensed heel strike
+    nominal = tb.configuration[_position(tb, t + 0.5 * dt)[0]]
+    tau_nom = _nominal_torque(tb, t, _fed(tb, code, nominal, pads, q), dt)
+    impact = _in_impact_window(tb, st, t)
+    kkt, J = np.zeros((_NQ + 4, _NQ + 4)), np.zeros((4, _NQ))
+    if impact:
+        kkt, J = _impact_system(tb, q)
+        v = _plastic_impact(kkt, J, v)
+    correction = _feedback(tb, st, t, t - d * dt, q, v, code, impact, kkt, J)
+    correction, carried = _limited(tb, st, t, q, v, tau_nom, correction, code, pads)
+    for n in range(d - 1):  # the predictor's history, shifted
+        st.sent[n] = st.sent[n + 1]
+    if d:
+        st.sent[d - 1] = carried
+    return tau_nom + correction, tau_nom
+
+
+class CompiledWalkController:
+    """:func:`controller_step` as a walk controller, ``(t, q, v, configuration, pads) → (τ, τ_nom)``.
+
+    Parameters
+    ----------
+    controller : WalkController
+        Made as the walk makes it; its tables are read once (:func:`controller_tables`).
+    """
+
+    #: The reference clock's offset (no phase reset here), read by the walk's desired motion.
+    phase_offset_s = 0.0
+
+    def __init__(self, controller: WalkController) -> None:
+        self.tables = controller_tables(controller)
+        self.delay_steps = int(controller.delay_steps)
+        self.reset()
+
+    def reset(self) -> None:
+        """Zero the integral and the correction history."""
+        self.state = controller_state(self.delay_steps)
+
+    def __call__(self, t: float, q: FloatArray, v: FloatArray, configuration: str | Configuration,
+                 pads: FloatArray | None = None) -> tuple[FloatArray, FloatArray]:
+        """(τ, τ_nom) (10,) [N·m] at time t from the measurement and the pads (2, 2) [N]."""
+        if pads is None:
+            raise ParameterError("pads", pads, "the pads' (Fx, Fy) (2, 2) [N]")
+        return controller_step(self.tables, self.state, float(t), np.ascontiguousarray(q, dtype=float),
+                               np.ascontiguousarray(v, dtype=float), configuration_code(configuration),
+                               np.ascontiguousarray(pads, dtype=float))
