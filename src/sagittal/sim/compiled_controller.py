@@ -35,7 +35,7 @@ from typing import NamedTuple
 import numba as nb
 import numpy as np
 
-from sagittal.control.cycle_table import CycleTable
+from sagittal.control.cycle_table import CycleMotion, CycleTable
 from sagittal.control.nominal_sources import ExactNominal
 from sagittal.control.support_limits import CARRIED, REGULARISATION
 from sagittal.control.walk_controller import CONFIGURATIONS, WalkController
@@ -54,8 +54,9 @@ from sagittal.sim.compiled_contact import (
     sole_height,
 )
 
-__all__ = ["CompiledWalkController", "ControllerState", "ControllerTables", "check_compiled_controller",
-           "configuration_code", "controller_state", "controller_step", "controller_tables", "nnls"]
+__all__ = ["CompiledWalkController", "ControllerState", "ControllerTables", "MotionTables",
+           "check_compiled_controller", "configuration_code", "controller_state", "controller_step",
+           "controller_tables", "desired_state", "nnls"]
 
 _NQ, _NU = 13, 10
 #: The rate tables' keys in :attr:`ControllerTables.rate` (the nominal, then either foot alone).
@@ -67,14 +68,36 @@ def configuration_code(configuration: str | Configuration) -> int:
     return CONFIGURATIONS.index(Configuration(configuration))
 
 
-class ControllerTables(NamedTuple):
-    """A :class:`WalkController` as arrays (module docstring); M samples of the cycle.
+class MotionTables(NamedTuple):
+    """A cycle's desired motion on its M samples as arrays (:func:`desired_state` reads it).
 
     Attributes
     ----------
     period_s, spacing_s, stride_m : float
         The cycle's period, its samples' spacing T / M [s] and base advance [m].
     q, qd, qdd : ndarray, shape (13, M)
+    """
+
+    period_s: float
+    spacing_s: float
+    stride_m: float
+    q: FloatArray
+    qd: FloatArray
+    qdd: FloatArray
+
+    @classmethod
+    def of(cls, cycle: CycleMotion) -> MotionTables:
+        """The arrays of ``cycle``."""
+        return cls(float(cycle.period_s), float(cycle.period_s / cycle.samples), float(cycle.stride_m),
+                   *(np.ascontiguousarray(x, dtype=float) for x in (cycle.q, cycle.qd, cycle.qdd)))
+
+
+class ControllerTables(NamedTuple):
+    """A :class:`WalkController` as arrays (module docstring); M samples of the cycle.
+
+    Attributes
+    ----------
+    motion : MotionTables
         The cycle's desired motion.
     configuration : ndarray of int64, shape (M,)
         Its configuration codes.
@@ -102,12 +125,7 @@ class ControllerTables(NamedTuple):
         hold [s], min_load [body weights], carried [body weights].
     """
 
-    period_s: float
-    spacing_s: float
-    stride_m: float
-    q: FloatArray
-    qd: FloatArray
-    qdd: FloatArray
+    motion: MotionTables
     configuration: np.ndarray
     tau: FloatArray
     rate: FloatArray
@@ -242,13 +260,11 @@ def controller_tables(controller: WalkController) -> ControllerTables:
                        dtype=np.int64)
     params = np.zeros(1) if model is None else np.asarray(model.parameter_vector, dtype=float)
     soles = np.zeros((2, 15)) if model is None else sole_arrays(model)
-    q, qd, qdd = (np.ascontiguousarray(x, dtype=float) for x in (cycle.q, cycle.qd, cycle.qdd))
     tau, rate, acc, limits = _torque_tables(table)
     event, event_jerk, event_torque = _event_tables(table)
     outputs, torque_maps, gains, transitions, inputs = channels
     jerk = np.ascontiguousarray(table.torques.driven_jerk, dtype=float)
-    return ControllerTables(float(cycle.period_s), float(cycle.period_s / cycle.samples),
-                            float(cycle.stride_m), q, qd, qdd, configuration, tau, rate, acc, limits, jerk,
+    return ControllerTables(MotionTables.of(cycle), configuration, tau, rate, acc, limits, jerk,
                             event, event_jerk, event_torque, strikes, channel_of, outputs, torque_maps, gains,
                             transitions, inputs, params, soles, _settings(controller, model))
 
@@ -261,10 +277,10 @@ _RCOND = 17 * np.finfo(float).eps
 
 
 @nb.njit(cache=True)
-def _position(tb, t):
+def _position(mt, t):
     """(sample i, next sample, fraction) of time t on the cycle (``CycleMotion.position``)."""
-    m = tb.q.shape[1]
-    x = (t % tb.period_s) / tb.period_s * m
+    m = mt.q.shape[1]
+    x = (t % mt.period_s) / mt.period_s * m
     if abs(x - round(x)) < 1e-9:  # on a sample, up to rounding
         x = float(round(x))
     low = math.floor(x)
@@ -292,15 +308,15 @@ def _quintic(a0, a1, a2, b0, b1, b2, s, step):
 
 
 @nb.njit(cache=True)
-def _desired(tb, t):
+def desired_state(mt, t):
     """q, q̇, q̈ (13,) of the cycle at t, the base advanced by the cycles (``CycleMotion.desired``)."""
-    i, j, s = _position(tb, t)
-    q_j = tb.q[:, j].copy()
+    i, j, s = _position(mt, t)
+    q_j = mt.q[:, j].copy()
     if j == 0:  # across the cycle end: the next cycle's base x
-        q_j[0] += tb.stride_m
-    q, qd, qdd = _quintic(tb.q[:, i], tb.qd[:, i], tb.qdd[:, i], q_j, tb.qd[:, j], tb.qdd[:, j], s,
-                          tb.spacing_s)
-    q[0] += math.floor(t / tb.period_s) * tb.stride_m
+        q_j[0] += mt.stride_m
+    q, qd, qdd = _quintic(mt.q[:, i], mt.qd[:, i], mt.qdd[:, i], q_j, mt.qd[:, j], mt.qdd[:, j], s,
+                          mt.spacing_s)
+    q[0] += math.floor(t / mt.period_s) * mt.stride_m
     return q, qd, qdd
 
 
@@ -309,7 +325,7 @@ def _velocity_offset(tb, t, hold):
     """ε (13,) = −h²/12 B τ̇_nom at t (``CycleTable.velocity_offset``, no planned start)."""
     if hold == 0.0:
         return np.zeros(_NQ)
-    i, j, s = _position(tb, t)
+    i, j, s = _position(tb.motion, t)
     if s == 0.0 and tb.event[i]:
         return -(hold**2 / 12.0) * tb.event_jerk[:, i]  # what the held torques carry in
     return -(hold**2 / 12.0) * ((1.0 - s) * tb.jerk[:, i] + s * tb.jerk[:, j])
@@ -319,11 +335,11 @@ def _velocity_offset(tb, t, hold):
 def _nominal_torque(tb, t, fed, hold):
     """τ_nom (10,) to hold over [t, t + h] for the torque configuration ``fed`` (code, −1: the
     nominal one) (``CycleTable.nominal_torque``, no planned start)."""
-    i0, _, s0 = _position(tb, t)
+    i0, _, s0 = _position(tb.motion, t)
     event = hold != 0.0 and s0 == 0.0 and tb.event[i0]
-    i, j, s = _position(tb, t + 0.5 * hold)
+    i, j, s = _position(tb.motion, t + 0.5 * hold)
     key = 1 + fed if (fed == 0 or fed == 1) and fed != tb.configuration[i] else 0
-    step = tb.spacing_s
+    step = tb.motion.spacing_s
     h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, 3 * s**2 - 2 * s**3, s**3 - s**2
     tau = np.empty(_NU)
     for r in range(_NU):
@@ -365,11 +381,11 @@ def _landing_overdue(tb, t, code):
     extension = tb.settings[2]
     if extension == 0.0 or code >= 2:
         return t, 0.0
-    i = _position(tb, t)[0]
+    i = _position(tb.motion, t)[0]
     if tb.configuration[i] == code:
         return t, 0.0
-    m, step = tb.q.shape[1], tb.period_s / tb.q.shape[1]
-    into = t % tb.period_s - i * step  # how far t is into its sample i
+    m, step = tb.motion.q.shape[1], tb.motion.period_s / tb.motion.q.shape[1]
+    into = t % tb.motion.period_s - i * step  # how far t is into its sample i
     for back in range(1, math.ceil(extension / step) + 1):
         before = tb.configuration[(i - back) % m]
         if before == code:
@@ -388,9 +404,9 @@ def _in_impact_window(tb, st, t):
     window = tb.settings[3]
     if window == 0.0:
         return False
-    step = tb.period_s / tb.q.shape[1]
+    step = tb.motion.period_s / tb.motion.q.shape[1]
     for k in tb.strikes:
-        if (t - k * step) % tb.period_s <= window:
+        if (t - k * step) % tb.motion.period_s <= window:
             return True
     return not math.isnan(st.scalars[1]) and t - st.scalars[1] <= window
 
@@ -430,9 +446,9 @@ def _plastic_impact(kkt, J, rates):
 def _feedback(tb, st, t, past, q, v, code, impact, kkt, J):
     """The channels' correction (10,) [N·m] from the measurement of time ``past``, the shared
     integral advanced (``WalkController._feedback``)."""
-    dt, m = tb.settings[0], tb.q.shape[1]
-    k_now, i = _position(tb, t)[0], _position(tb, past)[0]
-    q_d, v_d, _ = _desired(tb, past)  # the outputs are linear in q: y_d = C q_d
+    dt, m = tb.settings[0], tb.motion.q.shape[1]
+    k_now, i = _position(tb.motion, t)[0], _position(tb.motion, past)[0]
+    q_d, v_d, _ = desired_state(tb.motion, past)  # the outputs are linear in q: y_d = C q_d
     v_d = v_d + _velocity_offset(tb, past, dt)
     if impact:
         v_d = _plastic_impact(kkt, J, v_d)
@@ -687,7 +703,7 @@ def controller_step(tb, st, t, q, v, code, pads):
     t, st.scalars[4] = _landing_overdue(tb, t, code)
     if previous >= 0 and code >= 2 > previous:
         st.scalars[1] = t  # a sensed heel strike
-    nominal = tb.configuration[_position(tb, t + 0.5 * dt)[0]]
+    nominal = tb.configuration[_position(tb.motion, t + 0.5 * dt)[0]]
     tau_nom = _nominal_torque(tb, t, _fed(tb, code, nominal, pads, q), dt)
     impact = _in_impact_window(tb, st, t)
     kkt, J = np.zeros((_NQ + 4, _NQ + 4)), np.zeros((4, _NQ))

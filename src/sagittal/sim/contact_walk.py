@@ -54,7 +54,7 @@ from sagittal.sim.walk_recorder import WalkRecorder
 if TYPE_CHECKING:
     from sagittal.sim.walk import WalkControllerFn, WalkScenario
 
-__all__ = ["TOUCH_STEPS", "ContactWalk", "FootTouch"]
+__all__ = ["TOUCH_STEPS", "ContactWalk", "FootTouch", "push_event", "touch_event"]
 
 #: A foot's floor contact counts as changed (landed, lifted) once the new state has held this many
 #: steps: a rigid sole's force flickers for a step or two as it settles after an impact.
@@ -78,10 +78,20 @@ class FootTouch:
             self._pending[s] = self._pending[s] + 1 if touching != self.on[s] else 0
             if self._pending[s] >= TOUCH_STEPS:
                 self.on[s], self._pending[s] = touching, 0
-                began = t - (TOUCH_STEPS - 1) * dt
-                kind, what = ("heel_strike", "on the floor") if touching else ("toe_off", "off the floor")
-                events.append(WalkEvent(began, kind, s.value, what))
+                events.append(touch_event(t - (TOUCH_STEPS - 1) * dt, s, touching))
         return events
+
+
+def touch_event(began: float, side: Side, touching: bool) -> WalkEvent:
+    """The event of a foot's contact change that began at ``began`` [s]: a landing (``touching``)
+    or a lift-off."""
+    kind, what = ("heel_strike", "on the floor") if touching else ("toe_off", "off the floor")
+    return WalkEvent(began, kind, side.value, what)
+
+
+def push_event(t: float, push: Push) -> WalkEvent:
+    """The event of ``push`` applied over the step from t [s]."""
+    return WalkEvent(t, "push", "", f"{push.impulse_N_s} N·s at the hip")
 
 
 class ContactWalk:
@@ -141,7 +151,7 @@ class ContactWalk:
                 progress(k / max(n_steps, 1))
             ending: Ending | None
             if not step.solved:
-                ending = self._unsolved(step, t)
+                ending = self.unsolved(step, t)
             else:
                 events += self.touch.update(t, step.forces[:, 1], dt)
                 state.q, state.v, last = step.q, step.v, step
@@ -163,7 +173,7 @@ class ContactWalk:
         self._push = None
         force = np.zeros(self.plant.nq)
         force[[FullCoordinate.HIP_X, FullCoordinate.HIP_Y]] = np.divide(push.impulse_N_s, self.scenario.dt_s)
-        events.append(WalkEvent(t, "push", "", f"{push.impulse_N_s} N·s at the hip"))
+        events.append(push_event(t, push))
         return force
 
     def _record(self, t: float, step: ContactStep, desired: Callable[[float], tuple[FloatArray, ...]],
@@ -178,7 +188,7 @@ class ContactWalk:
                                  self.switch.configuration, rate, self.plant.point_positions(self.state.q))
 
     @staticmethod
-    def _unsolved(step: ContactStep, t: float) -> Ending:
+    def unsolved(step: ContactStep, t: float) -> Ending:
         """Why the step from t was not taken."""
         if step.status == STEP_NOT_FINITE:
             reason = f"the integration diverged at t = {t:.3f} s (a non-finite state or torque)"

@@ -16,14 +16,16 @@ from sagittal.sim.integrator import contact_flags
 from sagittal.sim.walk_events import StepForces
 from sagittal.sim.walk_record import CONTACT_NAMES, WalkEvent, WalkRecord
 
-__all__ = ["ZMP_MIN_LOAD", "WalkRecorder"]
+__all__ = ["SERIES", "ZMP_MIN_LOAD", "WalkRecorder", "walk_record"]
 
 #: The ZMP is recorded only while the ground carries more than this [body weights]: the ZMP of a
 #: body the ground hardly carries (a flicker of force, a pull) is no point of the floor worth drawing.
 ZMP_MIN_LOAD = 0.05
 
-_KEYS = ("t", "q", "v", "qd", "vd", "tau", "tnom", "F", "cop", "zmp", "lo", "hi", "contact", "phase", "flags",
-         "rate")
+#: The series of a sample (:func:`walk_record`).
+SERIES = ("t", "q", "v", "qd", "vd", "tau", "tnom", "F", "cop", "zmp", "lo", "hi", "contact", "phase",
+          "flags", "rate")
+_KEYS = SERIES
 
 
 class WalkRecorder:
@@ -96,8 +98,17 @@ class WalkRecorder:
     def record(self, events: list[WalkEvent], status: str, reason: str, mu_rad_s: float, period_s: float,
                dt_s: float, controller_name: str) -> WalkRecord:
         """The record of the samples so far."""
-        arr = {k: np.array(v_) for k, v_ in self._rows.items()}
-        return WalkRecord(arr["t"], arr["q"].T, arr["v"].T, arr["qd"].T, arr["vd"].T, arr["tau"].T,
-                          arr["tnom"].T, np.moveaxis(arr["F"], 0, -1), arr["cop"].T, arr["zmp"], arr["lo"],
-                          arr["hi"], arr["contact"].T, arr["phase"], arr["flags"].T, arr["rate"], mu_rad_s,
-                          tuple(events), status, reason, period_s, dt_s, controller_name, self.plant.body)
+        return walk_record({k: np.array(v_) for k, v_ in self._rows.items()}, self.plant, events, status,
+                           reason, mu_rad_s, period_s, dt_s, controller_name)
+
+
+def walk_record(series: Mapping[str, np.ndarray], plant: FullModel, events: list[WalkEvent], status: str,
+                reason: str, mu_rad_s: float, period_s: float, dt_s: float, controller_name: str
+                ) -> WalkRecord:
+    """The record of a walk's samples, each series sample-major: ``series[k][n]`` is sample n's
+    (the keys :data:`SERIES`; e.g. ``"q"`` (n, 13), ``"F"`` (n, 2, 3))."""
+    arr = series
+    return WalkRecord(arr["t"], arr["q"].T, arr["v"].T, arr["qd"].T, arr["vd"].T, arr["tau"].T,
+                      arr["tnom"].T, np.moveaxis(arr["F"], 0, -1), arr["cop"].T, arr["zmp"], arr["lo"],
+                      arr["hi"], arr["contact"].T, arr["phase"], arr["flags"].T, arr["rate"], mu_rad_s,
+                      tuple(events), status, reason, period_s, dt_s, controller_name, plant.body)

@@ -522,6 +522,8 @@ class WalkParts:
         ``t → ‖q̇_d‖₁`` of the leg joints (eq. 28).
     period_s : float
         The desired gait's cycle [s].
+    truth : DesiredMotion
+        The plant's desired motion (``desired`` reads it).
     """
 
     plant: FullModel
@@ -531,6 +533,7 @@ class WalkParts:
     desired: Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray]]
     rate: Callable[[float], float]
     period_s: float
+    truth: DesiredMotion
 
 
 def walk_parts(config: WalkConfig) -> WalkParts:
@@ -558,7 +561,7 @@ def walk_parts(config: WalkConfig) -> WalkParts:
     def rate(t: float) -> float:
         return float(np.abs(desired(t)[1][LEG_COORDINATES]).sum())
 
-    return WalkParts(plant, controller, start, config.scenario(), desired, rate, table.motion.period_s)
+    return WalkParts(plant, controller, start, config.scenario(), desired, rate, table.motion.period_s, truth)
 
 
 def _start(config: WalkConfig, plant: FullModel, design: FullModel, table: CycleTable, truth: DesiredMotion,

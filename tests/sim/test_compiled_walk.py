@@ -1,0 +1,66 @@
+"""The compiled walk against the Python walk (its oracle): the same record from the same parts."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sagittal.errors import ParameterError
+from sagittal.sim.compiled_walk import check_compiled_walk, simulate_compiled_walk
+from sagittal.sim.walk import simulate_walk
+from sagittal.sim.walk_record import WalkRecord
+from sagittal.sim.walk_setup import WalkConfig, walk_parts
+
+#: The default walk, the paper's scenario, and a push that fells it (the push and the fall's end).
+SCENARIOS = {"default": {}, "paper": {"mass_mismatch": 0.1, "sensor_delay_ms": 5.0, "noise_deg": 0.1},
+             "felled": {"cycles": 2, "push_N_s": 40.0, "push_time_s": 0.3}}
+#: How far the records may part, as a multiple of the walking scenarios' tolerances. A falling body
+#: is unstable and its feet slide, so that the support limit's internal-force share — rounding in
+#: the Python walk itself (test docstring) — moves it: measured, the felled walk's states part
+#: from 5e-14 to 5e-11 in the double support after its push and to 4e-9 rad by its fall.
+LOOSER = {"felled": 1e4}
+
+
+def _both(settings: dict) -> tuple[WalkRecord, WalkRecord]:
+    """(Python, compiled) records of one configuration's parts (10 cycles unless it says)."""
+    config = WalkConfig(**{"cycles": 10, **settings})
+    parts = walk_parts(config)
+    python = simulate_walk(parts.plant, parts.controller, parts.start.q, parts.start.v, parts.start.contacts,
+                           parts.scenario, parts.desired, parts.rate, config.mu_rad_s, parts.period_s,
+                           config.controller, None, parts.start.time_s)
+    return python, simulate_compiled_walk(parts, config.mu_rad_s, config.controller)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(SCENARIOS))
+def test_the_compiled_walk_records_the_python_walk(name: str) -> None:
+    """Every sample's state to 1e-12 rad (and m), the desired motion, codes and events exactly, the
+    status and reason. The torques agree to 1e-6 N·m and the floor forces to 1e-6 N: in double
+    support the support limit's internal-force share (torques that move no joint) is set by its
+    metric's 1e-9 regularisation, where the Python projection itself moves ~4e-8 N·m for a 1e-15
+    change of its input (tests/sim/test_compiled_controller.py); the rates, which the impacts
+    jump, to 1e-8."""
+    python, compiled = _both(SCENARIOS[name])
+    looser = LOOSER.get(name, 1.0)
+    assert (compiled.status, compiled.reason) == (python.status, python.reason)
+    assert compiled.events == python.events
+    assert compiled.time_s.shape == python.time_s.shape
+    np.testing.assert_array_equal(compiled.time_s, python.time_s)
+    for series, atol in (("q", 1e-12), ("q_desired", 1e-12), ("v_desired", 1e-12), ("tau_nominal_Nm", 1e-12),
+                         ("v", 1e-8), ("tau_Nm", 1e-6), ("foot_forces_N", 1e-6), ("cop_x_m", 1e-12),
+                         ("support_min_m", 1e-12), ("support_max_m", 1e-12), ("zmp_x_m", 1e-9),
+                         ("rate_norm_rad_s", 1e-12)):
+        np.testing.assert_allclose(getattr(compiled, series), getattr(python, series), rtol=0.0,
+                                   atol=atol * looser, err_msg=series)
+    for series in ("contact", "phase", "flags"):
+        np.testing.assert_array_equal(getattr(compiled, series), getattr(python, series), err_msg=series)
+
+
+@pytest.mark.parametrize(("settings", "field"), [({"controller": "pid"}, "controller"),
+                                                 ({"foot": "flat"}, "plant"),
+                                                 ({"filter_hz": 5.0}, "filter_hz"),
+                                                 ({"phase_reset_ms": 10.0}, "phase_reset_ms")])
+def test_the_compiled_walk_refuses_what_it_does_not_run(settings: dict, field: str) -> None:
+    with pytest.raises(ParameterError) as raised:
+        check_compiled_walk(WalkConfig(**settings))
+    assert raised.value.field == field
