@@ -317,7 +317,8 @@ def _cmd_walk(args: argparse.Namespace) -> int:
                         ("foot", "foot"), ("plant", "plant"), ("gait", "gait"),
                         ("stance_design", "stance_design"), ("phase_reset_ms", "phase_reset_ms"),
                         ("landing_extension_ms", "landing_extension_ms"),
-                        ("impact_window_ms", "impact_window_ms"), ("nominal", "nominal")):
+                        ("impact_window_ms", "impact_window_ms"), ("nominal", "nominal"),
+                        ("engine", "engine")):
         if getattr(args, option) is not None:
             overrides[key] = getattr(args, option)
     if args.no_impacts:
@@ -332,7 +333,7 @@ def _cmd_walk(args: argparse.Namespace) -> int:
               else WalkConfig(**overrides))
     data_dir = _winter_data(args)
     plate = load_winter_force_plate(data_dir) if data_dir is not None else None
-    if walk_kernels_cold(config.plant):
+    if walk_kernels_cold(config.plant, config.engine):
         print("sagittal walk: compiling the numba kernels for this machine (first run only, about a "
               "minute and a half) ...", file=sys.stderr, flush=True)
 
@@ -534,6 +535,10 @@ def _add_walk_command(sub: Any) -> None:
     p.add_argument("--nominal", metavar="exact|causal|msip",
                    help="the nominal torques: the inverse plant tabled along the gait (exact, default), the "
                         "causal inverse plant online (causal) or the MSIP's stance torques, Fig. 3 (msip)")
+    p.add_argument("--engine", choices=["auto", "python", "compiled"],
+                   help="the loop: the Python walk (the readable reference) or the same walk compiled "
+                        "(numba; the scheduled controller on the contact plant with rolling feet); default "
+                        "auto, compiled where it runs")
     p.add_argument("--initial-error-deg", type=float, help="error added to every leg joint at the start")
     p.add_argument("--mass-mismatch", type=float, help="controller model masses × (1 + this)")
     p.add_argument("--delay-ms", type=float, help="sensor delay [ms]")

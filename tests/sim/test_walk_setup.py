@@ -180,3 +180,27 @@ def test_the_landing_height_weight_reaches_the_design_and_a_bad_one_is_refused()
     with pytest.raises(sg.errors.ParameterError, match="landing_height_mm"):
         WalkConfig(landing_height_mm=-1.0)
     assert WalkConfig(landing_height_mm=3.0).landing_height_mm == 3.0
+
+
+def test_the_engine_is_the_compiled_walk_where_it_runs_and_a_refusal_names_the_field() -> None:
+    assert WalkConfig().engine == "compiled"
+    assert WalkConfig(mass_mismatch=0.1, sensor_delay_ms=5.0, noise_deg=0.1).engine == "compiled"
+    for settings in ({"foot": "flat"}, {"filter_hz": 5.0}, {"controller": "pid"}):
+        assert WalkConfig(**settings).engine == "python"
+    with pytest.raises(sg.errors.ParameterError, match=r"filter_hz = 5.0.*engine = 'compiled'"):
+        WalkConfig(engine="compiled", filter_hz=5.0)
+    with pytest.raises(sg.errors.ParameterError, match="engine"):
+        WalkConfig(engine="fast")
+
+
+@pytest.mark.slow
+def test_both_engines_walk_the_same_walk() -> None:
+    """run_walk through either engine: the same record (tests/sim/test_compiled_walk.py compares
+    every series), the metrics from it the same."""
+    compiled, python = (run_walk(WalkConfig(cycles=2, engine=engine)) for engine in ("compiled", "python"))
+    np.testing.assert_allclose(compiled.q, python.q, rtol=0.0, atol=1e-12)
+    assert compiled.events == python.events
+    for key in ("rms_error_deg_from_cycle_2", "max_error_deg_from_cycle_2"):
+        assert compiled.metrics[key] == pytest.approx(python.metrics[key], abs=1e-9)
+    peaks = [[x["peak_error_deg"] for x in r.metrics["heel_strike_errors"]] for r in (compiled, python)]
+    assert peaks[0] == pytest.approx(peaks[1], abs=1e-9)

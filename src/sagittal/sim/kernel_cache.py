@@ -33,10 +33,15 @@ def kernels_cold(dispatchers: tuple[Any, ...]) -> bool:
         return False
 
 
-def walk_kernels_cold(plant: str = "contact") -> bool:
+def walk_kernels_cold(plant: str = "contact", engine: str = "python") -> bool:
     """:func:`kernels_cold` of the kernels a walk on ``plant`` calls: the honest contact plant's
     step (``"contact"``), or the welded plant's step and its contact checks (``"welded"``); the
-    step takes most of the compile time."""
+    step takes most of the compile time. With ``engine="compiled"`` the compiled walk's loop
+    (:func:`~sagittal.sim.compiled_walk.walk_loop`) too."""
+    if engine == "compiled":
+        from sagittal.sim.compiled_walk import walk_loop
+
+        return kernels_cold((contact_plant.contact_step, walk_loop))
     if plant == "contact":
         return kernels_cold((contact_plant.contact_step,))
     return kernels_cold((integrator.step, integrator.contact_flags))

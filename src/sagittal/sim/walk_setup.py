@@ -89,16 +89,19 @@ from sagittal.model.impact import plastic_impact
 from sagittal.model.planar import FullModel
 from sagittal.params.body import BodyParameters
 from sagittal.params.presets import PRESETS
+from sagittal.sim.compiled_walk import check_compiled_walk, simulate_compiled_walk
 from sagittal.sim.kernel_cache import compile_seconds
 from sagittal.sim.walk import LANDING_TOLERANCE_M, WalkControllerFn, WalkScenario, simulate_walk
 from sagittal.sim.walk_events import Push
 from sagittal.sim.walk_record import PHASE_NAMES, WalkRecord
 from sagittal.synthesis.gait_folder import SynthesizedGait, default_gait, heel_strike_gait, load_gait
 
-__all__ = ["CONTROLLERS", "WalkConfig", "WalkParts", "heel_strike_errors", "load_walk_config", "run_walk",
-           "walk_config_toml", "walk_gait", "walk_metrics", "walk_parts"]
+__all__ = ["CONTROLLERS", "ENGINES", "WalkConfig", "WalkParts", "heel_strike_errors", "load_walk_config",
+           "run_walk", "walk_config_toml", "walk_gait", "walk_metrics", "walk_parts"]
 
 CONTROLLERS = ("scheduled", "pid", "computed_torque")
+#: The walk's loops (WalkConfig.engine).
+ENGINES = ("auto", "python", "compiled")
 
 
 #: Accepted ranges of the numeric settings.
@@ -252,6 +255,15 @@ class WalkConfig:
         causal inverse plant online on the desired angles) or ``"msip"`` (Fig. 3: the MSIP's
         stance torques, eqs. 14–17, over the inverse plant's); the last two with Winter's gait
         and a single-support start.
+    engine : str
+        The loop that runs the walk: ``"python"``, the readable reference
+        (:func:`~sagittal.sim.walk.simulate_walk`), or ``"compiled"``, the same walk in numba
+        (:func:`~sagittal.sim.compiled_walk.simulate_compiled_walk`: the same record to 1e-12 rad,
+        ~10× faster), which runs the scheduled controller on the contact plant with rolling feet
+        and neither filter nor phase reset nor planned start
+        (:func:`~sagittal.sim.compiled_walk.check_compiled_walk`). ``"auto"`` (default):
+        ``"compiled"`` where it runs, else ``"python"``; ``"compiled"`` elsewhere is refused,
+        naming the field that asks for the Python walk.
     """
 
     preset: str = "winter_subject"
@@ -287,6 +299,7 @@ class WalkConfig:
     impact_window_ms: float | str = "auto"
     landing_height_mm: float = 0.0
     nominal: str = "exact"
+    engine: str = "auto"
 
     def __post_init__(self) -> None:
         def need(ok: bool, name: str, expected: str) -> None:
@@ -336,6 +349,23 @@ class WalkConfig:
             need(self.gait == "winter", "gait", f"'winter' {with_it}")
             need(self.start == "single_support", "start", f"'single_support' {with_it}")
         self.scenario()  # the loop's own settings (foot, method) checked where the loop defines them
+        self._resolve_engine()
+
+    def _resolve_engine(self) -> None:
+        """``engine`` checked, and ``"auto"`` made concrete (its docstring)."""
+        if self.engine not in ENGINES:
+            raise ParameterError("engine", self.engine, f"one of {ENGINES}")
+        if self.engine == "python":
+            return
+        try:
+            check_compiled_walk(self)
+        except ParameterError as refused:
+            if self.engine == "compiled":
+                raise ParameterError(refused.field, refused.value,
+                                     f"{refused.expected}, with engine = 'compiled'") from None
+            object.__setattr__(self, "engine", "python")
+            return
+        object.__setattr__(self, "engine", "compiled")
 
     def _resolve_automatic(self) -> None:
         """The ``"auto"`` settings made concrete (``foot``'s docstring)."""
@@ -490,6 +520,13 @@ def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None
 def _simulate(config: WalkConfig, progress: Callable[[float], None] | None) -> WalkRecord:
     """:func:`run_walk`'s set-up and simulation."""
     parts = walk_parts(config)
+    if config.engine == "compiled":
+        if progress is not None:
+            progress(0.0)
+        record = simulate_compiled_walk(parts, config.mu_rad_s, config.controller)
+        if progress is not None:
+            progress(1.0)
+        return record
     return simulate_walk(parts.plant, parts.controller, parts.start.q, parts.start.v, parts.start.contacts,
                          parts.scenario, parts.desired, parts.rate, config.mu_rad_s, parts.period_s,
                          config.controller, progress, parts.start.time_s)
