@@ -16,9 +16,11 @@ SCENARIOS = {"default": {}, "paper": {"mass_mismatch": 0.1, "sensor_delay_ms": 5
              "felled": {"cycles": 2, "push_N_s": 40.0, "push_time_s": 0.3}}
 #: How far the records may part, as a multiple of the walking scenarios' tolerances. A falling body
 #: is unstable and its feet slide, so that the support limit's internal-force share — rounding in
-#: the Python walk itself (test docstring) — moves it: measured, the felled walk's states part
-#: from 5e-14 to 5e-11 in the double support after its push and to 4e-9 rad by its fall.
-LOOSER = {"felled": 1e4}
+#: the Python walk itself (test docstring) — moves it, and the difference then grows about twofold
+#: per millisecond for a while: measured, the felled walk's states part from 1e-13 to 1e-10 rad in
+#: 12 ms of its second double support after the push, and by 3e-8 rad at its fall. Its events,
+#: status and reason are still exact.
+LOOSER = {"felled": 1e6}
 
 
 def _both(settings: dict) -> tuple[WalkRecord, WalkRecord]:

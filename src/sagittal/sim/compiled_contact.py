@@ -105,6 +105,7 @@ __all__ = [
     "constrained_forward_dynamics",
     "constraint_terms",
     "contact_arrays",
+    "contact_terms",
     "foot_forces",
     "foot_forces_from",
     "kkt_into",
@@ -389,6 +390,17 @@ def constraint_terms(q, v, kinds, references, soles, p):
     work = np.empty(KKT_WORK_SHAPE)
     _fill_terms(work, _step_terms_into(q, v, p, work), q, v, kinds, references, soles)
     return work[_R_RES, :m].copy(), work[_R_W + 1:_R_W + 1 + m].copy(), work[_R_CDRIFT, :m].copy()
+
+
+@nb.njit(cache=True)
+def contact_terms(q, v, kinds, references, soles, p):
+    """M (13, 13), C q̇ + G (13,), J (m, 13) and J̇ q̇ (m,) of the stance feet, in one pass of the
+    generated ``step_terms`` (arguments as :func:`constraint_terms`)."""
+    m = _rows(kinds)
+    work = np.empty(KKT_WORK_SHAPE)
+    _fill_terms(work, _step_terms_into(q, v, p, work), q, v, kinds, references, soles)
+    return (work[:_NQ].copy(), work[_R_B].copy(), work[_R_W + 1:_R_W + 1 + m].copy(),
+            work[_R_CDRIFT, :m].copy())
 
 
 # --- dynamics ----------------------------------------------------------------------------------

@@ -49,7 +49,7 @@ from sagittal.sim.compiled_contact import (
     ANKLE_POINT,
     FOOT_ANGLE,
     ROLLING,
-    constraint_terms,
+    contact_terms,
     sole_arrays,
     sole_height,
 )
@@ -271,12 +271,15 @@ def controller_tables(controller: WalkController) -> ControllerTables:
 
 # --- the cycle's tables, read ----------------------------------------------------------------------
 _QH = np.ascontiguousarray(QUINTIC_HERMITE)
+#: The powers' multipliers of the quintic's first and second derivatives, (6, 1) and (4, 1).
+_K = np.arange(6, dtype=np.float64).reshape(6, 1)
+_K2 = np.ascontiguousarray(_K[2:] * (_K[2:] - 1.0))
 _D = np.ascontiguousarray(np.asarray(_k.TORQUE_DISTRIBUTION, dtype=float))
 #: numpy's lstsq cutoff (rcond=None) for the impact's 17 × 17 KKT system.
 _RCOND = 17 * np.finfo(float).eps
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _position(mt, t):
     """(sample i, next sample, fraction) of time t on the cycle (``CycleMotion.position``)."""
     m = mt.q.shape[1]
@@ -291,23 +294,21 @@ def _position(mt, t):
 @nb.njit(cache=True)
 def _quintic(a0, a1, a2, b0, b1, b2, s, step):
     """(q, q̇, q̈) at fraction s of an interval ``step`` [s] long from (q, q̇, q̈) at its ends
-    (``cycle_table._quintic``, the coefficients :data:`~sagittal.interpolation.QUINTIC_HERMITE`'s)."""
+    (``cycle_table._quintic``, the coefficients :data:`~sagittal.interpolation.QUINTIC_HERMITE`'s,
+    the same products in the same order: the base's x, metres from the cycle's start, loses
+    digits to the coefficients' cancellation, so another order moves its rate by ~1e-11 m/s)."""
     n = a0.shape[0]
     ends = np.empty((6, n))
     ends[0], ends[1], ends[2] = a0, step * a1, step**2 * a2
     ends[3], ends[4], ends[5] = b0, step * b1, step**2 * b2
     c = _QH @ ends
-    p, dp, ddp = np.zeros(n), np.zeros(n), np.zeros(n)
+    powers = np.empty(6)
     for k in range(6):
-        p += s**k * c[k]
-        if k >= 1:
-            dp += s ** (k - 1) * (k * c[k])
-        if k >= 2:
-            ddp += s ** (k - 2) * (k * (k - 1) * c[k])
-    return p, dp / step, ddp / step**2
+        powers[k] = math.pow(s, float(k))
+    return powers @ c, (powers[:5] @ (_K[1:] * c[1:])) / step, (powers[:4] @ (_K2 * c[2:])) / step**2
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def desired_state(mt, t):
     """q, q̇, q̈ (13,) of the cycle at t, the base advanced by the cycles (``CycleMotion.desired``)."""
     i, j, s = _position(mt, t)
@@ -320,7 +321,7 @@ def desired_state(mt, t):
     return q, qd, qdd
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _velocity_offset(tb, t, hold):
     """ε (13,) = −h²/12 B τ̇_nom at t (``CycleTable.velocity_offset``, no planned start)."""
     if hold == 0.0:
@@ -331,7 +332,7 @@ def _velocity_offset(tb, t, hold):
     return -(hold**2 / 12.0) * ((1.0 - s) * tb.jerk[:, i] + s * tb.jerk[:, j])
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _nominal_torque(tb, t, fed, hold):
     """τ_nom (10,) to hold over [t, t + h] for the torque configuration ``fed`` (code, −1: the
     nominal one) (``CycleTable.nominal_torque``, no planned start)."""
@@ -351,7 +352,7 @@ def _nominal_torque(tb, t, fed, hold):
     return tau
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _touching(tb, q, side):
     """Whether the ``side`` (0, 1) sole's lowest point lies within the touch tolerance of the floor
     (``TouchSensing.touching``)."""
@@ -363,7 +364,7 @@ def _touching(tb, q, side):
     return abs(points[ANKLE_POINT[side], 1] - h) <= tb.settings[4]
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _fed(tb, code, nominal, pads, q):
     """The configuration whose nominal torques to feed: a single support's only while the other
     foot's pad reads nothing and it does not touch the floor, else −1 (``_torque_configuration``)."""
@@ -375,7 +376,7 @@ def _fed(tb, code, nominal, pads, q):
     return code
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _landing_overdue(tb, t, code):
     """(the time to read the table at, the extension past it [s]) (``WalkController._landing_overdue``)."""
     extension = tb.settings[2]
@@ -397,7 +398,7 @@ def _landing_overdue(tb, t, code):
 
 
 # --- the impact window -------------------------------------------------------------------------------
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _in_impact_window(tb, st, t):
     """Whether t (reference clock) is within the impact window after a planned or the sensed
     heel strike (``WalkController._impact_invariance``)."""
@@ -411,39 +412,55 @@ def _in_impact_window(tb, st, t):
     return not math.isnan(st.scalars[1]) and t - st.scalars[1] <= window
 
 
-@nb.njit(cache=True)
-def _both_rolling_rows(tb, q, v, leading):
-    """J (4, 13) and J̇ q̇ (4,) of both feet rolling at q, the ``leading`` foot's rows first."""
+@nb.njit(cache=True, inline="always")
+def _both_rolling(tb, q, v, leading):
+    """M (13, 13), C q̇ + G (13,), J (4, 13) and J̇ q̇ (4,) of both feet rolling at q, the
+    ``leading`` foot's rows first."""
     kinds = np.full(2, ROLLING, dtype=np.int64)
-    _, J, drift = constraint_terms(q, v, kinds, np.zeros((2, 3)), tb.soles, tb.params)
-    if leading == 1:  # constraint_terms stacks the right foot first
+    M, b, J, drift = contact_terms(q, v, kinds, np.zeros((2, 3)), tb.soles, tb.params)
+    if leading == 1:  # contact_terms stacks the right foot first
         J, drift = J[np.array([2, 3, 0, 1])], drift[np.array([2, 3, 0, 1])]
-    return np.ascontiguousarray(J), drift
+    return M, b, np.ascontiguousarray(J), drift
 
 
 @nb.njit(cache=True)
 def _impact_system(tb, q):
-    """The plastic impact's KKT matrix [[M, −Jᵀ], [J, 0]] (17, 17) and J (4, 13) of both rolling
-    feet at q (``model.impact.impulsive_event``)."""
-    J = _both_rolling_rows(tb, q, np.zeros(_NQ), 0)[0]
-    kkt = np.zeros((_NQ + 4, _NQ + 4))
-    kkt[:_NQ, :_NQ] = _k.mass_matrix(q, tb.params)
-    kkt[:_NQ, _NQ:] = -J.T
-    kkt[_NQ:, :_NQ] = J
-    return kkt, J
+    """M⁻¹ Jᵀ (13, 4) and J (4, 13) of both rolling feet at q, for :func:`_plastic_impact`."""
+    M, _, J, _ = _both_rolling(tb, q, np.zeros(_NQ), 0)
+    return _cholesky_solve(M, np.ascontiguousarray(J.T)), J, M
 
 
 @nb.njit(cache=True)
-def _plastic_impact(kkt, J, rates):
-    """q̇⁺ (13,) of the plastic impact of ``rates`` with both feet held (``plastic_impact``)."""
-    rhs = np.zeros(_NQ + 4)
-    rhs[_NQ:] = -(J @ rates)
-    return rates + np.linalg.lstsq(kkt, rhs, _RCOND)[0][:_NQ]
+def _plastic_impact(system, rates):
+    """q̇⁺ (13,) of the plastic impact of ``rates`` with both feet held (``plastic_impact``):
+    q̇⁺ = q̇ − M⁻¹Jᵀ (J M⁻¹ Jᵀ)⁻¹ J q̇, the KKT system [[M, −Jᵀ], [J, 0]] by its Schur complement;
+    by least squares on the KKT system, as the reference, when the closed chain is singular."""
+    MinvJt, J, M = system
+    try:
+        return rates - MinvJt @ np.linalg.solve(J @ MinvJt, J @ rates)
+    except Exception:  # straight knees: the jump is still unique, the impulses are not
+        kkt = np.zeros((_NQ + 4, _NQ + 4))
+        kkt[:_NQ, :_NQ], kkt[:_NQ, _NQ:], kkt[_NQ:, :_NQ] = M, -J.T, J
+        rhs = np.zeros(_NQ + 4)
+        rhs[_NQ:] = -(J @ rates)
+        return rates + np.linalg.lstsq(kkt, rhs, _RCOND)[0][:_NQ]
 
 
 # --- the channels ------------------------------------------------------------------------------------
-@nb.njit(cache=True)
-def _feedback(tb, st, t, past, q, v, code, impact, kkt, J):
+@nb.njit(cache=True, inline="always")
+def _mv(A, x):
+    """A x, by loops: the channels' matrices are small, where a BLAS call costs more than its work."""
+    y = np.zeros(A.shape[0])
+    for r in range(A.shape[0]):
+        acc = 0.0
+        for j in range(A.shape[1]):
+            acc += A[r, j] * x[j]
+        y[r] = acc
+    return y
+
+
+@nb.njit(cache=True, inline="always")
+def _feedback(tb, st, t, past, q, v, code, impact, system):
     """The channels' correction (10,) [N·m] from the measurement of time ``past``, the shared
     integral advanced (``WalkController._feedback``)."""
     dt, m = tb.settings[0], tb.motion.q.shape[1]
@@ -451,7 +468,7 @@ def _feedback(tb, st, t, past, q, v, code, impact, kkt, J):
     q_d, v_d, _ = desired_state(tb.motion, past)  # the outputs are linear in q: y_d = C q_d
     v_d = v_d + _velocity_offset(tb, past, dt)
     if impact:
-        v_d = _plastic_impact(kkt, J, v_d)
+        v_d = _plastic_impact(system, v_d)
     q_d = q_d + st.scalars[4] * v_d  # a late landing's single support extended (0 else)
     correction = np.zeros(_NU)
     for slot in range(2):
@@ -460,13 +477,13 @@ def _feedback(tb, st, t, past, q, v, code, impact, kkt, J):
             continue
         C, E, n = tb.outputs[c], tb.torque_maps[c], tb.outputs[c].shape[0]
         x = np.empty(3 * n)
-        x[:n] = C @ q - C @ q_d
-        x[n:2 * n] = C @ v - C @ v_d
-        x[2 * n:] = C @ st.integral
+        x[:n] = _mv(C, q) - _mv(C, q_d)
+        x[n:2 * n] = _mv(C, v) - _mv(C, v_d)
+        x[2 * n:] = _mv(C, st.integral)
         for back in range(st.sent.shape[0]):  # the delay predictor, oldest correction first
             j = (i + back) % m
-            x = tb.transitions[c][j] @ x + tb.inputs[c][j] @ (E.T @ st.sent[back])
-        correction += E @ (-(tb.gains[c][k_now] @ x))
+            x = _mv(tb.transitions[c][j], x) + _mv(tb.inputs[c][j], _mv(E.T, st.sent[back]))
+        correction += _mv(E, -_mv(tb.gains[c][k_now], x))
     st.integral[:] += dt * (q - q_d)
     return correction
 
@@ -549,23 +566,25 @@ def _cholesky_solve(M, X):
     """M⁻¹ X by M = L Lᵀ (``scipy.linalg.cho_solve``)."""
     L = np.linalg.cholesky(M)
     n, Y = M.shape[0], X.copy()
-    for i in range(n):  # L Y = X
-        for k in range(i):
-            Y[i] -= L[i, k] * Y[k]
-        Y[i] /= L[i, i]
-    for i in range(n - 1, -1, -1):  # Lᵀ Z = Y
-        for k in range(i + 1, n):
-            Y[i] -= L[k, i] * Y[k]
-        Y[i] /= L[i, i]
+    for c in range(Y.shape[1]):
+        for i in range(n):  # L Y = X
+            acc = Y[i, c]
+            for k in range(i):
+                acc -= L[i, k] * Y[k, c]
+            Y[i, c] = acc / L[i, i]
+        for i in range(n - 1, -1, -1):  # Lᵀ Z = Y
+            acc = Y[i, c]
+            for k in range(i + 1, n):
+                acc -= L[k, i] * Y[k, c]
+            Y[i, c] = acc / L[i, i]
     return Y
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _torque_maps(tb, q, v, leading):
     """(λ₀ (4,), Λ (4, 10), B (13, 10)) of both feet rolling, the ``leading`` foot's rows first
     (``model.contact.constrained_torque_maps``, no stabilisation)."""
-    M, b = _k.dynamics_terms(q, v, tb.params)
-    J, drift = _both_rolling_rows(tb, q, v, leading)
+    M, b, J, drift = _both_rolling(tb, q, v, leading)
     X = np.empty((_NQ, 1 + _NU + 4))
     X[:, 0] = -b - _k.friction_forces(v, tb.params)
     X[:, 1:1 + _NU] = _D
@@ -584,7 +603,7 @@ def _torque_maps(tb, q, v, leading):
     return lam0, lam_map, a_tau + a_lam @ lam_map
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _admissible_rows(tb, pads, other, since):
     """G (k, 4) with G λ ≤ 0 for the admissible forces of both rolling feet (leading first), the
     trailing foot's rows dropped once released, and each row's floor [N] (the held normal
@@ -602,7 +621,7 @@ def _admissible_rows(tb, pads, other, since):
     return G, floor
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _carried_nearest(tb, q, lam0, lam_map, B, A, slack, tau):
     """(found, Δτ): the nearest torques in W = Bᵀ M B that keep the body carried
     (``SupportLimits._carried_nearest``)."""
@@ -653,7 +672,7 @@ def _project(tb, q, v, tau, leading, pads, since, bias, biased):
     return out, predicted
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _limited(tb, st, t, q, v, tau, correction, code, pads):
     """(the correction within what the feet can pass to the ground, the one the delay predictor
     carries) (``WalkController._limited`` with the support limit, no sole limits)."""
@@ -706,11 +725,11 @@ def controller_step(tb, st, t, q, v, code, pads):
     nominal = tb.configuration[_position(tb.motion, t + 0.5 * dt)[0]]
     tau_nom = _nominal_torque(tb, t, _fed(tb, code, nominal, pads, q), dt)
     impact = _in_impact_window(tb, st, t)
-    kkt, J = np.zeros((_NQ + 4, _NQ + 4)), np.zeros((4, _NQ))
+    system = (np.zeros((_NQ, 4)), np.zeros((4, _NQ)), np.zeros((_NQ, _NQ)))
     if impact:
-        kkt, J = _impact_system(tb, q)
-        v = _plastic_impact(kkt, J, v)
-    correction = _feedback(tb, st, t, t - d * dt, q, v, code, impact, kkt, J)
+        system = _impact_system(tb, q)
+        v = _plastic_impact(system, v)
+    correction = _feedback(tb, st, t, t - d * dt, q, v, code, impact, system)
     correction, carried = _limited(tb, st, t, q, v, tau_nom, correction, code, pads)
     for n in range(d - 1):  # the predictor's history, shifted
         st.sent[n] = st.sent[n + 1]
