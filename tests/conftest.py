@@ -2,9 +2,14 @@
 
 from __future__ import annotations
 
+import os
 import sys
 
 import pytest
+
+# Every test makes its walk's set-up afresh (a test may patch what the set-up calls), and the suite
+# writes nothing into the user's cache; tests/sim/test_setup_cache.py points it at a folder of its own.
+os.environ["SAGITTAL_SETUP_CACHE"] = "off"
 
 
 @pytest.fixture(autouse=True)

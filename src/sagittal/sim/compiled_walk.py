@@ -25,6 +25,9 @@ that asks for it (a :class:`~sagittal.errors.ParameterError`).
 from __future__ import annotations
 
 import math
+import signal
+from collections.abc import Iterator
+from contextlib import contextmanager
 from typing import TYPE_CHECKING, NamedTuple
 
 import numba as nb
@@ -377,6 +380,20 @@ def _end(parts: WalkParts, end: int, t: float, step: tuple[int, float, FloatArra
     return ending.status, ending.reason, ending.event
 
 
+@contextmanager
+def _interrupts_deferred() -> Iterator[None]:
+    """SIGINT and SIGTERM held until the block ends (then delivered): numba's dispatcher runs
+    Python while it loads a function from its cache, and an interrupt raised there comes out as a
+    SystemError, not as the KeyboardInterrupt the command line answers (the loop itself takes a
+    fraction of a second)."""
+    held = {signal.SIGINT, signal.SIGTERM}
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
 def simulate_compiled_walk(parts: WalkParts, mu_rad_s: float, controller_name: str = "scheduled"
                            ) -> WalkRecord:
     """The walk of ``parts`` (:func:`~sagittal.sim.walk_setup.walk_parts`), compiled: the record
@@ -414,9 +431,10 @@ def simulate_compiled_walk(parts: WalkParts, mu_rad_s: float, controller_name: s
     n = round(sc.duration_s / sc.dt_s)
     tb = controller_tables(controller)
     out, events = Samples.empty(n + 1), np.zeros((4 * (n + 1), 3))
-    last, count, end, status, residual, q, v = walk_loop(
-        tb, controller_state(controller.delay_steps), MotionTables.of(parts.truth.cycle),
-        _walk_arrays(parts, _noise(parts, n), n), out, events)
+    with _interrupts_deferred():
+        last, count, end, status, residual, q, v = walk_loop(
+            tb, controller_state(controller.delay_steps), MotionTables.of(parts.truth.cycle),
+            _walk_arrays(parts, _noise(parts, n), n), out, events)
     series = {name: getattr(out, name)[:last + 1] for name in Samples._fields}
     status_name, reason, ending = _end(parts, end, float(out.t[last]), (status, residual, q, v))
     found = _events(parts, events[:count]) + ([ending] if ending is not None else [])

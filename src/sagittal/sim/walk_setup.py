@@ -91,6 +91,7 @@ from sagittal.params.body import BodyParameters
 from sagittal.params.presets import PRESETS
 from sagittal.sim.compiled_walk import check_compiled_walk, simulate_compiled_walk
 from sagittal.sim.kernel_cache import compile_seconds
+from sagittal.sim.setup_cache import cached_setup
 from sagittal.sim.walk import LANDING_TOLERANCE_M, WalkControllerFn, WalkScenario, simulate_walk
 from sagittal.sim.walk_events import Push
 from sagittal.sim.walk_record import PHASE_NAMES, WalkRecord
@@ -574,7 +575,23 @@ class WalkParts:
 
 
 def walk_parts(config: WalkConfig) -> WalkParts:
-    """The set-up of a walk (module docstring, items 1–4): models, table, controller, start."""
+    """The set-up of a walk (module docstring, items 1–4): models, table, controller, start; from
+    the set-up cache when it holds this configuration's (:mod:`sagittal.sim.setup_cache`)."""
+    plant, controller, start, truth, period_s = cached_setup(config, lambda: _made(config))
+
+    def desired(t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        # On the controller's reference clock (set on by early support events, WalkConfig.phase_reset_ms).
+        return truth.desired(t + getattr(controller, "phase_offset_s", 0.0))
+
+    def rate(t: float) -> float:
+        return float(np.abs(desired(t)[1][LEG_COORDINATES]).sum())
+
+    return WalkParts(plant, controller, start, config.scenario(), desired, rate, period_s, truth)
+
+
+def _made(config: WalkConfig) -> tuple[FullModel, WalkControllerFn, _Start, DesiredMotion, float]:
+    """:func:`walk_parts`' set-up made: (plant, controller, start, the plant's desired motion, the
+    cycle's period [s])."""
     body = config.body()
     plant = FullModel(body)
     design = (plant if config.mass_mismatch == 0.0
@@ -590,15 +607,7 @@ def walk_parts(config: WalkConfig) -> WalkParts:
                               else cycle_motion(plant, dt, config.foot, config.flat_foot_gait))
     table, truth, start = _start(config, plant, design, table, truth, dt)
     controller = _controller(config, design, table, dt, config.delay_steps)
-
-    def desired(t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        # On the controller's reference clock (set on by early support events, WalkConfig.phase_reset_ms).
-        return truth.desired(t + getattr(controller, "phase_offset_s", 0.0))
-
-    def rate(t: float) -> float:
-        return float(np.abs(desired(t)[1][LEG_COORDINATES]).sum())
-
-    return WalkParts(plant, controller, start, config.scenario(), desired, rate, table.motion.period_s, truth)
+    return plant, controller, start, truth, table.motion.period_s
 
 
 def _start(config: WalkConfig, plant: FullModel, design: FullModel, table: CycleTable, truth: DesiredMotion,

@@ -1,0 +1,111 @@
+"""The walk's set-up cached on disk, keyed by its inputs, so that a warm run skips it.
+
+:func:`~sagittal.sim.walk_setup.walk_parts` spends seconds on the desired motion, its nominal
+torques (the inverse plant along it) and the gain schedule (the time-varying single supports'
+Riccati recursions) before the loop's first step; none of it depends on the settings the loop
+alone reads (:data:`LOOP_ONLY`: the cycles, the noise and its seed, the push, ...). So the
+set-up is pickled into a cache folder under a key that hashes every other
+:class:`~sagittal.sim.walk_setup.WalkConfig` field, the package's own files (its code and
+data: any change to them makes a new key) and, for a gait folder, that folder's files; a run with
+the same key loads it (tens of milliseconds). A file that cannot be read is made again; one that
+cannot be written is not cached (the cache never makes a run fail).
+
+The folder is ``$SAGITTAL_SETUP_CACHE``, or ``$XDG_CACHE_HOME/sagittal/walk_setup`` (default
+``~/.cache/...``); ``SAGITTAL_SETUP_CACHE=off`` turns the cache off. It keeps the newest
+:data:`KEEP` set-ups (each some tens of MB). Only files this user's runs wrote belong there: a
+pickle runs code when it is read.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import hashlib
+import json
+import os
+import pickle
+from collections.abc import Callable
+from pathlib import Path
+from typing import TYPE_CHECKING, TypeVar
+
+from sagittal.files import write_atomic
+
+if TYPE_CHECKING:
+    from sagittal.sim.walk_setup import WalkConfig
+
+__all__ = ["KEEP", "LOOP_ONLY", "cache_folder", "cached_setup", "setup_key"]
+
+#: The WalkConfig fields only the loop reads (WalkConfig.scenario, the engine, the monitored bound):
+#: not in the key.
+LOOP_ONLY = ("cycles", "seed", "noise_deg", "noise_deg_s", "push_time_s", "push_N_s", "on_contact_violation",
+             "engine", "mu_rad_s")
+#: Set-ups kept in the folder (the newest).
+KEEP = 8
+_PACKAGE = Path(__file__).resolve().parent.parent
+
+T = TypeVar("T")
+
+
+def cache_folder() -> Path | None:
+    """The cache folder (module docstring), or None when the cache is off."""
+    chosen = os.environ.get("SAGITTAL_SETUP_CACHE", "")
+    if chosen.lower() in ("off", "0", "no", "false"):
+        return None
+    if chosen:
+        return Path(chosen)
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "sagittal" / "walk_setup"
+
+
+def _files_stamp(root: Path) -> str:
+    """sha256 of the files under ``root`` (paths and contents), numba's and Python's caches left out."""
+    digest = hashlib.sha256()
+    for path in sorted(p for p in root.rglob("*") if p.is_file() and "__pycache__" not in p.parts):
+        digest.update(str(path.relative_to(root)).encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
+@functools.cache
+def _package_stamp() -> str:
+    """:func:`_files_stamp` of the sagittal package (read once per process)."""
+    return _files_stamp(_PACKAGE)
+
+
+def setup_key(config: WalkConfig) -> str:
+    """The cache key of ``config``'s set-up (module docstring)."""
+    settings = {k: v for k, v in dataclasses.asdict(config).items() if k not in LOOP_ONLY}
+    folder = Path(config.gait)
+    gait = _files_stamp(folder) if config.gait not in ("winter", "synthesized", "heel_strike") \
+        and folder.is_dir() else ""
+    text = json.dumps([settings, _package_stamp(), gait], sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:32]
+
+
+def cached_setup(config: WalkConfig, make: Callable[[], T]) -> T:
+    """``make()``'s set-up for ``config``, from the cache when it holds it (then not made), else
+    made and stored."""
+    folder = cache_folder()
+    if folder is None:
+        return make()
+    path = folder / f"{setup_key(config)}.pickle"
+    try:
+        return pickle.loads(path.read_bytes())
+    except FileNotFoundError:
+        pass
+    except Exception:  # a truncated or foreign file: made again below
+        path.unlink(missing_ok=True)
+    made = make()
+    try:
+        write_atomic(path, pickle.dumps(made, protocol=pickle.HIGHEST_PROTOCOL))
+        _prune(folder)
+    except (OSError, pickle.PicklingError):  # no room, no permission: the run goes on uncached
+        pass
+    return made
+
+
+def _prune(folder: Path) -> None:
+    """Keep the newest :data:`KEEP` set-ups."""
+    kept = sorted(folder.glob("*.pickle"), key=lambda p: p.stat().st_mtime, reverse=True)
+    for old in kept[KEEP:]:
+        old.unlink(missing_ok=True)
