@@ -116,6 +116,10 @@ class ControllerTables(NamedTuple):
         Per configuration code its channels' indices into the next five tuples (−1: none).
     outputs, torque_maps, gains, transitions, inputs : tuple of ndarray
         Per channel C (m, 13), E (10, n), K (M, n, 3 m), A_d (M, 3 m, 3 m), B_d (M, 3 m, n).
+    felt : ndarray of int64
+        Per channel how many leading entries of its augmented error reach the torque: 2 m when the
+        integrals feed neither the gains nor the errors' prediction (the time-varying single
+        supports: their products skip exact zeros), else 3 m.
     params, soles : ndarray
         The controller model's parameter vector and soles
         (:func:`~sagittal.sim.compiled_contact.sole_arrays`).
@@ -142,6 +146,7 @@ class ControllerTables(NamedTuple):
     gains: tuple[FloatArray, ...]
     transitions: tuple[FloatArray, ...]
     inputs: tuple[FloatArray, ...]
+    felt: np.ndarray
     params: FloatArray
     soles: FloatArray
     settings: FloatArray
@@ -229,6 +234,13 @@ def _channel_tables(controller: WalkController) -> tuple[np.ndarray, tuple[tuple
     return channel_of, tuple(tuple(ch[n] for ch in found) for n in range(5))
 
 
+def _felt(gains: FloatArray, transition: FloatArray) -> int:
+    """:attr:`ControllerTables.felt` of one channel's K (M, n, 3 m) and A_d (M, 3 m, 3 m)."""
+    m = transition.shape[1] // 3
+    unfelt = not gains[:, :, 2 * m:].any() and not transition[:, :2 * m, 2 * m:].any()
+    return 2 * m if unfelt else 3 * m
+
+
 def _settings(controller: WalkController, model: FullModel | None) -> FloatArray:
     """:attr:`ControllerTables.settings`."""
     limits, touch = controller.support_limits, controller.touch
@@ -266,7 +278,9 @@ def controller_tables(controller: WalkController) -> ControllerTables:
     jerk = np.ascontiguousarray(table.torques.driven_jerk, dtype=float)
     return ControllerTables(MotionTables.of(cycle), configuration, tau, rate, acc, limits, jerk,
                             event, event_jerk, event_torque, strikes, channel_of, outputs, torque_maps, gains,
-                            transitions, inputs, params, soles, _settings(controller, model))
+                            transitions, inputs,
+                            np.array([_felt(k, a) for k, a in zip(gains, transitions, strict=True)]),
+                            params, soles, _settings(controller, model))
 
 
 # --- the cycle's tables, read ----------------------------------------------------------------------
@@ -448,12 +462,15 @@ def _plastic_impact(system, rates):
 
 # --- the channels ------------------------------------------------------------------------------------
 @nb.njit(cache=True, inline="always")
-def _mv(A, x):
-    """A x, by loops: the channels' matrices are small, where a BLAS call costs more than its work."""
-    y = np.zeros(A.shape[0])
-    for r in range(A.shape[0]):
+def _mv(A, x, rows=-1, cols=-1):
+    """A[:rows, :cols] x[:cols] (all by default), by loops: the channels' matrices are small, where
+    a BLAS call costs more than its work."""
+    rows = A.shape[0] if rows < 0 else rows
+    cols = A.shape[1] if cols < 0 else cols
+    y = np.zeros(rows)
+    for r in range(rows):
         acc = 0.0
-        for j in range(A.shape[1]):
+        for j in range(cols):
             acc += A[r, j] * x[j]
         y[r] = acc
     return y
@@ -475,15 +492,16 @@ def _feedback(tb, st, t, past, q, v, code, impact, system):
         c = tb.channel_of[code, slot]
         if c < 0:
             continue
-        C, E, n = tb.outputs[c], tb.torque_maps[c], tb.outputs[c].shape[0]
+        C, E, n, felt = tb.outputs[c], tb.torque_maps[c], tb.outputs[c].shape[0], tb.felt[c]
         x = np.empty(3 * n)
         x[:n] = _mv(C, q) - _mv(C, q_d)
         x[n:2 * n] = _mv(C, v) - _mv(C, v_d)
         x[2 * n:] = _mv(C, st.integral)
         for back in range(st.sent.shape[0]):  # the delay predictor, oldest correction first
             j = (i + back) % m
-            x = _mv(tb.transitions[c][j], x) + _mv(tb.inputs[c][j], _mv(E.T, st.sent[back]))
-        correction += _mv(E, -_mv(tb.gains[c][k_now], x))
+            x[:felt] = (_mv(tb.transitions[c][j], x, felt, felt)
+                        + _mv(tb.inputs[c][j], _mv(E.T, st.sent[back]), felt))
+        correction += _mv(E, -_mv(tb.gains[c][k_now], x, -1, felt))
     st.integral[:] += dt * (q - q_d)
     return correction
 
