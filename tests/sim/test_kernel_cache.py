@@ -39,7 +39,7 @@ def test_a_kernel_is_cold_until_compiled_and_its_compile_time_is_measured(tmp_pa
 
 def test_the_walk_says_it_is_compiling_before_it_starts(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
                                                        capsys: pytest.CaptureFixture[str]) -> None:
-    monkeypatch.setattr(kernel_cache, "walk_kernels_cold", lambda plant="contact": True)
+    monkeypatch.setattr(kernel_cache, "walk_kernels_cold", lambda plant="contact", engine="python": True)
 
     def stop(*args, **kwargs):  # type: ignore[no-untyped-def]
         raise KeyboardInterrupt  # the note has been printed by now: no need to walk
@@ -55,5 +55,7 @@ def test_a_walk_warms_the_kernels_its_plant_calls() -> None:
     again (it was checked on kernels no walk calls any more, and printed on every run)."""
     from sagittal.sim.walk_setup import WalkConfig, run_walk
 
-    run_walk(WalkConfig(cycles=1))
+    config = WalkConfig(cycles=1)
+    run_walk(config)
     assert not kernel_cache.walk_kernels_cold("contact")
+    assert config.engine == "compiled" and not kernel_cache.walk_kernels_cold("contact", config.engine)
