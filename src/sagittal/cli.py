@@ -334,8 +334,9 @@ def _cmd_walk(args: argparse.Namespace) -> int:
     data_dir = _winter_data(args)
     plate = load_winter_force_plate(data_dir) if data_dir is not None else None
     if walk_kernels_cold(config.plant, config.engine):
-        print("sagittal walk: compiling the numba kernels for this machine (first run only, about a "
-              "minute and a half) ...", file=sys.stderr, flush=True)
+        how_long = "about three minutes" if config.engine == "compiled" else "about a minute and a half"
+        print(f"sagittal walk: compiling the numba kernels for this machine (first run only, {how_long}) ...",
+              file=sys.stderr, flush=True)
 
     def progress(fraction: float) -> None:
         bar = "#" * int(30 * fraction)

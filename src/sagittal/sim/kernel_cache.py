@@ -1,9 +1,9 @@
 """numba's on-disk cache of the walk's compiled kernels: is it warm, and how long compiling took.
 
 The compiled kernels (``@numba.njit(cache=True)``) are compiled on their first call on a
-machine, about a minute and a half for the walk's, and loaded from numba's cache after that. A
-command says so before it starts (:func:`walk_kernels_cold`), and a run's wall time counts
-compiling apart (:func:`compile_seconds`).
+machine (about a minute and a half for the Python walk's, three minutes with the compiled walk's
+loop), and loaded from numba's cache after that. A command says so before it starts
+(:func:`walk_kernels_cold`), and a run's wall time counts compiling apart (:func:`compile_seconds`).
 """
 
 from __future__ import annotations
