@@ -318,7 +318,8 @@ def _cmd_walk(args: argparse.Namespace) -> int:
                         ("foot", "foot"), ("plant", "plant"), ("gait", "gait"),
                         ("stance_design", "stance_design"), ("phase_reset_ms", "phase_reset_ms"),
                         ("landing_extension_ms", "landing_extension_ms"),
-                        ("impact_window_ms", "impact_window_ms"), ("nominal", "nominal")):
+                        ("impact_window_ms", "impact_window_ms"), ("nominal", "nominal"),
+                        ("engine", "engine")):
         if getattr(args, option) is not None:
             overrides[key] = getattr(args, option)
     if args.no_impacts:
@@ -335,9 +336,10 @@ def _cmd_walk(args: argparse.Namespace) -> int:
               else WalkConfig(**overrides))
     data_dir = _winter_data(args)
     plate = load_winter_force_plate(data_dir) if data_dir is not None else None
-    if walk_kernels_cold(config.plant):
-        print("sagittal walk: compiling the numba kernels for this machine (first run only, about a "
-              "minute and a half) ...", file=sys.stderr, flush=True)
+    if walk_kernels_cold(config.plant, config.engine):
+        how_long = "about three minutes" if config.engine == "compiled" else "about a minute and a half"
+        print(f"sagittal walk: compiling the numba kernels for this machine (first run only, {how_long}) ...",
+              file=sys.stderr, flush=True)
 
     def progress(fraction: float) -> None:
         bar = "#" * int(30 * fraction)
@@ -539,6 +541,10 @@ def _add_walk_command(sub: Any) -> None:
     p.add_argument("--nominal", metavar="exact|causal|msip",
                    help="the nominal torques: the inverse plant tabled along the gait (exact, default), the "
                         "causal inverse plant online (causal) or the MSIP's stance torques, Fig. 3 (msip)")
+    p.add_argument("--engine", choices=["auto", "python", "compiled"],
+                   help="the loop: the Python walk (the readable reference) or the same walk compiled "
+                        "(numba; the scheduled controller on the contact plant with rolling feet); default "
+                        "auto, compiled where it runs")
     p.add_argument("--initial-error-deg", type=float, help="error added to every leg joint at the start")
     p.add_argument("--disturbances", choices=["paper", "none"],
                    help="the defaults of the next three: the paper's scenario (default: mismatch 0.1, "

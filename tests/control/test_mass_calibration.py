@@ -66,6 +66,10 @@ def test_calibrated_the_paper_scenario_tracks_closer_and_keeps_the_trunk_in_its_
     calibrated = run_walk(WalkConfig(cycles=4, calibrate_mass=True))
     paper = run_walk(WalkConfig(cycles=4))
     assert calibrated.status == paper.status == "COMPLETED", (calibrated.reason, paper.reason)
+    estimate = calibrated.metrics["mass_calibration"]
+    assert estimate["model_mass_kg"] == pytest.approx(1.1 * estimate["body_mass_kg"])
+    assert estimate["estimated_mass_kg"] == pytest.approx(estimate["body_mass_kg"], rel=0.01)
+    assert calibrated.metrics["disturbances"]["name"] == "paper" and "mass_calibration" not in paper.metrics
     (ankle, trunk), (ankle_paper, trunk_paper) = _from_cycle_3(calibrated), _from_cycle_3(paper)
     assert ankle < 0.75 * ankle_paper, (ankle, ankle_paper)
     assert trunk <= 0.5 < trunk_paper, (trunk, trunk_paper)

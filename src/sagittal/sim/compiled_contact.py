@@ -86,8 +86,10 @@ from sagittal.model.soles import sole_geometry
 from sagittal.params.body import EllipseSole, Foot, TwoArcSole
 
 __all__ = [
+    "ANKLE_POINT",
     "ELLIPSE",
     "FLAT",
+    "FOOT_ANGLE",
     "KKT_WORK_SHAPE",
     "MAX_ROWS",
     "NONE",
@@ -103,6 +105,7 @@ __all__ = [
     "constrained_forward_dynamics",
     "constraint_terms",
     "contact_arrays",
+    "contact_terms",
     "foot_forces",
     "foot_forces_from",
     "kkt_into",
@@ -132,6 +135,8 @@ TOE_POINT = np.array([_POINTS.index("r_toe"), _POINTS.index("l_toe")], dtype=np.
 #: Rows of SEGMENT_ANGLE_MAP giving each foot's absolute angle, (2, 13).
 _FOOT_ANGLE = np.ascontiguousarray(
     np.asarray(_k.SEGMENT_ANGLE_MAP)[[FullSegment.RIGHT_FOOT, FullSegment.LEFT_FOOT]], dtype=np.float64)
+#: The same, public: the ankles' point indices and the feet's angle rows (compiled controllers read them).
+ANKLE_POINT, FOOT_ANGLE = _ANKLE, _FOOT_ANGLE
 
 # 16-point Gauss–Legendre nodes and weights on [-1, 1].
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(16)
@@ -385,6 +390,17 @@ def constraint_terms(q, v, kinds, references, soles, p):
     work = np.empty(KKT_WORK_SHAPE)
     _fill_terms(work, _step_terms_into(q, v, p, work), q, v, kinds, references, soles)
     return work[_R_RES, :m].copy(), work[_R_W + 1:_R_W + 1 + m].copy(), work[_R_CDRIFT, :m].copy()
+
+
+@nb.njit(cache=True)
+def contact_terms(q, v, kinds, references, soles, p):
+    """M (13, 13), C q̇ + G (13,), J (m, 13) and J̇ q̇ (m,) of the stance feet, in one pass of the
+    generated ``step_terms`` (arguments as :func:`constraint_terms`)."""
+    m = _rows(kinds)
+    work = np.empty(KKT_WORK_SHAPE)
+    _fill_terms(work, _step_terms_into(q, v, p, work), q, v, kinds, references, soles)
+    return (work[:_NQ].copy(), work[_R_B].copy(), work[_R_W + 1:_R_W + 1 + m].copy(),
+            work[_R_CDRIFT, :m].copy())
 
 
 # --- dynamics ----------------------------------------------------------------------------------

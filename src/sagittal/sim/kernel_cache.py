@@ -1,9 +1,9 @@
 """numba's on-disk cache of the walk's compiled kernels: is it warm, and how long compiling took.
 
 The compiled kernels (``@numba.njit(cache=True)``) are compiled on their first call on a
-machine, about a minute and a half for the walk's, and loaded from numba's cache after that. A
-command says so before it starts (:func:`walk_kernels_cold`), and a run's wall time counts
-compiling apart (:func:`compile_seconds`).
+machine (about a minute and a half for the Python walk's, three minutes with the compiled walk's
+loop), and loaded from numba's cache after that. A command says so before it starts
+(:func:`walk_kernels_cold`), and a run's wall time counts compiling apart (:func:`compile_seconds`).
 """
 
 from __future__ import annotations
@@ -33,10 +33,15 @@ def kernels_cold(dispatchers: tuple[Any, ...]) -> bool:
         return False
 
 
-def walk_kernels_cold(plant: str = "contact") -> bool:
+def walk_kernels_cold(plant: str = "contact", engine: str = "python") -> bool:
     """:func:`kernels_cold` of the kernels a walk on ``plant`` calls: the honest contact plant's
     step (``"contact"``), or the welded plant's step and its contact checks (``"welded"``); the
-    step takes most of the compile time."""
+    step takes most of the compile time. With ``engine="compiled"`` the compiled walk's loop
+    (:func:`~sagittal.sim.compiled_walk.walk_loop`) too."""
+    if engine == "compiled":
+        from sagittal.sim.compiled_walk import walk_loop
+
+        return kernels_cold((contact_plant.contact_step, walk_loop))
     if plant == "contact":
         return kernels_cold((contact_plant.contact_step,))
     return kernels_cold((integrator.step, integrator.contact_flags))

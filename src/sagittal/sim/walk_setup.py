@@ -90,7 +90,9 @@ from sagittal.model.impact import plastic_impact
 from sagittal.model.planar import FullModel
 from sagittal.params.body import BodyParameters
 from sagittal.params.presets import PRESETS
+from sagittal.sim.compiled_walk import check_compiled_walk, simulate_compiled_walk
 from sagittal.sim.kernel_cache import compile_seconds
+from sagittal.sim.setup_cache import cached_setup
 from sagittal.sim.walk import LANDING_TOLERANCE_M, WalkControllerFn, WalkScenario, simulate_walk
 from sagittal.sim.walk_events import Push
 from sagittal.sim.walk_record import PHASE_NAMES, WalkRecord
@@ -102,10 +104,13 @@ from sagittal.synthesis.gait_folder import (
     load_gait,
 )
 
-__all__ = ["CONTROLLERS", "DISTURBANCES", "WalkConfig", "heel_strike_errors", "load_walk_config", "run_walk",
-           "walk_config_toml", "walk_disturbances", "walk_gait", "walk_metrics"]
+__all__ = ["CONTROLLERS", "DISTURBANCES", "ENGINES", "WalkConfig", "WalkParts", "heel_strike_errors",
+           "load_walk_config", "run_walk", "walk_config_toml", "walk_disturbances", "walk_gait",
+           "walk_metrics", "walk_parts"]
 
 CONTROLLERS = ("scheduled", "pid", "computed_torque")
+#: The walk's loops (WalkConfig.engine).
+ENGINES = ("auto", "python", "compiled")
 
 #: ``WalkConfig.disturbances``: the values of (mass_mismatch, sensor_delay_ms, noise_deg) each names.
 #: "paper": the disturbances §2.2.4 lists (a model error, sensor delay, measurement error), at the
@@ -271,15 +276,27 @@ class WalkConfig:
     calibrate_mass : bool
         Scheduled controller (beyond the paper): its model scaled to the body's weight as the
         pads read it over the last gait cycle (:mod:`~sagittal.control.mass_calibration`), from
-        the second cycle on. Measured, the paper's scenario, 10 cycles, noise seeds 0–9, RMS from
-        cycle 3: right ankle 0.82–2.08°, left 0.65–1.10°, trunk error within −0.49 … +0.33°
-        (without: 1.84–2.82°, 2.03–2.30°, −0.49 … +0.92°). Off (default): the paper's controller.
+        the second cycle on; the record's ``metrics.mass_calibration`` holds the last estimate
+        (``scale``, ``model_mass_kg``, ``estimated_mass_kg``, ``body_mass_kg``). It runs on the
+        Python loop (``engine = "python"``). Measured, the paper's scenario, 10 cycles, noise
+        seeds 0–9, RMS from cycle 3: right ankle 0.82–2.08°, left 0.65–1.10°, trunk error within
+        −0.49 … +0.33° (without: 1.84–2.82°, 2.03–2.30°, −0.49 … +0.92°). Off (default): the
+        paper's controller.
     nominal : str
         The scheduled controller's nominal torques (:mod:`sagittal.control.nominal_sources`):
         ``"exact"`` (default: the inverse plant tabled along the known gait), ``"causal"`` (the
         causal inverse plant online on the desired angles) or ``"msip"`` (Fig. 3: the MSIP's
         stance torques, eqs. 14–17, over the inverse plant's); the last two with Winter's gait
         and a single-support start.
+    engine : str
+        The loop that runs the walk: ``"python"``, the readable reference
+        (:func:`~sagittal.sim.walk.simulate_walk`), or ``"compiled"``, the same walk in numba
+        (:func:`~sagittal.sim.compiled_walk.simulate_compiled_walk`: the same record to 1e-12 rad,
+        ~10× faster), which runs the scheduled controller on the contact plant with rolling feet
+        and neither filter nor phase reset nor planned start
+        (:func:`~sagittal.sim.compiled_walk.check_compiled_walk`). ``"auto"`` (default):
+        ``"compiled"`` where it runs, else ``"python"``; ``"compiled"`` elsewhere is refused,
+        naming the field that asks for the Python walk.
     """
 
     preset: str = "winter_subject"
@@ -317,6 +334,7 @@ class WalkConfig:
     landing_height_mm: float = 0.0
     calibrate_mass: bool = False
     nominal: str = "exact"
+    engine: str = "auto"
 
     def __post_init__(self) -> None:
         def need(ok: bool, name: str, expected: str) -> None:
@@ -370,6 +388,23 @@ class WalkConfig:
             need(self.gait == "winter", "gait", f"'winter' {with_it}")
             need(self.start == "single_support", "start", f"'single_support' {with_it}")
         self.scenario()  # the loop's own settings (foot, method) checked where the loop defines them
+        self._resolve_engine()
+
+    def _resolve_engine(self) -> None:
+        """``engine`` checked, and ``"auto"`` made concrete (its docstring)."""
+        if self.engine not in ENGINES:
+            raise ParameterError("engine", self.engine, f"one of {ENGINES}")
+        if self.engine == "python":
+            return
+        try:
+            check_compiled_walk(self)
+        except ParameterError as refused:
+            if self.engine == "compiled":
+                raise ParameterError(refused.field, refused.value,
+                                     f"{refused.expected}, with engine = 'compiled'") from None
+            object.__setattr__(self, "engine", "python")
+            return
+        object.__setattr__(self, "engine", "compiled")
 
     def _resolve_automatic(self) -> None:
         """The ``"auto"`` settings made concrete (``foot``'s and ``disturbances``' docstrings)."""
@@ -524,8 +559,9 @@ def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None
     with compile_seconds() as compiling:
         record = _simulate(config, progress)
     wall = time.perf_counter() - started
-    metrics = walk_metrics(record, wall - compiling[0], compiling[0])
-    return dataclasses.replace(record, metrics={**metrics, "disturbances": walk_disturbances(config)})
+    metrics = {**record.metrics, **walk_metrics(record, wall - compiling[0], compiling[0]),
+               "disturbances": walk_disturbances(config)}
+    return dataclasses.replace(record, metrics=metrics)
 
 
 def walk_disturbances(config: WalkConfig) -> dict[str, Any]:
@@ -546,6 +582,85 @@ def walk_disturbances(config: WalkConfig) -> dict[str, Any]:
 
 def _simulate(config: WalkConfig, progress: Callable[[float], None] | None) -> WalkRecord:
     """:func:`run_walk`'s set-up and simulation."""
+    parts = walk_parts(config)
+    if config.engine == "compiled":
+        if progress is not None:
+            progress(0.0)
+        record = simulate_compiled_walk(parts, config.mu_rad_s, config.controller)
+        if progress is not None:
+            progress(1.0)
+        return record
+    record = simulate_walk(parts.plant, parts.controller, parts.start.q, parts.start.v, parts.start.contacts,
+                           parts.scenario, parts.desired, parts.rate, config.mu_rad_s, parts.period_s,
+                           config.controller, progress, parts.start.time_s)
+    if not isinstance(parts.controller, MassCalibrated):
+        return record
+    weighing = parts.controller.weighing
+    model_kg = weighing.model_weight_N / parts.plant.gravity_m_s2
+    return dataclasses.replace(record, metrics={"mass_calibration": {
+        "scale": weighing.scale, "model_mass_kg": model_kg, "estimated_mass_kg": weighing.scale * model_kg,
+        "body_mass_kg": parts.plant.total_mass_kg}})
+
+
+@dataclass(frozen=True)
+class _Start:
+    """The plant's first state: (q, q̇) (13,), its stance contacts and the gait-clock time [s]."""
+
+    q: np.ndarray
+    v: np.ndarray
+    contacts: list[FootContact]
+    time_s: float
+
+
+@dataclass(frozen=True)
+class WalkParts:
+    """What :func:`walk_parts` makes of a configuration: the loop's inputs.
+
+    Attributes
+    ----------
+    plant : FullModel
+    controller : WalkControllerFn
+    start : _Start
+        The plant's first state, its stance contacts and the gait-clock time.
+    scenario : WalkScenario
+    desired : callable
+        ``t → (q_d, q̇_d, q̈_d)`` of the plant's desired motion, on the controller's clock.
+    rate : callable
+        ``t → ‖q̇_d‖₁`` of the leg joints (eq. 28).
+    period_s : float
+        The desired gait's cycle [s].
+    truth : DesiredMotion
+        The plant's desired motion (``desired`` reads it).
+    """
+
+    plant: FullModel
+    controller: WalkControllerFn
+    start: _Start
+    scenario: WalkScenario
+    desired: Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray]]
+    rate: Callable[[float], float]
+    period_s: float
+    truth: DesiredMotion
+
+
+def walk_parts(config: WalkConfig) -> WalkParts:
+    """The set-up of a walk (module docstring, items 1–4): models, table, controller, start; from
+    the set-up cache when it holds this configuration's (:mod:`sagittal.sim.setup_cache`)."""
+    plant, controller, start, truth, period_s = cached_setup(config, lambda: _made(config))
+
+    def desired(t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        # On the controller's reference clock (set on by early support events, WalkConfig.phase_reset_ms).
+        return truth.desired(t + getattr(controller, "phase_offset_s", 0.0))
+
+    def rate(t: float) -> float:
+        return float(np.abs(desired(t)[1][LEG_COORDINATES]).sum())
+
+    return WalkParts(plant, controller, start, config.scenario(), desired, rate, period_s, truth)
+
+
+def _made(config: WalkConfig) -> tuple[FullModel, WalkControllerFn, _Start, DesiredMotion, float]:
+    """:func:`walk_parts`' set-up made: (plant, controller, start, the plant's desired motion, the
+    cycle's period [s])."""
     body = config.body()
     plant = FullModel(body)
     design = (plant if config.mass_mismatch == 0.0
@@ -561,27 +676,7 @@ def _simulate(config: WalkConfig, progress: Callable[[float], None] | None) -> W
                               else cycle_motion(plant, dt, config.foot, config.flat_foot_gait))
     table, truth, start = _start(config, plant, design, table, truth, dt)
     controller = _controller(config, design, table, dt, config.delay_steps)
-    scenario = config.scenario()
-
-    def desired(t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        # On the controller's reference clock (set on by early support events, WalkConfig.phase_reset_ms).
-        return truth.desired(t + getattr(controller, "phase_offset_s", 0.0))
-
-    def rate(t: float) -> float:
-        return float(np.abs(desired(t)[1][LEG_COORDINATES]).sum())
-
-    return simulate_walk(plant, controller, start.q, start.v, start.contacts, scenario, desired, rate,
-                         config.mu_rad_s, table.motion.period_s, config.controller, progress, start.time_s)
-
-
-@dataclass(frozen=True)
-class _Start:
-    """The plant's first state: (q, q̇) (13,), its stance contacts and the gait-clock time [s]."""
-
-    q: np.ndarray
-    v: np.ndarray
-    contacts: list[FootContact]
-    time_s: float
+    return plant, controller, start, truth, table.motion.period_s
 
 
 def _start(config: WalkConfig, plant: FullModel, design: FullModel, table: CycleTable, truth: DesiredMotion,
