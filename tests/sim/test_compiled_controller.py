@@ -16,8 +16,8 @@ from sagittal.sim.compiled_controller import CompiledWalkController, nnls
 from sagittal.sim.walk import simulate_walk
 from sagittal.sim.walk_setup import WalkConfig, walk_parts
 
-#: The default walk and the paper's scenario (10 % heavier controller model, 5 ms delay, 0.1° noise).
-SCENARIOS = {"default": {}, "paper": {"mass_mismatch": 0.1, "sensor_delay_ms": 5.0, "noise_deg": 0.1}}
+#: The undisturbed walk and the paper's scenario (the default: a 10 % heavier model, 5 ms delay, 0.1° noise).
+SCENARIOS = {"undisturbed": {"disturbances": "none"}, "paper": {}}
 
 
 @cache
@@ -71,7 +71,7 @@ def test_the_compiled_controller_answers_every_call_as_the_python_one(name: str)
 
 
 def test_the_compiled_controller_refuses_what_it_does_not_implement() -> None:
-    controller, _ = _calls("default")
+    controller, _ = _calls("undisturbed")
     filtered = dataclasses.replace(controller, estimator=ComplementaryFilter(controller.dt_s, 5.0))
     with pytest.raises(ParameterError, match="estimator"):
         CompiledWalkController(filtered)

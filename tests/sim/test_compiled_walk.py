@@ -11,8 +11,8 @@ from sagittal.sim.walk import simulate_walk
 from sagittal.sim.walk_record import WalkRecord
 from sagittal.sim.walk_setup import WalkConfig, walk_parts
 
-#: The default walk, the paper's scenario, and a push that fells it (the push and the fall's end).
-SCENARIOS = {"default": {}, "paper": {"mass_mismatch": 0.1, "sensor_delay_ms": 5.0, "noise_deg": 0.1},
+#: The undisturbed walk, the paper's scenario (the default), a push that fells it (the push, the fall's end).
+SCENARIOS = {"undisturbed": {"disturbances": "none"}, "paper": {},
              "felled": {"cycles": 2, "push_N_s": 40.0, "push_time_s": 0.3}}
 #: How far the records may part, as a multiple of the walking scenarios' tolerances. A falling body
 #: is unstable and its feet slide, so that the support limit's internal-force share — rounding in

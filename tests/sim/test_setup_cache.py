@@ -12,12 +12,12 @@ from sagittal.sim.walk_setup import WalkConfig, run_walk, walk_parts
 
 
 def test_the_key_follows_the_set_up_settings_and_not_the_loops() -> None:
-    base = setup_cache.setup_key(WalkConfig())
+    base = setup_cache.setup_key(WalkConfig(disturbances="none"))
     for loop_only in ({"cycles": 3}, {"seed": 4, "noise_deg": 0.1}, {"push_N_s": 5.0}, {"engine": "python"}):
-        assert setup_cache.setup_key(WalkConfig(**loop_only)) == base, loop_only
+        assert setup_cache.setup_key(WalkConfig(disturbances="none", **loop_only)) == base, loop_only
     for set_up in ({"mass_mismatch": 0.1}, {"sensor_delay_ms": 5.0}, {"bandwidth_hz": 7.0},
-                   {"initial_error_deg": 1.0}, {"foot": "flat"}):
-        assert setup_cache.setup_key(WalkConfig(**set_up)) != base, set_up
+                   {"initial_error_deg": 1.0}, {"foot": "flat"}, {"calibrate_mass": True}):
+        assert setup_cache.setup_key(WalkConfig(disturbances="none", **set_up)) != base, set_up
 
 
 def test_the_cache_is_off_when_asked(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
