@@ -1,11 +1,14 @@
 """Regenerate the shipped synthesized gaits (sagittal.synthesis.gait_folder's DEFAULT_GAIT_DIR and
-HEEL_STRIKE_GAIT_DIR).
+HEEL_STRIKE_GAIT_DIR) and the start from standing (sagittal.synthesis.start_folder's
+ROLLING_START_DIR).
 
-``python scripts/regenerate_default_gait.py [default|heel_strike]`` (both without an argument):
-solves the default problem (Winter's subject and speed, the two-arc sole, default weights;
-:func:`sagittal.synthesis.problem.default_problem`) with its soft touchdown, and the same problem
-landing in a plastic heel strike at ``HEEL_STRIKE_M_S``, and writes each gait folder (CSV, TOML,
-summary; no figures) as package data.
+``python scripts/regenerate_default_gait.py [default|heel_strike|start]`` (all three without an
+argument, in that order): solves the default problem (Winter's subject and speed, the two-arc
+sole, default weights; :func:`sagittal.synthesis.problem.default_problem`) with its soft
+touchdown, and the same problem landing in a plastic heel strike at ``HEEL_STRIKE_M_S``, and
+writes each gait folder (CSV, TOML, summary; no figures) as package data; ``start`` solves the
+start from standing into the shipped heel-strike gait
+(:func:`sagittal.synthesis.start.default_start_problem`; regenerate it after ``heel_strike``).
 """
 
 from __future__ import annotations
@@ -25,11 +28,28 @@ from sagittal.synthesis.gait_folder import (
     write_gait_folder,
 )
 from sagittal.synthesis.problem import default_problem, solve_gait
+from sagittal.synthesis.start import solve_start
+from sagittal.synthesis.start_folder import ROLLING_START_DIR, write_start_folder
 
 GAITS = {"default": (DEFAULT_GAIT_DIR, 0.0), "heel_strike": (HEEL_STRIKE_GAIT_DIR, HEEL_STRIKE_M_S)}
 
 
+def regenerate_start() -> None:
+    solution = solve_start()
+    if not solution.success:
+        raise SystemExit(f"start: not converged: {solution.status}")
+    summary = {"status": solution.status, "iterations": solution.iterations,
+               "schedule_passes": list(solution.passes), "solve_s": solution.solve_s,
+               "objective": solution.objective, "objective_terms": solution.objective_terms,
+               "first_step_m": solution.first_step_m, "consistency": consistency(solution).as_dict()}
+    path = write_start_folder(solution, ROLLING_START_DIR, summary)
+    print(f"wrote {path} ({solution.iterations} iterations, {solution.solve_s:.1f} s)")
+
+
 def regenerate(name: str) -> None:
+    if name == "start":
+        regenerate_start()
+        return
     folder, heel_strike = GAITS[name]
     solution = solve_gait(dataclasses.replace(default_problem(), heel_strike_m_s=heel_strike))
     if not solution.success:
@@ -44,9 +64,10 @@ def regenerate(name: str) -> None:
 
 
 if __name__ == "__main__":
-    names = sys.argv[1:] or list(GAITS)
-    unknown = [n for n in names if n not in GAITS]
+    known = [*GAITS, "start"]
+    names = sys.argv[1:] or known
+    unknown = [n for n in names if n not in known]
     if unknown:
-        raise SystemExit(f"unknown gait {unknown[0]!r}: expected one of {', '.join(GAITS)}")
+        raise SystemExit(f"unknown gait {unknown[0]!r}: expected one of {', '.join(known)}")
     for n in names:
         regenerate(n)

@@ -22,7 +22,7 @@ and :mod:`sagittal.model.contact`), not with the CasADi expressions the optimise
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import cast
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
@@ -37,6 +37,9 @@ from sagittal.model.contact import (
 )
 from sagittal.model.soles import sole_geometry
 from sagittal.synthesis.problem import GaitSolution
+
+if TYPE_CHECKING:
+    from sagittal.synthesis.start import StartSolution
 
 __all__ = ["Consistency", "consistency"]
 
@@ -66,7 +69,7 @@ class Consistency:
     contact_off_sole_m : float
         Largest distance of a rolling contact point outside [−heel, toe] (0 on the sole) [m].
     swing_clearance_min_m : float
-        Lowest swing-foot height over single support (the landing node excluded) [m].
+        Lowest swing-foot height over single supports (the lift-off and landing nodes excluded) [m].
     """
 
     defect_position: float
@@ -99,8 +102,9 @@ def _hs_defects(time_s: FloatArray, q: FloatArray, v: FloatArray, a: FloatArray)
     return float(dq), float(dv)
 
 
-def consistency(solution: GaitSolution) -> Consistency:
-    """Recompute every residual of :class:`Consistency` with the project's numeric model."""
+def consistency(solution: GaitSolution | StartSolution) -> Consistency:
+    """Recompute every residual of :class:`Consistency` with the project's numeric model (each
+    phase's rolling references its own where it has them: a start's steps)."""
     problem = solution.problem
     model = problem.model
     mu = problem.limits.friction_coefficient
@@ -112,7 +116,8 @@ def consistency(solution: GaitSolution) -> Consistency:
     for phase in solution.phases:
         dq, dv = _hs_defects(phase.time_s, phase.q, phase.v, phase.a)
         out["dq"], out["dv"] = max(out["dq"], dq), max(out["dv"], dv)
-        contacts = [FootContact(cast(Side, side), "rolling", (refs[side], 0.0), mu) for side in phase.feet]
+        at = phase.references or refs
+        contacts = [FootContact(cast(Side, side), "rolling", (at[side], 0.0), mu) for side in phase.feet]
         sides = [0 if side == "right" else 1 for side in phase.feet]
         for j in range(phase.time_s.size):
             q, v, a, tau = phase.q[:, j], phase.v[:, j], phase.a[:, j], phase.tau[:, j]
@@ -131,8 +136,9 @@ def consistency(solution: GaitSolution) -> Consistency:
                     x = geometry.contact_forward(theta)
                     foot = model.body.leg(side).foot  # type: ignore[union-attr]
                     out["off"] = max(out["off"], max(0.0, x - foot.toe_m, -foot.heel_m - x))
-            if phase.name == "single" and 0 < j < phase.time_s.size - 1:
-                clearance = min(clearance, float(lowest_sole_point(model, q, Side.LEFT)[0][1]))
+            if len(phase.feet) == 1 and 0 < j < phase.time_s.size - 1:
+                swing = Side.LEFT if phase.feet[0] == "right" else Side.RIGHT
+                clearance = min(clearance, float(lowest_sole_point(model, q, swing)[0][1]))
             if j % 2:
                 continue
             out["pos"] = max(out["pos"], float(np.abs(constraint_residual(model, q, contacts)).max()))

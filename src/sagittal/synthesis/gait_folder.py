@@ -49,6 +49,7 @@ __all__ = [
     "FORMAT",
     "HEEL_STRIKE_GAIT_DIR",
     "HEEL_STRIKE_M_S",
+    "StoredPoints",
     "SynthesizedGait",
     "default_gait",
     "gait_columns",
@@ -148,13 +149,13 @@ def write_gait_folder(solution: GaitSolution, folder: str | os.PathLike[str], su
 
 
 @dataclass(frozen=True)
-class SynthesizedGait:
-    """A gait read back from its folder.
+class StoredPoints:
+    """The collocation points of a folder's ``gait.csv`` and its ``gait.toml``.
 
     Attributes
     ----------
     time_s : ndarray, shape (n,)
-        The half stride's collocation points [s] (the phase junction appears twice).
+        The collocation points [s] (a phase junction appears twice).
     phase : tuple of str, length n
     q, v, a : ndarray, shape (13, n)
     tau : ndarray, shape (10, n)
@@ -172,6 +173,11 @@ class SynthesizedGait:
     tau: FloatArray
     forces: FloatArray
     metadata: dict[str, Any]
+
+
+@dataclass(frozen=True)
+class SynthesizedGait(StoredPoints):
+    """A gait read back from its folder: its half stride's points (:class:`StoredPoints`)."""
 
     @property
     def period_s(self) -> float:
@@ -224,22 +230,29 @@ class SynthesizedGait:
         interval between two of them uses its own side's values at a contact event (a time at
         an event is read as just after it).
         """
-        tp, qp, vp, ap = self._stride_points()
         T = self.period_s
         times = np.asarray(t, dtype=float)
         cycles = np.floor(times / T)
-        local = times - cycles * T
-        k = np.clip(np.searchsorted(tp, local, side="right") - 1, 0, tp.size - 2)
-        dt = tp[k + 1] - tp[k]
-        tau = (local - tp[k]) / dt
-        q, v, a = (np.zeros((13, *times.shape)) for _ in range(3))
-        for i in range(13):
-            boundary = np.stack([qp[i, k], vp[i, k] * dt, ap[i, k] * dt**2,
-                                 qp[i, k + 1], vp[i, k + 1] * dt, ap[i, k + 1] * dt**2])
-            p, dp, ddp = _hermite_columns(boundary, tau)
-            q[i], v[i], a[i] = p, dp / dt, ddp / dt**2
+        q, v, a = _through_points(*self._stride_points(), times - cycles * T)
         q[0] = q[0] + cycles * self.stride_length_m
         return q, v, a
+
+
+def _through_points(tp: FloatArray, qp: FloatArray, vp: FloatArray, ap: FloatArray, times: FloatArray
+                    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """q, q̇, q̈ (13, *shape(times)) at ``times`` inside [tp[0], tp[-1]] [s]: the quintic Hermite
+    through the points (tp (n,), states (13, n)) of the interval each time is in (a time stored
+    twice, a contact event, read as the later interval's)."""
+    k = np.clip(np.searchsorted(tp, times, side="right") - 1, 0, tp.size - 2)
+    dt = tp[k + 1] - tp[k]
+    tau = (times - tp[k]) / dt
+    q, v, a = (np.zeros((13, *times.shape)) for _ in range(3))
+    for i in range(13):
+        boundary = np.stack([qp[i, k], vp[i, k] * dt, ap[i, k] * dt**2,
+                             qp[i, k + 1], vp[i, k + 1] * dt, ap[i, k + 1] * dt**2])
+        p, dp, ddp = _hermite_columns(boundary, tau)
+        q[i], v[i], a[i] = p, dp / dt, ddp / dt**2
+    return q, v, a
 
 
 def _hermite_columns(boundary: FloatArray, tau: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -264,7 +277,12 @@ def load_gait(folder: str | os.PathLike[str]) -> SynthesizedGait:
     DataFileError
         A missing or malformed ``gait.csv`` or ``gait.toml``.
     """
-    root = Path(folder)
+    return SynthesizedGait(*_read_points(Path(folder), FORMAT))
+
+
+def _read_points(root: Path, expected_format: str) -> tuple[Any, ...]:
+    """time (n,), phases, q, q̇, q̈ (13, n), τ (10, n), forces (2, 2, n) and the metadata of the
+    folder ``root`` (``gait.csv``, ``gait.toml`` of format ``expected_format``)."""
     meta_path = root / "gait.toml"
     try:
         metadata = tomllib.loads(meta_path.read_text(encoding="utf-8"))
@@ -272,8 +290,9 @@ def load_gait(folder: str | os.PathLike[str]) -> SynthesizedGait:
         raise DataFileError(str(meta_path), "not found (a gait folder of `sagittal synthesize`)") from None
     except tomllib.TOMLDecodeError as err:
         raise DataFileError(str(meta_path), f"not TOML: {err}") from None
-    if metadata.get("format") != FORMAT:
-        raise DataFileError(str(meta_path), f"format {metadata.get('format')!r}, expected {FORMAT!r}")
+    if metadata.get("format") != expected_format:
+        raise DataFileError(str(meta_path),
+                            f"format {metadata.get('format')!r}, expected {expected_format!r}")
     csv_path = root / "gait.csv"
     header, rows, _ = read_csv(csv_path)
     expected = gait_columns()
@@ -291,7 +310,7 @@ def load_gait(folder: str | os.PathLike[str]) -> SynthesizedGait:
     tau = block("tau_")
     forces = np.stack([np.stack([np.asarray(values[f"force_{s}_{c}_N"], dtype=float) for c in "xy"])
                        for s in ("right", "left")])
-    return SynthesizedGait(np.asarray(values["time_s"], dtype=float), phase, q, v, a, tau, forces, metadata)
+    return np.asarray(values["time_s"], dtype=float), phase, q, v, a, tau, forces, metadata
 
 
 def default_gait() -> SynthesizedGait:

@@ -63,6 +63,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
@@ -343,6 +344,9 @@ class Phase:
         [foot (right, left), (F_x, F_y)] [N]; zero for a foot off the ground.
     feet : tuple of str
         The feet on the ground.
+    references : dict of str to float, optional
+        The rolling references x₀ [m] of the feet on the ground in this phase, where they are
+        not the solution's (:attr:`GaitSolution.references`): a start's steps.
     """
 
     name: str
@@ -353,6 +357,7 @@ class Phase:
     tau: FloatArray
     forces: FloatArray
     feet: tuple[str, ...]
+    references: dict[str, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -454,6 +459,9 @@ class _PhaseVars:
 class _Transcription:
     """The NLP of one :class:`GaitProblem`: decision variables, constraints, objective."""
 
+    #: Whether a failed free solve's last iterate, not x₀, starts the sole-branch schedule.
+    schedule_from_free = False
+
     def __init__(self, problem: GaitProblem):
         self.problem = problem
         self.cm: CasadiFullModel = casadi_model(problem.model)
@@ -462,7 +470,8 @@ class _Transcription:
         timing = problem.timing
         n_ds, n_ss = problem.intervals
         half = timing.stride_length_m / 2.0
-        self.phase_specs = (
+        #: Each phase's name, start and end [s], intervals and feet on the ground.
+        self.phase_specs: tuple[tuple[str, float, float, int, tuple[str, ...]], ...] = (
             ("double", 0.0, timing.double_support_s, n_ds, ("right", "left")),
             ("single", timing.double_support_s, timing.half_period_s, n_ss, ("right",)),
         )
@@ -583,7 +592,8 @@ class _Transcription:
     def _functions(self) -> None:
         """Pre-built functions (one SX graph each, called at every point) of the state, the forces
         and the soles' shape parameters (right then left, 3 each: numbers, or with
-        ``optimise_sole`` decision variables): the equation of motion per phase, each foot's
+        ``optimise_sole`` decision variables): the equation of motion per phase (single support
+        on the right foot, and on the left for a start's second step), each foot's
         contact position and Jacobian, and its sole-branch boundaries."""
         p, cm, bw = self.problem, self.cm, self.weight
         qs, vs, as_, ts = (ca.SX.sym(n, k) for n, k in (("q", NQ), ("v", NQ), ("a", NQ), ("t", NU)))
@@ -597,6 +607,8 @@ class _Transcription:
                                                         shapes) / bw]),
             "single": ca.Function("eom1", [qs, vs, as_, ts, lr, sp],
                                   [cm.dynamics_residual(qs, vs, as_, ts, {"right": lr}, shapes) / bw]),
+            "single_left": ca.Function("eom1_left", [qs, vs, as_, ts, ll, sp],
+                                       [cm.dynamics_residual(qs, vs, as_, ts, {"left": ll}, shapes) / bw]),
         }
         self.contact_f = {side: ca.Function(f"contact_{side}", [qs, vs, sp],
                                             list(cm.contact(qs, vs, side, shapes[side]))[:2])
@@ -666,14 +678,18 @@ class _Transcription:
             self._eq((q[:, i1] - q[:, i0]) / h - (v[:, i0] + 4.0 * v[:, im] + v[:, i1]) / 6.0)
             self._eq((v[:, i1] - v[:, i0]) / h - (a[:, i0] + 4.0 * a[:, im] + a[:, i1]) / 6.0)
 
-    def _stance_rows(self, ph: _PhaseVars) -> None:
+    def _stance_rows(self, ph: _PhaseVars, references: dict[str, Any] | None = None,
+                     last: bool = True) -> None:
         """The feet on the ground hold their rolling references (position and velocity rows) at
-        the nodes. Node 0's are implied: double support's by the mirrored periodicity (the end's
-        stance and landing rows), single support's by the junction (the same state)."""
-        for j in range(2, ph.times.size, 2):
+        the nodes after node 0, the last one too unless not ``last`` (``references``: side → x₀
+        [m], a number or an expression; default :attr:`references`). Node 0's are implied: double
+        support's by the mirrored periodicity (the end's stance and landing rows), single
+        support's by the junction (the same state)."""
+        refs = self.references if references is None else references
+        for j in range(2, ph.times.size if last else ph.times.size - 1, 2):
             for side in ph.feet:
                 pos, jac = self.contact(side, ph.q[:, j], ph.v[:, j])
-                self._eq(pos - ca.DM([self.references[side], 0.0]))
+                self._eq(pos - ca.vertcat(refs[side], 0.0))
                 self._eq(ca.mtimes(jac, ph.v[:, j]))
 
     def _phase_cost(self, ph: _PhaseVars, cost: dict[str, Any]) -> None:
@@ -711,16 +727,9 @@ class _Transcription:
         the ground (the clearance over the middle 60 %) and its landing at the landing reference,
         soft or a heel strike (:meth:`_heel_strike`); the mirrored periodicity (the end, left and
         right exchanged and moved back half a stride, after the landing, is the start)."""
-        self._eq(ds.q[:, -1] - ss.q[:, 0])
-        self._eq(ds.v[:, -1] - ss.v[:, 0])
-        self._eq(ds.lam["left"][1, -1])
+        self._toe_off(ds, ss, "left")
         qss, vss = ss.q, ss.v
-        npts = qss.shape[1]
-        for j in range(1, npts - 1):
-            pos, _ = self.contact("left", qss[:, j], vss[:, j])
-            self._ge(pos[1], self.problem.limits.clearance_m if 0.2 <= j / (npts - 1) <= 0.8 else 0.0)
-        pos, jac = self.contact("left", qss[:, -1], vss[:, -1])
-        self._eq(pos - ca.DM([self.references["left_landing"], 0.0]))
+        jac = self._swing_rows(ss, "left", self.references["left_landing"])
         if self.problem.heel_strike_m_s > 0.0:
             after = self._heel_strike(ss)
         else:
@@ -732,23 +741,51 @@ class _Transcription:
         self._eq(ca.vertcat(*[end_q[int(i)] for i in MIRROR]) - ca.DM(shift) - ds.q[:, 0])
         self._eq(ca.vertcat(*[after[int(i)] for i in MIRROR]) - ds.v[:, 0])
 
-    def _heel_strike(self, ss: _PhaseVars) -> Any:
-        """The plastic heel strike at the end of single support (module docstring): the left
-        heel's descent, the impact M (q̇⁺ − q̇⁻) = Jᵀ Λ with both feet held after it (J q̇⁺ = 0),
-        Λ (4,) [BW·s] pushing inside the friction cone; the post-impact rates q̇⁺ (13,)."""
-        speed, mu = self.problem.heel_strike_m_s, self.problem.limits.friction_coefficient
+    def _toe_off(self, ds: _PhaseVars, ss: _PhaseVars, leaving: str) -> None:
+        """The state continuous from double support ``ds`` into single support ``ss``, the
+        ``leaving`` foot unloaded at the toe off."""
+        self._eq(ds.q[:, -1] - ss.q[:, 0])
+        self._eq(ds.v[:, -1] - ss.v[:, 0])
+        self._eq(ds.lam[leaving][1, -1])
+
+    def _swing_rows(self, ss: _PhaseVars, side: str, landing: Any) -> Any:
+        """The ``side`` foot's swing over single support ``ss``: above the ground (the clearance
+        over the middle 60 %), landing at the reference ``landing`` [m] at the end (None: the
+        landing is set otherwise, e.g. by a joined state); its contact Jacobian (2, 13) at the
+        landing."""
         qss, vss = ss.q, ss.v
         npts = qss.shape[1]
-        for j in range(int(0.85 * (npts - 1)), npts):
-            _, jac = self.contact("left", qss[:, j], vss[:, j])
-            rate = ca.mtimes(jac, vss[:, j])
+        for j in range(1, npts - 1):
+            pos, _ = self.contact(side, qss[:, j], vss[:, j])
+            self._ge(pos[1], self.problem.limits.clearance_m if 0.2 <= j / (npts - 1) <= 0.8 else 0.0)
+        pos, jac = self.contact(side, qss[:, -1], vss[:, -1])
+        if landing is not None:
+            self._eq(pos - ca.vertcat(landing, 0.0))
+        return jac
+
+    def _heel_descent(self, ss: _PhaseVars, side: str, strike: bool = True) -> None:
+        """The landing ``side`` heel's contact point over the last 15 % of single support ``ss``:
+        descending at half the strike speed or more, at the strike (``strike``; else it is set
+        otherwise, e.g. by a joined state) at that speed, sliding at most ``heel_slide_m_s``."""
+        speed = self.problem.heel_strike_m_s
+        npts = ss.q.shape[1]
+        for j in range(int(0.85 * (npts - 1)), npts if strike else npts - 1):
+            _, jac = self.contact(side, ss.q[:, j], ss.v[:, j])
+            rate = ca.mtimes(jac, ss.v[:, j])
             if j == npts - 1:
                 self._eq(rate[1] + speed)
                 slide = self.problem.heel_slide_m_s
                 self._rows(rate[0], -slide, slide)
             else:
                 self._ge(-rate[1], 0.5 * speed)
-        q, v = qss[:, -1], vss[:, -1]
+
+    def _heel_strike(self, ss: _PhaseVars) -> Any:
+        """The plastic heel strike at the end of single support (module docstring): the left
+        heel's descent, the impact M (q̇⁺ − q̇⁻) = Jᵀ Λ with both feet held after it (J q̇⁺ = 0),
+        Λ (4,) [BW·s] pushing inside the friction cone; the post-impact rates q̇⁺ (13,)."""
+        mu = self.problem.limits.friction_coefficient
+        self._heel_descent(ss, "left")
+        q, v = ss.q[:, -1], ss.v[:, -1]
         J = ca.vertcat(self.contact("right", q, v)[1], self.contact("left", q, v)[1])
         after = self._var("heel_strike.v", NQ, 1, -30.0, 30.0)
         impulse = self._var("heel_strike.impulse", 4, 1, np.array([-np.inf, 0.0, -np.inf, 0.0]), np.inf)
@@ -898,7 +935,8 @@ def _warm_guess(tr: _Transcription, problem: GaitProblem, warm_start: GaitSoluti
 def _solve_schedule(tr: _Transcription, solvers: _Solvers, x0: FloatArray, duals: dict[str, FloatArray],
                     free_first: bool) -> tuple[dict[str, Any], dict[str, Any], list[int]]:
     """IPOPT with every point free to change sole branch (``free_first``, or without branch
-    rows); if that fails or is not asked for, on the sole-branch schedule of x₀, re-solved
+    rows); if that fails or is not asked for, on the sole-branch schedule of x₀ (of the free
+    solve's last iterate, from there, with ``tr.schedule_from_free``), re-solved
     (warm) with every point a branch boundary holds moved on, until none is or
     :data:`MAX_SCHEDULE_PASSES`. A free solve from the cold guess stops after
     :data:`FREE_PASS_ITERATIONS` (the schedule, or for a fitted sole :func:`solve_gait`'s
@@ -914,6 +952,8 @@ def _solve_schedule(tr: _Transcription, solvers: _Solvers, x0: FloatArray, duals
         passes.append(int(stats["iter_count"]))
         if stats["success"] or not tr.branch_rows:
             return sol, stats, passes
+        if tr.schedule_from_free:
+            x0 = np.clip(np.asarray(sol["x"]).ravel(), lbx, ubx)
     schedule = tr.branch_schedule(x0)
     left: dict[tuple[str, str, int], set[int]] = {}
     for attempt in range(MAX_SCHEDULE_PASSES):
@@ -964,6 +1004,31 @@ def _phases(tr: _Transcription, values: dict[str, FloatArray]) -> tuple[Phase, .
     return tuple(phases)
 
 
+def solve_transcription(tr: _Transcription, guess: Callable[[], tuple[FloatArray, dict[str, FloatArray]]],
+                        max_iterations: int, print_level: int,
+                        free_first: bool) -> tuple[dict[str, Any], dict[str, Any], list[int], float, float,
+                                                   dict[str, float], dict[str, FloatArray]]:
+    """Build ``tr``'s NLP and solvers and solve it on the sole-branch schedule
+    (:func:`_solve_schedule`) from ``guess()`` (x₀ and its duals, made after the NLP: timed
+    with the build). The solution, IPOPT's stats, each pass's iterations, IPOPT's time [s], the
+    build's [s], each objective term's value and the decision variables by name."""
+    start = time.perf_counter()
+    nlp = {"x": ca.vertcat(*tr.x), "f": tr.objective, "g": ca.vertcat(*tr.g)}
+    tr._g_function = ca.Function("g", [nlp["x"]], [nlp["g"]])
+    solvers = _Solvers(nlp, max_iterations, print_level)
+    x0, duals = guess()
+    solvers.get(warm=bool(duals))
+    setup_s, setup_builds_s = time.perf_counter() - start, solvers.build_s
+    t0 = time.perf_counter()
+    sol, stats, passes = _solve_schedule(tr, solvers, x0, duals, free_first=free_first)
+    later_builds_s = solvers.build_s - setup_builds_s  # the warm solver, built in the schedule
+    solve_s = time.perf_counter() - t0 - later_builds_s
+    x = np.asarray(sol["x"]).ravel()
+    terms = ca.Function("terms", [nlp["x"]], list(tr.terms.values()))(x)
+    term_values = {k: float(v) for k, v in zip(tr.terms, terms, strict=True)}
+    return sol, stats, passes, solve_s, setup_s + later_builds_s, term_values, tr.unpack(x)
+
+
 def solve_gait(problem: GaitProblem, warm_start: GaitSolution | None = None, *,
                max_iterations: int = 1000, print_level: int = 0) -> GaitSolution:
     """Solve the gait problem with IPOPT (single-threaded MUMPS).
@@ -987,25 +1052,15 @@ def solve_gait(problem: GaitProblem, warm_start: GaitSolution | None = None, *,
         ``success`` False with IPOPT's status when it did not converge (the last iterate).
         ``build_s`` counts the NLP's and its solvers' construction, ``solve_s`` IPOPT alone.
     """
-    start = time.perf_counter()
     tr = _Transcription(problem)
-    nlp = {"x": ca.vertcat(*tr.x), "f": tr.objective, "g": ca.vertcat(*tr.g)}
-    tr._g_function = ca.Function("g", [nlp["x"]], [nlp["g"]])
-    solvers = _Solvers(nlp, max_iterations, print_level)
-    x0, duals = tr.initial_guess(), dict[str, FloatArray]()
-    if warm_start is not None and warm_start.problem.intervals == problem.intervals:
-        x0, duals = _warm_guess(tr, problem, warm_start)
-    solvers.get(warm=bool(duals))
-    setup_s, setup_builds_s = time.perf_counter() - start, solvers.build_s
-    t0 = time.perf_counter()
-    sol, stats, passes = _solve_schedule(tr, solvers, x0, duals, free_first=warm_start is None)
-    later_builds_s = solvers.build_s - setup_builds_s  # the warm solver, built in the schedule
-    solve_s = time.perf_counter() - t0 - later_builds_s
-    build_s = setup_s + later_builds_s
-    x = np.asarray(sol["x"]).ravel()
-    terms = ca.Function("terms", [nlp["x"]], list(tr.terms.values()))(x)
-    term_values = {k: float(v) for k, v in zip(tr.terms, terms, strict=True)}
-    values = tr.unpack(x)
+
+    def guess() -> tuple[FloatArray, dict[str, FloatArray]]:
+        if warm_start is not None and warm_start.problem.intervals == problem.intervals:
+            return _warm_guess(tr, problem, warm_start)
+        return tr.initial_guess(), {}
+
+    sol, stats, passes, solve_s, build_s, term_values, values = solve_transcription(
+        tr, guess, max_iterations, print_level, free_first=warm_start is None)
     fitted, original_model = None, problem.model
     if problem.optimise_sole:
         assert problem.model.body is not None
