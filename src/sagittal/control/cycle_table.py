@@ -286,12 +286,17 @@ class PlannedStart:
         :meth:`CycleTable.nominal_torque` reads them over the start.
     phase, leading : tuple of str, length K
         The start's phase labels and leading feet (:meth:`CycleTable.start_motion`).
+    single : dict, optional
+        ``"right_support"`` / ``"left_support"`` → (10, K): the start's motion with that foot
+        alone on the ground, for a measured configuration that differs from the start's (as
+        :attr:`NominalTorques.single` for the cycle).
     """
 
     motion: StartMotion
     tau: FloatArray
     phase: tuple[str, ...]
     leading: tuple[str, ...]
+    single: Mapping[str, FloatArray] | None = None
 
     def __post_init__(self) -> None:
         k = self.motion.samples
@@ -351,7 +356,8 @@ class CycleTable:
 
         ``hold_s`` = h > 0: the torque to hold over [t, t + h], τ(t + h/2) − h²/24 τ̈ (the
         ZOH-consistent torque of the module docstring; τ by cubic Hermite between the samples).
-        Over the start, its own torques, linearly between its samples."""
+        Over the start, its own torques, linearly between its samples (those with one foot alone
+        for a single-support ``configuration`` that differs from the start's, where tabled)."""
         event = self._event_torque(t, hold_s)
         t = t + 0.5 * hold_s
         if self.start is not None:
@@ -360,7 +366,11 @@ class CycleTable:
             k = int(np.floor(x))
             if 0 <= k < self.start.tau.shape[1] - 1:
                 f = x - k
-                return np.asarray((1.0 - f) * self.start.tau[:, k] + f * self.start.tau[:, k + 1])
+                own = Configuration.of(self.start.phase[k], self.start.leading[k])
+                table, single = self.start.tau, self.start.single or {}
+                if configuration is not None and configuration != own and configuration in single:
+                    table = single[configuration]
+                return np.asarray((1.0 - f) * table[:, k] + f * table[:, k + 1])
         i, j, s = self.motion.position(t)
         table, key = self.torques.tau, "nominal"
         single = self.torques.single

@@ -27,13 +27,25 @@ period, on the controller's model, as the walk's :class:`~sagittal.control.cycle
   those the equations need. Their rates are the table's own inside each configuration; the
   contact events' velocity offsets are zero (the gait lands and lifts its feet softly: no
   impact, no jump in the held torques' effect).
+
+:func:`with_synthesized_start` adds a synthesized start from standing
+(:mod:`sagittal.synthesis.start`) to such a table as its planned start, tabled the same way.
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-from sagittal.control.cycle_table import CycleMotion, CycleTable, NominalTorques, torque_rates
+from sagittal.control.cycle_table import (
+    CycleMotion,
+    CycleTable,
+    NominalTorques,
+    PlannedStart,
+    StartMotion,
+    torque_rates,
+)
 from sagittal.conventions import Configuration, FloatArray, Phase, Side
 from sagittal.model.contact import (
     FootContact,
@@ -43,9 +55,16 @@ from sagittal.model.contact import (
 )
 from sagittal.model.planar import FullModel
 from sagittal.synthesis.gait_folder import SynthesizedGait
+from sagittal.synthesis.start_folder import StartGait
 from sagittal.synthesis.symmetry import TORQUE_MIRROR
 
-__all__ = ["GaitSampler", "synthesized_cycle_table"]
+__all__ = ["GaitSampler", "consistent_torques", "synthesized_cycle_table", "with_synthesized_start"]
+
+
+#: Relative singular-value cutoff of the least-squares torques (:func:`consistent_torques`): the
+#: heel-strike gait's, on its own feet or either alone, are above 0.12 (400 times of its stride),
+#: the start's after standing above 0.11; standing on both feet side by side, at most 1e-5.
+RANK_CUTOFF = 1e-3
 
 
 class GaitSampler:
@@ -92,26 +111,39 @@ class GaitSampler:
         """(τ (10,), q, q̇, q̈_c (13,)) at t [s] on the gait's stance feet or on ``feet``, each
         rolling where it stands (module docstring); ``state`` the gait's (q, q̇, q̈) at t when
         the caller has it (default: ``gait.motion(t)``)."""
-        model = self.model
         q, v, a = self.gait.motion(t) if state is None else state
         stance = self.feet(t)
-        on = stance if feet is None else feet
-        contacts = [FootContact.at(model, q, s, "rolling") for s in on]
-        J, drift = constraint_jacobian(model, q, contacts), constraint_drift(model, q, v, contacts)
-        M = model.mass_matrix(q)
-        MinvJt = np.linalg.solve(M, J.T)
-        a_c = a - MinvJt @ np.linalg.solve(J @ MinvJt, J @ a + drift)
-        generalized = M @ a_c + model.bias_forces(q, v) + model.friction(v)
-        D = model.torque_distribution(q)
         tau, lam = self.gait_torques(t, stance)
-        if on != stance:  # another foot set than the gait's: its forces are what the equations need
-            lam = np.linalg.lstsq(J.T, generalized - D @ tau, rcond=None)[0]
-        A = np.hstack([D, J.T])
-        y0 = np.r_[tau, lam]
-        tau_c = (y0 + np.linalg.lstsq(A, generalized - A @ y0, rcond=None)[0])[:model.nu]
-        # In single support the rolling stance is underactuated by one: no torques give q̈_c
-        # exactly, and the triple is made exact by the accelerations these torques give.
-        return tau_c, q, v, constrained_forward_dynamics(model, q, v, tau_c, contacts).acceleration
+        return consistent_torques(self.model, q, v, a, stance if feet is None else feet, tau,
+                                  lam if feet is None or feet == stance else None)
+
+
+def consistent_torques(model: FullModel, q: FloatArray, v: FloatArray, a: FloatArray, feet: list[Side],
+                       tau: FloatArray, lam: FloatArray | None) -> tuple[FloatArray, FloatArray, FloatArray,
+                                                                        FloatArray]:
+    """(τ (10,), q, q̇, q̈_c (13,)): a planned (q, q̇, q̈) made exact on the rolling contacts of
+    ``feet``, with the torques nearest the planned ``tau`` (10,) and forces ``lam`` (2 per foot;
+    None: those the equations need with ``tau``) (module docstring)."""
+    contacts = [FootContact.at(model, q, s, "rolling") for s in feet]
+    J, drift = constraint_jacobian(model, q, contacts), constraint_drift(model, q, v, contacts)
+    M = model.mass_matrix(q)
+    MinvJt = np.linalg.solve(M, J.T)
+    a_c = a - MinvJt @ np.linalg.solve(J @ MinvJt, J @ a + drift)
+    generalized = M @ a_c + model.bias_forces(q, v) + model.friction(v)
+    D = model.torque_distribution(q)
+    if lam is None:  # another foot set than the plan's: its forces are what the equations need
+        lam = np.linalg.lstsq(J.T, generalized - D @ tau, rcond=None)[0]
+    A = np.hstack([D, J.T])
+    y0 = np.r_[tau, lam]
+    # Standing with the feet side by side, both contact points are one: the floor's forces there
+    # have no moment about it beyond their own, and [D, Jᵀ] is rank deficient by one up to the
+    # plan's round-off asymmetry (relative singular value ≤ 1e-5 there). That direction is unreachable,
+    # as single support's underactuated one: dropped (relative cutoff RANK_CUTOFF), not answered
+    # with torques of 10⁵ N·m; the accelerations below make the triple exact.
+    tau_c = (y0 + np.linalg.lstsq(A, generalized - A @ y0, rcond=RANK_CUTOFF)[0])[:model.nu]
+    # In single support the rolling stance is underactuated by one: no torques give q̈_c
+    # exactly, and the triple is made exact by the accelerations these torques give.
+    return tau_c, q, v, constrained_forward_dynamics(model, q, v, tau_c, contacts).acceleration
 
 
 def synthesized_cycle_table(model: FullModel, gait: SynthesizedGait, dt: float) -> CycleTable:
@@ -142,3 +174,47 @@ def synthesized_cycle_table(model: FullModel, gait: SynthesizedGait, dt: float) 
     rates = {key: torque_rates(x, configurations, T / samples)
              for key, x in (("nominal", tau), *single.items())}
     return CycleTable(motion, NominalTorques(tau, single, rates, np.zeros((model.nq, samples)), {}))
+
+
+def with_synthesized_start(model: FullModel, table: CycleTable, start: StartGait
+                           ) -> tuple[CycleTable, FloatArray]:
+    """The table with a synthesized start from standing (:mod:`sagittal.synthesis.start`) on
+    ``model`` (the controller's), and the standing state q (13,) on the gait's footprints.
+
+    The start joins the table's gait at its right heel strike k T, the first one at least the
+    start's duration D after the gait clock's 0; the start begins at k T − D and is moved forward
+    so that its right foot lands on the cycle's footprint there. It is tabled on samples the
+    cycle's spacing apart from its standing (rest, exactly) to its last before the strike: its
+    (q, q̇) and q̈ made exact on the contacts as planned, with the torques nearest the start's
+    own and its planned forces (:func:`consistent_torques`), and its phases; and on either foot
+    alone (:attr:`~sagittal.control.cycle_table.PlannedStart.single`), the forces those the
+    equations need.
+    """
+    cycle = table.motion
+    T, step = cycle.period_s, cycle.period_s / cycle.samples
+    duration = start.duration_s
+    join = math.ceil(duration / T - 1e-9) * T
+    begin = join - duration
+    # The gait's right foot rolls on x₀ = 0 from t = 0, on k strides at k T; the start's lands a
+    # half stride ahead of its left footprint.
+    shift = cycle.stride_m * round(join / T) - (start.footprint_m + 0.5 * cycle.stride_m)
+    times = np.arange(math.ceil(duration / step - 1e-9)) * step  # the start's clock, last before the strike
+    q, v, a = start.motion(times)
+    columns, phase, leading = [], [], []
+    for j, t in enumerate(times):
+        feet = start.feet(float(t))
+        tau, lam = start.torques_and_forces(float(t), feet)
+        columns.append(consistent_torques(model, q[:, j], v[:, j], a[:, j], feet, tau, lam))
+        phase.append(Phase.DOUBLE_SUPPORT.value if len(feet) == 2 else Phase.single(feet[0]).value)
+        leading.append(feet[0].value)
+    q_s, v_s, a_s = (np.column_stack([c[i] for c in columns]) for i in (1, 2, 3))
+    # On either foot alone (a foot that lifts or lands off the plan): the forces the equations need.
+    single = {Configuration.single(side).value:
+              np.column_stack([consistent_torques(model, q_s[:, j], v_s[:, j], a_s[:, j], [side], c[0],
+                                                  None)[0] for j, c in enumerate(columns)])
+              for side in (Side.RIGHT, Side.LEFT)}
+    q_s[0] += shift
+    motion = StartMotion.of(begin + times, q_s, v_s, a_s, cycle.desired)
+    torques = np.column_stack([c[0] for c in columns])
+    planned = PlannedStart(motion, torques, tuple(phase), tuple(leading), single)
+    return CycleTable(cycle, table.torques, planned), q_s[:, 0].copy()

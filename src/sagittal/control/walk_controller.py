@@ -321,7 +321,8 @@ class WalkController:
         4 mm high at the strike lands the swing foot 47 ms late and the walk falls at 4.0 s (2.7 s
         with the rolling walk's impact window and unfiltered angles);
         with 60 ms it walks 10 cycles. 0 (default) reads the table on the clock. Within it the
-        record's desired motion stays the gait's (on the clock).
+        record's desired motion stays the gait's (on the clock). Not while the table's start
+        lasts (the cycle's landings are not the start's).
     impact_window_s : float
         Rolling feet (``impact_model``): for this many seconds after a planned heel strike and
         after a sensed one the rate errors are fed back impact-invariantly (after Yang & Posa,
@@ -334,7 +335,8 @@ class WalkController:
         rates), and the controller does not answer the impact's velocity jump. Not before a
         strike: the landing foot's approach stays under control (measured, 20 hip pushes of
         −6 … 9 N·s over a cycle: 18 survived with 10 ms after, 10 with 30 ms on either side of the
-        planned strike, 19 without). 0 (default): off.
+        planned strike, 19 without). 0 (default): off. While the table's start lasts, after a
+        sensed strike only (the cycle's planned strikes are not the start's).
     impact_model : FullModel, optional
         The controller's model, for ``impact_window_s``.
     """
@@ -464,19 +466,25 @@ class WalkController:
             return None
         cycle = self.table.motion
         step = cycle.period_s / cycle.samples
-        planned = any((t - k * step) % cycle.period_s <= self.impact_window_s for k in self._strikes)
+        # The cycle's strikes are not the start's: while it lasts, only a sensed strike counts.
+        planned = not self._starting(t) and any((t - k * step) % cycle.period_s <= self.impact_window_s
+                                                for k in self._strikes)
         sensed = self._struck_at is not None and t - self._struck_at <= self.impact_window_s
         if not (planned or sensed):
             return None
         feet = [FootContact.at(model, q, side, "rolling") for side in SIDES]
         return lambda rates: plastic_impact(model, q, rates, feet)
 
+    def _starting(self, t: float) -> bool:
+        """Whether the table's start lasts at time t [s] (its own motion, not the cycle's, is tracked)."""
+        return self.table.start is not None and self.table.start.motion.lasts(t)
+
     def _landing_overdue(self, t: float, configuration: Configuration) -> tuple[float, float]:
         """(the time to read the table at, the extension past it [s]): a single support's last
         held step and how far past it ``t`` is while its landing is overdue (``landing_extension_s``),
         else (t, 0)."""
-        if self.landing_extension_s == 0.0 or configuration.is_double:
-            return t, 0.0
+        if self.landing_extension_s == 0.0 or configuration.is_double or self._starting(t):
+            return t, 0.0  # (the cycle's landings are not the start's)
         cycle = self.table.motion
         i = cycle.position(t)[0]
         if cycle.configuration(i) == configuration:
