@@ -66,7 +66,7 @@ from tests.support.compiled_loop import full_loop
 
 #: (repeats of the compiled timings, of the Python walk's).
 MODES = {"full": (7, 3), "quick": (3, 1)}
-SCENARIOS = {"default (the paper's scenario)": {}, "undisturbed": {"disturbances": "none"}}
+SCENARIOS = {"default": {}, "undisturbed": {"disturbances": "none"}}  # the default: the paper's scenario
 TARGET_REAL_TIME, TARGET_CLI_S = 500.0, 3.0
 
 
@@ -232,7 +232,7 @@ def _ratios(rows: list[tuple[str, float, int]], speed: dict[str, float],
     plant = speed["default:   its contact plant step alone (contact_step)"]
     print(f"    (the contact plant's step alone runs at {plant:,.0f}× real time: the ceiling of any walk "
           "on it)")
-    run_all = timings["default (the paper's scenario)"]["run_walk"]
+    run_all = timings["default"]["run_walk"]
     verdict = "PASS" if run_all <= TARGET_CLI_S else "FAIL"
     print(f"  {verdict}: run_walk(WalkConfig()) warm ≤ {TARGET_CLI_S:g} s in all (set-up "
           f"{timings['default']['setup']:.2f} s): {run_all:.2f} s")
