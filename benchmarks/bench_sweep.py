@@ -11,9 +11,10 @@ walks a study of N distinct walks — the default walk (the paper's: rolling fee
 for C gait cycles with 0.1° of angle noise, noise seeds 0 … N−1 — into a fresh study folder, its
 Parquet parts included, the maps and the report not. Printed per count: walks/s, simulated gait
 cycles/s (from each row's simulated time), the speed-up over the first count, and what a sweep of
-10 000 cycles would take at that rate (issue 17's target: under 60 s on this two-core machine,
-which needs the compiled walk; this is the Python walk). Beside them, the machine's own ceiling:
-the speed-up of a CPU-bound pure-Python loop from one process to as many as the largest worker
+10 000 cycles would take at that rate (issue 17's target: under 60 s on this two-core machine;
+the walks run on WalkConfig.engine's default, the compiled walk where it runs). Beside them, the
+machine's own ceiling: the speed-up of a CPU-bound pure-Python loop from one process to as many
+as the largest worker
 count, before and after, and the load average before the run (a busy machine's speed-up says
 little about the sweep's). A report, not a test: it always exits 0.
 """
@@ -30,6 +31,7 @@ from pathlib import Path
 
 from _timing import machine_line
 
+from sagittal.sim.walk_setup import WalkConfig
 from sagittal.study.results import read_results
 from sagittal.study.study_config import study_from_text
 from sagittal.study.sweep import available_cores, local_cluster, run_study
@@ -111,8 +113,9 @@ def main() -> int:
     ceiling = machine_ceiling(max(counts))
     print(f"load average before the run: {load}; a CPU-bound loop in {max(counts)} processes: "
           f"{ceiling:.2f}× one (the machine's ceiling for the speed-up)")
+    engine = WalkConfig(noise_deg=0.1).engine
     print(f"study: {args.walks} walks × {args.cycles} cycles of the default walk (0.1° noise, seeds "
-          f"0 … {args.walks - 1}), Python walk")
+          f"0 … {args.walks - 1}), the {engine} engine")
     first = None
     for n in counts:
         warm, elapsed, cycles, statuses = _run(n, args.walks, args.cycles)
