@@ -14,9 +14,8 @@ cycles/s (from each row's simulated time), the speed-up over the first count, an
 10 000 cycles would take at that rate (issue 17's target: under 60 s on this two-core machine;
 the walks run on WalkConfig.engine's default, the compiled walk where it runs). Beside them, the
 machine's own ceiling: the speed-up of a CPU-bound pure-Python loop from one process to as many
-as the largest worker
-count, before and after, and the load average before the run (a busy machine's speed-up says
-little about the sweep's). A report, not a test: it always exits 0.
+as the largest worker count, before and after, and the load average before the run (a busy
+machine's speed-up says little about the sweep's). A report, not a test: it always exits 0.
 """
 
 from __future__ import annotations
