@@ -337,7 +337,8 @@ def _cmd_walk(args: argparse.Namespace) -> int:
     data_dir = _winter_data(args)
     plate = load_winter_force_plate(data_dir) if data_dir is not None else None
     if walk_kernels_cold(config.plant, config.engine):
-        how_long = "about three minutes" if config.engine == "compiled" else "about a minute and a half"
+        # Measured on this project's 2-core machine: ~65 s for the compiled walk idle, ~3 min loaded.
+        how_long = "one to three minutes" if config.engine == "compiled" else "about a minute and a half"
         print(f"sagittal walk: compiling the numba kernels for this machine (first run only, {how_long}) ...",
               file=sys.stderr, flush=True)
 
