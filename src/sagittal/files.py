@@ -26,7 +26,7 @@ from pathlib import Path
 from sagittal.errors import OutputError
 
 __all__ = ["RUN_MARKER", "STUDY_MARKER", "atomic_directory", "check_output_file", "check_output_folder",
-           "check_study_folder", "open_study_folder", "write_atomic"]
+           "check_study_folder", "open_study_folder", "process_alive", "write_atomic"]
 
 #: The file that marks a folder as a sagittal run folder, which the next run may replace whole.
 RUN_MARKER = ".sagittal-run"
@@ -210,7 +210,8 @@ def write_atomic(path: str | os.PathLike[str], data: str | bytes) -> Path:
     return target
 
 
-def _alive(pid: int) -> bool:
+def process_alive(pid: int) -> bool:
+    """Whether process ``pid`` runs on this machine (a folder or lock it left is still in use)."""
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
@@ -231,7 +232,7 @@ def _remove_stale_siblings(target: Path) -> None:
         if match is None or not sibling.is_dir() or sibling.is_symlink():
             continue
         pid = match.group(1) or match.group(2)
-        if pid is None or not _alive(int(pid)):
+        if pid is None or not process_alive(int(pid)):
             shutil.rmtree(sibling, ignore_errors=True)
 
 

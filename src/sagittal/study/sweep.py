@@ -38,7 +38,7 @@ from pathlib import Path
 from typing import IO, Any
 
 from sagittal.errors import ClusterError, OutputError
-from sagittal.files import open_study_folder, write_atomic
+from sagittal.files import open_study_folder, process_alive, write_atomic
 from sagittal.sim.walk_setup import WalkConfig, run_walk
 from sagittal.study.results import (
     ERROR,
@@ -187,7 +187,7 @@ def _study_lock(folder: Path) -> Iterator[None]:
             break
         except FileExistsError:
             holder = _lock_holder(lock)
-            if holder is not None and _alive(holder):
+            if holder is not None and process_alive(holder):
                 raise OutputError(str(folder), f"another sweep (process {holder}) is writing this study "
                                                "folder; let it finish, or name another folder") from None
             lock.unlink(missing_ok=True)
@@ -209,15 +209,6 @@ def _lock_holder(lock: Path) -> int | None:
     except (OSError, ValueError):
         return None
 
-
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
 
 
 @contextmanager
