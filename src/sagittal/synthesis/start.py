@@ -40,7 +40,7 @@ hanging, the forces' rates, plus the standing pose's hips and ankles against zer
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 import casadi as ca
@@ -50,7 +50,7 @@ from sagittal.conventions import FloatArray, Side
 from sagittal.errors import ParameterError
 from sagittal.model.contact import lowest_sole_point
 from sagittal.model.planar import FullModel
-from sagittal.synthesis.gait_folder import HEEL_STRIKE_M_S, SynthesizedGait, heel_strike_gait
+from sagittal.synthesis.gait_folder import SynthesizedGait, heel_strike_gait
 from sagittal.synthesis.problem import (
     NQ,
     NU,
@@ -59,7 +59,7 @@ from sagittal.synthesis.problem import (
     Phase,
     _PhaseVars,
     _Transcription,
-    default_problem,
+    heel_strike_problem,
     solve_transcription,
 )
 from sagittal.synthesis.start_folder import StartGait
@@ -181,7 +181,7 @@ class StartProblem:
 
 def default_start_problem() -> StartProblem:
     """The shipped start's problem: the shipped heel-strike gait's problem and gait."""
-    return StartProblem(replace(default_problem(), heel_strike_m_s=HEEL_STRIKE_M_S), heel_strike_gait())
+    return StartProblem(heel_strike_problem("two_arc"), heel_strike_gait())
 
 
 @dataclass(frozen=True)
