@@ -50,6 +50,17 @@ def _honest(record: WalkRecord, mu: float = 0.8) -> None:
     assert (record.flags == 0).all()
 
 
+def _tracks(record: WalkRecord, joints_deg: float, trunk_deg: float) -> None:
+    """From the second cycle: every ankle's and knee's RMS error within ``joints_deg``, the trunk's
+    error within ``trunk_deg`` on every sample [deg]."""
+    rms = record.metrics["rms_error_deg_from_cycle_2"]
+    for joint in ("ankle", "knee"):
+        for side in ("right", "left"):
+            assert rms[f"{side}_{joint}"] <= joints_deg, (side, joint, rms)
+    later = record.time_s >= record.time_s[0] + record.period_s
+    assert np.degrees(np.abs(record.q[2, later] - record.q_desired[2, later])).max() <= trunk_deg
+
+
 def test_a_held_body_stands_on_the_contact_plant() -> None:
     record = _stand(1.0)
     assert record.status == "COMPLETED", record.reason
@@ -156,12 +167,7 @@ def test_the_rolling_walk_on_the_contact_plant_completes_and_tracks(rolling_walk
     assert r.status == "COMPLETED", (r.status, r.reason)
     assert sum(e.kind == "heel_strike" for e in r.events) >= 3
     _honest(r)
-    rms = r.metrics["rms_error_deg_from_cycle_2"]
-    for joint in ("ankle", "knee"):
-        for side in ("right", "left"):
-            assert rms[f"{side}_{joint}"] <= 0.5
-    later = r.time_s >= r.time_s[0] + r.period_s
-    assert np.degrees(np.abs(r.q[2, later] - r.q_desired[2, later])).max() <= 0.5
+    _tracks(r, joints_deg=0.5, trunk_deg=0.5)
 
 
 def test_the_ellipse_soles_walk_their_heel_strike_gait() -> None:
@@ -178,12 +184,7 @@ def test_the_ellipse_soles_walk_their_heel_strike_gait() -> None:
     strikes = [e.side for e in r.events if e.kind == "heel_strike"]
     assert len(strikes) >= 5 and all(a != b for a, b in itertools.pairwise(strikes))
     _honest(r)
-    rms = r.metrics["rms_error_deg_from_cycle_2"]
-    for joint in ("ankle", "knee"):
-        for side in ("right", "left"):
-            assert rms[f"{side}_{joint}"] <= 1.0
-    later = r.time_s >= r.time_s[0] + r.period_s
-    assert np.degrees(np.abs(r.q[2, later] - r.q_desired[2, later])).max() <= 0.5
+    _tracks(r, joints_deg=1.0, trunk_deg=0.5)
 
 
 def test_a_late_landing_extended_walks_the_heavier_model_that_falls_without() -> None:
