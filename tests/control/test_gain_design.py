@@ -127,3 +127,25 @@ def test_uncontrollable_and_undetectable_pairs_are_refused(nominal) -> None:  # 
         design_lqr(linearise(full, *pf))
     with pytest.raises(GainDesignError, match="not detectable"):
         design_lqr(_dynamics(nominal, "reduced_stance"), LqrWeights(integral=0.0))
+
+
+@pytest.mark.parametrize("bandwidth_hz", [2.0, 8.0, 16.0])
+def test_bandwidth_weights_put_one_joint_at_its_bandwidth_well_damped(bandwidth_hz: float) -> None:
+    """One joint of inertia 0.01 kg·m² (a foot): its two poles at ω = 2π·bandwidth with damping
+    √3/2 (module docstring of bandwidth_weights), the integrator, weighed near zero, near 0. A rate
+    weight that ignored the bandwidth would leave the loop overdamped, one real pole pinned
+    near 10 s⁻¹ (at 8 Hz: −10.0 and −252 s⁻¹; at 12 Hz: −10.0 and −568 s⁻¹)."""
+    from sagittal.control.error_dynamics import ErrorDynamics
+    from sagittal.control.gain_design import bandwidth_weights
+
+    inertia = 0.01
+    A = np.array([[0.0, 1.0], [0.0, 0.0]])
+    joint = ErrorDynamics(A=A, A_total=A, b=np.array([[0.0], [1.0 / inertia]]), b_d=np.zeros((2, 1, 2)),
+                          tau_nominal=np.zeros(1), angle_output=np.array([[1.0, 0.0]]),
+                          scheduling=np.zeros(1), joints=(0,))
+    w = bandwidth_weights(joint, bandwidth_hz, LqrWeights(integral=1e-9))
+    poles = design_lqr(joint, w).eigenvalues
+    loop = poles[np.argsort(np.abs(poles))][1:]  # the slowest is the integrator's
+    omega = 2.0 * np.pi * bandwidth_hz
+    np.testing.assert_allclose(np.abs(loop), omega, rtol=1e-3)
+    np.testing.assert_allclose(-loop.real / np.abs(loop), np.sqrt(3.0) / 2.0, rtol=1e-3)

@@ -334,14 +334,21 @@ def _sampled_design(A: FloatArray, B: FloatArray, Q: FloatArray, R: FloatArray, 
 
 def bandwidth_weights(dynamics: ErrorDynamics, bandwidth_hz: float = 5.0,
                       base: LqrWeights | None = None) -> LqrWeights:
-    """Weights whose torque weight puts every joint's loop near one bandwidth.
+    """Weights that put every joint's loop at one bandwidth, well damped.
 
     With Bryson's default weights a torque error of 10 N·m costs the same on every joint, so the
     light feet (inertia ~5e-3 kg·m²) get poles at −10⁴ s⁻¹ and the heavy stance ankle slow ones:
     too fast for a 1 kHz controller with a few milliseconds of sensor delay. For one joint of
-    inertia I, LQR on (angle weight q_θ, torque weight r) gives a loop near ω = (q_θ / (r I²))^¼,
-    so r_j = q_θ / (I_j² ω⁴) puts each joint near ω = 2π · ``bandwidth_hz``; I_j = 1 / b_jj from
-    the linearisation's input matrix (the joint's effective inverse inertia, the others held).
+    inertia I, LQR on (angle weight q_θ, rate weight q_ω, torque weight r) closes the loop
+    s² + √(2√(q_θ/r)/I + q_ω/(r I²)) s + √(q_θ/r)/I. So
+
+    * r_j = q_θ / (I_j² ω⁴) puts each joint's natural frequency at ω = 2π · ``bandwidth_hz``,
+      I_j = 1 / b_jj from the linearisation's input matrix (the joint's effective inverse
+      inertia, the others held);
+    * q_ω = q_θ / ω² (Bryson's rule with the acceptable rate error ω times the acceptable angle
+      error) makes the damping ratio √3/2 at every bandwidth. A rate weight kept fixed instead
+      (1/(10°/s)²) adds q_ω ω⁴/q_θ to the damping term: above ~2 Hz the loop splits into a fast
+      pole and a slow one pinned near (10°/s)/1° = 10 s⁻¹, whatever the bandwidth.
 
     Parameters
     ----------
@@ -350,12 +357,13 @@ def bandwidth_weights(dynamics: ErrorDynamics, bandwidth_hz: float = 5.0,
     bandwidth_hz : float
         Target loop bandwidth [Hz] (default 5 Hz: 9° of phase lag from a 5 ms delay).
     base : LqrWeights, optional
-        The angle, rate and integral weights (scalars; default :class:`LqrWeights` ()).
+        The angle and integral weights (scalars; default :class:`LqrWeights` ()).
 
     Returns
     -------
     LqrWeights
-        ``base`` with the torque weight replaced by the diagonal r_j [(N·m)⁻²].
+        ``base`` with the rate weight q_θ / ω² [(rad/s)⁻²] and the torque weight the diagonal
+        r_j [(N·m)⁻²].
     """
     base = LqrWeights() if base is None else base
     if not (math.isfinite(bandwidth_hz) and bandwidth_hz > 0.0):
@@ -370,4 +378,4 @@ def bandwidth_weights(dynamics: ErrorDynamics, bandwidth_hz: float = 5.0,
                              "a joint-subset linearisation with a nonzero input on each joint")
     w = 2.0 * math.pi * bandwidth_hz
     torque = float(angle) * inverse_inertia**2 / w**4
-    return LqrWeights(base.angle, base.rate, base.integral, torque)
+    return LqrWeights(base.angle, float(angle) / w**2, base.integral, torque)
