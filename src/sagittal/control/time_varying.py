@@ -21,25 +21,26 @@ account:
   torques, everything else held at its nominal value; sampled with the control period under a
   zero-order hold, (A_k, B_k). It is linearised every ``every`` samples and interpolated between.
 * **Cost.** Σ_k (x_kᵀ Q_k x_k + u_kᵀ R u_k) over the phase, x the angle and rate errors: Bryson
-  weights as :func:`~sagittal.control.gain_design.bandwidth_weights` (1°, 10°/s; each torque's
-  weight from its joint's effective inertia at the phase's first sample and the bandwidth), the
+  weights as :func:`~sagittal.control.gain_design.bandwidth_weights` (1° and 1°·ω of rate, ω the
+  bandwidth; each torque's weight from its joint's effective inertia at the phase's first sample
+  and the bandwidth), the
   trunk's angle weighted ``trunk_weight`` times a joint's; optionally (``landing_height_m`` > 0)
   over the phase's last ``landing_window_s`` the swing sole's height above the floor too (its
   lowest point, linearised on the stance manifold): what decides the landing's time is that
-  height, which the joint angles' weights spread over every coordinate. Measured, default walk,
-  10 cycles, at 3 mm: ankle RMS 0.50 → 0.32°, 19 of 20 hip pushes survived against 18, the
-  paper's scenario completed for noise seeds 0–4 either way; but the vertical ground force
-  against Winter's plate 0.088 → 0.175 BW RMS (r 0.981 → 0.929): the foot lands on time and
-  harder. Off by default.
+  height, which the joint angles' weights spread over every coordinate. Measured, undisturbed
+  walk, 10 cycles, at 3 mm: ankle RMS 0.26 → 0.19°, the vertical ground force against Winter's
+  plate 0.154 → 0.157 BW RMS (r 0.944 → 0.942); under the paper's disturbances ankle
+  1.21/1.24 → 1.20/1.21°; of 20 hip pushes (undisturbed, 3 cycles) 18 survived against 19.
+  Off by default.
 * **Horizon.** The Riccati recursion P_k = Q + A_kᵀ P_{k+1} (A_k − B_k K_k),
   K_k = (R + B_kᵀ P_{k+1} B_k)⁻¹ B_kᵀ P_{k+1} A_k runs backward from the phase's end, where P is
   the infinite-horizon (discrete algebraic Riccati) solution of the last sample's model.
 * **No integrators** (the horizon ends at the landing; the double support's channels keep theirs).
 
-Measured (``python scripts/rolling_walk_probe.py``'s closed loop, contact plant, two-arc soles):
-along a gait whose heel comes down at 0.2 m/s, the walk with this single support and the
-double support of ``stance_design="constrained"`` walks 4 cycles with its largest joint or trunk
-error per quarter second 0.5–1.9°; with the constrained stance it falls at 1.25 s.
+Measured on the undisturbed walk (``sagittal walk --disturbances none``: contact plant, two-arc
+soles, a gait whose heel comes down at 0.2 m/s, this single support and the double support of
+``stance_design="constrained"``): 10 cycles, ankle RMS 0.26° from the second; with the
+constrained stance throughout (``--stance-design constrained``) it falls at 4.3 s.
 """
 
 from __future__ import annotations
@@ -155,13 +156,13 @@ def _weights(first: ErrorDynamics, n_joints: int, h: float, bandwidth_hz: float,
     w = 2.0 * math.pi * bandwidth_hz
     angle = np.full(m, 1.0 / _DEG**2)
     angle[0] *= trunk_weight
-    Q = np.diag(np.concatenate([angle, np.full(m, 1.0 / (10.0 * _DEG) ** 2)])) * h
+    Q = np.diag(np.concatenate([angle, np.full(m, 1.0 / (_DEG * w) ** 2)])) * h
     R = np.diag(inverse_inertia**2 / (_DEG**2 * w**4)) * h
     return Q, R
 
 
 def time_varying_stance_channel(design: FullModel, motion: SampledMotion, tau: FloatArray, stance: str,
-                                mask: np.ndarray, sample_time_s: float = 1e-3, bandwidth_hz: float = 8.0,
+                                mask: np.ndarray, sample_time_s: float = 1e-3, bandwidth_hz: float = 12.0,
                                 trunk_weight: float = 10.0, arms: bool = True, every: int = 5,
                                 landing_height_m: float = 0.0, landing_window_s: float = 0.08
                                 ) -> TrackingChannel:
