@@ -7,11 +7,12 @@ third cycle, in right single support). It survives when it ends COMPLETED *and*,
 support from :data:`SETTLE_S` after the push to the next heel strike, the stance foot neither
 pulls on the ground nor has its centre of pressure off its sole: the plant holds a flat foot
 welded, so a push it "survives" only by a glued foot or a moment no sole can carry is a fall.
-The bisection assumes survival is monotone in the impulse's size (checked only at the
-bracket's ends), and stops at ``--resolution`` N·s.
+Survival need not be monotone in the impulse's size, so the impulse is raised in steps of
+``--step`` N·s to the first fall and bisected inside that step to ``--resolution`` N·s: every push
+up to the one reported was survived at the scan's points.
 
     .venv/bin/python scripts/largest_push.py [--foot flat|rolling] [--disturbances paper|none]
-                                             [--cycles 4] [--at 2.02] [--resolution 1]
+                                             [--cycles 4] [--at 2.02] [--step 2] [--resolution 0.5]
 
 ``--foot rolling`` walks the default rolling walk on the contact plant, whose feet can only do
 what real ones can (the stance checks then never fire); ``flat`` (default here) the flat-footed
@@ -52,18 +53,28 @@ def survives(config: WalkConfig, impulse: float) -> bool:
     return True
 
 
-def largest(config: WalkConfig, sign: float, high: float, resolution: float) -> tuple[float, float]:
-    """(largest survived, smallest fallen) impulse magnitude [N·s] in the direction ``sign``."""
+def largest(config: WalkConfig, sign: float, high: float, step: float, resolution: float
+            ) -> tuple[float, float]:
+    """(largest survived, smallest fallen) impulse magnitude [N·s] in the direction ``sign``: the
+    first fall of a scan upward in ``step``, then bisection inside that step. Survival need not be
+    monotone in the impulse (a larger push may carry the body into a step a smaller one does
+    not), so a bisection over the whole range could report a push above one that fells it."""
     low = 0.0
-    if survives(config, sign * high):
+    while low < high:
+        trial = min(low + step, high)
+        if not survives(config, sign * trial):
+            break
+        low = trial
+    else:
         return high, float("inf")
-    while high - low > resolution:
-        mid = 0.5 * (low + high)
+    top = trial
+    while top - low > resolution:
+        mid = 0.5 * (low + top)
         if survives(config, sign * mid):
             low = mid
         else:
-            high = mid
-    return low, high
+            top = mid
+    return low, top
 
 
 def main() -> None:
@@ -73,7 +84,8 @@ def main() -> None:
                              "and 0.1° noise)")
     parser.add_argument("--cycles", type=int, default=4)
     parser.add_argument("--at", type=float, default=2.02, help="push time after the start [s]")
-    parser.add_argument("--resolution", type=float, default=1.0, help="[N·s]")
+    parser.add_argument("--step", type=float, default=2.0, help="the upward scan's step [N·s]")
+    parser.add_argument("--resolution", type=float, default=0.5, help="[N·s]")
     parser.add_argument("--max", type=float, default=80.0, help="largest impulse tried [N·s]")
     parser.add_argument("--foot", choices=["flat", "rolling"], default="flat")
     args = parser.parse_args()
@@ -81,7 +93,7 @@ def main() -> None:
                         disturbances=args.disturbances)
     mass = FullModel(winter_subject()).total_mass_kg
     for name, sign in (("forward", 1.0), ("backward", -1.0)):
-        ok, fell = largest(config, sign, args.max, args.resolution)
+        ok, fell = largest(config, sign, args.max, args.step, args.resolution)
         print(f"{name}: survives {ok:.1f} N·s (the whole body's Δv {ok / mass:.3f} m/s), "
               f"falls at {fell:.1f} N·s")
 

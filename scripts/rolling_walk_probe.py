@@ -118,7 +118,7 @@ def main(argv: list[str]) -> int:
     options = dict(a.split("=", 1) for a in argv if "=" in a)
     numbers = [a for a in argv if a != "-v" and "=" not in a]
     cycles = float(numbers[0]) if numbers else 3.0
-    bandwidth_hz = float(numbers[1]) if len(numbers) > 1 else 8.0
+    bandwidth_hz = float(numbers[1]) if len(numbers) > 1 else 12.0
     gait = load_gait(options["gait"]) if "gait" in options else default_gait()
     model = sg.FullModel(gait.body_for(sg.presets.winter_subject()))
     torques = GaitSampler(model, gait)

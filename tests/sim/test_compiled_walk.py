@@ -11,16 +11,17 @@ from sagittal.sim.walk import simulate_walk
 from sagittal.sim.walk_record import WalkRecord
 from sagittal.sim.walk_setup import WalkConfig, walk_parts
 
-#: The undisturbed walk, the paper's scenario (the default), a push that fells it (the push, the fall's end).
+#: The undisturbed walk, the paper's scenario (the default), a push the walk does not survive (the
+#: push, the run's end: it throws the body off the floor, where the stance gains spin the feet up
+#: past the divergence guard, FAILED at 0.865 s).
 SCENARIOS = {"undisturbed": {"disturbances": "none"}, "paper": {},
-             "felled": {"cycles": 2, "push_N_s": 40.0, "push_time_s": 0.3}}
-#: How far the records may part, as a multiple of the walking scenarios' tolerances. A falling body
-#: is unstable and its feet slide, so that the support limit's internal-force share — rounding in
-#: the Python walk itself (test docstring) — moves it, and the difference then grows about twofold
-#: per millisecond for a while: measured, the felled walk's states part from 1e-13 to 1e-10 rad in
-#: 12 ms of its second double support after the push, and by 3e-8 rad at its fall. Its events,
-#: status and reason are still exact.
-LOOSER = {"felled": 1e6}
+             "pushed_off": {"cycles": 2, "push_N_s": 60.0, "push_time_s": 0.3}}
+#: How far the records may part, as a multiple of the walking scenarios' tolerances. A body thrown
+#: off the floor is unstable and its feet slide as it goes, so that the support limit's
+#: internal-force share — rounding in the Python walk itself (test docstring) — moves it, and the
+#: difference then grows: measured, the pushed walk's states part from 1e-13 to 1e-12 rad between
+#: 0.56 and 0.68 s and stay below 1e-10 rad to its end. Its events, status and reason are still exact.
+LOOSER = {"pushed_off": 1e6}
 
 
 def _both(settings: dict) -> tuple[WalkRecord, WalkRecord]:

@@ -94,9 +94,10 @@ def walked():  # type: ignore[no-untyped-def]
 
 def test_a_computed_torque_walk_steps_with_alternating_heel_strikes(walked) -> None:
     """The computed-torque baseline walks a cycle (measured: 5 heel strikes over 2 cycles) — on
-    welded feet, walked on past what no real foot does: the trailing toe goes through the floor
-    in pre-swing (from 0.513 s, as in the default walk); the run ends CONTACT_VIOLATED."""
-    assert walked.status == "CONTACT_VIOLATED" and "below the floor" in walked.reason, walked.reason
+    welded feet, walked on past what no real foot does: the landing foot's centre of pressure
+    leaves its sole at its first strike (0.494 s); the run ends CONTACT_VIOLATED."""
+    assert walked.status == "CONTACT_VIOLATED" and "a force a real foot cannot carry" in walked.reason, \
+        walked.reason
     strikes = [e for e in walked.events if e.kind == "heel_strike"]
     print(f"\ncomputed torque, 1 cycle: {len(strikes)} heel strikes, RMS from the start "
           f"{walked.metrics['rms_error_deg_from_cycle_2']}")
@@ -139,11 +140,11 @@ def test_the_walk_starts_from_standing_and_takes_its_planned_steps(disturbed: bo
     extra = {"mass_mismatch": 0.1, "sensor_delay_ms": 5.0, "noise_deg": 0.1} if disturbed else {}
     record = run_walk(WalkConfig(disturbances="none", cycles=2, start="standing",  # type: ignore[arg-type]
                                  on_contact_violation="continue", foot="flat", **extra))
-    # The first thing no real foot does: undisturbed, the trailing toe goes through the floor in
-    # the first pre-swing of the cycle (measured: 1.501 s, as in the default walk); disturbed, a
-    # just-landed foot leaves the friction cone first (|Fx|/Fy = 0.816 at 1.485 s; μ = 0.8).
+    # The first thing no real foot does: the trailing toe goes through the floor in the first
+    # pre-swing of the cycle (measured: 1.501 s undisturbed, as in the default walk; 1.497 s
+    # disturbed).
     assert record.status == "CONTACT_VIOLATED", record.reason
-    assert ("would slip" if disturbed else "toe is") in record.reason, record.reason
+    assert "toe is" in record.reason and "below the floor" in record.reason, record.reason
     assert record.contact[:, 0].tolist() == [CONTACT_NAMES.index("flat"), 0]
     assert record.body is not None
     model = FullModel(record.body)

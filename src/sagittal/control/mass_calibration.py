@@ -3,12 +3,11 @@
 A controller whose model is heavier than the body by a factor c (the paper's scenario: every
 segment 10 % heavier) asks c times the torques the body needs, and its corrections answer that
 bias at their finite, delay-limited gain. Measured on the rolling walk, 10 cycles, the paper's
-scenario: the RMS ankle error is 2.0° against 0.6° with the delay and the noise alone, whatever
-the loop's bandwidth (6, 8, 10, 12, 15 Hz: right ankle 2.6, 2.0, 2.5, 2.8, 6.1°). Calibrated,
-noise seeds 0–9 from cycle 3: right ankle 0.82–2.08°, left 0.65–1.10°, trunk error within
-−0.49 … +0.33° (uncalibrated 1.84–2.82°, 2.03–2.30°, −0.49 … +0.92°). The right–left difference
-is the heel strikes': the landing foot bounces off the floor for 5–17 ms after most strikes of
-one side, and the pads read single support meanwhile.
+scenario, noise seeds 0–9, RMS from cycle 3: uncalibrated, right ankle 1.23–1.26°, left
+1.23–1.27°, trunk error within −0.98 … +0.71°, against 0.34° of ankle RMS with the delay and the
+noise alone; the bandwidth the delay allows bounds it (README, "The paper's scenario").
+Calibrated: right ankle 0.40–0.43°, left 0.37–0.40°, knees 0.18–0.19°, trunk error within
+−0.41 … +0.05°; over the seeds 0–29 the worst ankle is 0.45°, the worst knee 0.20°.
 
 The body's weight is what the pads carry on average: over a whole gait cycle the vertical ground
 force's mean is m g (the centre of mass's vertical momentum returns). :class:`PadWeighing`

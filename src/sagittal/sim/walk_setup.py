@@ -207,8 +207,11 @@ class WalkConfig:
     push_N_s : float
         Forward impulse at the hip [N·s] (negative: backward).
     bandwidth_hz : float
-        Target loop bandwidth of the scheduled LQR (and of the baselines). Default 8 Hz: at 5 Hz
-        the paper's scenario (10 % mass mismatch with a 5 ms delay) falls in its third cycle.
+        Target loop bandwidth of the scheduled LQR (and of the baselines;
+        :func:`~sagittal.control.gain_design.bandwidth_weights`). Default 12 Hz: measured on the
+        paper's scenario, noise seeds 0–29, every walk falls at 5 Hz (at 1.3–1.7 s), all complete
+        at 8, 10, 12 and 14 Hz (worst ankle RMS from the third cycle 1.81, 1.49, 1.39, 1.37°),
+        4 of 30 diverge in their first steps at 16 Hz.
     mu_rad_s : float
         Eq. (28)'s frozen-time bound, monitored.
     stance_design : str
@@ -227,18 +230,17 @@ class WalkConfig:
         to the ground — no pull, inside the friction cone and, on flat feet, the leading foot's
         centre of pressure 10 mm inside its sole (:class:`~sagittal.control.support_limits.SupportLimits`;
         on rolling feet both are point contacts). Measured over 10 cycles, flat feet, with the
-        pads reading the impacts (:mod:`sagittal.sim.walk`), the ZMP inside the support on every
-        sample of the default walk and of the paper's scenario from single support and from
-        standing (99.55 %, 99.64 % and 99.61 % without either). Rolling walk, the paper's
-        scenario: without it the double support's corrections pull a foot that has just struck
-        off the floor and the walk falls at 1.18 s; with it, COMPLETED over 10 cycles.
+        pads reading the impacts (:mod:`sagittal.sim.walk`), walked on past its contact
+        violations: the ZMP inside the support on every sample undisturbed and on 99.97 % under
+        the paper's disturbances (99.63 % and 99.77 % without it). Rolling walk, the paper's
+        scenario: without it the walk diverges at 2.03 s; with it, COMPLETED over 10 cycles.
     filter_hz : float
         Scheduled controller: crossover of the complementary filter on the measured angles
         (:class:`~sagittal.control.estimation.ComplementaryFilter`); 0 feeds them in unfiltered.
         ``"auto"`` (default): 5 on flat feet (whose ankle torque noise would move the centre of
         pressure off the sole), 0 along a synthesized gait on rolling feet (paper scenario, 10
-        cycles, noise seeds 0–4, with the impact window: 5/5 COMPLETED unfiltered, 4/5 at 5 Hz;
-        without the window 4/5 and 0/5).
+        cycles, noise seeds 0–4: all COMPLETED either way, ankle RMS from the third cycle
+        1.23–1.26° unfiltered, 1.29–1.32° at 5 Hz).
     on_contact_violation : str
         ``"stop"`` (default): the run ends at the first sample a stance foot carries a force a
         real foot cannot (status CONTACT_VIOLATED, :mod:`sagittal.sim.walk`); ``"continue"``
@@ -260,9 +262,10 @@ class WalkConfig:
         support's reference, extended at its strike rates, for up to this many ms
         (:attr:`~sagittal.control.walk_controller.WalkController.landing_extension_s`); 0: off.
         ``"auto"`` (default): 60 along a synthesized gait on rolling feet (measured on the
-        rolling walk with a 10 % heavier controller model: FALLEN at 2.7 s with 0, COMPLETED
-        over 10 cycles with 60), else 0 (the flat walk's feet land on their nominal samples, and
-        its switch, a step behind them, would read the single support extended).
+        rolling walk with a 10 % heavier controller model, no delay or noise: FALLEN at 3.2 s
+        with 0, COMPLETED over 10 cycles with 60), else 0 (the flat walk's feet land on their
+        nominal samples, and its switch, a step behind them, would read the single support
+        extended).
     impact_window_ms : float
         Scheduled controller, rolling feet: for this many ms after a planned or a sensed heel
         strike the rate errors are fed back impact-invariantly
@@ -271,16 +274,17 @@ class WalkConfig:
     landing_height_mm : float
         ``stance_design="time_varying"``: the swing sole's height above the floor weighed at this
         scale [mm] over the last 80 ms of each single support
-        (:mod:`~sagittal.control.time_varying`); 0 (default): not weighed. Measured at 3 mm:
-        ankle RMS 0.50 → 0.32°, but the vertical ground force 0.088 → 0.175 BW RMS from Winter's.
+        (:mod:`~sagittal.control.time_varying`); 0 (default): not weighed. Measured at 3 mm,
+        undisturbed: ankle RMS 0.26 → 0.19°, the vertical ground force 0.154 → 0.157 BW RMS from
+        Winter's.
     calibrate_mass : bool
         Scheduled controller (beyond the paper): its model scaled to the body's weight as the
         pads read it over the last gait cycle (:mod:`~sagittal.control.mass_calibration`), from
         the second cycle on; the record's ``metrics.mass_calibration`` holds the last estimate
         (``scale``, ``model_mass_kg``, ``estimated_mass_kg``, ``body_mass_kg``). It runs on the
         Python loop (``engine = "python"``). Measured, the paper's scenario, 10 cycles, noise
-        seeds 0–9, RMS from cycle 3: right ankle 0.82–2.08°, left 0.65–1.10°, trunk error within
-        −0.49 … +0.33° (without: 1.84–2.82°, 2.03–2.30°, −0.49 … +0.92°). Off (default): the
+        seeds 0–9, RMS from cycle 3: right ankle 0.40–0.43°, left 0.37–0.40°, trunk error within
+        −0.41 … +0.05° (without: 1.23–1.26°, 1.23–1.27°, −0.98 … +0.71°). Off (default): the
         paper's controller.
     nominal : str
         The scheduled controller's nominal torques (:mod:`sagittal.control.nominal_sources`):
@@ -319,7 +323,7 @@ class WalkConfig:
     seed: int = 0
     push_time_s: float = 2.0
     push_N_s: float = 0.0
-    bandwidth_hz: float = 8.0
+    bandwidth_hz: float = 12.0
     mu_rad_s: float = 6.0
     stance_design: str = "auto"
     ankle_limit: bool = True
