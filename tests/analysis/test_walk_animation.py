@@ -51,3 +51,23 @@ def test_arms_show_in_the_gif(tmp_path: Path) -> None:
             # the arms hang beside the trunk: arm pixels share the trunk's columns
             columns = np.flatnonzero(trunk.any(axis=0))
             assert near[:, columns.min():columns.max() + 1].sum() > 0, k
+
+
+def test_each_frame_carries_its_captions(tmp_path: Path) -> None:
+    """Pillow paints the frame's time caption (top left, black) and the controller's (top right);
+    the time caption changes from frame to frame, the controller's does not."""
+    path = walk_animation.write_walk_gif(RECORD, tmp_path / "walk.gif", max_frames=3)
+    lefts, rights = [], []
+    with Image.open(path) as gif:
+        for k in range(gif.n_frames):
+            gif.seek(k)
+            frame = np.asarray(gif.convert("RGB"), dtype=float)
+            height, width, _ = frame.shape
+            band = frame[: height // 10]
+            dark = band.sum(axis=-1) < 200.0
+            assert dark[:, : width // 3].sum() > 50, k  # "t = …  cycle …  hip x = …"
+            lefts.append(dark[:, : width // 2])
+            rights.append(band[:, 2 * width // 3:])
+            assert (band[:, 2 * width // 3:].sum(axis=-1) < 400.0).sum() > 30, k  # "… controller"
+    assert any((lefts[0] != other).any() for other in lefts[1:])
+    assert all(np.array_equal(rights[0], other) for other in rights[1:])

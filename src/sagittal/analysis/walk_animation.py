@@ -8,10 +8,13 @@ The trunk is a wide grey bar drawn first; the arms, which hang beside it, are or
 at each joint and drawn after it, so they show in front of it (the far arm wider, so it shows
 around the near one where they coincide). Also drawn:
 the ground line with a marker every 0.25 m, and the ZMP on the ground. The camera follows the
-hip. Frames are taken from the record at ``fps`` frames per second of simulated time (nearest
-sample), at most ``max_frames`` of them (then evenly spread over the walk), so a long walk
-renders in bounded time; the GIF plays in real time either way (its frame delay is the
-simulated time between frames, at most 50 frames per second). Writing is atomic.
+hip. The two captions (time, cycle, hip x and phase; the controller) are drawn by Pillow onto each
+frame: matplotlib's text layout was most of a frame's drawing time (measured on the default
+walk's 247 frames: 1.46 of 2.02 s). Frames are taken from the record at ``fps`` frames per
+second of simulated time (nearest sample), at most ``max_frames`` of them (then evenly spread
+over the walk), so a long walk renders in bounded time; the GIF plays in real time either way
+(its frame delay is the simulated time between frames, at most 50 frames per second). Writing is
+atomic.
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ import io
 import os
 import tempfile
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -29,12 +33,13 @@ matplotlib.use("Agg")  # library figures are written, never shown
 import matplotlib.pyplot as plt
 import numpy as np
 import numpy.typing as npt
+from matplotlib import font_manager
 from matplotlib.animation import FuncAnimation, PillowWriter
 from matplotlib.artist import Artist
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle
-from PIL import Image
+from PIL import Image, ImageDraw, ImageFont
 
 from sagittal.conventions import FloatArray, FullCoordinate
 from sagittal.errors import ParameterError
@@ -62,6 +67,35 @@ _CHAINS = (
 )
 
 
+@dataclass
+class _Captions:
+    """The frame's captions, painted by Pillow (module docstring): ``label`` at the top left (the
+    frame drawer sets it per frame), ``status`` at the top right, in matplotlib's own DejaVu fonts
+    at ``size_px``."""
+
+    status: str
+    status_colour: str
+    size_px: int
+    label: str = ""
+
+    def __post_init__(self) -> None:
+        def font(family: str) -> Any:
+            path = font_manager.findfont(font_manager.FontProperties(family=family))
+            return ImageFont.truetype(path, self.size_px)
+
+        self._mono, self._sans = font("DejaVu Sans Mono"), font("DejaVu Sans")
+
+    def paint(self, image: Image.Image) -> None:
+        """Draw both captions onto ``image`` (RGB), 2 % in from its top corners."""
+        draw = ImageDraw.Draw(image)
+        width, height = image.size
+        top = round(0.01 * height)
+        draw.multiline_text((round(0.02 * width), top), self.label, fill=(0, 0, 0), font=self._mono,
+                            spacing=2)
+        draw.multiline_text((round(0.98 * width), top), self.status, fill=self.status_colour,
+                            font=self._sans, anchor="ra", align="right", spacing=2)
+
+
 class _CanvasPillowWriter(PillowWriter):
     """A PillowWriter that keeps the frame FuncAnimation has just drawn on the Agg canvas instead of
     drawing the figure a second time (``savefig`` per frame), which halves the render time, and
@@ -72,11 +106,14 @@ class _CanvasPillowWriter(PillowWriter):
     ----------
     delay_ms : int
         Display time of each frame [ms] (GIF keeps 10 ms steps).
+    captions : _Captions, optional
+        Painted onto each grabbed frame (module docstring).
     """
 
-    def __init__(self, delay_ms: int):
+    def __init__(self, delay_ms: int, captions: _Captions | None = None):
         super().__init__(fps=max(1, round(1000.0 / delay_ms)))
         self.delay_ms = int(delay_ms)
+        self.captions = captions
         self.images: list[Image.Image] = []
 
     def setup(self, fig: Figure, outfile: str | Path, dpi: float | None = None) -> None:
@@ -92,7 +129,10 @@ class _CanvasPillowWriter(PillowWriter):
             buf = io.BytesIO()
             self.fig.savefig(buf, format="rgba", dpi=self.dpi)
             frame = Image.frombuffer("RGBA", self.frame_size, buf.getvalue(), "raw", "RGBA", 0, 1)
-        self.images.append(frame.convert("RGB"))  # a copy: the canvas buffer is reused
+        image = frame.convert("RGB")  # a copy: the canvas buffer is reused
+        if self.captions is not None:
+            self.captions.paint(image)
+        self.images.append(image)
 
     def finish(self) -> None:
         frames = self.images
@@ -187,12 +227,15 @@ def write_walk_gif(record: WalkRecord, path: str | os.PathLike[str], fps: float 
     fig, ax = plt.subplots(figsize=(6.0, 4.0), dpi=dpi)
     try:
         _set_up_view(fig, ax, record, idx, window_m)
-        draw = _frame_drawer(ax, record, idx, names, pts, window_m)
+        status = "" if record.status == "COMPLETED" else f"  [{record.status}]"
+        captions = _Captions(f"{record.controller} controller{status}\nred dot: ZMP",
+                             "#d62728" if status else "#333333", round(8.0 * dpi / 72.0))
+        draw = _frame_drawer(ax, record, idx, names, pts, window_m, captions)
         frames = max(int(idx.size), 1)
         duration = float(t[idx[-1]] - t[idx[0]]) if idx.size > 1 else 0.0
         playback = (idx.size - 1) / duration if duration > 0.0 else fps  # per simulated second
         anim = FuncAnimation(fig, draw, frames=frames, blit=False, cache_frame_data=False, repeat=False)
-        _save_gif(anim, target, playback, dpi)
+        _save_gif(anim, target, playback, dpi, captions)
     finally:
         plt.close(fig)
     return target
@@ -210,9 +253,9 @@ def _set_up_view(fig: Figure, ax: Any, record: WalkRecord, idx: npt.NDArray[np.i
 
 
 def _frame_drawer(ax: Any, record: WalkRecord, idx: npt.NDArray[np.int_], names: tuple[str, ...],
-                  pts: FloatArray, window_m: float) -> Callable[[int], list[Artist]]:
-    """The stick figure's artists, the ZMP dot and the labels, and the function that moves them
-    to frame k (sample ``idx[k]``) and returns them."""
+                  pts: FloatArray, window_m: float, captions: _Captions) -> Callable[[int], list[Artist]]:
+    """The stick figure's artists and the ZMP dot, and the function that moves them to frame k
+    (sample ``idx[k]``), sets ``captions.label`` for it and returns them."""
     where = {n: k for k, n in enumerate(names)}
     t = np.asarray(record.time_s, dtype=float)
     lines = [ax.plot([], [], "-", color=colour, lw=width, marker=marker or None, ms=3.5,
@@ -223,14 +266,11 @@ def _frame_drawer(ax: Any, record: WalkRecord, idx: npt.NDArray[np.int_], names:
     ax.add_patch(head)
     zmp_dot, = ax.plot([], [], "o", color="tab:red", ms=5)
     status = "" if record.status == "COMPLETED" else f"  [{record.status}]"
-    ax.text(0.98, 0.99, f"{record.controller} controller{status}\nred dot: ZMP", transform=ax.transAxes,
-            va="top", ha="right", fontsize=8, color="tab:red" if status else "0.2")
-    label = ax.text(0.02, 0.99, "", transform=ax.transAxes, va="top", fontsize=8, family="monospace")
 
     def draw(k: int) -> list[Artist]:
         if idx.size == 0:
-            label.set_text("no samples recorded")
-            return [label]
+            captions.label = "no samples recorded"
+            return []
         p = pts[k]
         for line, chain in zip(lines, chains, strict=True):
             line.set_data(p[chain, 0], p[chain, 1])
@@ -245,8 +285,8 @@ def _frame_drawer(ax: Any, record: WalkRecord, idx: npt.NDArray[np.int_], names:
         phase = int(record.phase[i])
         phase_name = PHASE_NAMES[phase] if 0 <= phase < len(PHASE_NAMES) else str(phase)
         cycle = int(np.floor(t[i] / record.period_s)) + 1
-        label.set_text(f"t = {t[i]:6.3f} s  cycle {cycle}  hip x = {x:5.2f} m\n{phase_name}{status}")
-        return [*lines, head, zmp_dot, label]
+        captions.label = f"t = {t[i]:6.3f} s  cycle {cycle}  hip x = {x:5.2f} m\n{phase_name}{status}"
+        return [*lines, head, zmp_dot]
 
     return draw
 
@@ -262,15 +302,15 @@ def _draw_ground(ax: Any, hip_x: FloatArray, window_m: float) -> None:
             color="0.5", lw=0.8)
 
 
-def _save_gif(anim: FuncAnimation, target: Path, playback: float, dpi: int) -> None:
+def _save_gif(anim: FuncAnimation, target: Path, playback: float, dpi: int, captions: _Captions) -> None:
     """Write the animation to ``target`` atomically (complete or absent), ``playback`` frames per
-    second [1/s]."""
+    second [1/s], ``captions`` painted on each frame."""
     target.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".gif", dir=target.parent)
     os.close(fd)
     try:
         delay = max(20, round(1000.0 / playback))  # GIF: 10 ms steps; most viewers floor at 20 ms
-        anim.save(tmp, writer=_CanvasPillowWriter(delay), dpi=dpi)
+        anim.save(tmp, writer=_CanvasPillowWriter(delay, captions), dpi=dpi)
         os.chmod(tmp, 0o644)
         os.replace(tmp, target)
     except BaseException:
