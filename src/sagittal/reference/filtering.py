@@ -41,10 +41,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
-from scipy import signal
 
 from sagittal.conventions import FloatArray
 from sagittal.errors import ParameterError
@@ -62,6 +62,14 @@ __all__ = [
 PAPER_CUTOFF_RAD_S = 30.0
 #: Butterworth order per pass (see the module docstring for why 3).
 DEFAULT_ORDER = 3
+
+
+def _signal() -> Any:
+    """scipy.signal, imported where a filter is designed or run: its import is ~0.3 s, paid
+    otherwise by every command that loads the gaits (the walk's among them) and filters nothing."""
+    import scipy.signal
+
+    return scipy.signal
 
 
 def _positive(name: str, value: object, unit: str) -> float:
@@ -106,7 +114,7 @@ def lowpass_sos(sample_rate_hz: float, cutoff_rad_s: float = PAPER_CUTOFF_RAD_S,
     dt = 1.0 / fs
     warped = math.tan(wc * dt / 2.0) / (math.sqrt(2.0) - 1.0) ** (1.0 / (2 * n))
     per_pass_hz = (2.0 / dt) * math.atan(warped) / (2.0 * math.pi)
-    sos: FloatArray = signal.butter(n, per_pass_hz, btype="low", output="sos", fs=fs)
+    sos: FloatArray = _signal().butter(n, per_pass_hz, btype="low", output="sos", fs=fs)
     return sos
 
 
@@ -133,7 +141,7 @@ def zero_phase_gain(omega_rad_s: npt.ArrayLike, sample_rate_hz: float,
     w = np.asarray(omega_rad_s, dtype=float)
     if not np.all(np.isfinite(w)) or np.any(w < 0):
         raise ParameterError("omega_rad_s", "<array>", "finite frequencies >= 0 [rad/s]")
-    _, h = signal.sosfreqz(sos, worN=np.atleast_1d(w).ravel() / (2.0 * math.pi), fs=float(sample_rate_hz))
+    _, h = _signal().sosfreqz(sos, worN=np.atleast_1d(w).ravel() / (2.0 * math.pi), fs=float(sample_rate_hz))
     gain: FloatArray = (np.abs(h) ** 2).reshape(w.shape)
     return gain
 
@@ -175,10 +183,10 @@ def lowpass(x: npt.ArrayLike, sample_rate_hz: float, cutoff_rad_s: float = PAPER
         pad = max(n, _pad_length(float(sample_rate_hz), float(cutoff_rad_s), 20.0))
         widths = [(0, 0)] * (data.ndim - 1) + [(pad, pad)]
         extended = np.pad(data, widths, mode="wrap")
-        out: FloatArray = signal.sosfiltfilt(sos, extended, axis=-1, padtype=None)[..., pad:pad + n]
+        out: FloatArray = _signal().sosfiltfilt(sos, extended, axis=-1, padtype=None)[..., pad:pad + n]
         return np.ascontiguousarray(out)
     padlen = min(n - 1, _pad_length(float(sample_rate_hz), float(cutoff_rad_s), 3.0))
-    result: FloatArray = signal.sosfiltfilt(sos, data, axis=-1, padtype="odd", padlen=padlen)
+    result: FloatArray = _signal().sosfiltfilt(sos, data, axis=-1, padtype="odd", padlen=padlen)
     return result
 
 
