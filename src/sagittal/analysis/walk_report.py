@@ -24,13 +24,16 @@ walk in time are kept beside them (the start and the heel strikes show only ther
 from __future__ import annotations
 
 import base64
+import concurrent.futures
+import contextlib
 import html
 import io
 import json
 import math
+import multiprocessing
 import os
 from collections import Counter
-from collections.abc import Sequence
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -749,6 +752,53 @@ def _data_links(summary_: dict[str, Any]) -> str:
     return ", ".join(f'<a href="{_esc(f)}">{_esc(f)}</a>' for f in files)
 
 
+#: How many of :data:`FIGURES` the GIF's process draws after it: measured on the default walk, the
+#: GIF 0.8 s and the first three figures 0.4 s, beside 0.9 s of the other eight and 0.3 s of the
+#: time series and the summary here.
+_FIGURES_BESIDE_GIF = 3
+
+
+def _draw_figures(record: WalkRecord, folder: Path, figures: Sequence[tuple[str, str, str]],
+                  plate: ForcePlate | None, dpi: int) -> None:
+    """Draw ``figures`` (rows of :data:`FIGURES`) of ``record`` into ``folder`` as PNG at ``dpi``."""
+    import matplotlib.pyplot as plt
+
+    for name, function, _ in figures:
+        plot = getattr(walk_figures, function)
+        fig = plot(record, plate=plate) if function == "plot_ground_force" else plot(record)
+        try:
+            fig.savefig(folder / name, dpi=dpi)
+        finally:
+            plt.close(fig)
+
+
+def _draw_gif_and_figures(record: WalkRecord, folder: Path, figures: Sequence[tuple[str, str, str]],
+                          plate: ForcePlate | None, dpi: int, gif_fps: float, gif_max_frames: int) -> None:
+    """The GIF of ``record`` into ``folder``, then ``figures`` (:func:`_draw_figures`)."""
+    walk_animation.write_walk_gif(record, folder / GIF_NAME, fps=gif_fps, max_frames=gif_max_frames)
+    _draw_figures(record, folder, figures, plate, dpi)
+
+
+@contextlib.contextmanager
+def _beside(function: Callable[..., Any], *args: Any, **kwargs: Any) -> Iterator[None]:
+    """Run ``function(*args, **kwargs)`` in a forked process while the ``with`` block runs, and
+    wait for it at the block's end (its exception raised here): the run folder's drawing, side by
+    side on a machine with a second core. With one core, or without ``fork``, it runs first, in
+    this process."""
+    if (os.cpu_count() or 1) < 2 or "fork" not in multiprocessing.get_all_start_methods():
+        function(*args, **kwargs)
+        yield
+        return
+    with concurrent.futures.ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("fork")) as pool:
+        job = pool.submit(function, *args, **kwargs)
+        try:
+            yield
+        except BaseException:
+            job.cancel()
+            raise
+        job.result()
+
+
 def write_run_folder(record: WalkRecord, folder: str | os.PathLike[str], config_toml_text: str,
                      plate: ForcePlate | None = None, gif_fps: float = 25.0, gif_max_frames: int = 300,
                      dpi: int = 110) -> Path:
@@ -774,23 +824,17 @@ def write_run_folder(record: WalkRecord, folder: str | os.PathLike[str], config_
     Path
         ``folder``.
     """
-    import matplotlib.pyplot as plt
-
     target = Path(folder)
     with atomic_directory(target) as work:
-        (work / "config.toml").write_text(config_toml_text, encoding="utf-8")
-        (work / "timeseries.csv").write_text(timeseries_csv(record), encoding="utf-8")
-        summ = summary(record)
-        summ["files"] = ["config.toml", "timeseries.csv", "summary.json",
-                         *(f for f, _, _ in FIGURES), GIF_NAME, "report.html"]
-        for name, function, _ in FIGURES:
-            plot = getattr(walk_figures, function)
-            fig = plot(record, plate=plate) if function == "plot_ground_force" else plot(record)
-            try:
-                fig.savefig(work / name, dpi=dpi)
-            finally:
-                plt.close(fig)
-        walk_animation.write_walk_gif(record, work / GIF_NAME, fps=gif_fps, max_frames=gif_max_frames)
+        # The GIF and the first figures in a second process, the other figures and files here.
+        with _beside(_draw_gif_and_figures, record, work, FIGURES[:_FIGURES_BESIDE_GIF], plate, dpi,
+                     gif_fps, gif_max_frames):
+            (work / "config.toml").write_text(config_toml_text, encoding="utf-8")
+            (work / "timeseries.csv").write_text(timeseries_csv(record), encoding="utf-8")
+            summ = summary(record)
+            summ["files"] = ["config.toml", "timeseries.csv", "summary.json",
+                             *(f for f, _, _ in FIGURES), GIF_NAME, "report.html"]
+            _draw_figures(record, work, FIGURES[_FIGURES_BESIDE_GIF:], plate, dpi)
         (work / "summary.json").write_text(json.dumps(summ, indent=2, allow_nan=False) + "\n",
                                            encoding="utf-8")
         (work / "report.html").write_text(report_html(record, summ, folder=work), encoding="utf-8")
