@@ -207,7 +207,7 @@ def test_an_interrupted_walk_exits_130_and_leaves_nothing(tmp_path: Path, signum
     _, err = process.communicate(timeout=120)
     err = first + err
     assert process.returncode == 130, err
-    assert "Traceback" not in err and "interrupted" in err
+    assert "Traceback" not in err and "interrupted; nothing was written" in err
     assert list(tmp_path.iterdir()) == []
 
 

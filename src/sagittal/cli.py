@@ -621,7 +621,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             checks.get(getattr(args, "writes", ""), check_output_file)(output)
         status: int = args.run(args)
     except KeyboardInterrupt as exc:  # a command that keeps what it finished says so in the exception
-        print(f"\nsagittal {args.command}: interrupted; {exc or 'nothing was written'}", file=sys.stderr)
+        print(f"\nsagittal {args.command}: interrupted; {str(exc) or 'nothing was written'}", file=sys.stderr)
         return 130
     except SagittalError as err:
         print(f"sagittal {args.command}: error: {err}", file=sys.stderr)
