@@ -114,3 +114,19 @@ def test_the_landing_cost_weighs_the_swing_soles_height_over_the_last_of_the_pha
         rise = lowest_sole_point(model, q1, Side.LEFT)[0][1] - lowest_sole_point(model, q0, Side.LEFT)[0][1]
         added = step @ (costs[k] - Q)[:m, :m] @ step * scale**2 / h
         assert added == pytest.approx(rise**2, rel=1e-3), k
+
+
+def test_the_landing_cost_of_a_state_that_holds_the_arms_is_the_whole_states_block(single_support) -> None:  # type: ignore[no-untyped-def]
+    """With the arms held (``arms=False``), the swing sole's height cost over the trunk and the legs
+    is the block of the whole state's: holding the arms moves no column of the others."""
+    from sagittal.control.time_varying import _landing_costs
+    from sagittal.conventions import FullCoordinate
+
+    model, table, mask, _ = single_support
+    samples = phase_samples(mask)
+    whole = [int(FullCoordinate.TRUNK), *range(3, 13)]
+    legs = whole[:7]
+    full = _landing_costs(model, table.motion, "right", samples, whole, np.zeros((22, 22)), 1e-3, 0.003, 0.08)
+    held = _landing_costs(model, table.motion, "right", samples, legs, np.zeros((14, 14)), 1e-3, 0.003, 0.08)
+    assert np.abs(held).max() > 0.0
+    np.testing.assert_allclose(held[:, :7, :7], full[:, :7, :7], rtol=1e-12, atol=1e-12 * np.abs(full).max())

@@ -138,12 +138,15 @@ def _landing_costs(design: FullModel, motion: SampledMotion, stance: str, sample
     costs = np.broadcast_to(Q, (samples.size, *Q.shape)).copy()
     if height_m == 0.0:
         return costs
+    # The basis is over a whole set of minimal coordinates: the state's, then any it holds (the arms'
+    # with arms=False), whose columns the state's do not depend on.
+    held = [int(c) for c in FullCoordinate if c > FullCoordinate.HIP_Y and int(c) not in state]
     for k in range(max(0, samples.size - round(window_s / h)), samples.size):
         q = np.ascontiguousarray(motion.q[:, samples[k]])
         basis = manifold_basis(design, q, [FootContact.at(design, q, stance, "rolling")],  # type: ignore[arg-type]
-                               coordinates=state)
+                               coordinates=[*state, *held])
         dy_dq = np.array([lowest_sole_point_rate(design, q, e, swing) for e in np.eye(_NQ)])
-        g = dy_dq @ basis
+        g = (dy_dq @ basis)[:m]
         costs[k, :m, :m] += np.outer(g, g) * h / height_m**2
     return costs
 
