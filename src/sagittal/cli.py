@@ -319,7 +319,7 @@ def _cmd_walk(args: argparse.Namespace) -> int:
                         ("stance_design", "stance_design"), ("phase_reset_ms", "phase_reset_ms"),
                         ("landing_extension_ms", "landing_extension_ms"),
                         ("impact_window_ms", "impact_window_ms"), ("nominal", "nominal"),
-                        ("engine", "engine")):
+                        ("engine", "engine"), ("arms", "arms")):
         if getattr(args, option) is not None:
             overrides[key] = getattr(args, option)
     if args.no_impacts:
@@ -547,13 +547,7 @@ def _add_walk_command(sub: Any) -> None:
                         "(numba; the scheduled controller on the contact plant with rolling feet); default "
                         "auto, compiled where it runs")
     p.add_argument("--initial-error-deg", type=float, help="error added to every leg joint at the start")
-    p.add_argument("--disturbances", choices=["paper", "none"],
-                   help="the defaults of the next three: the paper's scenario (default: mismatch 0.1, "
-                        "delay 5 ms, noise 0.1°) or none (the ideal model and measurement)")
-    p.add_argument("--mass-mismatch", type=float, help="controller model masses × (1 + this)")
-    p.add_argument("--delay-ms", type=float, help="sensor delay [ms]")
-    p.add_argument("--noise-deg", type=float, help="angle measurement noise (standard deviation) [deg]")
-    p.add_argument("--seed", type=int, help="noise seed")
+    _add_disturbance_options(p)
     p.add_argument("--push", type=str, metavar="TIME:IMPULSE",
                    help="an impulse at the hip: time [s] and forward impulse [N·s], e.g. 2.0:20")
     p.add_argument("--no-impacts", action="store_true", help="switch heel-strike impacts off")
@@ -595,6 +589,21 @@ def _add_synthesize_command(sub: Any) -> None:
 
     synthesize.add_parser(sub, _add_body_options).set_defaults(
         run=lambda args: synthesize.run(args, _body(args)), writes="folder")
+
+
+def _add_disturbance_options(p: Any) -> None:
+    """``sagittal walk``'s disturbances: the paper's set or none, and each of its four."""
+    p.add_argument("--disturbances", choices=["paper", "none"],
+                   help="the defaults of --arms and the next three: the paper's scenario (default: arms "
+                        "unmodelled, mismatch 0.1, delay 5 ms, noise 0.1°) or none (the ideal model and "
+                        "measurement)")
+    p.add_argument("--arms", choices=["modelled", "unmodelled"],
+                   help="the arms in the scheduled controller's feedback design, or left out of it and held "
+                        "to the gait by their own servos (the paper's scenario)")
+    p.add_argument("--mass-mismatch", type=float, help="controller model masses × (1 + this)")
+    p.add_argument("--delay-ms", type=float, help="sensor delay [ms]")
+    p.add_argument("--noise-deg", type=float, help="angle measurement noise (standard deviation) [deg]")
+    p.add_argument("--seed", type=int, help="noise seed")
 
 
 def _add_audit_command(sub: Any) -> None:

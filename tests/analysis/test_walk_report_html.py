@@ -275,8 +275,10 @@ def test_the_reading_says_what_disturbed_the_walk() -> None:
     from sagittal.sim.walk_setup import WalkConfig, walk_disturbances
 
     paper = walk_report.disturbance_sentence(walk_disturbances(WalkConfig()))
-    assert paper == ("Disturbances (the paper's disturbances): the controller's model 10 % heavier than the "
-                     "body in every segment; a 5 ms sensor delay; 0.1° of measurement noise (s.d., seed 0).")
+    assert paper == ("Disturbances (the paper's disturbances): the arms left out of the controller's "
+                     "feedback design, held by their own servos; the controller's model 10 % heavier "
+                     "than the body in every segment; a 5 ms sensor delay; 0.1° of measurement noise "
+                     "(s.d., seed 0).")
     pushed = walk_disturbances(WalkConfig(disturbances="none", push_N_s=-4.0, push_time_s=1.5))
     assert walk_report.disturbance_sentence(pushed) == "Disturbances: a -4 N·s push at the hip at t = 1.5 s."
     assert walk_report.disturbance_sentence(walk_disturbances(WalkConfig(disturbances="none"))).startswith(

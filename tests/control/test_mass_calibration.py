@@ -59,10 +59,11 @@ def _from_cycle_3(record: WalkRecord) -> tuple[float, float]:
 
 
 def test_calibrated_the_paper_scenario_tracks_closer_and_keeps_the_trunk_in_its_band() -> None:
-    """The paper's scenario (the defaults), 4 cycles. Measured over 10 cycles, noise seeds 0–9,
-    from cycle 3: right ankle 0.82–2.08°, left 0.65–1.10°, knees 0.24–0.63°, trunk error within
-    −0.49 … +0.33°; the paper's controller alone 1.84–2.82°, 2.03–2.30°, 0.59–0.92° and
-    −0.49 … +0.92°."""
+    """The paper's scenario (the defaults), 4 cycles: the ankle closer, and the trunk within its
+    ±0.5° band and closer than the paper's controller keeps it. Measured over 10 cycles, noise
+    seeds 0–9, from cycle 3: right ankle 0.39–0.47°, left 0.36–0.43°, knees 0.17–0.20°, trunk
+    error within −0.40 … +0.10°; the paper's controller alone 1.34–1.39°, 1.38–1.41°,
+    0.42–0.44° and −0.53 … +0.47°."""
     calibrated = run_walk(WalkConfig(cycles=4, calibrate_mass=True))
     paper = run_walk(WalkConfig(cycles=4))
     assert calibrated.status == paper.status == "COMPLETED", (calibrated.reason, paper.reason)
@@ -72,6 +73,6 @@ def test_calibrated_the_paper_scenario_tracks_closer_and_keeps_the_trunk_in_its_
     assert calibrated.metrics["disturbances"]["name"] == "paper" and "mass_calibration" not in paper.metrics
     (ankle, trunk), (ankle_paper, trunk_paper) = _from_cycle_3(calibrated), _from_cycle_3(paper)
     assert ankle < 0.75 * ankle_paper, (ankle, ankle_paper)
-    assert trunk <= 0.5 < trunk_paper, (trunk, trunk_paper)
+    assert trunk <= 0.5 and trunk < trunk_paper, (trunk, trunk_paper)
     with pytest.raises(sg.errors.ParameterError, match="calibrate_mass"):
         WalkConfig(calibrate_mass=True, controller="pid")

@@ -206,6 +206,23 @@ def test_the_paper_disturbances_are_the_default_and_none_turns_them_off(tmp_path
             WalkConfig(disturbances=bad)  # type: ignore[arg-type]
 
 
+def test_the_paper_scenario_leaves_the_arms_out_of_the_controller_design() -> None:
+    """``arms`` follows ``disturbances`` (unmodelled in the paper's scenario, modelled without
+    disturbances or with a baseline); a value given over its set makes the set "custom"."""
+    from sagittal.sim.walk_setup import walk_disturbances
+
+    assert WalkConfig().arms == "unmodelled" and walk_disturbances(WalkConfig())["arms"] == "unmodelled"
+    assert WalkConfig(disturbances="none").arms == "modelled"
+    assert WalkConfig(controller="pid").arms == "modelled"
+    assert walk_disturbances(WalkConfig(controller="pid"))["name"] == "paper"
+    assert walk_disturbances(WalkConfig(arms="modelled"))["name"] == "custom"
+    assert walk_disturbances(WalkConfig(disturbances="none", arms="unmodelled"))["name"] == "custom"
+    with pytest.raises(sg.errors.ParameterError, match="arms"):
+        WalkConfig(arms="floppy")
+    with pytest.raises(sg.errors.ParameterError, match=r"arms = 'unmodelled'.*baseline"):
+        WalkConfig(controller="pid", arms="unmodelled")
+
+
 def test_the_engine_is_the_compiled_walk_where_it_runs_and_a_refusal_names_the_field() -> None:
     assert WalkConfig().engine == "compiled"
     assert WalkConfig(mass_mismatch=0.1, sensor_delay_ms=5.0, noise_deg=0.1).engine == "compiled"

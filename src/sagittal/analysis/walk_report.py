@@ -460,6 +460,8 @@ def disturbance_sentence(d: dict[str, Any]) -> str:
     """What disturbed the walk, in words, from the summary's ``metrics.disturbances``
     (:func:`~sagittal.sim.walk_setup.walk_disturbances`)."""
     parts = []
+    if d.get("arms") == "unmodelled":
+        parts.append("the arms left out of the controller's feedback design, held by their own servos")
     if d.get("mass_mismatch"):
         more = "heavier" if float(d["mass_mismatch"]) > 0 else "lighter"
         parts.append(f"the controller's model {abs(100 * float(d['mass_mismatch'])):.3g} % {more} than the "

@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from sagittal.control.arm_servo import ARM_COORDINATES, ARM_JOINTS
 from sagittal.control.cycle_table import CycleTable, SampledMotion
 from sagittal.control.estimation import ComplementaryFilter
 from sagittal.control.gain_design import LqrWeights
@@ -184,7 +185,7 @@ def walk_weights(design: FullModel, motion: SampledMotion, tau: FloatArray, band
 def walk_channels(design: FullModel, motion: SampledMotion, tau: FloatArray,
                   weights: LqrWeights | Mapping[str, WeightPair] | None = None,
                   sample_time_s: float = 1e-3, bandwidth_hz: float = 5.0, grid_points: int = SCHEDULE_POINTS,
-                  stance_design: str = "reduced", landing_height_m: float = 0.0
+                  stance_design: str = "reduced", landing_height_m: float = 0.0, arms: bool = True
                   ) -> dict[str, tuple[TrackingChannel, ...]]:
     """The channel sets of the four configurations along a motion (module docstring).
 
@@ -209,19 +210,17 @@ def walk_channels(design: FullModel, motion: SampledMotion, tau: FloatArray,
         cycle's, and the second stance got a third to a half of the stance gains a walking
         torque scale gives it; the trunk, the sum of the stance joints' errors, leaned to −0.55°
         there (−0.42° with the cycle's weights).
-    sample_time_s : float
-        The control period the gains are designed for [s].
-    bandwidth_hz : float
-        For the default weights [Hz].
+    sample_time_s, bandwidth_hz : float
+        The control period the gains are designed for [s]; the default weights' bandwidth [Hz].
     grid_points : int
         Scheduling points per configuration.
     stance_design : {"reduced", "constrained", "time_varying"}
-        ``"time_varying"``: each single support one channel, the whole body's finite-horizon LQR
-        on its rolling stance foot (:func:`~sagittal.control.time_varying.
-        time_varying_stance_channel`); the double supports' channels the constrained design's.
-    landing_height_m : float
-        ``"time_varying"``: the swing sole's height weighted at this scale [m] over the last
-        80 ms of each single support (0: not weighted; :mod:`~sagittal.control.time_varying`).
+        ``"time_varying"``: each single support the whole body's finite-horizon LQR on its rolling
+        foot (:mod:`~sagittal.control.time_varying`); the double supports the constrained design's.
+    landing_height_m, arms : float, bool
+        ``"time_varying"``: the swing sole's height weighted at this scale [m] over the last 80 ms
+        of each single support (0: not), and the arm joints in its designs (False holds them:
+        :mod:`~sagittal.control.arm_servo`; the other designs' channels are the legs' anyway).
 
     Returns
     -------
@@ -233,7 +232,8 @@ def walk_channels(design: FullModel, motion: SampledMotion, tau: FloatArray,
         if stance_design == "time_varying" and not Configuration(name).is_double:
             side = _stance_side(name).value
             out[name] = (time_varying_stance_channel(design, motion, tau, side, mask, sample_time_s,
-                                                     bandwidth_hz, landing_height_m=landing_height_m),)
+                                                     bandwidth_hz, landing_height_m=landing_height_m,
+                                                     arms=arms),)
             continue
         if mask.sum() < grid_points:
             raise ParameterError("table", name, f"at least {grid_points} samples of each configuration")
@@ -333,12 +333,18 @@ class WalkController:
         error does not depend on whether the strike has happened yet, in the plant (a foot
         landing late) or in the measurement (a sensor delay that still reports the pre-impact
         rates), and the controller does not answer the impact's velocity jump. Not before a
-        strike: the landing foot's approach stays under control (measured, 20 hip pushes of
-        −6 … 9 N·s over a cycle: 18 survived with 10 ms after, 10 with 30 ms on either side of the
-        planned strike, 19 without). 0 (default): off. While the table's start lasts, after a
+        strike: the landing foot's approach stays under control. Measured, 20 hip pushes of
+        −6 … 9 N·s over the second cycle, undisturbed, 3 cycles: 19 survived with 10 ms after,
+        19 without. 0 (default): off. While the table's start lasts, after a
         sensed strike only (the cycle's planned strikes are not the start's).
     impact_model : FullModel, optional
         The controller's model, for ``impact_window_s``.
+    arm_gains : ndarray, shape (2, 4), optional
+        The arms' own servos (:mod:`~sagittal.control.arm_servo`, ``arms = "unmodelled"``): each
+        arm joint's torque is its nominal one plus k_p (q_d − q) + k_d (q̇_d − q̇) of its
+        coordinate, measured and desired at the measurement's time, rows (k_p, k_d) over the
+        right shoulder, elbow, left shoulder, elbow. None (default): no servo (the channels'
+        designs carry the arms, or leave them to their nominal torques).
     """
 
     table: CycleTable
@@ -357,6 +363,7 @@ class WalkController:
     impact_window_s: float = 0.0
     impact_model: FullModel | None = None
     nominal: Callable[[float, Configuration | None, float], FloatArray] | None = None
+    arm_gains: FloatArray | None = None
     _zeta: dict[str, list[FloatArray]] = field(init=False, repr=False)
     _sent: list[FloatArray] = field(init=False, repr=False)
 
@@ -454,7 +461,19 @@ class WalkController:
             # which move no joint (paper scenario from standing: carrying the projected
             # correction, the walk falls at 8.5 s).
             self._sent = [*self._sent[1:], carried]
+        if self.arm_gains is not None:
+            correction = correction + self._arm_servo(past, q, v)
         return tau + correction, tau_nom
+
+    def _arm_servo(self, past: float, q: FloatArray, v: FloatArray) -> FloatArray:
+        """The arm servos' torques (10,) [N·m] (``arm_gains``) from the measurement of time ``past``."""
+        assert self.arm_gains is not None
+        q_d, v_d, _ = self.table.desired(past)
+        v_d = v_d + self.table.velocity_offset(past, self.dt_s)
+        a = ARM_COORDINATES
+        out = np.zeros(10)
+        out[ARM_JOINTS] = self.arm_gains[0] * (q_d[a] - q[a]) + self.arm_gains[1] * (v_d[a] - v[a])
+        return out
 
     def _impact_invariance(self, t: float, q: FloatArray) -> Callable[[FloatArray], FloatArray] | None:
         """Up to ``impact_window_s`` after a planned heel strike (``t`` on the reference clock) or a

@@ -35,6 +35,7 @@ from typing import NamedTuple
 import numba as nb
 import numpy as np
 
+from sagittal.control.arm_servo import ARM_JOINTS
 from sagittal.control.cycle_table import CycleMotion, CycleTable
 from sagittal.control.nominal_sources import ExactNominal
 from sagittal.control.support_limits import CARRIED, REGULARISATION
@@ -59,6 +60,8 @@ __all__ = ["CompiledWalkController", "ControllerState", "ControllerTables", "Mot
            "controller_tables", "desired_state", "nnls"]
 
 _NQ, _NU = 13, 10
+#: The arm joints' torque indices (:data:`~sagittal.control.arm_servo.ARM_JOINTS`).
+_ARM_JOINTS = np.ascontiguousarray(ARM_JOINTS, dtype=np.int64)
 #: The rate tables' keys in :attr:`ControllerTables.rate` (the nominal, then either foot alone).
 _RATE_KEYS = ("nominal", "right_support", "left_support")
 
@@ -127,6 +130,8 @@ class ControllerTables(NamedTuple):
         dt [s], delay [steps], landing extension [s], impact window [s], touch tolerance [m]
         (< 0: no touch sensing), support limit on (1/0), weight [N], μ of the limit, release,
         hold [s], min_load [body weights], carried [body weights].
+    arm_gains : ndarray, shape (2, 4)
+        The arms' servos' (k_p, k_d) (``WalkController.arm_gains``); zero: none.
     """
 
     motion: MotionTables
@@ -150,6 +155,7 @@ class ControllerTables(NamedTuple):
     params: FloatArray
     soles: FloatArray
     settings: FloatArray
+    arm_gains: FloatArray
 
 
 class ControllerState(NamedTuple):
@@ -280,7 +286,9 @@ def controller_tables(controller: WalkController) -> ControllerTables:
                             event, event_jerk, event_torque, strikes, channel_of, outputs, torque_maps, gains,
                             transitions, inputs,
                             np.array([_felt(k, a) for k, a in zip(gains, transitions, strict=True)]),
-                            params, soles, _settings(controller, model))
+                            params, soles, _settings(controller, model),
+                            np.zeros((2, 4)) if controller.arm_gains is None
+                            else np.ascontiguousarray(controller.arm_gains, dtype=float))
 
 
 # --- the cycle's tables, read ----------------------------------------------------------------------
@@ -753,7 +761,22 @@ def controller_step(tb, st, t, q, v, code, pads):
         st.sent[n] = st.sent[n + 1]
     if d:
         st.sent[d - 1] = carried
+    _add_arm_servo(tb, t - d * dt, q, v, correction)
     return tau_nom + correction, tau_nom
+
+
+@nb.njit(cache=True)
+def _add_arm_servo(tb, past, q, v, correction):
+    """The arms' servos' torques added to ``correction`` (``WalkController._arm_servo``), from the
+    measurement of time ``past``; nothing with zero gains."""
+    if not tb.arm_gains.any():
+        return
+    q_d, v_d, _ = desired_state(tb.motion, past)
+    v_d = v_d + _velocity_offset(tb, past, tb.settings[0])
+    for k in range(4):
+        j = _ARM_JOINTS[k]
+        c = j + 3
+        correction[j] += tb.arm_gains[0, k] * (q_d[c] - q[c]) + tb.arm_gains[1, k] * (v_d[c] - v[c])
 
 
 class CompiledWalkController:

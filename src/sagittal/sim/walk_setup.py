@@ -48,6 +48,7 @@ from typing import Any
 import numpy as np
 import tomli_w
 
+from sagittal.control.arm_servo import arm_servo_gains
 from sagittal.control.cycle_table import CycleTable, DesiredMotion, SampledMotion
 from sagittal.control.estimation import ComplementaryFilter
 from sagittal.control.mass_calibration import MassCalibrated, PadWeighing
@@ -104,9 +105,9 @@ from sagittal.synthesis.gait_folder import (
     load_gait,
 )
 
-__all__ = ["CONTROLLERS", "DISTURBANCES", "ENGINES", "WalkConfig", "WalkParts", "heel_strike_errors",
-           "load_walk_config", "run_walk", "walk_config_toml", "walk_disturbances", "walk_gait",
-           "walk_metrics", "walk_parts"]
+__all__ = ["ARMS", "CONTROLLERS", "DISTURBANCES", "DISTURBANCE_ARMS", "ENGINES", "WalkConfig", "WalkParts",
+           "heel_strike_errors", "load_walk_config", "run_walk", "walk_config_toml", "walk_disturbances",
+           "walk_gait", "walk_metrics", "walk_parts"]
 
 CONTROLLERS = ("scheduled", "pid", "computed_torque")
 #: The walk's loops (WalkConfig.engine).
@@ -117,6 +118,11 @@ ENGINES = ("auto", "python", "compiled")
 #: sizes this project's paper scenario fixes (the paper gives none): every segment's mass 10 % off
 #: in the controller's model, 5 ms of delay, 0.1° of angle noise.
 DISTURBANCES = {"paper": (0.1, 5.0, 0.1), "none": (0.0, 0.0, 0.0)}
+#: ``WalkConfig.arms``' "auto" under each of :data:`DISTURBANCES`: the paper's scenario leaves the
+#: arms out of the controller's feedback design (§2.2.4), a disturbance (:mod:`~sagittal.control.arm_servo`).
+DISTURBANCE_ARMS = {"paper": "unmodelled", "none": "modelled"}
+#: ``WalkConfig.arms``.
+ARMS = ("auto", "modelled", "unmodelled")
 
 
 #: Accepted ranges of the numeric settings.
@@ -192,13 +198,21 @@ class WalkConfig:
     initial_error_deg : float
         Added to every leg joint at the start.
     disturbances : str
-        The defaults of ``mass_mismatch``, ``sensor_delay_ms`` and ``noise_deg`` (those left
-        ``"auto"``): ``"paper"`` (default), the paper's scenario — the controller's model 10 %
-        heavier on every segment, a 5 ms sensor delay, 0.1° angle noise (:data:`DISTURBANCES`);
-        ``"none"``: the ideal measurement and model (0, 0, 0). A value given for one of the three
-        is kept over it.
+        The defaults of ``arms``, ``mass_mismatch``, ``sensor_delay_ms`` and ``noise_deg`` (those
+        left ``"auto"``): ``"paper"`` (default), the paper's scenario — the arms unmodelled in
+        the controller's feedback design (:data:`DISTURBANCE_ARMS`), its model 10 % heavier on
+        every segment, a 5 ms sensor delay, 0.1° angle noise (:data:`DISTURBANCES`); ``"none"``:
+        the ideal measurement and model (arms modelled, 0, 0, 0). A value given for one of the
+        four is kept over it.
     mass_mismatch : float
         The controller model's masses are (1 + this) × the plant's.
+    arms : str
+        Scheduled controller: ``"modelled"``, the arm joints in its single supports' feedback
+        designs, or ``"unmodelled"``, left out of them and held to the gait by their own PD
+        servos around their nominal torques (the paper's §2.2.4: the arms' relative dynamics "a
+        disturbance"; :mod:`~sagittal.control.arm_servo`). ``"auto"`` (default): as
+        ``disturbances`` says (:data:`DISTURBANCE_ARMS`: unmodelled in the paper's scenario), and
+        modelled with a baseline controller.
     sensor_delay_ms, noise_deg, noise_deg_s : float
         Measurement delay and noise (standard deviations on angles and rates).
     seed : int
@@ -209,9 +223,9 @@ class WalkConfig:
     bandwidth_hz : float
         Target loop bandwidth of the scheduled LQR (and of the baselines;
         :func:`~sagittal.control.gain_design.bandwidth_weights`). Default 12 Hz: measured on the
-        paper's scenario, noise seeds 0–29, every walk falls at 5 Hz (at 1.3–1.7 s), all complete
-        at 8, 10, 12 and 14 Hz (worst ankle RMS from the third cycle 1.81, 1.49, 1.39, 1.37°),
-        4 of 30 diverge in their first steps at 16 Hz.
+        paper's scenario, noise seeds 0–29, every walk fails at 5 Hz, all complete at 8, 10, 12
+        and 14 Hz (worst ankle RMS from the third cycle 2.38, 1.74, 1.41, 1.66°), 26 of 30 fail
+        at 16 Hz.
     mu_rad_s : float
         Eq. (28)'s frozen-time bound, monitored.
     stance_design : str
@@ -233,14 +247,14 @@ class WalkConfig:
         pads reading the impacts (:mod:`sagittal.sim.walk`), walked on past its contact
         violations: the ZMP inside the support on every sample undisturbed and on 99.97 % under
         the paper's disturbances (99.63 % and 99.77 % without it). Rolling walk, the paper's
-        scenario: without it the walk diverges at 2.03 s; with it, COMPLETED over 10 cycles.
+        scenario: without it the walk diverges at 0.98 s; with it, COMPLETED over 10 cycles.
     filter_hz : float
         Scheduled controller: crossover of the complementary filter on the measured angles
         (:class:`~sagittal.control.estimation.ComplementaryFilter`); 0 feeds them in unfiltered.
         ``"auto"`` (default): 5 on flat feet (whose ankle torque noise would move the centre of
         pressure off the sole), 0 along a synthesized gait on rolling feet (paper scenario, 10
-        cycles, noise seeds 0–4: all COMPLETED either way, ankle RMS from the third cycle
-        1.23–1.26° unfiltered, 1.29–1.32° at 5 Hz).
+        cycles, noise seeds 0–4: all COMPLETED either way, right ankle RMS from the third cycle
+        1.36–1.39° unfiltered, 1.38–1.40° at 5 Hz).
     on_contact_violation : str
         ``"stop"`` (default): the run ends at the first sample a stance foot carries a force a
         real foot cannot (status CONTACT_VIOLATED, :mod:`sagittal.sim.walk`); ``"continue"``
@@ -262,8 +276,8 @@ class WalkConfig:
         support's reference, extended at its strike rates, for up to this many ms
         (:attr:`~sagittal.control.walk_controller.WalkController.landing_extension_s`); 0: off.
         ``"auto"`` (default): 60 along a synthesized gait on rolling feet (measured on the
-        rolling walk with a 10 % heavier controller model, no delay or noise: FALLEN at 3.2 s
-        with 0, COMPLETED over 10 cycles with 60), else 0 (the flat walk's feet land on their
+        rolling walk, the paper's scenario: FAILED at 1.9 s with 0, COMPLETED over 10 cycles
+        with 60), else 0 (the flat walk's feet land on their
         nominal samples, and its switch, a step behind them, would read the single support
         extended).
     impact_window_ms : float
@@ -283,8 +297,8 @@ class WalkConfig:
         the second cycle on; the record's ``metrics.mass_calibration`` holds the last estimate
         (``scale``, ``model_mass_kg``, ``estimated_mass_kg``, ``body_mass_kg``). It runs on the
         Python loop (``engine = "python"``). Measured, the paper's scenario, 10 cycles, noise
-        seeds 0–9, RMS from cycle 3: right ankle 0.40–0.43°, left 0.37–0.40°, trunk error within
-        −0.41 … +0.05° (without: 1.23–1.26°, 1.23–1.27°, −0.98 … +0.71°). Off (default): the
+        seeds 0–9, RMS from cycle 3: right ankle 0.39–0.47°, left 0.36–0.43°, trunk error within
+        −0.40 … +0.10° (without: 1.34–1.39°, 1.38–1.41°, −0.53 … +0.47°). Off (default): the
         paper's controller.
     nominal : str
         The scheduled controller's nominal torques (:mod:`sagittal.control.nominal_sources`):
@@ -317,6 +331,7 @@ class WalkConfig:
     initial_error_deg: float = 0.0
     disturbances: str = "paper"
     mass_mismatch: float | str = "auto"
+    arms: str = "auto"
     sensor_delay_ms: float | str = "auto"
     noise_deg: float | str = "auto"
     noise_deg_s: float = 0.0
@@ -356,6 +371,9 @@ class WalkConfig:
         need(isinstance(self.calibrate_mass, bool), "calibrate_mass", "true or false")
         need(not self.calibrate_mass or self.controller == "scheduled", "calibrate_mass",
              "false with a baseline controller (the scheduled controller's model is what it scales)")
+        need(self.arms in ARMS, "arms", f"one of {ARMS}")
+        need(self.arms == "modelled" or self.controller == "scheduled", "arms",
+             "'modelled' with a baseline controller (the scheduled controller's design leaves them out)")
         need(self.start in ("single_support", "standing"), "start", "'single_support' or 'standing'")
         need(self.start == "single_support" or self.foot == "flat", "start",
              "'single_support' with foot = 'rolling' (the planned start from standing is flat-footed)")
@@ -418,6 +436,9 @@ class WalkConfig:
                                DISTURBANCES[self.disturbances], strict=True):
             if getattr(self, name) == "auto":
                 object.__setattr__(self, name, value)
+        if self.arms == "auto":
+            scheduled = self.controller == "scheduled"
+            object.__setattr__(self, "arms", DISTURBANCE_ARMS[self.disturbances] if scheduled else "modelled")
         rolling = self.foot == "rolling"
         if self.gait == "auto":
             object.__setattr__(self, "gait", "heel_strike" if rolling else "winter")
@@ -570,14 +591,17 @@ def run_walk(config: WalkConfig, progress: Callable[[float], None] | None = None
 
 def walk_disturbances(config: WalkConfig) -> dict[str, Any]:
     """What disturbed the walk (the summary's ``metrics.disturbances``): ``name`` (``disturbances``,
-    or ``"custom"`` when a value differs from its set), ``mass_mismatch``, ``sensor_delay_ms`` (as
+    or ``"custom"`` when a value differs from its set), ``arms``, ``mass_mismatch``, ``sensor_delay_ms`` (as
     applied: whole control periods), ``noise_deg``, ``noise_deg_s``, ``seed``, ``push_time_s`` and
     ``push_N_s`` (None without a push)."""
     applied = (config.mass_mismatch, config.delay_steps * config.dt_ms, config.noise_deg)
     named = all(math.isclose(float(a), b, abs_tol=1e-12)
                 for a, b in zip(applied, DISTURBANCES[config.disturbances], strict=True))
+    arms = DISTURBANCE_ARMS[config.disturbances] if config.controller == "scheduled" else "modelled"
+    named = named and config.arms == arms
     push = config.push_N_s != 0.0
     return {"name": config.disturbances if named and config.noise_deg_s == 0.0 else "custom",
+            "arms": config.arms,
             "mass_mismatch": float(config.mass_mismatch), "sensor_delay_ms": float(applied[1]),
             "noise_deg": float(config.noise_deg), "noise_deg_s": float(config.noise_deg_s),
             "seed": config.seed, "push_time_s": config.push_time_s if push else None,
@@ -744,7 +768,8 @@ def _controller(config: WalkConfig, design: FullModel, table: CycleTable, dt: fl
     def channels(of: SampledMotion, tau: np.ndarray) -> dict[str, tuple[TrackingChannel, ...]]:
         return walk_channels(design, of, tau, weights, sample_time_s=dt, bandwidth_hz=config.bandwidth_hz,
                              stance_design=config.stance_design,
-                             landing_height_m=config.landing_height_mm * 1e-3)
+                             landing_height_m=config.landing_height_mm * 1e-3,
+                             arms=config.arms == "modelled")
 
     filter_hz = float(config.filter_hz)
     estimator = ComplementaryFilter(dt, filter_hz) if filter_hz > 0.0 else None
@@ -758,7 +783,9 @@ def _controller(config: WalkConfig, design: FullModel, table: CycleTable, dt: fl
                           landing_extension_s=float(config.landing_extension_ms) * 1e-3,
                           impact_window_s=float(config.impact_window_ms) * 1e-3,
                           impact_model=design if config.foot == "rolling" else None,
-                          nominal=_nominal_source(config, design, table, dt))
+                          nominal=_nominal_source(config, design, table, dt),
+                          arm_gains=(arm_servo_gains(design, table.motion.q[:, 0])
+                                     if config.arms == "unmodelled" else None))
     if not config.calibrate_mass:
         return scheme
     weighing = PadWeighing(design.total_mass_kg * design.gravity_m_s2, round(table.motion.period_s / dt))
