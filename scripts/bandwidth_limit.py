@@ -1,7 +1,7 @@
 """Which constraint binds the paper's scenario: the ankle's tracking error against the loops' bandwidth.
 
 The walk's LQR puts every joint's loop at one bandwidth (``bandwidth_hz``,
-:func:`~sagittal.control.gain_design.bandwidth_weights`). The paper's scenario has three
+:func:`~sagittal.control.gain_design.bandwidth_weights`). The paper's scenario has four
 disturbances; each is walked alone and together, at each bandwidth, 10 cycles, on the default
 rolling walk, and the worse leg's ankle RMS from the third cycle on is plotted beside the issue's
 0.5°:
@@ -9,8 +9,10 @@ rolling walk, and the worse leg's ankle RMS from the third cycle on is plotted b
 * the 10 % heavier controller model alone (a torque bias of 10 % of the nominal torques, which
   the corrections answer in proportion to their gain);
 * the 5 ms delay and the 0.1° noise alone (which bound the gain);
-* all three (the paper's scenario), over ``--seeds`` noise seeds;
-* all three with the pads' mass calibration (``calibrate_mass``, beyond the paper).
+* the arms unmodelled in the feedback design alone (``arms``, their own servos at 8 Hz whatever
+  the bandwidth: :mod:`~sagittal.control.arm_servo`);
+* all four (the paper's scenario), over ``--seeds`` noise seeds;
+* all four with the pads' mass calibration (``calibrate_mass``, beyond the paper).
 
 A walk that does not complete its cycles is drawn as a cross at the top, with its status::
 
@@ -33,13 +35,14 @@ from sagittal.sim.walk_setup import WalkConfig, run_walk
 
 #: The scenarios: label → the WalkConfig settings over the default's (the paper's disturbances).
 SCENARIOS = {
-    "10 % heavier model alone": {"sensor_delay_ms": 0.0, "noise_deg": 0.0},
-    "5 ms delay and 0.1° noise alone": {"mass_mismatch": 0.0},
-    "the paper's scenario (all three)": {},
-    "all three, mass calibrated (beyond the paper)": {"calibrate_mass": True},
+    "10 % heavier model alone": {"sensor_delay_ms": 0.0, "noise_deg": 0.0, "arms": "modelled"},
+    "5 ms delay and 0.1° noise alone": {"mass_mismatch": 0.0, "arms": "modelled"},
+    "arms unmodelled alone": {"disturbances": "none", "arms": "unmodelled"},
+    "the paper's scenario (all four)": {},
+    "all four, mass calibrated (beyond the paper)": {"calibrate_mass": True},
 }
 #: The scenarios whose noise draws differ between seeds (the others are walked once).
-NOISY = {"5 ms delay and 0.1° noise alone", "the paper's scenario (all three)"}
+NOISY = {"5 ms delay and 0.1° noise alone", "the paper's scenario (all four)"}
 #: The issue's bound on the ankle and knee RMS [deg].
 TARGET_DEG = 0.5
 
@@ -76,7 +79,8 @@ def _figure(rows: dict[str, list[tuple[float, float, str]]], path: Path) -> None
     fig, ax = plt.subplots(figsize=(8.0, 5.0))
     finite = [r for runs in rows.values() for _, r, _ in runs if np.isfinite(r)]
     top = 1.15 * max([*finite, 2.0 * TARGET_DEG])
-    for (name, runs), colour in zip(rows.items(), ("C0", "C1", "C3", "C2"), strict=True):
+    colours = ("C0", "C1", "C4", "C3", "C2")
+    for n, ((name, runs), colour) in enumerate(zip(rows.items(), colours, strict=True)):
         bw = np.array([b for b, _, _ in runs])
         rms = np.array([r for _, r, _ in runs])
         ok = np.isfinite(rms)
@@ -84,7 +88,8 @@ def _figure(rows: dict[str, list[tuple[float, float, str]]], path: Path) -> None
         ax.plot(means, [np.max(rms[ok & (bw == b)]) for b in means], "-o", color=colour, label=name)
         failed = sorted(set(bw[~ok]))
         if failed:
-            ax.plot(failed, [top] * len(failed), "x", color=colour, markersize=10, mew=2)
+            # each scenario's crosses a little lower than the last's, so that none hides another
+            ax.plot(failed, [top * (1.0 - 0.035 * n)] * len(failed), "x", color=colour, markersize=10, mew=2)
     ax.axhline(TARGET_DEG, color="k", lw=1.0, ls="--", label="the issue's 0.5°")
     ax.plot([], [], "x", color="grey", markersize=10, mew=2, label="did not complete (fell or diverged)")
     ax.set_ylim(0.0, top * 1.08)

@@ -30,7 +30,7 @@ account:
   height, which the joint angles' weights spread over every coordinate. Measured, undisturbed
   walk, 10 cycles, at 3 mm: ankle RMS 0.26 → 0.19°, the vertical ground force against Winter's
   plate 0.154 → 0.157 BW RMS (r 0.944 → 0.942); under the paper's disturbances ankle
-  1.21/1.24 → 1.20/1.21°; of 20 hip pushes (undisturbed, 3 cycles) 18 survived against 19.
+  1.37/1.40 → 1.35/1.37°; of 20 hip pushes (undisturbed, 3 cycles) 18 survived against 19.
   Off by default.
 * **Horizon.** The Riccati recursion P_k = Q + A_kᵀ P_{k+1} (A_k − B_k K_k),
   K_k = (R + B_kᵀ P_{k+1} B_k)⁻¹ B_kᵀ P_{k+1} A_k runs backward from the phase's end, where P is
