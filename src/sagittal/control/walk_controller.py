@@ -452,7 +452,7 @@ class WalkController:
         through_impact = self._impact_invariance(t, q)
         if through_impact is not None:
             v = through_impact(v)
-        correction = self._feedback(t, past, q, v, configuration, through_impact)
+        correction, arm_servo = self._feedback(t, past, q, v, configuration, through_impact)
         correction, carried = self._limited(t, q, v, tau, correction, configuration, pads)
         if d:
             # The predictor carries what the channels' own models respond to: in single support
@@ -461,18 +461,15 @@ class WalkController:
             # which move no joint (paper scenario from standing: carrying the projected
             # correction, the walk falls at 8.5 s).
             self._sent = [*self._sent[1:], carried]
-        if self.arm_gains is not None:
-            correction = correction + self._arm_servo(past, q, v)
-        return tau + correction, tau_nom
+        return tau + correction + arm_servo, tau_nom
 
-    def _arm_servo(self, past: float, q: FloatArray, v: FloatArray) -> FloatArray:
-        """The arm servos' torques (10,) [N·m] (``arm_gains``) from the measurement of time ``past``."""
-        assert self.arm_gains is not None
-        q_d, v_d, _ = self.table.desired(past)
-        v_d = v_d + self.table.velocity_offset(past, self.dt_s)
-        a = ARM_COORDINATES
+    def _arm_servo(self, q: FloatArray, v: FloatArray, q_d: FloatArray, v_d: FloatArray) -> FloatArray:
+        """The arm servos' torques (10,) [N·m] (``arm_gains``; zero without) from the measurement
+        (q, q̇) and the desired (q_d, q̇_d) of its time."""
         out = np.zeros(10)
-        out[ARM_JOINTS] = self.arm_gains[0] * (q_d[a] - q[a]) + self.arm_gains[1] * (v_d[a] - v[a])
+        if self.arm_gains is not None:
+            a = ARM_COORDINATES
+            out[ARM_JOINTS] = self.arm_gains[0] * (q_d[a] - q[a]) + self.arm_gains[1] * (v_d[a] - v[a])
         return out
 
     def _impact_invariance(self, t: float, q: FloatArray) -> Callable[[FloatArray], FloatArray] | None:
@@ -534,14 +531,17 @@ class WalkController:
         return self.phase_offset_s
 
     def _feedback(self, t: float, past: float, q: FloatArray, v: FloatArray, configuration: Configuration,
-                  through_impact: Callable[[FloatArray], FloatArray] | None = None) -> FloatArray:
-        """The channels' correction (10,) [N·m] from the measurement (q, q̇) of time ``past``, and
-        the integrators advanced; with ``through_impact`` the desired rates taken through it as
-        the measured ones are (``impact_window_s``)."""
+                  through_impact: Callable[[FloatArray], FloatArray] | None = None
+                  ) -> tuple[FloatArray, FloatArray]:
+        """(the channels' correction, the arm servos' torques (:meth:`_arm_servo`)) (10,) [N·m]
+        from the measurement (q, q̇) of time ``past``, and the integrators advanced; with
+        ``through_impact`` the desired rates taken through it as the measured ones are
+        (``impact_window_s``; the servos read the gait's own)."""
         channels, zetas, k_now, ahead = self._where(t, past, configuration)
         correction = np.zeros(10)
         q_d, v_d, _ = self.table.desired(past)  # the outputs are linear in q: y_d = C q_d
         v_d = v_d + self.table.velocity_offset(past, self.dt_s)
+        arm_servo = self._arm_servo(q, v, q_d, v_d)
         if through_impact is not None:
             v_d = through_impact(v_d)
         q_d = q_d + self._extension_s * v_d  # a late landing's single support extended (0 else)
@@ -556,7 +556,7 @@ class WalkController:
             zeta += self.dt_s * e
         if self.shared_integral:
             self._integral += self.dt_s * (q - q_d)
-        return correction
+        return correction, arm_servo
 
     def _limited(self, t: float, q: FloatArray, v: FloatArray, tau: FloatArray, correction: FloatArray,
                  configuration: Configuration, pads: FloatArray | None) -> tuple[FloatArray, FloatArray]:

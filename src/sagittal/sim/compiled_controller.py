@@ -486,12 +486,13 @@ def _mv(A, x, rows=-1, cols=-1):
 
 @nb.njit(cache=True, inline="always")
 def _feedback(tb, st, t, past, q, v, code, impact, system):
-    """The channels' correction (10,) [N·m] from the measurement of time ``past``, the shared
-    integral advanced (``WalkController._feedback``)."""
+    """(the channels' correction, the arm servos' torques) (10,) [N·m] from the measurement of
+    time ``past``, the shared integral advanced (``WalkController._feedback``)."""
     dt, m = tb.settings[0], tb.motion.q.shape[1]
     k_now, i = _position(tb.motion, t)[0], _position(tb.motion, past)[0]
     q_d, v_d, _ = desired_state(tb.motion, past)  # the outputs are linear in q: y_d = C q_d
     v_d = v_d + _velocity_offset(tb, past, dt)
+    arm_servo = _arm_servo(tb, q, v, q_d, v_d)
     if impact:
         v_d = _plastic_impact(system, v_d)
     q_d = q_d + st.scalars[4] * v_d  # a late landing's single support extended (0 else)
@@ -511,7 +512,7 @@ def _feedback(tb, st, t, past, q, v, code, impact, system):
                         + _mv(tb.inputs[c][j], _mv(E.T, st.sent[back]), felt))
         correction += _mv(E, -_mv(tb.gains[c][k_now], x, -1, felt))
     st.integral[:] += dt * (q - q_d)
-    return correction
+    return correction, arm_servo
 
 
 # --- the support limit -------------------------------------------------------------------------------
@@ -755,28 +756,24 @@ def controller_step(tb, st, t, q, v, code, pads):
     if impact:
         system = _impact_system(tb, q)
         v = _plastic_impact(system, v)
-    correction = _feedback(tb, st, t, t - d * dt, q, v, code, impact, system)
+    correction, arm_servo = _feedback(tb, st, t, t - d * dt, q, v, code, impact, system)
     correction, carried = _limited(tb, st, t, q, v, tau_nom, correction, code, pads)
     for n in range(d - 1):  # the predictor's history, shifted
         st.sent[n] = st.sent[n + 1]
     if d:
         st.sent[d - 1] = carried
-    _add_arm_servo(tb, t - d * dt, q, v, correction)
-    return tau_nom + correction, tau_nom
+    return tau_nom + correction + arm_servo, tau_nom
 
 
 @nb.njit(cache=True)
-def _add_arm_servo(tb, past, q, v, correction):
-    """The arms' servos' torques added to ``correction`` (``WalkController._arm_servo``), from the
-    measurement of time ``past``; nothing with zero gains."""
-    if not tb.arm_gains.any():
-        return
-    q_d, v_d, _ = desired_state(tb.motion, past)
-    v_d = v_d + _velocity_offset(tb, past, tb.settings[0])
+def _arm_servo(tb, q, v, q_d, v_d):
+    """The arm servos' torques (10,) (``WalkController._arm_servo``; zero with zero gains)."""
+    out = np.zeros(_NU)
     for k in range(4):
         j = _ARM_JOINTS[k]
         c = j + 3
-        correction[j] += tb.arm_gains[0, k] * (q_d[c] - q[c]) + tb.arm_gains[1, k] * (v_d[c] - v[c])
+        out[j] = tb.arm_gains[0, k] * (q_d[c] - q[c]) + tb.arm_gains[1, k] * (v_d[c] - v[c])
+    return out
 
 
 class CompiledWalkController:
