@@ -20,7 +20,9 @@ controller" (§2.2.4). With ``WalkConfig.arms = "unmodelled"`` (the paper's scen
 The arms' swing reacts on the trunk through the servos' errors, which the leg and trunk feedback
 does not see coming: that is the disturbance. Measured on the paper's scenario (10 cycles, noise
 seed 0, RMS from cycle 3): with the arms' servos at 4, 8 and 12 Hz, the worse ankle 1.60°, 1.41°,
-and FAILED at 0.44 s (the 5 ms delay).
+and FAILED at 0.44 s (the 5 ms delay). The stiffer arms cost push robustness: of the 20 hip
+pushes of ``sagittal sweep --example push`` (−6 … 9 N·s through the second cycle, 3 cycles), 17
+survive with the servos at 4 Hz, 13 at 6 Hz and 12 at 8 Hz (18 with the arms modelled).
 """
 
 from __future__ import annotations
