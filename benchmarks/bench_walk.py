@@ -7,7 +7,8 @@ What is measured
 The walk users run (``sagittal walk``): the default configuration — the heel-strike gait on the
 rolling soles, the honest contact plant, the scheduled controller with its time-varying single
 supports, impact window, landing extension and support limit — and the paper's scenario (10 %
-heavier controller model, 5 ms delay, 0.1° noise), 10 cycles (9.87 s) at 1 kHz, one core:
+heavier controller model, the arms unmodelled in its design, 5 ms delay, 0.1° noise), 10 cycles
+(9.87 s) at 1 kHz, one core:
 
 * **compiled walk**: :func:`~sagittal.sim.compiled_walk.simulate_compiled_walk` on the
   configuration's parts (the controller's tables read, the loop, the record), and its loop alone

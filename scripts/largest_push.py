@@ -80,8 +80,8 @@ def largest(config: WalkConfig, sign: float, high: float, step: float, resolutio
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--disturbances", choices=["paper", "none"], default="paper",
-                        help="the walk's (default: the paper's, 10 %% mass mismatch, 5 ms sensor delay "
-                             "and 0.1° noise)")
+                        help="the walk's (default: the paper's, the arms unmodelled, 10 %% mass mismatch, "
+                             "5 ms sensor delay and 0.1° noise)")
     parser.add_argument("--cycles", type=int, default=4)
     parser.add_argument("--at", type=float, default=2.02, help="push time after the start [s]")
     parser.add_argument("--step", type=float, default=2.0, help="the upward scan's step [N·s]")

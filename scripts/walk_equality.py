@@ -9,8 +9,9 @@ compare after each step::
 
 The scenarios, 2 cycles each, walking on past a contact violation (so that every sample of the
 two cycles is compared; a run that stops there is a prefix of it): the default walk; the paper's
-disturbances (10 % mass mismatch, 5 ms delay, 0.1° noise) from standing and from single support;
-the PID and computed-torque baselines with them from standing, and the PID from single support.
+disturbances (the arms unmodelled, 10 % mass mismatch, 5 ms delay, 0.1° noise) from standing and
+from single support; the PID and computed-torque baselines with them from standing, and the PID
+from single support.
 Wall and compile times are left out. Prints per scenario BIT-EQUAL or the largest difference of
 each array that differs; exits 1 if any does.
 """

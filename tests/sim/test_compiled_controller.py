@@ -16,7 +16,8 @@ from sagittal.sim.compiled_controller import CompiledWalkController, nnls
 from sagittal.sim.walk import simulate_walk
 from sagittal.sim.walk_setup import WalkConfig, walk_parts
 
-#: The undisturbed walk and the paper's scenario (the default: a 10 % heavier model, 5 ms delay, 0.1° noise).
+#: The undisturbed walk and the paper's scenario (the default: the arms unmodelled, a 10 % heavier model,
+#: 5 ms delay, 0.1° noise).
 SCENARIOS = {"undisturbed": {"disturbances": "none"}, "paper": {}}
 
 

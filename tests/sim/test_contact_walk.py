@@ -216,13 +216,13 @@ def test_the_support_limit_keeps_the_paper_scenario_on_its_feet() -> None:
 
 
 def test_the_default_walk_is_the_paper_scenario_on_rolling_feet_and_completes_its_ten_cycles() -> None:
-    """The default walk (``sagittal walk``): 10 % mass mismatch, 5 ms delay, 0.1° noise, from mid
-    single support: COMPLETED and honest on every sample. Measured: ankle 2.00/2.03°, knee
-    0.64/0.61° RMS from cycle 2 (the paper's 0.5° is not reached: the error is the mismatch's
-    torque bias, mostly in the double supports), COMPLETED for noise seeds 0–9."""
+    """The default walk (``sagittal walk``): the arms unmodelled, 10 % mass mismatch, 5 ms delay,
+    0.1° noise, from mid single support: COMPLETED and honest on every sample. Measured: ankle
+    1.37/1.40°, knee 0.43/0.43° RMS from cycle 2 (the paper's 0.5° is not reached: the error is
+    the mismatch's torque bias, mostly in the double supports), COMPLETED for noise seeds 0–29."""
     r = run_walk(WalkConfig())
     assert r.metrics["disturbances"] == {**r.metrics["disturbances"], "name": "paper", "mass_mismatch": 0.1,
-                                         "sensor_delay_ms": 5.0, "noise_deg": 0.1}
+                                         "sensor_delay_ms": 5.0, "noise_deg": 0.1, "arms": "unmodelled"}
     assert r.status == "COMPLETED", (r.status, r.reason)
     _honest(r)
     rms = r.metrics["rms_error_deg_from_cycle_2"]

@@ -72,8 +72,8 @@ HEEL_STRIKE_GAIT_DIR = Path(__file__).resolve().parent / "data" / "heel_strike_g
 HEEL_STRIKE_M_S = 0.2
 #: The shipped heel-strike gait on the ellipse soles (``sagittal synthesize --sole ellipse``):
 #: :func:`~sagittal.synthesis.problem.heel_strike_problem` ``("ellipse")``. The rolling walk
-#: along it completes undisturbed; the paper's scenario (10 % mass mismatch, 5 ms delay, 0.1°
-#: noise) it does not (it fails at 1.1 s).
+#: along it completes undisturbed; the paper's scenario (the arms unmodelled, 10 % mass mismatch,
+#: 5 ms delay, 0.1° noise) it does not (it fails at 0.57–0.68 s for noise seeds 0–4).
 ELLIPSE_HEEL_STRIKE_GAIT_DIR = Path(__file__).resolve().parent / "data" / "ellipse_heel_strike_gait"
 #: The heel's horizontal speed bound over the end of the swing of the shipped ellipse gait
 #: (``GaitProblem.heel_approach_m_s``) [m/s], measured: unbounded its walk falls (its docstring).
