@@ -125,6 +125,12 @@ DISTURBANCE_ARMS = {"paper": "unmodelled", "none": "modelled"}
 ARMS = ("auto", "modelled", "unmodelled")
 
 
+def _set_arms(disturbances: str, controller: str) -> str:
+    """``WalkConfig.arms``' "auto" under the set ``disturbances`` (:data:`DISTURBANCE_ARMS`) with
+    ``controller`` (a baseline's arms are modelled: it has no design to leave them out of)."""
+    return DISTURBANCE_ARMS[disturbances] if controller == "scheduled" else "modelled"
+
+
 #: Accepted ranges of the numeric settings.
 #: The single supports' designs (:func:`~sagittal.control.walk_controller.walk_channels`).
 STANCE_DESIGNS = ("reduced", "constrained", "time_varying")
@@ -437,8 +443,7 @@ class WalkConfig:
             if getattr(self, name) == "auto":
                 object.__setattr__(self, name, value)
         if self.arms == "auto":
-            scheduled = self.controller == "scheduled"
-            object.__setattr__(self, "arms", DISTURBANCE_ARMS[self.disturbances] if scheduled else "modelled")
+            object.__setattr__(self, "arms", _set_arms(self.disturbances, self.controller))
         rolling = self.foot == "rolling"
         if self.gait == "auto":
             object.__setattr__(self, "gait", "heel_strike" if rolling else "winter")
@@ -597,8 +602,7 @@ def walk_disturbances(config: WalkConfig) -> dict[str, Any]:
     applied = (config.mass_mismatch, config.delay_steps * config.dt_ms, config.noise_deg)
     named = all(math.isclose(float(a), b, abs_tol=1e-12)
                 for a, b in zip(applied, DISTURBANCES[config.disturbances], strict=True))
-    arms = DISTURBANCE_ARMS[config.disturbances] if config.controller == "scheduled" else "modelled"
-    named = named and config.arms == arms
+    named = named and config.arms == _set_arms(config.disturbances, config.controller)
     push = config.push_N_s != 0.0
     return {"name": config.disturbances if named and config.noise_deg_s == 0.0 else "custom",
             "arms": config.arms,
