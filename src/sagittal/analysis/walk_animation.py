@@ -227,7 +227,7 @@ def write_walk_gif(record: WalkRecord, path: str | os.PathLike[str], fps: float 
     fig, ax = plt.subplots(figsize=(6.0, 4.0), dpi=dpi)
     try:
         _set_up_view(fig, ax, record, idx, window_m)
-        status = "" if record.status == "COMPLETED" else f"  [{record.status}]"
+        status = _status_suffix(record)
         captions = _Captions(f"{record.controller} controller{status}\nred dot: ZMP",
                              "#d62728" if status else "#333333", round(8.0 * dpi / 72.0))
         draw = _frame_drawer(ax, record, idx, names, pts, window_m, captions)
@@ -239,6 +239,11 @@ def write_walk_gif(record: WalkRecord, path: str | os.PathLike[str], fps: float 
     finally:
         plt.close(fig)
     return target
+
+
+def _status_suffix(record: WalkRecord) -> str:
+    """The captions' mark of a walk that did not complete (``"  [FALLEN]"``); empty if it did."""
+    return "" if record.status == "COMPLETED" else f"  [{record.status}]"
 
 
 def _set_up_view(fig: Figure, ax: Any, record: WalkRecord, idx: npt.NDArray[np.int_],
@@ -265,7 +270,7 @@ def _frame_drawer(ax: Any, record: WalkRecord, idx: npt.NDArray[np.int_], names:
     head = Circle((0.0, 0.0), 0.1, fc="white", ec=TRUNK_COLOUR, lw=2.0, zorder=2.0)
     ax.add_patch(head)
     zmp_dot, = ax.plot([], [], "o", color="tab:red", ms=5)
-    status = "" if record.status == "COMPLETED" else f"  [{record.status}]"
+    status = _status_suffix(record)
 
     def draw(k: int) -> list[Artist]:
         if idx.size == 0:
