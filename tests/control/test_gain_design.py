@@ -149,3 +149,29 @@ def test_bandwidth_weights_put_one_joint_at_its_bandwidth_well_damped(bandwidth_
     omega = 2.0 * np.pi * bandwidth_hz
     np.testing.assert_allclose(np.abs(loop), omega, rtol=1e-3)
     np.testing.assert_allclose(-loop.real / np.abs(loop), np.sqrt(3.0) / 2.0, rtol=1e-3)
+
+
+@pytest.mark.parametrize("fraction", [0.1, 0.25])
+def test_integral_fraction_puts_the_integrators_pole_at_that_part_of_the_bandwidth(fraction: float) -> None:
+    """The same joint at 12 Hz with integral_fraction f: the integrator's real pole near −f ω
+    (integral_weight's docstring; measured −7.6 s⁻¹ at f = 0.1, −19.5 at 0.25 against f ω =
+    7.5 and 18.8), the loop's pair still near ω; f = 0 keeps the base's integral weight."""
+    from sagittal.control.error_dynamics import ErrorDynamics
+    from sagittal.control.gain_design import bandwidth_weights, integral_weight
+
+    A = np.array([[0.0, 1.0], [0.0, 0.0]])
+    joint = ErrorDynamics(A=A, A_total=A, b=np.array([[0.0], [1.0 / 0.01]]), b_d=np.zeros((2, 1, 2)),
+                          tau_nominal=np.zeros(1), angle_output=np.array([[1.0, 0.0]]),
+                          scheduling=np.zeros(1), joints=(0,))
+    omega = 2.0 * np.pi * 12.0
+    w = bandwidth_weights(joint, 12.0, integral_fraction=fraction)
+    assert w.integral == pytest.approx(integral_weight(float(w.angle), 12.0, fraction))
+    poles = design_lqr(joint, w).eigenvalues
+    slowest = poles[np.argmin(np.abs(poles))]
+    assert slowest.imag == 0.0
+    assert -slowest.real == pytest.approx(fraction * omega, rel=0.1)
+    assert np.abs(poles[np.abs(poles) > 2.0 * fraction * omega]) == pytest.approx(omega, rel=0.25)
+    assert bandwidth_weights(joint, 12.0, LqrWeights(integral=3.0)).integral == 3.0
+    for bad in (-0.1, 1.5, float("nan")):
+        with pytest.raises(ParameterError, match="integral_fraction"):
+            bandwidth_weights(joint, 12.0, integral_fraction=bad)

@@ -130,3 +130,47 @@ def test_the_landing_cost_of_a_state_that_holds_the_arms_is_the_whole_states_blo
     held = _landing_costs(model, table.motion, "right", samples, legs, np.zeros((14, 14)), 1e-3, 0.003, 0.08)
     assert np.abs(held).max() > 0.0
     np.testing.assert_allclose(held[:, :7, :7], full[:, :7, :7], rtol=1e-12, atol=1e-12 * np.abs(full).max())
+
+
+def _joint_errors_under_a_torque_bias(channel, samples: np.ndarray, bias: np.ndarray) -> np.ndarray:  # type: ignore[no-untyped-def]
+    """The joint-angle errors (K, m − 1) over the phase of the channel's sampled design model, from
+    rest, with a constant torque ``bias`` (m_u,) added to its corrections; its integrals advanced
+    as the walk advances them (ζ += h θ̃, the transition's rows)."""
+    m = channel.output.shape[0]
+    x = np.zeros(3 * m)
+    out = []
+    for k in samples:
+        u = -channel.gains[k] @ x + bias
+        x = channel.transition[k] @ x + channel.input_matrix[k] @ u
+        out.append(x[1:m])
+    return np.array(out)
+
+
+def test_integral_action_cuts_a_torque_bias_and_leaves_the_trunk_without_integrator(single_support) -> None:  # type: ignore[no-untyped-def]
+    """With ``integral_fraction`` the leg joints' integral columns carry gains, the trunk's and the
+    arms' none (module docstring); under a constant 5 N·m
+    bias on every leg joint, as a 10 % heavier model's torques put one, the design model's joint
+    errors over the phase are smaller than without integrators (measured RMS at f = 0.15: 1.76°
+    against 5.21°)."""
+    model, table, mask, _ = single_support
+    held_arms = time_varying_stance_channel(model, table.motion, table.torques.tau, "right", mask, arms=False)
+    integral = time_varying_stance_channel(model, table.motion, table.torques.tau, "right", mask, arms=False,
+                                           integral_fraction=0.15)
+    m = integral.output.shape[0]
+    inside = np.flatnonzero(mask)
+    assert np.all(integral.gains[:, :, 2 * m] == 0.0)
+    assert np.all(np.abs(integral.gains[inside, :, 2 * m + 1:]).max(axis=(1, 2)) > 0.0)
+    assert np.all(held_arms.gains[:, :, 2 * m:] == 0.0)
+    with_arms = time_varying_stance_channel(model, table.motion, table.torques.tau, "right", mask,
+                                            integral_fraction=0.15)
+    n = with_arms.output.shape[0]  # trunk, six leg joints, four arm joints: only the legs integrate
+    assert np.abs(with_arms.gains[inside, :, 2 * n + 1:2 * n + 7]).max() > 0.0
+    assert np.all(with_arms.gains[:, :, 2 * n] == 0.0) and np.all(with_arms.gains[:, :, 2 * n + 7:] == 0.0)
+    samples = phase_samples(mask)
+    bias = np.full(m - 1, 5.0)
+    rms = [float(np.sqrt(np.mean(_joint_errors_under_a_torque_bias(c, samples, bias) ** 2))) / _DEG
+           for c in (held_arms, integral)]
+    assert rms[1] < 0.6 * rms[0]
+    with pytest.raises(sg.errors.ParameterError, match="integral_fraction"):
+        time_varying_stance_channel(model, table.motion, table.torques.tau, "right", mask,
+                                    integral_fraction=2.0)

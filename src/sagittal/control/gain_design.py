@@ -37,7 +37,7 @@ from sagittal.conventions import FloatArray
 from sagittal.errors import ParameterError, SagittalError
 
 __all__ = ["GainDesignError", "LqrDesign", "LqrWeights", "augment", "bandwidth_weights", "design_lqr",
-           "discretise"]
+           "discretise", "integral_weight"]
 
 _DEG = math.pi / 180.0
 
@@ -333,7 +333,7 @@ def _sampled_design(A: FloatArray, B: FloatArray, Q: FloatArray, R: FloatArray, 
 
 
 def bandwidth_weights(dynamics: ErrorDynamics, bandwidth_hz: float = 5.0,
-                      base: LqrWeights | None = None) -> LqrWeights:
+                      base: LqrWeights | None = None, integral_fraction: float = 0.0) -> LqrWeights:
     """Weights that put every joint's loop at one bandwidth, well damped.
 
     With Bryson's default weights a torque error of 10 N·m costs the same on every joint, so the
@@ -348,7 +348,12 @@ def bandwidth_weights(dynamics: ErrorDynamics, bandwidth_hz: float = 5.0,
     * q_ω = q_θ / ω² (Bryson's rule with the acceptable rate error ω times the acceptable angle
       error) makes the damping ratio √3/2 at every bandwidth. A rate weight kept fixed instead
       (1/(10°/s)²) adds q_ω ω⁴/q_θ to the damping term: above ~2 Hz the loop splits into a fast
-      pole and a slow one pinned near (10°/s)/1° = 10 s⁻¹, whatever the bandwidth.
+      pole and a slow one pinned near (10°/s)/1° = 10 s⁻¹, whatever the bandwidth;
+    * with ``integral_fraction`` f > 0, q_ζ = q_θ (f ω)² (Bryson's rule with the acceptable
+      integral error 1° over 1/(f ω) seconds): the integral action's corner at f times the
+      bandwidth, whatever the bandwidth (:func:`integral_weight`). Else ``base``'s integral
+      weight (default 1/(1°·s)²: a corner near 1 rad/s, integral action too slow to act on a
+      stride's torque bias).
 
     Parameters
     ----------
@@ -358,12 +363,15 @@ def bandwidth_weights(dynamics: ErrorDynamics, bandwidth_hz: float = 5.0,
         Target loop bandwidth [Hz] (default 5 Hz: 9° of phase lag from a 5 ms delay).
     base : LqrWeights, optional
         The angle and integral weights (scalars; default :class:`LqrWeights` ()).
+    integral_fraction : float
+        The integral action's corner as a fraction of the bandwidth (>= 0; 0: ``base``'s).
 
     Returns
     -------
     LqrWeights
-        ``base`` with the rate weight q_θ / ω² [(rad/s)⁻²] and the torque weight the diagonal
-        r_j [(N·m)⁻²].
+        ``base`` with the rate weight q_θ / ω² [(rad/s)⁻²], the torque weight the diagonal
+        r_j [(N·m)⁻²] and, with ``integral_fraction``, the integral weight q_θ (f ω)²
+        [(rad·s)⁻²].
     """
     base = LqrWeights() if base is None else base
     if not (math.isfinite(bandwidth_hz) and bandwidth_hz > 0.0):
@@ -378,4 +386,25 @@ def bandwidth_weights(dynamics: ErrorDynamics, bandwidth_hz: float = 5.0,
                              "a joint-subset linearisation with a nonzero input on each joint")
     w = 2.0 * math.pi * bandwidth_hz
     torque = float(angle) * inverse_inertia**2 / w**4
-    return LqrWeights(base.angle, float(angle) / w**2, base.integral, torque)
+    integral = integral_weight(float(angle), bandwidth_hz, integral_fraction)
+    if integral_fraction == 0.0:
+        integral = base.integral
+    return LqrWeights(base.angle, float(angle) / w**2, integral, torque)
+
+
+def integral_weight(angle_weight: float, bandwidth_hz: float, integral_fraction: float) -> float:
+    """q_ζ = q_θ (f ω)² [(rad·s)⁻²], ω = 2π · ``bandwidth_hz``: the integral action's corner at
+    f = ``integral_fraction`` times the bandwidth (:func:`bandwidth_weights`).
+
+    For one joint of inertia I with the bandwidth's angle, rate and torque weights, the integral
+    pole sits near −f ω and the integral gain k_i ≈ f ω k_p, so a torque bias of frequency
+    ω_b ≪ f ω is cut by about ω_b / (f ω) against the loop without it.
+
+    Raises
+    ------
+    ParameterError
+        ``integral_fraction`` not a number in [0, 1].
+    """
+    if not (math.isfinite(integral_fraction) and 0.0 <= integral_fraction <= 1.0):
+        raise ParameterError("integral_fraction", integral_fraction, "a fraction of the bandwidth in [0, 1]")
+    return angle_weight * (integral_fraction * 2.0 * math.pi * bandwidth_hz) ** 2

@@ -35,12 +35,27 @@ account:
 * **Horizon.** The Riccati recursion P_k = Q + A_kᵀ P_{k+1} (A_k − B_k K_k),
   K_k = (R + B_kᵀ P_{k+1} B_k)⁻¹ B_kᵀ P_{k+1} A_k runs backward from the phase's end, where P is
   the infinite-horizon (discrete algebraic Riccati) solution of the last sample's model.
-* **No integrators** (the horizon ends at the landing; the double support's channels keep theirs).
+* **Integral action** (``integral_fraction`` f > 0; the paper's eq. 25): the leg joints'
+  integrals ζ = ∫ (θ − θ_d) dt in the state, ζ_{k+1} = ζ_k + h θ̃_k, weighted q_θ (f ω)²
+  (:func:`~sagittal.control.gain_design.integral_weight`). The trunk's is not: the joints are
+  one input fewer than the trunk and the joints, and a body standing on a rolling foot holds no
+  constant trunk error with constant joint errors, so a trunk integral would make the augmented
+  pair unstabilisable. Nor are the arms' (with ``arms``): the double supports' designs are the
+  legs', so an arm's integral would grow unopposed there (measured, the paper's scenario with
+  the arms modelled: ankle RMS 2.70/2.67° with the arms' integrals, 1.88/2.39° without).
+  The integrals are the walk's one shared ∫ (q − q_d) dt
+  (:attr:`~sagittal.control.walk_controller.WalkController.shared_integral`), carried through
+  every phase. With f = 0 (the function's default) there are no integrators, as the horizon's
+  end at the landing would suggest: over a 0.4 s phase a corner near 1 rad/s does nothing.
 
 Measured on the undisturbed walk (``sagittal walk --disturbances none``: contact plant, two-arc
 soles, a gait whose heel comes down at 0.2 m/s, this single support and the double support of
-``stance_design="constrained"``): 10 cycles, ankle RMS 0.26° from the second; with the
-constrained stance throughout (``--stance-design constrained``) it falls at 4.3 s.
+``stance_design="constrained"``): 10 cycles, ankle RMS 0.26/0.26° from the second (0.21/0.17°
+with integral action at 0.1 of the bandwidth, ``--integral-fraction 0.1``); with the
+constrained stance throughout (``--stance-design constrained``) it falls at 4.3 s. Under the
+paper's disturbances (noise seed 0) the integral action cuts the ankle's RMS from 1.37/1.40° to
+0.92/0.99° at 0.1 and 0.74/0.78° at 0.15, and it costs push robustness: the largest push at mid
+single support falls from 6.5/8.5 N·s (forward/backward) to 3.5/3.0 and 4.0/2.0 N·s.
 """
 
 from __future__ import annotations
@@ -53,7 +68,7 @@ import scipy.linalg
 
 from sagittal.control.cycle_table import SampledMotion
 from sagittal.control.error_dynamics import ErrorDynamics, leg_joints
-from sagittal.control.gain_design import discretise
+from sagittal.control.gain_design import discretise, integral_weight
 from sagittal.control.tracking import TrackingChannel, rolling_stance_point
 from sagittal.conventions import FloatArray, FullCoordinate, FullJoint, Side
 from sagittal.errors import ParameterError
@@ -64,6 +79,7 @@ __all__ = ["finite_horizon_gains", "phase_samples", "time_varying_stance_channel
 _DEG = math.pi / 180.0
 _NQ, _NU = 13, 10
 _FIRST_JOINT = int(FullCoordinate.RIGHT_HIP)  # joint j's coordinate is _FIRST_JOINT + j
+_LEG_JOINTS = 6
 
 
 def phase_samples(mask: np.ndarray) -> np.ndarray:
@@ -151,6 +167,25 @@ def _landing_costs(design: FullModel, motion: SampledMotion, stance: str, sample
     return costs
 
 
+def _with_integrals(A: FloatArray, B: FloatArray, costs: FloatArray, h: float,
+                    weight: float) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The pairs and costs (K, ·, ·) with the leg joints' integrals appended to the state (trunk,
+    joints; rates), ζ_{k+1} = ζ_k + h θ̃_k, each weighted ``weight`` h; unchanged at weight 0."""
+    if weight == 0.0:
+        return A, B, costs
+    K, n, nu = B.shape
+    ni = _LEG_JOINTS  # the legs' integrals: the state's joints start with the six leg joints
+    A_aug = np.zeros((K, n + ni, n + ni))
+    A_aug[:, :n, :n] = A
+    A_aug[:, n:, n:] = np.eye(ni)
+    A_aug[:, n:, 1:1 + ni] = h * np.eye(ni)  # the state's angles are the trunk, then the joints
+    B_aug = np.concatenate([B, np.zeros((K, ni, nu))], axis=1)
+    Q_aug = np.zeros((K, n + ni, n + ni))
+    Q_aug[:, :n, :n] = costs
+    Q_aug[:, n:, n:] = weight * h * np.eye(ni)
+    return A_aug, B_aug, Q_aug
+
+
 def _weights(first: ErrorDynamics, n_joints: int, h: float, bandwidth_hz: float,
              trunk_weight: float) -> tuple[FloatArray, FloatArray]:
     """Per-step (Q, R) of the module docstring: the state is (trunk, joints), the inputs the joints."""
@@ -167,8 +202,8 @@ def _weights(first: ErrorDynamics, n_joints: int, h: float, bandwidth_hz: float,
 def time_varying_stance_channel(design: FullModel, motion: SampledMotion, tau: FloatArray, stance: str,
                                 mask: np.ndarray, sample_time_s: float = 1e-3, bandwidth_hz: float = 12.0,
                                 trunk_weight: float = 10.0, arms: bool = True, every: int = 5,
-                                landing_height_m: float = 0.0, landing_window_s: float = 0.08
-                                ) -> TrackingChannel:
+                                landing_height_m: float = 0.0, landing_window_s: float = 0.08,
+                                integral_fraction: float = 0.0) -> TrackingChannel:
     """The single support's channel: the whole body's finite-horizon LQR (module docstring).
 
     Parameters
@@ -196,12 +231,15 @@ def time_varying_stance_channel(design: FullModel, motion: SampledMotion, tau: F
     landing_height_m, landing_window_s : float
         The swing sole's height weighted at this scale [m] (0, default: not weighted) over the
         phase's last this many seconds (module docstring).
+    integral_fraction : float
+        The joints' integral action at this fraction of the bandwidth (module docstring; 0: none).
 
     Returns
     -------
     TrackingChannel
         Outputs the trunk and the joints; gains on the phase's samples (the first sample's
-        elsewhere), their integral columns zero; the sampled model for the delay predictor.
+        elsewhere), the trunk's integral column zero (all of them without integral action); the
+        sampled model for the delay predictor.
     """
     _check_settings(stance, trunk_weight, every, landing_height_m, landing_window_s)
     joints = [int(j) for j in (*leg_joints(design, "right"), *leg_joints(design, "left"))]
@@ -214,9 +252,11 @@ def time_varying_stance_channel(design: FullModel, motion: SampledMotion, tau: F
     h = float(sample_time_s)
     A, B, first = _models(design, motion, tau, stance, samples, state, joints, h, every)
     Q, R = _weights(first, len(joints), h, bandwidth_hz, trunk_weight)
-    P_end = scipy.linalg.solve_discrete_are(A[-1], B[-1], Q, R)
     costs = _landing_costs(design, motion, stance, samples, state, Q, h, landing_height_m, landing_window_s)
-    K = finite_horizon_gains(A, B, costs, R, P_end)
+    integral = integral_weight(1.0 / _DEG**2, bandwidth_hz, integral_fraction)
+    A_aug, B_aug, costs = _with_integrals(A, B, costs, h, integral)
+    P_end = scipy.linalg.solve_discrete_are(A_aug[-1], B_aug[-1], costs[-1], R)
+    K = finite_horizon_gains(A_aug, B_aug, costs, R, P_end)
     return _channel(f"{stance} single support (whole body, time-varying LQR)", motion.samples, samples,
                     state, joints, K, A, B, h, motion)
 
@@ -238,7 +278,7 @@ def _check_settings(stance: str, trunk_weight: float, every: int, landing_height
 def _channel(name: str, n: int, samples: np.ndarray, state: Sequence[int], joints: Sequence[int],
              K: FloatArray, A: FloatArray, B: FloatArray, h: float, motion: SampledMotion) -> TrackingChannel:
     """The channel on all N samples: outputs y = C q of the state's coordinates, inputs E u onto
-    the joints; x = (errors, rates, integrals) with the integrals' gains zero."""
+    the joints; x = (errors, rates, integrals), K's integral columns (if any) on the joints'."""
     m, nu = len(state), len(joints)
     C = np.zeros((m, _NQ))
     C[np.arange(m), list(state)] = 1.0
@@ -250,9 +290,11 @@ def _channel(name: str, n: int, samples: np.ndarray, state: Sequence[int], joint
     order = np.concatenate([samples, np.setdiff1d(np.arange(n), samples)])
     source = np.concatenate([np.arange(samples.size), np.zeros(n - samples.size, dtype=int)])
     for i, k in zip(order, source, strict=True):
-        gains[i, :, :2 * m] = K[k]
+        gains[i, :, :2 * m] = K[k, :, :2 * m]
+        if K.shape[2] > 2 * m:  # integral action: the legs' integrals (the trunk's and arms' none)
+            gains[i, :, 2 * m + 1:2 * m + 1 + _LEG_JOINTS] = K[k, :, 2 * m:]
         transition[i, :2 * m, :2 * m] = A[k]
-        transition[i, 2 * m:, :m] = h * np.eye(m)  # the integrals (unused) advance with the errors
+        transition[i, 2 * m:, :m] = h * np.eye(m)  # the integrals advance with the errors
         inputs[i, :2 * m] = B[k]
     return TrackingChannel(name, C, E, gains, C @ motion.q, C @ motion.qd, np.zeros(n, dtype=bool),
                            transition, inputs)

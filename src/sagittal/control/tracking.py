@@ -234,14 +234,15 @@ def _design_steps(design: FullModel, stance: str, n: int, design_mask: np.ndarra
 
 def single_support_weights(design: FullModel, q: FloatArray, qd: FloatArray, qdd: FloatArray,
                            tau_nominal: FloatArray, stance: str = "right", bandwidth_hz: float = 5.0,
-                           design_mask: np.ndarray | None = None, stance_design: str = "reduced"
-                           ) -> WeightPair:
+                           design_mask: np.ndarray | None = None, stance_design: str = "reduced",
+                           integral_fraction: float = 0.0) -> WeightPair:
     """The default weights of :func:`single_support_channels`' two designs: each design's
     :func:`~sagittal.control.gain_design.bandwidth_weights` at ``bandwidth_hz``, its torque scale
     read at the first scheduling point (the first step of ``design_mask``) and kept along the
     schedule.
 
-    Parameters are those of :func:`single_support_channels`.
+    Parameters are those of :func:`single_support_channels`; ``integral_fraction`` that of
+    :func:`~sagittal.control.gain_design.bandwidth_weights` (0: the default integral weight).
 
     Returns
     -------
@@ -255,17 +256,20 @@ def single_support_weights(design: FullModel, q: FloatArray, qd: FloatArray, qdd
     first = steps[:1]
     if stance_design == "constrained":
         stance_w = bandwidth_weights(rolling_stance_point(design, q, qd, tau_nominal, stance,
-                                                               int(first[0])), bandwidth_hz)
+                                                          int(first[0])), bandwidth_hz,
+                                     integral_fraction=integral_fraction)
     elif stance_design == "reduced":
         reduced, _, phi, phid, tau_red = _reduced_stance(design, q, qd, qdd, stance, first)
         stance_w = bandwidth_weights(linearise_joints(reduced, phi[:, 0], phid[:, 0], tau_red[:, 0],
-                                                      leg_joints(reduced, "stance")), bandwidth_hz)
+                                                      leg_joints(reduced, "stance")), bandwidth_hz,
+                                     integral_fraction=integral_fraction)
     else:
         raise ParameterError("stance_design", stance_design, "'reduced' or 'constrained'")
     swing = "left" if stance == "right" else "right"
     i = int(first[0])
     swing_w = bandwidth_weights(linearise_joints(design, q[:, i], qd[:, i], tau_nominal[:, i],
-                                                 leg_joints(design, swing)), bandwidth_hz)
+                                                 leg_joints(design, swing)), bandwidth_hz,
+                                integral_fraction=integral_fraction)
     return stance_w, swing_w
 
 

@@ -144,7 +144,7 @@ def _stance_side(configuration: str) -> Side:
 
 
 def walk_weights(design: FullModel, motion: SampledMotion, tau: FloatArray, bandwidth_hz: float = 5.0,
-                 stance_design: str = "reduced") -> dict[str, WeightPair]:
+                 stance_design: str = "reduced", integral_fraction: float = 0.0) -> dict[str, WeightPair]:
     """The default weights of :func:`walk_channels`: per configuration, the (stance, swing)
     designs' :func:`~sagittal.control.tracking.single_support_weights`, the torque scale read at
     the configuration's first sample of ``motion``.
@@ -161,6 +161,9 @@ def walk_weights(design: FullModel, motion: SampledMotion, tau: FloatArray, band
     stance_design : {"reduced", "constrained", "time_varying"}
         ``"time_varying"``: the double supports' weights are the constrained design's (its
         single supports weigh their own: :mod:`~sagittal.control.time_varying`).
+    integral_fraction : float
+        The integral action's corner as a fraction of the bandwidth
+        (:func:`~sagittal.control.gain_design.bandwidth_weights`); 0: the default weight.
 
     Returns
     -------
@@ -178,15 +181,15 @@ def walk_weights(design: FullModel, motion: SampledMotion, tau: FloatArray, band
             raise ParameterError("table", name, "samples of each configuration")
         out[name] = single_support_weights(design, motion.q, motion.qd, motion.qdd, tau,
                                            _stance_side(name), bandwidth_hz, mask,
-                                           _scheduled_design(stance_design))
+                                           _scheduled_design(stance_design), integral_fraction)
     return out
 
 
 def walk_channels(design: FullModel, motion: SampledMotion, tau: FloatArray,
                   weights: LqrWeights | Mapping[str, WeightPair] | None = None,
                   sample_time_s: float = 1e-3, bandwidth_hz: float = 5.0, grid_points: int = SCHEDULE_POINTS,
-                  stance_design: str = "reduced", landing_height_m: float = 0.0, arms: bool = True
-                  ) -> dict[str, tuple[TrackingChannel, ...]]:
+                  stance_design: str = "reduced", landing_height_m: float = 0.0, arms: bool = True,
+                  integral_fraction: float = 0.0) -> dict[str, tuple[TrackingChannel, ...]]:
     """The channel sets of the four configurations along a motion (module docstring).
 
     Parameters
@@ -217,10 +220,11 @@ def walk_channels(design: FullModel, motion: SampledMotion, tau: FloatArray,
     stance_design : {"reduced", "constrained", "time_varying"}
         ``"time_varying"``: each single support the whole body's finite-horizon LQR on its rolling
         foot (:mod:`~sagittal.control.time_varying`); the double supports the constrained design's.
-    landing_height_m, arms : float, bool
+    landing_height_m, arms, integral_fraction : float, bool, float
         ``"time_varying"``: the swing sole's height weighted at this scale [m] over the last 80 ms
-        of each single support (0: not), and the arm joints in its designs (False holds them:
-        :mod:`~sagittal.control.arm_servo`; the other designs' channels are the legs' anyway).
+        of each single support (0: not), the arm joints in its designs (False holds them:
+        :mod:`~sagittal.control.arm_servo`; the other designs' channels are the legs' anyway) and
+        its single supports' integral action at this fraction of the bandwidth (0: none).
 
     Returns
     -------
@@ -233,7 +237,7 @@ def walk_channels(design: FullModel, motion: SampledMotion, tau: FloatArray,
             side = _stance_side(name).value
             out[name] = (time_varying_stance_channel(design, motion, tau, side, mask, sample_time_s,
                                                      bandwidth_hz, landing_height_m=landing_height_m,
-                                                     arms=arms),)
+                                                     arms=arms, integral_fraction=integral_fraction),)
             continue
         if mask.sum() < grid_points:
             raise ParameterError("table", name, f"at least {grid_points} samples of each configuration")
