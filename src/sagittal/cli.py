@@ -319,7 +319,8 @@ def _cmd_walk(args: argparse.Namespace) -> int:
                         ("stance_design", "stance_design"), ("phase_reset_ms", "phase_reset_ms"),
                         ("landing_extension_ms", "landing_extension_ms"),
                         ("impact_window_ms", "impact_window_ms"), ("nominal", "nominal"),
-                        ("engine", "engine"), ("arms", "arms")):
+                        ("engine", "engine"), ("arms", "arms"), ("bandwidth_hz", "bandwidth_hz"),
+                        ("integral_fraction", "integral_fraction")):
         if getattr(args, option) is not None:
             overrides[key] = getattr(args, option)
     if args.no_impacts:
@@ -526,6 +527,12 @@ def _add_walk_command(sub: Any) -> None:
     p.add_argument("--stance-design", choices=["reduced", "constrained", "time_varying"],
                    help="single support designed on the reduced or the constrained model, or the whole "
                         "body's time-varying LQR over each single support (default along a synthesized gait)")
+    p.add_argument("--bandwidth-hz", type=float, metavar="HZ",
+                   help="the scheduled controller's loop bandwidth, every joint's LQR weights set for it "
+                        "(default 12)")
+    p.add_argument("--integral-fraction", type=float, metavar="F",
+                   help="integral action within a stride, its corner at F times the bandwidth (default 0: "
+                        "the single supports without integrators)")
     p.add_argument("--phase-reset-ms", type=float, metavar="MS",
                    help="a foot landing or lifting off up to MS ms before the gait does sets the "
                         "reference clock on to it (default 0: off)")

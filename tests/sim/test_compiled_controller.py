@@ -16,9 +16,9 @@ from sagittal.sim.compiled_controller import CompiledWalkController, nnls
 from sagittal.sim.walk import simulate_walk
 from sagittal.sim.walk_setup import WalkConfig, walk_parts
 
-#: The undisturbed walk and the paper's scenario (the default: the arms unmodelled, a 10 % heavier model,
-#: 5 ms delay, 0.1° noise).
-SCENARIOS = {"undisturbed": {"disturbances": "none"}, "paper": {}}
+#: The undisturbed walk, the paper's scenario (the default: the arms unmodelled, a 10 % heavier model,
+#: 5 ms delay, 0.1° noise) and the same with integral action.
+SCENARIOS = {"undisturbed": {"disturbances": "none"}, "paper": {}, "integral": {"integral_fraction": 0.1}}
 
 
 @cache
@@ -48,11 +48,13 @@ def _calls(name: str) -> tuple[WalkController, list[tuple]]:
 @pytest.mark.parametrize("name", sorted(SCENARIOS))
 def test_the_compiled_controller_answers_every_call_as_the_python_one(name: str) -> None:
     """Fed the recorded measurements in order, its state evolves with the Python controller's and
-    every (τ, τ_nom) agrees to 1e-12 N·m. The one exception is the support limit's internal-force
-    direction in double support (torques with B Δτ = 0, which move no joint): its share is set by
-    the metric's 1e-9 regularisation, and the Python projection itself moves by ~4e-8 N·m there
-    when q moves by one part in 1e15. There the commanded accelerations B τ agree to 1e-12 of
-    their size, and τ to 1e-6 N·m."""
+    every (τ, τ_nom) agrees to rounding: 1e-12 N·m, or 1e-13 of the torques' size (their sums of
+    gains times errors and integrals run in another order; measured, the paper's scenario with
+    integral action: 3e-14 of it at most, in single support). The one exception is the support
+    limit's internal-force direction in double support (torques with B Δτ = 0, which move no
+    joint): its share is set by the metric's 1e-9 regularisation, and the Python projection
+    itself moves by ~4e-8 N·m there when q moves by one part in 1e15. There the commanded
+    accelerations B τ agree to 1e-12 of their size, and τ to 1e-6 N·m."""
     controller, calls = _calls(name)
     compiled = CompiledWalkController(controller)
     design = controller.support_limits.model if controller.support_limits is not None else None
@@ -60,7 +62,7 @@ def test_the_compiled_controller_answers_every_call_as_the_python_one(name: str)
     for t, q, v, configuration, pads, tau, tau_nom in calls:
         got, got_nom = compiled(t, q, v, configuration, pads)
         np.testing.assert_allclose(got_nom, tau_nom, rtol=0.0, atol=1e-12)
-        if np.abs(got - tau).max() <= 1e-12:
+        if np.abs(got - tau).max() <= max(1e-12, 1e-13 * np.abs(tau).max()):
             continue
         assert design is not None and pads[0, 1] != 0.0 and pads[1, 1] != 0.0, (t, configuration)
         feet = [FootContact.at(design, q, side, "rolling") for side in ("right", "left")]

@@ -182,6 +182,18 @@ def test_the_landing_height_weight_reaches_the_design_and_a_bad_one_is_refused()
     assert WalkConfig(landing_height_mm=3.0).landing_height_mm == 3.0
 
 
+def test_integral_action_is_off_by_default_and_a_bad_fraction_is_refused(tmp_path: Path) -> None:
+    """``integral_fraction`` 0 by default (the designs without integral action); a value outside
+    [0, 1] is refused naming the field, and a config file's value is read back."""
+    assert WalkConfig().integral_fraction == 0.0
+    for bad in (-0.1, 1.5, float("nan"), "high"):
+        with pytest.raises(sg.errors.ParameterError, match="integral_fraction"):
+            WalkConfig(integral_fraction=bad)  # type: ignore[arg-type]
+    path = tmp_path / "config.toml"
+    path.write_text(walk_config_toml(WalkConfig(integral_fraction=0.05)))
+    assert load_walk_config(path).integral_fraction == 0.05
+
+
 def test_the_paper_disturbances_are_the_default_and_none_turns_them_off(tmp_path: Path) -> None:
     from sagittal.sim.walk_setup import DISTURBANCES, walk_disturbances
 

@@ -142,7 +142,8 @@ _RANGES = (("dt_ms", 0.05, 10.0), ("start_time_s", 0.0, 100.0), ("first_stance_s
            ("noise_deg_s", 0.0, 1000.0), ("push_time_s", 0.0, 1e4), ("push_N_s", -1e3, 1e3),
            ("bandwidth_hz", 0.1, 100.0), ("filter_hz", 0.0, 500.0), ("mu_rad_s", 0.0, 1e3),
            ("phase_reset_ms", 0.0, 200.0), ("landing_extension_ms", 0.0, 200.0),
-           ("impact_window_ms", 0.0, 200.0), ("landing_height_mm", 0.0, 100.0))
+           ("impact_window_ms", 0.0, 200.0), ("landing_height_mm", 0.0, 100.0),
+           ("integral_fraction", 0.0, 1.0))
 
 
 @dataclass(frozen=True)
@@ -241,6 +242,19 @@ class WalkConfig:
         ``"constrained"`` (the full model on its rolling foot) or ``"time_varying"`` (``foot =
         "rolling"``: each single support the whole body's finite-horizon LQR on its rolling foot,
         :mod:`~sagittal.control.time_varying`; the double supports as ``"constrained"``).
+    integral_fraction : float
+        Scheduled controller: integral action that acts within a stride, its corner at this
+        fraction of ``bandwidth_hz`` (the integral weight q_θ (f ω)²:
+        :func:`~sagittal.control.gain_design.integral_weight`), in the double supports' designs
+        and, with ``stance_design="time_varying"``, the leg joints' integrals in its single
+        supports'. 0 (default): the single supports without integrators and the double supports'
+        integral weight 1/(1°·s)², a corner near 1 rad/s. Measured under the paper's scenario,
+        10 cycles: at 0.1 and 12 Hz the noise seeds 0–29 all complete, worst ankle RMS from the
+        third cycle 1.01° (1.41° at 0), knee 0.40° (0.44°), but the trunk's error reaches −0.89°
+        (−0.52°); at 0.1 and 14 Hz the seeds 0–9 complete with a worst ankle of 0.75° and knee
+        0.37°. It costs robustness: at 12 Hz the largest push at mid single support falls from
+        6.5/8.5 to 3.5/3.0 N·s (forward/backward), the push study's survivors from 12 to 7 of
+        20 (3 at 14 Hz), and at 8 Hz 4 of the seeds 0–9 fail (none at 0).
     ankle_limit : bool
         ``foot="flat"``, scheduled controller: hold the flat stance foot's ankle torque to what
         the foot can pass to the ground with its centre of pressure 10 mm inside heel and toe,
@@ -347,6 +361,7 @@ class WalkConfig:
     bandwidth_hz: float = 12.0
     mu_rad_s: float = 6.0
     stance_design: str = "auto"
+    integral_fraction: float = 0.0
     ankle_limit: bool = True
     support_limit: bool = True
     filter_hz: float | str = "auto"
@@ -767,13 +782,15 @@ def _controller(config: WalkConfig, design: FullModel, table: CycleTable, dt: fl
              if config.foot == "flat" and config.ankle_limit else None)
     # One cost for the whole walk: the start's channels take the cycle's weights (their torque
     # scale read in the walking configurations, not at the standing pose: walk_channels).
-    weights = walk_weights(design, table.motion, table.torques.tau, config.bandwidth_hz, config.stance_design)
+    weights = walk_weights(design, table.motion, table.torques.tau, config.bandwidth_hz, config.stance_design,
+                           float(config.integral_fraction))
 
     def channels(of: SampledMotion, tau: np.ndarray) -> dict[str, tuple[TrackingChannel, ...]]:
         return walk_channels(design, of, tau, weights, sample_time_s=dt, bandwidth_hz=config.bandwidth_hz,
                              stance_design=config.stance_design,
                              landing_height_m=config.landing_height_mm * 1e-3,
-                             arms=config.arms == "modelled")
+                             arms=config.arms == "modelled",
+                             integral_fraction=float(config.integral_fraction))
 
     filter_hz = float(config.filter_hz)
     estimator = ComplementaryFilter(dt, filter_hz) if filter_hz > 0.0 else None
