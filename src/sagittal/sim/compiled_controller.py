@@ -34,6 +34,7 @@ from typing import NamedTuple
 
 import numba as nb
 import numpy as np
+from numba.extending import overload
 
 from sagittal.control.arm_servo import ARM_JOINTS
 from sagittal.control.cycle_table import CycleMotion, CycleTable
@@ -79,6 +80,10 @@ class MotionTables(NamedTuple):
     period_s, spacing_s, stride_m : float
         The cycle's period, its samples' spacing T / M [s] and base advance [m].
     q, qd, qdd : ndarray, shape (13, M)
+    coefficients : ndarray, shape (M, 15, 13)
+        Per interval i (samples i to i + 1) its quintic's coefficients c (rows 0–5, powers of the
+        fraction s), k c_k (rows 6–10, of q̇ step) and k (k − 1) c_k (rows 11–14, of q̈ step²), as
+        :func:`_quintic` forms them: made once here, so that a step only sums powers of s.
     """
 
     period_s: float
@@ -87,12 +92,15 @@ class MotionTables(NamedTuple):
     q: FloatArray
     qd: FloatArray
     qdd: FloatArray
+    coefficients: FloatArray
 
     @classmethod
     def of(cls, cycle: CycleMotion) -> MotionTables:
         """The arrays of ``cycle``."""
-        return cls(float(cycle.period_s), float(cycle.period_s / cycle.samples), float(cycle.stride_m),
-                   *(np.ascontiguousarray(x, dtype=float) for x in (cycle.q, cycle.qd, cycle.qdd)))
+        q, qd, qdd = (np.ascontiguousarray(x, dtype=float) for x in (cycle.q, cycle.qd, cycle.qdd))
+        spacing, stride = float(cycle.period_s / cycle.samples), float(cycle.stride_m)
+        return cls(float(cycle.period_s), spacing, stride, q, qd, qdd,
+                   _coefficient_table(q, qd, qdd, stride, spacing))
 
 
 class ControllerTables(NamedTuple):
@@ -119,6 +127,10 @@ class ControllerTables(NamedTuple):
         Per configuration code its channels' indices into the next five tuples (−1: none).
     outputs, torque_maps, gains, transitions, inputs : tuple of ndarray
         Per channel C (m, 13), E (10, n), K (M, n, 3 m), A_d (M, 3 m, 3 m), B_d (M, 3 m, n).
+    nonzero_columns, nonzero_values : ndarray, shape (channels, 3, 13, w)
+        Per channel the nonzero entries of C, Eᵀ and E by row (:func:`_nonzeros`: the columns, −1
+        past a row's last, and the values; rows past a matrix's own are −1): C and E select
+        coordinates and torques, so the products read one entry a row instead of 13 or 10.
     felt : ndarray of int64
         Per channel how many leading entries of its augmented error reach the torque: 2 m when the
         integrals feed neither the gains nor the errors' prediction (the time-varying single
@@ -151,6 +163,8 @@ class ControllerTables(NamedTuple):
     gains: tuple[FloatArray, ...]
     transitions: tuple[FloatArray, ...]
     inputs: tuple[FloatArray, ...]
+    nonzero_columns: np.ndarray
+    nonzero_values: FloatArray
     felt: np.ndarray
     params: FloatArray
     soles: FloatArray
@@ -173,18 +187,30 @@ class ControllerState(NamedTuple):
         landing extension [s].
     predicted : ndarray, shape (2, 2)
         The model's (Fx, Fy) [N] of each foot under the last projected command.
+    work : ndarray, shape (WORK_ROWS, 3 · 13)
+        Scratch rows a step writes before it reads them (:func:`_feedback`'s layout), so that the
+        step allocates no temporaries; not state.
     """
 
     integral: FloatArray
     sent: FloatArray
     scalars: FloatArray
     predicted: FloatArray
+    work: FloatArray
+
+
+#: Rows of :attr:`ControllerState.work`: q_d, v_d, q̈_d; the augmented error x, its next value; the
+#: channel's inputs (at most 10); the arm servos' torques (10), the channels' correction (10). A
+#: channel has at most 13 outputs, so 3 · 13 columns hold any x.
+_W_QD, _W_VD, _W_X, _W_NEXT, _W_U, _W_ARMS, _W_CORRECTION = 0, 1, 3, 4, 5, 6, 7
+WORK_ROWS = 8
 
 
 def controller_state(delay_steps: int) -> ControllerState:
     """A reset controller's state (``WalkController.reset``)."""
     return ControllerState(np.zeros(_NQ), np.zeros((delay_steps, _NU)),
-                           np.array([-1.0, math.nan, math.nan, 0.0, 0.0]), np.zeros((2, 2)))
+                           np.array([-1.0, math.nan, math.nan, 0.0, 0.0]), np.zeros((2, 2)),
+                           np.zeros((WORK_ROWS, 3 * _NQ)))
 
 
 # --- the tables ----------------------------------------------------------------------------------
@@ -226,6 +252,24 @@ def _event_tables(table: CycleTable) -> tuple[np.ndarray, FloatArray, FloatArray
     for j, (b_rate, d) in table.torques.event_offsets.items():
         event[j], jerk[:, j], torque[:, j] = True, b_rate, d
     return event, jerk, torque
+
+
+def _nonzeros(outputs: tuple[FloatArray, ...], torque_maps: tuple[FloatArray, ...]
+              ) -> tuple[np.ndarray, FloatArray]:
+    """:attr:`ControllerTables.nonzero_columns` and ``nonzero_values`` of the channels' C and E:
+    each row's nonzero entries in column order (w the most of any row; a shorter row's columns
+    end with −1). Summed in that order they give the dense row's sum exactly (the skipped
+    products are zeros; finite inputs)."""
+    matrices = [(C, E.T, E) for C, E in zip(outputs, torque_maps, strict=True)]
+    width = max(1, *(int((A != 0.0).sum(axis=1).max(initial=0)) for m in matrices for A in m))
+    columns = np.full((len(matrices), 3, _NQ, width), -1, dtype=np.int64)
+    values = np.zeros((len(matrices), 3, _NQ, width))
+    for c, m in enumerate(matrices):
+        for a, A in enumerate(m):
+            for r, row in enumerate(A):
+                nz = np.flatnonzero(row)
+                columns[c, a, r, :nz.size], values[c, a, r, :nz.size] = nz, row[nz]
+    return columns, values
 
 
 def _channel_tables(controller: WalkController) -> tuple[np.ndarray, tuple[tuple[FloatArray, ...], ...]]:
@@ -284,7 +328,7 @@ def controller_tables(controller: WalkController) -> ControllerTables:
     jerk = np.ascontiguousarray(table.torques.driven_jerk, dtype=float)
     return ControllerTables(MotionTables.of(cycle), configuration, tau, rate, acc, limits, jerk,
                             event, event_jerk, event_torque, strikes, channel_of, outputs, torque_maps, gains,
-                            transitions, inputs,
+                            transitions, inputs, *_nonzeros(outputs, torque_maps),
                             np.array([_felt(k, a) for k, a in zip(gains, transitions, strict=True)]),
                             params, soles, _settings(controller, model),
                             np.zeros((2, 4)) if controller.arm_gains is None
@@ -314,44 +358,79 @@ def _position(mt, t):
 
 
 @nb.njit(cache=True)
-def _quintic(a0, a1, a2, b0, b1, b2, s, step):
-    """(q, q̇, q̈) at fraction s of an interval ``step`` [s] long from (q, q̇, q̈) at its ends
-    (``cycle_table._quintic``, the coefficients :data:`~sagittal.interpolation.QUINTIC_HERMITE`'s,
-    the same products in the same order: the base's x, metres from the cycle's start, loses
-    digits to the coefficients' cancellation, so another order moves its rate by ~1e-11 m/s)."""
+def _quintic(a0, a1, a2, b0, b1, b2, step):
+    """The coefficients (15, n) of :attr:`MotionTables.coefficients` of one interval ``step`` [s]
+    long from (q, q̇, q̈) at its ends (``cycle_table._quintic``, the coefficients
+    :data:`~sagittal.interpolation.QUINTIC_HERMITE`'s, the same products in the same order: the
+    base's x, metres from the cycle's start, loses digits to the coefficients' cancellation, so
+    another order moves its rate by ~1e-11 m/s)."""
     n = a0.shape[0]
     ends = np.empty((6, n))
     ends[0], ends[1], ends[2] = a0, step * a1, step**2 * a2
     ends[3], ends[4], ends[5] = b0, step * b1, step**2 * b2
     c = _QH @ ends
-    powers = np.empty(6)
-    for k in range(6):
-        powers[k] = math.pow(s, float(k))
-    return powers @ c, (powers[:5] @ (_K[1:] * c[1:])) / step, (powers[:4] @ (_K2 * c[2:])) / step**2
+    out = np.empty((15, n))
+    out[:6], out[6:11], out[11:] = c, _K[1:] * c[1:], _K2 * c[2:]
+    return out
+
+
+@nb.njit(cache=True)
+def _coefficient_table(q, qd, qdd, stride, step):
+    """:attr:`MotionTables.coefficients` (M, 15, 13) of the cycle's samples (13, M)."""
+    m = q.shape[1]
+    out = np.empty((m, 15, q.shape[0]))
+    for i in range(m):
+        j = (i + 1) % m
+        q_j = q[:, j].copy()
+        if j == 0:  # across the cycle end: the next cycle's base x
+            q_j[0] += stride
+        out[i] = _quintic(q[:, i], qd[:, i], qdd[:, i], q_j, qd[:, j], qdd[:, j], step)
+    return out
+
+
+@nb.njit(cache=True, inline="always")
+def desired_into(mt, t, out):
+    """q, q̇, q̈ of the cycle at t into the rows of ``out`` (3, 13), the base advanced by the
+    cycles (``CycleMotion.desired``): the powers of the interval's fraction against its
+    coefficients, by loops (three BLAS calls on 6 × 13 cost five times the sums; the sums differ
+    from them in the last bit, ~2e-15 m on the base's x)."""
+    i, _, s = _position(mt, t)
+    c = mt.coefficients[i]
+    powers = (1.0, s, math.pow(s, 2.0), math.pow(s, 3.0), math.pow(s, 4.0), math.pow(s, 5.0))
+    step = mt.spacing_s
+    for r in range(c.shape[1]):
+        x, dx, ddx = 0.0, 0.0, 0.0
+        for k in range(6):
+            x += powers[k] * c[k, r]
+        for k in range(5):
+            dx += powers[k] * c[6 + k, r]
+        for k in range(4):
+            ddx += powers[k] * c[11 + k, r]
+        out[0, r], out[1, r], out[2, r] = x, dx / step, ddx / step**2
+    out[0, 0] += math.floor(t / mt.period_s) * mt.stride_m
 
 
 @nb.njit(cache=True, inline="always")
 def desired_state(mt, t):
     """q, q̇, q̈ (13,) of the cycle at t, the base advanced by the cycles (``CycleMotion.desired``)."""
-    i, j, s = _position(mt, t)
-    q_j = mt.q[:, j].copy()
-    if j == 0:  # across the cycle end: the next cycle's base x
-        q_j[0] += mt.stride_m
-    q, qd, qdd = _quintic(mt.q[:, i], mt.qd[:, i], mt.qdd[:, i], q_j, mt.qd[:, j], mt.qdd[:, j], s,
-                          mt.spacing_s)
-    q[0] += math.floor(t / mt.period_s) * mt.stride_m
-    return q, qd, qdd
+    out = np.empty((3, mt.q.shape[0]))
+    desired_into(mt, t, out)
+    return out[0], out[1], out[2]
 
 
 @nb.njit(cache=True, inline="always")
-def _velocity_offset(tb, t, hold):
-    """ε (13,) = −h²/12 B τ̇_nom at t (``CycleTable.velocity_offset``, no planned start)."""
+def _add_velocity_offset(tb, t, hold, v_d):
+    """v_d (13,) += ε = −h²/12 B τ̇_nom at t (``CycleTable.velocity_offset``, no planned start)."""
     if hold == 0.0:
-        return np.zeros(_NQ)
+        return
     i, j, s = _position(tb.motion, t)
+    scale = -(hold**2 / 12.0)
     if s == 0.0 and tb.event[i]:
-        return -(hold**2 / 12.0) * tb.event_jerk[:, i]  # what the held torques carry in
-    return -(hold**2 / 12.0) * ((1.0 - s) * tb.jerk[:, i] + s * tb.jerk[:, j])
+        for r in range(_NQ):
+            v_d[r] += scale * tb.event_jerk[r, i]  # what the held torques carry in
+        return
+    for r in range(_NQ):
+        v_d[r] += scale * ((1.0 - s) * tb.jerk[r, i] + s * tb.jerk[r, j])
 
 
 @nb.njit(cache=True, inline="always")
@@ -469,49 +548,130 @@ def _plastic_impact(system, rates):
 
 
 # --- the channels ------------------------------------------------------------------------------------
+def _item(items, c):  # pragma: no cover - compiled code calls its overload
+    """items[c] of a tuple of arrays at a run-time index c."""
+    return items[c]
+
+
+@overload(_item, inline="always")
+def _item_overload(items, c):
+    """:func:`_item` as a chain of constant-index branches: numba's run-time index into a tuple of
+    arrays copies the whole tuple and takes a reference of each entry (~70 ns a read, measured); a
+    constant index reads the one entry (~2 ns)."""
+    n = len(items)
+    source = ["def item(items, c):"]
+    for k in range(n - 1):
+        source += [f"    if c == {k}:", f"        return items[{k}]"]
+    source.append(f"    return items[{n - 1}]")
+    scope: dict = {}
+    exec("\n".join(source), scope)  # the branches for this tuple length, written out
+    return scope["item"]
+
+
 @nb.njit(cache=True, inline="always")
-def _mv(A, x, rows=-1, cols=-1):
-    """A[:rows, :cols] x[:cols] (all by default), by loops: the channels' matrices are small, where
-    a BLAS call costs more than its work."""
-    rows = A.shape[0] if rows < 0 else rows
-    cols = A.shape[1] if cols < 0 else cols
-    y = np.zeros(rows)
+def _sparse_rows(columns, values, rows, x, out, at):
+    """out[at:at + rows] = the first ``rows`` rows of one of a channel's C, Eᵀ or E times x: each
+    row's nonzero products, in column order (``columns``, ``values`` (13, w): :func:`_nonzeros`'
+    rows of that matrix). All rows in one call: a call costs ~40 ns of reference counts on its
+    array arguments, inlined or not (measured), more than a row's product."""
     for r in range(rows):
         acc = 0.0
-        for j in range(cols):
-            acc += A[r, j] * x[j]
-        y[r] = acc
-    return y
+        for k in range(columns.shape[1]):
+            j = columns[r, k]
+            if j < 0:
+                break
+            acc += values[r, k] * x[j]
+        out[at + r] = acc
+
+
+@nb.njit(cache=True, inline="always")
+def _error_state(tb, st, c, q, v, x):
+    """The channel's augmented error x[:3 n] = (C q − C q_d, C q̇ − C q̇_d, C Z), q_d and q̇_d in the
+    work rows (``WalkController._feedback``)."""
+    cols, vals, n = tb.nonzero_columns[c, 0], tb.nonzero_values[c, 0], _item(tb.outputs, c).shape[0]
+    y_d = st.work[_W_NEXT]
+    _sparse_rows(cols, vals, n, q, x, 0)
+    _sparse_rows(cols, vals, n, st.work[_W_QD], y_d, 0)
+    _sparse_rows(cols, vals, n, v, x, n)
+    _sparse_rows(cols, vals, n, st.work[_W_VD], y_d, n)
+    _sparse_rows(cols, vals, n, st.integral, x, 2 * n)
+    for r in range(2 * n):
+        x[r] -= y_d[r]
+
+
+@nb.njit(cache=True, inline="always")
+def _predict(tb, st, c, i, x):
+    """x[:felt] carried through the delay: per held correction, oldest first, x ← A_d[j] x + B_d[j] Eᵀ u
+    (``TrackingChannel.predict``; the sums of the dense products, in their order)."""
+    m, felt, n = tb.motion.q.shape[1], tb.felt[c], _item(tb.torque_maps, c).shape[1]  # n inputs
+    nxt, u = st.work[_W_NEXT], st.work[_W_U]
+    cols, vals = tb.nonzero_columns[c, 1], tb.nonzero_values[c, 1]
+    transitions, inputs, sent = _item(tb.transitions, c), _item(tb.inputs, c), st.sent
+    for back in range(sent.shape[0]):
+        j = (i + back) % m
+        for r in range(n):  # u = Eᵀ sent[back], written out (see _sparse_rows)
+            acc = 0.0
+            for k in range(cols.shape[1]):
+                col = cols[r, k]
+                if col < 0:
+                    break
+                acc += vals[r, k] * sent[back, col]
+            u[r] = acc
+        for r in range(felt):
+            a = 0.0
+            for k in range(felt):
+                a += transitions[j, r, k] * x[k]
+            b = 0.0
+            for k in range(n):
+                b += inputs[j, r, k] * u[k]
+            nxt[r] = a + b
+        for r in range(felt):
+            x[r] = nxt[r]
+
+
+@nb.njit(cache=True, inline="always")
+def _correct(tb, st, c, k_now, x, correction):
+    """correction (10,) += E (−K[k_now] x) of one channel."""
+    felt, n, K = tb.felt[c], _item(tb.torque_maps, c).shape[1], _item(tb.gains, c)  # n inputs
+    y, e = st.work[_W_U], st.work[_W_NEXT]
+    for r in range(n):
+        a = 0.0
+        for k in range(felt):
+            a += K[k_now, r, k] * x[k]
+        y[r] = -a
+    _sparse_rows(tb.nonzero_columns[c, 2], tb.nonzero_values[c, 2], _NU, y, e, 0)
+    for r in range(_NU):
+        correction[r] += e[r]
 
 
 @nb.njit(cache=True, inline="always")
 def _feedback(tb, st, t, past, q, v, code, impact, system):
     """(the channels' correction, the arm servos' torques) (10,) [N·m] from the measurement of
-    time ``past``, the shared integral advanced (``WalkController._feedback``)."""
-    dt, m = tb.settings[0], tb.motion.q.shape[1]
+    time ``past``, the shared integral advanced (``WalkController._feedback``); both are rows of
+    ``st.work``, valid until the next step."""
+    w = st.work
     k_now, i = _position(tb.motion, t)[0], _position(tb.motion, past)[0]
-    q_d, v_d, _ = desired_state(tb.motion, past)  # the outputs are linear in q: y_d = C q_d
-    v_d = v_d + _velocity_offset(tb, past, dt)
-    arm_servo = _arm_servo(tb, q, v, q_d, v_d)
+    desired_into(tb.motion, past, w)  # the outputs are linear in q: y_d = C q_d
+    q_d, v_d = w[_W_QD, :_NQ], w[_W_VD, :_NQ]
+    _add_velocity_offset(tb, past, tb.settings[0], v_d)
+    arm_servo = _arm_servo_into(tb, q, v, q_d, v_d, w[_W_ARMS, :_NU])
     if impact:
-        v_d = _plastic_impact(system, v_d)
-    q_d = q_d + st.scalars[4] * v_d  # a late landing's single support extended (0 else)
-    correction = np.zeros(_NU)
+        v_d[:] = _plastic_impact(system, v_d.copy())
+    extension = st.scalars[4]
+    for r in range(_NQ):
+        q_d[r] = q_d[r] + extension * v_d[r]  # a late landing's single support extended (0 else)
+    correction = w[_W_CORRECTION, :_NU]
+    correction[:] = 0.0
     for slot in range(2):
         c = tb.channel_of[code, slot]
         if c < 0:
             continue
-        C, E, n, felt = tb.outputs[c], tb.torque_maps[c], tb.outputs[c].shape[0], tb.felt[c]
-        x = np.empty(3 * n)
-        x[:n] = _mv(C, q) - _mv(C, q_d)
-        x[n:2 * n] = _mv(C, v) - _mv(C, v_d)
-        x[2 * n:] = _mv(C, st.integral)
-        for back in range(st.sent.shape[0]):  # the delay predictor, oldest correction first
-            j = (i + back) % m
-            x[:felt] = (_mv(tb.transitions[c][j], x, felt, felt)
-                        + _mv(tb.inputs[c][j], _mv(E.T, st.sent[back]), felt))
-        correction += _mv(E, -_mv(tb.gains[c][k_now], x, -1, felt))
-    st.integral[:] += dt * (q - q_d)
+        x = w[_W_X]
+        _error_state(tb, st, c, q, v, x)
+        _predict(tb, st, c, i, x)
+        _correct(tb, st, c, k_now, x, correction)
+    for r in range(_NQ):
+        st.integral[r] += tb.settings[0] * (q[r] - q_d[r])
     return correction, arm_servo
 
 
@@ -765,10 +925,11 @@ def controller_step(tb, st, t, q, v, code, pads):
     return tau_nom + correction + arm_servo, tau_nom
 
 
-@nb.njit(cache=True)
-def _arm_servo(tb, q, v, q_d, v_d):
-    """The arm servos' torques (10,) (``WalkController._arm_servo``; zero with zero gains)."""
-    out = np.zeros(_NU)
+@nb.njit(cache=True, inline="always")
+def _arm_servo_into(tb, q, v, q_d, v_d, out):
+    """The arm servos' torques (10,) into ``out``, returned (``WalkController._arm_servo``; zero
+    with zero gains)."""
+    out[:] = 0.0
     for k in range(4):
         j = _ARM_JOINTS[k]
         c = j + 3
