@@ -59,6 +59,7 @@ Everything is in SI units and world axes (x forward, y up); forces are the floor
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Literal
@@ -70,7 +71,16 @@ from sagittal.conventions import FloatArray, FullSegment
 from sagittal.errors import ParameterError
 from sagittal.model.kernels import full as _k
 from sagittal.model.planar import FullModel
-from sagittal.sim.compiled_contact import FLAT, HEEL_POINT, ROLLING, TOE_POINT, sole_arrays, sole_height
+from sagittal.sim.compiled_contact import (
+    _FRICTION_INDEX,
+    FLAT,
+    HEEL_POINT,
+    ROLLING,
+    TOE_POINT,
+    cholesky_columns,
+    sole_arrays,
+    sole_height,
+)
 from sagittal.sim.lcp import LCP_SOLVED, lemke, residual
 
 __all__ = [
@@ -116,6 +126,11 @@ _FOOT_ANGLE = np.ascontiguousarray(
 _SHAPE_CODES = {"flat": FLAT, "rolling": ROLLING}
 if tuple(_k.CONTACT_POINTS) != ("r_ankle", "l_ankle"):  # pragma: no cover - generated code changed
     raise RuntimeError("the generated step_terms no longer gives the ankles' terms, right then left")
+#: The unactuated base coordinates: D = [0; I] puts τ on the last NQ − NFREE coordinates.
+_NFREE = _NQ - int(_k.NU)
+_D_IS_SELECTION = np.array_equal(np.asarray(_k.TORQUE_DISTRIBUTION), np.eye(_NQ, int(_k.NU), -_NFREE))
+if not _D_IS_SELECTION:  # pragma: no cover - generated code changed
+    raise RuntimeError("the generated torque distribution is no longer [0; I]")
 
 
 # --- contact candidates --------------------------------------------------------------------------
@@ -189,23 +204,21 @@ def candidates(q, P, Jank, shapes, soles, floor, rows, foot, gap, x):
 
 
 # --- the step ------------------------------------------------------------------------------------
-@nb.njit(cache=True)
-def _cholesky_solve(L, B):
-    """X = M⁻¹ B (n × m) from the Cholesky factor L of M (M = L Lᵀ), by two substitutions."""
-    n, m = B.shape
-    X = B.copy()
-    for c in range(m):
-        for i in range(n):
-            s = X[i, c]
-            for k in range(i):
-                s -= L[i, k] * X[k, c]
-            X[i, c] = s / L[i, i]
-        for i in range(n - 1, -1, -1):
-            s = X[i, c]
-            for k in range(i + 1, n):
-                s -= L[k, i] * X[k, c]
-            X[i, c] = s / L[i, i]
-    return X
+@nb.njit(cache=True, inline="always")
+def _cholesky_solve_vector(L, x):
+    """x ← M⁻¹ x (n,) from the Cholesky factor L of M = L Lᵀ: :func:`~sagittal.sim.compiled_contact.
+    cholesky_columns` of one column, the same operations."""
+    n = L.shape[0]
+    for i in range(n):
+        s = x[i]
+        for k in range(i):
+            s -= L[i, k] * x[k]
+        x[i] = s / L[i, i]
+    for i in range(n - 1, -1, -1):
+        s = x[i]
+        for k in range(i + 1, n):
+            s -= L[k, i] * x[k]
+        x[i] = s / L[i, i]
 
 
 @nb.njit(cache=True)
@@ -323,26 +336,56 @@ def _contact_modes(W, k, b, friction, foot, z):
 
 
 @nb.njit(cache=True, inline="always")
+def _all_finite(x):
+    """np.all(np.isfinite(x)) of a vector, without the temporary."""
+    for i in range(x.shape[0]):
+        if not math.isfinite(x[i]):
+            return False
+    return True
+
+
+@nb.njit(cache=True, inline="always")
 def _finite(q, v, tau, q_ext):
     """Whether every input of a step is finite (a diverged run's are not)."""
-    return np.all(np.isfinite(q)) and np.all(np.isfinite(v)) and np.all(np.isfinite(tau)) and np.all(
-        np.isfinite(q_ext))
+    return _all_finite(q) and _all_finite(v) and _all_finite(tau) and _all_finite(q_ext)
 
 
 @nb.njit(cache=True, inline="always")
 def _free_step(q, v, tau, q_ext, p, dt):
     """The step without contact: the mass matrix's Cholesky factor L, the point positions P
-    (n_points, 2), the ankles' Jacobians (4, 13) and the free velocity at the step's end (13,)."""
+    (n_points, 2), the ankles' Jacobians (4, 13) and the free velocity at the step's end (13,).
+
+    The right-hand side D τ − (C q̇ + G) − B q̇ + Q_ext by one loop: D = [0; I] and B is diagonal
+    (both checked at import), so that the products the generated ``generalized_forces`` and
+    ``friction_forces`` form are their one nonzero term each (the same numbers, no temporaries)."""
     M = np.empty((_NQ, _NQ))
     bias = np.empty(_NQ)
     P = np.empty((_NPTS, 2))
     Jank = np.empty((4, _NQ))
     Jdv = np.empty((2, 2))
     _k.step_terms(q, v, p, M, bias, P, Jank, Jdv)
-    rhs = _k.generalized_forces(tau) - bias - _k.friction_forces(v, p) + q_ext
+    v_free = np.empty(_NQ)
+    for i in range(_NQ):
+        fi = _FRICTION_INDEX[i]
+        v_free[i] = (((tau[i - _NFREE] if i >= _NFREE else 0.0) - bias[i])
+                     - (p[fi] * v[i] if fi >= 0 else 0.0)) + q_ext[i]
     L = np.linalg.cholesky(M)  # once: the free acceleration and M⁻¹ Jᵀ both need it
-    v_free = v + dt * _cholesky_solve(L, rhs.reshape(_NQ, 1))[:, 0]
+    _cholesky_solve_vector(L, v_free)
+    for i in range(_NQ):
+        v_free[i] = v[i] + dt * v_free[i]
     return L, P, Jank, v_free
+
+
+@nb.njit(cache=True, inline="always")
+def _stacked_rows(rows, k):
+    """(J (2k, 13): the candidates' normal rows, then their tangential ones; Jᵀ (13, 2k))."""
+    J, Jt = np.empty((2 * k, _NQ)), np.empty((_NQ, 2 * k))
+    for r in range(2 * k):
+        src = r if r < k else MAX_POINTS + r - k
+        for j in range(_NQ):
+            J[r, j] = rows[src, j]
+            Jt[j, r] = rows[src, j]
+    return J, Jt
 
 
 @nb.njit(cache=True, inline="always")
@@ -351,7 +394,10 @@ def _solve_contacts(W, k, Jv, gap, foot, friction, dt, kappa):
     its solution z (4k,) and residual [m/s], by Lemke or else the mode search; residual inf
     when neither solves it."""
     for i in range(2 * k):
-        W[i, i] += REGULARISATION * np.max(np.diag(W))
+        largest = W[0, 0]  # np.max(np.diag(W)), the entries already regularised among them
+        for j in range(1, 2 * k):
+            largest = max(largest, W[j, j])
+        W[i, i] += REGULARISATION * largest
     A, b = _contact_lcp(W, k, Jv, gap, foot, friction, dt, kappa)
     z = np.zeros(4 * k)
     solved = lemke(A, b, z) == LCP_SOLVED and residual(A, b, z) <= LCP_TOLERANCE
@@ -431,18 +477,18 @@ def contact_step(q, v, tau, q_ext, shapes, soles, friction, floor, p, dt, kappa)
         return q.copy(), v.copy(), forces, STEP_NOT_FINITE, np.inf
     L, P, Jank, v_free = _free_step(q, v, tau, q_ext, p, dt)
     rows = np.zeros((2 * MAX_POINTS, _NQ))
-    foot = np.zeros(MAX_POINTS, dtype=np.int64)
-    gap = np.zeros(MAX_POINTS)
-    x = np.zeros(MAX_POINTS)
+    foot, gap, x = np.zeros(MAX_POINTS, dtype=np.int64), np.zeros(MAX_POINTS), np.zeros(MAX_POINTS)
     k = candidates(q, P, Jank, shapes, soles, floor, rows, foot, gap, x)
     if k == 0:
         return q + dt * v_free, v_free, forces, STEP_OK, 0.0
-    J = np.vstack((rows[:k], rows[MAX_POINTS:MAX_POINTS + k]))  # normal rows, then tangential
-    MinvJt = _cholesky_solve(L, np.ascontiguousarray(J.T))
+    J, MinvJt = _stacked_rows(rows, k)  # normal rows, then tangential
+    cholesky_columns(L, MinvJt, 2 * k)
     z, error = _solve_contacts(J @ MinvJt, k, J @ v_free, gap, foot, friction, dt, kappa)
     if not np.isfinite(error):
         return q.copy(), v.copy(), forces, STEP_CONTACT_UNSOLVED, np.inf
-    impulse = np.concatenate((z[:k], z[k:2 * k] - z[2 * k:3 * k]))  # (pₙ, pₜ = β⁺ − β⁻)
+    impulse = np.empty(2 * k)  # (pₙ, pₜ = β⁺ − β⁻)
+    for i in range(k):
+        impulse[i], impulse[k + i] = z[i], z[k + i] - z[2 * k + i]
     v_next = v_free + MinvJt @ impulse
     return q + dt * v_next, v_next, _feet_forces(impulse, z, x, foot, k, dt), STEP_OK, error
 
