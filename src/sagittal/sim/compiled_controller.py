@@ -51,6 +51,7 @@ from sagittal.sim.compiled_contact import (
     ANKLE_POINT,
     FOOT_ANGLE,
     ROLLING,
+    cholesky_columns,
     contact_terms,
     sole_arrays,
     sole_height,
@@ -170,6 +171,22 @@ class ControllerTables(NamedTuple):
     soles: FloatArray
     settings: FloatArray
     arm_gains: FloatArray
+
+
+class ModelArrays(NamedTuple):
+    """The controller model's arrays of :class:`ControllerTables` that the impact projection and
+    the support limit read (``model`` of those functions): passed instead of the tables, whose ~60
+    arrays a call of a compiled function would take and drop a reference of each (~10 ns apiece).
+
+    Attributes
+    ----------
+    params, soles, settings : ndarray
+        As :class:`ControllerTables`'s.
+    """
+
+    params: FloatArray
+    soles: FloatArray
+    settings: FloatArray
 
 
 class ControllerState(NamedTuple):
@@ -514,20 +531,20 @@ def _in_impact_window(tb, st, t):
 
 
 @nb.njit(cache=True, inline="always")
-def _both_rolling(tb, q, v, leading):
+def _both_rolling(model, q, v, leading):
     """M (13, 13), C q̇ + G (13,), J (4, 13) and J̇ q̇ (4,) of both feet rolling at q, the
     ``leading`` foot's rows first."""
     kinds = np.full(2, ROLLING, dtype=np.int64)
-    M, b, J, drift = contact_terms(q, v, kinds, np.zeros((2, 3)), tb.soles, tb.params)
+    M, b, J, drift = contact_terms(q, v, kinds, np.zeros((2, 3)), model.soles, model.params)
     if leading == 1:  # contact_terms stacks the right foot first
         J, drift = J[np.array([2, 3, 0, 1])], drift[np.array([2, 3, 0, 1])]
     return M, b, np.ascontiguousarray(J), drift
 
 
 @nb.njit(cache=True)
-def _impact_system(tb, q):
+def _impact_system(model, q):
     """M⁻¹ Jᵀ (13, 4) and J (4, 13) of both rolling feet at q, for :func:`_plastic_impact`."""
-    M, _, J, _ = _both_rolling(tb, q, np.zeros(_NQ), 0)
+    M, _, J, _ = _both_rolling(model, q, np.zeros(_NQ), 0)
     return _cholesky_solve(M, np.ascontiguousarray(J.T)), J, M
 
 
@@ -645,17 +662,19 @@ def _correct(tb, st, c, k_now, x, correction):
 
 
 @nb.njit(cache=True, inline="always")
-def _feedback(tb, st, t, past, q, v, code, impact, system):
+def _feedback(tb, st, t, past, q, v, code, system):
     """(the channels' correction, the arm servos' torques) (10,) [N·m] from the measurement of
     time ``past``, the shared integral advanced (``WalkController._feedback``); both are rows of
-    ``st.work``, valid until the next step."""
+    ``st.work``, valid until the next step. ``system``: the impact window's
+    (:func:`_impact_system`), whose projection the desired rates take too, or None outside it
+    (typed apart, so that a step outside it makes no placeholder arrays)."""
     w = st.work
     k_now, i = _position(tb.motion, t)[0], _position(tb.motion, past)[0]
     desired_into(tb.motion, past, w)  # the outputs are linear in q: y_d = C q_d
     q_d, v_d = w[_W_QD, :_NQ], w[_W_VD, :_NQ]
     _add_velocity_offset(tb, past, tb.settings[0], v_d)
     arm_servo = _arm_servo_into(tb, q, v, q_d, v_d, w[_W_ARMS, :_NU])
-    if impact:
+    if system is not None:
         v_d[:] = _plastic_impact(system, v_d.copy())
     extension = st.scalars[4]
     for r in range(_NQ):
@@ -751,29 +770,18 @@ def _least_distance(G, h):
 @nb.njit(cache=True)
 def _cholesky_solve(M, X):
     """M⁻¹ X by M = L Lᵀ (``scipy.linalg.cho_solve``)."""
-    L = np.linalg.cholesky(M)
-    n, Y = M.shape[0], X.copy()
-    for c in range(Y.shape[1]):
-        for i in range(n):  # L Y = X
-            acc = Y[i, c]
-            for k in range(i):
-                acc -= L[i, k] * Y[k, c]
-            Y[i, c] = acc / L[i, i]
-        for i in range(n - 1, -1, -1):  # Lᵀ Z = Y
-            acc = Y[i, c]
-            for k in range(i + 1, n):
-                acc -= L[k, i] * Y[k, c]
-            Y[i, c] = acc / L[i, i]
+    Y = X.copy()
+    cholesky_columns(np.linalg.cholesky(M), Y, Y.shape[1])
     return Y
 
 
 @nb.njit(cache=True, inline="always")
-def _torque_maps(tb, q, v, leading):
+def _torque_maps(model, q, v, leading):
     """(λ₀ (4,), Λ (4, 10), B (13, 10)) of both feet rolling, the ``leading`` foot's rows first
     (``model.contact.constrained_torque_maps``, no stabilisation)."""
-    M, b, J, drift = _both_rolling(tb, q, v, leading)
+    M, b, J, drift = _both_rolling(model, q, v, leading)
     X = np.empty((_NQ, 1 + _NU + 4))
-    X[:, 0] = -b - _k.friction_forces(v, tb.params)
+    X[:, 0] = -b - _k.friction_forces(v, model.params)
     X[:, 1:1 + _NU] = _D
     X[:, 1 + _NU:] = J.T
     free = _cholesky_solve(M, X)  # M⁻¹ [rhs₀, D, Jᵀ]
@@ -791,12 +799,12 @@ def _torque_maps(tb, q, v, leading):
 
 
 @nb.njit(cache=True, inline="always")
-def _admissible_rows(tb, pads, other, since):
+def _admissible_rows(model, pads, other, since):
     """G (k, 4) with G λ ≤ 0 for the admissible forces of both rolling feet (leading first), the
     trailing foot's rows dropped once released, and each row's floor [N] (the held normal
     forces' min_load) (``SupportLimits._admissible_rows``, ``model.contact.admissibility``)."""
-    mu, weight = tb.settings[7], tb.settings[6]
-    keep_trailing = not (pads[other, 1] <= tb.settings[8] * weight and since >= tb.settings[9])
+    mu, weight = model.settings[7], model.settings[6]
+    keep_trailing = not (pads[other, 1] <= model.settings[8] * weight and since >= model.settings[9])
     k = 6 if keep_trailing else 3
     G, floor = np.zeros((k, 4)), np.zeros(k)
     for foot in range(k // 3):
@@ -804,12 +812,12 @@ def _admissible_rows(tb, pads, other, since):
         G[r, y] = -1.0  # pulls on the ground (Fy < 0)
         G[r + 1, x], G[r + 1, y] = 1.0, -mu  # slips forward
         G[r + 2, x], G[r + 2, y] = -1.0, -mu  # slips backward
-        floor[r] = tb.settings[10] * weight
+        floor[r] = model.settings[10] * weight
     return G, floor
 
 
 @nb.njit(cache=True, inline="always")
-def _carried_nearest(tb, q, lam0, lam_map, B, A, slack, tau):
+def _carried_nearest(model, q, lam0, lam_map, B, A, slack, tau):
     """(found, Δτ): the nearest torques in W = Bᵀ M B that keep the body carried
     (``SupportLimits._carried_nearest``)."""
     carried = np.zeros(4)
@@ -818,8 +826,8 @@ def _carried_nearest(tb, q, lam0, lam_map, B, A, slack, tau):
     A2[:-1], A2[-1] = A, carried @ lam_map
     slack2 = np.empty(slack.size + 1)
     slack2[:-1] = slack
-    slack2[-1] = -tb.settings[11] * tb.settings[6] - carried @ (lam0 + lam_map @ tau)
-    W = B.T @ _k.mass_matrix(q, tb.params) @ B
+    slack2[-1] = -model.settings[11] * model.settings[6] - carried @ (lam0 + lam_map @ tau)
+    W = B.T @ _k.mass_matrix(q, model.params) @ B
     W += REGULARISATION * np.trace(W) * np.eye(_NU)
     R = np.ascontiguousarray(np.linalg.cholesky(W).T)  # W = Rᵀ R
     found, y = _least_distance(-np.linalg.solve(np.ascontiguousarray(R.T), np.ascontiguousarray(A2.T)).T,
@@ -828,12 +836,12 @@ def _carried_nearest(tb, q, lam0, lam_map, B, A, slack, tau):
 
 
 @nb.njit(cache=True)
-def _project(tb, q, v, tau, leading, pads, since, bias, biased):
+def _project(model, q, v, tau, leading, pads, since, bias, biased):
     """(the admissible command nearest ``tau`` (10,), the model's (Fx, Fy) (2, 2) of each foot
     under it) (``SupportLimits.project`` on two rolling feet)."""
     other = 1 - leading
-    G, floor = _admissible_rows(tb, pads, other, since)
-    lam_free, lam_map, B = _torque_maps(tb, q, v, leading)
+    G, floor = _admissible_rows(model, pads, other, since)
+    lam_free, lam_map, B = _torque_maps(model, q, v, leading)
     lam0 = lam_free.copy()
     if biased:
         lam0[:2] += bias[leading]
@@ -850,7 +858,7 @@ def _project(tb, q, v, tau, leading, pads, since, bias, biased):
             if found:
                 out = out + internal @ z
         if not found:
-            found, step = _carried_nearest(tb, q, lam0, lam_map, B, A, slack, tau)
+            found, step = _carried_nearest(model, q, lam0, lam_map, B, A, slack, tau)
             if found:
                 out = out + step
     lam = lam_free + lam_map @ out
@@ -872,7 +880,8 @@ def _limited(tb, st, t, q, v, tau, correction, code, pads):
     if tb.settings[5] != 0.0 and on_both:
         # The leading foot struck last: the configuration's, or the one that has just landed.
         leading = code % 2 if code >= 2 else 1 - code % 2
-        projected, predicted = _project(tb, q, v, tau + correction, leading, pads, t - st.scalars[2],
+        model = ModelArrays(tb.params, tb.soles, tb.settings)
+        projected, predicted = _project(model, q, v, tau + correction, leading, pads, t - st.scalars[2],
                                         pads - st.predicted, st.scalars[3] != 0.0)
         st.predicted[:], st.scalars[3] = predicted, 1.0
         return projected - tau, carried
@@ -911,12 +920,12 @@ def controller_step(tb, st, t, q, v, code, pads):
         st.scalars[1] = t  # a sensed heel strike
     nominal = tb.configuration[_position(tb.motion, t + 0.5 * dt)[0]]
     tau_nom = _nominal_torque(tb, t, _fed(tb, code, nominal, pads, q), dt)
-    impact = _in_impact_window(tb, st, t)
-    system = (np.zeros((_NQ, 4)), np.zeros((4, _NQ)), np.zeros((_NQ, _NQ)))
-    if impact:
-        system = _impact_system(tb, q)
+    if _in_impact_window(tb, st, t):
+        system = _impact_system(ModelArrays(tb.params, tb.soles, tb.settings), q)
         v = _plastic_impact(system, v)
-    correction, arm_servo = _feedback(tb, st, t, t - d * dt, q, v, code, impact, system)
+        correction, arm_servo = _feedback(tb, st, t, t - d * dt, q, v, code, system)
+    else:
+        correction, arm_servo = _feedback(tb, st, t, t - d * dt, q, v, code, None)
     correction, carried = _limited(tb, st, t, q, v, tau_nom, correction, code, pads)
     for n in range(d - 1):  # the predictor's history, shifted
         st.sent[n] = st.sent[n + 1]
