@@ -44,7 +44,7 @@ from sagittal.sim.compiled_controller import (
     controller_state,
     controller_step,
     controller_tables,
-    desired_state,
+    desired_into,
 )
 from sagittal.sim.contact_plant import DEFAULT_DRIFT_RATE, STEP_OK, ContactStep, contact_step
 from sagittal.sim.contact_walk import TOUCH_STEPS, ContactWalk, push_event, touch_event
@@ -95,6 +95,9 @@ class WalkArrays(NamedTuple):
         The pads' (Fx, Fy) [N] before the first step (``WalkState.start``).
     on0 : ndarray of bool, shape (2,)
         Which feet stand on the floor at the start.
+    shapes, friction, still : ndarray, shapes (2,), (2,), (13,)
+        The contact step's soles (both rolling), μ per foot and the zero generalized force of a
+        step without the push: made once, not per step.
     """
 
     q0: FloatArray
@@ -108,6 +111,9 @@ class WalkArrays(NamedTuple):
     configuration: int
     pads0: FloatArray
     on0: np.ndarray
+    shapes: np.ndarray
+    friction: FloatArray
+    still: FloatArray
 
 
 class Samples(NamedTuple):
@@ -150,20 +156,16 @@ def _event(events, count, t, kind, what):
 @nb.njit(cache=True)
 def _switch(code, fy, unloaded, on_n, off_n, off_steps):
     """The pad switch's next configuration code (``SupportSwitch._switch``, no debounces)."""
-    on = np.empty(2, dtype=np.bool_)
-    off = np.empty(2, dtype=np.bool_)
     for s in range(2):
-        on[s] = fy[s] > on_n
         unloaded[s] = unloaded[s] + 1 if fy[s] < off_n else 0
-        off[s] = unloaded[s] >= off_steps or fy[s] == 0.0
     if code < 2:
-        if on[1 - code]:
+        if fy[1 - code] > on_n:
             return 2 + (1 - code)  # the other foot leads
         return code
     lead, trail = code - 2, 1 - (code - 2)
-    if off[trail]:
+    if unloaded[trail] >= off_steps or fy[trail] == 0.0:  # the trailing foot is off
         return lead
-    if off[lead] and on[trail]:
+    if (unloaded[lead] >= off_steps or fy[lead] == 0.0) and fy[trail] > on_n:
         return trail
     return code
 
@@ -182,10 +184,12 @@ def _touch(on, pending, fy, t, dt, events, count):
 
 
 @nb.njit(cache=True)
-def _record(out, k, t, q, v, mt, tau, tau_nom, forces, cop, code, params, weight):
+def _record(out, k, t, q, v, mt, tau, tau_nom, forces, cop, code, params, weight, desired):
     """Sample k (``ContactWalk._record``, ``WalkRecorder.add_sample``): the state at t, the step's
-    floor forces (2, 2) [N] and centres of pressure (2,) [m]."""
-    q_d, v_d, _ = desired_state(mt, t)
+    floor forces (2, 2) [N] and centres of pressure (2,) [m]; ``desired`` (3, 13) scratch for the
+    desired motion."""
+    desired_into(mt, t, desired)
+    q_d, v_d = desired[0], desired[1]
     out.t[k], out.q[k], out.v[k], out.qd[k], out.vd[k] = t, q, v, q_d, v_d
     out.tau[k], out.tnom[k], out.cop[k], out.phase[k] = tau, tau_nom, cop, _PHASE_CODE[code]
     out.F[k, :, :2], out.F[k, :, 2] = forces, 0.0
@@ -209,7 +213,12 @@ def _record(out, k, t, q, v, mt, tau, tau_nom, forces, cop, code, params, weight
 @nb.njit(cache=True)
 def _ending(q, v, settings):
     """:data:`_DIVERGED` (``Diverged``), :data:`_FALLEN` (``Fall``) or :data:`_COMPLETED` (walking on)."""
-    if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))) or np.abs(v).max() > DIVERGED_RATE:
+    fastest = 0.0
+    for i in range(q.shape[0]):
+        if not (math.isfinite(q[i]) and math.isfinite(v[i])):
+            return _DIVERGED
+        fastest = max(fastest, abs(v[i]))
+    if fastest > DIVERGED_RATE:
         return _DIVERGED
     if abs(q[_TRUNK]) > settings[10] or q[_HIP_Y] < settings[11]:
         return _FALLEN
@@ -220,9 +229,9 @@ def _ending(q, v, settings):
 def _plant_step(wa, q, v, tau, pushed):
     """One step of the contact plant from (q, v) under τ (and the push): (q, q̇) after it, the
     floor forces (2, 2) [N], centres of pressure (2,) [m], status, LCP residual."""
-    q1, v1, read, status, residual = contact_step(
-        q, v, tau, wa.push if pushed else np.zeros(_NQ), np.full(2, ROLLING, dtype=np.int64), wa.soles,
-        np.full(2, wa.settings[4]), wa.settings[5], wa.params, wa.settings[0], wa.settings[6])
+    q1, v1, read, status, residual = contact_step(q, v, tau, wa.push if pushed else wa.still, wa.shapes,
+                                                  wa.soles, wa.friction, wa.settings[5], wa.params,
+                                                  wa.settings[0], wa.settings[6])
     return q1, v1, read[:, :2].copy(), read[:, 2].copy(), status, residual
 
 
@@ -260,9 +269,9 @@ def walk_loop(tb, st, mt, wa, out, events):
     q, v, pads = wa.q0.copy(), wa.v0.copy(), wa.pads0.copy()
     line_q, line_v, nxt = np.empty((d + 1, _NQ)), np.empty((d + 1, _NQ)), 0
     line_q[:], line_v[:] = q, v
-    code, on = wa.configuration, wa.on0.copy()
-    unloaded, pending = np.zeros(2, np.int64), np.zeros(2, np.int64)
-    last_forces, last_cop, count = pads.copy(), np.full(2, np.nan), 0
+    code, on, last_cop, count = wa.configuration, wa.on0.copy(), np.full(2, np.nan), 0
+    unloaded, pending, last_forces = np.zeros(2, np.int64), np.zeros(2, np.int64), pads.copy()
+    sensed_q, sensed_v, desired = np.empty(_NQ), np.empty(_NQ), np.empty((3, _NQ))
     for k in range(n + 1):
         t = offset + k * dt
         new = _switch(code, pads[:, 1], unloaded, wa.settings[7], wa.settings[8], wa.settings[9])
@@ -270,14 +279,15 @@ def walk_loop(tb, st, mt, wa, out, events):
             code, count = new, _event(events, count, t, _PHASE, new)
         line_q[nxt], line_v[nxt] = q, v  # the sensor's delay line, then its noise
         nxt = (nxt + 1) % (d + 1)
-        tau, tau_nom = controller_step(tb, st, t, line_q[nxt] + wa.noise[k, 0], line_v[nxt] + wa.noise[k, 1],
-                                       code, pads)
+        for i in range(_NQ):
+            sensed_q[i], sensed_v[i] = line_q[nxt, i] + wa.noise[k, 0, i], line_v[nxt, i] + wa.noise[k, 1, i]
+        tau, tau_nom = controller_step(tb, st, t, sensed_q, sensed_v, code, pads)
         q1, v1, forces, cop, status, residual = q, v, last_forces, last_cop, STEP_OK, 0.0
         if k < n:
             if k == wa.push_step:
                 count = _event(events, count, t, _PUSH, 0)
             q1, v1, forces, cop, status, residual = _plant_step(wa, q, v, tau, k == wa.push_step)
-        _record(out, k, t, q, v, mt, tau, tau_nom, forces, cop, code, wa.params, wa.settings[12])
+        _record(out, k, t, q, v, mt, tau, tau_nom, forces, cop, code, wa.params, wa.settings[12], desired)
         if status != STEP_OK:
             return k, count, _UNSOLVED, status, residual, q1, v1
         count = _touch(on, pending, forces[:, 1], t, dt, events, count)
@@ -332,7 +342,8 @@ def _walk_arrays(parts: WalkParts, scenario_noise: FloatArray, n: int) -> WalkAr
     first = SupportSwitch.on(state.contacts, settings[7], settings[8], sc.switch_off_steps).configuration
     return WalkArrays(state.q, state.v, scenario_noise, push, push_step, sole_arrays(plant),
                       np.asarray(plant.parameter_vector, dtype=float), settings, configuration_code(first),
-                      state.pads.copy(), np.array([state.contacts[s] is not None for s in SIDES]))
+                      state.pads.copy(), np.array([state.contacts[s] is not None for s in SIDES]),
+                      np.full(2, ROLLING, dtype=np.int64), np.full(2, mu), np.zeros(_NQ))
 
 
 def _noise(parts: WalkParts, n: int) -> FloatArray:
