@@ -174,9 +174,10 @@ class ControllerTables(NamedTuple):
 
 
 class ModelArrays(NamedTuple):
-    """The controller model's arrays of :class:`ControllerTables` that the impact projection and
-    the support limit read (``model`` of those functions): passed instead of the tables, whose ~60
-    arrays a call of a compiled function would take and drop a reference of each (~10 ns apiece).
+    """The controller model's arrays of :class:`ControllerTables` that the impact projection, the
+    touch sensing and the support limit read (``model`` of those functions): passed instead of the
+    tables, whose ~60 arrays a call of a compiled function takes and drops a reference of each
+    (~0.6 us a call, inlined or not, where numba's reference-count pruning leaves them: measured).
 
     Attributes
     ----------
@@ -187,6 +188,20 @@ class ModelArrays(NamedTuple):
     params: FloatArray
     soles: FloatArray
     settings: FloatArray
+
+
+class NominalArrays(NamedTuple):
+    """The arrays of :class:`ControllerTables` :func:`_nominal_torque` reads (fields as there),
+    passed instead of the tables (:class:`ModelArrays`' reason)."""
+
+    motion: MotionTables
+    configuration: np.ndarray
+    tau: FloatArray
+    rate: FloatArray
+    acc: FloatArray
+    limits: FloatArray
+    event: np.ndarray
+    event_torque: FloatArray
 
 
 class ControllerState(NamedTuple):
@@ -453,7 +468,8 @@ def _add_velocity_offset(tb, t, hold, v_d):
 @nb.njit(cache=True, inline="always")
 def _nominal_torque(tb, t, fed, hold):
     """τ_nom (10,) to hold over [t, t + h] for the torque configuration ``fed`` (code, −1: the
-    nominal one) (``CycleTable.nominal_torque``, no planned start)."""
+    nominal one) (``CycleTable.nominal_torque``, no planned start); ``tb`` the tables or their
+    :class:`NominalArrays`."""
     i0, _, s0 = _position(tb.motion, t)
     event = hold != 0.0 and s0 == 0.0 and tb.event[i0]
     i, j, s = _position(tb.motion, t + 0.5 * hold)
@@ -471,44 +487,46 @@ def _nominal_torque(tb, t, fed, hold):
 
 
 @nb.njit(cache=True, inline="always")
-def _touching(tb, q, side):
+def _touching(model, q, side):
     """Whether the ``side`` (0, 1) sole's lowest point lies within the touch tolerance of the floor
     (``TouchSensing.touching``)."""
-    points = _k.point_positions(q, tb.params)
+    points = _k.point_positions(q, model.params)
     theta = 0.0
     for j in range(_NQ):
         theta += FOOT_ANGLE[side, j] * q[j]
-    h = sole_height(tb.soles[side], theta)[0]
-    return abs(points[ANKLE_POINT[side], 1] - h) <= tb.settings[4]
+    h = sole_height(model.soles[side], theta)[0]
+    return abs(points[ANKLE_POINT[side], 1] - h) <= model.settings[4]
 
 
 @nb.njit(cache=True, inline="always")
-def _fed(tb, code, nominal, pads, q):
+def _fed(model, code, nominal, pads, q):
     """The configuration whose nominal torques to feed: a single support's only while the other
     foot's pad reads nothing and it does not touch the floor, else −1 (``_torque_configuration``)."""
     if code >= 2 or code == nominal:
         return code
     other = 1 - code
-    if pads[other, 1] != 0.0 or (tb.settings[4] >= 0.0 and _touching(tb, q, other)):
+    if pads[other, 1] != 0.0 or (model.settings[4] >= 0.0 and _touching(model, q, other)):
         return -1
     return code
 
 
 @nb.njit(cache=True, inline="always")
-def _landing_overdue(tb, t, code):
-    """(the time to read the table at, the extension past it [s]) (``WalkController._landing_overdue``)."""
-    extension = tb.settings[2]
+def _landing_overdue(settings, mt, configuration, t, code):
+    """(the time to read the table at, the extension past it [s]) (``WalkController._landing_overdue``),
+    of the tables' settings, motion and configuration codes (the tables themselves cost ~0.6 us a
+    call in reference counts of their ~60 arrays, measured: see :class:`ModelArrays`)."""
+    extension = settings[2]
     if extension == 0.0 or code >= 2:
         return t, 0.0
-    i = _position(tb.motion, t)[0]
-    if tb.configuration[i] == code:
+    i = _position(mt, t)[0]
+    if configuration[i] == code:
         return t, 0.0
-    m, step = tb.motion.q.shape[1], tb.motion.period_s / tb.motion.q.shape[1]
-    into = t % tb.motion.period_s - i * step  # how far t is into its sample i
+    m, step = mt.q.shape[1], mt.period_s / mt.q.shape[1]
+    into = t % mt.period_s - i * step  # how far t is into its sample i
     for back in range(1, math.ceil(extension / step) + 1):
-        before = tb.configuration[(i - back) % m]
+        before = configuration[(i - back) % m]
         if before == code:
-            last = t - into - (back - 1) * step - tb.settings[0]  # the single support's last held step
+            last = t - into - (back - 1) * step - settings[0]  # the single support's last held step
             return last, t - last
         if before < 2:
             break  # the motion left this single support longer ago than a double support
@@ -517,17 +535,17 @@ def _landing_overdue(tb, t, code):
 
 # --- the impact window -------------------------------------------------------------------------------
 @nb.njit(cache=True, inline="always")
-def _in_impact_window(tb, st, t):
+def _in_impact_window(settings, mt, strikes, scalars, t):
     """Whether t (reference clock) is within the impact window after a planned or the sensed
     heel strike (``WalkController._impact_invariance``)."""
-    window = tb.settings[3]
+    window = settings[3]
     if window == 0.0:
         return False
-    step = tb.motion.period_s / tb.motion.q.shape[1]
-    for k in tb.strikes:
-        if (t - k * step) % tb.motion.period_s <= window:
+    step = mt.period_s / mt.q.shape[1]
+    for k in strikes:
+        if (t - k * step) % mt.period_s <= window:
             return True
-    return not math.isnan(st.scalars[1]) and t - st.scalars[1] <= window
+    return not math.isnan(scalars[1]) and t - scalars[1] <= window
 
 
 @nb.njit(cache=True, inline="always")
@@ -868,7 +886,7 @@ def _project(model, q, v, tau, leading, pads, since, bias, biased):
 
 
 @nb.njit(cache=True, inline="always")
-def _limited(tb, st, t, q, v, tau, correction, code, pads):
+def _limited(model, st, t, q, v, tau, correction, code, pads):
     """(the correction within what the feet can pass to the ground, the one the delay predictor
     carries) (``WalkController._limited`` with the support limit, no sole limits)."""
     on_both = pads[0, 1] != 0.0 and pads[1, 1] != 0.0
@@ -877,10 +895,9 @@ def _limited(tb, st, t, q, v, tau, correction, code, pads):
     elif math.isnan(st.scalars[2]):
         st.scalars[2] = t
     carried = correction.copy()
-    if tb.settings[5] != 0.0 and on_both:
+    if model.settings[5] != 0.0 and on_both:
         # The leading foot struck last: the configuration's, or the one that has just landed.
         leading = code % 2 if code >= 2 else 1 - code % 2
-        model = ModelArrays(tb.params, tb.soles, tb.settings)
         projected, predicted = _project(model, q, v, tau + correction, leading, pads, t - st.scalars[2],
                                         pads - st.predicted, st.scalars[3] != 0.0)
         st.predicted[:], st.scalars[3] = predicted, 1.0
@@ -913,20 +930,23 @@ def controller_step(tb, st, t, q, v, code, pads):
         [N·m].
     """
     dt, d = tb.settings[0], st.sent.shape[0]
+    model = ModelArrays(tb.params, tb.soles, tb.settings)  # what the helpers read, not all the tables
     previous = int(st.scalars[0])
     st.scalars[0] = code
-    t, st.scalars[4] = _landing_overdue(tb, t, code)
+    t, st.scalars[4] = _landing_overdue(tb.settings, tb.motion, tb.configuration, t, code)
     if previous >= 0 and code >= 2 > previous:
         st.scalars[1] = t  # a sensed heel strike
     nominal = tb.configuration[_position(tb.motion, t + 0.5 * dt)[0]]
-    tau_nom = _nominal_torque(tb, t, _fed(tb, code, nominal, pads, q), dt)
-    if _in_impact_window(tb, st, t):
-        system = _impact_system(ModelArrays(tb.params, tb.soles, tb.settings), q)
+    tables = NominalArrays(tb.motion, tb.configuration, tb.tau, tb.rate, tb.acc, tb.limits, tb.event,
+                           tb.event_torque)
+    tau_nom = _nominal_torque(tables, t, _fed(model, code, nominal, pads, q), dt)
+    if _in_impact_window(tb.settings, tb.motion, tb.strikes, st.scalars, t):
+        system = _impact_system(model, q)
         v = _plastic_impact(system, v)
         correction, arm_servo = _feedback(tb, st, t, t - d * dt, q, v, code, system)
     else:
         correction, arm_servo = _feedback(tb, st, t, t - d * dt, q, v, code, None)
-    correction, carried = _limited(tb, st, t, q, v, tau_nom, correction, code, pads)
+    correction, carried = _limited(model, st, t, q, v, tau_nom, correction, code, pads)
     for n in range(d - 1):  # the predictor's history, shifted
         st.sent[n] = st.sent[n + 1]
     if d:
