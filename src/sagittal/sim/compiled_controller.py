@@ -34,6 +34,7 @@ from typing import NamedTuple
 
 import numba as nb
 import numpy as np
+from numba.extending import overload
 
 from sagittal.control.arm_servo import ARM_JOINTS
 from sagittal.control.cycle_table import CycleMotion, CycleTable
@@ -50,6 +51,7 @@ from sagittal.sim.compiled_contact import (
     ANKLE_POINT,
     FOOT_ANGLE,
     ROLLING,
+    cholesky_columns,
     contact_terms,
     sole_arrays,
     sole_height,
@@ -79,6 +81,10 @@ class MotionTables(NamedTuple):
     period_s, spacing_s, stride_m : float
         The cycle's period, its samples' spacing T / M [s] and base advance [m].
     q, qd, qdd : ndarray, shape (13, M)
+    coefficients : ndarray, shape (M, 15, 13)
+        Per interval i (samples i to i + 1) its quintic's coefficients c (rows 0–5, powers of the
+        fraction s), k c_k (rows 6–10, of q̇ step) and k (k − 1) c_k (rows 11–14, of q̈ step²), as
+        :func:`_quintic` forms them: made once here, so that a step only sums powers of s.
     """
 
     period_s: float
@@ -87,12 +93,15 @@ class MotionTables(NamedTuple):
     q: FloatArray
     qd: FloatArray
     qdd: FloatArray
+    coefficients: FloatArray
 
     @classmethod
     def of(cls, cycle: CycleMotion) -> MotionTables:
         """The arrays of ``cycle``."""
-        return cls(float(cycle.period_s), float(cycle.period_s / cycle.samples), float(cycle.stride_m),
-                   *(np.ascontiguousarray(x, dtype=float) for x in (cycle.q, cycle.qd, cycle.qdd)))
+        q, qd, qdd = (np.ascontiguousarray(x, dtype=float) for x in (cycle.q, cycle.qd, cycle.qdd))
+        spacing, stride = float(cycle.period_s / cycle.samples), float(cycle.stride_m)
+        return cls(float(cycle.period_s), spacing, stride, q, qd, qdd,
+                   _coefficient_table(q, qd, qdd, stride, spacing))
 
 
 class ControllerTables(NamedTuple):
@@ -119,6 +128,10 @@ class ControllerTables(NamedTuple):
         Per configuration code its channels' indices into the next five tuples (−1: none).
     outputs, torque_maps, gains, transitions, inputs : tuple of ndarray
         Per channel C (m, 13), E (10, n), K (M, n, 3 m), A_d (M, 3 m, 3 m), B_d (M, 3 m, n).
+    nonzero_columns, nonzero_values : ndarray, shape (channels, 3, 13, w)
+        Per channel the nonzero entries of C, Eᵀ and E by row (:func:`_nonzeros`: the columns, −1
+        past a row's last, and the values; rows past a matrix's own are −1): C and E select
+        coordinates and torques, so the products read one entry a row instead of 13 or 10.
     felt : ndarray of int64
         Per channel how many leading entries of its augmented error reach the torque: 2 m when the
         integrals feed neither the gains nor the errors' prediction (the time-varying single
@@ -151,11 +164,44 @@ class ControllerTables(NamedTuple):
     gains: tuple[FloatArray, ...]
     transitions: tuple[FloatArray, ...]
     inputs: tuple[FloatArray, ...]
+    nonzero_columns: np.ndarray
+    nonzero_values: FloatArray
     felt: np.ndarray
     params: FloatArray
     soles: FloatArray
     settings: FloatArray
     arm_gains: FloatArray
+
+
+class ModelArrays(NamedTuple):
+    """The controller model's arrays of :class:`ControllerTables` that the impact projection, the
+    touch sensing and the support limit read (``model`` of those functions): passed instead of the
+    tables, whose ~60 arrays a call of a compiled function takes and drops a reference of each
+    (~0.6 us a call, inlined or not, where numba's reference-count pruning leaves them: measured).
+
+    Attributes
+    ----------
+    params, soles, settings : ndarray
+        As :class:`ControllerTables`'s.
+    """
+
+    params: FloatArray
+    soles: FloatArray
+    settings: FloatArray
+
+
+class NominalArrays(NamedTuple):
+    """The arrays of :class:`ControllerTables` :func:`_nominal_torque` reads (fields as there),
+    passed instead of the tables (:class:`ModelArrays`' reason)."""
+
+    motion: MotionTables
+    configuration: np.ndarray
+    tau: FloatArray
+    rate: FloatArray
+    acc: FloatArray
+    limits: FloatArray
+    event: np.ndarray
+    event_torque: FloatArray
 
 
 class ControllerState(NamedTuple):
@@ -173,18 +219,30 @@ class ControllerState(NamedTuple):
         landing extension [s].
     predicted : ndarray, shape (2, 2)
         The model's (Fx, Fy) [N] of each foot under the last projected command.
+    work : ndarray, shape (WORK_ROWS, 3 · 13)
+        Scratch rows a step writes before it reads them (:func:`_feedback`'s layout), so that the
+        step allocates no temporaries; not state.
     """
 
     integral: FloatArray
     sent: FloatArray
     scalars: FloatArray
     predicted: FloatArray
+    work: FloatArray
+
+
+#: Rows of :attr:`ControllerState.work`: q_d, v_d, q̈_d; the augmented error x, its next value; the
+#: channel's inputs (at most 10); the arm servos' torques (10), the channels' correction (10). A
+#: channel has at most 13 outputs, so 3 · 13 columns hold any x.
+_W_QD, _W_VD, _W_X, _W_NEXT, _W_U, _W_ARMS, _W_CORRECTION = 0, 1, 3, 4, 5, 6, 7
+WORK_ROWS = 8
 
 
 def controller_state(delay_steps: int) -> ControllerState:
     """A reset controller's state (``WalkController.reset``)."""
     return ControllerState(np.zeros(_NQ), np.zeros((delay_steps, _NU)),
-                           np.array([-1.0, math.nan, math.nan, 0.0, 0.0]), np.zeros((2, 2)))
+                           np.array([-1.0, math.nan, math.nan, 0.0, 0.0]), np.zeros((2, 2)),
+                           np.zeros((WORK_ROWS, 3 * _NQ)))
 
 
 # --- the tables ----------------------------------------------------------------------------------
@@ -226,6 +284,24 @@ def _event_tables(table: CycleTable) -> tuple[np.ndarray, FloatArray, FloatArray
     for j, (b_rate, d) in table.torques.event_offsets.items():
         event[j], jerk[:, j], torque[:, j] = True, b_rate, d
     return event, jerk, torque
+
+
+def _nonzeros(outputs: tuple[FloatArray, ...], torque_maps: tuple[FloatArray, ...]
+              ) -> tuple[np.ndarray, FloatArray]:
+    """:attr:`ControllerTables.nonzero_columns` and ``nonzero_values`` of the channels' C and E:
+    each row's nonzero entries in column order (w the most of any row; a shorter row's columns
+    end with −1). Summed in that order they give the dense row's sum exactly (the skipped
+    products are zeros; finite inputs)."""
+    matrices = [(C, E.T, E) for C, E in zip(outputs, torque_maps, strict=True)]
+    width = max(1, *(int((A != 0.0).sum(axis=1).max(initial=0)) for m in matrices for A in m))
+    columns = np.full((len(matrices), 3, _NQ, width), -1, dtype=np.int64)
+    values = np.zeros((len(matrices), 3, _NQ, width))
+    for c, m in enumerate(matrices):
+        for a, A in enumerate(m):
+            for r, row in enumerate(A):
+                nz = np.flatnonzero(row)
+                columns[c, a, r, :nz.size], values[c, a, r, :nz.size] = nz, row[nz]
+    return columns, values
 
 
 def _channel_tables(controller: WalkController) -> tuple[np.ndarray, tuple[tuple[FloatArray, ...], ...]]:
@@ -284,7 +360,7 @@ def controller_tables(controller: WalkController) -> ControllerTables:
     jerk = np.ascontiguousarray(table.torques.driven_jerk, dtype=float)
     return ControllerTables(MotionTables.of(cycle), configuration, tau, rate, acc, limits, jerk,
                             event, event_jerk, event_torque, strikes, channel_of, outputs, torque_maps, gains,
-                            transitions, inputs,
+                            transitions, inputs, *_nonzeros(outputs, torque_maps),
                             np.array([_felt(k, a) for k, a in zip(gains, transitions, strict=True)]),
                             params, soles, _settings(controller, model),
                             np.zeros((2, 4)) if controller.arm_gains is None
@@ -314,50 +390,86 @@ def _position(mt, t):
 
 
 @nb.njit(cache=True)
-def _quintic(a0, a1, a2, b0, b1, b2, s, step):
-    """(q, q̇, q̈) at fraction s of an interval ``step`` [s] long from (q, q̇, q̈) at its ends
-    (``cycle_table._quintic``, the coefficients :data:`~sagittal.interpolation.QUINTIC_HERMITE`'s,
-    the same products in the same order: the base's x, metres from the cycle's start, loses
-    digits to the coefficients' cancellation, so another order moves its rate by ~1e-11 m/s)."""
+def _quintic(a0, a1, a2, b0, b1, b2, step):
+    """The coefficients (15, n) of :attr:`MotionTables.coefficients` of one interval ``step`` [s]
+    long from (q, q̇, q̈) at its ends (``cycle_table._quintic``, the coefficients
+    :data:`~sagittal.interpolation.QUINTIC_HERMITE`'s, the same products in the same order: the
+    base's x, metres from the cycle's start, loses digits to the coefficients' cancellation, so
+    another order moves its rate by ~1e-11 m/s)."""
     n = a0.shape[0]
     ends = np.empty((6, n))
     ends[0], ends[1], ends[2] = a0, step * a1, step**2 * a2
     ends[3], ends[4], ends[5] = b0, step * b1, step**2 * b2
     c = _QH @ ends
-    powers = np.empty(6)
-    for k in range(6):
-        powers[k] = math.pow(s, float(k))
-    return powers @ c, (powers[:5] @ (_K[1:] * c[1:])) / step, (powers[:4] @ (_K2 * c[2:])) / step**2
+    out = np.empty((15, n))
+    out[:6], out[6:11], out[11:] = c, _K[1:] * c[1:], _K2 * c[2:]
+    return out
+
+
+@nb.njit(cache=True)
+def _coefficient_table(q, qd, qdd, stride, step):
+    """:attr:`MotionTables.coefficients` (M, 15, 13) of the cycle's samples (13, M)."""
+    m = q.shape[1]
+    out = np.empty((m, 15, q.shape[0]))
+    for i in range(m):
+        j = (i + 1) % m
+        q_j = q[:, j].copy()
+        if j == 0:  # across the cycle end: the next cycle's base x
+            q_j[0] += stride
+        out[i] = _quintic(q[:, i], qd[:, i], qdd[:, i], q_j, qd[:, j], qdd[:, j], step)
+    return out
+
+
+@nb.njit(cache=True, inline="always")
+def desired_into(mt, t, out):
+    """q, q̇, q̈ of the cycle at t into the rows of ``out`` (3, 13), the base advanced by the
+    cycles (``CycleMotion.desired``): the powers of the interval's fraction against its
+    coefficients, by loops (three BLAS calls on 6 × 13 cost five times the sums; the sums differ
+    from them in the last bit, ~2e-15 m on the base's x)."""
+    i, _, s = _position(mt, t)
+    c = mt.coefficients[i]
+    powers = (1.0, s, math.pow(s, 2.0), math.pow(s, 3.0), math.pow(s, 4.0), math.pow(s, 5.0))
+    step = mt.spacing_s
+    for r in range(c.shape[1]):
+        x, dx, ddx = 0.0, 0.0, 0.0
+        for k in range(6):
+            x += powers[k] * c[k, r]
+        for k in range(5):
+            dx += powers[k] * c[6 + k, r]
+        for k in range(4):
+            ddx += powers[k] * c[11 + k, r]
+        out[0, r], out[1, r], out[2, r] = x, dx / step, ddx / step**2
+    out[0, 0] += math.floor(t / mt.period_s) * mt.stride_m
 
 
 @nb.njit(cache=True, inline="always")
 def desired_state(mt, t):
     """q, q̇, q̈ (13,) of the cycle at t, the base advanced by the cycles (``CycleMotion.desired``)."""
-    i, j, s = _position(mt, t)
-    q_j = mt.q[:, j].copy()
-    if j == 0:  # across the cycle end: the next cycle's base x
-        q_j[0] += mt.stride_m
-    q, qd, qdd = _quintic(mt.q[:, i], mt.qd[:, i], mt.qdd[:, i], q_j, mt.qd[:, j], mt.qdd[:, j], s,
-                          mt.spacing_s)
-    q[0] += math.floor(t / mt.period_s) * mt.stride_m
-    return q, qd, qdd
+    out = np.empty((3, mt.q.shape[0]))
+    desired_into(mt, t, out)
+    return out[0], out[1], out[2]
 
 
 @nb.njit(cache=True, inline="always")
-def _velocity_offset(tb, t, hold):
-    """ε (13,) = −h²/12 B τ̇_nom at t (``CycleTable.velocity_offset``, no planned start)."""
+def _add_velocity_offset(tb, t, hold, v_d):
+    """v_d (13,) += ε = −h²/12 B τ̇_nom at t (``CycleTable.velocity_offset``, no planned start)."""
     if hold == 0.0:
-        return np.zeros(_NQ)
+        return
     i, j, s = _position(tb.motion, t)
+    scale = -(hold**2 / 12.0)
     if s == 0.0 and tb.event[i]:
-        return -(hold**2 / 12.0) * tb.event_jerk[:, i]  # what the held torques carry in
-    return -(hold**2 / 12.0) * ((1.0 - s) * tb.jerk[:, i] + s * tb.jerk[:, j])
+        for r in range(_NQ):
+            v_d[r] += scale * tb.event_jerk[r, i]  # what the held torques carry in
+        return
+    for r in range(_NQ):
+        v_d[r] += scale * ((1.0 - s) * tb.jerk[r, i] + s * tb.jerk[r, j])
 
 
 @nb.njit(cache=True, inline="always")
 def _nominal_torque(tb, t, fed, hold):
     """τ_nom (10,) to hold over [t, t + h] for the torque configuration ``fed`` (code, −1: the
-    nominal one) (``CycleTable.nominal_torque``, no planned start)."""
+    nominal one) (``CycleTable.nominal_torque``, no planned start); ``tb`` the tables or their
+    :class:`NominalArrays`."""
     i0, _, s0 = _position(tb.motion, t)
     event = hold != 0.0 and s0 == 0.0 and tb.event[i0]
     i, j, s = _position(tb.motion, t + 0.5 * hold)
@@ -375,44 +487,46 @@ def _nominal_torque(tb, t, fed, hold):
 
 
 @nb.njit(cache=True, inline="always")
-def _touching(tb, q, side):
+def _touching(model, q, side):
     """Whether the ``side`` (0, 1) sole's lowest point lies within the touch tolerance of the floor
     (``TouchSensing.touching``)."""
-    points = _k.point_positions(q, tb.params)
+    points = _k.point_positions(q, model.params)
     theta = 0.0
     for j in range(_NQ):
         theta += FOOT_ANGLE[side, j] * q[j]
-    h = sole_height(tb.soles[side], theta)[0]
-    return abs(points[ANKLE_POINT[side], 1] - h) <= tb.settings[4]
+    h = sole_height(model.soles[side], theta)[0]
+    return abs(points[ANKLE_POINT[side], 1] - h) <= model.settings[4]
 
 
 @nb.njit(cache=True, inline="always")
-def _fed(tb, code, nominal, pads, q):
+def _fed(model, code, nominal, pads, q):
     """The configuration whose nominal torques to feed: a single support's only while the other
     foot's pad reads nothing and it does not touch the floor, else −1 (``_torque_configuration``)."""
     if code >= 2 or code == nominal:
         return code
     other = 1 - code
-    if pads[other, 1] != 0.0 or (tb.settings[4] >= 0.0 and _touching(tb, q, other)):
+    if pads[other, 1] != 0.0 or (model.settings[4] >= 0.0 and _touching(model, q, other)):
         return -1
     return code
 
 
 @nb.njit(cache=True, inline="always")
-def _landing_overdue(tb, t, code):
-    """(the time to read the table at, the extension past it [s]) (``WalkController._landing_overdue``)."""
-    extension = tb.settings[2]
+def _landing_overdue(settings, mt, configuration, t, code):
+    """(the time to read the table at, the extension past it [s]) (``WalkController._landing_overdue``),
+    of the tables' settings, motion and configuration codes (the tables themselves cost ~0.6 us a
+    call in reference counts of their ~60 arrays, measured: see :class:`ModelArrays`)."""
+    extension = settings[2]
     if extension == 0.0 or code >= 2:
         return t, 0.0
-    i = _position(tb.motion, t)[0]
-    if tb.configuration[i] == code:
+    i = _position(mt, t)[0]
+    if configuration[i] == code:
         return t, 0.0
-    m, step = tb.motion.q.shape[1], tb.motion.period_s / tb.motion.q.shape[1]
-    into = t % tb.motion.period_s - i * step  # how far t is into its sample i
+    m, step = mt.q.shape[1], mt.period_s / mt.q.shape[1]
+    into = t % mt.period_s - i * step  # how far t is into its sample i
     for back in range(1, math.ceil(extension / step) + 1):
-        before = tb.configuration[(i - back) % m]
+        before = configuration[(i - back) % m]
         if before == code:
-            last = t - into - (back - 1) * step - tb.settings[0]  # the single support's last held step
+            last = t - into - (back - 1) * step - settings[0]  # the single support's last held step
             return last, t - last
         if before < 2:
             break  # the motion left this single support longer ago than a double support
@@ -421,34 +535,34 @@ def _landing_overdue(tb, t, code):
 
 # --- the impact window -------------------------------------------------------------------------------
 @nb.njit(cache=True, inline="always")
-def _in_impact_window(tb, st, t):
+def _in_impact_window(settings, mt, strikes, scalars, t):
     """Whether t (reference clock) is within the impact window after a planned or the sensed
     heel strike (``WalkController._impact_invariance``)."""
-    window = tb.settings[3]
+    window = settings[3]
     if window == 0.0:
         return False
-    step = tb.motion.period_s / tb.motion.q.shape[1]
-    for k in tb.strikes:
-        if (t - k * step) % tb.motion.period_s <= window:
+    step = mt.period_s / mt.q.shape[1]
+    for k in strikes:
+        if (t - k * step) % mt.period_s <= window:
             return True
-    return not math.isnan(st.scalars[1]) and t - st.scalars[1] <= window
+    return not math.isnan(scalars[1]) and t - scalars[1] <= window
 
 
 @nb.njit(cache=True, inline="always")
-def _both_rolling(tb, q, v, leading):
+def _both_rolling(model, q, v, leading):
     """M (13, 13), C q̇ + G (13,), J (4, 13) and J̇ q̇ (4,) of both feet rolling at q, the
     ``leading`` foot's rows first."""
     kinds = np.full(2, ROLLING, dtype=np.int64)
-    M, b, J, drift = contact_terms(q, v, kinds, np.zeros((2, 3)), tb.soles, tb.params)
+    M, b, J, drift = contact_terms(q, v, kinds, np.zeros((2, 3)), model.soles, model.params)
     if leading == 1:  # contact_terms stacks the right foot first
         J, drift = J[np.array([2, 3, 0, 1])], drift[np.array([2, 3, 0, 1])]
     return M, b, np.ascontiguousarray(J), drift
 
 
 @nb.njit(cache=True)
-def _impact_system(tb, q):
+def _impact_system(model, q):
     """M⁻¹ Jᵀ (13, 4) and J (4, 13) of both rolling feet at q, for :func:`_plastic_impact`."""
-    M, _, J, _ = _both_rolling(tb, q, np.zeros(_NQ), 0)
+    M, _, J, _ = _both_rolling(model, q, np.zeros(_NQ), 0)
     return _cholesky_solve(M, np.ascontiguousarray(J.T)), J, M
 
 
@@ -469,49 +583,132 @@ def _plastic_impact(system, rates):
 
 
 # --- the channels ------------------------------------------------------------------------------------
+def _item(items, c):  # pragma: no cover - compiled code calls its overload
+    """items[c] of a tuple of arrays at a run-time index c."""
+    return items[c]
+
+
+@overload(_item, inline="always")
+def _item_overload(items, c):
+    """:func:`_item` as a chain of constant-index branches: numba's run-time index into a tuple of
+    arrays copies the whole tuple and takes a reference of each entry (~70 ns a read, measured); a
+    constant index reads the one entry (~2 ns)."""
+    n = len(items)
+    source = ["def item(items, c):"]
+    for k in range(n - 1):
+        source += [f"    if c == {k}:", f"        return items[{k}]"]
+    source.append(f"    return items[{n - 1}]")
+    scope: dict = {}
+    exec("\n".join(source), scope)  # the branches for this tuple length, written out
+    return scope["item"]
+
+
 @nb.njit(cache=True, inline="always")
-def _mv(A, x, rows=-1, cols=-1):
-    """A[:rows, :cols] x[:cols] (all by default), by loops: the channels' matrices are small, where
-    a BLAS call costs more than its work."""
-    rows = A.shape[0] if rows < 0 else rows
-    cols = A.shape[1] if cols < 0 else cols
-    y = np.zeros(rows)
+def _sparse_rows(columns, values, rows, x, out, at):
+    """out[at:at + rows] = the first ``rows`` rows of one of a channel's C, Eᵀ or E times x: each
+    row's nonzero products, in column order (``columns``, ``values`` (13, w): :func:`_nonzeros`'
+    rows of that matrix). All rows in one call: a call costs ~40 ns of reference counts on its
+    array arguments, inlined or not (measured), more than a row's product."""
     for r in range(rows):
         acc = 0.0
-        for j in range(cols):
-            acc += A[r, j] * x[j]
-        y[r] = acc
-    return y
+        for k in range(columns.shape[1]):
+            j = columns[r, k]
+            if j < 0:
+                break
+            acc += values[r, k] * x[j]
+        out[at + r] = acc
 
 
 @nb.njit(cache=True, inline="always")
-def _feedback(tb, st, t, past, q, v, code, impact, system):
+def _error_state(tb, st, c, q, v, x):
+    """The channel's augmented error x[:3 n] = (C q − C q_d, C q̇ − C q̇_d, C Z), q_d and q̇_d in the
+    work rows (``WalkController._feedback``)."""
+    cols, vals, n = tb.nonzero_columns[c, 0], tb.nonzero_values[c, 0], _item(tb.outputs, c).shape[0]
+    y_d = st.work[_W_NEXT]
+    _sparse_rows(cols, vals, n, q, x, 0)
+    _sparse_rows(cols, vals, n, st.work[_W_QD], y_d, 0)
+    _sparse_rows(cols, vals, n, v, x, n)
+    _sparse_rows(cols, vals, n, st.work[_W_VD], y_d, n)
+    _sparse_rows(cols, vals, n, st.integral, x, 2 * n)
+    for r in range(2 * n):
+        x[r] -= y_d[r]
+
+
+@nb.njit(cache=True, inline="always")
+def _predict(tb, st, c, i, x):
+    """x[:felt] carried through the delay: per held correction, oldest first, x ← A_d[j] x + B_d[j] Eᵀ u
+    (``TrackingChannel.predict``; the sums of the dense products, in their order)."""
+    m, felt, n = tb.motion.q.shape[1], tb.felt[c], _item(tb.torque_maps, c).shape[1]  # n inputs
+    nxt, u = st.work[_W_NEXT], st.work[_W_U]
+    cols, vals = tb.nonzero_columns[c, 1], tb.nonzero_values[c, 1]
+    transitions, inputs, sent = _item(tb.transitions, c), _item(tb.inputs, c), st.sent
+    for back in range(sent.shape[0]):
+        j = (i + back) % m
+        for r in range(n):  # u = Eᵀ sent[back], written out (see _sparse_rows)
+            acc = 0.0
+            for k in range(cols.shape[1]):
+                col = cols[r, k]
+                if col < 0:
+                    break
+                acc += vals[r, k] * sent[back, col]
+            u[r] = acc
+        for r in range(felt):
+            a = 0.0
+            for k in range(felt):
+                a += transitions[j, r, k] * x[k]
+            b = 0.0
+            for k in range(n):
+                b += inputs[j, r, k] * u[k]
+            nxt[r] = a + b
+        for r in range(felt):
+            x[r] = nxt[r]
+
+
+@nb.njit(cache=True, inline="always")
+def _correct(tb, st, c, k_now, x, correction):
+    """correction (10,) += E (−K[k_now] x) of one channel."""
+    felt, n, K = tb.felt[c], _item(tb.torque_maps, c).shape[1], _item(tb.gains, c)  # n inputs
+    y, e = st.work[_W_U], st.work[_W_NEXT]
+    for r in range(n):
+        a = 0.0
+        for k in range(felt):
+            a += K[k_now, r, k] * x[k]
+        y[r] = -a
+    _sparse_rows(tb.nonzero_columns[c, 2], tb.nonzero_values[c, 2], _NU, y, e, 0)
+    for r in range(_NU):
+        correction[r] += e[r]
+
+
+@nb.njit(cache=True, inline="always")
+def _feedback(tb, st, t, past, q, v, code, system):
     """(the channels' correction, the arm servos' torques) (10,) [N·m] from the measurement of
-    time ``past``, the shared integral advanced (``WalkController._feedback``)."""
-    dt, m = tb.settings[0], tb.motion.q.shape[1]
+    time ``past``, the shared integral advanced (``WalkController._feedback``); both are rows of
+    ``st.work``, valid until the next step. ``system``: the impact window's
+    (:func:`_impact_system`), whose projection the desired rates take too, or None outside it
+    (typed apart, so that a step outside it makes no placeholder arrays)."""
+    w = st.work
     k_now, i = _position(tb.motion, t)[0], _position(tb.motion, past)[0]
-    q_d, v_d, _ = desired_state(tb.motion, past)  # the outputs are linear in q: y_d = C q_d
-    v_d = v_d + _velocity_offset(tb, past, dt)
-    arm_servo = _arm_servo(tb, q, v, q_d, v_d)
-    if impact:
-        v_d = _plastic_impact(system, v_d)
-    q_d = q_d + st.scalars[4] * v_d  # a late landing's single support extended (0 else)
-    correction = np.zeros(_NU)
+    desired_into(tb.motion, past, w)  # the outputs are linear in q: y_d = C q_d
+    q_d, v_d = w[_W_QD, :_NQ], w[_W_VD, :_NQ]
+    _add_velocity_offset(tb, past, tb.settings[0], v_d)
+    arm_servo = _arm_servo_into(tb, q, v, q_d, v_d, w[_W_ARMS, :_NU])
+    if system is not None:
+        v_d[:] = _plastic_impact(system, v_d.copy())
+    extension = st.scalars[4]
+    for r in range(_NQ):
+        q_d[r] = q_d[r] + extension * v_d[r]  # a late landing's single support extended (0 else)
+    correction = w[_W_CORRECTION, :_NU]
+    correction[:] = 0.0
     for slot in range(2):
         c = tb.channel_of[code, slot]
         if c < 0:
             continue
-        C, E, n, felt = tb.outputs[c], tb.torque_maps[c], tb.outputs[c].shape[0], tb.felt[c]
-        x = np.empty(3 * n)
-        x[:n] = _mv(C, q) - _mv(C, q_d)
-        x[n:2 * n] = _mv(C, v) - _mv(C, v_d)
-        x[2 * n:] = _mv(C, st.integral)
-        for back in range(st.sent.shape[0]):  # the delay predictor, oldest correction first
-            j = (i + back) % m
-            x[:felt] = (_mv(tb.transitions[c][j], x, felt, felt)
-                        + _mv(tb.inputs[c][j], _mv(E.T, st.sent[back]), felt))
-        correction += _mv(E, -_mv(tb.gains[c][k_now], x, -1, felt))
-    st.integral[:] += dt * (q - q_d)
+        x = w[_W_X]
+        _error_state(tb, st, c, q, v, x)
+        _predict(tb, st, c, i, x)
+        _correct(tb, st, c, k_now, x, correction)
+    for r in range(_NQ):
+        st.integral[r] += tb.settings[0] * (q[r] - q_d[r])
     return correction, arm_servo
 
 
@@ -591,29 +788,18 @@ def _least_distance(G, h):
 @nb.njit(cache=True)
 def _cholesky_solve(M, X):
     """M⁻¹ X by M = L Lᵀ (``scipy.linalg.cho_solve``)."""
-    L = np.linalg.cholesky(M)
-    n, Y = M.shape[0], X.copy()
-    for c in range(Y.shape[1]):
-        for i in range(n):  # L Y = X
-            acc = Y[i, c]
-            for k in range(i):
-                acc -= L[i, k] * Y[k, c]
-            Y[i, c] = acc / L[i, i]
-        for i in range(n - 1, -1, -1):  # Lᵀ Z = Y
-            acc = Y[i, c]
-            for k in range(i + 1, n):
-                acc -= L[k, i] * Y[k, c]
-            Y[i, c] = acc / L[i, i]
+    Y = X.copy()
+    cholesky_columns(np.linalg.cholesky(M), Y, Y.shape[1])
     return Y
 
 
 @nb.njit(cache=True, inline="always")
-def _torque_maps(tb, q, v, leading):
+def _torque_maps(model, q, v, leading):
     """(λ₀ (4,), Λ (4, 10), B (13, 10)) of both feet rolling, the ``leading`` foot's rows first
     (``model.contact.constrained_torque_maps``, no stabilisation)."""
-    M, b, J, drift = _both_rolling(tb, q, v, leading)
+    M, b, J, drift = _both_rolling(model, q, v, leading)
     X = np.empty((_NQ, 1 + _NU + 4))
-    X[:, 0] = -b - _k.friction_forces(v, tb.params)
+    X[:, 0] = -b - _k.friction_forces(v, model.params)
     X[:, 1:1 + _NU] = _D
     X[:, 1 + _NU:] = J.T
     free = _cholesky_solve(M, X)  # M⁻¹ [rhs₀, D, Jᵀ]
@@ -631,12 +817,12 @@ def _torque_maps(tb, q, v, leading):
 
 
 @nb.njit(cache=True, inline="always")
-def _admissible_rows(tb, pads, other, since):
+def _admissible_rows(model, pads, other, since):
     """G (k, 4) with G λ ≤ 0 for the admissible forces of both rolling feet (leading first), the
     trailing foot's rows dropped once released, and each row's floor [N] (the held normal
     forces' min_load) (``SupportLimits._admissible_rows``, ``model.contact.admissibility``)."""
-    mu, weight = tb.settings[7], tb.settings[6]
-    keep_trailing = not (pads[other, 1] <= tb.settings[8] * weight and since >= tb.settings[9])
+    mu, weight = model.settings[7], model.settings[6]
+    keep_trailing = not (pads[other, 1] <= model.settings[8] * weight and since >= model.settings[9])
     k = 6 if keep_trailing else 3
     G, floor = np.zeros((k, 4)), np.zeros(k)
     for foot in range(k // 3):
@@ -644,12 +830,12 @@ def _admissible_rows(tb, pads, other, since):
         G[r, y] = -1.0  # pulls on the ground (Fy < 0)
         G[r + 1, x], G[r + 1, y] = 1.0, -mu  # slips forward
         G[r + 2, x], G[r + 2, y] = -1.0, -mu  # slips backward
-        floor[r] = tb.settings[10] * weight
+        floor[r] = model.settings[10] * weight
     return G, floor
 
 
 @nb.njit(cache=True, inline="always")
-def _carried_nearest(tb, q, lam0, lam_map, B, A, slack, tau):
+def _carried_nearest(model, q, lam0, lam_map, B, A, slack, tau):
     """(found, Δτ): the nearest torques in W = Bᵀ M B that keep the body carried
     (``SupportLimits._carried_nearest``)."""
     carried = np.zeros(4)
@@ -658,8 +844,8 @@ def _carried_nearest(tb, q, lam0, lam_map, B, A, slack, tau):
     A2[:-1], A2[-1] = A, carried @ lam_map
     slack2 = np.empty(slack.size + 1)
     slack2[:-1] = slack
-    slack2[-1] = -tb.settings[11] * tb.settings[6] - carried @ (lam0 + lam_map @ tau)
-    W = B.T @ _k.mass_matrix(q, tb.params) @ B
+    slack2[-1] = -model.settings[11] * model.settings[6] - carried @ (lam0 + lam_map @ tau)
+    W = B.T @ _k.mass_matrix(q, model.params) @ B
     W += REGULARISATION * np.trace(W) * np.eye(_NU)
     R = np.ascontiguousarray(np.linalg.cholesky(W).T)  # W = Rᵀ R
     found, y = _least_distance(-np.linalg.solve(np.ascontiguousarray(R.T), np.ascontiguousarray(A2.T)).T,
@@ -668,12 +854,12 @@ def _carried_nearest(tb, q, lam0, lam_map, B, A, slack, tau):
 
 
 @nb.njit(cache=True)
-def _project(tb, q, v, tau, leading, pads, since, bias, biased):
+def _project(model, q, v, tau, leading, pads, since, bias, biased):
     """(the admissible command nearest ``tau`` (10,), the model's (Fx, Fy) (2, 2) of each foot
     under it) (``SupportLimits.project`` on two rolling feet)."""
     other = 1 - leading
-    G, floor = _admissible_rows(tb, pads, other, since)
-    lam_free, lam_map, B = _torque_maps(tb, q, v, leading)
+    G, floor = _admissible_rows(model, pads, other, since)
+    lam_free, lam_map, B = _torque_maps(model, q, v, leading)
     lam0 = lam_free.copy()
     if biased:
         lam0[:2] += bias[leading]
@@ -690,7 +876,7 @@ def _project(tb, q, v, tau, leading, pads, since, bias, biased):
             if found:
                 out = out + internal @ z
         if not found:
-            found, step = _carried_nearest(tb, q, lam0, lam_map, B, A, slack, tau)
+            found, step = _carried_nearest(model, q, lam0, lam_map, B, A, slack, tau)
             if found:
                 out = out + step
     lam = lam_free + lam_map @ out
@@ -700,7 +886,7 @@ def _project(tb, q, v, tau, leading, pads, since, bias, biased):
 
 
 @nb.njit(cache=True, inline="always")
-def _limited(tb, st, t, q, v, tau, correction, code, pads):
+def _limited(model, st, t, q, v, tau, correction, code, pads):
     """(the correction within what the feet can pass to the ground, the one the delay predictor
     carries) (``WalkController._limited`` with the support limit, no sole limits)."""
     on_both = pads[0, 1] != 0.0 and pads[1, 1] != 0.0
@@ -709,10 +895,10 @@ def _limited(tb, st, t, q, v, tau, correction, code, pads):
     elif math.isnan(st.scalars[2]):
         st.scalars[2] = t
     carried = correction.copy()
-    if tb.settings[5] != 0.0 and on_both:
+    if model.settings[5] != 0.0 and on_both:
         # The leading foot struck last: the configuration's, or the one that has just landed.
         leading = code % 2 if code >= 2 else 1 - code % 2
-        projected, predicted = _project(tb, q, v, tau + correction, leading, pads, t - st.scalars[2],
+        projected, predicted = _project(model, q, v, tau + correction, leading, pads, t - st.scalars[2],
                                         pads - st.predicted, st.scalars[3] != 0.0)
         st.predicted[:], st.scalars[3] = predicted, 1.0
         return projected - tau, carried
@@ -744,20 +930,23 @@ def controller_step(tb, st, t, q, v, code, pads):
         [N·m].
     """
     dt, d = tb.settings[0], st.sent.shape[0]
+    model = ModelArrays(tb.params, tb.soles, tb.settings)  # what the helpers read, not all the tables
     previous = int(st.scalars[0])
     st.scalars[0] = code
-    t, st.scalars[4] = _landing_overdue(tb, t, code)
+    t, st.scalars[4] = _landing_overdue(tb.settings, tb.motion, tb.configuration, t, code)
     if previous >= 0 and code >= 2 > previous:
         st.scalars[1] = t  # a sensed heel strike
     nominal = tb.configuration[_position(tb.motion, t + 0.5 * dt)[0]]
-    tau_nom = _nominal_torque(tb, t, _fed(tb, code, nominal, pads, q), dt)
-    impact = _in_impact_window(tb, st, t)
-    system = (np.zeros((_NQ, 4)), np.zeros((4, _NQ)), np.zeros((_NQ, _NQ)))
-    if impact:
-        system = _impact_system(tb, q)
+    tables = NominalArrays(tb.motion, tb.configuration, tb.tau, tb.rate, tb.acc, tb.limits, tb.event,
+                           tb.event_torque)
+    tau_nom = _nominal_torque(tables, t, _fed(model, code, nominal, pads, q), dt)
+    if _in_impact_window(tb.settings, tb.motion, tb.strikes, st.scalars, t):
+        system = _impact_system(model, q)
         v = _plastic_impact(system, v)
-    correction, arm_servo = _feedback(tb, st, t, t - d * dt, q, v, code, impact, system)
-    correction, carried = _limited(tb, st, t, q, v, tau_nom, correction, code, pads)
+        correction, arm_servo = _feedback(tb, st, t, t - d * dt, q, v, code, system)
+    else:
+        correction, arm_servo = _feedback(tb, st, t, t - d * dt, q, v, code, None)
+    correction, carried = _limited(model, st, t, q, v, tau_nom, correction, code, pads)
     for n in range(d - 1):  # the predictor's history, shifted
         st.sent[n] = st.sent[n + 1]
     if d:
@@ -765,10 +954,11 @@ def controller_step(tb, st, t, q, v, code, pads):
     return tau_nom + correction + arm_servo, tau_nom
 
 
-@nb.njit(cache=True)
-def _arm_servo(tb, q, v, q_d, v_d):
-    """The arm servos' torques (10,) (``WalkController._arm_servo``; zero with zero gains)."""
-    out = np.zeros(_NU)
+@nb.njit(cache=True, inline="always")
+def _arm_servo_into(tb, q, v, q_d, v_d, out):
+    """The arm servos' torques (10,) into ``out``, returned (``WalkController._arm_servo``; zero
+    with zero gains)."""
+    out[:] = 0.0
     for k in range(4):
         j = _ARM_JOINTS[k]
         c = j + 3
