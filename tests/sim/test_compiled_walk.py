@@ -35,6 +35,20 @@ def _both(settings: dict) -> tuple[WalkRecord, WalkRecord]:
     return python, simulate_compiled_walk(parts, config.mu_rad_s, config.controller)
 
 
+def _same_floor_forces(compiled: np.ndarray, python: np.ndarray, atol: float) -> None:
+    """The feet's forces (2, 3, n) agree to ``atol`` N, except that in double support the pair's
+    horizontal squeeze (equal and opposite Fx, which moves nothing) may part by 10 ``atol``:
+    like the torques' internal-force share, it is set by the solve's regularisation (measured,
+    the paper's scenario with integral action: 1.15e-6 N at two samples, the pair's sum to
+    1.0e-8 N)."""
+    difference = compiled - python
+    both = (python[0, 1] != 0.0) & (python[1, 1] != 0.0)
+    np.testing.assert_allclose(compiled.sum(axis=0), python.sum(axis=0), rtol=0.0, atol=atol)
+    np.testing.assert_allclose(compiled[:, 1:], python[:, 1:], rtol=0.0, atol=atol)
+    assert np.abs(difference[:, 0, ~both]).max(initial=0.0) <= atol
+    assert np.abs(difference[:, 0, both]).max(initial=0.0) <= 10.0 * atol
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(SCENARIOS))
 def test_the_compiled_walk_records_the_python_walk(name: str) -> None:
@@ -50,8 +64,9 @@ def test_the_compiled_walk_records_the_python_walk(name: str) -> None:
     assert compiled.events == python.events
     assert compiled.time_s.shape == python.time_s.shape
     np.testing.assert_array_equal(compiled.time_s, python.time_s)
+    _same_floor_forces(compiled.foot_forces_N, python.foot_forces_N, 1e-6 * looser)
     for series, atol in (("q", 1e-12), ("q_desired", 1e-12), ("v_desired", 1e-12), ("tau_nominal_Nm", 1e-12),
-                         ("v", 1e-8), ("tau_Nm", 1e-6), ("foot_forces_N", 1e-6), ("cop_x_m", 1e-12),
+                         ("v", 1e-8), ("tau_Nm", 1e-6), ("cop_x_m", 1e-12),
                          ("support_min_m", 1e-12), ("support_max_m", 1e-12), ("zmp_x_m", 1e-9),
                          ("rate_norm_rad_s", 1e-12)):
         np.testing.assert_allclose(getattr(compiled, series), getattr(python, series), rtol=0.0,
