@@ -79,7 +79,7 @@ __all__ = ["finite_horizon_gains", "phase_samples", "time_varying_stance_channel
 _DEG = math.pi / 180.0
 _NQ, _NU = 13, 10
 _FIRST_JOINT = int(FullCoordinate.RIGHT_HIP)  # joint j's coordinate is _FIRST_JOINT + j
-_LEG_JOINTS = 6
+_LEG_JOINTS = 6  # the state's first joints (right leg, left leg): those with integral action
 
 
 def phase_samples(mask: np.ndarray) -> np.ndarray:
@@ -232,14 +232,14 @@ def time_varying_stance_channel(design: FullModel, motion: SampledMotion, tau: F
         The swing sole's height weighted at this scale [m] (0, default: not weighted) over the
         phase's last this many seconds (module docstring).
     integral_fraction : float
-        The joints' integral action at this fraction of the bandwidth (module docstring; 0: none).
+        The leg joints' integral action at this fraction of the bandwidth (module docstring).
 
     Returns
     -------
     TrackingChannel
         Outputs the trunk and the joints; gains on the phase's samples (the first sample's
-        elsewhere), the trunk's integral column zero (all of them without integral action); the
-        sampled model for the delay predictor.
+        elsewhere), the trunk's and the arms' integral columns zero (all of them with
+        ``integral_fraction`` 0); the sampled model for the delay predictor.
     """
     _check_settings(stance, trunk_weight, every, landing_height_m, landing_window_s)
     joints = [int(j) for j in (*leg_joints(design, "right"), *leg_joints(design, "left"))]
