@@ -251,8 +251,8 @@ class WalkConfig:
         integral weight 1/(1°·s)², a corner near 1 rad/s. Measured under the paper's scenario,
         10 cycles: at 0.1 and 12 Hz the noise seeds 0–29 all complete, worst ankle RMS from the
         third cycle 1.01° (1.41° at 0), knee 0.40° (0.44°), but the trunk's error reaches −0.89°
-        (−0.52°); at 0.1 and 14 Hz the seeds 0–9 complete with a worst ankle of 0.75° and knee
-        0.37°. It costs robustness: at 12 Hz the largest push at mid single support falls from
+        (−0.52°); at 0.1 and 14 Hz all 30 complete, worst ankle 1.15° (seed 13; the others
+        ≤ 0.75°), knee 0.40°. It costs robustness: at 12 Hz the largest push at mid single support falls from
         6.5/8.5 to 3.5/3.0 N·s (forward/backward), the push study's survivors from 12 to 7 of
         20 (3 at 14 Hz), and at 8 Hz 4 of the seeds 0–9 fail (none at 0).
     ankle_limit : bool
