@@ -386,9 +386,8 @@ def bandwidth_weights(dynamics: ErrorDynamics, bandwidth_hz: float = 5.0,
                              "a joint-subset linearisation with a nonzero input on each joint")
     w = 2.0 * math.pi * bandwidth_hz
     torque = float(angle) * inverse_inertia**2 / w**4
-    integral = integral_weight(float(angle), bandwidth_hz, integral_fraction)
-    if integral_fraction == 0.0:
-        integral = base.integral
+    integral = (base.integral if integral_fraction == 0.0
+                else integral_weight(float(angle), bandwidth_hz, integral_fraction))
     return LqrWeights(base.angle, float(angle) / w**2, integral, torque)
 
 

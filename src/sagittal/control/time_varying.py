@@ -77,6 +77,7 @@ from sagittal.model.planar import FullModel
 __all__ = ["finite_horizon_gains", "phase_samples", "time_varying_stance_channel"]
 
 _DEG = math.pi / 180.0
+_ANGLE_WEIGHT = 1.0 / _DEG**2  # Bryson's: an acceptable joint-angle error of 1°
 _NQ, _NU = 13, 10
 _FIRST_JOINT = int(FullCoordinate.RIGHT_HIP)  # joint j's coordinate is _FIRST_JOINT + j
 _LEG_JOINTS = 6  # the state's first joints (right leg, left leg): those with integral action
@@ -192,7 +193,7 @@ def _weights(first: ErrorDynamics, n_joints: int, h: float, bandwidth_hz: float,
     m = n_joints + 1
     inverse_inertia = np.abs(first.b[m + 1 + np.arange(n_joints), np.arange(n_joints)])
     w = 2.0 * math.pi * bandwidth_hz
-    angle = np.full(m, 1.0 / _DEG**2)
+    angle = np.full(m, _ANGLE_WEIGHT)
     angle[0] *= trunk_weight
     Q = np.diag(np.concatenate([angle, np.full(m, 1.0 / (_DEG * w) ** 2)])) * h
     R = np.diag(inverse_inertia**2 / (_DEG**2 * w**4)) * h
@@ -253,7 +254,7 @@ def time_varying_stance_channel(design: FullModel, motion: SampledMotion, tau: F
     A, B, first = _models(design, motion, tau, stance, samples, state, joints, h, every)
     Q, R = _weights(first, len(joints), h, bandwidth_hz, trunk_weight)
     costs = _landing_costs(design, motion, stance, samples, state, Q, h, landing_height_m, landing_window_s)
-    integral = integral_weight(1.0 / _DEG**2, bandwidth_hz, integral_fraction)
+    integral = integral_weight(_ANGLE_WEIGHT, bandwidth_hz, integral_fraction)
     A_aug, B_aug, costs = _with_integrals(A, B, costs, h, integral)
     P_end = scipy.linalg.solve_discrete_are(A_aug[-1], B_aug[-1], costs[-1], R)
     K = finite_horizon_gains(A_aug, B_aug, costs, R, P_end)

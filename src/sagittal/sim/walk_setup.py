@@ -783,14 +783,14 @@ def _controller(config: WalkConfig, design: FullModel, table: CycleTable, dt: fl
     # One cost for the whole walk: the start's channels take the cycle's weights (their torque
     # scale read in the walking configurations, not at the standing pose: walk_channels).
     weights = walk_weights(design, table.motion, table.torques.tau, config.bandwidth_hz, config.stance_design,
-                           float(config.integral_fraction))
+                           config.integral_fraction)
 
     def channels(of: SampledMotion, tau: np.ndarray) -> dict[str, tuple[TrackingChannel, ...]]:
         return walk_channels(design, of, tau, weights, sample_time_s=dt, bandwidth_hz=config.bandwidth_hz,
                              stance_design=config.stance_design,
                              landing_height_m=config.landing_height_mm * 1e-3,
                              arms=config.arms == "modelled",
-                             integral_fraction=float(config.integral_fraction))
+                             integral_fraction=config.integral_fraction)
 
     filter_hz = float(config.filter_hz)
     estimator = ComplementaryFilter(dt, filter_hz) if filter_hz > 0.0 else None
