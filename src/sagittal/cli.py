@@ -320,7 +320,8 @@ def _cmd_walk(args: argparse.Namespace) -> int:
                         ("landing_extension_ms", "landing_extension_ms"),
                         ("impact_window_ms", "impact_window_ms"), ("nominal", "nominal"),
                         ("engine", "engine"), ("arms", "arms"), ("bandwidth_hz", "bandwidth_hz"),
-                        ("integral_fraction", "integral_fraction")):
+                        ("integral_fraction", "integral_fraction"),
+                        ("trailing_release", "trailing_release")):
         if getattr(args, option) is not None:
             overrides[key] = getattr(args, option)
     if args.no_impacts:
@@ -533,6 +534,10 @@ def _add_walk_command(sub: Any) -> None:
     p.add_argument("--integral-fraction", type=float, metavar="F",
                    help="integral action within a stride, its corner at F times the bandwidth (default 0: "
                         "the single supports without integrators)")
+    p.add_argument("--trailing-release", type=float, metavar="F",
+                   help="each double support's trailing leg designed as a stance leg on its toe, its gains "
+                        "released to the swing design's over F of the phase (default 0.4; 0: the swing "
+                        "design throughout)")
     p.add_argument("--phase-reset-ms", type=float, metavar="MS",
                    help="a foot landing or lifting off up to MS ms before the gait does sets the "
                         "reference clock on to it (default 0: off)")

@@ -9,8 +9,10 @@ import pytest
 
 import sagittal as sg
 from sagittal.control.gain_design import LqrWeights
+from sagittal.control.synthesized_table import synthesized_cycle_table
 from sagittal.control.tracking import (
     computed_torques,
+    double_support_channels,
     leg_joint_errors,
     single_support_channels,
     single_support_weights,
@@ -18,6 +20,7 @@ from sagittal.control.tracking import (
 from sagittal.model.contact import FootContact, constrained_forward_dynamics, constraint_jacobian
 from sagittal.reference.segment_reference import builtin_segment_reference
 from sagittal.sim.walk_events import Push
+from sagittal.synthesis.gait_folder import heel_strike_gait
 from tests.support import double_stance_pose
 from tests.support.pinned_stance import pinned_stance_run
 from tests.support.single_phase import (
@@ -192,3 +195,31 @@ def test_computed_torque_commands_the_legs_through_the_constrained_dynamics_arms
         change = np.zeros(10)
         change[:6] = rng.normal(0.0, 1.0, 6)
         assert miss(tau + change) >= best - 1e-9 * best
+
+
+def test_the_trailing_leg_stands_on_its_toe_at_the_strike_and_is_released_to_its_swing_design() -> None:
+    """In the shipped gait's right-leading double support the left (trailing) leg's channel is a
+    stance design on its toe at the strike: its ankle's gain on its own angle ten times the swing
+    design's (measured 415 against 37 N·m/rad), its gains the swing design's exactly from the
+    release fraction on and outside the phase; the leading leg's channel is the same either way."""
+    gait = heel_strike_gait()
+    model = sg.FullModel(gait.body_for(sg.presets.winter_subject()))
+    table = synthesized_cycle_table(model, gait, 1e-3)
+    motion = table.motion
+    mask = np.array([motion.configuration(j).value == "double_right_leading" for j in range(motion.samples)])
+    args = (model, motion.q, motion.qd, motion.qdd, table.torques.tau, "right", None, 8, 1e-3, 12.0, mask)
+    lead, trailing = double_support_channels(*args, trailing_release=0.4)
+    lead_0, swing = double_support_channels(*args, trailing_release=0.0)
+    np.testing.assert_array_equal(lead.gains, lead_0.gains)
+    assert "left" in trailing.name and "left" in swing.name
+    np.testing.assert_array_equal(trailing.output, swing.output)
+    steps = np.flatnonzero(mask)
+    strike = steps[0]
+    assert abs(trailing.gains[strike, 0, 0]) > 10.0 * abs(swing.gains[strike, 0, 0])  # ankle on its angle
+    released = steps[steps - steps[0] >= 0.4 * (steps[-1] - steps[0])]
+    np.testing.assert_array_equal(trailing.gains[released], swing.gains[released])
+    np.testing.assert_array_equal(trailing.gains[~mask], swing.gains[~mask])
+    np.testing.assert_array_equal(trailing.transition[released], swing.transition[released])
+    for bad in (-0.1, 1.5, float("nan")):
+        with pytest.raises(sg.errors.ParameterError, match="trailing_release"):
+            double_support_channels(*args, trailing_release=bad)

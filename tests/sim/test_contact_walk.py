@@ -9,12 +9,13 @@ import numpy as np
 import pytest
 
 import sagittal as sg
+from sagittal.control.tracking import leg_joint_errors
 from sagittal.inverse.gait_initiation import standing_pose
 from sagittal.model.contact import FootContact
 from sagittal.sim.contact_walk import TOUCH_STEPS, FootTouch
 from sagittal.sim.walk import WalkScenario, simulate_walk
 from sagittal.sim.walk_events import Push
-from sagittal.sim.walk_record import CONTACT_NAMES, WalkRecord
+from sagittal.sim.walk_record import CONTACT_NAMES, PHASE_NAMES, WalkRecord
 from sagittal.sim.walk_setup import WalkConfig, run_walk
 
 
@@ -213,6 +214,35 @@ def test_the_support_limit_keeps_the_paper_scenario_on_its_feet() -> None:
     _honest(limited)
     free = run_walk(WalkConfig(support_limit=False, **settings))  # type: ignore[arg-type]
     assert free.status in ("FALLEN", "FAILED"), (free.status, free.reason)
+
+
+def _trailing_ankle_error_in_double_support(record) -> float:  # type: ignore[no-untyped-def]
+    """RMS [rad] from the second cycle of each double support's trailing ankle (the leg whose
+    single support the double support follows)."""
+    errors = leg_joint_errors(record.q, record.q_desired)
+    double = PHASE_NAMES.index("double_support")
+    before, rows = "", []
+    for k, phase in enumerate(record.phase):
+        if phase != double:
+            before = PHASE_NAMES[phase]
+        elif record.time_s[k] >= record.time_s[0] + record.period_s:
+            rows.append(errors[0 if before == "right_support" else 3, k])
+    return float(np.sqrt(np.mean(np.square(rows))))
+
+
+def test_the_trailing_leg_designed_as_a_stance_leg_on_its_toe_tracks_its_push_off() -> None:
+    """The paper's scenario: a 10 % heavier model pushes off too hard with the trailing foot.
+    Designed as a swing leg (``trailing_release = 0``) its ankle's gains are the foot's and the
+    error stays; as a stance leg on its toe released to the swing design over 40 % of the phase
+    (the default) it is corrected. Measured over 3 cycles, the trailing ankle's RMS in double
+    support 1.86° against 2.77° (10 cycles from the third: 1.52° against 2.63°)."""
+    settings = dict(cycles=3)  # the defaults: the paper's scenario
+    released = run_walk(WalkConfig(**settings))  # type: ignore[arg-type]
+    swing = run_walk(WalkConfig(trailing_release=0.0, **settings))  # type: ignore[arg-type]
+    for r in (released, swing):
+        assert r.status == "COMPLETED", (r.status, r.reason)
+    errors = [_trailing_ankle_error_in_double_support(r) for r in (released, swing)]
+    assert errors[0] < 0.8 * errors[1], np.degrees(errors)
 
 
 def test_the_default_walk_is_the_paper_scenario_on_rolling_feet_and_completes_its_ten_cycles() -> None:

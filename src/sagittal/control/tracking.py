@@ -52,6 +52,7 @@ from sagittal.model.planar import FullModel, ReducedModel
 __all__ = [
     "TrackingChannel",
     "computed_torques",
+    "double_support_channels",
     "leg_joint_errors",
     "leg_pid_torques",
     "pid_gains",
@@ -333,6 +334,96 @@ def single_support_channels(design: FullModel, q: FloatArray, qd: FloatArray, qd
                                                  sample_time_s, h)
     return stance_channel, _swing_channel(design, q, qd, tau_nominal, stance, grid, phase, swing_w,
                                           sample_time_s, h)
+
+
+def double_support_channels(design: FullModel, q: FloatArray, qd: FloatArray, qdd: FloatArray,
+                            tau_nominal: FloatArray, leading: str = "right",
+                            weights: LqrWeights | WeightPair | None = None, grid_points: int = 34,
+                            sample_time_s: float | None = 1e-3, bandwidth_hz: float = 5.0,
+                            design_mask: np.ndarray | None = None, trailing_release: float = 0.4,
+                            integral_fraction: float = 0.0) -> tuple[TrackingChannel, TrackingChannel]:
+    """The leading- and trailing-leg channels along a desired double support on rolling feet.
+
+    The leading leg's is :func:`single_support_channels`' constrained stance channel. The trailing
+    leg stands on its foot's toe and passes its share of the weight to the leading foot over the
+    phase (the shipped gait's: 76 % of it at the strike, none at the toe off). While it carries
+    load its ankle works against the body, not the foot alone: the swing design's gains (sized
+    for the foot's inertia: 37 N·m/rad on the ankle's own angle at the shipped gait's strike,
+    against the stance design's 415) leave a 10 % heavier model's excess push-off uncorrected.
+    So it is designed as a stance leg on its own foot (the constrained design on that foot,
+    :func:`~sagittal.control.gain_design.bandwidth_weights` read at the phase's first sample)
+    and its gains pass to the swing design's by a smoothstep α = 3x² − 2x³,
+    x = 1 − s / ``trailing_release``, s the phase's elapsed fraction: all stance at the strike,
+    all swing from that fraction on, well before the unloaded foot leaves the floor (the
+    gains and the sampled models for the delay predictor alike).
+
+    Parameters
+    ----------
+    design, q, qd, qdd, tau_nominal, weights, grid_points, sample_time_s, bandwidth_hz
+        As :func:`single_support_channels` (``weights``: the leading stance and the trailing swing
+        design's).
+    leading : {"right", "left"}
+        The leg that struck last.
+    design_mask : ndarray of bool, shape (N,)
+        The double support's steps (one run, which may wrap around the cycle's end).
+    trailing_release : float
+        In [0, 1]; 0: the trailing leg's swing design throughout.
+    integral_fraction : float
+        The trailing stance design's integral weight
+        (:func:`~sagittal.control.gain_design.bandwidth_weights`).
+
+    Returns
+    -------
+    (TrackingChannel, TrackingChannel)
+        Leading leg, trailing leg.
+
+    Raises
+    ------
+    ParameterError
+        ``trailing_release`` outside [0, 1], or no ``design_mask``.
+    """
+    if not (np.isfinite(trailing_release) and 0.0 <= trailing_release <= 1.0):
+        raise ParameterError("trailing_release", trailing_release,
+                             "a fraction of the double support in [0, 1]")
+    if design_mask is None:
+        raise ParameterError("design_mask", design_mask, "the double support's steps")
+    q, qd, qdd, tau_nominal = (np.asarray(x, dtype=float) for x in (q, qd, qdd, tau_nominal))
+    lead_channel, swing = single_support_channels(design, q, qd, qdd, tau_nominal, leading, weights,
+                                                  grid_points, sample_time_s, bandwidth_hz, design_mask,
+                                                  "constrained")
+    if trailing_release == 0.0:
+        return lead_channel, swing
+    trailing = "left" if leading == "right" else "right"
+    grid = _design_grid(_design_steps(design, trailing, q.shape[1], design_mask), grid_points, "constrained")
+    stance_w = bandwidth_weights(rolling_stance_point(design, q, qd, tau_nominal, trailing, int(grid[0])),
+                                 bandwidth_hz, integral_fraction=integral_fraction)
+    h = 1e-3 if sample_time_s is None else float(sample_time_s)
+    stance = _constrained_stance_channel(design, q, qd, tau_nominal, trailing, grid, grid.astype(float),
+                                         stance_w, sample_time_s, h)
+    from sagittal.control.time_varying import phase_samples  # it builds on this module
+
+    alpha = _release_blend(q.shape[1], phase_samples(design_mask), trailing_release)
+    return lead_channel, _blended(f"{trailing} trailing leg (stance on its toe, released to swing)",
+                                  stance, swing, alpha)
+
+
+def _release_blend(n: int, steps: np.ndarray, release: float) -> FloatArray:
+    """α (n,) of :func:`double_support_channels`: the smoothstep on the phase's ``steps``, 0 elsewhere."""
+    alpha = np.zeros(n)
+    elapsed = (steps - steps[0]) / max(1, steps[-1] - steps[0])
+    x = np.clip(1.0 - elapsed / release, 0.0, 1.0)
+    alpha[steps] = x * x * (3.0 - 2.0 * x)
+    return alpha
+
+
+def _blended(name: str, stance: TrackingChannel, swing: TrackingChannel,
+             alpha: FloatArray) -> TrackingChannel:
+    """The channel of ``stance``'s gains and sampled models at α, ``swing``'s at 1 − α (same outputs)."""
+    a = alpha[:, None, None]
+    return TrackingChannel(name, swing.output, swing.torque_map, a * stance.gains + (1.0 - a) * swing.gains,
+                           swing.y_desired, swing.y_rate_desired, swing.outside,
+                           a * stance.transition + (1.0 - a) * swing.transition,
+                           a * stance.input_matrix + (1.0 - a) * swing.input_matrix)
 
 
 def _design_grid(candidates: np.ndarray, grid_points: int,

@@ -7,7 +7,10 @@ for either leg):
 * ``right_support`` / ``left_support`` — that leg's stance channel (the reduced model with its
   pinned ankle; the stance hip regulates the trunk) and the other leg's swing channel;
 * ``double_right_leading`` / ``double_left_leading`` — the leading leg (the one that struck last)
-  as the stance channel and the trailing leg on its own full-model rows.
+  as the stance channel and the trailing leg on its own full-model rows; on rolling feet (the
+  constrained and time-varying designs) the trailing leg a stance leg on its toe at the strike,
+  released to those rows over the phase
+  (:func:`~sagittal.control.tracking.double_support_channels`).
 
 Each configuration's schedule is designed on the samples of the nominal cycle where the nominal
 motion is in that configuration, and looked up (eq. 27, by the nominal angles) at every sample
@@ -37,6 +40,7 @@ from sagittal.control.tracking import (
     TrackingChannel,
     WeightPair,
     computed_torques,
+    double_support_channels,
     leg_pid_torques,
     pid_gains,
     single_support_channels,
@@ -189,7 +193,8 @@ def walk_channels(design: FullModel, motion: SampledMotion, tau: FloatArray,
                   weights: LqrWeights | Mapping[str, WeightPair] | None = None,
                   sample_time_s: float = 1e-3, bandwidth_hz: float = 5.0, grid_points: int = SCHEDULE_POINTS,
                   stance_design: str = "reduced", landing_height_m: float = 0.0, arms: bool = True,
-                  integral_fraction: float = 0.0) -> dict[str, tuple[TrackingChannel, ...]]:
+                  integral_fraction: float = 0.0, trailing_release: float = 0.4
+                  ) -> dict[str, tuple[TrackingChannel, ...]]:
     """The channel sets of the four configurations along a motion (module docstring).
 
     Parameters
@@ -225,6 +230,10 @@ def walk_channels(design: FullModel, motion: SampledMotion, tau: FloatArray,
         of each single support (0: not), the arm joints in its designs (False holds them:
         :mod:`~sagittal.control.arm_servo`; the other designs' channels are the legs' anyway) and
         its single supports' integral action at this fraction of the bandwidth (0: none).
+    trailing_release : float
+        ``"constrained"`` and ``"time_varying"``: the double supports' trailing leg designed as a
+        stance leg on its toe, released to its swing design over this fraction of the phase
+        (:func:`~sagittal.control.tracking.double_support_channels`; 0: the swing design).
 
     Returns
     -------
@@ -241,6 +250,12 @@ def walk_channels(design: FullModel, motion: SampledMotion, tau: FloatArray,
             continue
         if mask.sum() < grid_points:
             raise ParameterError("table", name, f"at least {grid_points} samples of each configuration")
+        if Configuration(name).is_double and _scheduled_design(stance_design) == "constrained":
+            out[name] = double_support_channels(design, motion.q, motion.qd, motion.qdd, tau,
+                                                _stance_side(name).value, _chosen(weights, name), grid_points,
+                                                sample_time_s, bandwidth_hz, mask, trailing_release,
+                                                integral_fraction)
+            continue
         out[name] = single_support_channels(design, motion.q, motion.qd, motion.qdd, tau, _stance_side(name),
                                             _chosen(weights, name), grid_points, sample_time_s, bandwidth_hz,
                                             mask, _scheduled_design(stance_design))

@@ -143,7 +143,7 @@ _RANGES = (("dt_ms", 0.05, 10.0), ("start_time_s", 0.0, 100.0), ("first_stance_s
            ("bandwidth_hz", 0.1, 100.0), ("filter_hz", 0.0, 500.0), ("mu_rad_s", 0.0, 1e3),
            ("phase_reset_ms", 0.0, 200.0), ("landing_extension_ms", 0.0, 200.0),
            ("impact_window_ms", 0.0, 200.0), ("landing_height_mm", 0.0, 100.0),
-           ("integral_fraction", 0.0, 1.0))
+           ("integral_fraction", 0.0, 1.0), ("trailing_release", 0.0, 1.0))
 
 
 @dataclass(frozen=True)
@@ -255,6 +255,18 @@ class WalkConfig:
         ≤ 0.75°), knee 0.40°. It costs robustness: at 12 Hz the largest push at mid single support falls from
         6.5/8.5 to 3.5/3.0 N·s (forward/backward), the push study's survivors from 12 to 7 of
         20 (3 at 14 Hz), and at 8 Hz 4 of the seeds 0–9 fail (none at 0).
+    trailing_release : float
+        ``stance_design`` ``"constrained"`` or ``"time_varying"``: each double support's trailing
+        leg, on its toe and still carrying most of the weight at the strike, designed as a stance
+        leg on that foot, its gains released to its swing design's by a smoothstep over this
+        fraction of the phase (:func:`~sagittal.control.tracking.double_support_channels`); 0: the
+        swing design throughout. Measured under the paper's scenario, 10 cycles, ankle
+        RMS from the third cycle (noise seed 0): 1.39/1.41° at 0, 1.08/1.07° at 0.2, 0.97/0.96°
+        at 0.4, 0.93/1.20° at 0.5, 1.38/1.55° at 0.6; at 0.8 and 1 the walk fails (diverging at
+        2.5 and 3.9 s). At 0.4 (the default) the seeds 0–29 all complete,
+        worst ankle 1.30°, knee 0.39°, trunk within −0.49 … +0.30°; the push study's
+        survivors 13 of 20 (12 at 0), the largest push at mid single support 9.5/7.5 N·s
+        (6.5/8.5 at 0).
     ankle_limit : bool
         ``foot="flat"``, scheduled controller: hold the flat stance foot's ankle torque to what
         the foot can pass to the ground with its centre of pressure 10 mm inside heel and toe,
@@ -362,6 +374,7 @@ class WalkConfig:
     mu_rad_s: float = 6.0
     stance_design: str = "auto"
     integral_fraction: float = 0.0
+    trailing_release: float = 0.4
     ankle_limit: bool = True
     support_limit: bool = True
     filter_hz: float | str = "auto"
@@ -790,7 +803,8 @@ def _controller(config: WalkConfig, design: FullModel, table: CycleTable, dt: fl
                              stance_design=config.stance_design,
                              landing_height_m=config.landing_height_mm * 1e-3,
                              arms=config.arms == "modelled",
-                             integral_fraction=config.integral_fraction)
+                             integral_fraction=config.integral_fraction,
+                             trailing_release=config.trailing_release)
 
     filter_hz = float(config.filter_hz)
     estimator = ComplementaryFilter(dt, filter_hz) if filter_hz > 0.0 else None
