@@ -525,28 +525,7 @@ def _add_walk_command(sub: Any) -> None:
                         "(soft touchdown; heel_strike, rolling feet's default: landing at 0.2 m/s; "
                         "ellipse_heel_strike: the same on the ellipse soles) or a gait folder of "
                         "`sagittal synthesize` (these on --foot rolling)")
-    p.add_argument("--stance-design", choices=["reduced", "constrained", "time_varying"],
-                   help="single support designed on the reduced or the constrained model, or the whole "
-                        "body's time-varying LQR over each single support (default along a synthesized gait)")
-    p.add_argument("--bandwidth-hz", type=float, metavar="HZ",
-                   help="the scheduled controller's loop bandwidth, every joint's LQR weights set for it "
-                        "(default 12)")
-    p.add_argument("--integral-fraction", type=float, metavar="F",
-                   help="integral action within a stride, its corner at F times the bandwidth (default 0: "
-                        "the single supports without integrators)")
-    p.add_argument("--trailing-release", type=float, metavar="F",
-                   help="each double support's trailing leg designed as a stance leg on its toe, its gains "
-                        "released to the swing design's over F of the phase (default 0.4; 0: the swing "
-                        "design throughout)")
-    p.add_argument("--phase-reset-ms", type=float, metavar="MS",
-                   help="a foot landing or lifting off up to MS ms before the gait does sets the "
-                        "reference clock on to it (default 0: off)")
-    p.add_argument("--landing-extension-ms", type=float, metavar="MS",
-                   help="a swing foot not down at its planned strike keeps the single support's "
-                        "reference, extended at its strike rates, for up to MS ms (default 60; 0: off)")
-    p.add_argument("--impact-window-ms", type=float, metavar="MS",
-                   help="rolling feet: for MS ms after a planned or a sensed heel strike the rate errors are "
-                        "fed back impact-invariantly (default 10; 0: off)")
+    _add_walk_design_options(p)
     p.add_argument("--plant", choices=["welded", "contact"],
                    help="the stance feet welded to the floor by the walk's events (Winter's gait's default), "
                         "or the honest contact plant where the floor decides each step what every foot "
@@ -569,6 +548,32 @@ def _add_walk_command(sub: Any) -> None:
     p.add_argument("--data", type=Path, metavar="DIR",
                    help="Winter's tables for Fig. 18 (default: the packaged copy)")
     p.set_defaults(run=_cmd_walk, writes="folder")
+
+
+def _add_walk_design_options(p: Any) -> None:
+    """``sagittal walk``'s options of the scheduled controller's design and its event handling."""
+    p.add_argument("--stance-design", choices=["reduced", "constrained", "time_varying"],
+                   help="single support designed on the reduced or the constrained model, or the whole "
+                        "body's time-varying LQR over each single support (default along a synthesized gait)")
+    p.add_argument("--bandwidth-hz", type=float, metavar="HZ",
+                   help="the scheduled controller's loop bandwidth, every joint's LQR weights set for it "
+                        "(default 12)")
+    p.add_argument("--integral-fraction", type=float, metavar="F",
+                   help="integral action within a stride, its corner at F times the bandwidth (default 0: "
+                        "the single supports without integrators)")
+    p.add_argument("--trailing-release", type=float, metavar="F",
+                   help="each double support's trailing leg designed as a stance leg on its toe, its gains "
+                        "released to the swing design's over F of the phase (default 0.4; 0: the swing "
+                        "design throughout)")
+    p.add_argument("--phase-reset-ms", type=float, metavar="MS",
+                   help="a foot landing or lifting off up to MS ms before the gait does sets the "
+                        "reference clock on to it (default 0: off)")
+    p.add_argument("--landing-extension-ms", type=float, metavar="MS",
+                   help="a swing foot not down at its planned strike keeps the single support's "
+                        "reference, extended at its strike rates, for up to MS ms (default 60; 0: off)")
+    p.add_argument("--impact-window-ms", type=float, metavar="MS",
+                   help="rolling feet: for MS ms after a planned or a sensed heel strike the rate errors are "
+                        "fed back impact-invariantly (default 10; 0: off)")
 
 
 def _add_sweep_command(sub: Any) -> None:

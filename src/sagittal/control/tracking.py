@@ -26,6 +26,17 @@ Channels of the single-support scheme (:func:`single_support_channels`):
   (:func:`~sagittal.control.error_dynamics.linearise_joints`, the rest held): outputs and inputs
   are those joint coordinates and torques.
 
+A double support on rolling feet (:func:`double_support_channels`) has the leading leg's
+constrained stance channel and a trailing-leg channel. The trailing leg stands on its foot's toe
+and passes its share of the weight to the leading foot over the phase (the shipped gait's: 76 %
+at the strike, none at the toe off). While it carries load its ankle works against the body, not
+the foot alone: the swing design's gains, sized for the foot's inertia (37 N·m/rad on the
+ankle's own angle at the shipped gait's strike, against the stance design's 415), leave a 10 %
+heavier model's excess push-off uncorrected. So it is designed as a stance leg on its own foot
+(the constrained design on that foot, its weights read at the phase's first sample), released
+to the swing design over the first part of the phase, well before the unloaded foot leaves the
+floor.
+
 The arms are not driven (zero torque): they are the disturbance the paper leaves them as.
 
 Baselines track the same six leg joints: independent-joint PID with no model (:func:`pid_gains`,
@@ -342,20 +353,11 @@ def double_support_channels(design: FullModel, q: FloatArray, qd: FloatArray, qd
                             sample_time_s: float | None = 1e-3, bandwidth_hz: float = 5.0,
                             design_mask: np.ndarray | None = None, trailing_release: float = 0.4,
                             integral_fraction: float = 0.0) -> tuple[TrackingChannel, TrackingChannel]:
-    """The leading- and trailing-leg channels along a desired double support on rolling feet.
-
-    The leading leg's is :func:`single_support_channels`' constrained stance channel. The trailing
-    leg stands on its foot's toe and passes its share of the weight to the leading foot over the
-    phase (the shipped gait's: 76 % of it at the strike, none at the toe off). While it carries
-    load its ankle works against the body, not the foot alone: the swing design's gains (sized
-    for the foot's inertia: 37 N·m/rad on the ankle's own angle at the shipped gait's strike,
-    against the stance design's 415) leave a 10 % heavier model's excess push-off uncorrected.
-    So it is designed as a stance leg on its own foot (the constrained design on that foot,
-    :func:`~sagittal.control.gain_design.bandwidth_weights` read at the phase's first sample)
-    and its gains pass to the swing design's by a smoothstep α = 3x² − 2x³,
-    x = 1 − s / ``trailing_release``, s the phase's elapsed fraction: all stance at the strike,
-    all swing from that fraction on, well before the unloaded foot leaves the floor (the
-    gains and the sampled models for the delay predictor alike).
+    """The leading- and trailing-leg channels along a desired double support on rolling feet
+    (module docstring): the leading leg's :func:`single_support_channels`' constrained stance
+    channel; the trailing leg's stance design on its toe at the strike, its gains and sampled
+    models passing to the swing design's by a smoothstep α = 3x² − 2x³, x = 1 − s /
+    ``trailing_release``, s the phase's elapsed fraction.
 
     Parameters
     ----------
@@ -394,17 +396,26 @@ def double_support_channels(design: FullModel, q: FloatArray, qd: FloatArray, qd
     if trailing_release == 0.0:
         return lead_channel, swing
     trailing = "left" if leading == "right" else "right"
-    grid = _design_grid(_design_steps(design, trailing, q.shape[1], design_mask), grid_points, "constrained")
-    stance_w = bandwidth_weights(rolling_stance_point(design, q, qd, tau_nominal, trailing, int(grid[0])),
-                                 bandwidth_hz, integral_fraction=integral_fraction)
-    h = 1e-3 if sample_time_s is None else float(sample_time_s)
-    stance = _constrained_stance_channel(design, q, qd, tau_nominal, trailing, grid, grid.astype(float),
-                                         stance_w, sample_time_s, h)
+    stance = _trailing_stance_channel(design, q, qd, tau_nominal, trailing, grid_points, sample_time_s,
+                                      bandwidth_hz, design_mask, integral_fraction)
     from sagittal.control.time_varying import phase_samples  # it builds on this module
 
     alpha = _release_blend(q.shape[1], phase_samples(design_mask), trailing_release)
     return lead_channel, _blended(f"{trailing} trailing leg (stance on its toe, released to swing)",
                                   stance, swing, alpha)
+
+
+def _trailing_stance_channel(design: FullModel, q: FloatArray, qd: FloatArray, tau: FloatArray,
+                             trailing: str, grid_points: int, sample_time_s: float | None,
+                             bandwidth_hz: float, design_mask: np.ndarray, integral_fraction: float
+                             ) -> TrackingChannel:
+    """The trailing leg's stance design on its own foot (:func:`double_support_channels`)."""
+    grid = _design_grid(_design_steps(design, trailing, q.shape[1], design_mask), grid_points, "constrained")
+    weights = bandwidth_weights(rolling_stance_point(design, q, qd, tau, trailing, int(grid[0])),
+                                bandwidth_hz, integral_fraction=integral_fraction)
+    h = 1e-3 if sample_time_s is None else float(sample_time_s)
+    return _constrained_stance_channel(design, q, qd, tau, trailing, grid, grid.astype(float), weights,
+                                       sample_time_s, h)
 
 
 def _release_blend(n: int, steps: np.ndarray, release: float) -> FloatArray:

@@ -231,35 +231,41 @@ def walk_channels(design: FullModel, motion: SampledMotion, tau: FloatArray,
         :mod:`~sagittal.control.arm_servo`; the other designs' channels are the legs' anyway) and
         its single supports' integral action at this fraction of the bandwidth (0: none).
     trailing_release : float
-        ``"constrained"`` and ``"time_varying"``: the double supports' trailing leg designed as a
-        stance leg on its toe, released to its swing design over this fraction of the phase
-        (:func:`~sagittal.control.tracking.double_support_channels`; 0: the swing design).
+        ``"constrained"``, ``"time_varying"``: the double supports' trailing leg's release
+        (:func:`~sagittal.control.tracking.double_support_channels`).
 
     Returns
     -------
     dict
         Configuration → (stance channel, swing channel), or (whole-body channel,).
     """
-    out: dict[str, tuple[TrackingChannel, ...]] = {}
-    for name, mask in _configuration_masks(motion).items():
-        if stance_design == "time_varying" and not Configuration(name).is_double:
-            side = _stance_side(name).value
-            out[name] = (time_varying_stance_channel(design, motion, tau, side, mask, sample_time_s,
-                                                     bandwidth_hz, landing_height_m=landing_height_m,
-                                                     arms=arms, integral_fraction=integral_fraction),)
-            continue
-        if mask.sum() < grid_points:
-            raise ParameterError("table", name, f"at least {grid_points} samples of each configuration")
-        if Configuration(name).is_double and _scheduled_design(stance_design) == "constrained":
-            out[name] = double_support_channels(design, motion.q, motion.qd, motion.qdd, tau,
-                                                _stance_side(name).value, _chosen(weights, name), grid_points,
-                                                sample_time_s, bandwidth_hz, mask, trailing_release,
-                                                integral_fraction)
-            continue
-        out[name] = single_support_channels(design, motion.q, motion.qd, motion.qdd, tau, _stance_side(name),
-                                            _chosen(weights, name), grid_points, sample_time_s, bandwidth_hz,
-                                            mask, _scheduled_design(stance_design))
-    return out
+    settings = (grid_points, sample_time_s, bandwidth_hz, stance_design, landing_height_m, arms,
+                integral_fraction, trailing_release)
+    return {name: _configuration_channels(design, motion, tau, name, mask, _chosen(weights, name), *settings)
+            for name, mask in _configuration_masks(motion).items()}
+
+
+def _configuration_channels(design: FullModel, motion: SampledMotion, tau: FloatArray, name: str,
+                            mask: np.ndarray, weights: LqrWeights | WeightPair | None, grid_points: int,
+                            sample_time_s: float, bandwidth_hz: float, stance_design: str,
+                            landing_height_m: float, arms: bool, integral_fraction: float,
+                            trailing_release: float) -> tuple[TrackingChannel, ...]:
+    """Configuration ``name``'s channels (:func:`walk_channels`, its arguments)."""
+    stance = _stance_side(name).value
+    double = Configuration(name).is_double
+    if stance_design == "time_varying" and not double:
+        return (time_varying_stance_channel(design, motion, tau, stance, mask, sample_time_s, bandwidth_hz,
+                                            landing_height_m=landing_height_m, arms=arms,
+                                            integral_fraction=integral_fraction),)
+    if mask.sum() < grid_points:
+        raise ParameterError("table", name, f"at least {grid_points} samples of each configuration")
+    if double and _scheduled_design(stance_design) == "constrained":
+        return double_support_channels(design, motion.q, motion.qd, motion.qdd, tau, stance, weights,
+                                       grid_points, sample_time_s, bandwidth_hz, mask, trailing_release,
+                                       integral_fraction)
+    return single_support_channels(design, motion.q, motion.qd, motion.qdd, tau, stance, weights,
+                                   grid_points, sample_time_s, bandwidth_hz, mask,
+                                   _scheduled_design(stance_design))
 
 
 def _chosen(weights: LqrWeights | Mapping[str, WeightPair] | None,
