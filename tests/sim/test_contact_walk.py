@@ -191,15 +191,15 @@ def test_the_ellipse_soles_walk_their_heel_strike_gait() -> None:
 def test_a_late_landing_extended_walks_the_heavier_model_that_falls_without() -> None:
     """A 10 % heavier controller model holds the hip 4 mm high, and the swing foot lands 47 ms
     late. Read on the clock, the double support's reference holds the late foot up and the walk
-    is lost (measured with the other defaults of the rolling walk: FAILED, diverging at 3.74 s;
-    FALLEN at 2.74 s with the trailing leg's swing design); the single support extended past the planned
+    falls (measured 2.74 s with the other defaults of the rolling walk; 4.01 s before its impact
+    window and unfiltered angles); the single support extended past the planned
     strike (``landing_extension_ms``, default 60) walks on (10 cycles measured: COMPLETED)."""
     settings = dict(cycles=4, disturbances="none", mass_mismatch=0.1)
     extended = run_walk(WalkConfig(**settings))  # type: ignore[arg-type]
     assert extended.status == "COMPLETED", (extended.status, extended.reason)
     _honest(extended)
     on_clock = run_walk(WalkConfig(landing_extension_ms=0.0, **settings))  # type: ignore[arg-type]
-    assert on_clock.status in ("FALLEN", "FAILED"), (on_clock.status, on_clock.reason)
+    assert on_clock.status == "FALLEN", (on_clock.status, on_clock.reason)
 
 
 def test_the_support_limit_keeps_the_paper_scenario_on_its_feet() -> None:
@@ -232,13 +232,13 @@ def _trailing_ankle_error_in_double_support(record) -> float:  # type: ignore[no
 
 def test_the_trailing_leg_designed_as_a_stance_leg_on_its_toe_tracks_its_push_off() -> None:
     """The paper's scenario: a 10 % heavier model pushes off too hard with the trailing foot.
-    Designed as a swing leg (``trailing_release = 0``) its ankle's gains are the foot's and the
-    error stays; as a stance leg on its toe released to the swing design over 40 % of the phase
-    (the default) it is corrected. Measured over 3 cycles, the trailing ankle's RMS in double
+    Designed as a swing leg (``trailing_release = 0``, the default) its ankle's gains are the
+    foot's and the error stays; as a stance leg on its toe released to the swing design over 40 %
+    of the phase it is corrected. Measured over 3 cycles, the trailing ankle's RMS in double
     support 1.86° against 2.77° (10 cycles from the third: 1.52° against 2.63°)."""
     settings = dict(cycles=3)  # the defaults: the paper's scenario
-    released = run_walk(WalkConfig(**settings))  # type: ignore[arg-type]
-    swing = run_walk(WalkConfig(trailing_release=0.0, **settings))  # type: ignore[arg-type]
+    released = run_walk(WalkConfig(trailing_release=0.4, **settings))  # type: ignore[arg-type]
+    swing = run_walk(WalkConfig(**settings))  # type: ignore[arg-type]
     for r in (released, swing):
         assert r.status == "COMPLETED", (r.status, r.reason)
     errors = [_trailing_ankle_error_in_double_support(r) for r in (released, swing)]

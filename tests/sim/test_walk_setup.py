@@ -195,15 +195,15 @@ def test_integral_action_is_off_by_default_and_a_bad_fraction_is_refused(tmp_pat
 
 
 def test_the_trailing_release_is_a_fraction_of_the_double_support(tmp_path: Path) -> None:
-    """``trailing_release`` 0.4 by default; outside [0, 1] refused naming the field; read back from a
-    config file."""
-    assert WalkConfig().trailing_release == 0.4
+    """``trailing_release`` 0 (off) by default; outside [0, 1] refused naming the field; read back
+    from a config file."""
+    assert WalkConfig().trailing_release == 0.0
     for bad in (-0.1, 1.5, float("nan"), "late"):
         with pytest.raises(sg.errors.ParameterError, match="trailing_release"):
             WalkConfig(trailing_release=bad)  # type: ignore[arg-type]
     path = tmp_path / "config.toml"
-    path.write_text(walk_config_toml(WalkConfig(trailing_release=0.0)))
-    assert load_walk_config(path).trailing_release == 0.0
+    path.write_text(walk_config_toml(WalkConfig(trailing_release=0.4)))
+    assert load_walk_config(path).trailing_release == 0.4
 
 
 def test_the_paper_disturbances_are_the_default_and_none_turns_them_off(tmp_path: Path) -> None:

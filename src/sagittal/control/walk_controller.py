@@ -193,7 +193,7 @@ def walk_channels(design: FullModel, motion: SampledMotion, tau: FloatArray,
                   weights: LqrWeights | Mapping[str, WeightPair] | None = None,
                   sample_time_s: float = 1e-3, bandwidth_hz: float = 5.0, grid_points: int = SCHEDULE_POINTS,
                   stance_design: str = "reduced", landing_height_m: float = 0.0, arms: bool = True,
-                  integral_fraction: float = 0.0, trailing_release: float = 0.4
+                  integral_fraction: float = 0.0, trailing_release: float = 0.0
                   ) -> dict[str, tuple[TrackingChannel, ...]]:
     """The channel sets of the four configurations along a motion (module docstring).
 
@@ -232,7 +232,7 @@ def walk_channels(design: FullModel, motion: SampledMotion, tau: FloatArray,
         its single supports' integral action at this fraction of the bandwidth (0: none).
     trailing_release : float
         ``"constrained"``, ``"time_varying"``: the double supports' trailing leg's release
-        (:func:`~sagittal.control.tracking.double_support_channels`).
+        (:func:`~sagittal.control.tracking.double_support_channels`; 0: its swing design).
 
     Returns
     -------

@@ -259,14 +259,17 @@ class WalkConfig:
         ``stance_design`` ``"constrained"`` or ``"time_varying"``: each double support's trailing
         leg, on its toe and still carrying most of the weight at the strike, designed as a stance
         leg on that foot, its gains released to its swing design's by a smoothstep over this
-        fraction of the phase (:func:`~sagittal.control.tracking.double_support_channels`); 0: the
-        swing design throughout. Measured under the paper's scenario, 10 cycles, ankle
-        RMS from the third cycle (noise seed 0): 1.39/1.41° at 0, 1.08/1.07° at 0.2, 0.97/0.96°
-        at 0.4, 0.93/1.20° at 0.5, 1.38/1.55° at 0.6; at 0.8 and 1 the walk fails (diverging at
-        2.5 and 3.9 s). At 0.4 (the default) the seeds 0–29 all complete,
-        worst ankle 1.30°, knee 0.39°, trunk within −0.49 … +0.30°; the push study's
-        survivors 13 of 20 (12 at 0), the largest push at mid single support 9.5/7.5 N·s
-        (6.5/8.5 at 0).
+        fraction of the phase (:func:`~sagittal.control.tracking.double_support_channels`); 0
+        (default): the swing design throughout. Measured under the paper's scenario, 10 cycles,
+        ankle RMS from the third cycle (noise seed 0): 1.39/1.41° at 0, 1.08/1.07° at 0.2,
+        0.97/0.96° at 0.4, 0.93/1.20° at 0.5, 1.38/1.55° at 0.6, diverging at 2.5 and 3.9 s at
+        0.8 and 1. At 0.4 the seeds 0–29 all complete (worst ankle 1.30°, knee 0.39°, trunk
+        −0.49 … +0.30°), 13 of the push study's 20 pushes are survived (12 at 0) and the largest
+        push at mid single support is 9.5/7.5 N·s (6.5/8.5). It is off by default for what it
+        costs elsewhere at 0.4: the heavier model alone (no delay, no noise, the arms modelled)
+        1.43° instead of 0.97° (the leading ankle slaps at its strike); at 14 Hz one of the
+        seeds 0–9 fails; and the ellipse gait's undisturbed walk lands later each step (+3 … +19
+        ms) until it falls at 9.6 s (at 0.3 at 12 s; at 0 it walks 20 cycles).
     ankle_limit : bool
         ``foot="flat"``, scheduled controller: hold the flat stance foot's ankle torque to what
         the foot can pass to the ground with its centre of pressure 10 mm inside heel and toe,
@@ -374,7 +377,7 @@ class WalkConfig:
     mu_rad_s: float = 6.0
     stance_design: str = "auto"
     integral_fraction: float = 0.0
-    trailing_release: float = 0.4
+    trailing_release: float = 0.0
     ankle_limit: bool = True
     support_limit: bool = True
     filter_hz: float | str = "auto"
