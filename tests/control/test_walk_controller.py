@@ -318,3 +318,20 @@ def test_rate_errors_after_a_strike_are_fed_back_impact_invariantly(setup) -> No
         assert (change < 1e-6) if invariant else (change > 1.0), (t, change)
     with pytest.raises(sg.errors.ParameterError, match="impact_model"):
         WalkController(table, channels, dt, impact_window_s=0.03)
+
+
+def test_a_time_a_rounding_short_of_a_whole_cycle_is_read_at_the_cycles_start() -> None:
+    """t = n T lands a rounding below a whole cycle for some n (n = 9, 11, 13, …, 30 of the
+    shipped gait's period, 0.9867 s: 29.601 mod T = T − 1.6e-15). The impact window reads it as
+    the strike at the cycle's start, not a cycle after it (so did the landing extension, whose
+    extension at the wrap read a whole cycle long: an 11 kN·m hip torque, the paper's walk FAILED
+    at 29.65 s; it walks 30 cycles now: tests/sim/test_contact_walk.py)."""
+    from sagittal.control.walk_controller import _after
+
+    period, step = 0.9867, 1e-3
+    wrapped = [n for n in range(1, 200) if (n * period) % period > 0.5 * period]
+    assert 30 in wrapped
+    for n in range(1, 200):
+        assert _after(n * period, 0.0, period, step) < 1e-12
+        assert _after(n * period + 0.004, 0.0, period, step) == pytest.approx(0.004, abs=1e-9)
+    assert _after(0.5, 0.6, period, step) == pytest.approx(period - 0.1)

@@ -245,6 +245,17 @@ def test_the_trailing_leg_designed_as_a_stance_leg_on_its_toe_tracks_its_push_of
     assert errors[0] < 0.8 * errors[1], np.degrees(errors)
 
 
+def test_the_paper_scenario_walks_thirty_cycles_through_the_cycles_wrap() -> None:
+    """Under the heavier model the right foot lands late, so the landing extension is on when the
+    cycle wraps (the right strike opens it). At t = 30 T the clock reads a rounding short of the
+    whole cycle, and the extension was taken a cycle long: an 11 kN·m hip torque, FAILED at
+    29.65 s (both engines, noise seeds 0 and 1). It walks its 30 cycles."""
+    r = run_walk(WalkConfig(cycles=30))
+    assert r.status == "COMPLETED", (r.status, r.reason)
+    assert np.abs(r.tau_Nm).max() < 1e3
+    _honest(r)
+
+
 def test_the_default_walk_is_the_paper_scenario_on_rolling_feet_and_completes_its_ten_cycles() -> None:
     """The default walk (``sagittal walk``): the arms unmodelled, 10 % mass mismatch, 5 ms delay,
     0.1° noise, from mid single support: COMPLETED and honest on every sample. Measured: ankle

@@ -508,7 +508,8 @@ class WalkController:
         cycle = self.table.motion
         step = cycle.period_s / cycle.samples
         # The cycle's strikes are not the start's: while it lasts, only a sensed strike counts.
-        planned = not self._starting(t) and any((t - k * step) % cycle.period_s <= self.impact_window_s
+        window = self.impact_window_s
+        planned = not self._starting(t) and any(_after(t, k * step, cycle.period_s, step) <= window
                                                 for k in self._strikes)
         sensed = self._struck_at is not None and t - self._struck_at <= self.impact_window_s
         if not (planned or sensed):
@@ -532,6 +533,8 @@ class WalkController:
             return t, 0.0
         step = cycle.period_s / cycle.samples
         into = t % cycle.period_s - i * step  # how far t is into its sample i
+        if into > 0.5 * cycle.period_s:  # t a rounding short of a whole cycle, read as sample 0
+            into -= cycle.period_s
         for back in range(1, int(np.ceil(self.landing_extension_s / step)) + 1):
             if cycle.configuration((i - back) % cycle.samples) == configuration:
                 last = t - into - (back - 1) * step - self.dt_s  # the single support's last held step
@@ -614,6 +617,14 @@ class WalkController:
                     correction[k] = float(np.clip(tau[k] + correction[k], lo, hi)) - tau[k]
             carried = correction
         return correction, carried
+
+
+def _after(t: float, time_s: float, period_s: float, step_s: float) -> float:
+    """How long after ``time_s`` on the cycle's clock t is [s], in [0, T): a t a rounding before it
+    (within 1e-9 of a sample, as :meth:`~sagittal.control.cycle_table.CycleMotion.position` reads
+    the grid) is at it, not a cycle after."""
+    d = (t - time_s) % period_s
+    return 0.0 if period_s - d <= 1e-9 * step_s else d
 
 
 def _torque_configuration(configuration: Configuration, nominal: Configuration, pads: FloatArray | None,

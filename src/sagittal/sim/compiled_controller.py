@@ -523,6 +523,8 @@ def _landing_overdue(settings, mt, configuration, t, code):
         return t, 0.0
     m, step = mt.q.shape[1], mt.period_s / mt.q.shape[1]
     into = t % mt.period_s - i * step  # how far t is into its sample i
+    if into > 0.5 * mt.period_s:  # t a rounding short of a whole cycle, read as sample 0
+        into -= mt.period_s
     for back in range(1, math.ceil(extension / step) + 1):
         before = configuration[(i - back) % m]
         if before == code:
@@ -543,7 +545,8 @@ def _in_impact_window(settings, mt, strikes, scalars, t):
         return False
     step = mt.period_s / mt.q.shape[1]
     for k in strikes:
-        if (t - k * step) % mt.period_s <= window:
+        d = (t - k * step) % mt.period_s
+        if d <= window or mt.period_s - d <= 1e-9 * step:  # a rounding before the strike is at it
             return True
     return not math.isnan(scalars[1]) and t - scalars[1] <= window
 
