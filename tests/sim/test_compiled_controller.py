@@ -17,8 +17,10 @@ from sagittal.sim.walk import simulate_walk
 from sagittal.sim.walk_setup import WalkConfig, walk_parts
 
 #: The undisturbed walk, the paper's scenario (the default: the arms unmodelled, a 10 % heavier model,
-#: 5 ms delay, 0.1° noise) and the same with integral action.
-SCENARIOS = {"undisturbed": {"disturbances": "none"}, "paper": {}, "integral": {"integral_fraction": 0.1}}
+#: 5 ms delay, 0.1° noise), the same with integral action and with the double support's trailing
+#: leg released from a stance design.
+SCENARIOS = {"undisturbed": {"disturbances": "none"}, "paper": {}, "integral": {"integral_fraction": 0.1},
+             "trailing": {"trailing_release": 0.4}}
 
 
 @cache

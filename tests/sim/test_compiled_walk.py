@@ -13,10 +13,11 @@ from sagittal.sim.walk_setup import WalkConfig, walk_parts
 
 #: The undisturbed walk, the paper's scenario (the default), a push the walk does not survive (the
 #: push, the run's end: it throws the body off the floor, where the stance gains spin the feet up
-#: past the divergence guard, FAILED at 0.865 s), the paper's scenario with integral action.
+#: past the divergence guard, FAILED at 0.865 s), the paper's scenario with integral action and
+#: with the double support's trailing leg released from a stance design.
 SCENARIOS = {"undisturbed": {"disturbances": "none"}, "paper": {},
              "pushed_off": {"cycles": 2, "push_N_s": 60.0, "push_time_s": 0.3},
-             "integral": {"integral_fraction": 0.1}}
+             "integral": {"integral_fraction": 0.1}, "trailing": {"trailing_release": 0.4}}
 #: How far the records may part, as a multiple of the walking scenarios' tolerances. A body thrown
 #: off the floor is unstable and its feet slide as it goes, so that the support limit's
 #: internal-force share — rounding in the Python walk itself (test docstring) — moves it, and the
