@@ -182,28 +182,20 @@ def test_the_landing_height_weight_reaches_the_design_and_a_bad_one_is_refused()
     assert WalkConfig(landing_height_mm=3.0).landing_height_mm == 3.0
 
 
-def test_integral_action_is_off_by_default_and_a_bad_fraction_is_refused(tmp_path: Path) -> None:
-    """``integral_fraction`` 0 by default (the designs without integral action); a value outside
-    [0, 1] is refused naming the field, and a config file's value is read back."""
-    assert WalkConfig().integral_fraction == 0.0
-    for bad in (-0.1, 1.5, float("nan"), "high"):
-        with pytest.raises(sg.errors.ParameterError, match="integral_fraction"):
-            WalkConfig(integral_fraction=bad)  # type: ignore[arg-type]
+@pytest.mark.parametrize(("field", "bad_word", "set_to"), [("integral_fraction", "high", 0.05),
+                                                           ("trailing_release", "late", 0.4)])
+def test_the_design_fractions_are_off_by_default_and_a_bad_one_is_refused(
+        tmp_path: Path, field: str, bad_word: str, set_to: float) -> None:
+    """``integral_fraction`` (the designs without integral action) and ``trailing_release`` (the
+    trailing leg's swing design throughout) are 0 by default; a value outside [0, 1] is refused
+    naming the field, and a config file's value is read back."""
+    assert getattr(WalkConfig(), field) == 0.0
+    for bad in (-0.1, 1.5, float("nan"), bad_word):
+        with pytest.raises(sg.errors.ParameterError, match=field):
+            WalkConfig(**{field: bad})  # type: ignore[arg-type]
     path = tmp_path / "config.toml"
-    path.write_text(walk_config_toml(WalkConfig(integral_fraction=0.05)))
-    assert load_walk_config(path).integral_fraction == 0.05
-
-
-def test_the_trailing_release_is_a_fraction_of_the_double_support(tmp_path: Path) -> None:
-    """``trailing_release`` 0 (off) by default; outside [0, 1] refused naming the field; read back
-    from a config file."""
-    assert WalkConfig().trailing_release == 0.0
-    for bad in (-0.1, 1.5, float("nan"), "late"):
-        with pytest.raises(sg.errors.ParameterError, match="trailing_release"):
-            WalkConfig(trailing_release=bad)  # type: ignore[arg-type]
-    path = tmp_path / "config.toml"
-    path.write_text(walk_config_toml(WalkConfig(trailing_release=0.4)))
-    assert load_walk_config(path).trailing_release == 0.4
+    path.write_text(walk_config_toml(WalkConfig(**{field: set_to})))  # type: ignore[arg-type]
+    assert getattr(load_walk_config(path), field) == set_to
 
 
 def test_the_paper_disturbances_are_the_default_and_none_turns_them_off(tmp_path: Path) -> None:

@@ -267,9 +267,8 @@ def single_support_weights(design: FullModel, q: FloatArray, qd: FloatArray, qdd
         raise ParameterError("design_mask", design_mask, "at least one step to design on")
     first = steps[:1]
     if stance_design == "constrained":
-        stance_w = bandwidth_weights(rolling_stance_point(design, q, qd, tau_nominal, stance,
-                                                          int(first[0])), bandwidth_hz,
-                                     integral_fraction=integral_fraction)
+        stance_w = _rolling_stance_weights(design, q, qd, tau_nominal, stance, int(first[0]), bandwidth_hz,
+                                           integral_fraction)
     elif stance_design == "reduced":
         reduced, _, phi, phid, tau_red = _reduced_stance(design, q, qd, qdd, stance, first)
         stance_w = bandwidth_weights(linearise_joints(reduced, phi[:, 0], phid[:, 0], tau_red[:, 0],
@@ -283,6 +282,15 @@ def single_support_weights(design: FullModel, q: FloatArray, qd: FloatArray, qdd
                                                  leg_joints(design, swing)), bandwidth_hz,
                                 integral_fraction=integral_fraction)
     return stance_w, swing_w
+
+
+def _rolling_stance_weights(design: FullModel, q: FloatArray, qd: FloatArray, tau: FloatArray, stance: str,
+                            step: int, bandwidth_hz: float, integral_fraction: float) -> LqrWeights:
+    """The constrained stance design's :func:`~sagittal.control.gain_design.bandwidth_weights`, its
+    torque scale read on the rolling foot at ``step`` (:func:`single_support_weights`,
+    :func:`double_support_channels`' trailing leg)."""
+    return bandwidth_weights(rolling_stance_point(design, q, qd, tau, stance, step), bandwidth_hz,
+                             integral_fraction=integral_fraction)
 
 
 def single_support_channels(design: FullModel, q: FloatArray, qd: FloatArray, qdd: FloatArray,
@@ -411,8 +419,8 @@ def _trailing_stance_channel(design: FullModel, q: FloatArray, qd: FloatArray, t
                              ) -> TrackingChannel:
     """The trailing leg's stance design on its own foot (:func:`double_support_channels`)."""
     grid = _design_grid(_design_steps(design, trailing, q.shape[1], design_mask), grid_points, "constrained")
-    weights = bandwidth_weights(rolling_stance_point(design, q, qd, tau, trailing, int(grid[0])),
-                                bandwidth_hz, integral_fraction=integral_fraction)
+    weights = _rolling_stance_weights(design, q, qd, tau, trailing, int(grid[0]), bandwidth_hz,
+                                      integral_fraction)
     h = 1e-3 if sample_time_s is None else float(sample_time_s)
     return _constrained_stance_channel(design, q, qd, tau, trailing, grid, grid.astype(float), weights,
                                        sample_time_s, h)
