@@ -78,6 +78,31 @@ def test_a_neighbouring_speed_converges_from_the_default_gait(default_gait) -> N
     assert consistency(faster).equation_of_motion_N <= 1e-6
     assert len(faster.passes) < MAX_SCHEDULE_PASSES  # the sole-branch schedule settled
 
+def _acceleration_roughness(solution) -> tuple[float, int]:  # type: ignore[no-untyped-def]
+    """(Σ over the phases' consecutive points of |Δq̈|²/Δt, the points × coordinates on the ±1000 bound)."""
+    rough = sum(float(np.sum(np.diff(ph.a, axis=1) ** 2 / np.diff(ph.time_s)[None, :]))
+                for ph in solution.phases)
+    return rough, sum(int(np.sum(np.abs(ph.a) >= 999.0)) for ph in solution.phases)
+
+
+def test_the_acceleration_rate_weight_smooths_the_gait_off_its_bound(default_gait) -> None:  # type: ignore[no-untyped-def]
+    from dataclasses import replace
+
+    from sagittal.synthesis.problem import solve_gait
+
+    problem = default_gait.problem
+    smooth = solve_gait(replace(problem, weights=replace(problem.weights, acceleration_rate=1e-2)),
+                        warm_start=default_gait)
+    assert smooth.success, smooth.status
+    assert consistency(smooth).equation_of_motion_N <= 1e-6
+    rough, on_bound = _acceleration_roughness(smooth)
+    base_rough, base_on_bound = _acceleration_roughness(default_gait)
+    assert rough < 0.25 * base_rough  # measured 12x smaller
+    assert on_bound < 0.5 * base_on_bound  # measured 13 against 75
+    angles, base_angles = (human_likeness(s).as_dict()["angle_rms_deg"] for s in (smooth, default_gait))
+    for joint in ("hip", "knee", "ankle"):
+        assert angles[joint] <= base_angles[joint] + 0.1  # measured within 0.05 deg
+
 
 def test_a_point_held_from_both_sides_of_a_branch_boundary_stays() -> None:
     from sagittal.synthesis.problem import _Transcription

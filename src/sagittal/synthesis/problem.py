@@ -146,6 +146,17 @@ class Weights:
         Torque rates, per (10 N·m/kg/s)².
     force_rate : float
         Contact-force rates, per (10 BW/s)².
+    acceleration_rate : float
+        The 13 coordinates' acceleration rates between consecutive points, per
+        (10⁴ rad/s³ or m/s³)². The accelerations are free at each point (separated
+        Hermite–Simpson), and a light segment's (a swing foot's, a forearm's) cost little torque:
+        without this term the shipped gaits sit on the transcription's ±1000 rad/s² bound at
+        62–88 points, mostly alternating between a node and its midpoint, which the quintic
+        Hermite the walk tracks turns into 125 Hz ripple in the desired motion. Default 0 (the
+        shipped gaits). Measured at 1e-2 (``scripts/regenerate_default_gait.py``'s problems,
+        cold): the default problem's bound hits 75 → 13 and Σ(Δq̈)²/Δt 12× smaller, its angles
+        from Winter's 2.86/2.10/3.07° → 2.88/2.12/3.11°, 131 → 104 iterations; the ellipse
+        heel strike's hits 79 → 15, 692 → 103 iterations (35 → 5 s).
     arms : float
         Shoulder and elbow angles against hanging (0), per (10°)².
     arm_torque : float
@@ -164,6 +175,7 @@ class Weights:
     torque: float = 1e-2
     torque_rate: float = 1e-2
     force_rate: float = 1e-3
+    acceleration_rate: float = 0.0
     arms: float = 1e-1
     arm_torque: float = 0.0
 
@@ -735,6 +747,8 @@ class _Transcription:
                                    * ca.sumsqr((got - target.forces_bw[f, :, j]) / 0.05))
         dt = 0.5 * ph.h
         for j in range(npts - 1):
+            cost["acceleration_rate"] += (w.acceleration_rate * dt / total / NQ
+                                          * ca.sumsqr((ph.a[:, j + 1] - ph.a[:, j]) / dt / 1e4))
             cost["torque_rate"] += (w.torque_rate * dt / total / NU
                                     * ca.sumsqr((tau[:, j + 1] - tau[:, j]) / dt / (10.0 * mass)))
             for side in ph.feet:
