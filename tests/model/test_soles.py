@@ -66,3 +66,31 @@ def test_a_sole_that_never_reaches_an_end_never_pivots_on_it() -> None:
 def test_sole_geometry_is_shared_per_foot() -> None:
     foot = SOLES["two_arcs"]
     assert sole_geometry(foot) is sole_geometry(replace(foot))
+
+
+@pytest.mark.parametrize("name", sorted(SOLES))
+def test_the_contact_point_moves_by_the_soles_radius_of_curvature_per_radian_of_pitch(name) -> None:
+    """Rolling without slip the ankle is at x = const − H(θ), the contact point at x − h′(θ): it
+    moves by −(h + h″) per radian, and h + h″ is the profile's radius of curvature there (the arc's
+    radius; a²b²/S³ on the ellipse, S² = a² sin²θ + b² cos²θ): what a centre of pressure shift
+    costs in foot pitch (scripts/sole_bias_sensitivity.py)."""
+    foot = SOLES[name]
+    sole = SoleGeometry(foot)
+    toe, heel = sole.edges
+    for theta in np.linspace(0.95 * max(toe.theta, -1.3), 0.95 * min(heel.theta, 1.3), 41):  # on the sole
+        if abs(theta) < 3 * H:
+            continue  # the two arcs meet at 0
+        h, _, ddh, _, _ = sole.support(theta)
+
+        def contact_x(th: float) -> float:
+            support = sole.support(th)
+            return -support[4] - support[1]
+
+        assert (contact_x(theta + H) - contact_x(theta - H)) / (2 * H) == pytest.approx(-(h + ddh), abs=1e-8)
+        profile = foot.sole
+        if isinstance(profile, sg.params.body.TwoArcSole):
+            expected = profile.heel_radius_m if theta > 0.0 else profile.toe_radius_m
+        else:
+            a, b = profile.semi_axis_forward_m, profile.semi_axis_vertical_m
+            expected = a * a * b * b / math.hypot(a * math.sin(theta), b * math.cos(theta)) ** 3
+        assert h + ddh == pytest.approx(expected, rel=1e-12)
