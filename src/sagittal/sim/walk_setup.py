@@ -269,7 +269,10 @@ class WalkConfig:
         costs elsewhere at 0.4: the heavier model alone (no delay, no noise, the arms modelled)
         1.43° instead of 0.97° (the leading ankle slaps at its strike); at 14 Hz one of the
         seeds 0–9 fails; and the ellipse gait's undisturbed walk lands later each step (+3 … +19
-        ms) until it falls at 9.6 s (at 0.3 at 12 s; at 0 it walks 20 cycles).
+        ms) until it falls at 9.6 s (at 0.3 at 12 s; at 0 it walks 20 cycles). At 0.2 none of
+        the two arcs' costs shows (README, "The paper's scenario": the seeds 0–29 worst ankle 1.29°,
+        the heavier model alone 0.95/0.91°, all of the seeds 0–9 at 14 Hz, 15 of the 20 pushes);
+        the ellipse gait's undisturbed walk fails at 13.8 s.
     ankle_limit : bool
         ``foot="flat"``, scheduled controller: hold the flat stance foot's ankle torque to what
         the foot can pass to the ground with its centre of pressure 10 mm inside heel and toe,
