@@ -1,0 +1,76 @@
+"""How far the compiled walk parts from the Python walk, beside how far the Python walk parts from itself.
+
+The two engines compute the same equations in different orders, so they differ by rounding from
+the first step, and a walk (impacts, contact switches, an unstable body) grows such differences.
+How much it grows them depends on the trajectory, not on the engines. This script puts the two
+side by side for one walk:
+
+* **compiled − Python**: the compiled walk against the Python walk from the same parts;
+* **Python − Python perturbed**: the Python walk against itself started with every leg joint's
+  angle moved by ``--perturb`` rad (default 1e-15, about 20 rounding units of a 0.3 rad angle).
+
+For each gait cycle it prints the largest |Δq| of each over the cycle [rad and m]. The engines
+are as equal as the walk allows when the first stays within a small multiple of the second::
+
+    .venv/bin/python scripts/walk_rounding_spread.py [--perturb 1e-15] [KEY=VALUE ...]
+
+KEY=VALUE are WalkConfig fields (Python literals), e.g. ``disturbances='none'``,
+``trailing_release=0.2``; 10 cycles unless ``cycles=`` says.
+"""
+
+from __future__ import annotations
+
+import argparse
+import ast
+
+import numpy as np
+
+from sagittal.conventions import LEG_COORDINATES
+from sagittal.sim.compiled_walk import simulate_compiled_walk
+from sagittal.sim.walk import simulate_walk
+from sagittal.sim.walk_record import WalkRecord
+from sagittal.sim.walk_setup import WalkConfig, walk_parts
+
+
+def python_walk(config: WalkConfig, perturb_rad: float = 0.0) -> WalkRecord:
+    """The Python walk of ``config``'s parts (its own set, so that no state is shared), its
+    start's leg angles moved by ``perturb_rad``."""
+    parts = walk_parts(config)
+    q0 = parts.start.q.copy()
+    q0[LEG_COORDINATES] += perturb_rad
+    return simulate_walk(parts.plant, parts.controller, q0, parts.start.v, parts.start.contacts,
+                         parts.scenario, parts.desired, parts.rate, config.mu_rad_s, parts.period_s,
+                         config.controller, None, parts.start.time_s)
+
+
+def per_cycle_gap(a: WalkRecord, b: WalkRecord, period_s: float) -> list[float]:
+    """The largest |Δq| over each gait cycle of the samples both records have."""
+    n = min(a.time_s.size, b.time_s.size)
+    gap = np.abs(a.q[:, :n] - b.q[:, :n]).max(axis=0)
+    cycle = np.floor((a.time_s[:n] - a.time_s[0]) / period_s).astype(int)
+    return [float(gap[cycle == k].max()) for k in range(cycle.max() + 1)]
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--perturb", type=float, default=1e-15, help="the start's leg-angle offset [rad]")
+    parser.add_argument("settings", nargs="*", metavar="KEY=VALUE")
+    args = parser.parse_args(argv)
+    settings = {"cycles": 10, **{k: ast.literal_eval(v) for k, v in (s.split("=", 1) for s in args.settings)}}
+    config = WalkConfig(**settings)
+    python, perturbed = python_walk(config), python_walk(config, args.perturb)
+    parts = walk_parts(config)
+    compiled = simulate_compiled_walk(parts, config.mu_rad_s, config.controller)
+    print(f"{settings}: Python {python.status}, perturbed {perturbed.status}, compiled {compiled.status}; "
+          f"events equal: compiled {compiled.events == python.events}, "
+          f"perturbed {perturbed.events == python.events}")
+    engines = per_cycle_gap(compiled, python, parts.period_s)
+    itself = per_cycle_gap(perturbed, python, parts.period_s)
+    print(f"{'cycle':>5} {'compiled − Python':>18} {'Python − perturbed':>19} {'ratio':>7}")
+    for k, (e, s) in enumerate(zip(engines, itself, strict=False)):
+        print(f"{k + 1:>5} {e:18.2e} {s:19.2e} {e / s if s > 0 else float('inf'):7.2f}")
+    print(f"whole walk: compiled − Python {max(engines):.2e}, Python − perturbed {max(itself):.2e}")
+
+
+if __name__ == "__main__":
+    main()
