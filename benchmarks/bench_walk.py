@@ -60,9 +60,8 @@ from sagittal.sim.compiled_walk import (
     walk_loop,
 )
 from sagittal.sim.integrator import SEMI_IMPLICIT_EULER
-from sagittal.sim.walk import simulate_walk
 from sagittal.sim.walk_record import WalkRecord
-from sagittal.sim.walk_setup import WalkConfig, WalkParts, run_walk, walk_parts
+from sagittal.sim.walk_setup import WalkConfig, WalkParts, run_walk, simulate_python_walk, walk_parts
 from tests.support.compiled_loop import full_loop
 
 #: (repeats of the compiled timings, of the Python walk's).
@@ -76,9 +75,7 @@ def _python_walk(parts: WalkParts, config: WalkConfig) -> WalkRecord:
     reset = getattr(parts.controller, "reset", None)
     if reset is not None:
         reset()
-    return simulate_walk(parts.plant, parts.controller, parts.start.q, parts.start.v, parts.start.contacts,
-                         parts.scenario, parts.desired, parts.rate, config.mu_rad_s, parts.period_s,
-                         config.controller, None, parts.start.time_s)
+    return simulate_python_walk(parts, config.mu_rad_s, config.controller)
 
 
 def _loop_alone(parts: WalkParts) -> Callable[[], None]:

@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from sagittal.conventions import FullSegment
+from sagittal.conventions import GRAVITY_M_S2, FullSegment
 from sagittal.files import write_atomic
 from sagittal.model.planar import FullModel
 from sagittal.model.soles import sole_geometry
@@ -42,14 +42,13 @@ from sagittal.synthesis.symmetry import MIRROR, TORQUE_MIRROR
 GAITS = (("two arcs", "heel_strike"), ("ellipse", "ellipse_heel_strike"))
 #: The controller model's excess mass in the paper's scenario.
 MISMATCH = 0.1
-GRAVITY_M_S2 = 9.81
 
 
-def stance_prediction(gait: SynthesizedGait) -> dict[str, np.ndarray]:
+def stance_prediction(gait: SynthesizedGait, model: FullModel) -> dict[str, np.ndarray]:
     """Along the right foot's stance of ``gait``'s stride (its loaded collocation points): the
     time from its strike [s], the sole's ρ at the contact [m] and the pitch δθ [rad] that a
-    :data:`MISMATCH` share of the ankle torque needs (module docstring)."""
-    model = FullModel(gait.body_for(winter_subject()), GRAVITY_M_S2)
+    :data:`MISMATCH` share of the ankle torque needs (module docstring); ``model`` the body the
+    gait was made for."""
     sole = sole_geometry(model.body.leg("right").foot)  # type: ignore[union-attr]
     # The right foot's stance: its own points of the stored half stride (its strike at 0, then
     # its single support), then its pre-swing, the mirror of the left foot's half a period later.
@@ -89,9 +88,9 @@ def compare(label: str, name: str, colour: str, top: Any, bottom: Any) -> None:
     config = WalkConfig(gait=name, disturbances="none", mass_mismatch=MISMATCH)
     gait = config.synthesized_gait()
     assert gait is not None
-    predicted = stance_prediction(gait)
-    record = run_walk(config)
     model = FullModel(gait.body_for(winter_subject()), GRAVITY_M_S2)
+    predicted = stance_prediction(gait, model)
+    record = run_walk(config)
     t, error = measured_pitch_error(record, model, first_stance_only=record.status != "COMPLETED")
     top.plot(predicted["t"], 100 * predicted["rho"], "o-", color=colour, ms=3, label=label)
     bottom.plot(predicted["t"], np.degrees(predicted["pitch"]), "o-", color=colour, ms=3,

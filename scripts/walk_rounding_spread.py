@@ -22,14 +22,14 @@ from __future__ import annotations
 
 import argparse
 import ast
+import dataclasses
 
 import numpy as np
 
 from sagittal.conventions import LEG_COORDINATES
 from sagittal.sim.compiled_walk import simulate_compiled_walk
-from sagittal.sim.walk import simulate_walk
 from sagittal.sim.walk_record import WalkRecord
-from sagittal.sim.walk_setup import WalkConfig, walk_parts
+from sagittal.sim.walk_setup import WalkConfig, simulate_python_walk, walk_parts
 
 
 def python_walk(config: WalkConfig, perturb_rad: float = 0.0) -> WalkRecord:
@@ -38,9 +38,8 @@ def python_walk(config: WalkConfig, perturb_rad: float = 0.0) -> WalkRecord:
     parts = walk_parts(config)
     q0 = parts.start.q.copy()
     q0[LEG_COORDINATES] += perturb_rad
-    return simulate_walk(parts.plant, parts.controller, q0, parts.start.v, parts.start.contacts,
-                         parts.scenario, parts.desired, parts.rate, config.mu_rad_s, parts.period_s,
-                         config.controller, None, parts.start.time_s)
+    moved = dataclasses.replace(parts, start=dataclasses.replace(parts.start, q=q0))
+    return simulate_python_walk(moved, config.mu_rad_s, config.controller)
 
 
 def per_cycle_gap(a: WalkRecord, b: WalkRecord, period_s: float) -> list[float]:

@@ -77,15 +77,15 @@ def test_the_contact_point_moves_by_the_soles_radius_of_curvature_per_radian_of_
     foot = SOLES[name]
     sole = SoleGeometry(foot)
     toe, heel = sole.edges
+
+    def contact_x(th: float) -> float:
+        support = sole.support(th)
+        return -support[4] - support[1]
+
     for theta in np.linspace(0.95 * max(toe.theta, -1.3), 0.95 * min(heel.theta, 1.3), 41):  # on the sole
         if abs(theta) < 3 * H:
             continue  # the two arcs meet at 0
         h, _, ddh, _, _ = sole.support(theta)
-
-        def contact_x(th: float) -> float:
-            support = sole.support(th)
-            return -support[4] - support[1]
-
         assert (contact_x(theta + H) - contact_x(theta - H)) / (2 * H) == pytest.approx(-(h + ddh), abs=1e-8)
         profile = foot.sole
         if isinstance(profile, sg.params.body.TwoArcSole):

@@ -7,9 +7,8 @@ import pytest
 
 from sagittal.errors import ParameterError
 from sagittal.sim.compiled_walk import check_compiled_walk, simulate_compiled_walk
-from sagittal.sim.walk import simulate_walk
 from sagittal.sim.walk_record import WalkRecord
-from sagittal.sim.walk_setup import WalkConfig, walk_parts
+from sagittal.sim.walk_setup import WalkConfig, simulate_python_walk, walk_parts
 
 #: The undisturbed walk, the paper's scenario (the default), a push the walk does not survive (the
 #: push, the run's end: it throws the body off the floor, where the stance gains spin the feet up
@@ -30,10 +29,8 @@ def _both(settings: dict) -> tuple[WalkRecord, WalkRecord]:
     """(Python, compiled) records of one configuration's parts (10 cycles unless it says)."""
     config = WalkConfig(**{"cycles": 10, **settings})
     parts = walk_parts(config)
-    python = simulate_walk(parts.plant, parts.controller, parts.start.q, parts.start.v, parts.start.contacts,
-                           parts.scenario, parts.desired, parts.rate, config.mu_rad_s, parts.period_s,
-                           config.controller, None, parts.start.time_s)
-    return python, simulate_compiled_walk(parts, config.mu_rad_s, config.controller)
+    return (simulate_python_walk(parts, config.mu_rad_s, config.controller),
+            simulate_compiled_walk(parts, config.mu_rad_s, config.controller))
 
 
 def _same_floor_forces(compiled: np.ndarray, python: np.ndarray, atol: float) -> None:

@@ -106,8 +106,8 @@ from sagittal.synthesis.gait_folder import (
 )
 
 __all__ = ["ARMS", "CONTROLLERS", "DISTURBANCES", "DISTURBANCE_ARMS", "ENGINES", "WalkConfig", "WalkParts",
-           "heel_strike_errors", "load_walk_config", "run_walk", "walk_config_toml", "walk_disturbances",
-           "walk_gait", "walk_metrics", "walk_parts"]
+           "heel_strike_errors", "load_walk_config", "run_walk", "simulate_python_walk", "walk_config_toml",
+           "walk_disturbances", "walk_gait", "walk_metrics", "walk_parts"]
 
 CONTROLLERS = ("scheduled", "pid", "computed_torque")
 #: The walk's loops (WalkConfig.engine).
@@ -656,9 +656,7 @@ def _simulate(config: WalkConfig, progress: Callable[[float], None] | None) -> W
         if progress is not None:
             progress(1.0)
         return record
-    record = simulate_walk(parts.plant, parts.controller, parts.start.q, parts.start.v, parts.start.contacts,
-                           parts.scenario, parts.desired, parts.rate, config.mu_rad_s, parts.period_s,
-                           config.controller, progress, parts.start.time_s)
+    record = simulate_python_walk(parts, config.mu_rad_s, config.controller, progress)
     if not isinstance(parts.controller, MassCalibrated):
         return record
     weighing = parts.controller.weighing
@@ -666,6 +664,16 @@ def _simulate(config: WalkConfig, progress: Callable[[float], None] | None) -> W
     return dataclasses.replace(record, metrics={"mass_calibration": {
         "scale": weighing.scale, "model_mass_kg": model_kg, "estimated_mass_kg": weighing.scale * model_kg,
         "body_mass_kg": parts.plant.total_mass_kg}})
+
+
+def simulate_python_walk(parts: WalkParts, mu_rad_s: float, controller: str,
+                         progress: Callable[[float], None] | None = None) -> WalkRecord:
+    """The Python walk (:func:`~sagittal.sim.walk.simulate_walk`) of ``parts``, from its start: the
+    readable reference of :func:`~sagittal.sim.compiled_walk.simulate_compiled_walk`, which takes
+    the same arguments. ``parts.controller`` carries the walk's state: reset it to walk again."""
+    return simulate_walk(parts.plant, parts.controller, parts.start.q, parts.start.v, parts.start.contacts,
+                         parts.scenario, parts.desired, parts.rate, mu_rad_s, parts.period_s, controller,
+                         progress, parts.start.time_s)
 
 
 @dataclass(frozen=True)
