@@ -166,6 +166,15 @@ def scheduler() -> Iterator[str]:
         yield cluster.scheduler_address
 
 
+def test_the_local_clusters_workers_keep_glibcs_dynamic_malloc_thresholds(scheduler: str) -> None:
+    from dask.distributed import Client
+
+    with Client(scheduler) as client:
+        seen = client.run(os.environ.get, "MALLOC_TRIM_THRESHOLD_")
+    assert len(seen) == 2 and set(seen.values()) == {None}
+    assert os.environ.get("MALLOC_TRIM_THRESHOLD_") is None  # nor set in this process by the nannies
+
+
 def test_an_interrupted_sweep_keeps_what_finished_and_a_rerun_on_a_cluster_finishes(
         tmp_path: Path, scheduler: str) -> None:
     study = _study("[-3.0, 0.0, 3.0]")

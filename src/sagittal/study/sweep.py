@@ -21,7 +21,10 @@ A worker runs one walk at a time with one BLAS thread (Dask gives its worker pro
 ``OMP_NUM_THREADS=1``, ``OPENBLAS_NUM_THREADS=1``, ``MKL_NUM_THREADS=1``): its row equals, bit for
 bit, the same walk run alone with those settings (``tests/study/test_sweep.py``). With more BLAS
 threads the walk's numbers differ in their last digits (about 1e-13 relative, measured on the
-default walk): the set-up's linear algebra sums in another order.
+default walk): the set-up's linear algebra sums in another order. :func:`local_cluster` unsets
+the ``MALLOC_TRIM_THRESHOLD_`` Dask's nannies also give their workers (why: in its comment);
+workers of a cluster started elsewhere walk about 20 % slower with it set (``dask worker`` reads
+``distributed.nanny.pre-spawn-environ`` from its Dask config).
 """
 
 from __future__ import annotations
@@ -235,10 +238,17 @@ def local_cluster(workers: int) -> Any:
     one thread each, its logs quiet but for errors, its dashboard (if bokeh is installed) on a
     free local port. Use it as a context manager; a script that starts one needs the
     ``if __name__ == "__main__":`` guard (the workers are spawned processes)."""
+    import dask
     from dask.distributed import LocalCluster
 
-    return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                        dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
+    # Dask's nannies give their workers MALLOC_TRIM_THRESHOLD_=65536, so that freed memory goes
+    # back to the system at once. Setting it also fixes glibc's mmap threshold at 128 KiB, and
+    # then every walk's record arrays (megabytes, made anew per walk) are fresh mmap pages:
+    # ~11 000 page faults per 10-cycle walk, which made a worker's walk 20-25 % slower than
+    # the same walk alone. Unset, glibc's dynamic thresholds reuse the freed heap.
+    with dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}):
+        return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                            dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
 
 
 def _collect(client: Any, todo: list[StudyPoint], folder: Path, progress: Progress | None,
