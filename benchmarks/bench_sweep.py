@@ -13,9 +13,11 @@ Parquet parts included, the maps and the report not. Printed per count: walks/s,
 cycles/s (from each row's simulated time), the speed-up over the first count, and what a sweep of
 10 000 cycles would take at that rate (issue 17's target: under 60 s on this two-core machine;
 the walks run on WalkConfig.engine's default, the compiled walk where it runs). Beside them, the
-machine's own ceiling: the speed-up of a CPU-bound pure-Python loop from one process to as many
-as the largest worker count, before and after, and the load average before the run (a busy
-machine's speed-up says little about the sweep's). A report, not a test: it always exits 0.
+machine's own ceilings, in a pool of processes without Dask: the speed-up from one process to as
+many as the largest worker count of a CPU-bound pure-Python loop, before and after, and of the
+walks themselves (floating-point-bound compiled code that two busy cores of this machine run
+slower each than one); and the load average before the run (a busy machine's speed-up says little
+about the sweep's). A report, not a test: it always exits 0.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ import sys
 import tempfile
 import time
 from collections import Counter
+from collections.abc import Callable
 from pathlib import Path
 
 from _timing import machine_line
@@ -57,18 +60,29 @@ def _spin(_: int) -> float:
     return time.perf_counter() - started
 
 
-def machine_ceiling(processes: int) -> float:
-    """The speed-up of :func:`_spin` from one process to ``processes`` (best of three)."""
+def _walks(_: int) -> float:
+    """Three 3-cycle default walks in a row [s of wall time]."""
+    from sagittal.sim.walk_setup import WalkConfig, run_walk
+
+    started = time.perf_counter()
+    for seed in range(3):
+        run_walk(WalkConfig(cycles=3, seed=seed))
+    return time.perf_counter() - started
+
+
+def machine_ceiling(processes: int, task: Callable[[int], float] = _spin) -> float:
+    """The speed-up of ``task`` from one process to ``processes`` (best of three), in a pool of
+    spawned processes (each warmed by one run first) without Dask."""
     import multiprocessing
 
     with multiprocessing.get_context("spawn").Pool(processes) as pool:
-        pool.map(_spin, range(processes))  # started
+        pool.map(task, range(processes), chunksize=1)  # started and warmed
         best = {}
         for n in (1, processes):
             runs = []
             for _ in range(3):
                 t0 = time.perf_counter()
-                pool.map(_spin, range(n), chunksize=1)
+                pool.map(task, range(n), chunksize=1)
                 runs.append(time.perf_counter() - t0)
             best[n] = min(runs) / n
     return best[1] / best[processes]
@@ -109,9 +123,10 @@ def main() -> int:
     counts = [int(n) for n in args.workers.split(",")]
     print(machine_line().replace("; one thread", f"; {available_cores()} cores for the workers"))
     load = " ".join(f"{x:.2f}" for x in os.getloadavg())
-    ceiling = machine_ceiling(max(counts))
-    print(f"load average before the run: {load}; a CPU-bound loop in {max(counts)} processes: "
-          f"{ceiling:.2f}× one (the machine's ceiling for the speed-up)")
+    ceiling, walks = machine_ceiling(max(counts)), machine_ceiling(max(counts), _walks)
+    print(f"load average before the run: {load}; the machine's ceilings for the speed-up, in "
+          f"{max(counts)} processes without Dask: a CPU-bound Python loop {ceiling:.2f}× one, the "
+          f"walks themselves {walks:.2f}× one")
     engine = WalkConfig(noise_deg=0.1).engine
     print(f"study: {args.walks} walks × {args.cycles} cycles of the default walk (0.1° noise, seeds "
           f"0 … {args.walks - 1}), the {engine} engine")
@@ -124,11 +139,12 @@ def main() -> int:
         print(f"{n} worker{'s' if n > 1 else ' '}: {elapsed:6.1f} s for {args.walks} walks ({statuses}): "
               f"{rate:5.2f} walks/s, {cycle_rate:5.2f} cycles/s, speed-up {rate / first:4.2f}× "
               f"(start and warm-up {warm:.1f} s apart); {TARGET_CYCLES} cycles would take "
-              f"{target / 60:.0f} min ({'PASS' if target < TARGET_S else 'FAIL'} against {TARGET_S:.0f} s)")
+              f"{target:.0f} s ({'PASS' if target < TARGET_S else 'FAIL'} against {TARGET_S:.0f} s)")
         sys.stdout.flush()
     after = machine_ceiling(max(counts))
     busy = " — the machine was busy: the speed-up says little" if min(after, ceiling) < 1.6 else ""
-    print(f"the CPU-bound loop again after the run: {after:.2f}×{busy}")
+    print(f"the CPU-bound loop again after the run: {after:.2f}×{busy}; the walks alone "
+          f"{machine_ceiling(max(counts), _walks):.2f}×")
     return 0
 
 
