@@ -197,29 +197,59 @@ def test_computed_torque_commands_the_legs_through_the_constrained_dynamics_arms
         assert miss(tau + change) >= best - 1e-9 * best
 
 
-def test_the_trailing_leg_stands_on_its_toe_at_the_strike_and_is_released_to_its_swing_design() -> None:
-    """In the shipped gait's right-leading double support the left (trailing) leg's channel is a
-    stance design on its toe at the strike: its ankle's gain on its own angle ten times the swing
-    design's (measured 415 against 37 N·m/rad), its gains the swing design's exactly from the
-    release fraction on and outside the phase; the leading leg's channel is the same either way."""
+def _right_leading_double_support() -> tuple:
+    """double_support_channels' arguments in the shipped heel-strike gait's right-leading double
+    support (8 grid points), and its mask."""
     gait = heel_strike_gait()
     model = sg.FullModel(gait.body_for(sg.presets.winter_subject()))
     table = synthesized_cycle_table(model, gait, 1e-3)
     motion = table.motion
     mask = np.array([motion.configuration(j).value == "double_right_leading" for j in range(motion.samples)])
     args = (model, motion.q, motion.qd, motion.qdd, table.torques.tau, "right", None, 8, 1e-3, 12.0, mask)
-    lead, trailing = double_support_channels(*args, trailing_release=0.4)
+    return args, mask
+
+
+def test_the_trailing_leg_stands_on_its_toe_at_the_strike_and_is_released_to_its_swing_design() -> None:
+    """In the shipped gait's right-leading double support the left (trailing) leg's release is two
+    channels of its joints: the stance design on its toe, its ankle's gain on its own angle ten
+    times the swing design's at the strike (measured 415 against 37 N·m/rad) and zero from the
+    release fraction on and outside the phase, where the swing design's share has the swing
+    design's gains exactly; each share keeps its own design's sampled model. The leading leg's
+    channel is the same either way."""
+    args, mask = _right_leading_double_support()
+    lead, stance, swing_share = double_support_channels(*args, trailing_release=0.4)
     lead_0, swing = double_support_channels(*args, trailing_release=0.0)
     np.testing.assert_array_equal(lead.gains, lead_0.gains)
-    assert "left" in trailing.name and "left" in swing.name
-    np.testing.assert_array_equal(trailing.output, swing.output)
+    assert all("left" in c.name for c in (stance, swing_share, swing))
+    for c in (stance, swing_share):
+        np.testing.assert_array_equal(c.output, swing.output)
+        np.testing.assert_array_equal(c.torque_map, swing.torque_map)
     steps = np.flatnonzero(mask)
     strike = steps[0]
-    assert abs(trailing.gains[strike, 0, 0]) > 10.0 * abs(swing.gains[strike, 0, 0])  # ankle on its angle
+    assert abs(stance.gains[strike, 0, 0]) > 10.0 * abs(swing.gains[strike, 0, 0])  # ankle on its angle
+    np.testing.assert_array_equal(swing_share.gains[strike], 0.0)
     released = steps[steps - steps[0] >= 0.4 * (steps[-1] - steps[0])]
-    np.testing.assert_array_equal(trailing.gains[released], swing.gains[released])
-    np.testing.assert_array_equal(trailing.gains[~mask], swing.gains[~mask])
-    np.testing.assert_array_equal(trailing.transition[released], swing.transition[released])
+    for outside in (released, ~mask):
+        np.testing.assert_array_equal(swing_share.gains[outside], swing.gains[outside])
+        np.testing.assert_array_equal(stance.gains[outside], 0.0)
+    np.testing.assert_array_equal(swing_share.transition, swing.transition)
+    np.testing.assert_array_equal(swing_share.input_matrix, swing.input_matrix)
+    assert np.abs(stance.input_matrix[strike] - swing.input_matrix[strike]).max() > 0.0  # its own model
     for bad in (-0.1, 1.5, float("nan")):
         with pytest.raises(sg.errors.ParameterError, match="trailing_release"):
             double_support_channels(*args, trailing_release=bad)
+
+
+@pytest.mark.parametrize("release", [0.4, 1.0])
+def test_the_delay_predictors_last_step_loop_gain_stays_below_one_through_the_release(release: float) -> None:
+    """The delay predictor feeds the last sent correction u back as −Σ E K B Eᵀ u (each channel's
+    gain on its own sampled model's input matrix). Through the trailing leg's release that loop's
+    spectral radius stays below one at every step of the double support (measured 0.47 at any
+    release on the shipped gait; a single channel of blended gains and models reached 2.5 at a
+    release of 1, and the walk diverged)."""
+    args, mask = _right_leading_double_support()
+    channels = double_support_channels(*args, trailing_release=release)
+    assert len(channels) == 3
+    radius = [max(abs(np.linalg.eigvals(sum(c.torque_map @ c.gains[k] @ c.input_matrix[k] @ c.torque_map.T
+                                            for c in channels)))) for k in np.flatnonzero(mask)]
+    assert max(radius) < 0.6

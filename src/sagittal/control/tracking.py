@@ -35,7 +35,13 @@ ankle's own angle at the shipped gait's strike, against the stance design's 415)
 heavier model's excess push-off uncorrected. So it is designed as a stance leg on its own foot
 (the constrained design on that foot, its weights read at the phase's first sample), released
 to the swing design over the first part of the phase, well before the unloaded foot leaves the
-floor.
+floor. The release is two channels of the same joints, each design's gains with its own sampled
+model, their corrections weighed α and 1 − α. It cannot be one channel of blended gains and
+models: the delay predictor (:meth:`TrackingChannel.predict`) feeds the last sent torque back
+through K B, and the blend's cross term α (1 − α) K_stance B_swing — the stance design's ankle
+gain on the free foot's light inertia — made that loop gain reach 5.6 on a straight-kneed gait
+(0.14 and 0.29 for each design alone), its corrections growing 4.5× a step until the walk
+diverged (the 5 ms delay alone, 10 ms into the double support).
 
 The arms are not driven (zero torque): they are the disturbance the paper leaves them as.
 
@@ -360,12 +366,14 @@ def double_support_channels(design: FullModel, q: FloatArray, qd: FloatArray, qd
                             weights: LqrWeights | WeightPair | None = None, grid_points: int = 34,
                             sample_time_s: float | None = 1e-3, bandwidth_hz: float = 5.0,
                             design_mask: np.ndarray | None = None, trailing_release: float = 0.4,
-                            integral_fraction: float = 0.0) -> tuple[TrackingChannel, TrackingChannel]:
+                            integral_fraction: float = 0.0) -> tuple[TrackingChannel, ...]:
     """The leading- and trailing-leg channels along a desired double support on rolling feet
     (module docstring): the leading leg's :func:`single_support_channels`' constrained stance
-    channel; the trailing leg's stance design on its toe at the strike, its gains and sampled
-    models passing to the swing design's by a smoothstep α = 3x² − 2x³, x = 1 − s /
-    ``trailing_release``, s the phase's elapsed fraction.
+    channel; the trailing leg's stance design on its toe at the strike, passing to the swing
+    design's by a smoothstep α = 3x² − 2x³, x = 1 − s / ``trailing_release``, s the phase's elapsed
+    fraction: the stance design's channel with its gains times α, and the swing design's with its
+    gains times 1 − α, each with its own sampled model (the corrections weighed, not the
+    matrices: module docstring).
 
     Parameters
     ----------
@@ -384,8 +392,9 @@ def double_support_channels(design: FullModel, q: FloatArray, qd: FloatArray, qd
 
     Returns
     -------
-    (TrackingChannel, TrackingChannel)
-        Leading leg, trailing leg.
+    tuple of TrackingChannel
+        Leading leg, trailing leg: (lead, swing) with ``trailing_release`` 0, else (lead, the
+        trailing stance design's share, the swing design's share).
 
     Raises
     ------
@@ -409,8 +418,9 @@ def double_support_channels(design: FullModel, q: FloatArray, qd: FloatArray, qd
     from sagittal.control.time_varying import phase_samples  # it builds on this module
 
     alpha = _release_blend(q.shape[1], phase_samples(design_mask), trailing_release)
-    return lead_channel, _blended(f"{trailing} trailing leg (stance on its toe, released to swing)",
-                                  stance, swing, alpha)
+    return (lead_channel,
+            _weighed(f"{trailing} trailing leg's stance design on its toe (share α)", stance, alpha),
+            _weighed(f"{trailing} trailing leg's swing design (share 1 − α)", swing, 1.0 - alpha))
 
 
 def _trailing_stance_channel(design: FullModel, q: FloatArray, qd: FloatArray, tau: FloatArray,
@@ -435,14 +445,11 @@ def _release_blend(n: int, steps: np.ndarray, release: float) -> FloatArray:
     return alpha
 
 
-def _blended(name: str, stance: TrackingChannel, swing: TrackingChannel,
-             alpha: FloatArray) -> TrackingChannel:
-    """The channel of ``stance``'s gains and sampled models at α, ``swing``'s at 1 − α (same outputs)."""
-    a = alpha[:, None, None]
-    return TrackingChannel(name, swing.output, swing.torque_map, a * stance.gains + (1.0 - a) * swing.gains,
-                           swing.y_desired, swing.y_rate_desired, swing.outside,
-                           a * stance.transition + (1.0 - a) * swing.transition,
-                           a * stance.input_matrix + (1.0 - a) * swing.input_matrix)
+def _weighed(name: str, channel: TrackingChannel, share: FloatArray) -> TrackingChannel:
+    """``channel`` with its gains times ``share`` (N,) per step, its sampled model its own."""
+    return TrackingChannel(name, channel.output, channel.torque_map, share[:, None, None] * channel.gains,
+                           channel.y_desired, channel.y_rate_desired, channel.outside, channel.transition,
+                           channel.input_matrix)
 
 
 def _design_grid(candidates: np.ndarray, grid_points: int,

@@ -9,7 +9,7 @@ for either leg):
 * ``double_right_leading`` / ``double_left_leading`` — the leading leg (the one that struck last)
   as the stance channel and the trailing leg on its own full-model rows; on rolling feet (the
   constrained and time-varying designs) the trailing leg a stance leg on its toe at the strike,
-  released to those rows over the phase
+  released to those rows over the phase: two channels of its joints, the two designs' shares
   (:func:`~sagittal.control.tracking.double_support_channels`).
 
 Each configuration's schedule is designed on the samples of the nominal cycle where the nominal
@@ -237,7 +237,8 @@ def walk_channels(design: FullModel, motion: SampledMotion, tau: FloatArray,
     Returns
     -------
     dict
-        Configuration → (stance channel, swing channel), or (whole-body channel,).
+        Configuration → (stance channel, swing channel), or (whole-body channel,), or in a double
+        support with a trailing release (leading leg, the trailing leg's stance and swing shares).
     """
     settings = (grid_points, sample_time_s, bandwidth_hz, stance_design, landing_height_m, arms,
                 integral_fraction, trailing_release)

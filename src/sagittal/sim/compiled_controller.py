@@ -124,7 +124,7 @@ class ControllerTables(NamedTuple):
         offsets (B⁻ τ̇⁻, D), zero elsewhere.
     strikes : ndarray of int64
         The planned heel strikes' samples.
-    channel_of : ndarray of int64, shape (4, 2)
+    channel_of : ndarray of int64, shape (4, MAX_CHANNELS)
         Per configuration code its channels' indices into the next five tuples (−1: none).
     outputs, torque_maps, gains, transitions, inputs : tuple of ndarray
         Per channel C (m, 13), E (10, n), K (M, n, 3 m), A_d (M, 3 m, 3 m), B_d (M, 3 m, n).
@@ -236,6 +236,9 @@ class ControllerState(NamedTuple):
 #: channel has at most 13 outputs, so 3 · 13 columns hold any x.
 _W_QD, _W_VD, _W_X, _W_NEXT, _W_U, _W_ARMS, _W_CORRECTION = 0, 1, 3, 4, 5, 6, 7
 WORK_ROWS = 8
+#: Channels a configuration has at most: a double support's leading leg and its trailing leg's
+#: two designs while it is released (:func:`~sagittal.control.tracking.double_support_channels`).
+MAX_CHANNELS = 3
 
 
 def controller_state(delay_steps: int) -> ControllerState:
@@ -263,7 +266,9 @@ def check_compiled_controller(controller: WalkController) -> None:
                ("nominal", not (controller.nominal is None or isinstance(controller.nominal, ExactNominal)),
                 "the exact table (nominal = 'exact')"),
                ("support_limits", controller.support_limits is not None
-                and controller.support_limits.leading_kind != "rolling", "rolling feet (foot = 'rolling')"))
+                and controller.support_limits.leading_kind != "rolling", "rolling feet (foot = 'rolling')"),
+               ("channels", max(len(c) for c in controller.channels.values()) > MAX_CHANNELS,
+                f"at most {MAX_CHANNELS} channels a configuration"))
     for name, bad, expected in refused:
         if bad:
             raise ParameterError(name, getattr(controller, name), f"{expected} in the compiled controller")
@@ -305,8 +310,8 @@ def _nonzeros(outputs: tuple[FloatArray, ...], torque_maps: tuple[FloatArray, ..
 
 
 def _channel_tables(controller: WalkController) -> tuple[np.ndarray, tuple[tuple[FloatArray, ...], ...]]:
-    """channel_of (4, 2) and the five per-channel tuples of :class:`ControllerTables`."""
-    channel_of = np.full((4, 2), -1, dtype=np.int64)
+    """channel_of (4, MAX_CHANNELS) and the five per-channel tuples of :class:`ControllerTables`."""
+    channel_of = np.full((4, MAX_CHANNELS), -1, dtype=np.int64)
     found: list[tuple[FloatArray, ...]] = []
     for code, name in enumerate(CONFIGURATIONS):
         for slot, c in enumerate(controller.channels[name]):
@@ -702,7 +707,7 @@ def _feedback(tb, st, t, past, q, v, code, system):
         q_d[r] = q_d[r] + extension * v_d[r]  # a late landing's single support extended (0 else)
     correction = w[_W_CORRECTION, :_NU]
     correction[:] = 0.0
-    for slot in range(2):
+    for slot in range(tb.channel_of.shape[1]):
         c = tb.channel_of[code, slot]
         if c < 0:
             continue
