@@ -1,9 +1,7 @@
 """How far the compiled walk parts from the Python walk, beside how far the Python walk parts from itself.
 
-The two engines compute the same equations in different orders, so they differ by rounding from
-the first step, and a walk (impacts, contact switches, an unstable body) grows such differences.
-How much it grows them depends on the trajectory, not on the engines. This script puts the two
-side by side for one walk:
+Why the second is the yardstick of the first: :mod:`sagittal.sim.engine_agreement`. This script
+puts the two side by side for one walk:
 
 * **compiled − Python**: the compiled walk against the Python walk from the same parts;
 * **Python − Python perturbed**: the Python walk against itself started with every leg joint's
@@ -22,32 +20,10 @@ from __future__ import annotations
 
 import argparse
 import ast
-import dataclasses
 
-import numpy as np
-
-from sagittal.conventions import LEG_COORDINATES
 from sagittal.sim.compiled_walk import simulate_compiled_walk
-from sagittal.sim.walk_record import WalkRecord
-from sagittal.sim.walk_setup import WalkConfig, simulate_python_walk, walk_parts
-
-
-def python_walk(config: WalkConfig, perturb_rad: float = 0.0) -> WalkRecord:
-    """The Python walk of ``config``'s parts (its own set, so that no state is shared), its
-    start's leg angles moved by ``perturb_rad``."""
-    parts = walk_parts(config)
-    q0 = parts.start.q.copy()
-    q0[LEG_COORDINATES] += perturb_rad
-    moved = dataclasses.replace(parts, start=dataclasses.replace(parts.start, q=q0))
-    return simulate_python_walk(moved, config.mu_rad_s, config.controller)
-
-
-def per_cycle_gap(a: WalkRecord, b: WalkRecord, period_s: float) -> list[float]:
-    """The largest |Δq| over each gait cycle of the samples both records have."""
-    n = min(a.time_s.size, b.time_s.size)
-    gap = np.abs(a.q[:, :n] - b.q[:, :n]).max(axis=0)
-    cycle = np.floor((a.time_s[:n] - a.time_s[0]) / period_s).astype(int)
-    return [float(gap[cycle == k].max()) for k in range(cycle.max() + 1)]
+from sagittal.sim.engine_agreement import per_cycle_gap, python_walk
+from sagittal.sim.walk_setup import WalkConfig, walk_parts
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -7,6 +7,7 @@ import pytest
 
 from sagittal.errors import ParameterError
 from sagittal.sim.compiled_walk import check_compiled_walk, simulate_compiled_walk
+from sagittal.sim.engine_agreement import per_cycle_gap, python_walk
 from sagittal.sim.walk_record import WalkRecord
 from sagittal.sim.walk_setup import WalkConfig, simulate_python_walk, walk_parts
 
@@ -17,12 +18,23 @@ from sagittal.sim.walk_setup import WalkConfig, simulate_python_walk, walk_parts
 SCENARIOS = {"undisturbed": {"disturbances": "none"}, "paper": {},
              "pushed_off": {"cycles": 2, "push_N_s": 60.0, "push_time_s": 0.3},
              "integral": {"integral_fraction": 0.1}, "trailing": {"trailing_release": 0.4}}
+#: The scenarios whose states must agree to 1e-12 rad over the whole walk: the default walk (issue
+#: 17's named criterion) and the push. The others are held to the Python walk's own rounding
+#: spread (:mod:`sagittal.sim.engine_agreement`), which their trajectories grow past 1e-12 by the
+#: tenth cycle: measured, undisturbed 1.57e-12 against the spread's 1.23e-12, with integral action
+#: 8.4e-13 against 1.0e-12 (scripts/walk_rounding_spread.py).
+FIXED = {"paper", "pushed_off"}
 #: How far the records may part, as a multiple of the walking scenarios' tolerances. A body thrown
 #: off the floor is unstable and its feet slide as it goes, so that the support limit's
 #: internal-force share — rounding in the Python walk itself (test docstring) — moves it, and the
 #: difference then grows: measured, the pushed walk's states part from 1e-13 to 1e-12 rad between
 #: 0.56 and 0.68 s and stay below 1e-10 rad to its end. Its events, status and reason are still exact.
 LOOSER = {"pushed_off": 1e6}
+#: The spread-held scenarios' bound on the engines' |Δq| up to each cycle: this multiple of the
+#: Python walk's own largest |Δq| from itself so far (measured up to 1.9×), and never below
+#: SPREAD_FLOOR [rad] (the first cycles', where neither has grown: 3e-14 to 2e-13 measured).
+SPREAD_FACTOR = 4.0
+SPREAD_FLOOR = 1e-13
 
 
 def _both(settings: dict) -> tuple[WalkRecord, WalkRecord]:
@@ -31,6 +43,23 @@ def _both(settings: dict) -> tuple[WalkRecord, WalkRecord]:
     parts = walk_parts(config)
     return (simulate_python_walk(parts, config.mu_rad_s, config.controller),
             simulate_compiled_walk(parts, config.mu_rad_s, config.controller))
+
+
+def _spread_scale(name: str, python: WalkRecord, compiled: WalkRecord) -> float:
+    """1 for the FIXED scenarios; else, having checked the engines' |Δq| up to each cycle against
+    SPREAD_FACTOR × the Python walk's own spread so far, how many times 1e-12 the largest bound is
+    (the scale of every series' tolerance)."""
+    if name in FIXED:
+        return 1.0
+    config = WalkConfig(**{"cycles": 10, **SCENARIOS[name]})
+    perturbed = python_walk(config, 1e-15)
+    assert perturbed.events == python.events  # the spread is rounding's, not another walk's
+    period = walk_parts(config).period_s
+    engines = np.maximum.accumulate(per_cycle_gap(compiled, python, period))
+    bound = np.maximum(SPREAD_FACTOR * np.maximum.accumulate(per_cycle_gap(perturbed, python, period)),
+                       SPREAD_FLOOR)
+    assert np.all(engines <= bound), f"the engines' |dq| by cycle {engines} against {bound}"
+    return max(1.0, float(bound.max()) / 1e-12)
 
 
 def _same_floor_forces(compiled: np.ndarray, python: np.ndarray, atol: float) -> None:
@@ -50,14 +79,15 @@ def _same_floor_forces(compiled: np.ndarray, python: np.ndarray, atol: float) ->
 @pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(SCENARIOS))
 def test_the_compiled_walk_records_the_python_walk(name: str) -> None:
-    """Every sample's state to 1e-12 rad (and m), the desired motion, codes and events exactly, the
+    """Every sample's state to 1e-12 rad (and m) — in the scenarios outside FIXED, to a few times
+    the Python walk's own rounding spread — the desired motion, codes and events exactly, the
     status and reason. The torques agree to 1e-6 N·m and the floor forces to 1e-6 N: in double
     support the support limit's internal-force share (torques that move no joint) is set by its
     metric's 1e-9 regularisation, where the Python projection itself moves ~4e-8 N·m for a 1e-15
     change of its input (tests/sim/test_compiled_controller.py); the rates, which the impacts
-    jump, to 1e-8."""
+    jump, to 1e-8. Outside FIXED every tolerance is scaled as the states'."""
     python, compiled = _both(SCENARIOS[name])
-    looser = LOOSER.get(name, 1.0)
+    looser = LOOSER.get(name, 1.0) * _spread_scale(name, python, compiled)
     assert (compiled.status, compiled.reason) == (python.status, python.reason)
     assert compiled.events == python.events
     assert compiled.time_s.shape == python.time_s.shape
