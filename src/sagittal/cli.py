@@ -564,7 +564,7 @@ def _add_walk_design_options(p: Any) -> None:
     p.add_argument("--trailing-release", type=float, metavar="F",
                    help="each double support's trailing leg designed as a stance leg on its toe, its gains "
                         "released to the swing design's over F of the phase (default 0: the swing design "
-                        "throughout; 0.2 better on every measured count on the two arcs, README)")
+                        "throughout; every value measured against it in the README)")
     p.add_argument("--phase-reset-ms", type=float, metavar="MS",
                    help="a foot landing or lifting off up to MS ms before the gait does sets the "
                         "reference clock on to it (default 0: off)")

@@ -258,21 +258,15 @@ class WalkConfig:
     trailing_release : float
         ``stance_design`` ``"constrained"`` or ``"time_varying"``: each double support's trailing
         leg, on its toe and still carrying most of the weight at the strike, designed as a stance
-        leg on that foot, its gains released to its swing design's by a smoothstep over this
-        fraction of the phase (:func:`~sagittal.control.tracking.double_support_channels`); 0
-        (default): the swing design throughout. Measured under the paper's scenario, 10 cycles,
-        ankle RMS from the third cycle (noise seed 0): 1.39/1.41° at 0, 1.08/1.07° at 0.2,
-        0.97/0.96° at 0.4, 0.93/1.20° at 0.5, 1.38/1.55° at 0.6, diverging at 2.5 and 3.9 s at
-        0.8 and 1. At 0.4 the seeds 0–29 all complete (worst ankle 1.30°, knee 0.39°, trunk
-        −0.49 … +0.30°), 13 of the push study's 20 pushes are survived (12 at 0) and the largest
-        push at mid single support is 9.5/7.5 N·s (6.5/8.5). It is off by default for what it
-        costs elsewhere at 0.4: the heavier model alone (no delay, no noise, the arms modelled)
-        1.43° instead of 0.97° (the leading ankle slaps at its strike); at 14 Hz one of the
-        seeds 0–9 fails; and the ellipse gait's undisturbed walk lands later each step (+3 … +19
-        ms) until it falls at 9.6 s (at 0.3 at 12 s; at 0 it walks 20 cycles). At 0.2 none of
-        the two arcs' costs shows (README, "The paper's scenario": the seeds 0–29 worst ankle 1.29°,
-        the heavier model alone 0.95/0.91°, all of the seeds 0–9 at 14 Hz, 15 of the 20 pushes);
-        the ellipse gait's undisturbed walk fails at 13.8 s.
+        leg on that foot and released to its swing design over this fraction of the phase: two
+        channels on its joints, their gains times a smoothstep α and 1 − α
+        (:func:`~sagittal.control.tracking.double_support_channels`); 0 (default): the swing
+        design throughout. Measured under the paper's scenario, 10 cycles, ankle RMS from the
+        third cycle (noise seed 0): 1.39/1.41° at 0, 1.04/1.04° at 0.2, 0.91/1.00° at 0.4,
+        0.85/0.87° at 0.8. It is off by default because no value pays on every count (README,
+        "The paper's scenario", has the table): at 0.2 the ellipse gait's undisturbed walk fails
+        at 13.8 s and one of the noise seeds 0–9 at 14 Hz; from 0.4 on the heavier model alone
+        (no delay, no noise) tracks worse (1.43° at 0.4 against 0.97°).
     ankle_limit : bool
         ``foot="flat"``, scheduled controller: hold the flat stance foot's ankle torque to what
         the foot can pass to the ground with its centre of pressure 10 mm inside heel and toe,
