@@ -3,20 +3,21 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 # Two stamps: what the walk needs (the package and its run-time dependencies) and, on top of it,
-# the test, lint and oracle tools (pytest, ruff, mypy, Pinocchio, MuJoCo: about 1.2 GB).
+# the test, lint and oracle tools (pytest, ruff, mypy, Pinocchio, MuJoCo: about 1.2 GB). Both pinned
+# to constraints.txt, so that a fresh clone tests against what the suite last passed on.
 RUN_STAMP := $(VENV)/.installed-run
 STAMP := $(VENV)/.installed
 
 .PHONY: walk check test lint bench regenerate clean
 
-$(RUN_STAMP): pyproject.toml setup.py src/sagittal/model/_generated/_ckernels.c
+$(RUN_STAMP): pyproject.toml setup.py constraints.txt src/sagittal/model/_generated/_ckernels.c
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e .
+	$(BIN)/python -m pip install --quiet -c constraints.txt -e .
 	touch $(RUN_STAMP)
 
 $(STAMP): $(RUN_STAMP)
-	$(BIN)/python -m pip install --quiet -e ".[test]"
+	$(BIN)/python -m pip install --quiet -c constraints.txt -e ".[test]"
 	touch $(STAMP)
 
 ## The main job on built-in defaults: the closed-loop walk, 10 cycles, into out/walk.
