@@ -17,14 +17,21 @@ foot's heel and toe rows, parallel in the tangential direction).
 The answer is refined when the tableau's is not accurate to rounding: with the complementary
 basis Lemke ends on, the basic unknowns are re-solved from the original A and b (one dense
 least-squares solve), so that the result's accuracy does not depend on the number of pivots.
+
+:func:`lemke_into` works in caller-owned scratch arrays (the tableau, the basis, the ratio test's
+ties), so that a contact step's LCP allocates nothing unless its answer needs that refinement;
+:func:`lemke` makes them per call.
 """
 
 from __future__ import annotations
 
+import math
+
 import numba as nb
 import numpy as np
 
-__all__ = ["LCP_MAX_PIVOTS", "LCP_RAY", "LCP_SOLVED", "LCP_TOO_MANY_PIVOTS", "lemke", "residual"]
+__all__ = ["LCP_MAX_PIVOTS", "LCP_RAY", "LCP_SOLVED", "LCP_TOO_MANY_PIVOTS", "lcp_work_sizes", "lemke",
+           "lemke_into", "residual"]
 
 #: Outcomes of :func:`lemke`.
 LCP_SOLVED, LCP_RAY, LCP_TOO_MANY_PIVOTS = 0, 1, 2
@@ -56,10 +63,15 @@ def _pivot(T, row, col):
     T[row, col] = 1.0
 
 
+def lcp_work_sizes(n: int) -> tuple[int, int]:
+    """The sizes of :func:`lemke_into`'s float and int64 scratch arrays for n unknowns."""
+    return n * (2 * n + 2), 2 * n
+
+
 @nb.njit(cache=True)
-def _ratio_row(T, col, basis, artificial):
+def _ratio_row(T, col, basis, artificial, tied):
     """The leaving row for the entering column by the lexicographic minimum-ratio test, or −1
-    for a ray.
+    for a ray; ``tied`` (n,) scratch (0/1 per row).
 
     Ties on the ratio (the symmetric, degenerate problems of two feet side by side) are broken
     by the rows of the basis inverse (the tableau's first n columns) divided by the pivot, which
@@ -71,7 +83,7 @@ def _ratio_row(T, col, basis, artificial):
     scale = 0.0
     for i in range(n):
         scale = max(scale, abs(T[i, col]))
-    tied = np.zeros(n, dtype=np.bool_)
+    tied[:n] = 0
     best = np.inf
     for i in range(n):
         d = T[i, col]
@@ -83,7 +95,7 @@ def _ratio_row(T, col, basis, artificial):
     for i in range(n):
         d = T[i, col]
         if d > _PIVOT_TOLERANCE * scale and T[i, rhs] / d <= best + _TIE * max(1.0, abs(best)):
-            tied[i] = True
+            tied[i] = 1
             count += 1
             if basis[i] == artificial:
                 return i
@@ -100,7 +112,7 @@ def _ratio_row(T, col, basis, artificial):
                 if T[i, c] / T[i, col] <= least + _TIE * max(1.0, abs(least)):
                     count += 1
                 else:
-                    tied[i] = False
+                    tied[i] = 0
     for i in range(n):
         if tied[i]:
             return i
@@ -119,6 +131,19 @@ def residual(A, b, z):
     return worst
 
 
+@nb.njit(cache=True, inline="always")
+def _largest_magnitude(b):
+    """np.max(np.abs(b)) of a non-empty vector without the temporary (NaN if any entry is NaN)."""
+    largest = abs(b[0])
+    for i in range(1, b.shape[0]):
+        if math.isnan(largest):
+            break
+        a = abs(b[i])
+        if a > largest or math.isnan(a):
+            largest = a
+    return largest
+
+
 @nb.njit(cache=True)
 def _solution(A, b, T, basis, z):
     """z from the final tableau; refined, when its residual is not at rounding, by re-solving the
@@ -134,7 +159,7 @@ def _solution(A, b, T, basis, z):
         if n <= basis[k] < 2 * n:
             z[basis[k] - n] = max(T[k, rhs], 0.0)
     tableau = residual(A, b, z)
-    if tableau <= _REFINE_BELOW * max(1.0, np.max(np.abs(b))):
+    if tableau <= _REFINE_BELOW * max(1.0, _largest_magnitude(b)):
         return
     # Unknowns: z_j for basic z, w_i for basic w; equations w − A z = b.
     K = np.zeros((n, n))
@@ -170,6 +195,28 @@ def lemke(A, b, z):
         :data:`LCP_TOO_MANY_PIVOTS`.
     """
     n = b.shape[0]
+    return lemke_into(A, b, z, np.empty(n * (2 * n + 2)), np.empty(2 * n, dtype=np.int64))
+
+
+@nb.njit(cache=True)
+def lemke_into(A, b, z, work, iwork):
+    """:func:`lemke` in caller-owned scratch arrays (module notes).
+
+    Parameters
+    ----------
+    A, b, z
+        As :func:`lemke`.
+    work : ndarray, shape (≥ n (2n + 2),)
+        Float scratch: the tableau (n, 2n + 2).
+    iwork : ndarray of int64, shape (≥ 2n,)
+        Int scratch: the basis (n,) and the ratio test's ties (n,).
+
+    Returns
+    -------
+    int
+        As :func:`lemke`.
+    """
+    n = b.shape[0]
     z[:] = 0.0
     # The most negative b_i; of equal ones the last, which keeps the tableau lexicographically
     # positive after the first pivot (the premise of the lexicographic rule).
@@ -180,21 +227,24 @@ def lemke(A, b, z):
     if n == 0 or b[row] >= 0.0:
         return LCP_SOLVED
     # Columns: w (0 … n−1), z (n … 2n−1), z₀ (2n), right-hand side (2n + 1): w − A z − e z₀ = b.
-    T = np.zeros((n, 2 * n + 2))
+    T = work[:n * (2 * n + 2)].reshape((n, 2 * n + 2))
+    T[:, :] = 0.0
     for i in range(n):
         T[i, i] = 1.0
         for j in range(n):
             T[i, n + j] = -A[i, j]
         T[i, 2 * n] = -1.0
         T[i, 2 * n + 1] = b[i]
-    basis = np.arange(n)
+    basis, tied = iwork[:n], iwork[n:2 * n]
+    for i in range(n):
+        basis[i] = i
     artificial = 2 * n
     _pivot(T, row, artificial)
     leaving = basis[row]
     basis[row] = artificial
     for _ in range(LCP_MAX_PIVOTS):
         entering = leaving + n if leaving < n else leaving - n
-        row = _ratio_row(T, entering, basis, artificial)
+        row = _ratio_row(T, entering, basis, artificial, tied)
         if row < 0:
             return LCP_RAY
         _pivot(T, row, entering)
