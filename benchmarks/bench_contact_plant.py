@@ -8,8 +8,9 @@ Winter's subject standing on both feet, its posture held by a PD on the ten join
 (τ = −Kp (q − q₀) − Kd q̇), dt = 1 ms, for flat soles (heel and toe corners: four contact points)
 and for the two-arc rolling soles (two points):
 
-* sagittal, compiled loop: the PD and :func:`~sagittal.sim.contact_plant.contact_step` in one
-  numba loop (no Python per step): one Stewart–Trinkle LCP per step, solved by Lemke;
+* sagittal, compiled loop: the PD and :func:`~sagittal.sim.contact_plant.contact_step_into` in
+  one numba loop (no Python per step, its workspace made once): one Stewart–Trinkle LCP per
+  step, solved by Lemke;
 * sagittal, Python loop: :meth:`ContactPlant.step` with the PD in Python (what a user's script
   pays);
 * MuJoCo, Python loop: ``mj_step`` on the exported body with the same soles
@@ -40,7 +41,14 @@ import sagittal as sg
 from sagittal.inverse.gait_initiation import standing_pose
 from sagittal.model.export import ExportedContact, mjcf_string
 from sagittal.model.kernels import full as kernels
-from sagittal.sim.contact_plant import ContactPlant, FloorContact, contact_step
+from sagittal.sim.contact_plant import (
+    WORK_FLOATS,
+    WORK_INTS,
+    ContactPlant,
+    ContactWork,
+    FloorContact,
+    contact_step_into,
+)
 
 DT = 1e-3
 KP, KD = 3000.0, 5.0
@@ -51,15 +59,18 @@ _D = np.ascontiguousarray(np.asarray(kernels.TORQUE_DISTRIBUTION))
 @nb.njit(cache=True)
 def _held(q0, v0, n, shapes, soles, friction, p, dt, kp, kd):
     """n steps of the plant under the posture PD; returns the final state."""
-    q, v = q0.copy(), v0.copy()
+    q, v, q1, v1, forces = q0.copy(), v0.copy(), np.empty(13), np.empty(13), np.empty((2, 4))
     tau = np.empty(10)
     zero = np.zeros(13)
+    work = ContactWork(np.empty(WORK_FLOATS), np.empty(WORK_INTS, np.int64))  # made once, as in the walk
     for _ in range(n):
         for j in range(10):
             tau[j] = -kp * (q[3 + j] - q0[3 + j]) - kd * v[3 + j]
-        q, v, _, status, _ = contact_step(q, v, tau, zero, shapes, soles, friction, 0.0, p, dt, 20.0)
+        status, _ = contact_step_into(q, v, tau, zero, shapes, soles, friction, 0.0, p, dt, 20.0, work,
+                                      q1, v1, forces)
         if status != 0:
             break
+        q, q1, v, v1 = q1, q, v1, v
     return q, v
 
 

@@ -87,6 +87,27 @@ def test_every_step_obeys_the_contact_laws(sole: str, mu: float) -> None:
             assert np.all((forward >= -foot.heel_m - 1e-9) & (forward <= foot.toe_m + 1e-9))
 
 
+@pytest.mark.parametrize("sole", ["flat", "rolling"])
+def test_the_steps_workspace_carries_nothing_from_one_step_to_the_next(sole: str) -> None:
+    """Every entry of a :class:`ContactWork` is written before it is read: along a shoved run
+    (tipping, sliding, lifting), each step from a workspace filled with NaN is the same bits as the
+    run's own (one workspace, reused)."""
+    model = _model()
+    plant = ContactPlant(model, FloorContact(sole=sole, friction_coefficient=0.2), dt=DT)  # type: ignore[arg-type]
+    torques, shove = _pd(), _shove(2)
+    run = simulate_contact(plant, _standing(), np.zeros(13), 0.5, torques, shove)
+    assert run.solved and (run.forces[:, :, 1] == 0.0).any() and (run.forces[:, :, 1] > 0.0).any()
+    for i in range(len(run.t) - 1):
+        plant._work.floats[:] = np.nan
+        plant._work.ints[:] = -(2**62)
+        t, q, v = run.t[i], run.q[i], run.v[i]
+        step = plant.step(q, v, torques(t, q, v), shove(t, q, v))
+        assert np.array_equal(step.q, run.q[i + 1]) and np.array_equal(step.v, run.v[i + 1]), t
+        assert np.array_equal(step.forces, run.forces[i + 1]), t
+        assert np.array_equal(step.cop, run.cop[i + 1], equal_nan=True), t
+        assert np.array_equal(step.slip, run.slip[i + 1]), t
+
+
 def test_without_contact_the_step_is_semi_implicit_euler_of_the_free_dynamics() -> None:
     model = _model()
     plant = ContactPlant(model, FloorContact(floor_height_m=-1.0), dt=1e-3)

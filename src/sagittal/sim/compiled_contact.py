@@ -107,6 +107,7 @@ __all__ = [
     "constraint_terms",
     "contact_arrays",
     "contact_terms",
+    "contact_terms_into",
     "foot_forces",
     "foot_forces_from",
     "kkt_into",
@@ -116,6 +117,7 @@ __all__ = [
     "sole_rolled",
     "solve",
     "tree_ltdl",
+    "work_block",
 ]
 
 #: Contact kinds per foot.
@@ -397,11 +399,24 @@ def constraint_terms(q, v, kinds, references, soles, p):
 def contact_terms(q, v, kinds, references, soles, p):
     """M (13, 13), C q̇ + G (13,), J (m, 13) and J̇ q̇ (m,) of the stance feet, in one pass of the
     generated ``step_terms`` (arguments as :func:`constraint_terms`)."""
+    M, b, J, drift = contact_terms_into(q, v, kinds, references, soles, p, np.empty(KKT_WORK_SHAPE))
+    return M.copy(), b.copy(), J.copy(), drift.copy()
+
+
+@nb.njit(cache=True, inline="always")
+def contact_terms_into(q, v, kinds, references, soles, p, work):
+    """:func:`contact_terms` in a caller-owned ``work`` (KKT_WORK_SHAPE): M (13, 13), C q̇ + G (13,),
+    J (m, 13) and J̇ q̇ (m,) are returned as C-contiguous views of it (valid until its next use)."""
     m = _rows(kinds)
-    work = np.empty(KKT_WORK_SHAPE)
     _fill_terms(work, _step_terms_into(q, v, p, work), q, v, kinds, references, soles)
-    return (work[:_NQ].copy(), work[_R_B].copy(), work[_R_W + 1:_R_W + 1 + m].copy(),
-            work[_R_CDRIFT, :m].copy())
+    return work[:_NQ], work[_R_B], work[_R_W + 1:_R_W + 1 + m], work[_R_CDRIFT, :m]
+
+
+@nb.njit(cache=True, inline="always")
+def work_block(flat, offset, rows, cols):
+    """The C-contiguous (rows, cols) view of the 1-d ``flat`` at ``offset``: a block of a flat
+    workspace with the layout of a fresh array (numba's BLAS calls copy any other)."""
+    return flat[offset:offset + rows * cols].reshape((rows, cols))
 
 
 # --- dynamics ----------------------------------------------------------------------------------

@@ -28,7 +28,7 @@ level (the planar friction cone is exactly two directions, so nothing is lineari
 the scheme) the gap term is κ φ instead of φ/dt, a drift correction with the time constant 1/κ
 (:data:`DEFAULT_DRIFT_RATE`, as the Baumgarte rate of :mod:`sagittal.sim.integrator`).
 Eliminating v⁺ with W = J M⁻¹ Jᵀ gives one LCP of 4 unknowns per contact point, solved exactly by
-:func:`sagittal.sim.lcp.lemke`.
+:func:`sagittal.sim.lcp.lemke_into`.
 
 Why this and not an active-set scheme with event location: the LCP decides everything a walk's
 contacts do — touchdown (a plastic impact: the landing point's approach speed is removed in the
@@ -62,7 +62,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Literal
+from typing import Literal, NamedTuple
 
 import numba as nb
 import numpy as np
@@ -80,8 +80,9 @@ from sagittal.sim.compiled_contact import (
     cholesky_columns,
     sole_arrays,
     sole_height,
+    work_block,
 )
-from sagittal.sim.lcp import LCP_SOLVED, lemke, residual
+from sagittal.sim.lcp import LCP_SOLVED, lcp_work_sizes, lemke_into, residual
 
 __all__ = [
     "CONTACT_MARGIN_M",
@@ -92,11 +93,15 @@ __all__ = [
     "STEP_NOT_FINITE",
     "STEP_OK",
     "STEP_STATUS",
+    "WORK_FLOATS",
+    "WORK_INTS",
     "ContactPlant",
     "ContactStep",
     "ContactTrajectory",
+    "ContactWork",
     "FloorContact",
     "contact_step",
+    "contact_step_into",
     "simulate_contact",
 ]
 
@@ -109,7 +114,7 @@ REGULARISATION = 1e-7
 #: Largest LCP residual accepted from Lemke's pivoting (max of −z, −w, |zᵢ wᵢ|; impulses in
 #: N·s, velocities in m/s); past it the exact mode search is used instead.
 LCP_TOLERANCE = 1e-10
-#: Outcomes of :func:`contact_step`.
+#: Outcomes of :func:`contact_step_into` (and :func:`contact_step`).
 STEP_OK, STEP_CONTACT_UNSOLVED, STEP_NOT_FINITE = 0, 1, 2
 #: Their names (the statuses of :class:`ContactTrajectory`).
 STEP_STATUS = {STEP_OK: "completed", STEP_CONTACT_UNSOLVED: "contact_unsolved", STEP_NOT_FINITE: "not_finite"}
@@ -203,6 +208,56 @@ def candidates(q, P, Jank, shapes, soles, floor, rows, foot, gap, x):
     return k
 
 
+# --- the step's workspace ----------------------------------------------------------------------
+# Offsets of the blocks of a step's float workspace (ContactWork.floats); each block is used as a
+# C-contiguous view of its exact shape (a reshaped slice: numba's BLAS calls copy any other
+# layout), so that the products are the same gemm and gemv calls as on fresh arrays.
+_F_M = 0  # M (13, 13)
+_F_BIAS = _F_M + _NQ * _NQ  # C q̇ + G (13,)
+_F_P = _F_BIAS + _NQ  # point positions (n_points, 2)
+_F_JANK = _F_P + 2 * _NPTS  # the ankles' Jacobians (4, 13)
+_F_JDV = _F_JANK + 4 * _NQ  # their drifts (2, 2)
+_F_VFREE = _F_JDV + 4  # v_free (13,)
+_F_ROWS = _F_VFREE + _NQ  # the candidates' rows (2 MAX_POINTS, 13)
+_F_GAP = _F_ROWS + 2 * MAX_POINTS * _NQ  # gaps (MAX_POINTS,)
+_F_X = _F_GAP + MAX_POINTS  # horizontal positions (MAX_POINTS,)
+_F_J = _F_X + MAX_POINTS  # J (2k, 13)
+_F_JT = _F_J + 2 * MAX_POINTS * _NQ  # Jᵀ, then M⁻¹ Jᵀ (13, 2k)
+_F_W = _F_JT + 2 * MAX_POINTS * _NQ  # W = J M⁻¹ Jᵀ (2k, 2k)
+_F_JV = _F_W + 4 * MAX_POINTS * MAX_POINTS  # J v_free (2k,)
+_F_A = _F_JV + 2 * MAX_POINTS  # the LCP's A (4k, 4k)
+_F_B = _F_A + 16 * MAX_POINTS * MAX_POINTS  # its b (4k,)
+_F_Z = _F_B + 4 * MAX_POINTS  # its solution z (4k,)
+_F_IMPULSE = _F_Z + 4 * MAX_POINTS  # (pₙ, pₜ) (2k,)
+_F_DV = _F_IMPULSE + 2 * MAX_POINTS  # M⁻¹ Jᵀ p (13,)
+_F_FEET = _F_DV + _NQ  # per foot: moment (2,), least sliding speed (2,)
+_F_LCP = _F_FEET + 4  # lemke_into's scratch
+_LCP_FLOATS, _LCP_INTS = lcp_work_sizes(4 * MAX_POINTS)
+#: Sizes of a step's float and int64 workspaces (:class:`ContactWork`).
+WORK_FLOATS, WORK_INTS = _F_LCP + _LCP_FLOATS, MAX_POINTS + _LCP_INTS
+
+
+class ContactWork(NamedTuple):
+    """A contact step's scratch space (:func:`contact_step_into`), made once by its caller: every
+    entry is written before it is read, so it carries nothing from one step to the next.
+
+    Attributes
+    ----------
+    floats : ndarray, shape (WORK_FLOATS,)
+        The step's matrices and vectors (the ``_F_*`` blocks) and the LCP's tableau.
+    ints : ndarray of int64, shape (WORK_INTS,)
+        The candidates' feet (MAX_POINTS,), then the LCP's basis and ties.
+    """
+
+    floats: FloatArray
+    ints: np.ndarray
+
+    @classmethod
+    def empty(cls) -> ContactWork:
+        """A fresh workspace."""
+        return cls(np.empty(WORK_FLOATS), np.empty(WORK_INTS, dtype=np.int64))
+
+
 # --- the step ------------------------------------------------------------------------------------
 @nb.njit(cache=True, inline="always")
 def _cholesky_solve_vector(L, x):
@@ -221,13 +276,12 @@ def _cholesky_solve_vector(L, x):
         x[i] = s / L[i, i]
 
 
-@nb.njit(cache=True)
-def _contact_lcp(W, k, drift, gap, foot, friction, dt, kappa):
-    """The Stewart–Trinkle LCP (A, b) of k points from W = J M⁻¹ Jᵀ (2k × 2k, normal rows first)
-    and the free contact velocities ``drift`` = J v_free (2k,). Unknowns [pₙ, β⁺, β⁻, σ]."""
-    n = 4 * k
-    A = np.zeros((n, n))
-    b = np.zeros(n)
+@nb.njit(cache=True, inline="always")
+def _contact_lcp_into(W, k, drift, gap, foot, friction, dt, kappa, A, b):
+    """The Stewart–Trinkle LCP of k points into A (4k, 4k) and b (4k,), from W = J M⁻¹ Jᵀ (2k × 2k,
+    normal rows first) and the free contact velocities ``drift`` = J v_free (2k,). Unknowns
+    [pₙ, β⁺, β⁻, σ]."""
+    A[:, :] = 0.0
     for i in range(k):
         mu = friction[foot[i]]
         for j in range(k):
@@ -244,7 +298,7 @@ def _contact_lcp(W, k, drift, gap, foot, friction, dt, kappa):
         b[i] = drift[i] + (phi / dt if phi >= 0.0 else kappa * phi)
         b[k + i] = drift[k + i]
         b[2 * k + i] = -drift[k + i]
-    return A, b
+        b[3 * k + i] = 0.0
 
 
 #: Contact modes of :func:`_contact_modes`, in the order they are tried.
@@ -294,7 +348,7 @@ def _modes_hold(x, v, modes, k, friction, foot, tol):
 
 @nb.njit(cache=True)
 def _contact_modes(W, k, b, friction, foot, z):
-    """The LCP of :func:`_contact_lcp` solved by trying each point's mode (stick, separate, slide
+    """The LCP of :func:`_contact_lcp_into` solved by trying each point's mode (stick, separate, slide
     forward, slide back: 4^k ≤ 256 combinations), into z; True if one satisfies every condition.
 
     The exact fallback for the rare degenerate problem on which Lemke's pivoting fails: each
@@ -351,20 +405,18 @@ def _finite(q, v, tau, q_ext):
 
 
 @nb.njit(cache=True, inline="always")
-def _free_step(q, v, tau, q_ext, p, dt):
-    """The step without contact: the mass matrix's Cholesky factor L, the point positions P
-    (n_points, 2), the ankles' Jacobians (4, 13) and the free velocity at the step's end (13,).
+def _free_step(q, v, tau, q_ext, p, dt, floats):
+    """The step without contact, in ``floats``' blocks: the mass matrix's Cholesky factor L, the
+    point positions P (n_points, 2), the ankles' Jacobians (4, 13) and the free velocity at the
+    step's end (13,).
 
     The right-hand side D τ − (C q̇ + G) − B q̇ + Q_ext by one loop: D = [0; I] and B is diagonal
     (both checked at import), so that the products the generated ``generalized_forces`` and
     ``friction_forces`` form are their one nonzero term each (the same numbers, no temporaries)."""
-    M = np.empty((_NQ, _NQ))
-    bias = np.empty(_NQ)
-    P = np.empty((_NPTS, 2))
-    Jank = np.empty((4, _NQ))
-    Jdv = np.empty((2, 2))
-    _k.step_terms(q, v, p, M, bias, P, Jank, Jdv)
-    v_free = np.empty(_NQ)
+    M, bias = work_block(floats, _F_M, _NQ, _NQ), floats[_F_BIAS:_F_BIAS + _NQ]
+    P, Jank = work_block(floats, _F_P, _NPTS, 2), work_block(floats, _F_JANK, 4, _NQ)
+    _k.step_terms(q, v, p, M, bias, P, Jank, work_block(floats, _F_JDV, 2, 2))
+    v_free = floats[_F_VFREE:_F_VFREE + _NQ]
     for i in range(_NQ):
         fi = _FRICTION_INDEX[i]
         v_free[i] = (((tau[i - _NFREE] if i >= _NFREE else 0.0) - bias[i])
@@ -377,9 +429,10 @@ def _free_step(q, v, tau, q_ext, p, dt):
 
 
 @nb.njit(cache=True, inline="always")
-def _stacked_rows(rows, k):
-    """(J (2k, 13): the candidates' normal rows, then their tangential ones; Jᵀ (13, 2k))."""
-    J, Jt = np.empty((2 * k, _NQ)), np.empty((_NQ, 2 * k))
+def _stacked_rows(rows, k, floats):
+    """(J (2k, 13): the candidates' normal rows, then their tangential ones; Jᵀ (13, 2k)), in
+    ``floats``' blocks."""
+    J, Jt = work_block(floats, _F_J, 2 * k, _NQ), work_block(floats, _F_JT, _NQ, 2 * k)
     for r in range(2 * k):
         src = r if r < k else MAX_POINTS + r - k
         for j in range(_NQ):
@@ -389,31 +442,35 @@ def _stacked_rows(rows, k):
 
 
 @nb.njit(cache=True, inline="always")
-def _solve_contacts(W, k, Jv, gap, foot, friction, dt, kappa):
+def _solve_contacts(W, k, Jv, gap, foot, friction, dt, kappa, work):
     """The contact LCP of k points (W = J M⁻¹ Jᵀ (2k, 2k), regularised here; Jv = J v_free):
-    its solution z (4k,) and residual [m/s], by Lemke or else the mode search; residual inf
-    when neither solves it."""
+    its solution z (4k,, a block of ``work``) and residual [m/s], by Lemke or else the mode
+    search; residual inf when neither solves it."""
     for i in range(2 * k):
         largest = W[0, 0]  # np.max(np.diag(W)), the entries already regularised among them
         for j in range(1, 2 * k):
             largest = max(largest, W[j, j])
         W[i, i] += REGULARISATION * largest
-    A, b = _contact_lcp(W, k, Jv, gap, foot, friction, dt, kappa)
-    z = np.zeros(4 * k)
-    solved = lemke(A, b, z) == LCP_SOLVED and residual(A, b, z) <= LCP_TOLERANCE
+    floats, n = work.floats, 4 * k
+    A, b, z = work_block(floats, _F_A, n, n), floats[_F_B:_F_B + n], floats[_F_Z:_F_Z + n]
+    _contact_lcp_into(W, k, Jv, gap, foot, friction, dt, kappa, A, b)
+    z[:] = 0.0
+    solved = (lemke_into(A, b, z, floats[_F_LCP:], work.ints[MAX_POINTS:]) == LCP_SOLVED
+              and residual(A, b, z) <= LCP_TOLERANCE)
     if not solved and not _contact_modes(W, k, b[:2 * k], friction, foot, z):
         return z, np.inf
     return z, residual(A, b, z)
 
 
 @nb.njit(cache=True, inline="always")
-def _feet_forces(impulse, z, x, foot, k, dt):
-    """(2, 4) per foot: mean floor force (Fx, Fy) [N], centre of pressure x [m] (NaN unloaded) and
-    sliding speed [m/s] (:func:`contact_step`'s ``forces``) from the points' impulses (2k,)."""
-    forces = np.zeros((2, 4))
-    forces[:, 2] = np.nan
-    moment = np.zeros(2)
-    slip = np.full(2, np.inf)
+def _feet_forces_into(impulse, z, x, foot, k, dt, forces, floats):
+    """Into ``forces`` (2, 4), per foot: mean floor force (Fx, Fy) [N], centre of pressure x [m]
+    (NaN unloaded) and sliding speed [m/s] (:func:`contact_step_into`'s ``forces``) from the
+    points' impulses (2k,)."""
+    moment, slip = floats[_F_FEET:_F_FEET + 2], floats[_F_FEET + 2:_F_FEET + 4]
+    _no_forces(forces)
+    moment[:] = 0.0
+    slip[:] = np.inf
     for i in range(k):
         f = foot[i]
         forces[f, 0] += impulse[k + i] / dt
@@ -428,12 +485,50 @@ def _feet_forces(impulse, z, x, foot, k, dt):
         if forces[f, 1] > 0.0:
             forces[f, 2] = moment[f] / forces[f, 1]
         forces[f, 3] = slip[f] if np.isfinite(slip[f]) else 0.0
-    return forces
+
+
+@nb.njit(cache=True, inline="always")
+def _no_forces(forces):
+    """``forces`` (2, 4) of feet that carry nothing (NaN centres of pressure)."""
+    forces[:, :] = 0.0
+    forces[:, 2] = np.nan
+
+
+@nb.njit(cache=True, inline="always")
+def _unchanged(q, v, q_next, v_next, forces):
+    """A step not taken: the state copied over, no floor force."""
+    q_next[:] = q
+    v_next[:] = v
+    _no_forces(forces)
 
 
 @nb.njit(cache=True)
 def contact_step(q, v, tau, q_ext, shapes, soles, friction, floor, p, dt, kappa):
-    """One step of the plant with unilateral Coulomb contact (module notes).
+    """One step of the plant with unilateral Coulomb contact (module notes): :func:`contact_step_into`
+    with a fresh workspace and fresh results (arguments as there).
+
+    Returns
+    -------
+    q_next, v_next : ndarray, shape (13,)
+    forces : ndarray, shape (2, 4)
+        As :func:`contact_step_into`'s.
+    status : int
+    lcp_residual : float
+        As :func:`contact_step_into` returns them.
+    """
+    q_next, v_next, forces = np.empty(_NQ), np.empty(_NQ), np.empty((2, 4))
+    work = ContactWork(np.empty(WORK_FLOATS), np.empty(WORK_INTS, dtype=np.int64))
+    status, error = contact_step_into(q, v, tau, q_ext, shapes, soles, friction, floor, p, dt, kappa, work,
+                                      q_next, v_next, forces)
+    return q_next, v_next, forces, status, error
+
+
+@nb.njit(cache=True)
+def contact_step_into(q, v, tau, q_ext, shapes, soles, friction, floor, p, dt, kappa, work, q_next, v_next,
+                      forces):
+    """One step of the plant with unilateral Coulomb contact (module notes), into caller-owned
+    arrays: it allocates nothing but the Cholesky factor of M (and, on a rare step, Lemke's
+    refinement or the mode search's solves).
 
     Parameters
     ----------
@@ -456,41 +551,65 @@ def contact_step(q, v, tau, q_ext, shapes, soles, friction, floor, p, dt, kappa)
         Step [s].
     kappa : float
         Drift correction rate [1/s].
+    work : ContactWork
+        Scratch space (:meth:`ContactWork.empty`).
+    q_next, v_next : ndarray, shape (13,)
+        Receive the state at the step's end (q, v unchanged when the step is not taken); neither
+        may be q or v.
+    forces : ndarray, shape (2, 4)
+        Receives per foot (right, left): mean floor force over the step (Fx, Fy) [N], the centre
+        of pressure x [m] (NaN when the foot carries nothing) and its sliding speed at the step's
+        end [m/s]: the least of its loaded points' (0 while it sticks or carries nothing).
 
     Returns
     -------
-    q_next, v_next : ndarray, shape (13,)
-    forces : ndarray, shape (2, 4)
-        Per foot (right, left): mean floor force over the step (Fx, Fy) [N], the centre of
-        pressure x [m] (NaN when the foot carries nothing) and its sliding speed at the step's
-        end [m/s]: the least of its loaded points' (0 while it sticks or carries nothing).
     status : int
         :data:`STEP_OK`; :data:`STEP_CONTACT_UNSOLVED` when the LCP has no solution found, or
-        :data:`STEP_NOT_FINITE` when an input is not finite (a diverged run): the state is then
-        returned unchanged.
+        :data:`STEP_NOT_FINITE` when an input is not finite (a diverged run).
     lcp_residual : float
         The LCP's complementarity residual, scaled to velocity [m/s] (0 without contact).
     """
-    forces = np.zeros((2, 4))
-    forces[:, 2] = np.nan
     if not _finite(q, v, tau, q_ext):
-        return q.copy(), v.copy(), forces, STEP_NOT_FINITE, np.inf
-    L, P, Jank, v_free = _free_step(q, v, tau, q_ext, p, dt)
-    rows = np.zeros((2 * MAX_POINTS, _NQ))
-    foot, gap, x = np.zeros(MAX_POINTS, dtype=np.int64), np.zeros(MAX_POINTS), np.zeros(MAX_POINTS)
+        _unchanged(q, v, q_next, v_next, forces)
+        return STEP_NOT_FINITE, np.inf
+    floats = work.floats
+    L, P, Jank, v_free = _free_step(q, v, tau, q_ext, p, dt, floats)
+    rows = work_block(floats, _F_ROWS, 2 * MAX_POINTS, _NQ)
+    foot, gap, x = work.ints[:MAX_POINTS], floats[_F_GAP:_F_GAP + MAX_POINTS], floats[_F_X:_F_X + MAX_POINTS]
     k = candidates(q, P, Jank, shapes, soles, floor, rows, foot, gap, x)
     if k == 0:
-        return q + dt * v_free, v_free, forces, STEP_OK, 0.0
-    J, MinvJt = _stacked_rows(rows, k)  # normal rows, then tangential
+        _no_forces(forces)
+        for i in range(_NQ):
+            q_next[i], v_next[i] = q[i] + dt * v_free[i], v_free[i]
+        return STEP_OK, 0.0
+    return _contact_update(q, v, k, L, rows, v_free, gap, x, foot, friction, dt, kappa, work, q_next, v_next,
+                           forces)
+
+
+@nb.njit(cache=True, inline="always")
+def _contact_update(q, v, k, L, rows, v_free, gap, x, foot, friction, dt, kappa, work, q_next, v_next,
+                    forces):
+    """:func:`contact_step_into` past its k candidates: the LCP, the velocity update by their
+    impulses and the floor forces; (status, residual)."""
+    floats = work.floats
+    J, MinvJt = _stacked_rows(rows, k, floats)  # normal rows, then tangential
     cholesky_columns(L, MinvJt, 2 * k)
-    z, error = _solve_contacts(J @ MinvJt, k, J @ v_free, gap, foot, friction, dt, kappa)
+    W, Jv = work_block(floats, _F_W, 2 * k, 2 * k), floats[_F_JV:_F_JV + 2 * k]
+    np.dot(J, MinvJt, W)  # the gemm and gemv of J @ MinvJt and J @ v_free, into the workspace
+    np.dot(J, v_free, Jv)
+    z, error = _solve_contacts(W, k, Jv, gap, foot, friction, dt, kappa, work)
     if not np.isfinite(error):
-        return q.copy(), v.copy(), forces, STEP_CONTACT_UNSOLVED, np.inf
-    impulse = np.empty(2 * k)  # (pₙ, pₜ = β⁺ − β⁻)
-    for i in range(k):
+        _unchanged(q, v, q_next, v_next, forces)
+        return STEP_CONTACT_UNSOLVED, np.inf
+    impulse, dv = floats[_F_IMPULSE:_F_IMPULSE + 2 * k], floats[_F_DV:_F_DV + _NQ]
+    for i in range(k):  # (pₙ, pₜ = β⁺ − β⁻)
         impulse[i], impulse[k + i] = z[i], z[k + i] - z[2 * k + i]
-    v_next = v_free + MinvJt @ impulse
-    return q + dt * v_next, v_next, _feet_forces(impulse, z, x, foot, k, dt), STEP_OK, error
+    np.dot(MinvJt, impulse, dv)
+    for i in range(_NQ):
+        v_next[i] = v_free[i] + dv[i]
+        q_next[i] = q[i] + dt * v_next[i]
+    _feet_forces_into(impulse, z, x, foot, k, dt, forces, floats)
+    return STEP_OK, error
 
 
 # --- Python side ---------------------------------------------------------------------------------
@@ -572,7 +691,8 @@ class ContactStep:
 
 
 class ContactPlant:
-    """The full model on a floor: :func:`contact_step` with a model's parameters bound.
+    """The full model on a floor: :func:`contact_step_into` with a model's parameters and a
+    workspace bound.
 
     Parameters
     ----------
@@ -591,17 +711,19 @@ class ContactPlant:
         self._shapes = np.array([_SHAPE_CODES[s] for s in self.floor.soles], dtype=np.int64)
         self._soles = sole_arrays(model)
         self._friction = np.full(2, float(self.floor.friction_coefficient))
+        self._work = ContactWork.empty()  # the steps' scratch space, made once
 
     def step(self, q: FloatArray, v: FloatArray, tau: FloatArray,
              generalized_force: FloatArray | None = None) -> ContactStep:
         """Advance (q, v) by one step under joint torques τ (10,) [N·m] and other generalized
         forces (13,) [N, N·m]."""
         q_ext = np.zeros(_NQ) if generalized_force is None else np.asarray(generalized_force, dtype=float)
-        q1, v1, out, status, res = contact_step(
+        q1, v1, out = np.empty(_NQ), np.empty(_NQ), np.empty((2, 4))
+        status, res = contact_step_into(
             np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(v, dtype=float),
             np.ascontiguousarray(tau, dtype=float), np.ascontiguousarray(q_ext), self._shapes,
             self._soles, self._friction, float(self.floor.floor_height_m),
-            self.model.parameter_vector, self.dt, float(self.floor.drift_rate_1_s))
+            self.model.parameter_vector, self.dt, float(self.floor.drift_rate_1_s), self._work, q1, v1, out)
         return ContactStep(q1, v1, out[:, :2].copy(), out[:, 2].copy(), out[:, 3].copy(), int(status),
                            float(res))
 

@@ -41,9 +41,9 @@ def walk_kernels_cold(plant: str = "contact", engine: str = "python") -> bool:
     if engine == "compiled":
         from sagittal.sim.compiled_walk import walk_loop
 
-        return kernels_cold((contact_plant.contact_step, walk_loop))
+        return kernels_cold((contact_plant.contact_step_into, walk_loop))
     if plant == "contact":
-        return kernels_cold((contact_plant.contact_step,))
+        return kernels_cold((contact_plant.contact_step_into,))
     return kernels_cold((integrator.step, integrator.contact_flags))
 
 
