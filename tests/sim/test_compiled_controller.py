@@ -75,6 +75,20 @@ def test_the_compiled_controller_answers_every_call_as_the_python_one(name: str)
     assert internal <= 0.05 * len(calls)
 
 
+@pytest.mark.slow
+def test_the_controllers_scratch_carries_nothing_from_one_call_to_the_next() -> None:
+    """The state's scratch (``work``, ``solve``) is written before it is read: filled with NaN before
+    every call, the paper scenario's answers are the same bits (impact windows, support limit)."""
+    controller, calls = _calls("paper")
+    clean, dirty = CompiledWalkController(controller), CompiledWalkController(controller)
+    for t, q, v, configuration, pads, *_ in calls:
+        dirty.state.work[:] = np.nan
+        dirty.state.solve[:] = np.nan
+        for got, want in zip(dirty(t, q, v, configuration, pads), clean(t, q, v, configuration, pads),
+                             strict=True):
+            assert np.array_equal(got, want), t
+
+
 def test_the_compiled_controller_refuses_what_it_does_not_implement() -> None:
     controller, _ = _calls("undisturbed")
     filtered = dataclasses.replace(controller, estimator=ComplementaryFilter(controller.dt_s, 5.0))

@@ -5,7 +5,9 @@
 (the cycle's motion, nominal torques and their rates and event offsets, the four
 configurations' channels, the controller model's parameters and soles) and
 :func:`controller_step` is one call of the controller on them, with its state in
-:class:`ControllerState`'s arrays. :class:`CompiledWalkController` wraps the two as a
+:class:`ControllerState`'s arrays (:func:`controller_step_into` the same into caller-owned torque
+arrays, the compiled walk's call: its scratch is the state's, so that it allocates only the
+controller model's factorisations and solves). :class:`CompiledWalkController` wraps the two as a
 :data:`~sagittal.sim.walk.WalkControllerFn`, so that it runs in the Python walk too (the
 per-call test: ``tests/sim/test_compiled_controller.py``).
 
@@ -50,16 +52,18 @@ from sagittal.model.planar import FullModel
 from sagittal.sim.compiled_contact import (
     ANKLE_POINT,
     FOOT_ANGLE,
+    KKT_WORK_SHAPE,
     ROLLING,
     cholesky_columns,
-    contact_terms,
+    contact_terms_into,
     sole_arrays,
     sole_height,
+    work_block,
 )
 
 __all__ = ["CompiledWalkController", "ControllerState", "ControllerTables", "MotionTables",
            "check_compiled_controller", "configuration_code", "controller_state", "controller_step",
-           "controller_tables", "desired_state", "nnls"]
+           "controller_step_into", "controller_tables", "desired_state", "nnls"]
 
 _NQ, _NU = 13, 10
 #: The arm joints' torque indices (:data:`~sagittal.control.arm_servo.ARM_JOINTS`).
@@ -139,6 +143,8 @@ class ControllerTables(NamedTuple):
     params, soles : ndarray
         The controller model's parameter vector and soles
         (:func:`~sagittal.sim.compiled_contact.sole_arrays`).
+    friction : ndarray, shape (13, 13)
+        Its viscous friction matrix B (generated ``friction_matrix``; constant), made once.
     settings : ndarray, shape (12,)
         dt [s], delay [steps], landing extension [s], impact window [s], touch tolerance [m]
         (< 0: no touch sensing), support limit on (1/0), weight [N], μ of the limit, release,
@@ -169,6 +175,7 @@ class ControllerTables(NamedTuple):
     felt: np.ndarray
     params: FloatArray
     soles: FloatArray
+    friction: FloatArray
     settings: FloatArray
     arm_gains: FloatArray
 
@@ -181,17 +188,18 @@ class ModelArrays(NamedTuple):
 
     Attributes
     ----------
-    params, soles, settings : ndarray
+    params, soles, friction, settings : ndarray
         As :class:`ControllerTables`'s.
     """
 
     params: FloatArray
     soles: FloatArray
+    friction: FloatArray
     settings: FloatArray
 
 
 class NominalArrays(NamedTuple):
-    """The arrays of :class:`ControllerTables` :func:`_nominal_torque` reads (fields as there),
+    """The arrays of :class:`ControllerTables` :func:`_nominal_torque_into` reads (fields as there),
     passed instead of the tables (:class:`ModelArrays`' reason)."""
 
     motion: MotionTables
@@ -222,6 +230,9 @@ class ControllerState(NamedTuple):
     work : ndarray, shape (WORK_ROWS, 3 · 13)
         Scratch rows a step writes before it reads them (:func:`_feedback`'s layout), so that the
         step allocates no temporaries; not state.
+    solve : ndarray, shape (SOLVE_SIZE,)
+        The same for the controller model's solves (the impact projection, the support limit):
+        blocks of :func:`~sagittal.sim.compiled_contact.work_block`, the ``_S_*`` offsets.
     """
 
     integral: FloatArray
@@ -229,23 +240,47 @@ class ControllerState(NamedTuple):
     scalars: FloatArray
     predicted: FloatArray
     work: FloatArray
+    solve: FloatArray
 
 
 #: Rows of :attr:`ControllerState.work`: q_d, v_d, q̈_d; the augmented error x, its next value; the
-#: channel's inputs (at most 10); the arm servos' torques (10), the channels' correction (10). A
-#: channel has at most 13 outputs, so 3 · 13 columns hold any x.
-_W_QD, _W_VD, _W_X, _W_NEXT, _W_U, _W_ARMS, _W_CORRECTION = 0, 1, 3, 4, 5, 6, 7
-WORK_ROWS = 8
+#: channel's inputs (at most 10); the arm servos' torques (10), the channels' correction (10); the
+#: impact window's projected rates (13). A channel has at most 13 outputs, so 3 · 13 columns hold
+#: any x.
+_W_QD, _W_VD, _W_X, _W_NEXT, _W_U, _W_ARMS, _W_CORRECTION, _W_RATES = 0, 1, 3, 4, 5, 6, 7, 8
+WORK_ROWS = 9
 #: Channels a configuration has at most: a double support's leading leg and its trailing leg's
 #: two designs while it is released (:func:`~sagittal.control.tracking.double_support_channels`).
 MAX_CHANNELS = 3
+
+
+def _offsets(*sizes: int) -> tuple[int, ...]:
+    """The offsets of consecutive blocks of these sizes, then their total."""
+    return tuple(int(x) for x in np.cumsum((0, *sizes)))
+
+
+# Blocks of ControllerState.solve, each used as a C-contiguous array of its shape (work_block), so
+# that the products are the gemm and gemv calls of fresh arrays. Both feet rolling: the KKT
+# workspace of compiled_contact.contact_terms_into, J (4, 13) and J̇ q̇ (4,) leading foot first and
+# a zero rate (13,); the impact: M⁻¹ Jᵀ (13, 4), J M⁻¹ Jᵀ (4, 4), J q̇ (4,), M⁻¹ Jᵀ y (13,); the
+# torque maps: [rhs₀, D, Jᵀ] then M⁻¹ of it (13, 15), its columns a_rhs (13,), a_tau (13, 10) and
+# a_λ (13, 4), the gaps (4, 11), J a_rhs (4,), J a_tau (4, 10), J a_λ (4, 4), λ₀ (4,), Λ (4, 10),
+# B (13, 10); the projection: G (6, 4), its floors (6,), G Λ (6, 10), G λ₀ (6,), G Λ τ (6,), the
+# slack (6,), the biased λ₀ (4,), the command (10,), its projection (10,), Λ τ (4,), λ (4,), the
+# pads' bias (2, 2).
+(_S_KKT, _S_J, _S_DRIFT, _S_STILL, _S_MINVJT, _S_IMPACT_SCHUR, _S_JR, _S_JUMP, _S_X, _S_ARHS, _S_ATAU,
+ _S_ALAM, _S_GAPS, _S_JA, _S_JATAU, _S_SCHUR, _S_LAM_FREE, _S_LAM_MAP, _S_B, _S_G, _S_FLOOR, _S_A, _S_GL,
+ _S_AT, _S_SLACK, _S_LAM0, _S_COMMAND, _S_PROJECTED, _S_LM, _S_LAM, _S_BIAS, SOLVE_SIZE) = _offsets(
+    KKT_WORK_SHAPE[0] * KKT_WORK_SHAPE[1], 4 * _NQ, 4, _NQ, 4 * _NQ, 16, 4, _NQ, _NQ * (5 + _NU), _NQ,
+    _NQ * _NU, 4 * _NQ, 4 * (1 + _NU), 4, 4 * _NU, 16, 4, 4 * _NU, _NQ * _NU, 24, 6, 6 * _NU, 6, 6, 6, 4,
+    _NU, _NU, 4, 4, 4)
 
 
 def controller_state(delay_steps: int) -> ControllerState:
     """A reset controller's state (``WalkController.reset``)."""
     return ControllerState(np.zeros(_NQ), np.zeros((delay_steps, _NU)),
                            np.array([-1.0, math.nan, math.nan, 0.0, 0.0]), np.zeros((2, 2)),
-                           np.zeros((WORK_ROWS, 3 * _NQ)))
+                           np.zeros((WORK_ROWS, 3 * _NQ)), np.zeros(SOLVE_SIZE))
 
 
 # --- the tables ----------------------------------------------------------------------------------
@@ -359,6 +394,7 @@ def controller_tables(controller: WalkController) -> ControllerTables:
                        dtype=np.int64)
     params = np.zeros(1) if model is None else np.asarray(model.parameter_vector, dtype=float)
     soles = np.zeros((2, 15)) if model is None else sole_arrays(model)
+    friction = np.zeros((_NQ, _NQ)) if model is None else np.asarray(_k.friction_matrix(params))
     tau, rate, acc, limits = _torque_tables(table)
     event, event_jerk, event_torque = _event_tables(table)
     outputs, torque_maps, gains, transitions, inputs = channels
@@ -367,7 +403,7 @@ def controller_tables(controller: WalkController) -> ControllerTables:
                             event, event_jerk, event_torque, strikes, channel_of, outputs, torque_maps, gains,
                             transitions, inputs, *_nonzeros(outputs, torque_maps),
                             np.array([_felt(k, a) for k, a in zip(gains, transitions, strict=True)]),
-                            params, soles, _settings(controller, model),
+                            params, soles, friction, _settings(controller, model),
                             np.zeros((2, 4)) if controller.arm_gains is None
                             else np.ascontiguousarray(controller.arm_gains, dtype=float))
 
@@ -471,24 +507,22 @@ def _add_velocity_offset(tb, t, hold, v_d):
 
 
 @nb.njit(cache=True, inline="always")
-def _nominal_torque(tb, t, fed, hold):
-    """τ_nom (10,) to hold over [t, t + h] for the torque configuration ``fed`` (code, −1: the
-    nominal one) (``CycleTable.nominal_torque``, no planned start); ``tb`` the tables or their
-    :class:`NominalArrays`."""
+def _nominal_torque_into(tb, t, fed, hold, tau):
+    """τ_nom (10,) into ``tau``, to hold over [t, t + h] for the torque configuration ``fed`` (code,
+    −1: the nominal one) (``CycleTable.nominal_torque``, no planned start); ``tb`` the tables or
+    their :class:`NominalArrays`."""
     i0, _, s0 = _position(tb.motion, t)
     event = hold != 0.0 and s0 == 0.0 and tb.event[i0]
     i, j, s = _position(tb.motion, t + 0.5 * hold)
     key = 1 + fed if (fed == 0 or fed == 1) and fed != tb.configuration[i] else 0
     step = tb.motion.spacing_s
     h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, 3 * s**2 - 2 * s**3, s**3 - s**2
-    tau = np.empty(_NU)
     for r in range(_NU):
         lim = tb.limits[key, :, r, j]  # the interval's own configuration's (τ, τ̇, τ̈) at its end
         x = h00 * tb.tau[key, r, i] + h10 * step * tb.rate[key, r, i] + h01 * lim[0] + h11 * step * lim[1]
         tau[r] = x - (hold**2 / 24.0) * ((1.0 - s) * tb.acc[key, r, i] + s * lim[2])
         if key == 0 and event:
             tau[r] += -(hold / 12.0) * tb.event_torque[r, i0]
-    return tau
 
 
 @nb.njit(cache=True, inline="always")
@@ -556,38 +590,65 @@ def _in_impact_window(settings, mt, strikes, scalars, t):
     return not math.isnan(scalars[1]) and t - scalars[1] <= window
 
 
+#: Both feet rolling, and no reference (the terms :func:`_both_rolling` reads do not use it).
+_BOTH_ROLLING, _NO_REFERENCES = np.full(2, ROLLING, dtype=np.int64), np.zeros((2, 3))
+
+
 @nb.njit(cache=True, inline="always")
-def _both_rolling(model, q, v, leading):
+def _both_rolling(model, q, v, leading, solve):
     """M (13, 13), C q̇ + G (13,), J (4, 13) and J̇ q̇ (4,) of both feet rolling at q, the
-    ``leading`` foot's rows first."""
-    kinds = np.full(2, ROLLING, dtype=np.int64)
-    M, b, J, drift = contact_terms(q, v, kinds, np.zeros((2, 3)), model.soles, model.params)
-    if leading == 1:  # contact_terms stacks the right foot first
-        J, drift = J[np.array([2, 3, 0, 1])], drift[np.array([2, 3, 0, 1])]
-    return M, b, np.ascontiguousarray(J), drift
+    ``leading`` foot's rows first: views of ``solve`` (:attr:`ControllerState.solve`)."""
+    kkt = work_block(solve, _S_KKT, KKT_WORK_SHAPE[0], KKT_WORK_SHAPE[1])
+    M, b, stacked, drift_stacked = contact_terms_into(q, v, _BOTH_ROLLING, _NO_REFERENCES, model.soles,
+                                                      model.params, kkt)
+    J, drift = work_block(solve, _S_J, 4, _NQ), solve[_S_DRIFT:_S_DRIFT + 4]
+    for r in range(4):
+        src = r if leading == 0 else (r + 2) % 4  # contact_terms stacks the right foot first
+        drift[r] = drift_stacked[src]
+        for j in range(_NQ):
+            J[r, j] = stacked[src, j]
+    return M, b, J, drift
 
 
 @nb.njit(cache=True)
-def _impact_system(model, q):
-    """M⁻¹ Jᵀ (13, 4) and J (4, 13) of both rolling feet at q, for :func:`_plastic_impact`."""
-    M, _, J, _ = _both_rolling(model, q, np.zeros(_NQ), 0)
-    return _cholesky_solve(M, np.ascontiguousarray(J.T)), J, M
+def _impact_system(model, q, solve):
+    """M⁻¹ Jᵀ (13, 4), J (4, 13) and M of both rolling feet at q (views of ``solve``), for
+    :func:`_plastic_impact`."""
+    still = solve[_S_STILL:_S_STILL + _NQ]
+    still[:] = 0.0
+    M, _, J, _ = _both_rolling(model, q, still, 0, solve)
+    MinvJt = work_block(solve, _S_MINVJT, _NQ, 4)
+    for i in range(_NQ):
+        for r in range(4):
+            MinvJt[i, r] = J[r, i]
+    cholesky_columns(np.linalg.cholesky(M), MinvJt, 4)  # M⁻¹ Jᵀ by M = L Lᵀ (scipy's cho_solve)
+    return MinvJt, J, M
 
 
 @nb.njit(cache=True)
-def _plastic_impact(system, rates):
-    """q̇⁺ (13,) of the plastic impact of ``rates`` with both feet held (``plastic_impact``):
-    q̇⁺ = q̇ − M⁻¹Jᵀ (J M⁻¹ Jᵀ)⁻¹ J q̇, the KKT system [[M, −Jᵀ], [J, 0]] by its Schur complement;
-    by least squares on the KKT system, as the reference, when the closed chain is singular."""
+def _plastic_impact(system, rates, out, solve):
+    """q̇⁺ (13,) of the plastic impact of ``rates`` with both feet held (``plastic_impact``) into
+    ``out`` (which may be ``rates``): q̇⁺ = q̇ − M⁻¹Jᵀ (J M⁻¹ Jᵀ)⁻¹ J q̇, the KKT system
+    [[M, −Jᵀ], [J, 0]] by its Schur complement; by least squares on the KKT system, as the
+    reference, when the closed chain is singular."""
     MinvJt, J, M = system
+    schur, Jr = work_block(solve, _S_IMPACT_SCHUR, 4, 4), solve[_S_JR:_S_JR + 4]
+    jump = solve[_S_JUMP:_S_JUMP + _NQ]
+    np.dot(J, MinvJt, schur)  # the gemm and gemv of J @ MinvJt and J @ rates
+    np.dot(J, rates, Jr)
     try:
-        return rates - MinvJt @ np.linalg.solve(J @ MinvJt, J @ rates)
+        np.dot(MinvJt, np.linalg.solve(schur, Jr), jump)
     except Exception:  # straight knees: the jump is still unique, the impulses are not
         kkt = np.zeros((_NQ + 4, _NQ + 4))
         kkt[:_NQ, :_NQ], kkt[:_NQ, _NQ:], kkt[_NQ:, :_NQ] = M, -J.T, J
         rhs = np.zeros(_NQ + 4)
-        rhs[_NQ:] = -(J @ rates)
-        return rates + np.linalg.lstsq(kkt, rhs, _RCOND)[0][:_NQ]
+        rhs[_NQ:] = -Jr
+        jump[:] = np.linalg.lstsq(kkt, rhs, _RCOND)[0][:_NQ]
+        for i in range(_NQ):
+            out[i] = rates[i] + jump[i]
+        return
+    for i in range(_NQ):
+        out[i] = rates[i] - jump[i]
 
 
 # --- the channels ------------------------------------------------------------------------------------
@@ -701,7 +762,7 @@ def _feedback(tb, st, t, past, q, v, code, system):
     _add_velocity_offset(tb, past, tb.settings[0], v_d)
     arm_servo = _arm_servo_into(tb, q, v, q_d, v_d, w[_W_ARMS, :_NU])
     if system is not None:
-        v_d[:] = _plastic_impact(system, v_d.copy())
+        _plastic_impact(system, v_d, v_d, st.solve)
     extension = st.scalars[4]
     for r in range(_NQ):
         q_d[r] = q_d[r] + extension * v_d[r]  # a late landing's single support extended (0 else)
@@ -793,46 +854,73 @@ def _least_distance(G, h):
     return True, -r[:n] / r[n]
 
 
-@nb.njit(cache=True)
-def _cholesky_solve(M, X):
-    """M⁻¹ X by M = L Lᵀ (``scipy.linalg.cho_solve``)."""
-    Y = X.copy()
-    cholesky_columns(np.linalg.cholesky(M), Y, Y.shape[1])
-    return Y
-
-
 @nb.njit(cache=True, inline="always")
-def _torque_maps(model, q, v, leading):
+def _torque_maps(model, q, v, leading, solve):
     """(λ₀ (4,), Λ (4, 10), B (13, 10)) of both feet rolling, the ``leading`` foot's rows first
-    (``model.contact.constrained_torque_maps``, no stabilisation)."""
-    M, b, J, drift = _both_rolling(model, q, v, leading)
-    X = np.empty((_NQ, 1 + _NU + 4))
-    X[:, 0] = -b - _k.friction_forces(v, model.params)
-    X[:, 1:1 + _NU] = _D
-    X[:, 1 + _NU:] = J.T
-    free = _cholesky_solve(M, X)  # M⁻¹ [rhs₀, D, Jᵀ]
-    a_rhs, a_tau, a_lam = free[:, 0].copy(), free[:, 1:1 + _NU].copy(), free[:, 1 + _NU:].copy()
-    gaps = np.empty((4, 1 + _NU))
-    gaps[:, 0] = -drift - J @ a_rhs
-    gaps[:, 1:] = -(J @ a_tau)
-    schur = J @ a_lam
+    (``model.contact.constrained_torque_maps``, no stabilisation): views of ``solve``."""
+    M, b, J, drift = _both_rolling(model, q, v, leading, solve)
+    X, B_fric = work_block(solve, _S_X, _NQ, 1 + _NU + 4), model.friction
+    for i in range(_NQ):
+        f = 0.0
+        for j in range(_NQ):
+            f += B_fric[i, j] * v[j]  # B q̇, the sums of the generated friction_forces
+        X[i, 0] = -b[i] - f
+        for j in range(_NU):
+            X[i, 1 + j] = _D[i, j]
+        for r in range(4):
+            X[i, 1 + _NU + r] = J[r, i]
+    cholesky_columns(np.linalg.cholesky(M), X, X.shape[1])  # M⁻¹ [rhs₀, D, Jᵀ] (scipy's cho_solve)
+    a_rhs, a_tau = solve[_S_ARHS:_S_ARHS + _NQ], work_block(solve, _S_ATAU, _NQ, _NU)
+    a_lam = work_block(solve, _S_ALAM, _NQ, 4)
+    for i in range(_NQ):
+        a_rhs[i] = X[i, 0]
+        a_tau[i] = X[i, 1:1 + _NU]
+        a_lam[i] = X[i, 1 + _NU:]
+    gaps, J_rhs = work_block(solve, _S_GAPS, 4, 1 + _NU), solve[_S_JA:_S_JA + 4]
+    J_tau, schur = work_block(solve, _S_JATAU, 4, _NU), work_block(solve, _S_SCHUR, 4, 4)
+    np.dot(J, a_rhs, J_rhs)  # the gemv and gemms of J @ a_rhs, J @ a_tau, J @ a_lam
+    np.dot(J, a_tau, J_tau)
+    np.dot(J, a_lam, schur)
+    for r in range(4):
+        gaps[r, 0] = -drift[r] - J_rhs[r]
+        for j in range(_NU):
+            gaps[r, 1 + j] = -J_tau[r, j]
     try:
         solved = np.linalg.solve(schur, gaps)
     except Exception:  # a kinematically singular closed chain: the least-norm multipliers
         solved = np.linalg.lstsq(schur, gaps, 4 * np.finfo(np.float64).eps)[0]
-    lam0, lam_map = solved[:, 0].copy(), solved[:, 1:].copy()
-    return lam0, lam_map, a_tau + a_lam @ lam_map
+    return _torque_map_parts(solved, a_tau, a_lam, solve)
 
 
 @nb.njit(cache=True, inline="always")
-def _admissible_rows(model, pads, other, since):
+def _torque_map_parts(solved, a_tau, a_lam, solve):
+    """(λ₀, Λ, B = a_tau + a_λ Λ) of :func:`_torque_maps` from the multipliers' solution
+    [λ₀ | Λ] (4, 11), in ``solve``."""
+    lam0, lam_map = solve[_S_LAM_FREE:_S_LAM_FREE + 4], work_block(solve, _S_LAM_MAP, 4, _NU)
+    for r in range(4):
+        lam0[r] = solved[r, 0]
+        for j in range(_NU):
+            lam_map[r, j] = solved[r, 1 + j]
+    B = work_block(solve, _S_B, _NQ, _NU)
+    np.dot(a_lam, lam_map, B)  # the gemm of a_lam @ lam_map
+    for i in range(_NQ):
+        for j in range(_NU):
+            B[i, j] = a_tau[i, j] + B[i, j]
+    return lam0, lam_map, B
+
+
+@nb.njit(cache=True, inline="always")
+def _admissible_rows(model, pads, other, since, solve):
     """G (k, 4) with G λ ≤ 0 for the admissible forces of both rolling feet (leading first), the
     trailing foot's rows dropped once released, and each row's floor [N] (the held normal
-    forces' min_load) (``SupportLimits._admissible_rows``, ``model.contact.admissibility``)."""
+    forces' min_load) (``SupportLimits._admissible_rows``, ``model.contact.admissibility``):
+    views of ``solve``."""
     mu, weight = model.settings[7], model.settings[6]
     keep_trailing = not (pads[other, 1] <= model.settings[8] * weight and since >= model.settings[9])
     k = 6 if keep_trailing else 3
-    G, floor = np.zeros((k, 4)), np.zeros(k)
+    G, floor = work_block(solve, _S_G, k, 4), solve[_S_FLOOR:_S_FLOOR + k]
+    G[:, :] = 0.0
+    floor[:] = 0.0
     for foot in range(k // 3):
         x, y, r = 2 * foot, 2 * foot + 1, 3 * foot
         G[r, y] = -1.0  # pulls on the ground (Fy < 0)
@@ -862,61 +950,106 @@ def _carried_nearest(model, q, lam0, lam_map, B, A, slack, tau):
 
 
 @nb.njit(cache=True)
-def _project(model, q, v, tau, leading, pads, since, bias, biased):
-    """(the admissible command nearest ``tau`` (10,), the model's (Fx, Fy) (2, 2) of each foot
-    under it) (``SupportLimits.project`` on two rolling feet)."""
+def _project(model, q, v, tau, leading, pads, since, bias, biased, solve, out, predicted):
+    """The admissible command nearest ``tau`` (10,) into ``out`` (10,), the model's (Fx, Fy) of
+    each foot under it into ``predicted`` (2, 2) (``SupportLimits.project`` on two rolling feet);
+    ``solve`` the scratch (:attr:`ControllerState.solve`)."""
     other = 1 - leading
-    G, floor = _admissible_rows(model, pads, other, since)
-    lam_free, lam_map, B = _torque_maps(model, q, v, leading)
-    lam0 = lam_free.copy()
+    G, floor = _admissible_rows(model, pads, other, since, solve)
+    lam_free, lam_map, B = _torque_maps(model, q, v, leading, solve)
+    lam0 = solve[_S_LAM0:_S_LAM0 + 4]
+    lam0[:] = lam_free
     if biased:
-        lam0[:2] += bias[leading]
-        lam0[2:] += bias[other]
-    A = G @ lam_map
-    slack = (-(G @ lam0) - floor) - A @ tau
-    out = tau.copy()
-    if np.any(slack < 0.0):
-        _, sv, vt = np.linalg.svd(B)
-        internal = np.ascontiguousarray(vt[np.sum(sv > 1e-9 * sv[0]):].T)  # B Δτ = 0: internal forces
-        found = False
-        if internal.shape[1]:
-            found, z = _least_distance(-(A @ internal), -slack)
-            if found:
-                out = out + internal @ z
-        if not found:
-            found, step = _carried_nearest(model, q, lam0, lam_map, B, A, slack, tau)
-            if found:
-                out = out + step
-    lam = lam_free + lam_map @ out
-    predicted = np.empty((2, 2))
-    predicted[leading], predicted[other] = lam[:2], lam[2:]
-    return out, predicted
+        for j in range(2):
+            lam0[j] += bias[leading, j]
+            lam0[2 + j] += bias[other, j]
+    k = G.shape[0]
+    A, G_lam, A_tau = work_block(solve, _S_A, k, _NU), solve[_S_GL:_S_GL + k], solve[_S_AT:_S_AT + k]
+    np.dot(G, lam_map, A)  # the gemm and gemvs of G @ lam_map, G @ lam0, A @ tau
+    np.dot(G, lam0, G_lam)
+    np.dot(A, tau, A_tau)
+    slack, short = solve[_S_SLACK:_S_SLACK + k], False
+    for i in range(k):
+        slack[i] = (-G_lam[i] - floor[i]) - A_tau[i]
+        short = short or slack[i] < 0.0
+    out[:] = tau
+    if short:
+        _redistributed(model, q, lam0, lam_map, B, A, slack, tau, out)
+    lam_tau, lam = solve[_S_LM:_S_LM + 4], solve[_S_LAM:_S_LAM + 4]
+    np.dot(lam_map, out, lam_tau)
+    for r in range(4):
+        lam[r] = lam_free[r] + lam_tau[r]
+    for j in range(2):
+        predicted[leading, j], predicted[other, j] = lam[j], lam[2 + j]
+
+
+@nb.njit(cache=True)
+def _redistributed(model, q, lam0, lam_map, B, A, slack, tau, out):
+    """``out`` (10,) moved into the admissible set when the command ``tau`` leaves it (some slack
+    < 0): by the internal forces (B Δτ = 0) if they reach it, else the nearest carried torques
+    (``SupportLimits.project``); allocates (a rare step)."""
+    _, sv, vt = np.linalg.svd(B)
+    internal = np.ascontiguousarray(vt[np.sum(sv > 1e-9 * sv[0]):].T)  # B Δτ = 0: internal forces
+    found = False
+    if internal.shape[1]:
+        found, z = _least_distance(-(A @ internal), -slack)
+        if found:
+            out[:] = out + internal @ z
+    if not found:
+        found, step = _carried_nearest(model, q, lam0, lam_map, B, A, slack, tau)
+        if found:
+            out[:] = out + step
 
 
 @nb.njit(cache=True, inline="always")
 def _limited(model, st, t, q, v, tau, correction, code, pads):
-    """(the correction within what the feet can pass to the ground, the one the delay predictor
-    carries) (``WalkController._limited`` with the support limit, no sole limits)."""
+    """``correction`` (10,) limited in place to what the feet can pass to the ground
+    (``WalkController._limited`` with the support limit, no sole limits)."""
     on_both = pads[0, 1] != 0.0 and pads[1, 1] != 0.0
     if not on_both:
         st.scalars[2] = math.nan
     elif math.isnan(st.scalars[2]):
         st.scalars[2] = t
-    carried = correction.copy()
     if model.settings[5] != 0.0 and on_both:
         # The leading foot struck last: the configuration's, or the one that has just landed.
         leading = code % 2 if code >= 2 else 1 - code % 2
-        projected, predicted = _project(model, q, v, tau + correction, leading, pads, t - st.scalars[2],
-                                        pads - st.predicted, st.scalars[3] != 0.0)
-        st.predicted[:], st.scalars[3] = predicted, 1.0
-        return projected - tau, carried
+        solve = st.solve
+        command, projected = solve[_S_COMMAND:_S_COMMAND + _NU], solve[_S_PROJECTED:_S_PROJECTED + _NU]
+        bias = work_block(solve, _S_BIAS, 2, 2)
+        for r in range(_NU):
+            command[r] = tau[r] + correction[r]
+        for f in range(2):
+            for j in range(2):
+                bias[f, j] = pads[f, j] - st.predicted[f, j]
+        _project(model, q, v, command, leading, pads, t - st.scalars[2], bias, st.scalars[3] != 0.0, solve,
+                 projected, st.predicted)
+        st.scalars[3] = 1.0
+        for r in range(_NU):
+            correction[r] = projected[r] - tau[r]
+        return
     st.scalars[3] = 0.0
-    return correction, correction.copy()
 
 
 @nb.njit(cache=True)
 def controller_step(tb, st, t, q, v, code, pads):
-    """One call of the controller (``WalkController.__call__``).
+    """One call of the controller (``WalkController.__call__``): :func:`controller_step_into` into
+    fresh arrays.
+
+    Returns
+    -------
+    tau, tau_nominal : ndarray, shape (10,)
+        [N·m].
+    """
+    tau, tau_nom = np.empty(_NU), np.empty(_NU)
+    controller_step_into(tb, st, t, q, v, code, pads, tau, tau_nom)
+    return tau, tau_nom
+
+
+@nb.njit(cache=True)
+def controller_step_into(tb, st, t, q, v, code, pads, tau, tau_nom):
+    """One call of the controller (``WalkController.__call__``), into caller-owned arrays; outside
+    the support limit's rare redistribution it allocates only the controller model's Cholesky and
+    solves.
 
     Parameters
     ----------
@@ -931,14 +1064,11 @@ def controller_step(tb, st, t, q, v, code, pads):
         The support switch's configuration (module docstring).
     pads : ndarray, shape (2, 2)
         The pads' (Fx, Fy) [N] of the last step.
-
-    Returns
-    -------
-    tau, tau_nominal : ndarray, shape (10,)
-        [N·m].
+    tau, tau_nom : ndarray, shape (10,)
+        Receive the torques and their nominal part [N·m].
     """
     dt, d = tb.settings[0], st.sent.shape[0]
-    model = ModelArrays(tb.params, tb.soles, tb.settings)  # what the helpers read, not all the tables
+    model = ModelArrays(tb.params, tb.soles, tb.friction, tb.settings)  # what the helpers read
     previous = int(st.scalars[0])
     st.scalars[0] = code
     t, st.scalars[4] = _landing_overdue(tb.settings, tb.motion, tb.configuration, t, code)
@@ -947,19 +1077,22 @@ def controller_step(tb, st, t, q, v, code, pads):
     nominal = tb.configuration[_position(tb.motion, t + 0.5 * dt)[0]]
     tables = NominalArrays(tb.motion, tb.configuration, tb.tau, tb.rate, tb.acc, tb.limits, tb.event,
                            tb.event_torque)
-    tau_nom = _nominal_torque(tables, t, _fed(model, code, nominal, pads, q), dt)
+    _nominal_torque_into(tables, t, _fed(model, code, nominal, pads, q), dt, tau_nom)
     if _in_impact_window(tb.settings, tb.motion, tb.strikes, st.scalars, t):
-        system = _impact_system(model, q)
-        v = _plastic_impact(system, v)
-        correction, arm_servo = _feedback(tb, st, t, t - d * dt, q, v, code, system)
+        system = _impact_system(model, q, st.solve)
+        rates = st.work[_W_RATES, :_NQ]
+        _plastic_impact(system, v, rates, st.solve)
+        correction, arm_servo = _feedback(tb, st, t, t - d * dt, q, rates, code, system)
     else:
+        rates = v
         correction, arm_servo = _feedback(tb, st, t, t - d * dt, q, v, code, None)
-    correction, carried = _limited(model, st, t, q, v, tau_nom, correction, code, pads)
-    for n in range(d - 1):  # the predictor's history, shifted
+    for n in range(d - 1):  # the predictor's history, shifted; it carries the unlimited correction
         st.sent[n] = st.sent[n + 1]
     if d:
-        st.sent[d - 1] = carried
-    return tau_nom + correction + arm_servo, tau_nom
+        st.sent[d - 1] = correction
+    _limited(model, st, t, q, rates, tau_nom, correction, code, pads)
+    for r in range(_NU):
+        tau[r] = tau_nom[r] + correction[r] + arm_servo[r]
 
 
 @nb.njit(cache=True, inline="always")
