@@ -14,8 +14,8 @@ heavier controller model, the arms unmodelled in its design, 5 ms delay, 0.1° n
   configuration's parts (the controller's tables read, the loop, the record), and its loop alone
   (:func:`~sagittal.sim.compiled_walk.walk_loop`);
 * **its parts**, each alone in a compiled loop along the walk's own recorded states: the contact
-  plant's step (:func:`~sagittal.sim.contact_plant.contact_step`) and the controller's step
-  (:func:`~sagittal.sim.compiled_controller.controller_step`);
+  plant's step (:func:`~sagittal.sim.contact_plant.contact_step_into`) and the controller's step
+  (:func:`~sagittal.sim.compiled_controller.controller_step_into`);
 * **Python walk**: :func:`~sagittal.sim.walk.simulate_walk` on the same parts (the reference);
 * **set-up**: :func:`~sagittal.sim.walk_setup.walk_parts` (desired motion, nominal torques, gain
   schedule), and :func:`~sagittal.sim.walk_setup.run_walk` in all (set-up, walk, metrics);
@@ -48,7 +48,7 @@ from sagittal.sim.compiled_controller import (
     MotionTables,
     configuration_code,
     controller_state,
-    controller_step,
+    controller_step_into,
     controller_tables,
 )
 from sagittal.sim.compiled_walk import (
@@ -59,6 +59,7 @@ from sagittal.sim.compiled_walk import (
     simulate_compiled_walk,
     walk_loop,
 )
+from sagittal.sim.contact_plant import WORK_FLOATS, WORK_INTS, ContactWork
 from sagittal.sim.integrator import SEMI_IMPLICIT_EULER
 from sagittal.sim.walk_record import WalkRecord
 from sagittal.sim.walk_setup import WalkConfig, WalkParts, run_walk, simulate_python_walk, walk_parts
@@ -96,16 +97,21 @@ def _loop_alone(parts: WalkParts) -> Callable[[], None]:
 
 @nb.njit(cache=True)
 def _plants(arrays, q, v, tau):  # type: ignore[no-untyped-def]
-    """The contact plant's step from each recorded state under its recorded torque."""
+    """The contact plant's step from each recorded state under its recorded torque (in one workspace,
+    as the walk's loop steps it)."""
+    work = ContactWork(np.empty(WORK_FLOATS), np.empty(WORK_INTS, np.int64))
+    q1, v1, read = np.empty(q.shape[1]), np.empty(q.shape[1]), np.empty((2, 4))
     for k in range(q.shape[0] - 1):
-        _plant_step(arrays, q[k], v[k], tau[k], False)
+        _plant_step(arrays, work, q[k], v[k], tau[k], False, q1, v1, read)
 
 
 @nb.njit(cache=True)
 def _controllers(tables, state, t, q, v, codes, pads):  # type: ignore[no-untyped-def]
-    """The controller's step at each recorded state, configuration and pad reading."""
+    """The controller's step at each recorded state, configuration and pad reading (into one pair
+    of torque arrays, as the walk's loop calls it)."""
+    tau, tau_nom = np.empty(tables.tau.shape[1]), np.empty(tables.tau.shape[1])
     for k in range(t.size):
-        controller_step(tables, state, t[k], q[k], v[k], codes[k], pads[k])
+        controller_step_into(tables, state, t[k], q[k], v[k], codes[k], pads[k], tau, tau_nom)
 
 
 def _codes(record: WalkRecord, first: int) -> np.ndarray:
@@ -169,8 +175,8 @@ def _walk_rows(name: str, settings: dict, repeats: int, python_repeats: int
           f"(walk_parts) {setup_s:.2f} s, run_walk in all {times['run_walk']:.2f} s")
     rows = [(f"{name}: compiled walk (simulate_compiled_walk: tables, loop, record)", compiled, steps),
             (f"{name}: compiled walk's loop alone (walk_loop)", times["loop"], steps),
-            (f"{name}:   its contact plant step alone (contact_step)", times["plant"], steps),
-            (f"{name}:   its controller step alone (controller_step)", times["controller"], steps),
+            (f"{name}:   its contact plant step alone (contact_step_into)", times["plant"], steps),
+            (f"{name}:   its controller step alone (controller_step_into)", times["controller"], steps),
             (f"{name}: Python walk (simulate_walk, the reference)", times["python"], steps)]
     return rows, times
 
@@ -227,7 +233,7 @@ def _ratios(rows: list[tuple[str, float, int]], speed: dict[str, float],
     verdict = "PASS" if compiled >= TARGET_REAL_TIME else "FAIL"
     print(f"  {verdict}: the compiled walk ≥ {TARGET_REAL_TIME:g}× real time including events: "
           f"{compiled:,.1f}")
-    plant = speed["default:   its contact plant step alone (contact_step)"]
+    plant = speed["default:   its contact plant step alone (contact_step_into)"]
     print(f"    (the contact plant's step alone runs at {plant:,.0f}× real time: the ceiling of any walk "
           "on it)")
     run_all = timings["default"]["run_walk"]

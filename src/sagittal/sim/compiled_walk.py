@@ -8,13 +8,19 @@ one's test oracle (``tests/sim/test_compiled_walk.py``). One compiled call, :fun
 runs every step: the pad switch (:class:`~sagittal.sim.support_switch.SupportSwitch`'s
 hysteresis), the sensor (:class:`~sagittal.sim.sensor.DelayLine`, the noise drawn in Python up
 front from the same seeded generator, in the order the Python sensor draws it), the
-controller, a push, the plant step (:func:`~sagittal.sim.contact_plant.contact_step`), the
+controller, a push, the plant step (:func:`~sagittal.sim.contact_plant.contact_step_into`), the
 sample (the desired motion, ZMP, support polygon), the floor read-outs
 (:class:`~sagittal.sim.contact_walk.FootTouch`) and the end checks
 (:class:`~sagittal.sim.walk_events.Diverged`, :class:`~sagittal.sim.walk_events.Fall`, an
 unsolved step). The events come back as codes, and Python makes the same
 :class:`~sagittal.sim.walk_record.WalkEvent` objects and end reasons from them with the Python
 walk's own functions.
+
+The loop's arrays are made once per walk (the state, the sensor's lines, the plant's
+:class:`~sagittal.sim.contact_plant.ContactWork`, the controller state's scratch), so that a step
+allocates only what numba's LAPACK calls copy: the plant's Cholesky factor of M, and the
+controller model's factorisations and solves in an impact window and on two feet (the support
+limit); rarer steps more (Lemke's refinement, the support limit's redistribution).
 
 What it does not run — the welded plant, a baseline controller, the pad switch's debounces, the
 controller settings :func:`~sagittal.sim.compiled_controller.check_compiled_controller` refuses —
@@ -42,11 +48,19 @@ from sagittal.sim.compiled_controller import (
     MotionTables,
     configuration_code,
     controller_state,
-    controller_step,
+    controller_step_into,
     controller_tables,
     desired_into,
 )
-from sagittal.sim.contact_plant import DEFAULT_DRIFT_RATE, STEP_OK, ContactStep, contact_step
+from sagittal.sim.contact_plant import (
+    DEFAULT_DRIFT_RATE,
+    STEP_OK,
+    WORK_FLOATS,
+    WORK_INTS,
+    ContactStep,
+    ContactWork,
+    contact_step_into,
+)
 from sagittal.sim.contact_walk import TOUCH_STEPS, ContactWalk, push_event, touch_event
 from sagittal.sim.support_switch import SupportSwitch
 from sagittal.sim.walk_events import DIVERGED_RATE, Diverged, Ending, Fall, WalkState
@@ -184,10 +198,11 @@ def _touch(on, pending, fy, t, dt, events, count):
 
 
 @nb.njit(cache=True)
-def _record(out, k, t, q, v, mt, tau, tau_nom, forces, cop, code, params, weight, desired):
+def _record(out, k, t, q, v, mt, tau, tau_nom, read, code, params, weight, desired):
     """Sample k (``ContactWalk._record``, ``WalkRecorder.add_sample``): the state at t, the step's
-    floor forces (2, 2) [N] and centres of pressure (2,) [m]; ``desired`` (3, 13) scratch for the
-    desired motion."""
+    floor read-out ``read`` (2, 4) (per foot Fx, Fy [N], centre of pressure [m], sliding speed);
+    ``desired`` (3, 13) scratch for the desired motion."""
+    forces, cop = read[:, :2], read[:, 2]
     desired_into(mt, t, desired)
     q_d, v_d = desired[0], desired[1]
     out.t[k], out.q[k], out.v[k], out.qd[k], out.vd[k] = t, q, v, q_d, v_d
@@ -226,19 +241,39 @@ def _ending(q, v, settings):
 
 
 @nb.njit(cache=True)
-def _plant_step(wa, q, v, tau, pushed):
-    """One step of the contact plant from (q, v) under τ (and the push): (q, q̇) after it, the
-    floor forces (2, 2) [N], centres of pressure (2,) [m], status, LCP residual."""
-    q1, v1, read, status, residual = contact_step(q, v, tau, wa.push if pushed else wa.still, wa.shapes,
-                                                  wa.soles, wa.friction, wa.settings[5], wa.params,
-                                                  wa.settings[0], wa.settings[6])
-    return q1, v1, read[:, :2].copy(), read[:, 2].copy(), status, residual
+def _plant_step(wa, work, q, v, tau, pushed, q1, v1, read):
+    """One step of the contact plant from (q, v) under τ (and the push), in the workspace ``work``
+    (:class:`~sagittal.sim.contact_plant.ContactWork`): (q, q̇) after it into q1, v1 (13,), the
+    floor read-out into ``read`` (2, 4) (:func:`~sagittal.sim.contact_plant.contact_step_into`'s
+    ``forces``: per foot Fx, Fy [N], centre of pressure [m], sliding speed [m/s]); (status, LCP
+    residual)."""
+    return contact_step_into(q, v, tau, wa.push if pushed else wa.still, wa.shapes, wa.soles, wa.friction,
+                             wa.settings[5], wa.params, wa.settings[0], wa.settings[6], work, q1, v1, read)
+
+
+@nb.njit(cache=True, inline="always")
+def _loop_arrays(wa, d):
+    """The loop's arrays, made once per walk (its steps make none of their own): the state (13,) × 2
+    and the pads' (2, 2), the start's; the sensor's delay lines (d + 1, 13), filled with the start,
+    and its readings (13,) × 2; the desired motion's scratch (3, 13); the controller's torques and
+    their nominal part (10,) × 2; the plant step's workspace, its end state (13,) × 2 (swapped in
+    after it) and its floor read-out (2, 4), set to what the last sample repeats if there is no
+    step (the start's pads, NaN centres of pressure, no sliding); whether each foot touches (2,),
+    the start's; the pad switch's unloaded steps and the read-outs' pending ones (2,) × 2."""
+    q, v, pads = wa.q0.copy(), wa.v0.copy(), wa.pads0.copy()
+    line_q, line_v, read = np.empty((d + 1, _NQ)), np.empty((d + 1, _NQ)), np.empty((2, 4))
+    line_q[:], line_v[:] = q, v
+    read[:, :2], read[:, 2], read[:, 3] = pads, np.nan, 0.0
+    return (q, v, pads, line_q, line_v, np.empty(_NQ), np.empty(_NQ), np.empty((3, _NQ)), np.empty(_NU),
+            np.empty(_NU), ContactWork(np.empty(WORK_FLOATS), np.empty(WORK_INTS, np.int64)), np.empty(_NQ),
+            np.empty(_NQ), read, wa.on0.copy(), np.zeros(2, np.int64), np.zeros(2, np.int64))
 
 
 @nb.njit(cache=True)
 def walk_loop(tb, st, mt, wa, out, events):
     """The walk (``ContactWalk.run``): switch → sensor → controller → (push) → plant step →
-    sample → read-outs → end checks, every step in one compiled call.
+    sample → read-outs → end checks, every step in one compiled call, its arrays made once
+    (:func:`_loop_arrays`; a step allocates only LAPACK's factorisations and solves: module notes).
 
     Parameters
     ----------
@@ -266,12 +301,9 @@ def walk_loop(tb, st, mt, wa, out, events):
         The state the end checks read.
     """
     dt, offset, n, d = wa.settings[0], wa.settings[1], int(wa.settings[2]), int(wa.settings[3])
-    q, v, pads = wa.q0.copy(), wa.v0.copy(), wa.pads0.copy()
-    line_q, line_v, nxt = np.empty((d + 1, _NQ)), np.empty((d + 1, _NQ)), 0
-    line_q[:], line_v[:] = q, v
-    code, on, last_cop, count = wa.configuration, wa.on0.copy(), np.full(2, np.nan), 0
-    unloaded, pending, last_forces = np.zeros(2, np.int64), np.zeros(2, np.int64), pads.copy()
-    sensed_q, sensed_v, desired = np.empty(_NQ), np.empty(_NQ), np.empty((3, _NQ))
+    (q, v, pads, line_q, line_v, sensed_q, sensed_v, desired, tau, tau_nom, work, q1, v1, read, on, unloaded,
+     pending) = _loop_arrays(wa, d)
+    code, count, nxt = wa.configuration, 0, 0
     for k in range(n + 1):
         t = offset + k * dt
         new = _switch(code, pads[:, 1], unloaded, wa.settings[7], wa.settings[8], wa.settings[9])
@@ -281,17 +313,19 @@ def walk_loop(tb, st, mt, wa, out, events):
         nxt = (nxt + 1) % (d + 1)
         for i in range(_NQ):
             sensed_q[i], sensed_v[i] = line_q[nxt, i] + wa.noise[k, 0, i], line_v[nxt, i] + wa.noise[k, 1, i]
-        tau, tau_nom = controller_step(tb, st, t, sensed_q, sensed_v, code, pads)
-        q1, v1, forces, cop, status, residual = q, v, last_forces, last_cop, STEP_OK, 0.0
-        if k < n:
+        controller_step_into(tb, st, t, sensed_q, sensed_v, code, pads, tau, tau_nom)
+        status, residual = STEP_OK, 0.0
+        if k < n:  # the last sample repeats the last step's read-outs
             if k == wa.push_step:
                 count = _event(events, count, t, _PUSH, 0)
-            q1, v1, forces, cop, status, residual = _plant_step(wa, q, v, tau, k == wa.push_step)
-        _record(out, k, t, q, v, mt, tau, tau_nom, forces, cop, code, wa.params, wa.settings[12], desired)
+            status, residual = _plant_step(wa, work, q, v, tau, k == wa.push_step, q1, v1, read)
+        _record(out, k, t, q, v, mt, tau, tau_nom, read, code, wa.params, wa.settings[12], desired)
         if status != STEP_OK:
             return k, count, _UNSOLVED, status, residual, q1, v1
-        count = _touch(on, pending, forces[:, 1], t, dt, events, count)
-        q, v, last_forces, last_cop, pads = q1, v1, forces, cop, forces.copy()
+        count = _touch(on, pending, read[:, 1], t, dt, events, count)
+        if k < n:
+            q, q1, v, v1 = q1, q, v1, v  # the step's end is the next start
+        pads[:, :] = read[:, :2]
         end = _ending(q, v, wa.settings)
         if end != _COMPLETED:
             return k, count, end, status, residual, q, v
