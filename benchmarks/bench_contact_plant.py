@@ -41,14 +41,7 @@ import sagittal as sg
 from sagittal.inverse.gait_initiation import standing_pose
 from sagittal.model.export import ExportedContact, mjcf_string
 from sagittal.model.kernels import full as kernels
-from sagittal.sim.contact_plant import (
-    WORK_FLOATS,
-    WORK_INTS,
-    ContactPlant,
-    ContactWork,
-    FloorContact,
-    contact_step_into,
-)
+from sagittal.sim.contact_plant import ContactPlant, FloorContact, contact_step_into, new_contact_work
 
 DT = 1e-3
 KP, KD = 3000.0, 5.0
@@ -62,7 +55,7 @@ def _held(q0, v0, n, shapes, soles, friction, p, dt, kp, kd):
     q, v, q1, v1, forces = q0.copy(), v0.copy(), np.empty(13), np.empty(13), np.empty((2, 4))
     tau = np.empty(10)
     zero = np.zeros(13)
-    work = ContactWork(np.empty(WORK_FLOATS), np.empty(WORK_INTS, np.int64))  # made once, as in the walk
+    work = new_contact_work()  # made once, as in the walk
     for _ in range(n):
         for j in range(10):
             tau[j] = -kp * (q[3 + j] - q0[3 + j]) - kd * v[3 + j]

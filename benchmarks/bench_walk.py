@@ -59,7 +59,7 @@ from sagittal.sim.compiled_walk import (
     simulate_compiled_walk,
     walk_loop,
 )
-from sagittal.sim.contact_plant import WORK_FLOATS, WORK_INTS, ContactWork
+from sagittal.sim.contact_plant import new_contact_work
 from sagittal.sim.integrator import SEMI_IMPLICIT_EULER
 from sagittal.sim.walk_record import WalkRecord
 from sagittal.sim.walk_setup import WalkConfig, WalkParts, run_walk, simulate_python_walk, walk_parts
@@ -99,7 +99,7 @@ def _loop_alone(parts: WalkParts) -> Callable[[], None]:
 def _plants(arrays, q, v, tau):  # type: ignore[no-untyped-def]
     """The contact plant's step from each recorded state under its recorded torque (in one workspace,
     as the walk's loop steps it)."""
-    work = ContactWork(np.empty(WORK_FLOATS), np.empty(WORK_INTS, np.int64))
+    work = new_contact_work()
     q1, v1, read = np.empty(q.shape[1]), np.empty(q.shape[1]), np.empty((2, 4))
     for k in range(q.shape[0] - 1):
         _plant_step(arrays, work, q[k], v[k], tau[k], False, q1, v1, read)

@@ -55,11 +55,9 @@ from sagittal.sim.compiled_controller import (
 from sagittal.sim.contact_plant import (
     DEFAULT_DRIFT_RATE,
     STEP_OK,
-    WORK_FLOATS,
-    WORK_INTS,
     ContactStep,
-    ContactWork,
     contact_step_into,
+    new_contact_work,
 )
 from sagittal.sim.contact_walk import TOUCH_STEPS, ContactWalk, push_event, touch_event
 from sagittal.sim.support_switch import SupportSwitch
@@ -265,7 +263,7 @@ def _loop_arrays(wa, d):
     line_q[:], line_v[:] = q, v
     read[:, :2], read[:, 2], read[:, 3] = pads, np.nan, 0.0
     return (q, v, pads, line_q, line_v, np.empty(_NQ), np.empty(_NQ), np.empty((3, _NQ)), np.empty(_NU),
-            np.empty(_NU), ContactWork(np.empty(WORK_FLOATS), np.empty(WORK_INTS, np.int64)), np.empty(_NQ),
+            np.empty(_NU), new_contact_work(), np.empty(_NQ),
             np.empty(_NQ), read, wa.on0.copy(), np.zeros(2, np.int64), np.zeros(2, np.int64))
 
 

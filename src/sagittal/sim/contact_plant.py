@@ -102,6 +102,7 @@ __all__ = [
     "FloorContact",
     "contact_step",
     "contact_step_into",
+    "new_contact_work",
     "simulate_contact",
 ]
 
@@ -252,10 +253,11 @@ class ContactWork(NamedTuple):
     floats: FloatArray
     ints: np.ndarray
 
-    @classmethod
-    def empty(cls) -> ContactWork:
-        """A fresh workspace."""
-        return cls(np.empty(WORK_FLOATS), np.empty(WORK_INTS, dtype=np.int64))
+
+@nb.njit(cache=True)
+def new_contact_work():
+    """A fresh :class:`ContactWork` (its entries unset), from Python or compiled code."""
+    return ContactWork(np.empty(WORK_FLOATS), np.empty(WORK_INTS, dtype=np.int64))
 
 
 # --- the step ------------------------------------------------------------------------------------
@@ -444,7 +446,7 @@ def _stacked_rows(rows, k, floats):
 @nb.njit(cache=True, inline="always")
 def _solve_contacts(W, k, Jv, gap, foot, friction, dt, kappa, work):
     """The contact LCP of k points (W = J M⁻¹ Jᵀ (2k, 2k), regularised here; Jv = J v_free):
-    its solution z (4k,, a block of ``work``) and residual [m/s], by Lemke or else the mode
+    its solution z (4k,; a block of ``work``) and residual [m/s], by Lemke or else the mode
     search; residual inf when neither solves it."""
     for i in range(2 * k):
         largest = W[0, 0]  # np.max(np.diag(W)), the entries already regularised among them
@@ -517,7 +519,7 @@ def contact_step(q, v, tau, q_ext, shapes, soles, friction, floor, p, dt, kappa)
         As :func:`contact_step_into` returns them.
     """
     q_next, v_next, forces = np.empty(_NQ), np.empty(_NQ), np.empty((2, 4))
-    work = ContactWork(np.empty(WORK_FLOATS), np.empty(WORK_INTS, dtype=np.int64))
+    work = new_contact_work()
     status, error = contact_step_into(q, v, tau, q_ext, shapes, soles, friction, floor, p, dt, kappa, work,
                                       q_next, v_next, forces)
     return q_next, v_next, forces, status, error
@@ -552,7 +554,7 @@ def contact_step_into(q, v, tau, q_ext, shapes, soles, friction, floor, p, dt, k
     kappa : float
         Drift correction rate [1/s].
     work : ContactWork
-        Scratch space (:meth:`ContactWork.empty`).
+        Scratch space (:func:`new_contact_work`).
     q_next, v_next : ndarray, shape (13,)
         Receive the state at the step's end (q, v unchanged when the step is not taken); neither
         may be q or v.
@@ -711,7 +713,7 @@ class ContactPlant:
         self._shapes = np.array([_SHAPE_CODES[s] for s in self.floor.soles], dtype=np.int64)
         self._soles = sole_arrays(model)
         self._friction = np.full(2, float(self.floor.friction_coefficient))
-        self._work = ContactWork.empty()  # the steps' scratch space, made once
+        self._work = new_contact_work()  # the steps' scratch space, made once
 
     def step(self, q: FloatArray, v: FloatArray, tau: FloatArray,
              generalized_force: FloatArray | None = None) -> ContactStep:
