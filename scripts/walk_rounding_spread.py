@@ -34,13 +34,12 @@ def main(argv: list[str] | None = None) -> None:
     settings = {"cycles": 10, **{k: ast.literal_eval(v) for k, v in (s.split("=", 1) for s in args.settings)}}
     config = WalkConfig(**settings)
     python, perturbed = python_walk(config), python_walk(config, args.perturb)
-    parts = walk_parts(config)
-    compiled = simulate_compiled_walk(parts, config.mu_rad_s, config.controller)
+    compiled = simulate_compiled_walk(walk_parts(config), config.mu_rad_s, config.controller)
     print(f"{settings}: Python {python.status}, perturbed {perturbed.status}, compiled {compiled.status}; "
           f"events equal: compiled {compiled.events == python.events}, "
           f"perturbed {perturbed.events == python.events}")
-    engines = per_cycle_gap(compiled, python, parts.period_s)
-    itself = per_cycle_gap(perturbed, python, parts.period_s)
+    engines = per_cycle_gap(compiled, python)
+    itself = per_cycle_gap(perturbed, python)
     print(f"{'cycle':>5} {'compiled − Python':>18} {'Python − perturbed':>19} {'ratio':>7}")
     for k, (e, s) in enumerate(zip(engines, itself, strict=False)):
         print(f"{k + 1:>5} {e:18.2e} {s:19.2e} {e / s if s > 0 else float('inf'):7.2f}")

@@ -54,9 +54,8 @@ def _spread_scale(name: str, python: WalkRecord, compiled: WalkRecord) -> float:
     config = WalkConfig(**{"cycles": 10, **SCENARIOS[name]})
     perturbed = python_walk(config, 1e-15)
     assert perturbed.events == python.events  # the spread is rounding's, not another walk's
-    period = walk_parts(config).period_s
-    engines = np.maximum.accumulate(per_cycle_gap(compiled, python, period))
-    bound = np.maximum(SPREAD_FACTOR * np.maximum.accumulate(per_cycle_gap(perturbed, python, period)),
+    engines = np.maximum.accumulate(per_cycle_gap(compiled, python))
+    bound = np.maximum(SPREAD_FACTOR * np.maximum.accumulate(per_cycle_gap(perturbed, python)),
                        SPREAD_FLOOR)
     assert np.all(engines <= bound), f"the engines' |dq| by cycle {engines} against {bound}"
     return max(1.0, float(bound.max()) / 1e-12)

@@ -42,15 +42,14 @@ def python_walk(config: WalkConfig, perturb_rad: float = 0.0) -> WalkRecord:
     return simulate_python_walk(moved, config.mu_rad_s, config.controller)
 
 
-def per_cycle_gap(a: WalkRecord, b: WalkRecord, period_s: float) -> list[float]:
-    """The largest |Δq| [rad and m] over each gait cycle of the samples both records have.
+def per_cycle_gap(a: WalkRecord, b: WalkRecord) -> list[float]:
+    """The largest |Δq| [rad and m] over each gait cycle (``a.period_s``) of the samples both
+    records have.
 
     Parameters
     ----------
     a, b : WalkRecord
         Two records of walks from the same start time, sampled alike.
-    period_s : float
-        The gait cycle [s].
 
     Returns
     -------
@@ -59,5 +58,5 @@ def per_cycle_gap(a: WalkRecord, b: WalkRecord, period_s: float) -> list[float]:
     """
     n = min(a.time_s.size, b.time_s.size)
     gap = np.abs(a.q[:, :n] - b.q[:, :n]).max(axis=0)
-    cycle = np.floor((a.time_s[:n] - a.time_s[0]) / period_s).astype(int)
+    cycle = np.floor((a.time_s[:n] - a.time_s[0]) / a.period_s).astype(int)
     return [float(gap[cycle == k].max()) for k in range(cycle.max() + 1)]
