@@ -321,7 +321,7 @@ def _cmd_walk(args: argparse.Namespace) -> int:
                         ("impact_window_ms", "impact_window_ms"), ("nominal", "nominal"),
                         ("engine", "engine"), ("arms", "arms"), ("bandwidth_hz", "bandwidth_hz"),
                         ("integral_fraction", "integral_fraction"),
-                        ("trailing_release", "trailing_release")):
+                        ("trailing_release", "trailing_release"), ("trunk_weight", "trunk_weight")):
         if getattr(args, option) is not None:
             overrides[key] = getattr(args, option)
     if args.no_impacts:
@@ -565,6 +565,9 @@ def _add_walk_design_options(p: Any) -> None:
                    help="each double support's trailing leg designed as a stance leg on its toe, its gains "
                         "released to the swing design's over F of the phase (default 0: the swing design "
                         "throughout; every value measured against it in the README)")
+    p.add_argument("--trunk-weight", type=float, metavar="W",
+                   help="the time-varying single supports' trunk angle weight over a joint angle's "
+                        "(default 10)")
     p.add_argument("--phase-reset-ms", type=float, metavar="MS",
                    help="a foot landing or lifting off up to MS ms before the gait does sets the "
                         "reference clock on to it (default 0: off)")

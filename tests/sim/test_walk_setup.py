@@ -11,7 +11,8 @@ import pytest
 
 import sagittal as sg
 from sagittal.control.tracking import leg_joint_errors
-from sagittal.sim.walk_setup import WalkConfig, load_walk_config, run_walk, walk_config_toml
+from sagittal.conventions import Configuration, FullCoordinate
+from sagittal.sim.walk_setup import WalkConfig, load_walk_config, run_walk, walk_config_toml, walk_parts
 
 
 def test_toml_round_trip(tmp_path: Path) -> None:
@@ -180,6 +181,29 @@ def test_the_landing_height_weight_reaches_the_design_and_a_bad_one_is_refused()
     with pytest.raises(sg.errors.ParameterError, match="landing_height_mm"):
         WalkConfig(landing_height_mm=-1.0)
     assert WalkConfig(landing_height_mm=3.0).landing_height_mm == 3.0
+
+
+def test_the_trunk_weight_reaches_the_single_supports_alone_and_a_bad_one_is_refused(tmp_path: Path) -> None:
+    """``trunk_weight`` (default 10) re-weighs the time-varying single supports' trunk, so their
+    gains on the trunk's error grow with it, and leaves the double supports' designs as they are;
+    a weight outside [0.1, 1000] is refused naming the field, and a config file's is read back."""
+    assert WalkConfig().trunk_weight == 10.0
+    for bad in (0.0, -1.0, 2000.0, float("nan"), "heavy"):
+        with pytest.raises(sg.errors.ParameterError, match="trunk_weight"):
+            WalkConfig(trunk_weight=bad)  # type: ignore[arg-type]
+    path = tmp_path / "config.toml"
+    path.write_text(walk_config_toml(WalkConfig(trunk_weight=20.0)))
+    assert load_walk_config(path).trunk_weight == 20.0
+    light, heavy = (walk_parts(WalkConfig(cycles=1, disturbances="none", trunk_weight=w)).controller
+                    for w in (10.0, 20.0))
+    for name, channels in light.channels.items():  # type: ignore[attr-defined]
+        others = heavy.channels[name]  # type: ignore[attr-defined]
+        if Configuration(name).is_double:
+            assert all(np.array_equal(a.gains, b.gains) for a, b in zip(channels, others, strict=True))
+        else:
+            (a,), (b,) = channels, others
+            trunk = list(a.output[:, FullCoordinate.TRUNK]).index(1.0)  # the trunk's error column
+            assert np.abs(b.gains[:, :, trunk]).max() > 1.2 * np.abs(a.gains[:, :, trunk]).max()
 
 
 @pytest.mark.parametrize(("field", "bad_word", "set_to"), [("integral_fraction", "high", 0.05),

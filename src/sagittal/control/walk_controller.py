@@ -193,7 +193,7 @@ def walk_channels(design: FullModel, motion: SampledMotion, tau: FloatArray,
                   weights: LqrWeights | Mapping[str, WeightPair] | None = None,
                   sample_time_s: float = 1e-3, bandwidth_hz: float = 5.0, grid_points: int = SCHEDULE_POINTS,
                   stance_design: str = "reduced", landing_height_m: float = 0.0, arms: bool = True,
-                  integral_fraction: float = 0.0, trailing_release: float = 0.0
+                  integral_fraction: float = 0.0, trailing_release: float = 0.0, trunk_weight: float = 10.0
                   ) -> dict[str, tuple[TrackingChannel, ...]]:
     """The channel sets of the four configurations along a motion (module docstring).
 
@@ -233,6 +233,8 @@ def walk_channels(design: FullModel, motion: SampledMotion, tau: FloatArray,
     trailing_release : float
         ``"constrained"``, ``"time_varying"``: the double supports' trailing leg's release
         (:func:`~sagittal.control.tracking.double_support_channels`; 0: its swing design).
+    trunk_weight : float
+        ``"time_varying"``: the trunk angle's weight over a joint angle's in its single supports.
 
     Returns
     -------
@@ -241,7 +243,7 @@ def walk_channels(design: FullModel, motion: SampledMotion, tau: FloatArray,
         support with a trailing release (leading leg, the trailing leg's stance and swing shares).
     """
     settings = (grid_points, sample_time_s, bandwidth_hz, stance_design, landing_height_m, arms,
-                integral_fraction, trailing_release)
+                integral_fraction, trailing_release, trunk_weight)
     return {name: _configuration_channels(design, motion, tau, name, mask, _chosen(weights, name), *settings)
             for name, mask in _configuration_masks(motion).items()}
 
@@ -250,13 +252,13 @@ def _configuration_channels(design: FullModel, motion: SampledMotion, tau: Float
                             mask: np.ndarray, weights: LqrWeights | WeightPair | None, grid_points: int,
                             sample_time_s: float, bandwidth_hz: float, stance_design: str,
                             landing_height_m: float, arms: bool, integral_fraction: float,
-                            trailing_release: float) -> tuple[TrackingChannel, ...]:
+                            trailing_release: float, trunk_weight: float) -> tuple[TrackingChannel, ...]:
     """Configuration ``name``'s channels (:func:`walk_channels`, its arguments)."""
     stance = _stance_side(name).value
     double = Configuration(name).is_double
     if stance_design == "time_varying" and not double:
         return (time_varying_stance_channel(design, motion, tau, stance, mask, sample_time_s, bandwidth_hz,
-                                            landing_height_m=landing_height_m, arms=arms,
+                                            trunk_weight, landing_height_m=landing_height_m, arms=arms,
                                             integral_fraction=integral_fraction),)
     if mask.sum() < grid_points:
         raise ParameterError("table", name, f"at least {grid_points} samples of each configuration")

@@ -143,7 +143,7 @@ _RANGES = (("dt_ms", 0.05, 10.0), ("start_time_s", 0.0, 100.0), ("first_stance_s
            ("bandwidth_hz", 0.1, 100.0), ("filter_hz", 0.0, 500.0), ("mu_rad_s", 0.0, 1e3),
            ("phase_reset_ms", 0.0, 200.0), ("landing_extension_ms", 0.0, 200.0),
            ("impact_window_ms", 0.0, 200.0), ("landing_height_mm", 0.0, 100.0),
-           ("integral_fraction", 0.0, 1.0), ("trailing_release", 0.0, 1.0))
+           ("integral_fraction", 0.0, 1.0), ("trailing_release", 0.0, 1.0), ("trunk_weight", 0.1, 1000.0))
 
 
 @dataclass(frozen=True)
@@ -267,6 +267,13 @@ class WalkConfig:
         "The paper's scenario", has the table): at 0.2 the ellipse gait's undisturbed walk fails
         at 13.8 s and one of the noise seeds 0–9 at 14 Hz; from 0.4 on the heavier model alone
         (no delay, no noise) tracks worse (1.43° at 0.4 against 0.97°).
+    trunk_weight : float
+        ``stance_design="time_varying"``: the trunk angle's weight over a joint angle's in its
+        single supports' cost (:func:`~sagittal.control.time_varying.time_varying_stance_channel`;
+        default 10). Measured under the paper's scenario at 15 Hz, integral fraction 0.07 and
+        trailing release 0.2, noise seeds 0–9, 10 cycles, RMS from the third: at 10 the worst
+        ankle 0.53° (seeds 0–2), the trunk −0.46 … +0.42°; at 20 all ten complete, the worst
+        ankle 0.49°, knee 0.39°, the trunk −0.49 … +0.31° (README, "The paper's scenario").
     ankle_limit : bool
         ``foot="flat"``, scheduled controller: hold the flat stance foot's ankle torque to what
         the foot can pass to the ground with its centre of pressure 10 mm inside heel and toe,
@@ -375,6 +382,7 @@ class WalkConfig:
     stance_design: str = "auto"
     integral_fraction: float = 0.0
     trailing_release: float = 0.0
+    trunk_weight: float = 10.0
     ankle_limit: bool = True
     support_limit: bool = True
     filter_hz: float | str = "auto"
@@ -812,7 +820,7 @@ def _controller(config: WalkConfig, design: FullModel, table: CycleTable, dt: fl
                              landing_height_m=config.landing_height_mm * 1e-3,
                              arms=config.arms == "modelled",
                              integral_fraction=config.integral_fraction,
-                             trailing_release=config.trailing_release)
+                             trailing_release=config.trailing_release, trunk_weight=config.trunk_weight)
 
     filter_hz = float(config.filter_hz)
     estimator = ComplementaryFilter(dt, filter_hz) if filter_hz > 0.0 else None
