@@ -80,3 +80,15 @@ def test_an_output_holding_other_files_is_refused_before_any_work(tmp_path: Path
     assert (tmp_path / "notes.txt").read_text() == "mine"
     afile = tmp_path / "notes.txt"
     assert main(["synthesize", "-o", str(afile)]) == 2
+
+
+def test_the_starts_offered_are_the_solvers(capsys: pytest.CaptureFixture[str]) -> None:
+    """The command's --start choices (listed without importing CasADi) are solve_gait's."""
+    pytest.importorskip("casadi")
+    from sagittal.synthesis.problem import STARTS
+
+    with pytest.raises(SystemExit) as refused:
+        main(["synthesize", "--start", "none"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert refused.value.code == 2 and len(err) == 1
+    assert "(choose from " + ", ".join(f"'{s}'" for s in STARTS) + ")" in err[0]

@@ -4,6 +4,7 @@ the set speed, and each is what its problem solves to."""
 from __future__ import annotations
 
 import dataclasses
+import json
 from collections.abc import Callable
 
 import numpy as np
@@ -12,8 +13,11 @@ import pytest
 import sagittal as sg
 from sagittal.model.contact import FootContact, constraint_jacobian
 from sagittal.model.impact import plastic_impact_impulses
+from sagittal.synthesis.checks import consistency
+from sagittal.synthesis.evaluation import human_likeness
 from sagittal.synthesis.gait_folder import (
     ELLIPSE_HEEL_APPROACH_M_S,
+    HEEL_STRIKE_GAIT_DIR,
     HEEL_STRIKE_M_S,
     SynthesizedGait,
     ellipse_heel_strike_gait,
@@ -105,3 +109,27 @@ def test_is_what_its_problem_solves_to(sole: str) -> None:
     regenerate = f"python scripts/regenerate_default_gait.py {name}"
     assert shipped.shape == fresh.shape, f"regenerate: {regenerate}"
     np.testing.assert_allclose(shipped, fresh, atol=1e-5, err_msg=f"the shipped gait is stale: {regenerate}")
+
+
+@pytest.mark.slow  # three solves, ~490 iterations, ~45 s
+def test_the_touchdown_start_finds_a_lower_two_arc_minimum_than_the_guess() -> None:
+    """From Winter's angles the two-arc heel strike converges to the shipped gait (the test above
+    holds it there); from the same problem's soft-touchdown gait to a lower minimum of the same
+    problem: its heel lands at the set speed, the dynamics hold, and every leg angle is closer to
+    Winter's."""
+    from sagittal.synthesis.problem import solve_gait
+
+    problem = heel_strike_problem("two_arc")
+    solution = solve_gait(problem, start="touchdown")
+    assert solution.success, solution.status
+    assert solution.problem == problem and len(solution.passes) >= 3  # the touchdown's solve, then two
+    summary = json.loads((HEEL_STRIKE_GAIT_DIR / "summary.json").read_text(encoding="utf-8"))
+    assert solution.objective < 0.5 * summary["objective"]
+    c = consistency(solution)
+    assert max(c.defect_position, c.defect_velocity) <= 1e-8 and c.equation_of_motion_N <= 1e-6
+    angles, shipped = human_likeness(solution).angle_rms_deg, summary["human_likeness"]["angle_rms_deg"]
+    assert all(angles[j] < shipped[j] for j in ("hip", "knee", "ankle"))
+    model, single = problem.model, solution.phases[-1]
+    q, v = single.q[:, -1], single.v[:, -1]
+    heel = constraint_jacobian(model, q, [FootContact.at(model, q, "left", "rolling")]) @ v
+    assert heel[1] == pytest.approx(-HEEL_STRIKE_M_S, abs=1e-6)

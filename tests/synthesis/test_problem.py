@@ -31,6 +31,13 @@ def test_bad_limits_and_grids_are_named() -> None:
         GaitProblem(sg.FullModel(sg.presets.winter_subject()), intervals=(6, 1))
 
 
+def test_an_unknown_start_is_refused_before_the_solve() -> None:
+    from sagittal.synthesis.problem import default_problem, solve_gait
+
+    with pytest.raises(ParameterError, match="start"):
+        solve_gait(default_problem(), start="cold")
+
+
 def test_default_gait_is_consistent_with_the_projects_dynamics(default_gait) -> None:  # type: ignore[no-untyped-def]
     c = consistency(default_gait)
     assert c.defect_position <= 1e-8 and c.defect_velocity <= 1e-8

@@ -53,6 +53,10 @@ def add_parser(sub: Any, add_body_options: Any) -> argparse.ArgumentParser:
                    help="with --heel-strike: the heel's horizontal speed at most M_S m/s over the last "
                         "15 %% of the swing too, so that an early strike lands on a heel nearly at rest "
                         "(default: bounded only at the strike; the shipped ellipse gait uses 0.5)")
+    p.add_argument("--start", choices=("guess", "touchdown"), default="guess",
+                   help="with --heel-strike, where the solve starts: Winter's angles (guess, default) or the "
+                        "same problem's soft-touchdown gait, solved first (touchdown: on the two-arc sole a "
+                        "better local minimum, objective 5.45 against 13.36)")
     p.add_argument("--weights", type=str, metavar="NAME=VALUE,...",
                    help="objective weights, e.g. angles=1,forces=1,moments=1,trunk=1,torque=1e-3 "
                         "(names of sagittal.synthesis.problem.Weights)")
@@ -119,7 +123,8 @@ def run(args: argparse.Namespace, body: Any) -> int:
     model = FullModel(with_sole(body, args.sole))
     problem = GaitProblem(model, timing, weights, limits, optimise_sole=args.optimise_sole, trunk=args.trunk,
                           heel_strike_m_s=args.heel_strike, heel_approach_m_s=args.heel_approach)
-    solution = solve_gait(problem, max_iterations=args.max_iterations, print_level=0 if args.quiet else 5)
+    solution = solve_gait(problem, max_iterations=args.max_iterations, print_level=0 if args.quiet else 5,
+                          start=args.start)
     checks = consistency(solution)
     per_iteration_ms = 1e3 * solution.solve_s / max(1, solution.iterations)
     print(f"sagittal synthesize: {solution.status} after {solution.iterations} iterations "
@@ -137,7 +142,7 @@ def run(args: argparse.Namespace, body: Any) -> int:
                "objective_terms": solution.objective_terms, "consistency": checks.as_dict(),
                "human_likeness": likeness.as_dict(),
                "timing": timing.__dict__, "sole": args.sole, "trunk": args.trunk,
-               "heel_strike_m_s": args.heel_strike,
+               "heel_strike_m_s": args.heel_strike, "start": args.start,
                "heel_approach_m_s": args.heel_approach if math.isfinite(args.heel_approach) else None,
                "friction_coefficient": args.friction,
                "sole_parameters_m": _sole_parameters(solution), "sole_optimised": args.optimise_sole}

@@ -90,7 +90,7 @@ from sagittal.synthesis.targets import (
 )
 
 __all__ = ["GaitProblem", "GaitSolution", "Limits", "Weights", "check_sole_reaches_the_foot",
-           "check_step_reach", "default_problem", "heel_strike_problem", "solve_gait"]
+           "check_step_reach", "default_problem", "heel_strike_problem", "solve_from_touchdown", "solve_gait"]
 
 NQ, NU = 13, 10
 #: Solves of the sole-branch schedule at most, after a free solve that failed: each moves the
@@ -1065,8 +1065,18 @@ def solve_transcription(tr: _Transcription, guess: Callable[[], tuple[FloatArray
     return sol, stats, passes, solve_s, setup_s + later_builds_s, term_values, tr.unpack(x)
 
 
+#: Cold starts of :func:`solve_gait`: from the transcription's initial guess, or (a heel strike)
+#: from the same problem's soft-touchdown gait (:func:`solve_from_touchdown`).
+STARTS = ("guess", "touchdown")
+#: The heel-strike solve from the touchdown gait's variables (cold, no multipliers) stops after
+#: this many iterations; the warm re-solve from its last iterate finishes. Measured on the two-arc
+#: heel strike: unlimited, that solve sits at objective 5.471 for 1000 iterations without
+#: converging; stopped at 300 and re-solved warm it converges in 59 more, at 5.453.
+TOUCHDOWN_START_ITERATIONS = 300
+
+
 def solve_gait(problem: GaitProblem, warm_start: GaitSolution | None = None, *,
-               max_iterations: int = 1000, print_level: int = 0) -> GaitSolution:
+               max_iterations: int = 1000, print_level: int = 0, start: str = "guess") -> GaitSolution:
     """Solve the gait problem with IPOPT (single-threaded MUMPS).
 
     Parameters
@@ -1081,13 +1091,26 @@ def solve_gait(problem: GaitProblem, warm_start: GaitSolution | None = None, *,
         Per solve of the sole-branch schedule.
     print_level : int
         IPOPT's print level (0 silent, 5 its iteration table).
+    start : {"guess", "touchdown"}
+        Without ``warm_start``: from the transcription's initial guess (Winter's angles), or,
+        for a heel strike (``problem.heel_strike_m_s > 0``), from the same problem's
+        soft-touchdown gait (:func:`solve_from_touchdown`; the same as "guess" otherwise).
 
     Returns
     -------
     GaitSolution
         ``success`` False with IPOPT's status when it did not converge (the last iterate).
         ``build_s`` counts the NLP's and its solvers' construction, ``solve_s`` IPOPT alone.
+
+    Raises
+    ------
+    ParameterError
+        ``start`` not one of :data:`STARTS`.
     """
+    if start not in STARTS:
+        raise ParameterError("start", start, f"one of {', '.join(STARTS)}")
+    if start == "touchdown" and warm_start is None and problem.heel_strike_m_s > 0.0:
+        return solve_from_touchdown(problem, max_iterations=max_iterations, print_level=print_level)
     tr = _Transcription(problem)
 
     def guess() -> tuple[FloatArray, dict[str, FloatArray]]:
@@ -1112,6 +1135,38 @@ def solve_gait(problem: GaitProblem, warm_start: GaitSolution | None = None, *,
         return solution
     return _fit_from_the_given_sole(replace(problem, model=original_model), solution, max_iterations,
                                     print_level)
+
+
+def solve_from_touchdown(problem: GaitProblem, *, max_iterations: int = 1000,
+                         print_level: int = 0) -> GaitSolution:
+    """A heel-strike problem solved from its soft-touchdown gait: the problem with
+    ``heel_strike_m_s = 0`` solved cold, then the heel strike from that gait's variables (no
+    multipliers: its landing constraints differ) for at most
+    :data:`TOUCHDOWN_START_ITERATIONS`, then warm from that last iterate.
+
+    The cold guess is Winter's angles with the base from forward kinematics, far from a gait
+    whose heel lands at a set speed, and on the two-arc sole IPOPT takes it into a poorer local
+    minimum. Measured at Winter's speed (``heel_strike_problem``): on the two arcs, from the
+    guess objective 13.36 (164 iterations, 21 s), hip/knee/ankle 5.47/6.01/4.50° from Winter's;
+    from the touchdown gait 5.45 (131 + 300 + 59 iterations, 45 s), 2.88/3.16/2.62°. On the
+    ellipse both reach 9.37 (692 iterations, 60 s from the guess; 114 + 115 + 30, 32 s).
+    Times and iterations are those of all solves. If the touchdown gait does not converge, the
+    heel strike is solved from the guess after it.
+    """
+    touchdown = solve_gait(replace(problem, heel_strike_m_s=0.0, heel_approach_m_s=math.inf),
+                           max_iterations=max_iterations, print_level=print_level)
+    if not touchdown.success:
+        runs = [touchdown, solve_gait(problem, max_iterations=max_iterations, print_level=print_level)]
+    else:
+        first = solve_gait(problem, replace(touchdown, multipliers=None),
+                           max_iterations=min(max_iterations, TOUCHDOWN_START_ITERATIONS),
+                           print_level=print_level)
+        runs = [touchdown, first]
+        if not first.success:
+            runs.append(solve_gait(problem, first, max_iterations=max_iterations, print_level=print_level))
+    last = runs[-1]
+    return replace(last, iterations=sum(r.iterations for r in runs), solve_s=sum(r.solve_s for r in runs),
+                   build_s=sum(r.build_s for r in runs), passes=tuple(n for r in runs for n in r.passes))
 
 
 def _fit_from_the_given_sole(problem: GaitProblem, failed: GaitSolution, max_iterations: int,
