@@ -1146,10 +1146,11 @@ def solve_from_touchdown(problem: GaitProblem, *, max_iterations: int = 1000,
 
     The cold guess is Winter's angles with the base from forward kinematics, far from a gait
     whose heel lands at a set speed, and on the two-arc sole IPOPT takes it into a poorer local
-    minimum. Measured at Winter's speed (``heel_strike_problem``): on the two arcs, from the
-    guess objective 13.36 (164 iterations, 21 s), hip/knee/ankle 5.47/6.01/4.50° from Winter's;
-    from the touchdown gait 5.45 (131 + 300 + 59 iterations, 45 s), 2.88/3.16/2.62°. On the
-    ellipse both reach 9.37 (692 iterations, 60 s from the guess; 114 + 115 + 30, 32 s).
+    minimum. Measured at Winter's speed (``heel_strike_problem``;
+    ``scripts/heel_strike_starts.py``): on the two arcs, from the guess objective 13.36 (164
+    iterations, 13 s), hip/knee/ankle 5.47/6.01/4.50° from Winter's; from the touchdown gait 5.45
+    (131 + 300 + 59 iterations, 30 s), 2.88/3.16/2.62°. On the ellipse both reach 9.37 (692
+    iterations from the guess; 114 + 115 + 30, half the time).
     Times and iterations are those of all solves. If the touchdown gait does not converge, the
     heel strike is solved from the guess after it.
     """
