@@ -149,9 +149,15 @@ def run(args: argparse.Namespace, body: Any) -> int:
     folder = write_gait_folder(solution, args.output, summary,
                                {"sole": args.sole, "sole_optimised": args.optimise_sole,
                                 "sole_parameters_m": _sole_parameters(solution)})
+    _print_result(solution, checks, likeness)
+    print(f"wrote {folder}")
+    return 0
+
+
+def _print_result(solution: Any, checks: Any, h: Any) -> None:
+    """The converged solution's fitted sole, human likeness and consistency, on the terminal."""
     if solution.fitted_sole is not None:
         print("  fitted sole: " + ", ".join(f"{k} {v:.4f}" for k, v in solution.fitted_sole.items()))
-    h = likeness
     print(f"  angles RMS hip/knee/ankle {h.angle_rms_deg['hip']:.2f}/{h.angle_rms_deg['knee']:.2f}/"
           f"{h.angle_rms_deg['ankle']:.2f} deg; GRF RMS x/y {h.grf_rms_bw['horizontal']:.3f}/"
           f"{h.grf_rms_bw['vertical']:.3f} BW (r {h.grf_correlation['horizontal']:.3f}/"
@@ -160,5 +166,3 @@ def run(args: argparse.Namespace, body: Any) -> int:
     print(f"  defects {max(checks.defect_position, checks.defect_velocity):.1e}, "
           f"EOM {checks.equation_of_motion_N:.1e} N, ID torque {checks.id_torque_Nm:.1e} N·m, "
           f"force {checks.id_force_N:.1e} N")
-    print(f"wrote {folder}")
-    return 0
