@@ -18,9 +18,9 @@ walk's own functions.
 
 The loop's arrays are made once per walk (the state, the sensor's lines, the plant's
 :class:`~sagittal.sim.contact_plant.ContactWork`, the controller state's scratch), so that a step
-allocates only what numba's LAPACK calls copy: the controller model's factorisations and
-solves in an impact window and on two feet (the support limit); rarer steps more (Lemke's
-refinement, the support limit's redistribution).
+allocates only what numba's LAPACK calls copy: the plant's Cholesky factor of M, and the
+controller model's factorisations and solves in an impact window and on two feet (the support
+limit); rarer steps more (Lemke's refinement, the support limit's redistribution).
 
 What it does not run — the welded plant, a baseline controller, the pad switch's debounces, the
 controller settings :func:`~sagittal.sim.compiled_controller.check_compiled_controller` refuses —
