@@ -304,6 +304,11 @@ def _cmd_zmp(args: argparse.Namespace) -> int:
     return 0
 
 
+def _bounced(landings: list[dict[str, Any]]) -> str:
+    """" (N bounced)" for the landings after which the foot left the floor again, else ""."""
+    return f" ({len(landings)} bounced)" if landings else ""
+
+
 def _cmd_walk(args: argparse.Namespace) -> int:
     from sagittal.analysis.walk_report import disturbance_sentence, write_run_folder
     from sagittal.reference.force_plate import load_winter_force_plate
@@ -354,7 +359,8 @@ def _cmd_walk(args: argparse.Namespace) -> int:
     rms = record.metrics["rms_error_deg_from_cycle_2"]
     print(disturbance_sentence(record.metrics["disturbances"]))
     print(f"{record.status}{': ' + record.reason if record.reason else ''}; "
-          f"{record.metrics['simulated_s']:.2f} s walked, {record.metrics['heel_strikes']} heel strikes, "
+          f"{record.metrics['simulated_s']:.2f} s walked, {record.metrics['heel_strikes']} heel strikes"
+          f"{_bounced(record.metrics['bounced_landings'])}, "
           f"RMS ankle {rms['right_ankle']:.2f}/{rms['left_ankle']:.2f}°, knee "
           f"{rms['right_knee']:.2f}/{rms['left_knee']:.2f}° (right/left, from cycle 2)")
     print(f"wrote {folder}")

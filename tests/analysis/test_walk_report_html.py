@@ -286,3 +286,13 @@ def test_the_reading_says_what_disturbed_the_walk() -> None:
     metrics = {**WALKED.metrics, "disturbances": walk_disturbances(WalkConfig())}
     s = walk_report.summary(dataclasses.replace(WALKED, metrics=metrics))
     assert paper in " ".join(t for t, _ in walk_report.reading(s))
+
+
+def test_a_bounced_landing_is_a_caveat_of_the_reading() -> None:
+    s = walk_report.summary(WALKED)
+    assert "bounced" not in " ".join(t for t, _ in walk_report.reading(s))
+    s["metrics"]["bounced_landings"] = [{"time_s": 1.982, "side": "right", "lifted_after_s": 0.006},
+                                        {"time_s": 2.478, "side": "left", "lifted_after_s": 0.005}]
+    caveats = [t for t, caveat in walk_report.reading(s) if caveat and "bounced" in t]
+    assert caveats == ["2 landings bounced: the foot left the floor again within 50 ms (the first, the right "
+                       "foot's at 1.982 s, after 6 ms)."]

@@ -37,7 +37,8 @@ def _record(status: str) -> SimpleNamespace:
                "wall_time_s": 4.0, "compile_time_s": 0.5, "phases_visited": ["left_support", "right_support"],
                "heel_strike_errors": [
                    {"time_s": 0.5, "side": "left", "peak_error_deg": 2.0, "decay_s": 0.1},
-                   {"time_s": 1.0, "side": "right", "peak_error_deg": 3.0, "decay_s": None}]}
+                   {"time_s": 1.0, "side": "right", "peak_error_deg": 3.0, "decay_s": None}],
+               "bounced_landings": [{"time_s": 1.0, "side": "right", "lifted_after_s": 0.006}]}
     return SimpleNamespace(status=status, reason="" if status == "COMPLETED" else "fell at t = 1.5 s",
                            metrics=metrics)
 
@@ -58,6 +59,7 @@ def test_a_walks_row_flattens_its_metrics() -> None:
     assert (row["trunk_min_deg"], row["trunk_max_deg"], row["heel_strikes"]) == (-1.5, 2.5, 3)
     assert (row["heel_strike_peak_error_deg_max"], row["heel_strike_decay_s_max"],
             row["heel_strikes_unsettled"]) == (3.0, 0.1, 1)
+    assert row["bounced_landings"] == 1
     assert row["phases_visited"] == "left_support,right_support"
     assert (row["wall_time_s"], row["compile_time_s"]) == (4.0, 0.5)
     assert record_row(_record("COMPLETED"), "abc", 7, SETTINGS)["fall_time_s"] is None  # type: ignore[arg-type]

@@ -44,7 +44,7 @@ from sagittal.conventions import FullCoordinate, FullJoint
 from sagittal.files import atomic_directory
 from sagittal.reference.force_plate import ForcePlate
 from sagittal.sim.integrator import COP_OFF_SOLE, PULLS, SLIPS, SOLE_IN_FLOOR
-from sagittal.sim.walk_record import CONTACT_NAMES, PHASE_NAMES, WalkRecord
+from sagittal.sim.walk_record import BOUNCE_WINDOW_S, CONTACT_NAMES, PHASE_NAMES, WalkRecord
 
 __all__ = ["FIGURES", "GIF_NAME", "KEY_FIGURES", "contact_violations", "disturbance_sentence",
            "mu_bound_sentence", "reading", "report_html", "status_line", "summary", "timeseries_columns",
@@ -280,7 +280,8 @@ _SHOWN = {"status", "reason", "controller", "samples", "dt_s", "duration_s", "pe
           "wall_time_s", "mu_bound", "contact_violations", "first_contact_violation", "zmp", "events",
           "metrics", "files", "human_likeness"}
 _SHOWN_METRICS = {"rms_error_deg_from_cycle_2", "max_error_deg_from_cycle_2", "trunk_deg_range_from_cycle_2",
-                  "heel_strikes", "simulated_s", "wall_time_s", "compile_time_s", "heel_strike_errors"}
+                  "heel_strikes", "simulated_s", "wall_time_s", "compile_time_s", "heel_strike_errors",
+                  "bounced_landings"}
 
 
 def _num(x: Any, digits: int = 3) -> str:
@@ -437,6 +438,12 @@ def _ending_sentences(s: dict[str, Any], m: dict[str, Any]) -> list[tuple[str, b
     if s.get("dt_s") is not None:
         walked += f" at a {1000.0 * float(s['dt_s']):g} ms control step"
     out.append((walked + f", with {_count(strikes, 'heel strike')}.", False))
+    bounced = m.get("bounced_landings") or []
+    if bounced:
+        first = bounced[0]
+        out.append((f"{_count(len(bounced), 'landing')} bounced: the foot left the floor again within "
+                    f"{1e3 * BOUNCE_WINDOW_S:.0f} ms (the first, the {first['side']} foot's at "
+                    f"{_num(first['time_s'], 3)} s, after {1e3 * first['lifted_after_s']:.0f} ms).", True))
     if isinstance(m.get("disturbances"), dict):
         out.append((disturbance_sentence(m["disturbances"]), False))
     status = str(s.get("status") or "UNKNOWN")

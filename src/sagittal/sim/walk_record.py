@@ -8,6 +8,7 @@ every array ends at the same sample n.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -15,7 +16,7 @@ import numpy as np
 
 from sagittal.conventions import FloatArray, Phase
 
-__all__ = ["CONTACT_NAMES", "PHASE_NAMES", "WalkEvent", "WalkRecord"]
+__all__ = ["BOUNCE_WINDOW_S", "CONTACT_NAMES", "PHASE_NAMES", "WalkEvent", "WalkRecord", "landing_bounces"]
 
 #: Support phase codes of :attr:`WalkRecord.phase` (the controller's, switched by contact force):
 #: the names of :class:`~sagittal.conventions.Phase` in its order.
@@ -127,3 +128,40 @@ class WalkRecord:
 
     def __len__(self) -> int:
         return int(self.time_s.size)
+
+
+#: A foot that leaves the floor again this soon after it landed [s] has bounced: a stance lasts
+#: over half a gait cycle (0.60 s of the shipped gait's 0.99 s), so no planned toe-off comes this early.
+BOUNCE_WINDOW_S = 0.05
+
+
+def landing_bounces(events: Sequence[WalkEvent], window_s: float = BOUNCE_WINDOW_S) -> list[dict[str, Any]]:
+    """The landings after which the same foot left the floor again within ``window_s``.
+
+    A bounce is the sign of a landing the controller did not hold: its corrections unloaded the
+    foot that had just struck (measured on the default walk's pushes, most walks that fall
+    bounced a foot first). A foot that bounces several times counts each landing.
+
+    Parameters
+    ----------
+    events : sequence of WalkEvent
+        The record's events, in time order.
+    window_s : float
+        [s].
+
+    Returns
+    -------
+    list of dict
+        Per bounced landing: ``time_s`` (the strike), ``side`` and ``lifted_after_s`` (from the
+        strike to the toe-off) [s].
+    """
+    out = []
+    for n, strike in enumerate(events):
+        if strike.kind != "heel_strike":
+            continue
+        lift = next((e for e in events[n + 1:] if e.side == strike.side
+                     and e.kind in ("toe_off", "heel_strike")), None)
+        if lift is not None and lift.kind == "toe_off" and lift.time_s - strike.time_s <= window_s:
+            out.append({"time_s": float(strike.time_s), "side": strike.side,
+                        "lifted_after_s": float(lift.time_s - strike.time_s)})
+    return out

@@ -96,7 +96,7 @@ from sagittal.sim.kernel_cache import compile_seconds
 from sagittal.sim.setup_cache import cached_setup
 from sagittal.sim.walk import LANDING_TOLERANCE_M, WalkControllerFn, WalkScenario, simulate_walk
 from sagittal.sim.walk_events import Push
-from sagittal.sim.walk_record import PHASE_NAMES, WalkRecord
+from sagittal.sim.walk_record import PHASE_NAMES, WalkRecord, landing_bounces
 from sagittal.synthesis.gait_folder import (
     SynthesizedGait,
     default_gait,
@@ -857,7 +857,7 @@ def _nominal_source(config: WalkConfig, design: FullModel, table: CycleTable, dt
 
 def walk_metrics(record: WalkRecord, wall_s: float, compile_s: float = 0.0) -> dict[str, Any]:
     """RMS and largest tracking errors from the second cycle on (the paper's), trunk range,
-    counts, each heel strike's error peak and decay."""
+    counts, each heel strike's error peak and decay, the landings that bounced."""
     errors = np.degrees(leg_joint_errors(record.q, record.q_desired))
     later = record.time_s >= record.time_s[0] + record.period_s
     window = later if later.sum() > 10 else np.ones_like(later, dtype=bool)
@@ -876,6 +876,7 @@ def walk_metrics(record: WalkRecord, wall_s: float, compile_s: float = 0.0) -> d
         "compile_time_s": compile_s,
         "phases_visited": sorted({PHASE_NAMES[p] for p in record.phase.tolist()}),
         "heel_strike_errors": heel_strike_errors(record),
+        "bounced_landings": landing_bounces(record.events),
     }
 
 

@@ -17,7 +17,8 @@ traceback), ``reason``, ``end_time_s`` (when the walk ended, s after its start, 
 ``push_time_s``), ``fall_time_s`` (the same unless COMPLETED), and the flattened metrics of
 :func:`~sagittal.sim.walk_setup.walk_metrics`: per leg joint the RMS and largest tracking error
 from cycle 2 [deg], their mean and largest over the six joints, the trunk's range, heel strikes
-and their error peaks, the simulated and wall time; where the walk ran and when it finished.
+and their error peaks, the landings that bounced, the simulated and wall time; where the walk
+ran and when it finished.
 """
 
 from __future__ import annotations
@@ -61,7 +62,7 @@ OUTCOME_COLUMNS: tuple[tuple[str, pa.DataType], ...] = (
     ("rms_max_deg", pa.float64()), *((f"max_{j}_deg", pa.float64()) for j in JOINTS),
     ("trunk_min_deg", pa.float64()), ("trunk_max_deg", pa.float64()),
     ("heel_strike_peak_error_deg_max", pa.float64()), ("heel_strike_decay_s_max", pa.float64()),
-    ("heel_strikes_unsettled", pa.int64()), ("phases_visited", pa.string()),
+    ("heel_strikes_unsettled", pa.int64()), ("bounced_landings", pa.int64()), ("phases_visited", pa.string()),
     ("wall_time_s", pa.float64()), ("compile_time_s", pa.float64()), ("worker", pa.string()),
     ("finished_at", pa.string()), ("traceback", pa.string()))
 #: Columns that differ between two runs of the same walk (timing, where, when).
@@ -118,6 +119,7 @@ def record_row(record: WalkRecord, point_id: str, index: int, settings: Mapping[
            "heel_strike_peak_error_deg_max": max((s["peak_error_deg"] for s in strikes), default=None),
            "heel_strike_decay_s_max": max(decays, default=None),
            "heel_strikes_unsettled": len(strikes) - len(decays),
+           "bounced_landings": len(m["bounced_landings"]),
            "phases_visited": ",".join(m["phases_visited"]),
            "wall_time_s": float(m["wall_time_s"]), "compile_time_s": float(m["compile_time_s"]),
            **_where(), "traceback": None}
