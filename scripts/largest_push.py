@@ -14,6 +14,7 @@ up to the one reported was survived at the scan's points.
     .venv/bin/python scripts/largest_push.py [--foot flat|rolling] [--disturbances paper|none]
                                              [--cycles 4] [--at 2.02] [--step 2] [--resolution 0.5]
                                              [--trailing-release F]
+                                             [--impact-rate-errors projected|dropped]
 
 ``--foot rolling`` walks the default rolling walk on the contact plant, whose feet can only do
 what real ones can (the stance checks then never fire); ``flat`` (default here) the flat-footed
@@ -91,9 +92,12 @@ def main() -> None:
     parser.add_argument("--foot", choices=["flat", "rolling"], default="flat")
     parser.add_argument("--trailing-release", type=float, default=0.0,
                         help="the walk's trailing_release (rolling feet; default 0: off)")
+    parser.add_argument("--impact-rate-errors", choices=["projected", "dropped"], default="projected",
+                        help="the walk's impact_rate_errors (rolling feet)")
     args = parser.parse_args()
     config = WalkConfig(cycles=args.cycles, push_time_s=args.at, foot=args.foot,
-                        disturbances=args.disturbances, trailing_release=args.trailing_release)
+                        disturbances=args.disturbances, trailing_release=args.trailing_release,
+                        impact_rate_errors=args.impact_rate_errors)
     mass = FullModel(winter_subject()).total_mass_kg
     for name, sign in (("forward", 1.0), ("backward", -1.0)):
         ok, fell = largest(config, sign, args.max, args.step, args.resolution)

@@ -320,6 +320,40 @@ def test_rate_errors_after_a_strike_are_fed_back_impact_invariantly(setup) -> No
         WalkController(table, channels, dt, impact_window_s=0.03)
 
 
+def test_just_after_a_sensed_strike_dropped_rate_errors_change_no_torque(setup) -> None:
+    """impact_rate_errors = "dropped": for the impact window after the switch reads a strike, any
+    rate change (not only an impulse's kind) changes no torque, while an angle change does; after
+    the window, and with "projected", a rate change is answered."""
+    model, table, channels = setup
+    dt = 2e-3
+    strike, _ = _next_double_support(table, 0.3)
+    before, after = _configuration(table, strike - dt), _configuration(table, strike)
+    q, v, _ = table.desired(strike + dt)
+    nudge = np.zeros_like(v)
+    nudge[3:9] = 0.5  # every leg joint's rate, 0.5 rad/s
+    bend = np.zeros_like(q)
+    bend[3:9] = 0.01
+
+    def answer(mode: str, t: float, dq: np.ndarray, dv: np.ndarray) -> float:
+        """How far the torque at t moves when the measurement moves by (dq, dv), the switch having
+        read single then double support (a sensed strike) at the planned strike."""
+        out = []
+        for x, y in ((q, v), (q + dq, v + dv)):
+            ctrl = WalkController(table, channels, dt, impact_window_s=0.01, impact_model=model,
+                                  impact_rate_errors=mode)
+            ctrl(strike - dt, q, v, before)
+            ctrl(strike, q, v, after)
+            out.append(ctrl(t, x, y, after)[0])
+        return float(np.abs(out[1] - out[0]).max())
+
+    assert answer("dropped", strike + dt, 0 * bend, nudge) < 1e-9
+    assert answer("dropped", strike + dt, bend, 0 * nudge) > 1.0
+    assert answer("dropped", strike + 0.1, 0 * bend, nudge) > 1.0
+    assert answer("projected", strike + dt, 0 * bend, nudge) > 1.0
+    with pytest.raises(sg.errors.ParameterError, match="impact_rate_errors"):
+        WalkController(table, channels, dt, impact_rate_errors="ignored")
+
+
 def test_a_time_a_rounding_short_of_a_whole_cycle_is_read_at_the_cycles_start() -> None:
     """t = n T lands a rounding below a whole cycle for some n (n = 9, 11, 13, …, 30 of the
     shipped gait's period, 0.9867 s: 29.601 mod T = T − 1.6e-15). The impact window reads it as

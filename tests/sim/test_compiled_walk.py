@@ -14,10 +14,12 @@ from sagittal.sim.walk_setup import WalkConfig, simulate_python_walk, walk_parts
 #: The undisturbed walk, the paper's scenario (the default), a push the walk does not survive (the
 #: push, the run's end: it throws the body off the floor, where the stance gains spin the feet up
 #: past the divergence guard, FAILED at 0.865 s), the paper's scenario with integral action and
-#: with the double support's trailing leg released from a stance design.
+#: with the double support's trailing leg released from a stance design, and with the rate errors
+#: dropped just after each sensed heel strike.
 SCENARIOS = {"undisturbed": {"disturbances": "none"}, "paper": {},
              "pushed_off": {"cycles": 2, "push_N_s": 60.0, "push_time_s": 0.3},
-             "integral": {"integral_fraction": 0.1}, "trailing": {"trailing_release": 0.4}}
+             "integral": {"integral_fraction": 0.1}, "trailing": {"trailing_release": 0.4},
+             "rates_dropped": {"impact_rate_errors": "dropped"}}
 #: The scenarios whose states must agree to 1e-12 rad over the whole walk: the default walk (issue
 #: 17's named criterion) and the push. The others are held to the Python walk's own rounding
 #: spread (:mod:`sagittal.sim.engine_agreement`), which their trajectories grow past 1e-12 by the

@@ -285,3 +285,20 @@ def test_both_engines_walk_the_same_walk() -> None:
         assert compiled.metrics[key] == pytest.approx(python.metrics[key], abs=1e-9)
     peaks = [[x["peak_error_deg"] for x in r.metrics["heel_strike_errors"]] for r in (compiled, python)]
     assert peaks[0] == pytest.approx(peaks[1], abs=1e-9)
+
+
+def test_dropping_the_rate_errors_after_a_sensed_strike_holds_a_pushed_landing() -> None:
+    """impact_rate_errors = "dropped": the paper's scenario pushed 3 N·s backward at 1.25 s,
+    which the projected rate errors fail (their hip correction unloads the just-landed right
+    foot: the landing bounces), completes and bounces no landing. A setting without an impact
+    window to act in is refused."""
+    push = {"cycles": 3, "push_N_s": -3.0, "push_time_s": 1.25}
+    projected = run_walk(WalkConfig(**push))
+    assert projected.status != "COMPLETED" and projected.metrics["bounced_landings"]
+    dropped = run_walk(WalkConfig(**push, impact_rate_errors="dropped"))
+    assert dropped.status == "COMPLETED" and dropped.metrics["bounced_landings"] == []
+    with pytest.raises(sg.errors.ParameterError) as refused:
+        WalkConfig(impact_rate_errors="dropped", impact_window_ms=0.0)
+    assert refused.value.field == "impact_rate_errors"
+    with pytest.raises(sg.errors.ParameterError, match="impact_rate_errors"):
+        WalkConfig(impact_rate_errors="off")

@@ -52,8 +52,8 @@ from sagittal.model.contact import FootContact, lowest_sole_point
 from sagittal.model.impact import plastic_impact
 from sagittal.model.planar import FullModel
 
-__all__ = ["CONFIGURATIONS", "SCHEDULE_POINTS", "SoleLimits", "TouchSensing", "WalkComputedTorque",
-           "WalkController", "WalkPid", "walk_channels", "walk_weights"]
+__all__ = ["CONFIGURATIONS", "IMPACT_RATE_ERRORS", "SCHEDULE_POINTS", "SoleLimits", "TouchSensing",
+           "WalkComputedTorque", "WalkController", "WalkPid", "walk_channels", "walk_weights"]
 
 #: Scheduling points of each support configuration's gains (:func:`walk_channels`): each
 #: configuration needs at least this many control steps.
@@ -62,6 +62,8 @@ SCHEDULE_POINTS = 24
 #: The controller's configurations (the flat foot of each, single support's stance foot or double
 #: support's leading one, is :attr:`Configuration.stance`; the trailing one rolls in pre-swing).
 CONFIGURATIONS = tuple(Configuration)
+#: ``WalkController.impact_rate_errors``: what the rate errors do just after a sensed heel strike.
+IMPACT_RATE_ERRORS = ("projected", "dropped")
 
 
 @dataclass(frozen=True)
@@ -363,8 +365,20 @@ class WalkController:
         rates), and the controller does not answer the impact's velocity jump. Not before a
         strike: the landing foot's approach stays under control. Measured, 20 hip pushes of
         −6 … 9 N·s over the second cycle, undisturbed, 3 cycles: 19 survived with 10 ms after,
-        19 without. 0 (default): off. While the table's start lasts, after a
-        sensed strike only (the cycle's planned strikes are not the start's).
+        19 without. 0 (default): off. While the table's start lasts, after a sensed strike
+        only (the cycle's planned strikes are not the start's).
+    impact_rate_errors : {"projected", "dropped"}
+        Within ``impact_window_s`` after a sensed heel strike: the rate errors fed back projected
+        as above ("projected", default), or not fed back at all, the angles' still ("dropped").
+        That measurement, the delay's old one, is of a strike at a time the plan does not know:
+        a landing a few milliseconds off its plan jumps the rates by what the plan's strike does
+        not, and the derivative gains' answer unloads the foot that has just struck. Measured,
+        the paper's scenario pushed 3 N·s backward at 1.25 s, projected: the right hip's
+        correction is −480 N·m on the step after the sensed strike and the heel is off the floor
+        again 6 ms later; the walk fails. Over the paper's scenario's 20 hip pushes of −6 … 9 N·s
+        through the second cycle (3 cycles) 16 survive dropped, 12 projected; noise seeds 0–29
+        (10 cycles) complete either way, the worse ankle's RMS from the third cycle at most 1.39°
+        dropped against 1.41° (README, "The paper's scenario", for what it costs).
     impact_model : FullModel, optional
         The controller's model, for ``impact_window_s``.
     arm_gains : ndarray, shape (2, 4), optional
@@ -390,6 +404,7 @@ class WalkController:
     landing_extension_s: float = 0.0
     impact_window_s: float = 0.0
     impact_model: FullModel | None = None
+    impact_rate_errors: str = "projected"
     nominal: Callable[[float, Configuration | None, float], FloatArray] | None = None
     arm_gains: FloatArray | None = None
     _zeta: dict[str, list[FloatArray]] = field(init=False, repr=False)
@@ -404,6 +419,9 @@ class WalkController:
             value = getattr(self, name)
             if not (math.isfinite(value) and 0.0 <= value < share * self.table.motion.period_s):
                 raise ParameterError(name, value, f"a time in [0, {of} the gait's period) s")
+        if self.impact_rate_errors not in IMPACT_RATE_ERRORS:
+            raise ParameterError("impact_rate_errors", self.impact_rate_errors,
+                                 f"one of {', '.join(IMPACT_RATE_ERRORS)}")
         if self.impact_window_s > 0.0 and self.impact_model is None:
             raise ParameterError("impact_model", None, "the controller's model with impact_window_s > 0")
         cycle = self.table.motion
@@ -480,7 +498,9 @@ class WalkController:
         through_impact = self._impact_invariance(t, q)
         if through_impact is not None:
             v = through_impact(v)
-        correction, arm_servo = self._feedback(t, past, q, v, configuration, through_impact)
+        correction, arm_servo = self._feedback(t, past, q, v, configuration, through_impact,
+                                               rates_fed=not (self.impact_rate_errors == "dropped"
+                                                              and self._just_struck(t)))
         correction, carried = self._limited(t, q, v, tau, correction, configuration, pads)
         if d:
             # The predictor carries what the channels' own models respond to: in single support
@@ -514,11 +534,16 @@ class WalkController:
         window = self.impact_window_s
         planned = not self._starting(t) and any(_after(t, k * step, cycle.period_s, step) <= window
                                                 for k in self._strikes)
-        sensed = self._struck_at is not None and t - self._struck_at <= self.impact_window_s
+        sensed = self._just_struck(t)
         if not (planned or sensed):
             return None
         feet = [FootContact.at(model, q, side, "rolling") for side in SIDES]
         return lambda rates: plastic_impact(model, q, rates, feet)
+
+    def _just_struck(self, t: float) -> bool:
+        """Whether ``t`` is within ``impact_window_s`` after a sensed heel strike."""
+        return (self.impact_window_s > 0.0 and self._struck_at is not None
+                and t - self._struck_at <= self.impact_window_s)
 
     def _starting(self, t: float) -> bool:
         """Whether the table's start lasts at time t [s] (its own motion, not the cycle's, is tracked)."""
@@ -562,12 +587,13 @@ class WalkController:
         return self.phase_offset_s
 
     def _feedback(self, t: float, past: float, q: FloatArray, v: FloatArray, configuration: Configuration,
-                  through_impact: Callable[[FloatArray], FloatArray] | None = None
+                  through_impact: Callable[[FloatArray], FloatArray] | None = None, rates_fed: bool = True
                   ) -> tuple[FloatArray, FloatArray]:
         """(the channels' correction, the arm servos' torques (:meth:`_arm_servo`)) (10,) [N·m]
         from the measurement (q, q̇) of time ``past``, and the integrators advanced; with
         ``through_impact`` the desired rates taken through it as the measured ones are
-        (``impact_window_s``; the servos read the gait's own)."""
+        (``impact_window_s``; the servos read the gait's own); ``rates_fed`` False: the rate
+        errors zero (just after a sensed strike), before the delay's prediction."""
         channels, zetas, k_now, ahead = self._where(t, past, configuration)
         correction = np.zeros(10)
         q_d, v_d, _ = self.table.desired(past)  # the outputs are linear in q: y_d = C q_d
@@ -581,7 +607,8 @@ class WalkController:
             yd_d = c.output @ v_d
             e = c.output @ q - y_d
             integral = c.output @ self._integral if self.shared_integral else zeta
-            x = c.predict(np.concatenate([e, c.output @ v - yd_d, integral]),
+            rate_error = c.output @ v - yd_d if rates_fed else np.zeros_like(e)
+            x = c.predict(np.concatenate([e, rate_error, integral]),
                           ((ahead(n), c.torque_map.T @ sent) for n, sent in enumerate(self._sent)))
             correction += c.torque_map @ (-(c.gains[k_now] @ x))
             zeta += self.dt_s * e

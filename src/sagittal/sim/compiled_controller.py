@@ -145,10 +145,11 @@ class ControllerTables(NamedTuple):
         (:func:`~sagittal.sim.compiled_contact.sole_arrays`).
     friction : ndarray, shape (13, 13)
         Its viscous friction matrix B (generated ``friction_matrix``; constant), made once.
-    settings : ndarray, shape (12,)
+    settings : ndarray, shape (13,)
         dt [s], delay [steps], landing extension [s], impact window [s], touch tolerance [m]
         (< 0: no touch sensing), support limit on (1/0), weight [N], μ of the limit, release,
-        hold [s], min_load [body weights], carried [body weights].
+        hold [s], min_load [body weights], carried [body weights], the rate errors dropped just
+        after a sensed strike (1/0: ``WalkController.impact_rate_errors``).
     arm_gains : ndarray, shape (2, 4)
         The arms' servos' (k_p, k_d) (``WalkController.arm_gains``); zero: none.
     """
@@ -371,7 +372,8 @@ def _settings(controller: WalkController, model: FullModel | None) -> FloatArray
     return np.array([controller.dt_s, controller.delay_steps, controller.landing_extension_s,
                      controller.impact_window_s, -1.0 if touch is None else touch.tolerance_m,
                      float(limits is not None), weight, mu, limits.release if limits else 0.0,
-                     limits.hold_s if limits else 0.0, limits.min_load if limits else 0.0, CARRIED])
+                     limits.hold_s if limits else 0.0, limits.min_load if limits else 0.0, CARRIED,
+                     float(controller.impact_rate_errors == "dropped")])
 
 
 def controller_tables(controller: WalkController) -> ControllerTables:
@@ -749,12 +751,13 @@ def _correct(tb, st, c, k_now, x, correction):
 
 
 @nb.njit(cache=True, inline="always")
-def _feedback(tb, st, t, past, q, v, code, system):
+def _feedback(tb, st, t, past, q, v, code, system, rates_fed):
     """(the channels' correction, the arm servos' torques) (10,) [N·m] from the measurement of
     time ``past``, the shared integral advanced (``WalkController._feedback``); both are rows of
     ``st.work``, valid until the next step. ``system``: the impact window's
     (:func:`_impact_system`), whose projection the desired rates take too, or None outside it
-    (typed apart, so that a step outside it makes no placeholder arrays)."""
+    (typed apart, so that a step outside it makes no placeholder arrays); ``rates_fed`` False:
+    the rate errors zero before the prediction (just after a sensed strike)."""
     w = st.work
     k_now, i = _position(tb.motion, t)[0], _position(tb.motion, past)[0]
     desired_into(tb.motion, past, w)  # the outputs are linear in q: y_d = C q_d
@@ -774,6 +777,9 @@ def _feedback(tb, st, t, past, q, v, code, system):
             continue
         x = w[_W_X]
         _error_state(tb, st, c, q, v, x)
+        if not rates_fed:
+            n = _item(tb.outputs, c).shape[0]
+            x[n:2 * n] = 0.0
         _predict(tb, st, c, i, x)
         _correct(tb, st, c, k_now, x, correction)
     for r in range(_NQ):
@@ -1078,14 +1084,17 @@ def controller_step_into(tb, st, t, q, v, code, pads, tau, tau_nom):
     tables = NominalArrays(tb.motion, tb.configuration, tb.tau, tb.rate, tb.acc, tb.limits, tb.event,
                            tb.event_torque)
     _nominal_torque_into(tables, t, _fed(model, code, nominal, pads, q), dt, tau_nom)
+    window = tb.settings[3]  # the rate errors dropped just after a sensed strike (impact_rate_errors)
+    rates_fed = not (tb.settings[12] != 0.0 and window > 0.0 and not math.isnan(st.scalars[1])
+                     and t - st.scalars[1] <= window)
     if _in_impact_window(tb.settings, tb.motion, tb.strikes, st.scalars, t):
         system = _impact_system(model, q, st.solve)
         rates = st.work[_W_RATES, :_NQ]
         _plastic_impact(system, v, rates, st.solve)
-        correction, arm_servo = _feedback(tb, st, t, t - d * dt, q, rates, code, system)
+        correction, arm_servo = _feedback(tb, st, t, t - d * dt, q, rates, code, system, rates_fed)
     else:
         rates = v
-        correction, arm_servo = _feedback(tb, st, t, t - d * dt, q, v, code, None)
+        correction, arm_servo = _feedback(tb, st, t, t - d * dt, q, v, code, None, rates_fed)
     for n in range(d - 1):  # the predictor's history, shifted; it carries the unlimited correction
         st.sent[n] = st.sent[n + 1]
     if d:

@@ -57,6 +57,7 @@ from sagittal.control.support_limits import SupportLimits
 from sagittal.control.synthesized_table import synthesized_cycle_table
 from sagittal.control.tracking import TrackingChannel, leg_joint_errors
 from sagittal.control.walk_controller import (
+    IMPACT_RATE_ERRORS,
     SCHEDULE_POINTS,
     SoleLimits,
     TouchSensing,
@@ -324,6 +325,12 @@ class WalkConfig:
         strike the rate errors are fed back impact-invariantly
         (:attr:`~sagittal.control.walk_controller.WalkController.impact_window_s`); 0: off.
         ``"auto"`` (default): 10 along a synthesized gait on rolling feet, else 0.
+    impact_rate_errors : {"projected", "dropped"}
+        Within the impact window after a sensed heel strike the rate errors fed back projected
+        (default) or not at all, the angles' still
+        (:attr:`~sagittal.control.walk_controller.WalkController.impact_rate_errors`). Measured,
+        the paper's scenario's 20 hip pushes of ``sagittal sweep --example push``: 16 survive
+        dropped, 12 projected.
     landing_height_mm : float
         ``stance_design="time_varying"``: the swing sole's height above the floor weighed at this
         scale [mm] over the last 80 ms of each single support
@@ -392,6 +399,7 @@ class WalkConfig:
     phase_reset_ms: float = 0.0
     landing_extension_ms: float | str = "auto"
     impact_window_ms: float | str = "auto"
+    impact_rate_errors: str = "projected"
     landing_height_mm: float = 0.0
     calibrate_mass: bool = False
     nominal: str = "exact"
@@ -445,6 +453,7 @@ class WalkConfig:
         if self.stance_design == "time_varying":
             need(self.foot == "rolling", "foot", "'rolling' with stance_design = 'time_varying' (its single "
                  "support stands on the rolling sole)")
+        self._check_impact_rate_errors()
         check_nominal(self.nominal)
         if self.nominal != "exact":
             with_it = f"with nominal = {shown(self.nominal)}"
@@ -453,6 +462,16 @@ class WalkConfig:
             need(self.start == "single_support", "start", f"'single_support' {with_it}")
         self.scenario()  # the loop's own settings (foot, method) checked where the loop defines them
         self._resolve_engine()
+
+    def _check_impact_rate_errors(self) -> None:
+        """``impact_rate_errors`` one of its values, and "dropped" only with an impact window."""
+        if self.impact_rate_errors not in IMPACT_RATE_ERRORS:
+            raise ParameterError("impact_rate_errors", self.impact_rate_errors,
+                                 f"one of {', '.join(IMPACT_RATE_ERRORS)}")
+        if self.impact_rate_errors == "dropped" and float(self.impact_window_ms) == 0.0:
+            raise ParameterError("impact_rate_errors", self.impact_rate_errors,
+                                 "'projected' without an impact window (impact_window_ms = 0; 'dropped' "
+                                 "acts within it)")
 
     def _resolve_engine(self) -> None:
         """``engine`` checked, and ``"auto"`` made concrete (its docstring)."""
@@ -834,6 +853,7 @@ def _controller(config: WalkConfig, design: FullModel, table: CycleTable, dt: fl
                           landing_extension_s=float(config.landing_extension_ms) * 1e-3,
                           impact_window_s=float(config.impact_window_ms) * 1e-3,
                           impact_model=design if config.foot == "rolling" else None,
+                          impact_rate_errors=config.impact_rate_errors,
                           nominal=_nominal_source(config, design, table, dt),
                           arm_gains=(arm_servo_gains(design, table.motion.q[:, 0])
                                      if config.arms == "unmodelled" else None))
