@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from sagittal.sim.contact_walk import TOUCH_STEPS
 from sagittal.sim.walk_record import BOUNCE_WINDOW_S, CONTACT_NAMES, WalkEvent, WalkRecord, landing_bounces
 from sagittal.sim.walk_setup import WalkConfig, run_walk
 
@@ -24,17 +25,17 @@ def test_a_foot_that_lifts_soon_after_its_strike_bounced_and_a_stance_did_not() 
 
 
 def _lifted_soon_after_strikes(record: WalkRecord) -> list[float]:
-    """The strikes after which the striking foot was out of contact for two samples or more within
-    the bounce window, from the recorded contact states (not the events). (A single sample out
-    of contact is not a lift: the step of a push shows one on the leading foot, and no event.)"""
+    """The strikes after which the striking foot was out of contact for TOUCH_STEPS samples in a
+    row within the bounce window, from the recorded contact states (not the events, which are
+    debounced as long: a push's step shows the leading foot off the floor for one sample)."""
     out = []
     for e in record.events:
         if e.kind != "heel_strike":
             continue
         row = 0 if e.side == "right" else 1
         after = (record.time_s > e.time_s + 1e-9) & (record.time_s <= e.time_s + BOUNCE_WINDOW_S)
-        off = record.contact[row, after] == CONTACT_NAMES.index("none")
-        if np.any(off[1:] & off[:-1]):
+        off = (record.contact[row, after] == CONTACT_NAMES.index("none")).astype(int)
+        if np.any(np.convolve(off, np.ones(TOUCH_STEPS, dtype=int), mode="valid") == TOUCH_STEPS):
             out.append(float(e.time_s))
     return out
 

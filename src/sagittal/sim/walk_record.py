@@ -140,7 +140,8 @@ def landing_bounces(events: Sequence[WalkEvent], window_s: float = BOUNCE_WINDOW
 
     A bounce is the sign of a landing the controller did not hold: its corrections unloaded the
     foot that had just struck (measured on the default walk's pushes, most walks that fall
-    bounced a foot first). A foot that bounces several times counts each landing.
+    bounced a foot first). A foot that bounces several times counts each landing. The events'
+    lifts are the plant's, debounced (:data:`~sagittal.sim.contact_walk.TOUCH_STEPS`).
 
     Parameters
     ----------
