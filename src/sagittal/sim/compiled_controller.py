@@ -589,7 +589,15 @@ def _in_impact_window(settings, mt, strikes, scalars, t):
         d = (t - k * step) % mt.period_s
         if d <= window or mt.period_s - d <= 1e-9 * step:  # a rounding before the strike is at it
             return True
-    return not math.isnan(scalars[1]) and t - scalars[1] <= window
+    return _just_struck(settings, scalars, t)
+
+
+@nb.njit(cache=True, inline="always")
+def _just_struck(settings, scalars, t):
+    """Whether t is within the impact window after the sensed heel strike
+    (``WalkController._just_struck``)."""
+    window = settings[3]
+    return window > 0.0 and not math.isnan(scalars[1]) and t - scalars[1] <= window
 
 
 #: Both feet rolling, and no reference (the terms :func:`_both_rolling` reads do not use it).
@@ -1084,9 +1092,8 @@ def controller_step_into(tb, st, t, q, v, code, pads, tau, tau_nom):
     tables = NominalArrays(tb.motion, tb.configuration, tb.tau, tb.rate, tb.acc, tb.limits, tb.event,
                            tb.event_torque)
     _nominal_torque_into(tables, t, _fed(model, code, nominal, pads, q), dt, tau_nom)
-    window = tb.settings[3]  # the rate errors dropped just after a sensed strike (impact_rate_errors)
-    rates_fed = not (tb.settings[12] != 0.0 and window > 0.0 and not math.isnan(st.scalars[1])
-                     and t - st.scalars[1] <= window)
+    # The rate errors dropped just after a sensed strike (WalkController.impact_rate_errors).
+    rates_fed = not (tb.settings[12] != 0.0 and _just_struck(tb.settings, st.scalars, t))
     if _in_impact_window(tb.settings, tb.motion, tb.strikes, st.scalars, t):
         system = _impact_system(model, q, st.solve)
         rates = st.work[_W_RATES, :_NQ]
