@@ -296,3 +296,25 @@ def test_a_bounced_landing_is_a_caveat_of_the_reading() -> None:
     caveats = [t for t, caveat in walk_report.reading(s) if caveat and "bounced" in t]
     assert caveats == ["2 landings bounced: the foot left the floor again within 50 ms (the first, the right "
                        "foot's at 1.982 s, after 6 ms)."]
+
+
+def test_the_reading_and_a_table_say_where_the_tracking_error_is() -> None:
+    """From the metrics' tracking by phase: the double supports' share of the ankles' squared
+    error in the reading, and a table of every phase; without the metric, neither."""
+    s = walk_report.summary(WALKED)
+    s["metrics"].pop("tracking_by_phase_from_cycle_2", None)
+    assert "double supports take" not in " ".join(t for t, _ in walk_report.reading(s))
+    share = {"right_ankle": 0.574, "left_ankle": 0.561}
+    by_phase = {
+        "right_support": {"time_share": 0.81, "rms_error_deg": {"right_ankle": 0.9, "left_ankle": 1.1},
+                          "squared_error_share": {"right_ankle": 0.426, "left_ankle": 0.439}},
+        "double_support": {"time_share": 0.187, "rms_error_deg": {"right_ankle": 2.39, "left_ankle": 2.42},
+                           "squared_error_share": share}}
+    s["metrics"]["tracking_by_phase_from_cycle_2"] = by_phase
+    sentences = [t for t, caveat in walk_report.reading(s) if "double supports take" in t and not caveat]
+    assert sentences == ["The double supports take 19 % of the time from cycle 2 on and hold 57/56 % of the "
+                         "ankles' squared error (right/left)."]
+    page = _visible(_page(edit=lambda page_summary: page_summary["metrics"].update(
+        tracking_by_phase_from_cycle_2=by_phase)))
+    assert "Tracking error by support phase, from cycle 2 on" in page
+    assert "2.39/2.42" in page and "57/56" in page and "—/—" in page  # the knees: not in these metrics

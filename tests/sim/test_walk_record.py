@@ -6,7 +6,16 @@ import numpy as np
 import pytest
 
 from sagittal.sim.contact_walk import TOUCH_STEPS
-from sagittal.sim.walk_record import BOUNCE_WINDOW_S, CONTACT_NAMES, WalkEvent, WalkRecord, landing_bounces
+from sagittal.sim.walk_record import (
+    BOUNCE_WINDOW_S,
+    CONTACT_NAMES,
+    LEG_JOINT_NAMES,
+    PHASE_NAMES,
+    WalkEvent,
+    WalkRecord,
+    landing_bounces,
+    tracking_by_phase,
+)
 from sagittal.sim.walk_setup import WalkConfig, run_walk
 
 
@@ -52,3 +61,42 @@ def test_a_pushed_walk_bounces_its_landing_before_it_fails_and_the_default_walk_
     walked = run_walk(WalkConfig(cycles=3))
     assert walked.status == "COMPLETED"
     assert walked.metrics["bounced_landings"] == [] == _lifted_soon_after_strikes(walked)
+
+
+def test_tracking_by_phase_splits_the_squared_error_among_the_phases() -> None:
+    """Two phases, constant errors in each: each joint's RMS there is its constant, its share
+    its part of the sum; the samples outside the window count nowhere."""
+    right, double, left = (PHASE_NAMES.index(n) for n in ("right_support", "double_support", "left_support"))
+    phase = np.array([right, right, right, double, double, left])  # the last outside the window
+    window = np.array([True, True, True, True, True, False])
+    errors = np.zeros((6, 6))
+    errors[0] = [1.0, -1.0, 1.0, 3.0, -3.0, 50.0]  # right ankle: 3 × 1 + 2 × 9 = 21
+    errors[3, 3:5] = 2.0  # left ankle only in the double support
+    by_phase = tracking_by_phase(errors, phase, window)
+    assert list(by_phase) == ["right_support", "double_support"]
+    right_, double_ = by_phase["right_support"], by_phase["double_support"]
+    assert right_["time_share"] == pytest.approx(0.6) and double_["time_share"] == pytest.approx(0.4)
+    assert right_["rms_error_deg"]["right_ankle"] == pytest.approx(1.0)
+    assert double_["rms_error_deg"]["right_ankle"] == pytest.approx(3.0)
+    assert right_["squared_error_share"]["right_ankle"] == pytest.approx(3.0 / 21.0)
+    assert double_["squared_error_share"]["right_ankle"] == pytest.approx(18.0 / 21.0)
+    assert double_["squared_error_share"]["left_ankle"] == pytest.approx(1.0)
+    assert right_["squared_error_share"]["left_knee"] == 0.0  # no error at all: no share
+
+
+def test_a_walks_phases_partition_its_tracking_error() -> None:
+    """On the paper's walk the phases' time shares and each joint's shares sum to 1 and their
+    mean squares make up the summary's RMS; the double supports hold more than twice their share
+    of the time of the ankles' squared error (measured: 19 % of the time, 47/48 % of it over
+    these 3 cycles, 57/56 % over 10)."""
+    walked = run_walk(WalkConfig(cycles=3))
+    by_phase = walked.metrics["tracking_by_phase_from_cycle_2"]
+    rms = walked.metrics["rms_error_deg_from_cycle_2"]
+    assert sum(p["time_share"] for p in by_phase.values()) == pytest.approx(1.0)
+    for joint in LEG_JOINT_NAMES:
+        assert sum(p["squared_error_share"][joint] for p in by_phase.values()) == pytest.approx(1.0)
+        mean_square = sum(p["time_share"] * p["rms_error_deg"][joint] ** 2 for p in by_phase.values())
+        assert mean_square == pytest.approx(rms[joint] ** 2)
+    double = by_phase["double_support"]
+    ankles = [double["squared_error_share"][f"{side}_ankle"] for side in ("right", "left")]
+    assert min(ankles) > 2 * double["time_share"]

@@ -281,7 +281,7 @@ _SHOWN = {"status", "reason", "controller", "samples", "dt_s", "duration_s", "pe
           "metrics", "files", "human_likeness"}
 _SHOWN_METRICS = {"rms_error_deg_from_cycle_2", "max_error_deg_from_cycle_2", "trunk_deg_range_from_cycle_2",
                   "heel_strikes", "simulated_s", "wall_time_s", "compile_time_s", "heel_strike_errors",
-                  "bounced_landings"}
+                  "bounced_landings", "tracking_by_phase_from_cycle_2"}
 
 
 def _num(x: Any, digits: int = 3) -> str:
@@ -420,11 +420,28 @@ def reading(summary_: dict[str, Any]) -> list[tuple[str, bool]]:
         lo, hi = float(trunk[0]), float(trunk[1])
         out.append((f"The trunk stays between {lo:.2f}° and {hi:.2f}° from the vertical (a {hi - lo:.2f}° "
                     "range; the paper reports a 1° range).", hi - lo > 1.0))
+    by_phase = _phase_share_sentence(m.get("tracking_by_phase_from_cycle_2"))
+    if by_phase:
+        out.append((by_phase, False))
     out += _support_sentences(s)
     mu = mu_bound_sentence(s)
     if mu:
         out.append((mu, int((s.get("mu_bound") or {}).get("violation_samples") or 0) > 0))
     return out
+
+
+def _phase_share_sentence(by_phase: Any) -> str:
+    """How much of the ankles' squared error the double supports hold (:func:`reading`), from the
+    metrics' ``tracking_by_phase_from_cycle_2``; "" without a double support in it."""
+    double = by_phase.get("double_support") if isinstance(by_phase, dict) else None
+    if not isinstance(double, dict):
+        return ""
+    share = double.get("squared_error_share") or {}
+    if not all(isinstance(share.get(f"{side}_ankle"), int | float) for side in _SIDES):
+        return ""
+    right, left = (100.0 * float(share[f"{side}_ankle"]) for side in _SIDES)
+    return (f"The double supports take {100.0 * float(double.get('time_share', 0.0)):.0f} % of the time "
+            f"from cycle 2 on and hold {right:.0f}/{left:.0f} % of the ankles' squared error (right/left).")
 
 
 def _ending_sentences(s: dict[str, Any], m: dict[str, Any]) -> list[tuple[str, bool]]:
@@ -550,6 +567,7 @@ def _tracking_tables(m: dict[str, Any]) -> list[str]:
                           ("joint", "RMS right", "RMS left", "largest right", "largest left"),
                           [(j, _num(rms.get(f"right_{j}")), _num(rms.get(f"left_{j}")),
                             _num(peak.get(f"right_{j}")), _num(peak.get(f"left_{j}"))) for j in _JOINTS]))
+    out += _phase_table(m.get("tracking_by_phase_from_cycle_2"))
     trunk = m.get("trunk_deg_range_from_cycle_2")
     if isinstance(trunk, list) and len(trunk) == 2 and None not in trunk:
         out.append(_table("Trunk angle from the vertical, from cycle 2 on [deg]",
@@ -566,6 +584,28 @@ def _tracking_tables(m: dict[str, Any]) -> list[str]:
             "Largest error of the six leg joints until the next heel strike, and the time after the strike "
             "from which it stays below the settling threshold (0.1° by default) to the next one."))
     return out
+
+
+def _phase_table(by_phase: Any) -> list[str]:
+    """The tracking error by support phase (the metrics' ``tracking_by_phase_from_cycle_2``) as a
+    table, or nothing."""
+    if not isinstance(by_phase, dict) or not by_phase:
+        return []
+
+    def pair(values: dict[str, Any], joint: str, scale: float, digits: int) -> str:
+        return "/".join(_num(None if values.get(f"{side}_{joint}") is None
+                             else scale * float(values[f"{side}_{joint}"]), digits) for side in _SIDES)
+
+    rows = []
+    for name, p in by_phase.items():
+        rms, share = p.get("rms_error_deg") or {}, p.get("squared_error_share") or {}
+        rows.append((_label(name), _num(100.0 * float(p.get("time_share", math.nan)), 0),
+                     *(cell for j in _JOINTS for cell in (pair(rms, j, 1.0, 2), pair(share, j, 100.0, 0)))))
+    header = ("phase", "time [%]",
+              *(c for j in _JOINTS for c in (f"{j} RMS R/L [deg]", f"{j} share R/L [%]")))
+    return [_table("Tracking error by support phase, from cycle 2 on", header, rows,
+                   "The controller's support configuration at each sample; a joint's share is the part of "
+                   "its squared error, summed from cycle 2 on, that falls in the phase.")]
 
 
 #: The issue's human-likeness targets, said under the table.

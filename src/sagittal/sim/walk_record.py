@@ -16,13 +16,16 @@ import numpy as np
 
 from sagittal.conventions import FloatArray, Phase
 
-__all__ = ["BOUNCE_WINDOW_S", "CONTACT_NAMES", "PHASE_NAMES", "WalkEvent", "WalkRecord", "landing_bounces"]
+__all__ = ["BOUNCE_WINDOW_S", "CONTACT_NAMES", "LEG_JOINT_NAMES", "PHASE_NAMES", "WalkEvent", "WalkRecord",
+           "landing_bounces", "tracking_by_phase"]
 
 #: Support phase codes of :attr:`WalkRecord.phase` (the controller's, switched by contact force):
 #: the names of :class:`~sagittal.conventions.Phase` in its order.
 PHASE_NAMES = tuple(phase.value for phase in Phase)
 #: Contact codes of :attr:`WalkRecord.contact` per foot.
 CONTACT_NAMES = ("none", "flat", "rolling")
+#: The rows of :func:`~sagittal.control.tracking.leg_joint_errors`, as the summary names them.
+LEG_JOINT_NAMES = ("right_ankle", "right_knee", "right_hip", "left_ankle", "left_knee", "left_hip")
 
 
 @dataclass(frozen=True)
@@ -165,4 +168,45 @@ def landing_bounces(events: Sequence[WalkEvent], window_s: float = BOUNCE_WINDOW
         if lift is not None and lift.kind == "toe_off" and lift.time_s - strike.time_s <= window_s:
             out.append({"time_s": float(strike.time_s), "side": strike.side,
                         "lifted_after_s": float(lift.time_s - strike.time_s)})
+    return out
+
+
+def tracking_by_phase(errors_deg: FloatArray, phase: np.ndarray, window: np.ndarray
+                      ) -> dict[str, dict[str, Any]]:
+    """Where the tracking error is: per support phase of the controller, its share of the samples
+    of ``window``, each leg joint's RMS error over its samples there, and its share of that
+    joint's squared error summed over the window.
+
+    Parameters
+    ----------
+    errors_deg : ndarray, shape (6, n)
+        The leg joints' errors (:data:`LEG_JOINT_NAMES` rows) [deg].
+    phase : ndarray of int, shape (n,)
+        :attr:`WalkRecord.phase`.
+    window : ndarray of bool, shape (n,)
+        The samples counted (e.g. from the second cycle on).
+
+    Returns
+    -------
+    dict
+        Phase name (:data:`PHASE_NAMES`, in their order, those with samples in the window) →
+        ``{"time_share": f, "rms_error_deg": {joint: deg}, "squared_error_share": {joint: f}}``;
+        a joint with no error in the window has shares of 0. Over the phases the time shares
+        sum to 1, each joint's squared-error shares to 1 (or 0), and Σ time_share · rms² is the
+        window's mean square.
+    """
+    squared = np.asarray(errors_deg, dtype=float)[:, window] ** 2
+    codes = np.asarray(phase)[window]
+    total = squared.sum(axis=1)
+    out: dict[str, dict[str, Any]] = {}
+    for code, name in enumerate(PHASE_NAMES):
+        here = codes == code
+        if not here.any():
+            continue
+        part = squared[:, here]
+        share = np.divide(part.sum(axis=1), total, out=np.zeros_like(total), where=total > 0.0)
+        rms = np.sqrt(part.mean(axis=1))
+        out[name] = {"time_share": float(here.mean()),
+                     "rms_error_deg": dict(zip(LEG_JOINT_NAMES, rms.tolist(), strict=True)),
+                     "squared_error_share": dict(zip(LEG_JOINT_NAMES, share.tolist(), strict=True))}
     return out

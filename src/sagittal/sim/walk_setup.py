@@ -97,7 +97,13 @@ from sagittal.sim.kernel_cache import compile_seconds
 from sagittal.sim.setup_cache import cached_setup
 from sagittal.sim.walk import LANDING_TOLERANCE_M, WalkControllerFn, WalkScenario, simulate_walk
 from sagittal.sim.walk_events import Push
-from sagittal.sim.walk_record import PHASE_NAMES, WalkRecord, landing_bounces
+from sagittal.sim.walk_record import (
+    LEG_JOINT_NAMES,
+    PHASE_NAMES,
+    WalkRecord,
+    landing_bounces,
+    tracking_by_phase,
+)
 from sagittal.synthesis.gait_folder import (
     SynthesizedGait,
     default_gait,
@@ -876,12 +882,13 @@ def _nominal_source(config: WalkConfig, design: FullModel, table: CycleTable, dt
 
 
 def walk_metrics(record: WalkRecord, wall_s: float, compile_s: float = 0.0) -> dict[str, Any]:
-    """RMS and largest tracking errors from the second cycle on (the paper's), trunk range,
-    counts, each heel strike's error peak and decay, the landings that bounced."""
+    """RMS and largest tracking errors from the second cycle on (the paper's) and where they are
+    (:func:`~sagittal.sim.walk_record.tracking_by_phase`), trunk range, counts, each heel
+    strike's error peak and decay, the landings that bounced."""
     errors = np.degrees(leg_joint_errors(record.q, record.q_desired))
     later = record.time_s >= record.time_s[0] + record.period_s
     window = later if later.sum() > 10 else np.ones_like(later, dtype=bool)
-    names = ("right_ankle", "right_knee", "right_hip", "left_ankle", "left_knee", "left_hip")
+    names = LEG_JOINT_NAMES
     rms = np.sqrt(np.mean(errors[:, window] ** 2, axis=1))
     trunk = np.degrees(record.q[2, window])
     simulated = float(record.time_s[-1] - record.time_s[0]) if len(record) > 1 else 0.0
@@ -890,6 +897,7 @@ def walk_metrics(record: WalkRecord, wall_s: float, compile_s: float = 0.0) -> d
         "max_error_deg_from_cycle_2": dict(zip(names, np.abs(errors[:, window]).max(axis=1).tolist(),
                                                strict=True)),
         "trunk_deg_range_from_cycle_2": [float(trunk.min()), float(trunk.max())],
+        "tracking_by_phase_from_cycle_2": tracking_by_phase(errors, record.phase, window),
         "heel_strikes": sum(e.kind == "heel_strike" for e in record.events),
         "simulated_s": simulated,
         "wall_time_s": wall_s,
