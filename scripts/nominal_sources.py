@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from sagittal.control.tracking import leg_joint_errors
+from sagittal.sim.walk_record import LEG_JOINT_NAMES
 from sagittal.sim.walk_setup import WalkConfig, run_walk
 
 SCENARIOS: dict[str, dict[str, Any]] = {
@@ -30,7 +31,7 @@ SCENARIOS: dict[str, dict[str, Any]] = {
 }
 SOURCES = ("exact", "causal", "msip")
 #: In leg_joint_errors' order.
-_NAMES = ("right_ankle", "right_knee", "right_hip", "left_ankle", "left_knee", "left_hip")
+_NAMES = LEG_JOINT_NAMES
 
 
 def measure(scenario: str, nominal: str) -> str:

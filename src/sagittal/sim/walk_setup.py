@@ -888,14 +888,13 @@ def walk_metrics(record: WalkRecord, wall_s: float, compile_s: float = 0.0) -> d
     errors = np.degrees(leg_joint_errors(record.q, record.q_desired))
     later = record.time_s >= record.time_s[0] + record.period_s
     window = later if later.sum() > 10 else np.ones_like(later, dtype=bool)
-    names = LEG_JOINT_NAMES
     rms = np.sqrt(np.mean(errors[:, window] ** 2, axis=1))
     trunk = np.degrees(record.q[2, window])
     simulated = float(record.time_s[-1] - record.time_s[0]) if len(record) > 1 else 0.0
     return {
-        "rms_error_deg_from_cycle_2": dict(zip(names, rms.tolist(), strict=True)),
-        "max_error_deg_from_cycle_2": dict(zip(names, np.abs(errors[:, window]).max(axis=1).tolist(),
-                                               strict=True)),
+        "rms_error_deg_from_cycle_2": dict(zip(LEG_JOINT_NAMES, rms.tolist(), strict=True)),
+        "max_error_deg_from_cycle_2": dict(zip(LEG_JOINT_NAMES,
+                                               np.abs(errors[:, window]).max(axis=1).tolist(), strict=True)),
         "trunk_deg_range_from_cycle_2": [float(trunk.min()), float(trunk.max())],
         "tracking_by_phase_from_cycle_2": tracking_by_phase(errors, record.phase, window),
         "heel_strikes": sum(e.kind == "heel_strike" for e in record.events),

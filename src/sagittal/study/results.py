@@ -39,7 +39,7 @@ import pyarrow.parquet as pq
 
 from sagittal.errors import DataFileError
 from sagittal.files import write_atomic
-from sagittal.sim.walk_record import WalkRecord
+from sagittal.sim.walk_record import LEG_JOINT_NAMES, WalkRecord
 from sagittal.study.study_config import WALK_FIELDS
 
 __all__ = ["ERROR", "JOINTS", "OUTCOME_COLUMNS", "RESULTS_DIR", "SURVIVED", "VOLATILE_COLUMNS", "done_ids",
@@ -52,7 +52,7 @@ ERROR = "ERROR"
 #: The status of a walk that survived.
 SURVIVED = "COMPLETED"
 #: The leg joints, in walk_metrics' order.
-JOINTS = ("right_ankle", "right_knee", "right_hip", "left_ankle", "left_knee", "left_hip")
+JOINTS = LEG_JOINT_NAMES
 _ARROW = {str: pa.string(), int: pa.int64(), float: pa.float64(), bool: pa.bool_()}
 #: The outcome's columns and their types, after the point's id, index and settings.
 OUTCOME_COLUMNS: tuple[tuple[str, pa.DataType], ...] = (
