@@ -9,10 +9,17 @@ import numpy as np
 import pytest
 
 from sagittal.control.estimation import ComplementaryFilter
+from sagittal.control.support_limits import least_distance
 from sagittal.control.walk_controller import WalkController
 from sagittal.errors import ParameterError
-from sagittal.model.contact import FootContact, constrained_torque_maps
-from sagittal.sim.compiled_controller import CompiledWalkController, nnls
+from sagittal.model.contact import FootContact, constrained_torque_maps, constraint_jacobian
+from sagittal.sim.compiled_controller import (
+    CompiledWalkController,
+    ModelArrays,
+    internal_forces,
+    least_distance_1d,
+    nnls,
+)
 from sagittal.sim.walk import simulate_walk
 from sagittal.sim.walk_setup import WalkConfig, walk_parts
 
@@ -113,3 +120,62 @@ def test_nnls_finds_the_projection_scipy_finds() -> None:
             assert x.min() >= 0.0
             np.testing.assert_allclose(A @ x - b, A @ scipy_nnls(A, b, maxiter=50 * (n + 1))[0] - b,
                                        atol=1e-12)
+
+
+def _null_space(B: np.ndarray) -> np.ndarray:
+    """The null space of B (13, 10) as the Python support limit finds it (SVD, cutoff 1e-9)."""
+    _, sv, vt = np.linalg.svd(B)
+    return vt[np.sum(sv > 1e-9 * sv[0]):].T
+
+
+def test_the_internal_forces_are_the_null_space_of_the_acceleration_map() -> None:
+    """On the paper's double supports, either foot leading: one unit torque direction that the
+    acceleration map B sends to 0 and that is ±the SVD's null space of B; with the contact points
+    made to meet (a degenerate J), the SVD's basis."""
+    controller, calls = _calls("paper")
+    assert controller.support_limits is not None
+    design = controller.support_limits.model
+    tables = CompiledWalkController(controller).tables
+    model = ModelArrays(tables.params, tables.soles, tables.friction, tables.settings)
+    states = [(q, v) for _, q, v, _, pads, *_ in calls if pads[0, 1] != 0.0 and pads[1, 1] != 0.0][::10]
+    assert len(states) >= 20
+    for q, v in states:
+        for leading, sides in enumerate((("right", "left"), ("left", "right"))):
+            feet = [FootContact.at(design, q, side, "rolling") for side in sides]
+            maps = constrained_torque_maps(design, q, v, feet)
+            J = constraint_jacobian(design, q, feet)
+            u = internal_forces(model, q, v, leading, J, maps.multiplier_map)
+            assert u.shape == (10, 1)
+            assert abs(np.linalg.norm(u) - 1.0) <= 1e-14
+            B = maps.acceleration_map
+            assert np.abs(B @ u).max() <= 1e-12 * np.abs(B).max()
+            assert abs(abs(float(_null_space(B)[:, 0] @ u[:, 0])) - 1.0) <= 1e-12
+    q, v = states[0]
+    feet = [FootContact.at(design, q, side, "rolling") for side in ("right", "left")]
+    maps = constrained_torque_maps(design, q, v, feet)
+    J = constraint_jacobian(design, q, feet)
+    J[2:] = J[:2]  # the trailing foot's rows the leading's: the base columns lose their rank
+    u, reference = internal_forces(model, q, v, 0, J, maps.multiplier_map), _null_space(maps.acceleration_map)
+    assert u.shape == reference.shape == (10, 1)  # the SVD's of the compiled B: equal to rounding
+    assert abs(abs(float(reference[:, 0] @ u[:, 0])) - 1.0) <= 1e-12
+
+
+def test_the_one_unknown_least_distance_is_the_general_programme() -> None:
+    """The shortest z with g z ≤ s, in closed form, against Lawson–Hanson's least distance on
+    random problems, feasible and not (and a zero row that no z satisfies)."""
+    rng = np.random.default_rng(5)
+    feasible = 0
+    for _ in range(400):
+        k = int(rng.integers(1, 7))
+        g, s = rng.standard_normal(k), rng.standard_normal(k)
+        found, z = least_distance_1d(g, s)
+        reference = least_distance(-g[:, None], -s)
+        assert found == (reference is not None)
+        if reference is not None:
+            feasible += 1
+            # The reduction's y = −r / rₙ₊₁ loses digits as rₙ₊₁ shrinks (measured: 1.4e-12 of a
+            # z = 69.7); the closed form's z is a bound s/g rounded once, or 0.
+            assert abs(z - reference[0]) <= 1e-10 * max(1.0, abs(z))
+            assert np.all(g * z <= s + 1e-15 * np.abs(s) + 1e-300)
+    assert 50 <= feasible <= 350
+    assert least_distance_1d(np.array([0.0, 1.0]), np.array([-1.0, 2.0])) == (False, 0.0)

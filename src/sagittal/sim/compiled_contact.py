@@ -485,7 +485,7 @@ def tree_ltdl(H, n, parent, inv_d):
 
 
 @nb.njit(cache=True, inline="always")
-def _tree_solve_transposed(L, n, parent, W, row, ncols):
+def tree_solve_transposed(L, n, parent, W, row, ncols):
     """Columns stored as the rows W[row:row + ncols, :n] ← L⁻ᵀ columns (Lᵀ unit upper
     triangular: from the last coordinate up)."""
     for k in range(n - 1, -1, -1):
@@ -498,7 +498,7 @@ def _tree_solve_transposed(L, n, parent, W, row, ncols):
 
 
 @nb.njit(cache=True, inline="always")
-def _tree_solve(L, n, parent, x):
+def tree_solve(L, n, parent, x):
     """x ← L⁻¹ x (unit lower triangular: from the first row down)."""
     for k in range(n):
         s = x[k]
@@ -569,7 +569,7 @@ def cholesky_upper(A, n, tol):
 
 
 @nb.njit(cache=True, inline="always")
-def _forward_upper(U, W, n, ncols):
+def forward_upper(U, W, n, ncols):
     """W[:n, :ncols] ← U⁻ᵀ W (= L⁻¹ W with L = Uᵀ)."""
     for i in range(n):
         inv = 1.0 / U[i, i]
@@ -582,8 +582,8 @@ def _forward_upper(U, W, n, ncols):
 
 
 @nb.njit(cache=True, inline="always")
-def _forward_upper_vector(U, x, n):
-    """x[:n] ← U⁻ᵀ x: :func:`_forward_upper` of one column, without reshaping x into one."""
+def forward_upper_vector(U, x, n):
+    """x[:n] ← U⁻ᵀ x: :func:`forward_upper` of one column, without reshaping x into one."""
     for i in range(n):
         x[i] *= 1.0 / U[i, i]
         for k in range(i + 1, n):
@@ -598,6 +598,20 @@ def backward_upper(U, x, n):
         for k in range(i + 1, n):
             s -= U[i, k] * x[k]
         x[i] = s / U[i, i]
+
+
+@nb.njit(cache=True, inline="always")
+def backward_upper_columns(U, W, n, ncols):
+    """W[:n, :ncols] ← U⁻¹ W: :func:`backward_upper` of every column at once, the same operations
+    in the same order per entry (the columns interleaved, as :func:`cholesky_columns`)."""
+    for i in range(n - 1, -1, -1):
+        for k in range(i + 1, n):
+            uik = U[i, k]
+            for c in range(ncols):
+                W[i, c] -= uik * W[k, c]
+        inv = U[i, i]
+        for c in range(ncols):
+            W[i, c] = W[i, c] / inv
 
 
 @nb.njit(cache=True, inline="always")
@@ -638,7 +652,7 @@ def kkt_into(q, v, tau, kinds, references, soles, p, alpha, beta, work, acc, lam
     inv_d = work[_R_INV_D]
     if not tree_ltdl(work, _NQ, TREE_PARENT, inv_d):
         raise np.linalg.LinAlgError("mass matrix is not positive definite")
-    _tree_solve_transposed(work, _NQ, TREE_PARENT, work, _R_W, 1 + m)
+    tree_solve_transposed(work, _NQ, TREE_PARENT, work, _R_W, 1 + m)
     if m > 0:
         _schur_into(work, inv_d, m)
         _multipliers_into(work, lam, m)
@@ -647,7 +661,7 @@ def kkt_into(q, v, tau, kinds, references, soles, p, alpha, beta, work, acc, lam
         for r in range(m):
             s += work[_R_W + 1 + r, i] * lam[r]
         acc[i] = s * inv_d[i]
-    _tree_solve(work, _NQ, TREE_PARENT, acc)
+    tree_solve(work, _NQ, TREE_PARENT, acc)
     return m, P
 
 
@@ -700,7 +714,7 @@ def _multipliers_into(work, lam, m):
     if cholesky_upper(S, m, 1e-12):
         for i in range(m):
             lam[i] = work[_R_GAP, i]
-        _forward_upper_vector(S, lam, m)
+        forward_upper_vector(S, lam, m)
         backward_upper(S, lam, m)
     else:
         lam[:m] = np.linalg.lstsq(work[_R_S0:_R_S0 + m, :m].copy(), work[_R_GAP, :m].copy())[0]

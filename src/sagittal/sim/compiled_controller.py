@@ -17,8 +17,9 @@ touch sensing on the controller model's soles), the ZOH-consistent nominal torqu
 window's plastic impact projection of the measured and desired rates, the channels' correction
 through the delay predictor with the shared integral, and in double support the support limit
 (:class:`~sagittal.control.support_limits.SupportLimits` on two rolling feet: the internal-force
-redistribution, else the carried nearest torques, each a least-distance programme by
-Lawson–Hanson NNLS, :func:`nnls`). Settings it does not implement are refused when the tables are
+redistribution, else the carried nearest torques, each a least-distance programme, by
+Lawson–Hanson NNLS (:func:`nnls`) or, for the one internal force two rolling feet have, in closed
+form (:func:`least_distance_1d`)). Settings it does not implement are refused when the tables are
 made (:func:`check_compiled_controller`, a :class:`~sagittal.errors.ParameterError` naming the
 setting): a planned start, the complementary filter, the flat sole's ankle limit, the phase
 reset, per-configuration integrals, a nominal source other than the exact table, a flat
@@ -54,16 +55,24 @@ from sagittal.sim.compiled_contact import (
     FOOT_ANGLE,
     KKT_WORK_SHAPE,
     ROLLING,
+    TREE_PARENT,
+    backward_upper_columns,
     cholesky_columns,
+    cholesky_upper,
     contact_terms_into,
+    forward_upper,
     sole_arrays,
     sole_height,
+    tree_ltdl,
+    tree_solve,
+    tree_solve_transposed,
     work_block,
 )
 
 __all__ = ["CompiledWalkController", "ControllerState", "ControllerTables", "MotionTables",
            "check_compiled_controller", "configuration_code", "controller_state", "controller_step",
-           "controller_step_into", "controller_tables", "desired_state", "nnls"]
+           "controller_step_into", "controller_tables", "desired_state", "internal_forces",
+           "least_distance_1d", "nnls"]
 
 _NQ, _NU = 13, 10
 #: The arm joints' torque indices (:data:`~sagittal.control.arm_servo.ARM_JOINTS`).
@@ -262,19 +271,17 @@ def _offsets(*sizes: int) -> tuple[int, ...]:
 
 # Blocks of ControllerState.solve, each used as a C-contiguous array of its shape (work_block), so
 # that the products are the gemm and gemv calls of fresh arrays. Both feet rolling: the KKT
-# workspace of compiled_contact.contact_terms_into, J (4, 13) and J̇ q̇ (4,) leading foot first and
-# a zero rate (13,); the impact: M⁻¹ Jᵀ (13, 4), J M⁻¹ Jᵀ (4, 4), J q̇ (4,), M⁻¹ Jᵀ y (13,); the
-# torque maps: [rhs₀, D, Jᵀ] then M⁻¹ of it (13, 15), its columns a_rhs (13,), a_tau (13, 10) and
-# a_λ (13, 4), the gaps (4, 11), J a_rhs (4,), J a_tau (4, 10), J a_λ (4, 4), λ₀ (4,), Λ (4, 10),
-# B (13, 10); the projection: G (6, 4), its floors (6,), G Λ (6, 10), G λ₀ (6,), G Λ τ (6,), the
-# slack (6,), the biased λ₀ (4,), the command (10,), its projection (10,), Λ τ (4,), λ (4,), the
-# pads' bias (2, 2).
-(_S_KKT, _S_J, _S_DRIFT, _S_STILL, _S_MINVJT, _S_IMPACT_SCHUR, _S_JR, _S_JUMP, _S_X, _S_ARHS, _S_ATAU,
- _S_ALAM, _S_GAPS, _S_JA, _S_JATAU, _S_SCHUR, _S_LAM_FREE, _S_LAM_MAP, _S_B, _S_G, _S_FLOOR, _S_A, _S_GL,
- _S_AT, _S_SLACK, _S_LAM0, _S_COMMAND, _S_PROJECTED, _S_LM, _S_LAM, _S_BIAS, SOLVE_SIZE) = _offsets(
-    KKT_WORK_SHAPE[0] * KKT_WORK_SHAPE[1], 4 * _NQ, 4, _NQ, 4 * _NQ, 16, 4, _NQ, _NQ * (5 + _NU), _NQ,
-    _NQ * _NU, 4 * _NQ, 4 * (1 + _NU), 4, 4 * _NU, 16, 4, 4 * _NU, _NQ * _NU, 24, 6, 6 * _NU, 6, 6, 6, 4,
-    _NU, _NU, 4, 4, 4)
+# workspace of compiled_contact.contact_terms_into (M, then its factor), J (4, 13) and J̇ q̇ (4,)
+# leading foot first and a zero rate (13,); the impact: M⁻¹ Jᵀ (13, 4), J M⁻¹ Jᵀ (4, 4), J q̇ (4,),
+# M⁻¹ Jᵀ y (13,); the torque maps: [z | Y] = L⁻ᵀ [rhs₀ | Jᵀ] as rows (5, 13), D⁻¹ (13,), (M⁻¹ Jᵀ)ᵀ
+# (4, 13), the gaps then [λ₀ | Λ] (4, 11), S (4, 4) and its factor (4, 4), λ₀ (4,), Λ (4, 10);
+# the projection: G (6, 4), its floors (6,), G Λ (6, 10), the slack (6,), the biased λ₀ (4,), the
+# command (10,), its projection (10,), the pads' bias (2, 2).
+(_S_KKT, _S_J, _S_DRIFT, _S_STILL, _S_MINVJT, _S_IMPACT_SCHUR, _S_JR, _S_JUMP, _S_ZY, _S_INV_D,
+ _S_MINVJT_ROWS, _S_GAPS, _S_SCHUR, _S_SCHUR_FACTOR, _S_LAM_FREE, _S_LAM_MAP, _S_G, _S_FLOOR, _S_A,
+ _S_SLACK, _S_LAM0, _S_COMMAND, _S_PROJECTED, _S_BIAS, SOLVE_SIZE) = _offsets(
+    KKT_WORK_SHAPE[0] * KKT_WORK_SHAPE[1], 4 * _NQ, 4, _NQ, 4 * _NQ, 16, 4, _NQ, 5 * _NQ, _NQ, 4 * _NQ,
+    4 * (1 + _NU), 16, 16, 4, 4 * _NU, 24, 6, 6 * _NU, 6, 4, _NU, _NU, 4)
 
 
 def controller_state(delay_steps: int) -> ControllerState:
@@ -870,57 +877,76 @@ def _least_distance(G, h):
 
 @nb.njit(cache=True, inline="always")
 def _torque_maps(model, q, v, leading, solve):
-    """(λ₀ (4,), Λ (4, 10), B (13, 10)) of both feet rolling, the ``leading`` foot's rows first
-    (``model.contact.constrained_torque_maps``, no stabilisation): views of ``solve``."""
+    """(λ₀ (4,), Λ (4, 10)) of both feet rolling, the ``leading`` foot's rows first
+    (``model.contact.constrained_torque_maps``, no stabilisation): views of ``solve`` (its KKT
+    block left holding M's factor).
+
+    The multipliers are λ = λ₀ + Λ τ with S = J M⁻¹ Jᵀ, S λ₀ = −J̇ q̇ − J M⁻¹ rhs₀ and
+    S Λ = −(M⁻¹ Jᵀ)ᵀ D (M symmetric), so that one factorisation M = Lᵀ D L (``tree_ltdl``, as
+    the plant's) and five substitutions [z | Y] = L⁻ᵀ [rhs₀ | Jᵀ] give them: J M⁻¹ rhs₀ = Yᵀ D⁻¹ z,
+    S = Yᵀ D⁻¹ Y and M⁻¹ Jᵀ = L⁻¹ D⁻¹ Y. The acceleration map B = M⁻¹ (D + Jᵀ Λ), which only a
+    redistribution reads, is left to it.
+    """
     M, b, J, drift = _both_rolling(model, q, v, leading, solve)
-    X, B_fric = work_block(solve, _S_X, _NQ, 1 + _NU + 4), model.friction
+    W, inv_d, B_fric = work_block(solve, _S_ZY, 5, _NQ), solve[_S_INV_D:_S_INV_D + _NQ], model.friction
     for i in range(_NQ):
         f = 0.0
         for j in range(_NQ):
             f += B_fric[i, j] * v[j]  # B q̇, the sums of the generated friction_forces
-        X[i, 0] = -b[i] - f
-        for j in range(_NU):
-            X[i, 1 + j] = _D[i, j]
+        W[0, i] = -b[i] - f
         for r in range(4):
-            X[i, 1 + _NU + r] = J[r, i]
-    cholesky_columns(np.linalg.cholesky(M), X, X.shape[1])  # M⁻¹ [rhs₀, D, Jᵀ] (scipy's cho_solve)
-    a_rhs, a_tau = solve[_S_ARHS:_S_ARHS + _NQ], work_block(solve, _S_ATAU, _NQ, _NU)
-    a_lam = work_block(solve, _S_ALAM, _NQ, 4)
-    for i in range(_NQ):
-        a_rhs[i] = X[i, 0]
-        a_tau[i] = X[i, 1:1 + _NU]
-        a_lam[i] = X[i, 1 + _NU:]
-    gaps, J_rhs = work_block(solve, _S_GAPS, 4, 1 + _NU), solve[_S_JA:_S_JA + 4]
-    J_tau, schur = work_block(solve, _S_JATAU, 4, _NU), work_block(solve, _S_SCHUR, 4, 4)
-    np.dot(J, a_rhs, J_rhs)  # the gemv and gemms of J @ a_rhs, J @ a_tau, J @ a_lam
-    np.dot(J, a_tau, J_tau)
-    np.dot(J, a_lam, schur)
+            W[1 + r, i] = J[r, i]
+    if not tree_ltdl(M, _NQ, TREE_PARENT, inv_d):
+        raise np.linalg.LinAlgError("the controller model's mass matrix is not positive definite")
+    tree_solve_transposed(M, _NQ, TREE_PARENT, W, 0, 5)
+    gaps, schur = work_block(solve, _S_GAPS, 4, 1 + _NU), work_block(solve, _S_SCHUR, 4, 4)
+    minv_jt = work_block(solve, _S_MINVJT_ROWS, 4, _NQ)  # (M⁻¹ Jᵀ)ᵀ, a row per constraint
     for r in range(4):
-        gaps[r, 0] = -drift[r] - J_rhs[r]
+        s = 0.0
+        for i in range(_NQ):
+            s += W[1 + r, i] * inv_d[i] * W[0, i]
+            minv_jt[r, i] = W[1 + r, i] * inv_d[i]
+        gaps[r, 0] = -drift[r] - s
+        for c in range(4):
+            s = 0.0
+            for i in range(_NQ):
+                s += W[1 + r, i] * inv_d[i] * W[1 + c, i]
+            schur[r, c] = s
+        tree_solve(M, _NQ, TREE_PARENT, minv_jt[r])
         for j in range(_NU):
-            gaps[r, 1 + j] = -J_tau[r, j]
-    try:
-        solved = np.linalg.solve(schur, gaps)
-    except Exception:  # a kinematically singular closed chain: the least-norm multipliers
-        solved = np.linalg.lstsq(schur, gaps, 4 * np.finfo(np.float64).eps)[0]
-    return _torque_map_parts(solved, a_tau, a_lam, solve)
+            s = 0.0
+            for i in range(_NQ):
+                s += minv_jt[r, i] * _D[i, j]
+            gaps[r, 1 + j] = -s
+    return _multiplier_maps(schur, gaps, solve)
 
 
 @nb.njit(cache=True, inline="always")
-def _torque_map_parts(solved, a_tau, a_lam, solve):
-    """(λ₀, Λ, B = a_tau + a_λ Λ) of :func:`_torque_maps` from the multipliers' solution
-    [λ₀ | Λ] (4, 11), in ``solve``."""
+def _multiplier_maps(schur, gaps, solve):
+    """(λ₀ (4,), Λ (4, 10)) of :func:`_torque_maps` from S [λ₀ | Λ] = gaps (4, 11), in ``solve``:
+    by Cholesky, or least-norm when S is singular (a kinematically singular closed chain)."""
     lam0, lam_map = solve[_S_LAM_FREE:_S_LAM_FREE + 4], work_block(solve, _S_LAM_MAP, 4, _NU)
+    factor = work_block(solve, _S_SCHUR_FACTOR, 4, 4)
+    factor[:, :] = schur
+    if cholesky_upper(factor, 4, 0.0):
+        forward_upper(factor, gaps, 4, 1 + _NU)
+        backward_upper_columns(factor, gaps, 4, 1 + _NU)
+        solved = gaps
+    else:
+        solved = np.linalg.lstsq(schur.copy(), gaps.copy(), 4 * np.finfo(np.float64).eps)[0]
     for r in range(4):
         lam0[r] = solved[r, 0]
         for j in range(_NU):
             lam_map[r, j] = solved[r, 1 + j]
-    B = work_block(solve, _S_B, _NQ, _NU)
-    np.dot(a_lam, lam_map, B)  # the gemm of a_lam @ lam_map
-    for i in range(_NQ):
-        for j in range(_NU):
-            B[i, j] = a_tau[i, j] + B[i, j]
-    return lam0, lam_map, B
+    return lam0, lam_map
+
+
+@nb.njit(cache=True)
+def _acceleration_map(model, q, v, leading, lam_map):
+    """B = M⁻¹ (D + Jᵀ Λ) (13, 10) of both feet rolling at q, the ``leading`` foot's rows first
+    (``TorqueMaps.acceleration_map``); allocates (a redistribution's, a rare step)."""
+    M, _, J, _ = _both_rolling(model, q, v, leading, np.zeros(SOLVE_SIZE))
+    return np.linalg.solve(M.copy(), _D + J.T @ lam_map)
 
 
 @nb.njit(cache=True, inline="always")
@@ -970,7 +996,7 @@ def _project(model, q, v, tau, leading, pads, since, bias, biased, solve, out, p
     ``solve`` the scratch (:attr:`ControllerState.solve`)."""
     other = 1 - leading
     G, floor = _admissible_rows(model, pads, other, since, solve)
-    lam_free, lam_map, B = _torque_maps(model, q, v, leading, solve)
+    lam_free, lam_map = _torque_maps(model, q, v, leading, solve)
     lam0 = solve[_S_LAM0:_S_LAM0 + 4]
     lam0[:] = lam_free
     if biased:
@@ -978,41 +1004,115 @@ def _project(model, q, v, tau, leading, pads, since, bias, biased, solve, out, p
             lam0[j] += bias[leading, j]
             lam0[2 + j] += bias[other, j]
     k = G.shape[0]
-    A, G_lam, A_tau = work_block(solve, _S_A, k, _NU), solve[_S_GL:_S_GL + k], solve[_S_AT:_S_AT + k]
-    np.dot(G, lam_map, A)  # the gemm and gemvs of G @ lam_map, G @ lam0, A @ tau
-    np.dot(G, lam0, G_lam)
-    np.dot(A, tau, A_tau)
-    slack, short = solve[_S_SLACK:_S_SLACK + k], False
-    for i in range(k):
-        slack[i] = (-G_lam[i] - floor[i]) - A_tau[i]
+    A, slack = work_block(solve, _S_A, k, _NU), solve[_S_SLACK:_S_SLACK + k]
+    short = False
+    for i in range(k):  # A = G Λ, slack = −G λ₀ − floor − A τ
+        g_lam, a_tau = 0.0, 0.0
+        for r in range(4):
+            g_lam += G[i, r] * lam0[r]
+        for j in range(_NU):
+            a = 0.0
+            for r in range(4):
+                a += G[i, r] * lam_map[r, j]
+            A[i, j] = a
+            a_tau += a * tau[j]
+        slack[i] = (-g_lam - floor[i]) - a_tau
         short = short or slack[i] < 0.0
     out[:] = tau
     if short:
-        _redistributed(model, q, lam0, lam_map, B, A, slack, tau, out)
-    lam_tau, lam = solve[_S_LM:_S_LM + 4], solve[_S_LAM:_S_LAM + 4]
-    np.dot(lam_map, out, lam_tau)
+        _redistributed(model, q, v, leading, work_block(solve, _S_J, 4, _NQ), lam0, lam_map, A, slack, tau,
+                       out)
     for r in range(4):
-        lam[r] = lam_free[r] + lam_tau[r]
-    for j in range(2):
-        predicted[leading, j], predicted[other, j] = lam[j], lam[2 + j]
+        s = 0.0
+        for j in range(_NU):
+            s += lam_map[r, j] * out[j]
+        s += lam_free[r]
+        if r < 2:
+            predicted[leading, r] = s
+        else:
+            predicted[other, r - 2] = s
 
 
 @nb.njit(cache=True)
-def _redistributed(model, q, lam0, lam_map, B, A, slack, tau, out):
+def _redistributed(model, q, v, leading, J, lam0, lam_map, A, slack, tau, out):
     """``out`` (10,) moved into the admissible set when the command ``tau`` leaves it (some slack
     < 0): by the internal forces (B Δτ = 0) if they reach it, else the nearest carried torques
     (``SupportLimits.project``); allocates (a rare step)."""
-    _, sv, vt = np.linalg.svd(B)
-    internal = np.ascontiguousarray(vt[np.sum(sv > 1e-9 * sv[0]):].T)  # B Δτ = 0: internal forces
+    internal = internal_forces(model, q, v, leading, J, lam_map)
     found = False
-    if internal.shape[1]:
-        found, z = _least_distance(-(A @ internal), -slack)
+    if internal.shape[1] == 1:
+        found, z = least_distance_1d(A @ internal[:, 0], slack)
         if found:
-            out[:] = out + internal @ z
+            for j in range(_NU):
+                out[j] += internal[j, 0] * z
+    elif internal.shape[1]:
+        found, y = _least_distance(-(A @ internal), -slack)
+        if found:
+            out[:] = out + internal @ y
     if not found:
+        B = _acceleration_map(model, q, v, leading, lam_map)
         found, step = _carried_nearest(model, q, lam0, lam_map, B, A, slack, tau)
         if found:
             out[:] = out + step
+
+
+@nb.njit(cache=True)
+def internal_forces(model, q, v, leading, J, lam_map):
+    """An orthonormal basis (10, k) of the internal forces of both feet rolling: the torques with
+    B Δτ = 0, which change the feet's forces and move no joint. ``model`` a :class:`ModelArrays`,
+    q and v (13,), ``leading`` 0 (right) or 1 (left), J (4, 13) and Λ (4, 10) the constraint's
+    Jacobian and multiplier map with the leading foot's rows first.
+
+    With D = [0; I] (the base unactuated), B Δτ = M⁻¹ (D Δτ + Jᵀ Λ Δτ) = 0 holds exactly for
+    Δτ = −(Jᵀ μ)[3:] with (Jᵀ μ)[:3] = 0 (then Λ Δτ = μ, S being invertible): the multipliers that
+    load the base with nothing, the feet's squeeze along the line between them. J (4, 13) has
+    rank 3 in its base columns unless the contact points meet, so μ is the one null vector of
+    J[:, :3]ᵀ (3 × 4), its cofactors. A degenerate chain falls back to the null space of B by SVD,
+    as the Python projection finds it (``np.linalg.svd``, relative cutoff 1e-9), which costs ~20 µs.
+    """
+    mu = np.empty(4)
+    rows = np.empty(3, dtype=np.int64)
+    scale = 0.0
+    for r in range(4):
+        for c in range(3):
+            scale = max(scale, abs(J[r, c]))
+    for drop in range(4):
+        n = 0
+        for r in range(4):
+            if r != drop:
+                rows[n] = r
+                n += 1
+        a, b, c = J[rows[0]], J[rows[1]], J[rows[2]]
+        det = (a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
+               + a[2] * (b[0] * c[1] - b[1] * c[0]))
+        mu[drop] = -det if drop % 2 else det
+    if math.sqrt(mu @ mu) > 1e-9 * scale ** 3:
+        u = np.empty((_NU, 1))
+        for j in range(_NU):
+            s = 0.0
+            for r in range(4):
+                s += J[r, 3 + j] * mu[r]
+            u[j, 0] = -s
+        return u / math.sqrt(np.sum(u * u))
+    _, sv, vt = np.linalg.svd(_acceleration_map(model, q, v, leading, lam_map))
+    return np.ascontiguousarray(vt[np.sum(sv > 1e-9 * sv[0]):].T)
+
+
+@nb.njit(cache=True)
+def least_distance_1d(g, s):
+    """(found, the z of least |z| with g z ≤ s) (g, s (k,)): :func:`_least_distance` of one unknown,
+    the interval every row leaves, in closed form."""
+    lo, hi = -np.inf, np.inf
+    for i in range(g.size):
+        if g[i] > 0.0:
+            hi = min(hi, s[i] / g[i])
+        elif g[i] < 0.0:
+            lo = max(lo, s[i] / g[i])
+        elif s[i] < 0.0:
+            return False, 0.0
+    if lo > hi:
+        return False, 0.0
+    return True, min(max(0.0, lo), hi)
 
 
 @nb.njit(cache=True, inline="always")
