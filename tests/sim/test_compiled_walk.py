@@ -7,7 +7,7 @@ import pytest
 
 from sagittal.errors import ParameterError
 from sagittal.sim.compiled_walk import check_compiled_walk, simulate_compiled_walk
-from sagittal.sim.engine_agreement import per_cycle_gap, python_walk
+from sagittal.sim.engine_agreement import per_cycle_gap, rounding_spread
 from sagittal.sim.walk_record import WalkRecord
 from sagittal.sim.walk_setup import WalkConfig, simulate_python_walk, walk_parts
 
@@ -22,9 +22,10 @@ SCENARIOS = {"undisturbed": {"disturbances": "none"}, "paper": {},
              "rates_dropped": {"impact_rate_errors": "dropped"}}
 #: The scenarios whose states must agree to 1e-12 rad over the whole walk: the default walk (issue
 #: 17's named criterion) and the push. The others are held to the Python walk's own rounding
-#: spread (:mod:`sagittal.sim.engine_agreement`), which their trajectories grow past 1e-12 by the
-#: tenth cycle: measured, undisturbed 1.57e-12 against the spread's 1.23e-12, with integral action
-#: 8.4e-13 against 1.0e-12 (scripts/walk_rounding_spread.py).
+#: spread (:func:`sagittal.sim.engine_agreement.rounding_spread`, the largest of four probes),
+#: which their trajectories grow past 1e-12 by the tenth cycle: measured, the engines' |Δq| reach
+#: 1.8e-12 (undisturbed), 1.2e-12 (integral action) and 1.0e-11 rad (trailing release), against
+#: spreads of 1.6e-12, 9.3e-13 and 1.8e-11 (scripts/walk_rounding_spread.py).
 FIXED = {"paper", "pushed_off"}
 #: How far the records may part, as a multiple of the walking scenarios' tolerances. A body thrown
 #: off the floor is unstable and its feet slide as it goes, so that the support limit's
@@ -33,8 +34,8 @@ FIXED = {"paper", "pushed_off"}
 #: 0.56 and 0.68 s and stay below 1e-10 rad to its end. Its events, status and reason are still exact.
 LOOSER = {"pushed_off": 1e6}
 #: The spread-held scenarios' bound on the engines' |Δq| up to each cycle: this multiple of the
-#: Python walk's own largest |Δq| from itself so far (measured up to 1.9×), and never below
-#: SPREAD_FLOOR [rad] (the first cycles', where neither has grown: 3e-14 to 2e-13 measured).
+#: Python walk's spread so far (measured up to 2.6×, integral action's first cycle), and never
+#: below SPREAD_FLOOR [rad] (the first cycles', where neither has grown: 9e-15 to 2e-13 measured).
 SPREAD_FACTOR = 4.0
 SPREAD_FLOOR = 1e-13
 
@@ -54,11 +55,8 @@ def _spread_scale(name: str, python: WalkRecord, compiled: WalkRecord) -> float:
     if name in FIXED:
         return 1.0
     config = WalkConfig(**{"cycles": 10, **SCENARIOS[name]})
-    perturbed = python_walk(config, 1e-15)
-    assert perturbed.events == python.events  # the spread is rounding's, not another walk's
     engines = np.maximum.accumulate(per_cycle_gap(compiled, python))
-    bound = np.maximum(SPREAD_FACTOR * np.maximum.accumulate(per_cycle_gap(perturbed, python)),
-                       SPREAD_FLOOR)
+    bound = np.maximum(SPREAD_FACTOR * rounding_spread(config, python), SPREAD_FLOOR)
     assert np.all(engines <= bound), f"the engines' |dq| by cycle {engines} against {bound}"
     return max(1.0, float(bound.max()) / 1e-12)
 
