@@ -12,6 +12,7 @@ import sagittal as sg
 from sagittal.control.tracking import leg_joint_errors
 from sagittal.inverse.gait_initiation import standing_pose
 from sagittal.model.contact import FootContact
+from sagittal.sim.contact_plant import LCP_TOLERANCE
 from sagittal.sim.contact_walk import TOUCH_STEPS, FootTouch
 from sagittal.sim.walk import WalkScenario, simulate_walk
 from sagittal.sim.walk_events import Push
@@ -42,11 +43,13 @@ def _stand(duration_s: float, push: Push | None = None, foot: str = "flat") -> W
 
 
 def _honest(record: WalkRecord, mu: float = 0.8) -> None:
-    """Every recorded floor force pushes and lies in the friction cone; a foot is recorded in
-    contact exactly when it carries a force."""
+    """Every recorded floor force pushes and lies in the friction cone, to the contact solve's
+    tolerance (its LCP residual, LCP_TOLERANCE N·s over a step: a tangential impulse of ~1e-12 N·s
+    on a point that carries nothing is Lemke's rounding, measured up to 1.9e-9 N); a foot is
+    recorded in contact exactly when it carries a force."""
     F = record.foot_forces_N
     assert F[:, 1].min() >= 0.0
-    assert (np.abs(F[:, 0]) <= mu * F[:, 1] * (1 + 1e-9) + 1e-9).all()
+    assert (np.abs(F[:, 0]) <= mu * F[:, 1] * (1 + 1e-9) + LCP_TOLERANCE / record.dt_s).all()
     assert ((record.contact != CONTACT_NAMES.index("none")) == (F[:, 1] > 0.0)).all()
     assert (record.flags == 0).all()
 

@@ -1041,7 +1041,7 @@ def _redistributed(model, q, v, leading, J, lam0, lam_map, A, slack, tau, out):
     internal = internal_forces(model, q, v, leading, J, lam_map)
     found = False
     if internal.shape[1] == 1:
-        found, z = least_distance_1d(A @ internal[:, 0], slack)
+        found, z = least_distance_1d(A @ np.ascontiguousarray(internal[:, 0]), slack)
         if found:
             for j in range(_NU):
                 out[j] += internal[j, 0] * z

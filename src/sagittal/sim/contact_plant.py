@@ -77,9 +77,12 @@ from sagittal.sim.compiled_contact import (
     HEEL_POINT,
     ROLLING,
     TOE_POINT,
-    cholesky_columns,
+    TREE_PARENT,
     sole_arrays,
     sole_height,
+    tree_ltdl,
+    tree_solve,
+    tree_solve_transposed,
     work_block,
 )
 from sagittal.sim.lcp import LCP_SOLVED, lcp_work_sizes, lemke_into, residual
@@ -211,10 +214,10 @@ def candidates(q, P, Jank, shapes, soles, floor, rows, foot, gap, x):
 
 # --- the step's workspace ----------------------------------------------------------------------
 # Offsets of the blocks of a step's float workspace (ContactWork.floats); each block is used as a
-# C-contiguous view of its exact shape (a reshaped slice: numba's BLAS calls copy any other
-# layout), so that the products are the same gemm and gemv calls as on fresh arrays.
-_F_M = 0  # M (13, 13)
-_F_BIAS = _F_M + _NQ * _NQ  # C q̇ + G (13,)
+# C-contiguous view of its exact shape (a reshaped slice).
+_F_M = 0  # M, then its factor M = Lᵀ D L (13, 13)
+_F_INV_D = _F_M + _NQ * _NQ  # D⁻¹ (13,)
+_F_BIAS = _F_INV_D + _NQ  # C q̇ + G (13,)
 _F_P = _F_BIAS + _NQ  # point positions (n_points, 2)
 _F_JANK = _F_P + 2 * _NPTS  # the ankles' Jacobians (4, 13)
 _F_JDV = _F_JANK + 4 * _NQ  # their drifts (2, 2)
@@ -222,9 +225,8 @@ _F_VFREE = _F_JDV + 4  # v_free (13,)
 _F_ROWS = _F_VFREE + _NQ  # the candidates' rows (2 MAX_POINTS, 13)
 _F_GAP = _F_ROWS + 2 * MAX_POINTS * _NQ  # gaps (MAX_POINTS,)
 _F_X = _F_GAP + MAX_POINTS  # horizontal positions (MAX_POINTS,)
-_F_J = _F_X + MAX_POINTS  # J (2k, 13)
-_F_JT = _F_J + 2 * MAX_POINTS * _NQ  # Jᵀ, then M⁻¹ Jᵀ (13, 2k)
-_F_W = _F_JT + 2 * MAX_POINTS * _NQ  # W = J M⁻¹ Jᵀ (2k, 2k)
+_F_Y = _F_X + MAX_POINTS  # J's rows, then Y = L⁻ᵀ Jᵀ as rows (2k, 13)
+_F_W = _F_Y + 2 * MAX_POINTS * _NQ  # W = J M⁻¹ Jᵀ (2k, 2k)
 _F_JV = _F_W + 4 * MAX_POINTS * MAX_POINTS  # J v_free (2k,)
 _F_A = _F_JV + 2 * MAX_POINTS  # the LCP's A (4k, 4k)
 _F_B = _F_A + 16 * MAX_POINTS * MAX_POINTS  # its b (4k,)
@@ -261,23 +263,6 @@ def new_contact_work():
 
 
 # --- the step ------------------------------------------------------------------------------------
-@nb.njit(cache=True, inline="always")
-def _cholesky_solve_vector(L, x):
-    """x ← M⁻¹ x (n,) from the Cholesky factor L of M = L Lᵀ: :func:`~sagittal.sim.compiled_contact.
-    cholesky_columns` of one column, the same operations."""
-    n = L.shape[0]
-    for i in range(n):
-        s = x[i]
-        for k in range(i):
-            s -= L[i, k] * x[k]
-        x[i] = s / L[i, i]
-    for i in range(n - 1, -1, -1):
-        s = x[i]
-        for k in range(i + 1, n):
-            s -= L[k, i] * x[k]
-        x[i] = s / L[i, i]
-
-
 @nb.njit(cache=True, inline="always")
 def _contact_lcp_into(W, k, drift, gap, foot, friction, dt, kappa, A, b):
     """The Stewart–Trinkle LCP of k points into A (4k, 4k) and b (4k,), from W = J M⁻¹ Jᵀ (2k × 2k,
@@ -408,39 +393,59 @@ def _finite(q, v, tau, q_ext):
 
 @nb.njit(cache=True, inline="always")
 def _free_step(q, v, tau, q_ext, p, dt, floats):
-    """The step without contact, in ``floats``' blocks: the mass matrix's Cholesky factor L, the
-    point positions P (n_points, 2), the ankles' Jacobians (4, 13) and the free velocity at the
-    step's end (13,).
+    """The step without contact, in ``floats``' blocks: M's factor M = Lᵀ D L (L in its lower
+    triangle) and D⁻¹ (13,), the point positions P (n_points, 2), the ankles' Jacobians (4, 13)
+    and the free velocity at the step's end (13,).
 
     The right-hand side D τ − (C q̇ + G) − B q̇ + Q_ext by one loop: D = [0; I] and B is diagonal
     (both checked at import), so that the products the generated ``generalized_forces`` and
-    ``friction_forces`` form are their one nonzero term each (the same numbers, no temporaries)."""
+    ``friction_forces`` form are their one nonzero term each (the same numbers, no temporaries).
+    M⁻¹ by the tree factorisation (Featherstone's LTDL,
+    :func:`~sagittal.sim.compiled_contact.tree_ltdl`): M's branch sparsity makes it ~100
+    multiply-adds, with no square root and no allocation."""
     M, bias = work_block(floats, _F_M, _NQ, _NQ), floats[_F_BIAS:_F_BIAS + _NQ]
     P, Jank = work_block(floats, _F_P, _NPTS, 2), work_block(floats, _F_JANK, 4, _NQ)
     _k.step_terms(q, v, p, M, bias, P, Jank, work_block(floats, _F_JDV, 2, 2))
-    v_free = floats[_F_VFREE:_F_VFREE + _NQ]
+    rhs, inv_d = work_block(floats, _F_VFREE, 1, _NQ), floats[_F_INV_D:_F_INV_D + _NQ]
     for i in range(_NQ):
         fi = _FRICTION_INDEX[i]
-        v_free[i] = (((tau[i - _NFREE] if i >= _NFREE else 0.0) - bias[i])
+        rhs[0, i] = (((tau[i - _NFREE] if i >= _NFREE else 0.0) - bias[i])
                      - (p[fi] * v[i] if fi >= 0 else 0.0)) + q_ext[i]
-    L = np.linalg.cholesky(M)  # once: the free acceleration and M⁻¹ Jᵀ both need it
-    _cholesky_solve_vector(L, v_free)
+    if not tree_ltdl(M, _NQ, TREE_PARENT, inv_d):
+        raise np.linalg.LinAlgError("the mass matrix is not positive definite")
+    tree_solve_transposed(M, _NQ, TREE_PARENT, rhs, 0, 1)  # M⁻¹ rhs = L⁻¹ D⁻¹ L⁻ᵀ rhs
+    v_free = rhs[0]
+    for i in range(_NQ):
+        v_free[i] *= inv_d[i]
+    tree_solve(M, _NQ, TREE_PARENT, v_free)
     for i in range(_NQ):
         v_free[i] = v[i] + dt * v_free[i]
-    return L, P, Jank, v_free
+    return M, inv_d, P, Jank, v_free
 
 
 @nb.njit(cache=True, inline="always")
-def _stacked_rows(rows, k, floats):
-    """(J (2k, 13): the candidates' normal rows, then their tangential ones; Jᵀ (13, 2k)), in
-    ``floats``' blocks."""
-    J, Jt = work_block(floats, _F_J, 2 * k, _NQ), work_block(floats, _F_JT, _NQ, 2 * k)
-    for r in range(2 * k):
+def _delassus(rows, k, M, inv_d, v_free, floats):
+    """(Y (2k, 13), W = J M⁻¹ Jᵀ (2k, 2k), J v_free (2k,)) of the candidates' rows (normal rows,
+    then tangential ones), in ``floats``' blocks, from M's factor: Y = L⁻ᵀ Jᵀ as rows and
+    W = Yᵀ D⁻¹ Y."""
+    m = 2 * k
+    Y, W, Jv = work_block(floats, _F_Y, m, _NQ), work_block(floats, _F_W, m, m), floats[_F_JV:_F_JV + m]
+    for r in range(m):
         src = r if r < k else MAX_POINTS + r - k
+        s = 0.0
         for j in range(_NQ):
-            J[r, j] = rows[src, j]
-            Jt[j, r] = rows[src, j]
-    return J, Jt
+            Y[r, j] = rows[src, j]
+            s += rows[src, j] * v_free[j]
+        Jv[r] = s
+    tree_solve_transposed(M, _NQ, TREE_PARENT, Y, 0, m)
+    for r in range(m):
+        for c in range(r, m):
+            s = 0.0
+            for j in range(_NQ):
+                s += Y[r, j] * inv_d[j] * Y[c, j]
+            W[r, c] = s
+            W[c, r] = s
+    return Y, W, Jv
 
 
 @nb.njit(cache=True, inline="always")
@@ -575,7 +580,7 @@ def contact_step_into(q, v, tau, q_ext, shapes, soles, friction, floor, p, dt, k
         _unchanged(q, v, q_next, v_next, forces)
         return STEP_NOT_FINITE, np.inf
     floats = work.floats
-    L, P, Jank, v_free = _free_step(q, v, tau, q_ext, p, dt, floats)
+    M, inv_d, P, Jank, v_free = _free_step(q, v, tau, q_ext, p, dt, floats)
     rows = work_block(floats, _F_ROWS, 2 * MAX_POINTS, _NQ)
     foot, gap, x = work.ints[:MAX_POINTS], floats[_F_GAP:_F_GAP + MAX_POINTS], floats[_F_X:_F_X + MAX_POINTS]
     k = candidates(q, P, Jank, shapes, soles, floor, rows, foot, gap, x)
@@ -584,21 +589,17 @@ def contact_step_into(q, v, tau, q_ext, shapes, soles, friction, floor, p, dt, k
         for i in range(_NQ):
             q_next[i], v_next[i] = q[i] + dt * v_free[i], v_free[i]
         return STEP_OK, 0.0
-    return _contact_update(q, v, k, L, rows, v_free, gap, x, foot, friction, dt, kappa, work, q_next, v_next,
-                           forces)
+    return _contact_update(q, v, k, M, inv_d, rows, v_free, gap, x, foot, friction, dt, kappa, work, q_next,
+                           v_next, forces)
 
 
 @nb.njit(cache=True, inline="always")
-def _contact_update(q, v, k, L, rows, v_free, gap, x, foot, friction, dt, kappa, work, q_next, v_next,
+def _contact_update(q, v, k, M, inv_d, rows, v_free, gap, x, foot, friction, dt, kappa, work, q_next, v_next,
                     forces):
     """:func:`contact_step_into` past its k candidates: the LCP, the velocity update by their
-    impulses and the floor forces; (status, residual)."""
+    impulses and the floor forces; (status, residual). M and inv_d: :func:`_free_step`'s factor."""
     floats = work.floats
-    J, MinvJt = _stacked_rows(rows, k, floats)  # normal rows, then tangential
-    cholesky_columns(L, MinvJt, 2 * k)
-    W, Jv = work_block(floats, _F_W, 2 * k, 2 * k), floats[_F_JV:_F_JV + 2 * k]
-    np.dot(J, MinvJt, W)  # the gemm and gemv of J @ MinvJt and J @ v_free, into the workspace
-    np.dot(J, v_free, Jv)
+    Y, W, Jv = _delassus(rows, k, M, inv_d, v_free, floats)
     z, error = _solve_contacts(W, k, Jv, gap, foot, friction, dt, kappa, work)
     if not np.isfinite(error):
         _unchanged(q, v, q_next, v_next, forces)
@@ -606,7 +607,12 @@ def _contact_update(q, v, k, L, rows, v_free, gap, x, foot, friction, dt, kappa,
     impulse, dv = floats[_F_IMPULSE:_F_IMPULSE + 2 * k], floats[_F_DV:_F_DV + _NQ]
     for i in range(k):  # (pₙ, pₜ = β⁺ − β⁻)
         impulse[i], impulse[k + i] = z[i], z[k + i] - z[2 * k + i]
-    np.dot(MinvJt, impulse, dv)
+    for j in range(_NQ):  # M⁻¹ Jᵀ p = L⁻¹ D⁻¹ (Yᵀ p)
+        s = 0.0
+        for r in range(2 * k):
+            s += Y[r, j] * impulse[r]
+        dv[j] = s * inv_d[j]
+    tree_solve(M, _NQ, TREE_PARENT, dv)
     for i in range(_NQ):
         v_next[i] = v_free[i] + dv[i]
         q_next[i] = q[i] + dt * v_next[i]
