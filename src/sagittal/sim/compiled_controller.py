@@ -396,8 +396,9 @@ def controller_tables(controller: WalkController) -> ControllerTables:
                              "window, the touch sensing and the support limit in the compiled controller")
     model = models[0] if models else None
     table, cycle = controller.table, controller.table.motion
-    configuration = np.array([configuration_code(cycle.configuration(j)) for j in range(cycle.samples)],
-                             dtype=np.int64)
+    pairs = list(zip(cycle.phase, cycle.leading, strict=True))  # a code per distinct pair: M lookups
+    codes = {pair: configuration_code(Configuration.of(*pair)) for pair in set(pairs)}
+    configuration = np.array([codes[pair] for pair in pairs], dtype=np.int64)
     channel_of, channels = _channel_tables(controller)
     strikes = np.array([k for k in range(cycle.samples) if configuration[k] >= 2 > configuration[k - 1]],
                        dtype=np.int64)
