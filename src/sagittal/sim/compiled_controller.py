@@ -7,7 +7,7 @@ configurations' channels, the controller model's parameters and soles) and
 :func:`controller_step` is one call of the controller on them, with its state in
 :class:`ControllerState`'s arrays (:func:`controller_step_into` the same into caller-owned torque
 arrays, the compiled walk's call: its scratch is the state's, so that it allocates only the
-controller model's factorisations and solves). :class:`CompiledWalkController` wraps the two as a
+impact window's factorisation and solves). :class:`CompiledWalkController` wraps the two as a
 :data:`~sagittal.sim.walk.WalkControllerFn`, so that it runs in the Python walk too (the
 per-call test: ``tests/sim/test_compiled_controller.py``).
 
@@ -1163,7 +1163,7 @@ def controller_step(tb, st, t, q, v, code, pads):
 @nb.njit(cache=True)
 def controller_step_into(tb, st, t, q, v, code, pads, tau, tau_nom):
     """One call of the controller (``WalkController.__call__``), into caller-owned arrays; outside
-    the support limit's rare redistribution it allocates only the controller model's Cholesky and
+    the support limit's rare redistribution it allocates only the impact window's Cholesky and
     solves.
 
     Parameters

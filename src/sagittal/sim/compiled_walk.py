@@ -18,9 +18,9 @@ walk's own functions.
 
 The loop's arrays are made once per walk (the state, the sensor's lines, the plant's
 :class:`~sagittal.sim.contact_plant.ContactWork`, the controller state's scratch), so that a step
-allocates only what numba's LAPACK calls copy: the plant's Cholesky factor of M, and the
-controller model's factorisations and solves in an impact window and on two feet (the support
-limit); rarer steps more (Lemke's refinement, the support limit's redistribution).
+allocates only what numba's LAPACK calls copy: the controller model's factorisation and solves
+in an impact window (the plant and the support limit factorise M in their scratch); rarer steps
+more (Lemke's refinement, the support limit's redistribution).
 
 What it does not run — the welded plant, a baseline controller, the pad switch's debounces, the
 controller settings :func:`~sagittal.sim.compiled_controller.check_compiled_controller` refuses —
@@ -271,7 +271,7 @@ def _loop_arrays(wa, d):
 def walk_loop(tb, st, mt, wa, out, events):
     """The walk (``ContactWalk.run``): switch → sensor → controller → (push) → plant step →
     sample → read-outs → end checks, every step in one compiled call, its arrays made once
-    (:func:`_loop_arrays`; a step allocates only LAPACK's factorisations and solves: module notes).
+    (:func:`_loop_arrays`; a step allocates only an impact window's LAPACK calls: module notes).
 
     Parameters
     ----------

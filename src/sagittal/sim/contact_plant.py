@@ -534,8 +534,8 @@ def contact_step(q, v, tau, q_ext, shapes, soles, friction, floor, p, dt, kappa)
 def contact_step_into(q, v, tau, q_ext, shapes, soles, friction, floor, p, dt, kappa, work, q_next, v_next,
                       forces):
     """One step of the plant with unilateral Coulomb contact (module notes), into caller-owned
-    arrays: it allocates nothing but the Cholesky factor of M (and, on a rare step, Lemke's
-    refinement or the mode search's solves).
+    arrays: it allocates nothing (but, on a rare step, Lemke's refinement or the mode search's
+    solves).
 
     Parameters
     ----------
