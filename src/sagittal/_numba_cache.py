@@ -9,9 +9,10 @@ code (its tests' and benchmarks' compiled helpers), has a source stamp that also
 sagittal module that uses numba, so that an edit to any of them compiles them all afresh.
 
 It is a cache locator, numba's extension point for where a function's cache lives and when it is
-stale (``numba.core.caching.CacheImpl._locator_classes``, not a documented interface): two locators,
-numba's own for ``NUMBA_CACHE_DIR`` and for the ``__pycache__`` beside the file, with the stamp
-widened, put ahead of numba's. Should numba's internals change, :func:`install` leaves numba's
+stale (``numba.core.caching.CacheImpl._locator_classes``, not a documented interface): numba's own
+three for source files (``NUMBA_CACHE_DIR``; the ``__pycache__`` beside the file; the user-wide
+cache, where an install's folder is read-only), in numba's order, with the stamp widened, put
+ahead of numba's. Should numba's internals change, :func:`install` leaves numba's
 own locators alone (functions are then cached as numba caches them). Installed on import, which
 ``sagittal/__init__.py`` does before anything that defines a compiled function.
 """
@@ -88,7 +89,7 @@ def install() -> bool:
         from numba.core import caching
 
         impl: Any = caching.CacheImpl
-        bases = (caching.UserProvidedCacheLocator, caching.InTreeCacheLocator)
+        bases = (caching.UserProvidedCacheLocator, caching.InTreeCacheLocator, caching.UserWideCacheLocator)
         impl._locator_classes = [_widened(b) for b in bases] + list(impl._locator_classes)
     except (ImportError, AttributeError, TypeError):  # another numba: its own locators, unchanged
         return False
