@@ -15,7 +15,6 @@ from sagittal.errors import ParameterError
 from sagittal.model.contact import FootContact, constrained_torque_maps, constraint_jacobian
 from sagittal.sim.compiled_controller import (
     CompiledWalkController,
-    ModelArrays,
     internal_forces,
     least_distance_1d,
     nnls,
@@ -135,19 +134,17 @@ def test_the_internal_forces_are_the_null_space_of_the_acceleration_map() -> Non
     controller, calls = _calls("paper")
     assert controller.support_limits is not None
     design = controller.support_limits.model
-    tables = CompiledWalkController(controller).tables
-    model = ModelArrays(tables.params, tables.soles, tables.friction, tables.settings)
     states = [(q, v) for _, q, v, _, pads, *_ in calls if pads[0, 1] != 0.0 and pads[1, 1] != 0.0][::10]
     assert len(states) >= 20
     for q, v in states:
-        for leading, sides in enumerate((("right", "left"), ("left", "right"))):
+        for sides in (("right", "left"), ("left", "right")):
             feet = [FootContact.at(design, q, side, "rolling") for side in sides]
             maps = constrained_torque_maps(design, q, v, feet)
             J = constraint_jacobian(design, q, feet)
-            u = internal_forces(model, q, v, leading, J, maps.multiplier_map)
+            B = maps.acceleration_map
+            u = internal_forces(J, B)
             assert u.shape == (10, 1)
             assert abs(np.linalg.norm(u) - 1.0) <= 1e-14
-            B = maps.acceleration_map
             assert np.abs(B @ u).max() <= 1e-12 * np.abs(B).max()
             assert abs(abs(float(_null_space(B)[:, 0] @ u[:, 0])) - 1.0) <= 1e-12
     q, v = states[0]
@@ -155,8 +152,8 @@ def test_the_internal_forces_are_the_null_space_of_the_acceleration_map() -> Non
     maps = constrained_torque_maps(design, q, v, feet)
     J = constraint_jacobian(design, q, feet)
     J[2:] = J[:2]  # the trailing foot's rows the leading's: the base columns lose their rank
-    u, reference = internal_forces(model, q, v, 0, J, maps.multiplier_map), _null_space(maps.acceleration_map)
-    assert u.shape == reference.shape == (10, 1)  # the SVD's of the compiled B: equal to rounding
+    u, reference = internal_forces(J, maps.acceleration_map), _null_space(maps.acceleration_map)
+    assert u.shape == reference.shape == (10, 1)
     assert abs(abs(float(reference[:, 0] @ u[:, 0])) - 1.0) <= 1e-12
 
 

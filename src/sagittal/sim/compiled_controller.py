@@ -943,11 +943,25 @@ def _multiplier_maps(schur, gaps, solve):
 
 
 @nb.njit(cache=True)
-def _acceleration_map(model, q, v, leading, lam_map):
-    """B = M⁻¹ (D + Jᵀ Λ) (13, 10) of both feet rolling at q, the ``leading`` foot's rows first
-    (``TorqueMaps.acceleration_map``); allocates (a redistribution's, a rare step)."""
-    M, _, J, _ = _both_rolling(model, q, v, leading, np.zeros(SOLVE_SIZE))
-    return np.linalg.solve(M.copy(), _D + J.T @ lam_map)
+def _acceleration_map(J, lam_map, solve):
+    """B = M⁻¹ (D + Jᵀ Λ) (13, 10) of both feet rolling (``TorqueMaps.acceleration_map``) from
+    the factor M = Lᵀ D L that :func:`_torque_maps` left in ``solve``, J (4, 13) and Λ (4, 10)
+    its rows; allocates (a redistribution's, a rare step)."""
+    L = work_block(solve, _S_KKT, KKT_WORK_SHAPE[0], KKT_WORK_SHAPE[1])[:_NQ]
+    inv_d = solve[_S_INV_D:_S_INV_D + _NQ]
+    columns = np.empty((_NU, _NQ))  # (D + Jᵀ Λ)ᵀ, a row per torque
+    for j in range(_NU):
+        for i in range(_NQ):
+            s = _D[i, j]
+            for r in range(4):
+                s += J[r, i] * lam_map[r, j]
+            columns[j, i] = s
+    tree_solve_transposed(L, _NQ, TREE_PARENT, columns, 0, _NU)
+    for j in range(_NU):
+        for i in range(_NQ):
+            columns[j, i] *= inv_d[i]
+        tree_solve(L, _NQ, TREE_PARENT, columns[j])
+    return np.ascontiguousarray(columns.T)
 
 
 @nb.njit(cache=True, inline="always")
@@ -1021,8 +1035,7 @@ def _project(model, q, v, tau, leading, pads, since, bias, biased, solve, out, p
         short = short or slack[i] < 0.0
     out[:] = tau
     if short:
-        _redistributed(model, q, v, leading, work_block(solve, _S_J, 4, _NQ), lam0, lam_map, A, slack, tau,
-                       out)
+        _redistributed(model, q, work_block(solve, _S_J, 4, _NQ), lam0, lam_map, A, slack, tau, out, solve)
     for r in range(4):
         s = 0.0
         for j in range(_NU):
@@ -1035,11 +1048,13 @@ def _project(model, q, v, tau, leading, pads, since, bias, biased, solve, out, p
 
 
 @nb.njit(cache=True)
-def _redistributed(model, q, v, leading, J, lam0, lam_map, A, slack, tau, out):
+def _redistributed(model, q, J, lam0, lam_map, A, slack, tau, out, solve):
     """``out`` (10,) moved into the admissible set when the command ``tau`` leaves it (some slack
     < 0): by the internal forces (B Δτ = 0) if they reach it, else the nearest carried torques
-    (``SupportLimits.project``); allocates (a rare step)."""
-    internal = internal_forces(model, q, v, leading, J, lam_map)
+    (``SupportLimits.project``); J (4, 13) the feet's rows, ``solve`` holding
+    :func:`_torque_maps`' factor; allocates (a rare step)."""
+    B = _acceleration_map(J, lam_map, solve)
+    internal = internal_forces(J, B)
     found = False
     if internal.shape[1] == 1:
         found, z = least_distance_1d(A @ np.ascontiguousarray(internal[:, 0]), slack)
@@ -1051,18 +1066,16 @@ def _redistributed(model, q, v, leading, J, lam0, lam_map, A, slack, tau, out):
         if found:
             out[:] = out + internal @ y
     if not found:
-        B = _acceleration_map(model, q, v, leading, lam_map)
         found, step = _carried_nearest(model, q, lam0, lam_map, B, A, slack, tau)
         if found:
             out[:] = out + step
 
 
 @nb.njit(cache=True)
-def internal_forces(model, q, v, leading, J, lam_map):
+def internal_forces(J, B):
     """An orthonormal basis (10, k) of the internal forces of both feet rolling: the torques with
-    B Δτ = 0, which change the feet's forces and move no joint. ``model`` a :class:`ModelArrays`,
-    q and v (13,), ``leading`` 0 (right) or 1 (left), J (4, 13) and Λ (4, 10) the constraint's
-    Jacobian and multiplier map with the leading foot's rows first.
+    B Δτ = 0, which change the feet's forces and move no joint. J (4, 13) the constraint's
+    Jacobian (the leading foot's rows first), B (13, 10) the acceleration map.
 
     With D = [0; I] (the base unactuated), B Δτ = M⁻¹ (D Δτ + Jᵀ Λ Δτ) = 0 holds exactly for
     Δτ = −(Jᵀ μ)[3:] with (Jᵀ μ)[:3] = 0 (then Λ Δτ = μ, S being invertible): the multipliers that
@@ -1095,7 +1108,7 @@ def internal_forces(model, q, v, leading, J, lam_map):
                 s += J[r, 3 + j] * mu[r]
             u[j, 0] = -s
         return u / math.sqrt(np.sum(u * u))
-    _, sv, vt = np.linalg.svd(_acceleration_map(model, q, v, leading, lam_map))
+    _, sv, vt = np.linalg.svd(B)
     return np.ascontiguousarray(vt[np.sum(sv > 1e-9 * sv[0]):].T)
 
 
