@@ -34,9 +34,19 @@ _NUMBA_IMPORT = re.compile(rb"^\s*(?:import|from)\s+numba\b", re.MULTILINE)
 _IMPORTS = ("from sagittal", "import sagittal")
 
 
+def _compiled_sources(package: Path) -> list[tuple[Path, bytes]]:
+    """(path, text) of the modules under ``package`` that import numba, sorted: one read each."""
+    found = []
+    for path in sorted(package.rglob("*.py")):
+        text = path.read_bytes()
+        if _NUMBA_IMPORT.search(text):
+            found.append((path, text))
+    return found
+
+
 def compiled_modules(package: Path = _PACKAGE) -> list[Path]:
     """The modules under ``package`` that import numba, sorted."""
-    return [path for path in sorted(package.rglob("*.py")) if _NUMBA_IMPORT.search(path.read_bytes())]
+    return [path for path, _ in _compiled_sources(package)]
 
 
 @functools.cache
@@ -44,9 +54,9 @@ def compiled_code_stamp(package: Path = _PACKAGE) -> bytes:
     """sha256 over the paths (relative to ``package``) and contents of :func:`compiled_modules`
     (read once per process)."""
     digest = hashlib.sha256()
-    for path in compiled_modules(package):
+    for path, text in _compiled_sources(package):
         digest.update(str(path.relative_to(package)).encode())
-        digest.update(path.read_bytes())
+        digest.update(text)
     return digest.digest()
 
 
