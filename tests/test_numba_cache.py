@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import sys
 from pathlib import Path
 
@@ -12,15 +11,7 @@ from numba.core import caching
 from sagittal import _numba_cache
 from sagittal._numba_cache import compiled_code_stamp, compiled_modules
 from sagittal.sim import compiled_walk
-
-_SOURCE = '''
-import numba
-{imports}
-
-@numba.njit(cache=True)
-def twice(x):
-    return 2.0 * x
-'''
+from tests.support.probe_module import compiled_probe
 
 
 def test_the_compiled_modules_are_those_that_use_numba() -> None:
@@ -52,24 +43,13 @@ def test_the_stamp_follows_any_compiled_module_and_no_other(tmp_path: Path) -> N
     assert compiled_code_stamp.__wrapped__(tmp_path) != before
 
 
-def _module(folder: Path, name: str, imports: str):  # type: ignore[no-untyped-def]
-    path = folder / f"{name}.py"
-    path.write_text(_SOURCE.format(imports=imports))
-    spec = importlib.util.spec_from_file_location(name, path)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    spec.loader.exec_module(module)
-    return module
-
-
 @pytest.mark.parametrize(("imports", "locator"), [("import sagittal", "SagittalInTreeCacheLocator"),
                                                   ("import math", "InTreeCacheLocator")])
 def test_other_code_keeps_numbas_stamp_unless_it_imports_sagittal(tmp_path: Path, imports: str,
                                                                   locator: str) -> None:
     name = f"numba_cache_probe_{'sagittal' if 'sagittal' in imports else 'other'}"
     try:
-        module = _module(tmp_path, name, imports)
+        module = compiled_probe(tmp_path, name, imports)
         assert module.twice(2.0) == 4.0
         assert type(module.twice._cache._impl._locator).__name__ == locator
     finally:

@@ -3,30 +3,17 @@ measured apart."""
 
 from __future__ import annotations
 
-import importlib.util
-import sys
 from pathlib import Path
 
 import pytest
 
 from sagittal.cli import main
 from sagittal.sim import kernel_cache
-
-
-def _fresh_module(folder: Path, name: str):  # type: ignore[no-untyped-def]
-    source = folder / f"{name}.py"
-    source.write_text("import numba\n\n@numba.njit(cache=True)\ndef twice(x):\n    return 2.0 * x\n",
-                      encoding="utf-8")
-    spec = importlib.util.spec_from_file_location(name, source)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    spec.loader.exec_module(module)
-    return module
+from tests.support.probe_module import compiled_probe
 
 
 def test_a_kernel_is_cold_until_compiled_and_its_compile_time_is_measured(tmp_path: Path) -> None:
-    module = _fresh_module(tmp_path, "sagittal_cache_probe")
+    module = compiled_probe(tmp_path, "sagittal_cache_probe")
     assert kernel_cache.kernels_cold((module.twice,))
     with kernel_cache.compile_seconds() as spent:
         assert module.twice(2.0) == 4.0
