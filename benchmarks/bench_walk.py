@@ -44,6 +44,7 @@ import numpy as np
 from _timing import best_time, machine_line
 from bench_closed_loop import Setup, _loop_runner, _mujoco_runner
 
+from sagittal._numba_bundle import bundle
 from sagittal.sim.compiled_controller import (
     MotionTables,
     configuration_code,
@@ -83,14 +84,14 @@ def _loop_alone(parts: WalkParts) -> Callable[[], None]:
     """:func:`walk_loop` alone, its arguments made once (a fresh controller state each run)."""
     sc = parts.scenario
     n = round(sc.duration_s / sc.dt_s)
-    tables = controller_tables(parts.controller)  # type: ignore[arg-type]
-    motion = MotionTables.of(parts.truth.cycle)
-    arrays = _walk_arrays(parts, _noise(parts, n), n)
-    out, events = Samples.empty(n + 1), np.zeros((4 * (n + 1), 3))
+    tables = bundle(controller_tables(parts.controller))  # type: ignore[arg-type]
+    motion = bundle(MotionTables.of(parts.truth.cycle))
+    arrays = bundle(_walk_arrays(parts, _noise(parts, n), n))
+    out, events = bundle(Samples.empty(n + 1)), np.zeros((4 * (n + 1), 3))
     delay = round(sc.sensor_delay_s / sc.dt_s)
 
     def run() -> None:
-        walk_loop(tables, controller_state(delay), motion, arrays, out, events)
+        walk_loop(tables, bundle(controller_state(delay)), motion, arrays, out, events)
 
     return run
 
@@ -133,15 +134,16 @@ def _parts_alone(parts: WalkParts, record: WalkRecord) -> tuple[Callable[[], Non
     q, v = np.ascontiguousarray(record.q.T), np.ascontiguousarray(record.v.T)
     tau = np.ascontiguousarray(record.tau_Nm.T)
     pads = np.ascontiguousarray(np.moveaxis(record.foot_forces_N[:, :2], -1, 0))
-    tables = controller_tables(parts.controller)  # type: ignore[arg-type]
+    tables = bundle(controller_tables(parts.controller))  # type: ignore[arg-type]
     codes = _codes(record, arrays.configuration)
     delay = round(parts.scenario.sensor_delay_s / parts.scenario.dt_s)
+    walk = bundle(arrays)
 
     def plant() -> None:
-        _plants(arrays, q, v, tau)
+        _plants(walk, q, v, tau)
 
     def controller() -> None:
-        _controllers(tables, controller_state(delay), record.time_s, q, v, codes, pads)
+        _controllers(tables, bundle(controller_state(delay)), record.time_s, q, v, codes, pads)
 
     return plant, controller
 

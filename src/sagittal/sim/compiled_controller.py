@@ -28,6 +28,11 @@ leading foot in the support limit.
 Configurations are codes: the index in :data:`~sagittal.control.walk_controller.CONFIGURATIONS`
 (0 right support, 1 left support, 2 double right leading, 3 double left leading), so that a
 configuration's stance side is ``code % 2`` (0 right, 1 left) and it is double when ``code >= 2``.
+
+The compiled functions take the tables and the state as NamedTuples or as their bundles
+(:func:`~sagittal._numba_bundle.bundle`, one reference for all their arrays), which the walk and
+:class:`CompiledWalkController` pass. ``model`` in the helpers is the tables, of which they read
+the controller model's arrays (``params``, ``soles``, ``friction``, ``settings``).
 """
 
 from __future__ import annotations
@@ -37,8 +42,8 @@ from typing import NamedTuple
 
 import numba as nb
 import numpy as np
-from numba.extending import overload
 
+from sagittal._numba_bundle import bundle, item
 from sagittal.control.arm_servo import ARM_JOINTS
 from sagittal.control.cycle_table import CycleMotion, CycleTable
 from sagittal.control.nominal_sources import ExactNominal
@@ -188,38 +193,6 @@ class ControllerTables(NamedTuple):
     friction: FloatArray
     settings: FloatArray
     arm_gains: FloatArray
-
-
-class ModelArrays(NamedTuple):
-    """The controller model's arrays of :class:`ControllerTables` that the impact projection, the
-    touch sensing and the support limit read (``model`` of those functions): passed instead of the
-    tables, whose ~60 arrays a call of a compiled function takes and drops a reference of each
-    (~0.6 us a call, inlined or not, where numba's reference-count pruning leaves them: measured).
-
-    Attributes
-    ----------
-    params, soles, friction, settings : ndarray
-        As :class:`ControllerTables`'s.
-    """
-
-    params: FloatArray
-    soles: FloatArray
-    friction: FloatArray
-    settings: FloatArray
-
-
-class NominalArrays(NamedTuple):
-    """The arrays of :class:`ControllerTables` :func:`_nominal_torque_into` reads (fields as there),
-    passed instead of the tables (:class:`ModelArrays`' reason)."""
-
-    motion: MotionTables
-    configuration: np.ndarray
-    tau: FloatArray
-    rate: FloatArray
-    acc: FloatArray
-    limits: FloatArray
-    event: np.ndarray
-    event_torque: FloatArray
 
 
 class ControllerState(NamedTuple):
@@ -519,8 +492,7 @@ def _add_velocity_offset(tb, t, hold, v_d):
 @nb.njit(cache=True, inline="always")
 def _nominal_torque_into(tb, t, fed, hold, tau):
     """τ_nom (10,) into ``tau``, to hold over [t, t + h] for the torque configuration ``fed`` (code,
-    −1: the nominal one) (``CycleTable.nominal_torque``, no planned start); ``tb`` the tables or
-    their :class:`NominalArrays`."""
+    −1: the nominal one) (``CycleTable.nominal_torque``, no planned start)."""
     i0, _, s0 = _position(tb.motion, t)
     event = hold != 0.0 and s0 == 0.0 and tb.event[i0]
     i, j, s = _position(tb.motion, t + 0.5 * hold)
@@ -562,8 +534,7 @@ def _fed(model, code, nominal, pads, q):
 @nb.njit(cache=True, inline="always")
 def _landing_overdue(settings, mt, configuration, t, code):
     """(the time to read the table at, the extension past it [s]) (``WalkController._landing_overdue``),
-    of the tables' settings, motion and configuration codes (the tables themselves cost ~0.6 us a
-    call in reference counts of their ~60 arrays, measured: see :class:`ModelArrays`)."""
+    of the tables' settings, motion and configuration codes."""
     extension = settings[2]
     if extension == 0.0 or code >= 2:
         return t, 0.0
@@ -670,26 +641,6 @@ def _plastic_impact(system, rates, out, solve):
 
 
 # --- the channels ------------------------------------------------------------------------------------
-def _item(items, c):  # pragma: no cover - compiled code calls its overload
-    """items[c] of a tuple of arrays at a run-time index c."""
-    return items[c]
-
-
-@overload(_item, inline="always")
-def _item_overload(items, c):
-    """:func:`_item` as a chain of constant-index branches: numba's run-time index into a tuple of
-    arrays copies the whole tuple and takes a reference of each entry (~70 ns a read, measured); a
-    constant index reads the one entry (~2 ns)."""
-    n = len(items)
-    source = ["def item(items, c):"]
-    for k in range(n - 1):
-        source += [f"    if c == {k}:", f"        return items[{k}]"]
-    source.append(f"    return items[{n - 1}]")
-    scope: dict = {}
-    exec("\n".join(source), scope)  # the branches for this tuple length, written out
-    return scope["item"]
-
-
 @nb.njit(cache=True, inline="always")
 def _sparse_rows(columns, values, rows, x, out, at):
     """out[at:at + rows] = the first ``rows`` rows of one of a channel's C, Eᵀ or E times x: each
@@ -710,7 +661,7 @@ def _sparse_rows(columns, values, rows, x, out, at):
 def _error_state(tb, st, c, q, v, x):
     """The channel's augmented error x[:3 n] = (C q − C q_d, C q̇ − C q̇_d, C Z), q_d and q̇_d in the
     work rows (``WalkController._feedback``)."""
-    cols, vals, n = tb.nonzero_columns[c, 0], tb.nonzero_values[c, 0], _item(tb.outputs, c).shape[0]
+    cols, vals, n = tb.nonzero_columns[c, 0], tb.nonzero_values[c, 0], item(tb.outputs, c).shape[0]
     y_d = st.work[_W_NEXT]
     _sparse_rows(cols, vals, n, q, x, 0)
     _sparse_rows(cols, vals, n, st.work[_W_QD], y_d, 0)
@@ -725,10 +676,10 @@ def _error_state(tb, st, c, q, v, x):
 def _predict(tb, st, c, i, x):
     """x[:felt] carried through the delay: per held correction, oldest first, x ← A_d[j] x + B_d[j] Eᵀ u
     (``TrackingChannel.predict``; the sums of the dense products, in their order)."""
-    m, felt, n = tb.motion.q.shape[1], tb.felt[c], _item(tb.torque_maps, c).shape[1]  # n inputs
+    m, felt, n = tb.motion.q.shape[1], tb.felt[c], item(tb.torque_maps, c).shape[1]  # n inputs
     nxt, u = st.work[_W_NEXT], st.work[_W_U]
     cols, vals = tb.nonzero_columns[c, 1], tb.nonzero_values[c, 1]
-    transitions, inputs, sent = _item(tb.transitions, c), _item(tb.inputs, c), st.sent
+    transitions, inputs, sent = item(tb.transitions, c), item(tb.inputs, c), st.sent
     for back in range(sent.shape[0]):
         j = (i + back) % m
         for r in range(n):  # u = Eᵀ sent[back], written out (see _sparse_rows)
@@ -754,7 +705,7 @@ def _predict(tb, st, c, i, x):
 @nb.njit(cache=True, inline="always")
 def _correct(tb, st, c, k_now, x, correction):
     """correction (10,) += E (−K[k_now] x) of one channel."""
-    felt, n, K = tb.felt[c], _item(tb.torque_maps, c).shape[1], _item(tb.gains, c)  # n inputs
+    felt, n, K = tb.felt[c], item(tb.torque_maps, c).shape[1], item(tb.gains, c)  # n inputs
     y, e = st.work[_W_U], st.work[_W_NEXT]
     for r in range(n):
         a = 0.0
@@ -794,7 +745,7 @@ def _feedback(tb, st, t, past, q, v, code, system, rates_fed):
         x = w[_W_X]
         _error_state(tb, st, c, q, v, x)
         if not rates_fed:
-            n = _item(tb.outputs, c).shape[0]
+            n = item(tb.outputs, c).shape[0]
             x[n:2 * n] = 0.0
         _predict(tb, st, c, i, x)
         _correct(tb, st, c, k_now, x, correction)
@@ -1196,20 +1147,17 @@ def controller_step_into(tb, st, t, q, v, code, pads, tau, tau_nom):
         Receive the torques and their nominal part [N·m].
     """
     dt, d = tb.settings[0], st.sent.shape[0]
-    model = ModelArrays(tb.params, tb.soles, tb.friction, tb.settings)  # what the helpers read
     previous = int(st.scalars[0])
     st.scalars[0] = code
     t, st.scalars[4] = _landing_overdue(tb.settings, tb.motion, tb.configuration, t, code)
     if previous >= 0 and code >= 2 > previous:
         st.scalars[1] = t  # a sensed heel strike
     nominal = tb.configuration[_position(tb.motion, t + 0.5 * dt)[0]]
-    tables = NominalArrays(tb.motion, tb.configuration, tb.tau, tb.rate, tb.acc, tb.limits, tb.event,
-                           tb.event_torque)
-    _nominal_torque_into(tables, t, _fed(model, code, nominal, pads, q), dt, tau_nom)
+    _nominal_torque_into(tb, t, _fed(tb, code, nominal, pads, q), dt, tau_nom)
     # The rate errors dropped just after a sensed strike (WalkController.impact_rate_errors).
     rates_fed = not (tb.settings[12] != 0.0 and _just_struck(tb.settings, st.scalars, t))
     if _in_impact_window(tb.settings, tb.motion, tb.strikes, st.scalars, t):
-        system = _impact_system(model, q, st.solve)
+        system = _impact_system(tb, q, st.solve)
         rates = st.work[_W_RATES, :_NQ]
         _plastic_impact(system, v, rates, st.solve)
         correction, arm_servo = _feedback(tb, st, t, t - d * dt, q, rates, code, system, rates_fed)
@@ -1220,7 +1168,7 @@ def controller_step_into(tb, st, t, q, v, code, pads, tau, tau_nom):
         st.sent[n] = st.sent[n + 1]
     if d:
         st.sent[d - 1] = correction
-    _limited(model, st, t, q, rates, tau_nom, correction, code, pads)
+    _limited(tb, st, t, q, rates, tau_nom, correction, code, pads)
     for r in range(_NU):
         tau[r] = tau_nom[r] + correction[r] + arm_servo[r]
 
@@ -1251,18 +1199,20 @@ class CompiledWalkController:
 
     def __init__(self, controller: WalkController) -> None:
         self.tables = controller_tables(controller)
+        self._tables = bundle(self.tables)  # what the compiled step takes: the same arrays
         self.delay_steps = int(controller.delay_steps)
         self.reset()
 
     def reset(self) -> None:
         """Zero the integral and the correction history."""
         self.state = controller_state(self.delay_steps)
+        self._state = bundle(self.state)
 
     def __call__(self, t: float, q: FloatArray, v: FloatArray, configuration: str | Configuration,
                  pads: FloatArray | None = None) -> tuple[FloatArray, FloatArray]:
         """(τ, τ_nom) (10,) [N·m] at time t from the measurement and the pads (2, 2) [N]."""
         if pads is None:
             raise ParameterError("pads", pads, "the pads' (Fx, Fy) (2, 2) [N]")
-        return controller_step(self.tables, self.state, float(t), np.ascontiguousarray(q, dtype=float),
+        return controller_step(self._tables, self._state, float(t), np.ascontiguousarray(q, dtype=float),
                                np.ascontiguousarray(v, dtype=float), configuration_code(configuration),
                                np.ascontiguousarray(pads, dtype=float))

@@ -39,6 +39,7 @@ from typing import TYPE_CHECKING, NamedTuple
 import numba as nb
 import numpy as np
 
+from sagittal._numba_bundle import bundle
 from sagittal.control.walk_controller import CONFIGURATIONS, WalkController
 from sagittal.conventions import LEG_COORDINATES, SIDES, FloatArray, FullCoordinate
 from sagittal.errors import ParameterError
@@ -477,8 +478,9 @@ def simulate_compiled_walk(parts: WalkParts, mu_rad_s: float, controller_name: s
     out, events = Samples.empty(n + 1), np.zeros((4 * (n + 1), 3))
     with _interrupts_deferred():
         last, count, end, status, residual, q, v = walk_loop(
-            tb, controller_state(controller.delay_steps), MotionTables.of(parts.truth.cycle),
-            _walk_arrays(parts, _noise(parts, n), n), out, events)
+            bundle(tb), bundle(controller_state(controller.delay_steps)),
+            bundle(MotionTables.of(parts.truth.cycle)), bundle(_walk_arrays(parts, _noise(parts, n), n)),
+            bundle(out), events)
     series = {name: getattr(out, name)[:last + 1] for name in Samples._fields}
     status_name, reason, ending = _end(parts, end, float(out.t[last]), (status, residual, q, v))
     found = _events(parts, events[:count]) + ([ending] if ending is not None else [])

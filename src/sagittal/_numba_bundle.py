@@ -1,0 +1,125 @@
+"""A NamedTuple of arrays passed to compiled code as one reference: :func:`bundle`.
+
+numba counts references to every array a compiled function holds. A NamedTuple is a value: passing
+one to a compiled function, or to an inlined one (numba's inlining assigns the arguments), takes
+and later drops a reference of each array in it, nested tuples included, and numba's pruning of
+reference counts removes those pairs only within straight-line code. The walk's controller
+tables hold 53 arrays, so a step of the compiled walk did about a thousand atomic reference
+counts, a quarter of the loop's time (measured by counting them per source line).
+
+A bundle is a numba ``StructRef`` with the NamedTuple's fields (a tuple field becomes a bundle
+too): one reference, so a call passes one count. Compiled code reads a bundle's fields
+as it reads the tuple's (``b.name``), so the same compiled functions take either. Python keeps
+the NamedTuple (readable, documented), and makes the bundle where it calls the compiled code.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numba as nb
+from numba.core import types
+from numba.experimental import structref
+from numba.extending import overload
+
+__all__ = ["Bundle", "BundleType", "bundle", "item"]
+
+
+@structref.register
+class BundleType(types.StructRef):
+    """The numba type of a :class:`Bundle`: the fields' names and types."""
+
+    def preprocess_fields(self, fields: Any) -> tuple[tuple[str, types.Type], ...]:
+        """The fields' types without literal values (a bundle holds values, not constants)."""
+        return tuple((name, types.unliteral(typ)) for name, typ in fields)
+
+
+class Bundle(structref.StructRefProxy):
+    """A bundle as Python sees it: passed to compiled code; its fields are read there."""
+
+
+structref.define_boxing(BundleType, Bundle)
+
+
+def _as_bundle(value: Any) -> Any:  # pragma: no cover - compiled code calls its overload
+    """``value``, a tuple, as a bundle of the same fields (compiled code only)."""
+    raise NotImplementedError
+
+
+def _fields(value: Any) -> list[tuple[str, types.Type]]:
+    """A tuple type's fields: a NamedTuple's, or a plain tuple's items as ``item0``, ``item1``, …"""
+    named = isinstance(value, types.BaseNamedTuple)
+    names = value.fields if named else [f"item{k}" for k in range(len(value))]
+    return list(zip(names, value.types, strict=True))
+
+
+def _bundle_type(value: Any) -> BundleType:
+    """The bundle type of a tuple type, its tuple fields bundled in turn."""
+    return BundleType([(name, _bundle_type(typ) if isinstance(typ, types.BaseTuple) else typ)
+                       for name, typ in _fields(value)])
+
+
+@overload(_as_bundle)
+def _as_bundle_overload(value):
+    """The bundle of the tuple type ``value``: the constructor written out for its fields (numba
+    types a StructRef's fields by name)."""
+    if not isinstance(value, types.BaseTuple):
+        return None
+    named = isinstance(value, types.BaseNamedTuple)
+    lines = ["def make(value):", "    b = new(kind)"]
+    for k, (name, typ) in enumerate(_fields(value)):
+        read = f"value.{name}" if named else f"value[{k}]"
+        lines.append(f"    b.{name} = as_bundle({read})" if isinstance(typ, types.BaseTuple)
+                     else f"    b.{name} = {read}")
+    lines.append("    return b")
+    scope: dict[str, Any] = {"new": structref.new, "kind": _bundle_type(value), "as_bundle": _as_bundle}
+    exec("\n".join(lines), scope)  # the constructor for these fields, written out
+    return scope["make"]
+
+
+def item(items: Any, c: int) -> Any:  # pragma: no cover - compiled code calls its overload
+    """Entry ``c`` (a run-time index) of a tuple of arrays, or of its bundle (compiled code only)."""
+    return items[c]
+
+
+@overload(item, inline="always")
+def _item_overload(items, c):
+    """:func:`item` as a chain of constant-index branches: numba's run-time index into a tuple of
+    arrays copies the whole tuple and takes a reference of each entry (~70 ns a read, measured); a
+    constant index, or a bundle's field, reads the one entry (~2 ns)."""
+    if isinstance(items, BundleType):
+        reads = [f"items.{name}" for name, _ in items.field_dict.items()]
+    elif isinstance(items, types.BaseTuple):
+        reads = [f"items[{k}]" for k in range(len(items))]
+    else:
+        return None
+    source = ["def item(items, c):"]
+    for k, read in enumerate(reads[:-1]):
+        source += [f"    if c == {k}:", f"        return {read}"]
+    source.append(f"    return {reads[-1]}")
+    scope: dict[str, Any] = {}
+    exec("\n".join(source), scope)  # the branches for this tuple length, written out
+    return scope["item"]
+
+
+@nb.njit(cache=True)
+def _make(value):
+    """The bundle of a NamedTuple (compiled, cached per NamedTuple type)."""
+    return _as_bundle(value)
+
+
+def bundle(value: tuple[Any, ...]) -> Bundle:
+    """``value``, a NamedTuple of arrays, scalars and tuples (of arrays, or NamedTuples), as one
+    reference for compiled code (module docstring); a tuple field is bundled too, its items as
+    fields ``item0``, ``item1``, … (:func:`item` reads one at a run-time index). The bundle holds
+    the same arrays (no copy): what compiled code writes into them, the NamedTuple's arrays show.
+
+    Parameters
+    ----------
+    value : NamedTuple
+
+    Returns
+    -------
+    Bundle
+    """
+    return _make(value)
