@@ -119,3 +119,17 @@ def test_a_cached_function_of_a_bundle_loads_from_the_cache(tmp_path: Path) -> N
     assert runs[0] == ["0", "1"]  # compiled and saved
     assert runs[1] == ["1", "0"]  # loaded
 
+
+
+def test_only_sagittals_namedtuples_reach_the_cached_constructor() -> None:
+    """A NamedTuple other processes cannot import (this test's) is bundled by the per-process
+    constructor, so that the on-disk index of the cached one stays loadable everywhere."""
+    from sagittal._numba_bundle import _MAKERS
+    from sagittal.sim.compiled_controller import controller_state
+
+    bundle(_outer())
+    bundle(controller_state(2))
+    cached = [str(sig) for sig in _MAKERS[True].signatures]
+    assert any("ControllerState" in sig for sig in cached)
+    assert not any("Outer" in sig for sig in cached)
+    assert any("Outer" in str(sig) for sig in _MAKERS[False].signatures)

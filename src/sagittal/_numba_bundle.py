@@ -102,10 +102,16 @@ def _item_overload(items, c):
     return scope["item"]
 
 
-@nb.njit(cache=True)
 def _make(value):
-    """The bundle of a NamedTuple (compiled, cached per NamedTuple type)."""
+    """The bundle of a NamedTuple (compiled per NamedTuple type: :data:`_MAKERS`)."""
     return _as_bundle(value)
+
+
+#: :func:`_make` compiled: cached on disk for sagittal's own NamedTuples, per process for others.
+#: numba's cache index of a function pickles every signature it has compiled, and loading it
+#: unpickles them all: one NamedTuple another process cannot import (a test's, a script's) makes
+#: the index fail to load in every process (ModuleNotFoundError, seen with the tests').
+_MAKERS = {True: nb.njit(cache=True)(_make), False: nb.njit(_make)}
 
 
 def bundle(value: tuple[Any, ...]) -> Bundle:
@@ -122,4 +128,4 @@ def bundle(value: tuple[Any, ...]) -> Bundle:
     -------
     Bundle
     """
-    return _make(value)
+    return _MAKERS[type(value).__module__.startswith("sagittal.")](value)
