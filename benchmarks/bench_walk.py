@@ -53,6 +53,7 @@ from sagittal.sim.compiled_controller import (
     controller_tables,
 )
 from sagittal.sim.compiled_walk import (
+    LoopArrays,
     Samples,
     _noise,
     _plant_step,
@@ -86,12 +87,14 @@ def _loop_alone(parts: WalkParts) -> Callable[[], None]:
     n = round(sc.duration_s / sc.dt_s)
     tables = bundle(controller_tables(parts.controller))  # type: ignore[arg-type]
     motion = bundle(MotionTables.of(parts.truth.cycle))
-    arrays = bundle(_walk_arrays(parts, _noise(parts, n), n))
+    walk = _walk_arrays(parts, _noise(parts, n), n)
+    arrays = bundle(walk)
     out, events = bundle(Samples.empty(n + 1)), np.zeros((4 * (n + 1), 3))
     delay = round(sc.sensor_delay_s / sc.dt_s)
 
     def run() -> None:
-        walk_loop(tables, bundle(controller_state(delay)), motion, arrays, out, events)
+        walk_loop(tables, bundle(controller_state(delay)), motion, arrays, bundle(LoopArrays.of(walk)), out,
+                  events)
 
     return run
 

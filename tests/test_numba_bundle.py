@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 import os
 import subprocess
 import sys
@@ -76,6 +77,18 @@ def test_a_bundle_holds_the_namedtuples_arrays() -> None:
     packed = bundle(value)
     _write(packed, 2, 7.0)
     assert value.inner.values[2] == 7.0 and value.rows[1, 2] == -7.0
+
+
+def test_a_bundle_keeps_the_arrays_it_borrows_alive() -> None:
+    """The bundle's arrays are views without numba's reference count: the bundle holds their
+    NamedTuple, so that they outlive every other reference to it."""
+    expected = [_read(_outer(), k) for k in range(4)]
+    packed = bundle(_outer())  # the only reference to this NamedTuple is the bundle's
+    for _ in range(3):
+        gc.collect()
+        [np.full(64, -1.0) for _ in range(1000)]  # memory a freed array's would be reused for
+    assert [_read(packed, k) for k in range(4)] == expected
+    assert isinstance(packed.owner, Outer)
 
 
 @nb.njit

@@ -16,9 +16,11 @@ unsolved step). The events come back as codes, and Python makes the same
 :class:`~sagittal.sim.walk_record.WalkEvent` objects and end reasons from them with the Python
 walk's own functions.
 
-The loop's arrays are made once per walk (the state, the sensor's lines, the plant's
-:class:`~sagittal.sim.contact_plant.ContactWork`, the controller state's scratch), so that a step
-allocates only what numba's LAPACK calls copy: the controller model's factorisation and solves
+The loop's arrays are made once per walk, in Python (:class:`LoopArrays`: the state, the sensor's
+lines, the plant's :class:`~sagittal.sim.contact_plant.ContactWork`; the controller state's
+scratch), and passed as bundles (:func:`~sagittal._numba_bundle.bundle`: one reference each,
+their arrays borrowed, so that a step counts no references to them), so that a step allocates
+only what numba's LAPACK calls copy: the controller model's factorisation and solves
 in an impact window (the plant and the support limit factorise M in their scratch); rarer steps
 more (Lemke's refinement, the support limit's redistribution).
 
@@ -57,6 +59,7 @@ from sagittal.sim.contact_plant import (
     DEFAULT_DRIFT_RATE,
     STEP_OK,
     ContactStep,
+    ContactWork,
     contact_step_into,
     new_contact_work,
 )
@@ -69,7 +72,8 @@ from sagittal.sim.walk_recorder import ZMP_MIN_LOAD, walk_record
 if TYPE_CHECKING:
     from sagittal.sim.walk_setup import WalkConfig, WalkParts
 
-__all__ = ["Samples", "WalkArrays", "check_compiled_walk", "simulate_compiled_walk", "walk_loop"]
+__all__ = ["LoopArrays", "Samples", "WalkArrays", "check_compiled_walk", "simulate_compiled_walk",
+           "walk_loop"]
 
 _NQ, _NU = 13, 10
 #: Event codes of :func:`walk_loop` (column 1 of its events).
@@ -156,6 +160,64 @@ class Samples(NamedTuple):
         return cls(f(n), f((n, _NQ)), f((n, _NQ)), f((n, _NQ)), f((n, _NQ)), f((n, _NU)), f((n, _NU)),
                    f((n, 2, 3)), f((n, 2)), f(n), f(n), f(n), np.zeros((n, 2), dtype=i),
                    np.zeros(n, dtype=i), np.zeros((n, 2), dtype=i), f(n))
+
+
+class LoopArrays(NamedTuple):
+    """The loop's arrays, made once per walk (its steps make none of their own), from the walk's
+    start (:meth:`of`).
+
+    Attributes
+    ----------
+    q, v : ndarray, shape (13,)
+        The state, the start's; ``q1``, ``v1`` the plant step's end state (swapped in after it).
+    pads : ndarray, shape (2, 2)
+        The pads' (Fx, Fy) [N], the start's.
+    line_q, line_v : ndarray, shape (d + 1, 13)
+        The sensor's delay lines, filled with the start; ``sensed_q``, ``sensed_v`` (13,) its
+        readings.
+    desired : ndarray, shape (3, 13)
+        The desired motion's scratch.
+    tau, tau_nom : ndarray, shape (10,)
+        The controller's torques and their nominal part.
+    work : ContactWork
+        The plant step's workspace.
+    read : ndarray, shape (2, 4)
+        The plant step's floor read-out, set to what the last sample repeats if there is no step
+        (the start's pads, NaN centres of pressure, no sliding).
+    on : ndarray of bool, shape (2,)
+        Whether each foot touches, the start's.
+    unloaded, pending : ndarray of int64, shape (2,)
+        The pad switch's unloaded steps and the read-outs' pending ones.
+    """
+
+    q: FloatArray
+    v: FloatArray
+    pads: FloatArray
+    line_q: FloatArray
+    line_v: FloatArray
+    sensed_q: FloatArray
+    sensed_v: FloatArray
+    desired: FloatArray
+    tau: FloatArray
+    tau_nom: FloatArray
+    work: ContactWork
+    q1: FloatArray
+    v1: FloatArray
+    read: FloatArray
+    on: np.ndarray
+    unloaded: np.ndarray
+    pending: np.ndarray
+
+    @classmethod
+    def of(cls, wa: WalkArrays) -> LoopArrays:
+        """The arrays of a walk that starts as ``wa`` says."""
+        d = int(wa.settings[3])
+        read = np.empty((2, 4))
+        read[:, :2], read[:, 2], read[:, 3] = wa.pads0, np.nan, 0.0
+        return cls(wa.q0.copy(), wa.v0.copy(), wa.pads0.copy(), np.tile(wa.q0, (d + 1, 1)),
+                   np.tile(wa.v0, (d + 1, 1)), np.empty(_NQ), np.empty(_NQ), np.empty((3, _NQ)),
+                   np.empty(_NU), np.empty(_NU), new_contact_work(), np.empty(_NQ), np.empty(_NQ), read,
+                   wa.on0.copy(), np.zeros(2, np.int64), np.zeros(2, np.int64))
 
 
 # --- the loop's parts --------------------------------------------------------------------------------
@@ -250,29 +312,12 @@ def _plant_step(wa, work, q, v, tau, pushed, q1, v1, read):
                              wa.settings[5], wa.params, wa.settings[0], wa.settings[6], work, q1, v1, read)
 
 
-@nb.njit(cache=True, inline="always")
-def _loop_arrays(wa, d):
-    """The loop's arrays, made once per walk (its steps make none of their own): the state (13,) × 2
-    and the pads' (2, 2), the start's; the sensor's delay lines (d + 1, 13), filled with the start,
-    and its readings (13,) × 2; the desired motion's scratch (3, 13); the controller's torques and
-    their nominal part (10,) × 2; the plant step's workspace, its end state (13,) × 2 (swapped in
-    after it) and its floor read-out (2, 4), set to what the last sample repeats if there is no
-    step (the start's pads, NaN centres of pressure, no sliding); whether each foot touches (2,),
-    the start's; the pad switch's unloaded steps and the read-outs' pending ones (2,) × 2."""
-    q, v, pads = wa.q0.copy(), wa.v0.copy(), wa.pads0.copy()
-    line_q, line_v, read = np.empty((d + 1, _NQ)), np.empty((d + 1, _NQ)), np.empty((2, 4))
-    line_q[:], line_v[:] = q, v
-    read[:, :2], read[:, 2], read[:, 3] = pads, np.nan, 0.0
-    return (q, v, pads, line_q, line_v, np.empty(_NQ), np.empty(_NQ), np.empty((3, _NQ)), np.empty(_NU),
-            np.empty(_NU), new_contact_work(), np.empty(_NQ),
-            np.empty(_NQ), read, wa.on0.copy(), np.zeros(2, np.int64), np.zeros(2, np.int64))
-
-
 @nb.njit(cache=True)
-def walk_loop(tb, st, mt, wa, out, events):
+def walk_loop(tb, st, mt, wa, la, out, events):
     """The walk (``ContactWalk.run``): switch → sensor → controller → (push) → plant step →
     sample → read-outs → end checks, every step in one compiled call, its arrays made once
-    (:func:`_loop_arrays`; a step allocates only an impact window's LAPACK calls: module notes).
+    (``la``; a step allocates only an impact window's LAPACK calls: module notes). The
+    NamedTuples come as their bundles (:func:`~sagittal._numba_bundle.bundle`) or as they are.
 
     Parameters
     ----------
@@ -281,6 +326,8 @@ def walk_loop(tb, st, mt, wa, out, events):
     mt : MotionTables
         The plant's desired motion (recorded).
     wa : WalkArrays
+    la : LoopArrays
+        Of ``wa`` (:meth:`LoopArrays.of`), used up by the walk.
     out : Samples
         Filled with the samples.
     events : ndarray, shape (E, 3)
@@ -297,11 +344,13 @@ def walk_loop(tb, st, mt, wa, out, events):
     status, residual : int, float
         An unsolved step's status and LCP residual.
     q, v : ndarray, shape (13,)
-        The state the end checks read.
+        The state the end checks read (copies).
     """
     dt, offset, n, d = wa.settings[0], wa.settings[1], int(wa.settings[2]), int(wa.settings[3])
-    (q, v, pads, line_q, line_v, sensed_q, sensed_v, desired, tau, tau_nom, work, q1, v1, read, on, unloaded,
-     pending) = _loop_arrays(wa, d)
+    q, v, pads, line_q, line_v = la.q, la.v, la.pads, la.line_q, la.line_v
+    sensed_q, sensed_v, desired, tau, tau_nom = la.sensed_q, la.sensed_v, la.desired, la.tau, la.tau_nom
+    work = la.work
+    q1, v1, read, on, unloaded, pending = la.q1, la.v1, la.read, la.on, la.unloaded, la.pending
     code, count, nxt = wa.configuration, 0, 0
     for k in range(n + 1):
         t = offset + k * dt
@@ -320,15 +369,15 @@ def walk_loop(tb, st, mt, wa, out, events):
             status, residual = _plant_step(wa, work, q, v, tau, k == wa.push_step, q1, v1, read)
         _record(out, k, t, q, v, mt, tau, tau_nom, read, code, wa.params, wa.settings[12], desired)
         if status != STEP_OK:
-            return k, count, _UNSOLVED, status, residual, q1, v1
+            return k, count, _UNSOLVED, status, residual, q1.copy(), v1.copy()
         count = _touch(on, pending, read[:, 1], t, dt, events, count)
         if k < n:
             q, q1, v, v1 = q1, q, v1, v  # the step's end is the next start
         pads[:, :] = read[:, :2]
         end = _ending(q, v, wa.settings)
         if end != _COMPLETED:
-            return k, count, end, status, residual, q, v
-    return n, count, _COMPLETED, STEP_OK, 0.0, q, v
+            return k, count, end, status, residual, q.copy(), v.copy()
+    return n, count, _COMPLETED, STEP_OK, 0.0, q.copy(), v.copy()
 
 
 # --- Python side ---------------------------------------------------------------------------------------
@@ -476,10 +525,11 @@ def simulate_compiled_walk(parts: WalkParts, mu_rad_s: float, controller_name: s
     n = round(sc.duration_s / sc.dt_s)
     tb = controller_tables(controller)
     out, events = Samples.empty(n + 1), np.zeros((4 * (n + 1), 3))
+    arrays = _walk_arrays(parts, _noise(parts, n), n)
     with _interrupts_deferred():
         last, count, end, status, residual, q, v = walk_loop(
             bundle(tb), bundle(controller_state(controller.delay_steps)),
-            bundle(MotionTables.of(parts.truth.cycle)), bundle(_walk_arrays(parts, _noise(parts, n), n)),
+            bundle(MotionTables.of(parts.truth.cycle)), bundle(arrays), bundle(LoopArrays.of(arrays)),
             bundle(out), events)
     series = {name: getattr(out, name)[:last + 1] for name in Samples._fields}
     status_name, reason, ending = _end(parts, end, float(out.t[last]), (status, residual, q, v))
