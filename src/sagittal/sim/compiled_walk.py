@@ -314,10 +314,9 @@ def _plant_step(wa, work, q, v, tau, pushed, q1, v1, read):
 
 @nb.njit(cache=True)
 def walk_loop(tb, st, mt, wa, la, out, events):
-    """The walk (``ContactWalk.run``): switch → sensor → controller → (push) → plant step →
-    sample → read-outs → end checks, every step in one compiled call, its arrays made once
-    (``la``; a step allocates only an impact window's LAPACK calls: module notes). The
-    NamedTuples come as their bundles (:func:`~sagittal._numba_bundle.bundle`) or as they are.
+    """The walk (``ContactWalk.run``): switch → sensor → controller → (push) → plant step → sample →
+    read-outs → end checks, every step in one call, its arrays made once (``la``; a step allocates
+    only an impact window's LAPACK calls: module notes); the NamedTuples as they are or bundled.
 
     Parameters
     ----------
@@ -335,10 +334,8 @@ def walk_loop(tb, st, mt, wa, la, out, events):
 
     Returns
     -------
-    last : int
-        The last sample's index.
-    count : int
-        The events'.
+    last, count : int
+        The last sample's index, the events' count.
     end : int
         The end code (:data:`_COMPLETED`, …).
     status, residual : int, float
@@ -347,30 +344,28 @@ def walk_loop(tb, st, mt, wa, la, out, events):
         The state the end checks read (copies).
     """
     dt, offset, n, d = wa.settings[0], wa.settings[1], int(wa.settings[2]), int(wa.settings[3])
-    q, v, pads, line_q, line_v = la.q, la.v, la.pads, la.line_q, la.line_v
-    sensed_q, sensed_v, desired, tau, tau_nom = la.sensed_q, la.sensed_v, la.desired, la.tau, la.tau_nom
-    work = la.work
-    q1, v1, read, on, unloaded, pending = la.q1, la.v1, la.read, la.on, la.unloaded, la.pending
+    q, v, q1, v1, pads, read = la.q, la.v, la.q1, la.v1, la.pads, la.read  # the rest read as la.*
     code, count, nxt = wa.configuration, 0, 0
     for k in range(n + 1):
         t = offset + k * dt
-        new = _switch(code, pads[:, 1], unloaded, wa.settings[7], wa.settings[8], wa.settings[9])
+        new = _switch(code, pads[:, 1], la.unloaded, wa.settings[7], wa.settings[8], wa.settings[9])
         if new != code:
             code, count = new, _event(events, count, t, _PHASE, new)
-        line_q[nxt], line_v[nxt] = q, v  # the sensor's delay line, then its noise
+        la.line_q[nxt], la.line_v[nxt] = q, v  # the sensor's delay line, then its noise
         nxt = (nxt + 1) % (d + 1)
         for i in range(_NQ):
-            sensed_q[i], sensed_v[i] = line_q[nxt, i] + wa.noise[k, 0, i], line_v[nxt, i] + wa.noise[k, 1, i]
-        controller_step_into(tb, st, t, sensed_q, sensed_v, code, pads, tau, tau_nom)
+            la.sensed_q[i] = la.line_q[nxt, i] + wa.noise[k, 0, i]
+            la.sensed_v[i] = la.line_v[nxt, i] + wa.noise[k, 1, i]
+        controller_step_into(tb, st, t, la.sensed_q, la.sensed_v, code, pads, la.tau, la.tau_nom)
         status, residual = STEP_OK, 0.0
         if k < n:  # the last sample repeats the last step's read-outs
             if k == wa.push_step:
                 count = _event(events, count, t, _PUSH, 0)
-            status, residual = _plant_step(wa, work, q, v, tau, k == wa.push_step, q1, v1, read)
-        _record(out, k, t, q, v, mt, tau, tau_nom, read, code, wa.params, wa.settings[12], desired)
+            status, residual = _plant_step(wa, la.work, q, v, la.tau, k == wa.push_step, q1, v1, read)
+        _record(out, k, t, q, v, mt, la.tau, la.tau_nom, read, code, wa.params, wa.settings[12], la.desired)
         if status != STEP_OK:
             return k, count, _UNSOLVED, status, residual, q1.copy(), v1.copy()
-        count = _touch(on, pending, read[:, 1], t, dt, events, count)
+        count = _touch(la.on, la.pending, read[:, 1], t, dt, events, count)
         if k < n:
             q, q1, v, v1 = q1, q, v1, v  # the step's end is the next start
         pads[:, :] = read[:, :2]
@@ -524,13 +519,14 @@ def simulate_compiled_walk(parts: WalkParts, mu_rad_s: float, controller_name: s
         raise ParameterError("start", "standing", "'single_support' (no planned start in the compiled walk)")
     n = round(sc.duration_s / sc.dt_s)
     tb = controller_tables(controller)
+    # The plant's desired motion is the controller's cycle, unless the walk gave it another.
+    motion = tb.motion if parts.truth.cycle is controller.table.motion else MotionTables.of(parts.truth.cycle)
     out, events = Samples.empty(n + 1), np.zeros((4 * (n + 1), 3))
     arrays = _walk_arrays(parts, _noise(parts, n), n)
     with _interrupts_deferred():
         last, count, end, status, residual, q, v = walk_loop(
-            bundle(tb), bundle(controller_state(controller.delay_steps)),
-            bundle(MotionTables.of(parts.truth.cycle)), bundle(arrays), bundle(LoopArrays.of(arrays)),
-            bundle(out), events)
+            bundle(tb), bundle(controller_state(controller.delay_steps)), bundle(motion), bundle(arrays),
+            bundle(LoopArrays.of(arrays)), bundle(out), events)
     series = {name: getattr(out, name)[:last + 1] for name in Samples._fields}
     status_name, reason, ending = _end(parts, end, float(out.t[last]), (status, residual, q, v))
     found = _events(parts, events[:count]) + ([ending] if ending is not None else [])
