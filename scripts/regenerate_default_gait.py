@@ -9,7 +9,10 @@ touchdown, the same problem landing in a plastic heel strike at ``HEEL_STRIKE_M_
 strike on the ellipse soles (:func:`sagittal.synthesis.problem.heel_strike_problem`), and writes
 each gait folder (CSV, TOML, summary; no figures) as package data; ``start`` solves the start from
 standing into the shipped heel-strike gait (:func:`sagittal.synthesis.start.default_start_problem`;
-regenerate it after ``heel_strike``).
+regenerate it after ``heel_strike``). IPOPT's path depends on the BLAS threads' rounding: the
+shipped start was solved with ``OMP_NUM_THREADS=2 python scripts/regenerate_default_gait.py
+start`` (1404 iterations); with one thread (this script's default) the same problem stops at its
+iteration limit.
 """
 
 from __future__ import annotations

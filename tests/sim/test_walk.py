@@ -15,6 +15,7 @@ from sagittal.model.planar import FullModel
 from sagittal.sim.walk import DIVERGED_RATE, WalkScenario, simulate_walk
 from sagittal.sim.walk_record import CONTACT_NAMES, PHASE_NAMES
 from sagittal.sim.walk_setup import WalkConfig, run_walk, walk_gait
+from sagittal.synthesis.start_folder import rolling_start
 from tests.support import double_stance_pose, random_state
 
 
@@ -194,6 +195,34 @@ def test_a_foot_leaves_the_ground_in_the_step_its_force_would_pull() -> None:
         row = 0 if e.side == "right" else 1
         assert record.contact[row, i] == 0 and record.foot_forces_N[row, 1, i] == 0.0
         assert record.contact[row, i - 1] != 0 and record.foot_forces_N[row, 1, i - 1] >= 0.0
+
+
+def test_the_walk_starts_from_standing_on_rolling_feet_and_joins_the_gait() -> None:
+    """The synthesized start on the two-arc soles (sagittal.synthesis.start), undisturbed: both
+    soles on the ground at rest; the left foot lifts, and the two planned steps strike, when the
+    plan has them; then the heel-strike gait. (Under the paper's disturbances it does not yet
+    walk: the feet lift in turn while standing; the README says why.)"""
+    record = run_walk(WalkConfig(disturbances="none", cycles=3, start="standing"))
+    assert record.status == "COMPLETED", record.reason
+    rolling = CONTACT_NAMES.index("rolling")
+    assert record.contact[:, 0].tolist() == [rolling, rolling]
+    np.testing.assert_allclose(record.v[:, 0], 0.0, atol=1e-4)  # within a step of rest
+    plan, t0 = rolling_start(), record.time_s[0]
+    lift = t0 + plan.metadata["phases"][0]["end_s"]
+    first, join = t0 + plan.metadata["phases"][1]["end_s"], t0 + plan.duration_s
+    lifts = [e for e in record.events if e.kind == "toe_off"]
+    strikes = [e for e in record.events if e.kind == "heel_strike"]
+    # The left foot leaves while the plan still has 50 N on it: measured 90 ms early.
+    assert lifts[0].side == "left" and abs(lifts[0].time_s - lift) < 0.12
+    assert [e.side for e in strikes[:2]] == ["left", "right"]
+    for strike, when in zip(strikes, (first, join), strict=False):
+        assert abs(strike.time_s - when) < 0.02  # measured: 5 and 11 ms early
+    errors = np.degrees(np.abs(record.q[3:9] - record.q_desired[3:9]))
+    assert errors[:, record.time_s < join - 0.03].max() < 2.0  # measured: 1.1°
+    # The join's strike lands 11 ms early and bounces: measured 9.4° at the right ankle, and
+    # 10.1° at the next right strike; settled by the fifth cycle (README).
+    assert errors.max() < 15.0
+    assert np.degrees(np.abs(record.q[2] - record.q_desired[2])).max() < 1.0  # measured: 0.50°
 
 
 def test_a_start_that_cannot_be_planned_names_its_setting() -> None:

@@ -13,6 +13,7 @@ import sagittal as sg
 from sagittal.control.tracking import leg_joint_errors
 from sagittal.conventions import Configuration, FullCoordinate
 from sagittal.sim.walk_setup import WalkConfig, load_walk_config, run_walk, walk_config_toml, walk_parts
+from sagittal.synthesis.start_folder import ROLLING_START_GAIT, rolling_start
 
 
 def test_toml_round_trip(tmp_path: Path) -> None:
@@ -170,11 +171,14 @@ def test_the_default_is_the_rolling_walk_and_flat_feet_take_their_own_defaults(t
     assert load_walk_config(again) == rolling
 
 
-def test_a_start_from_standing_on_rolling_feet_is_refused_when_the_config_is_made() -> None:
-    """Before any set-up (a sweep checks its points by making their configurations)."""
-    with pytest.raises(sg.errors.ParameterError, match=r"start = 'standing'.*flat-footed"):
+def test_a_start_from_standing_on_rolling_feet_into_another_gait_is_refused_when_the_config_is_made(
+        ) -> None:
+    """Before any set-up (a sweep checks its points by making their configurations): the shipped
+    start joins the heel-strike gait only."""
+    with pytest.raises(sg.errors.ParameterError, match=r"start = 'standing'.*joins gait = 'heel_strike'"):
         WalkConfig(start="standing", foot="rolling", gait="winter")
     assert WalkConfig(start="standing", foot="flat").start == "standing"
+    assert WalkConfig(start="standing").gait == ROLLING_START_GAIT == rolling_start().joined_gait
 
 
 def test_the_landing_height_weight_reaches_the_design_and_a_bad_one_is_refused() -> None:

@@ -17,7 +17,7 @@ from sagittal.model.impact import plastic_impact_impulses
 from sagittal.synthesis.checks import consistency
 from sagittal.synthesis.gait_folder import heel_strike_gait
 from sagittal.synthesis.start import StartProblem, default_start_problem, joined_state, shipped_solution
-from sagittal.synthesis.start_folder import rolling_start
+from sagittal.synthesis.start_folder import ROLLING_START_GAIT, rolling_start
 
 
 @pytest.fixture(scope="module")
@@ -30,7 +30,7 @@ def start():  # type: ignore[no-untyped-def]
 
 def test_loads_without_casadi() -> None:
     code = ("import sys; sys.modules['casadi'] = None\n"
-            "from sagittal.synthesis.start_folder import rolling_start\n"
+            "from sagittal.synthesis.start_folder import ROLLING_START_GAIT, rolling_start\n"
             "s = rolling_start()\n"
             "print(s.q.shape[0], s.joined_gait, sys.modules['casadi'] is not None)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
@@ -48,6 +48,25 @@ def test_starts_standing_at_rest_in_the_anatomical_position(start) -> None:  # t
     angles = model.segment_angles(q)
     assert abs(angles[sg.conventions.FullSegment.RIGHT_FOOT]) < 1e-9  # the feet flat
     assert abs(q[3]) < bend and abs(q[5]) < bend  # hips and ankles share the knee's bend
+
+
+def test_stands_near_flat_while_the_left_foot_unloads(start) -> None:  # type: ignore[no-untyped-def]
+    """While standing: both feet within the problem's tilt of flat, and the left foot's load only
+    falls, to nothing at its lift-off (what the walk from it needs: tests/sim/test_walk.py)."""
+    gait, _, model = start
+    problem = default_start_problem()
+    standing = np.array([p == "standing" for p in gait.phase])
+    angles = np.array([model.segment_angles(gait.q[:, j]) for j in np.flatnonzero(standing)])
+    feet = angles[:, [sg.conventions.FullSegment.RIGHT_FOOT, sg.conventions.FullSegment.LEFT_FOOT]]
+    assert np.abs(feet).max() <= problem.standing_tilt_rad + 1e-9
+    assert np.abs(feet).max() > 0.5 * problem.standing_tilt_rad  # the feet do rock: it is a bound
+    left = gait.forces[1, 1, standing]
+    assert np.all(np.diff(left) <= 1e-6) and left[-1] < 1e-3 * left[0]
+    assert gait.metadata["phases"][0]["end_s"] == pytest.approx(problem.standing_s)
+
+
+def test_joins_the_gait_walk_config_names() -> None:
+    assert rolling_start().joined_gait == ROLLING_START_GAIT
 
 
 def test_is_consistent_with_the_projects_dynamics_and_contacts(start) -> None:  # type: ignore[no-untyped-def]
@@ -97,6 +116,7 @@ def test_ends_on_the_gaits_state_before_its_right_heel_strike(start) -> None:  #
 def test_bad_settings_are_refused() -> None:
     problem = default_start_problem()
     for name, bad in (("standing_s", 0.0), ("knee_bend_rad", 0.0), ("first_step_s", math.nan),
+                      ("standing_tilt_rad", 0.0), ("standing_tilt_rad", math.inf),
                       ("intervals", (4, 4, 4)), ("first_step_m", (0.5, 0.4))):
         with pytest.raises(sg.errors.ParameterError, match=name):
             dataclasses.replace(problem, **{name: bad})

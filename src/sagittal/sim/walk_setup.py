@@ -28,7 +28,10 @@ its default), and
    rest, the weight on the right foot, along a planned gait initiation — two steps whose ZMP
    stays on the soles, into the cycle at its left heel strike
    (:func:`~sagittal.inverse.gait_initiation.initiation_motion`; its nominal torques by the
-   inverse plant with its contacts), from the gait-clock time that plan starts at;
+   inverse plant with its contacts), from the gait-clock time that plan starts at. On rolling
+   feet the start is the synthesized one (:mod:`sagittal.synthesis.start`: standing on both
+   soles, the weight passed to the right foot, two steps into the heel-strike gait at its right
+   heel strike; its nominal torques by :func:`~sagittal.control.synthesized_table.with_synthesized_start`);
 5. :func:`~sagittal.sim.walk.simulate_walk` for ``cycles`` gait cycles, and the metrics.
 """
 
@@ -54,7 +57,7 @@ from sagittal.control.estimation import ComplementaryFilter
 from sagittal.control.mass_calibration import MassCalibrated, PadWeighing
 from sagittal.control.nominal_sources import CausalNominal, ExactNominal, MsipNominal, check_nominal
 from sagittal.control.support_limits import SupportLimits
-from sagittal.control.synthesized_table import synthesized_cycle_table
+from sagittal.control.synthesized_table import synthesized_cycle_table, with_synthesized_start
 from sagittal.control.tracking import TrackingChannel, leg_joint_errors
 from sagittal.control.walk_controller import (
     IMPACT_RATE_ERRORS,
@@ -111,6 +114,7 @@ from sagittal.synthesis.gait_folder import (
     heel_strike_gait,
     load_gait,
 )
+from sagittal.synthesis.start_folder import ROLLING_START_GAIT, rolling_start
 
 __all__ = ["ARMS", "CONTROLLERS", "DISTURBANCES", "DISTURBANCE_ARMS", "ENGINES", "WalkConfig", "WalkParts",
            "heel_strike_errors", "load_walk_config", "run_walk", "simulate_python_walk", "walk_config_toml",
@@ -201,8 +205,10 @@ class WalkConfig:
     impacts : bool
         Plastic heel-strike impacts.
     start : str
-        ``"single_support"`` (the desired state at ``start_time_s``) or ``"standing"`` (the
-        planned gait initiation, flat feet only; module docstring).
+        ``"single_support"`` (the desired state at ``start_time_s``) or ``"standing"`` (module
+        docstring): on flat feet the planned gait initiation, on rolling feet the synthesized
+        start (:func:`~sagittal.synthesis.start_folder.rolling_start`, into ``gait =
+        "heel_strike"`` only).
     start_time_s : float
         Phase of the gait at a single-support start [s from right heel strike], taken to the
         nearest control step (the gait's events are on the control grid: :func:`walk_gait`).
@@ -431,8 +437,10 @@ class WalkConfig:
         need(self.arms == "modelled" or self.controller == "scheduled", "arms",
              "'modelled' with a baseline controller (the scheduled controller's design leaves them out)")
         need(self.start in ("single_support", "standing"), "start", "'single_support' or 'standing'")
-        need(self.start == "single_support" or self.foot == "flat", "start",
-             "'single_support' with foot = 'rolling' (the planned start from standing is flat-footed)")
+        need(self.start == "single_support" or self.foot == "flat" or self.gait == ROLLING_START_GAIT,
+             "start",
+             f"'single_support' on rolling feet with gait = {self.gait!r} (the synthesized start from "
+             f"standing joins gait = {ROLLING_START_GAIT!r})")
         need(isinstance(self.seed, int) and not isinstance(self.seed, bool) and 0 <= self.seed < 2**63,
              "seed", "an integer in 0 … 2⁶³ − 1")
         for name, lo, hi in _RANGES:
@@ -447,7 +455,9 @@ class WalkConfig:
         if self.gait != "winter":
             need(self.foot == "rolling", "foot", f"'rolling' with gait = {shown(self.gait)} (a synthesized "
                  "gait walks on the rolling soles)")
-            need(self.start == "single_support", "start", f"'single_support' with gait = {shown(self.gait)}")
+            need(self.start == "single_support" or self.gait == ROLLING_START_GAIT, "start",
+                 f"'single_support' with gait = {shown(self.gait)} (the synthesized start from standing "
+                 f"joins gait = {ROLLING_START_GAIT!r})")
             self.body()  # the gait readable (or a clear error naming the folder) and made for this body
         shortest, what = _shortest_configuration_s(self.dt_ms * 1e-3, self.synthesized_gait())
         largest_ms = math.floor(1e3 * shortest / SCHEDULE_POINTS * 100) / 100
@@ -788,10 +798,15 @@ def _start(config: WalkConfig, plant: FullModel, design: FullModel, table: Cycle
     q0: np.ndarray
     v0: np.ndarray
     sides: list[Side]
-    if config.start == "standing":
-        if config.foot != "flat":
-            raise ParameterError("start", config.start, "'single_support' with foot = 'rolling' (the planned "
-                                 "start from standing is flat-footed)")
+    if config.start == "standing" and config.foot == "rolling":
+        # Synthesized on the rolling soles, standing on both, the weight passed to the right foot
+        # over the standing phase (synthesis.start).
+        table, q0 = with_synthesized_start(design, table, rolling_start())
+        assert table.start is not None
+        t0 = table.start.motion.time_s
+        v0 = table.desired(t0)[1]
+        sides = [Side.RIGHT, Side.LEFT]
+    elif config.start == "standing":
         initiation = GaitInitiation(first_stance_s=config.first_stance_s, step_m=config.first_step_m,
                                     first_swing_s=min(GaitInitiation.first_swing_s, config.first_stance_s))
         table, q0 = with_planned_start(design, table, config.flat_foot_gait, initiation)

@@ -16,7 +16,13 @@ schedule, the plastic heel strike), as one transient of four phases on the start
    standing would let them move). Straight knees make the two-footed stance a singular closed
    chain (the legs' vertical rows vanish: the load split between them is set by nothing), as
    :func:`~sagittal.inverse.gait_initiation.standing_pose` says for flat feet; the default
-   10° is the flat start's. The left foot leaves unloaded at the phase's end.
+   10° is the flat start's. While standing, both feet stay within ``standing_tilt_rad`` of flat
+   and the left foot's load never rises: it leaves unloaded at the phase's end. A rolling sole's
+   centre of pressure is its contact point, so the body starts to fall forward by the feet rocking
+   back onto their heels; unbounded, the solve rocks them 31° toe-up and hands the weight from
+   one foot to the other and back (the walk on that plan falls at 1.9 s, its left foot lifting
+   early); at 6° and a monotone unloading over 1.2 s the walk from it completes undisturbed
+   (tests/sim/test_walk.py).
 2. **first step** (``first_step_s``): single support on the right foot; the left swings and
    lands ``first_step_m`` ahead (a decision variable within its bounds) in the periodic gait's
    plastic heel strike (:meth:`~sagittal.synthesis.problem._Transcription._heel_strike`: the heel
@@ -91,7 +97,8 @@ class StartWeights:
     arms : float
         Shoulder and elbow angles against hanging, per (10°)².
     force_rate : float
-        Contact-force rates, per (10 BW/s)².
+        Contact-force rates, per (10 BW/s)² (a hundred times the periodic gait's: while standing,
+        the load split between two feet on one footprint is otherwise nearly free).
     pose : float
         At t = 0, the hips and ankles against zero, per (2°)² (not averaged: one point).
     """
@@ -100,7 +107,7 @@ class StartWeights:
     torque_rate: float = 0.1
     trunk: float = 1.0
     arms: float = 0.1
-    force_rate: float = 1e-3
+    force_rate: float = 0.1
     pose: float = 1.0
 
     def __post_init__(self) -> None:
@@ -127,6 +134,8 @@ class StartProblem:
         Collocation intervals of the four phases.
     knee_bend_rad : float
         The standing knees' flexion [rad] (> 0: bent).
+    standing_tilt_rad : float
+        While standing, the bound on either foot's angle from flat [rad].
     first_step_m : (float, float)
         Bounds of the first step's length, the left foot's footprint ahead of the right [m].
     weights : StartWeights
@@ -134,16 +143,18 @@ class StartProblem:
 
     gait_problem: GaitProblem
     gait: SynthesizedGait
-    standing_s: float = 0.7
+    standing_s: float = 1.2
     first_step_s: float = 0.5
-    intervals: tuple[int, int, int, int] = (14, 20, 6, 24)
+    intervals: tuple[int, int, int, int] = (24, 20, 6, 24)
     knee_bend_rad: float = math.radians(10.0)
+    standing_tilt_rad: float = math.radians(6.0)
     first_step_m: tuple[float, float] = (0.2, 0.707)
     weights: StartWeights = field(default_factory=StartWeights)
 
     def __post_init__(self) -> None:
         for name, lo, hi in (("standing_s", 0.1, 5.0), ("first_step_s", 0.2, 2.0),
-                             ("knee_bend_rad", math.radians(1.0), math.radians(60.0))):
+                             ("knee_bend_rad", math.radians(1.0), math.radians(60.0)),
+                             ("standing_tilt_rad", math.radians(0.5), math.radians(45.0))):
             value = getattr(self, name)
             if isinstance(value, bool) or not (isinstance(value, int | float) and math.isfinite(value)
                                                and lo <= value <= hi):
@@ -282,7 +293,8 @@ class _StartTranscription(_Transcription):
     def _standing(self, ph: _PhaseVars, cost: dict[str, Any]) -> None:
         """At t = 0: at rest and in equilibrium, trunk upright, arms hanging, the legs alike with
         the knees bent by ``knee_bend_rad``, the right foot on its reference (the left's is then
-        implied); the pose term on the hips and ankles."""
+        implied); the pose term on the hips and ankles. At every point: both feet within
+        ``standing_tilt_rad`` of flat, the left foot's normal force not rising."""
         q = ph.q[:, 0]
         self._eq(ph.v[:, 0])
         self._eq(ph.a[:, 0])
@@ -295,6 +307,12 @@ class _StartTranscription(_Transcription):
         self._eq(pos)
         deg2 = math.radians(2.0)
         cost["pose"] += self.start.weights.pose * ((q[3] / deg2) ** 2 + (q[5] / deg2) ** 2) / 2.0
+        tilt = self.start.standing_tilt_rad
+        for j in range(ph.times.size):
+            for side in ("right", "left"):
+                self._rows(self.cm.foot_angle(ph.q[:, j], side), -tilt, tilt)
+        for j in range(ph.times.size - 1):
+            self._ge(ph.lam["left"][1, j] - ph.lam["left"][1, j + 1])
 
     def _steps(self, phases: list[_PhaseVars], step: Any) -> None:
         """The junctions: the left foot's lift-off, its swing and heel strike ``step`` ahead, the

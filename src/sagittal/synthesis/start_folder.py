@@ -29,14 +29,16 @@ from sagittal.synthesis.gait_folder import StoredPoints, _csv, _read_points, _th
 if TYPE_CHECKING:
     from sagittal.synthesis.start import StartSolution
 
-__all__ = ["ROLLING_START_DIR", "START_FORMAT", "StartGait", "load_start", "rolling_start",
-           "write_start_folder"]
+__all__ = ["ROLLING_START_DIR", "ROLLING_START_GAIT", "START_FORMAT", "StartGait", "load_start",
+           "rolling_start", "write_start_folder"]
 
 START_FORMAT = "sagittal-start-1"
 #: The shipped start from standing into the shipped heel-strike gait (the default problem of
 #: :func:`~sagittal.synthesis.start.default_start_problem`), written by
 #: ``scripts/regenerate_default_gait.py start``: package data, read without CasADi.
 ROLLING_START_DIR = Path(__file__).resolve().parent / "data" / "rolling_start"
+#: The gait the shipped start joins, as ``WalkConfig.gait`` names it (its folder's own, tested).
+ROLLING_START_GAIT = "heel_strike"
 
 
 def _metadata(solution: StartSolution, gait_name: str) -> dict[str, Any]:
