@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import gc
+import pickle
 from pathlib import Path
 
 import numpy as np
@@ -49,3 +51,77 @@ def test_a_cached_set_up_walks_the_walk_a_fresh_one_walks(monkeypatch: pytest.Mo
     stored.write_bytes(b"not a pickle")
     np.testing.assert_array_equal(run_walk(config).q, fresh.q)
     assert stored.read_bytes() != b"not a pickle"
+
+
+def _counting() -> tuple[list[int], object]:
+    """A maker of small set-ups (a dict of the call's number) and its calls."""
+    calls: list[int] = []
+
+    def make() -> dict[str, int]:
+        calls.append(len(calls))
+        return {"made": len(calls)}
+
+    return calls, make
+
+
+def test_a_shared_set_up_is_loaded_once_while_its_file_stays(monkeypatch: pytest.MonkeyPatch,
+                                                             tmp_path: Path) -> None:
+    """Shared callers get the objects loaded first, until the file changes (then read again);
+    other callers get objects of their own, read from the file each time."""
+    monkeypatch.setenv("SAGITTAL_SETUP_CACHE", str(tmp_path))
+    config, (calls, make) = WalkConfig(cycles=1, seed=101), _counting()
+    assert setup_cache.cached_setup(config, make, shared=True) == {"made": 1}  # made and stored
+    first = setup_cache.cached_setup(config, make, shared=True)  # read and kept
+    assert setup_cache.cached_setup(config, make, shared=True) is first
+    own = setup_cache.cached_setup(config, make)
+    assert own == first and own is not first
+    (stored,) = tmp_path.glob("*.pickle")
+    stored.write_bytes(pickle.dumps({"made": "elsewhere", "longer": True}))
+    again = setup_cache.cached_setup(config, make, shared=True)
+    assert again == {"made": "elsewhere", "longer": True}
+    assert setup_cache.cached_setup(config, make, shared=True) is again
+    assert calls == [0]
+
+
+def test_the_loaded_set_ups_are_bounded(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+    """Past KEEP_LOADED other set-ups, the first is read again."""
+    monkeypatch.setenv("SAGITTAL_SETUP_CACHE", str(tmp_path))
+    configs = [WalkConfig(cycles=1, bandwidth_hz=4.0 + k) for k in range(setup_cache.KEEP_LOADED + 1)]
+    _, make = _counting()
+    for config in configs:
+        setup_cache.cached_setup(config, make)  # stored
+    first = setup_cache.cached_setup(configs[0], make, shared=True)
+    assert setup_cache.cached_setup(configs[0], make, shared=True) is first
+    for config in configs[1:]:
+        setup_cache.cached_setup(config, make, shared=True)
+    again = setup_cache.cached_setup(configs[0], make, shared=True)
+    assert again == first and again is not first
+
+
+def test_with_the_cache_off_a_shared_set_up_is_made_every_time(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("SAGITTAL_SETUP_CACHE", "off")
+    calls, make = _counting()
+    config = WalkConfig(cycles=1)
+    assert setup_cache.cached_setup(config, make, shared=True) == {"made": 1}
+    assert setup_cache.cached_setup(config, make, shared=True) == {"made": 2}
+    assert calls == [0, 1]
+
+
+class _Thing:
+    """An object to derive from (weakly referable)."""
+
+
+def _derive(a: _Thing, b: _Thing) -> list[int]:
+    return [id(a), id(b)]
+
+
+def test_a_derived_value_is_made_once_per_objects_and_goes_with_them() -> None:
+    a, b = _Thing(), _Thing()
+    value = setup_cache.derived(_derive, a, b)
+    assert setup_cache.derived(_derive, a, b) is value
+    assert setup_cache.derived(_derive, b, a) == [id(b), id(a)]  # other objects (their order), another value
+    key = (id(_derive), id(a), id(b))
+    assert key in setup_cache._derived
+    del a
+    gc.collect()
+    assert key not in setup_cache._derived

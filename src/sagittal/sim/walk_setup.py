@@ -675,7 +675,7 @@ def walk_disturbances(config: WalkConfig) -> dict[str, Any]:
 
 def _simulate(config: WalkConfig, progress: Callable[[float], None] | None) -> WalkRecord:
     """:func:`run_walk`'s set-up and simulation."""
-    parts = walk_parts(config)
+    parts = walk_parts(config, shared=config.engine == "compiled")
     if config.engine == "compiled":
         if progress is not None:
             progress(0.0)
@@ -744,10 +744,20 @@ class WalkParts:
     truth: DesiredMotion
 
 
-def walk_parts(config: WalkConfig) -> WalkParts:
+def walk_parts(config: WalkConfig, shared: bool = False) -> WalkParts:
     """The set-up of a walk (module docstring, items 1–4): models, table, controller, start; from
-    the set-up cache when it holds this configuration's (:mod:`sagittal.sim.setup_cache`)."""
-    plant, controller, start, truth, period_s = cached_setup(config, lambda: _made(config))
+    the set-up cache when it holds this configuration's (:mod:`sagittal.sim.setup_cache`).
+
+    Parameters
+    ----------
+    config : WalkConfig
+    shared : bool
+        The caller changes none of the parts (the compiled walk, which reads the controller and
+        walks arrays of its own): the set-up cache may give the objects it gave before
+        (``cached_setup``'s ``shared``). False (default): parts of the caller's own, as the Python
+        walk needs (its controller carries the walk's state).
+    """
+    plant, controller, start, truth, period_s = cached_setup(config, lambda: _made(config), shared)
 
     def desired(t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         # On the controller's reference clock (set on by early support events, WalkConfig.phase_reset_ms).
