@@ -71,6 +71,8 @@ from tests.support.compiled_loop import full_loop
 MODES = {"full": (7, 3), "quick": (3, 1)}
 SCENARIOS = {"default": {}, "undisturbed": {"disturbances": "none"}}  # the default: the paper's scenario
 TARGET_REAL_TIME, TARGET_CLI_S = 500.0, 3.0
+#: The compiled walk's row (repeated on the same parts: its tables read once per controller).
+_COMPILED = "compiled walk (simulate_compiled_walk: loop, record; tables once per controller)"
 
 
 def _python_walk(parts: WalkParts, config: WalkConfig) -> WalkRecord:
@@ -178,7 +180,7 @@ def _walk_rows(name: str, settings: dict, repeats: int, python_repeats: int
              "run_walk": best_time(lambda: run_walk(config), 1)}
     print(f"{name}: {record.status}, {len(record.time_s)} samples, {config.engine} engine; set-up "
           f"(walk_parts) {setup_s:.2f} s, run_walk in all {times['run_walk']:.2f} s")
-    rows = [(f"{name}: compiled walk (simulate_compiled_walk: tables, loop, record)", compiled, steps),
+    rows = [(f"{name}: {_COMPILED}", compiled, steps),
             (f"{name}: compiled walk's loop alone (walk_loop)", times["loop"], steps),
             (f"{name}:   its contact plant step alone (contact_step_into)", times["plant"], steps),
             (f"{name}:   its controller step alone (controller_step_into)", times["controller"], steps),
@@ -229,12 +231,12 @@ def _ratios(rows: list[tuple[str, float, int]], speed: dict[str, float],
     single, mujoco = speed[rows[-2][0]], speed[rows[-1][0]]
     print("\nratios (real-time factors):")
     for name in SCENARIOS:
-        compiled = speed[f"{name}: compiled walk (simulate_compiled_walk: tables, loop, record)"]
+        compiled = speed[f"{name}: {_COMPILED}"]
         python = speed[f"{name}: Python walk (simulate_walk, the reference)"]
         print(f"  {name}: compiled / Python walk {compiled / python:6.1f}×; compiled walk / single-phase "
               f"loop {compiled / single:5.2f}; compiled walk / MuJoCo bare step {compiled / mujoco:5.2f}")
     print("\nissue 17 targets (one core; the default walk):")
-    compiled = speed["default: compiled walk (simulate_compiled_walk: tables, loop, record)"]
+    compiled = speed[f"default: {_COMPILED}"]
     verdict = "PASS" if compiled >= TARGET_REAL_TIME else "FAIL"
     print(f"  {verdict}: the compiled walk ≥ {TARGET_REAL_TIME:g}× real time including events: "
           f"{compiled:,.1f}")

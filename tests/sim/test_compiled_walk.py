@@ -2,12 +2,22 @@
 
 from __future__ import annotations
 
+import dataclasses
+from typing import Any
+
 import numpy as np
 import pytest
 
 from sagittal.errors import ParameterError
-from sagittal.sim.compiled_walk import check_compiled_walk, simulate_compiled_walk
+from sagittal.sim.compiled_controller import controller_tables
+from sagittal.sim.compiled_walk import (
+    _controller_bundles,
+    _start_arrays,
+    check_compiled_walk,
+    simulate_compiled_walk,
+)
 from sagittal.sim.engine_agreement import per_cycle_gap, rounding_spread
+from sagittal.sim.setup_cache import derived
 from sagittal.sim.walk_record import WalkRecord
 from sagittal.sim.walk_setup import WalkConfig, simulate_python_walk, walk_parts
 
@@ -110,3 +120,38 @@ def test_the_compiled_walk_refuses_what_it_does_not_run(settings: dict, field: s
     with pytest.raises(ParameterError) as raised:
         check_compiled_walk(WalkConfig(**settings))
     assert raised.value.field == field
+
+
+def _assert_same(a: Any, b: Any, where: str = "") -> None:
+    """Two NamedTuples (or tuples) of arrays and numbers hold the same values, bit for bit."""
+    if isinstance(a, np.ndarray):
+        assert a.dtype == b.dtype and np.array_equal(a, b, equal_nan=True), where
+    elif isinstance(a, tuple):
+        names = getattr(a, "_fields", range(len(a)))
+        for name, x, y in zip(names, a, b, strict=True):
+            _assert_same(x, y, f"{where}.{name}")
+    else:
+        assert a == b or (a != a and b != b), where
+
+
+@pytest.mark.slow
+def test_a_compiled_walk_writes_none_of_what_it_reads_once() -> None:
+    """The compiled walk reads its controller's tables and its start's arrays once per set-up (and
+    walk_parts(shared=True) gives a study's walks one set-up): so no walk may write them. After two
+    walks of the same parts, a noisy one and an undisturbed one, they equal those read afresh, and
+    the noisy walk walked again records the same."""
+    config = WalkConfig(cycles=1, noise_deg=0.1, seed=3)
+    parts = walk_parts(config)
+    first = simulate_compiled_walk(parts, config.mu_rad_s)
+    quiet = dataclasses.replace(parts, scenario=WalkConfig(cycles=1, disturbances="none").scenario())
+    simulate_compiled_walk(quiet, config.mu_rad_s)
+    again = simulate_compiled_walk(parts, config.mu_rad_s)
+    for field in dataclasses.fields(WalkRecord):
+        x, y = getattr(first, field.name), getattr(again, field.name)
+        assert (np.array_equal(x, y, equal_nan=True) if isinstance(x, np.ndarray) else x == y), field.name
+    tables, _ = derived(_controller_bundles, parts.controller)
+    _assert_same(tables.owner, controller_tables(parts.controller), "tables")
+    state, weight, soles, params = derived(_start_arrays, parts.plant, parts.start)
+    fresh = _start_arrays(parts.plant, parts.start)
+    _assert_same((state.q, state.v, state.pads, weight, soles, params),
+                 (fresh[0].q, fresh[0].v, fresh[0].pads, *fresh[1:]), "start")

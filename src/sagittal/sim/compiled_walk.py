@@ -41,7 +41,7 @@ from typing import TYPE_CHECKING, NamedTuple
 import numba as nb
 import numpy as np
 
-from sagittal._numba_bundle import bundle
+from sagittal._numba_bundle import Bundle, bundle
 from sagittal.control.walk_controller import CONFIGURATIONS, WalkController
 from sagittal.conventions import LEG_COORDINATES, SIDES, FloatArray, FullCoordinate
 from sagittal.errors import ParameterError
@@ -64,13 +64,16 @@ from sagittal.sim.contact_plant import (
     new_contact_work,
 )
 from sagittal.sim.contact_walk import TOUCH_STEPS, ContactWalk, push_event, touch_event
+from sagittal.sim.setup_cache import derived
 from sagittal.sim.support_switch import SupportSwitch
 from sagittal.sim.walk_events import DIVERGED_RATE, Diverged, Ending, Fall, WalkState
 from sagittal.sim.walk_record import CONTACT_NAMES, WalkEvent, WalkRecord
 from sagittal.sim.walk_recorder import ZMP_MIN_LOAD, walk_record
 
 if TYPE_CHECKING:
-    from sagittal.sim.walk_setup import WalkConfig, WalkParts
+    from sagittal.control.cycle_table import CycleMotion
+    from sagittal.model.planar import FullModel
+    from sagittal.sim.walk_setup import WalkConfig, WalkParts, _Start
 
 __all__ = ["LoopArrays", "Samples", "WalkArrays", "check_compiled_walk", "simulate_compiled_walk",
            "walk_loop"]
@@ -400,11 +403,19 @@ def check_compiled_walk(config: WalkConfig) -> None:
             raise ParameterError(name, getattr(config, name), expected)
 
 
+def _start_arrays(plant: FullModel, start: _Start) -> tuple[WalkState, float, FloatArray, FloatArray]:
+    """(the walk's first state, the body's weight [N], the plant's soles and parameter vector) of a
+    plant and its start: what :func:`_walk_arrays` reads of them (the loop writes none of it)."""
+    state = WalkState.start(plant, start.q, start.v, start.contacts)
+    return (state, plant.total_mass_kg * plant.gravity_m_s2, sole_arrays(plant),
+            np.asarray(plant.parameter_vector, dtype=float))
+
+
 def _walk_arrays(parts: WalkParts, scenario_noise: FloatArray, n: int) -> WalkArrays:
     """The loop's :class:`WalkArrays` of a walk's parts."""
-    sc, plant = parts.scenario, parts.plant
-    state = WalkState.start(plant, parts.start.q, parts.start.v, parts.start.contacts)
-    weight = plant.total_mass_kg * plant.gravity_m_s2
+    sc = parts.scenario
+    # Once per plant and start (derived): a study's walks of one set-up share them.
+    state, weight, soles, params = derived(_start_arrays, parts.plant, parts.start)
     push, push_step = np.zeros(_NQ), -1
     if sc.push is not None:
         push[[FullCoordinate.HIP_X, FullCoordinate.HIP_Y]] = np.divide(sc.push.impulse_N_s, sc.dt_s)
@@ -417,8 +428,8 @@ def _walk_arrays(parts: WalkParts, scenario_noise: FloatArray, n: int) -> WalkAr
                          DEFAULT_DRIFT_RATE, sc.contact_on * weight, sc.contact_off * weight,
                          sc.switch_off_steps, sc.fall_trunk_rad, sc.fall_hip_height_m, weight])
     first = SupportSwitch.on(state.contacts, settings[7], settings[8], sc.switch_off_steps).configuration
-    return WalkArrays(state.q, state.v, scenario_noise, push, push_step, sole_arrays(plant),
-                      np.asarray(plant.parameter_vector, dtype=float), settings, configuration_code(first),
+    return WalkArrays(state.q, state.v, scenario_noise, push, push_step, soles, params, settings,
+                      configuration_code(first),
                       state.pads.copy(), np.array([state.contacts[s] is not None for s in SIDES]),
                       np.full(2, ROLLING, dtype=np.int64), np.full(2, mu), np.zeros(_NQ))
 
@@ -430,9 +441,21 @@ def _noise(parts: WalkParts, n: int) -> FloatArray:
     if sc.angle_noise_rad == 0.0 and sc.rate_noise_rad_s == 0.0:
         return np.zeros((n + 1, 2, _NQ))
     z = np.random.default_rng(sc.seed).standard_normal((n + 1, 2, _NQ))
-    z[:, 0] *= sc.angle_noise_rad
-    z[:, 1] *= sc.rate_noise_rad_s
+    # One pass over the draws, each by its row's noise: the sensor's products (noise × normal).
+    z *= np.repeat([[sc.angle_noise_rad], [sc.rate_noise_rad_s]], _NQ, axis=1)
     return z
+
+
+def _controller_bundles(controller: WalkController) -> tuple[Bundle, Bundle]:
+    """The bundles of a controller's tables (:func:`controller_tables`) and of its cycle's motion
+    (theirs)."""
+    tables = controller_tables(controller)
+    return bundle(tables), bundle(tables.motion)
+
+
+def _motion_bundle(cycle: CycleMotion) -> Bundle:
+    """The bundle of a cycle's :class:`MotionTables`."""
+    return bundle(MotionTables.of(cycle))
 
 
 def _events(parts: WalkParts, events: FloatArray) -> list[WalkEvent]:
@@ -518,14 +541,17 @@ def simulate_compiled_walk(parts: WalkParts, mu_rad_s: float, controller_name: s
     if parts.truth.start is not None:
         raise ParameterError("start", "standing", "'single_support' (no planned start in the compiled walk)")
     n = round(sc.duration_s / sc.dt_s)
-    tb = controller_tables(controller)
+    # The tables once per controller and per cycle (derived: the loop writes none of them), so that
+    # a study's walks of one set-up (walk_parts' shared) read them once.
+    tables, cycle = derived(_controller_bundles, controller)
     # The plant's desired motion is the controller's cycle, unless the walk gave it another.
-    motion = tb.motion if parts.truth.cycle is controller.table.motion else MotionTables.of(parts.truth.cycle)
+    own = parts.truth.cycle is controller.table.motion
+    motion = cycle if own else derived(_motion_bundle, parts.truth.cycle)
     out, events = Samples.empty(n + 1), np.zeros((4 * (n + 1), 3))
     arrays = _walk_arrays(parts, _noise(parts, n), n)
     with _interrupts_deferred():
         last, count, end, status, residual, q, v = walk_loop(
-            bundle(tb), bundle(controller_state(controller.delay_steps)), bundle(motion), bundle(arrays),
+            tables, bundle(controller_state(controller.delay_steps)), motion, bundle(arrays),
             bundle(LoopArrays.of(arrays)), bundle(out), events)
     series = {name: getattr(out, name)[:last + 1] for name in Samples._fields}
     status_name, reason, ending = _end(parts, end, float(out.t[last]), (status, residual, q, v))
