@@ -12,7 +12,16 @@ import pytest
 import sagittal as sg
 from sagittal.control.tracking import leg_joint_errors
 from sagittal.conventions import Configuration, FullCoordinate
-from sagittal.sim.walk_setup import WalkConfig, load_walk_config, run_walk, walk_config_toml, walk_parts
+from sagittal.sim.walk_record import PHASE_NAMES, tracking_by_phase
+from sagittal.sim.walk_setup import (
+    WalkConfig,
+    heel_strike_errors,
+    load_walk_config,
+    run_walk,
+    walk_config_toml,
+    walk_metrics,
+    walk_parts,
+)
 
 
 def test_toml_round_trip(tmp_path: Path) -> None:
@@ -150,6 +159,32 @@ def test_heel_strike_errors_report_each_strike_and_its_decay(default_walk) -> No
             assert errors[settled].max() < 0.1
             before = window & (r.time_s < x["time_s"] + x["decay_s"] - 1e-12)
             assert errors[before][-1] >= 0.1
+
+
+def test_the_metrics_are_their_direct_formulas_to_the_bit(default_walk) -> None:
+    """walk_metrics shares its intermediate arrays (one errors array, the window's squares and
+    sums, a C-ordered copy for the largest error, bisected strike windows): each figure is still
+    the one its direct formula gives, bit for bit."""
+    r = default_walk
+    errors = np.degrees(leg_joint_errors(r.q, r.q_desired))
+    later = r.time_s >= r.time_s[0] + r.period_s
+    m = walk_metrics(r, 0.0)
+    rms = np.sqrt(np.mean(errors[:, later] ** 2, axis=1))
+    assert list(m["rms_error_deg_from_cycle_2"].values()) == rms.tolist()
+    assert list(m["max_error_deg_from_cycle_2"].values()) == np.abs(errors[:, later]).max(axis=1).tolist()
+    by_phase = m["tracking_by_phase_from_cycle_2"]
+    assert by_phase == tracking_by_phase(errors, r.phase, later)
+    squared, codes = errors[:, later] ** 2, r.phase[later]
+    for name, entry in by_phase.items():
+        here = squared[:, codes == PHASE_NAMES.index(name)]
+        assert list(entry["rms_error_deg"].values()) == np.sqrt(here.mean(axis=1)).tolist()
+    assert m["phases_visited"] == sorted({PHASE_NAMES[p] for p in r.phase.tolist()})
+    assert m["heel_strike_errors"] == heel_strike_errors(r)
+    largest = np.degrees(np.abs(leg_joint_errors(r.q, r.q_desired))).max(axis=0)
+    for n, x in enumerate(m["heel_strike_errors"]):
+        end = m["heel_strike_errors"][n + 1]["time_s"] if n + 1 < len(m["heel_strike_errors"]) else np.inf
+        window = (r.time_s >= x["time_s"] - 1e-12) & (r.time_s < end - 1e-12)
+        assert x["peak_error_deg"] == largest[window].max()
 
 
 def test_the_default_is_the_rolling_walk_and_flat_feet_take_their_own_defaults(tmp_path: Path) -> None:

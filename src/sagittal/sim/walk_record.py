@@ -17,7 +17,7 @@ import numpy as np
 from sagittal.conventions import FloatArray, Phase
 
 __all__ = ["BOUNCE_WINDOW_S", "CONTACT_NAMES", "LEG_JOINT_NAMES", "PHASE_NAMES", "WalkEvent", "WalkRecord",
-           "landing_bounces", "tracking_by_phase"]
+           "landing_bounces", "squared_error_by_phase", "tracking_by_phase"]
 
 #: Support phase codes of :attr:`WalkRecord.phase` (the controller's, switched by contact force):
 #: the names of :class:`~sagittal.conventions.Phase` in its order.
@@ -196,16 +196,36 @@ def tracking_by_phase(errors_deg: FloatArray, phase: np.ndarray, window: np.ndar
         window's mean square.
     """
     squared = np.asarray(errors_deg, dtype=float)[:, window] ** 2
-    codes = np.asarray(phase)[window]
-    total = squared.sum(axis=1)
+    return squared_error_by_phase(squared, np.asarray(phase)[window], squared.sum(axis=1))
+
+
+def squared_error_by_phase(squared: FloatArray, codes: np.ndarray, total: FloatArray
+                           ) -> dict[str, dict[str, Any]]:
+    """:func:`tracking_by_phase` of the window's samples, for a caller that has their squares.
+
+    Parameters
+    ----------
+    squared : ndarray, shape (6, k)
+        The leg joints' squared errors over the window's samples [deg²] (``errors_deg[:, window] ** 2``).
+    codes : ndarray of int, shape (k,)
+        Their phase codes.
+    total : ndarray, shape (6,)
+        ``squared.sum(axis=1)``.
+
+    Returns
+    -------
+    dict
+        As :func:`tracking_by_phase`'s.
+    """
     out: dict[str, dict[str, Any]] = {}
     for code, name in enumerate(PHASE_NAMES):
         here = codes == code
         if not here.any():
             continue
         part = squared[:, here]
-        share = np.divide(part.sum(axis=1), total, out=np.zeros_like(total), where=total > 0.0)
-        rms = np.sqrt(part.mean(axis=1))
+        summed = part.sum(axis=1)
+        share = np.divide(summed, total, out=np.zeros_like(total), where=total > 0.0)
+        rms = np.sqrt(summed / part.shape[1])  # part.mean(axis=1): its sum over its count
         out[name] = {"time_share": float(here.mean()),
                      "rms_error_deg": dict(zip(LEG_JOINT_NAMES, rms.tolist(), strict=True)),
                      "squared_error_share": dict(zip(LEG_JOINT_NAMES, share.tolist(), strict=True))}

@@ -77,6 +77,7 @@ from sagittal.control.walk_table import (
 from sagittal.conventions import (
     LEG_COORDINATES,
     SIDES,
+    FloatArray,
     FullCoordinate,
     Phase,
     Side,
@@ -102,7 +103,7 @@ from sagittal.sim.walk_record import (
     PHASE_NAMES,
     WalkRecord,
     landing_bounces,
-    tracking_by_phase,
+    squared_error_by_phase,
 )
 from sagittal.synthesis.gait_folder import (
     SynthesizedGait,
@@ -898,26 +899,32 @@ def walk_metrics(record: WalkRecord, wall_s: float, compile_s: float = 0.0) -> d
     errors = np.degrees(leg_joint_errors(record.q, record.q_desired))
     later = record.time_s >= record.time_s[0] + record.period_s
     window = later if later.sum() > 10 else np.ones_like(later, dtype=bool)
-    rms = np.sqrt(np.mean(errors[:, window] ** 2, axis=1))
+    windowed = errors[:, window]
+    squared = windowed ** 2
+    total = squared.sum(axis=1)
+    rms = np.sqrt(total / squared.shape[1])  # np.mean(squared, axis=1): the same sum over the count
+    # The largest |error| is the same in any order: read from a C-ordered copy, which numpy reduces
+    # along its rows ten times faster than the window's own layout.
+    largest = np.abs(np.ascontiguousarray(windowed)).max(axis=1)
     trunk = np.degrees(record.q[2, window])
     simulated = float(record.time_s[-1] - record.time_s[0]) if len(record) > 1 else 0.0
     return {
         "rms_error_deg_from_cycle_2": dict(zip(LEG_JOINT_NAMES, rms.tolist(), strict=True)),
-        "max_error_deg_from_cycle_2": dict(zip(LEG_JOINT_NAMES,
-                                               np.abs(errors[:, window]).max(axis=1).tolist(), strict=True)),
+        "max_error_deg_from_cycle_2": dict(zip(LEG_JOINT_NAMES, largest.tolist(), strict=True)),
         "trunk_deg_range_from_cycle_2": [float(trunk.min()), float(trunk.max())],
-        "tracking_by_phase_from_cycle_2": tracking_by_phase(errors, record.phase, window),
+        "tracking_by_phase_from_cycle_2": squared_error_by_phase(squared, record.phase[window], total),
         "heel_strikes": sum(e.kind == "heel_strike" for e in record.events),
         "simulated_s": simulated,
         "wall_time_s": wall_s,
         "compile_time_s": compile_s,
-        "phases_visited": sorted({PHASE_NAMES[p] for p in record.phase.tolist()}),
-        "heel_strike_errors": heel_strike_errors(record),
+        "phases_visited": sorted({PHASE_NAMES[p] for p in np.unique(record.phase).tolist()}),
+        "heel_strike_errors": heel_strike_errors(record, errors_deg=errors),
         "bounced_landings": landing_bounces(record.events),
     }
 
 
-def heel_strike_errors(record: WalkRecord, threshold_deg: float = 0.1) -> list[dict[str, Any]]:
+def heel_strike_errors(record: WalkRecord, threshold_deg: float = 0.1, errors_deg: FloatArray | None = None
+                       ) -> list[dict[str, Any]]:
     """Per heel strike: the largest leg-joint tracking error until the next strike (or the end)
     [deg], and how long after the strike it takes to stay below ``threshold_deg`` for the rest
     of that window [s] (None if it does not).
@@ -925,22 +932,30 @@ def heel_strike_errors(record: WalkRecord, threshold_deg: float = 0.1) -> list[d
     Parameters
     ----------
     record : WalkRecord
+        Its samples in time order (a walk's are).
     threshold_deg : float
+    errors_deg : ndarray, shape (6, n), optional
+        The record's leg-joint errors in degrees, ``np.degrees(leg_joint_errors(q, q_desired))``,
+        where the caller has them (:func:`walk_metrics`); else computed.
 
     Returns
     -------
     list of dict
         ``time_s``, ``side``, ``peak_error_deg``, ``decay_s``.
     """
-    errors = np.degrees(np.abs(leg_joint_errors(record.q, record.q_desired))).max(axis=0)
+    if errors_deg is None:
+        errors_deg = np.degrees(leg_joint_errors(record.q, record.q_desired))
+    errors = np.abs(errors_deg).max(axis=0)  # |x| · 180/π is |x · 180/π|: the same either way round
     strikes = [e for e in record.events if e.kind == "heel_strike"]
     out = []
     for n, strike in enumerate(strikes):
         end = strikes[n + 1].time_s if n + 1 < len(strikes) else math.inf
-        window = (record.time_s >= strike.time_s - 1e-12) & (record.time_s < end - 1e-12)
-        if not window.any():
+        # The samples from the strike to the next (t ≥ its time, t < the next's, 1e-12 s early):
+        # found by bisection on the ordered times, not a mask over all of them per strike.
+        first, stop = np.searchsorted(record.time_s, (strike.time_s - 1e-12, end - 1e-12), side="left")
+        if stop <= first:
             continue
-        t, e = record.time_s[window], errors[window]
+        t, e = record.time_s[first:stop], errors[first:stop]
         above = np.flatnonzero(e >= threshold_deg)
         if above.size == 0:
             decay: float | None = 0.0
