@@ -88,7 +88,9 @@ def _package_stamp() -> str:
 
 def setup_key(config: WalkConfig) -> str:
     """The cache key of ``config``'s set-up (module docstring)."""
-    settings = {k: v for k, v in dataclasses.asdict(config).items() if k not in LOOP_ONLY}
+    # The fields as they are (every one a str, int, float or bool: asdict's deep copy is the same dict).
+    settings = {f.name: getattr(config, f.name) for f in dataclasses.fields(config)
+                if f.name not in LOOP_ONLY}
     folder = Path(config.gait)
     gait = _files_stamp(folder) if config.gait not in ("winter", "synthesized", "heel_strike") \
         and folder.is_dir() else ""

@@ -23,6 +23,7 @@ ran and when it finished.
 
 from __future__ import annotations
 
+import functools
 import io
 import os
 import time
@@ -138,9 +139,15 @@ def error_row(error: BaseException, point_id: str, index: int, settings: Mapping
     return _complete(row)
 
 
+@functools.cache
+def _columns() -> tuple[str, ...]:
+    """The schema's column names (made once: the schema is the same every row)."""
+    return tuple(schema().names)
+
+
 def _complete(row: dict[str, Any]) -> dict[str, Any]:
     """``row`` with every column of the schema (None where it has none)."""
-    return {name: row.get(name) for name in schema().names}
+    return {name: row.get(name) for name in _columns()}
 
 
 def write_part(folder: str | os.PathLike[str], rows: Sequence[Mapping[str, Any]]) -> Path | None:
