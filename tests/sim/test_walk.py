@@ -219,8 +219,8 @@ def test_the_walk_starts_from_standing_on_rolling_feet_and_joins_the_gait() -> N
         assert abs(strike.time_s - when) < 0.02  # measured: 5 and 11 ms early
     errors = np.degrees(np.abs(record.q[3:9] - record.q_desired[3:9]))
     assert errors[:, record.time_s < join - 0.03].max() < 2.0  # measured: 1.1°
-    # The join's strike lands 11 ms early and bounces: measured 9.4° at the right ankle, and
-    # 10.1° at the next right strike; settled by the fifth cycle (README).
+    # The join's strike lands 11 ms early and bounces: measured 10.1° at the right ankle (the
+    # next right strike, at 3.97 s past these 3 cycles, peaks at 17.2°: README).
     assert errors.max() < 15.0
     assert np.degrees(np.abs(record.q[2] - record.q_desired[2])).max() < 1.0  # measured: 0.50°
 
