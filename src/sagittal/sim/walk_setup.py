@@ -438,10 +438,9 @@ class WalkConfig:
         need(self.arms == "modelled" or self.controller == "scheduled", "arms",
              "'modelled' with a baseline controller (the scheduled controller's design leaves them out)")
         need(self.start in ("single_support", "standing"), "start", "'single_support' or 'standing'")
-        need(self.start == "single_support" or self.foot == "flat" or self.gait == ROLLING_START_GAIT,
-             "start",
-             f"'single_support' on rolling feet with gait = {self.gait!r} (the synthesized start from "
-             f"standing joins gait = {ROLLING_START_GAIT!r})")
+        need(self.start != "standing" or self.foot == "flat" or self.gait == ROLLING_START_GAIT, "start",
+             f"'single_support' on rolling feet with gait = {shown(self.gait)} (the synthesized start "
+             f"from standing joins gait = {ROLLING_START_GAIT!r})")
         need(isinstance(self.seed, int) and not isinstance(self.seed, bool) and 0 <= self.seed < 2**63,
              "seed", "an integer in 0 … 2⁶³ − 1")
         for name, lo, hi in _RANGES:
@@ -456,9 +455,6 @@ class WalkConfig:
         if self.gait != "winter":
             need(self.foot == "rolling", "foot", f"'rolling' with gait = {shown(self.gait)} (a synthesized "
                  "gait walks on the rolling soles)")
-            need(self.start == "single_support" or self.gait == ROLLING_START_GAIT, "start",
-                 f"'single_support' with gait = {shown(self.gait)} (the synthesized start from standing "
-                 f"joins gait = {ROLLING_START_GAIT!r})")
             self.body()  # the gait readable (or a clear error naming the folder) and made for this body
         shortest, what = _shortest_configuration_s(self.dt_ms * 1e-3, self.synthesized_gait())
         largest_ms = math.floor(1e3 * shortest / SCHEDULE_POINTS * 100) / 100
