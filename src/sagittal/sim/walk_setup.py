@@ -805,24 +805,23 @@ def _start(config: WalkConfig, plant: FullModel, design: FullModel, table: Cycle
     q0: np.ndarray
     v0: np.ndarray
     sides: list[Side]
-    if config.start == "standing" and config.foot == "rolling":
-        # Synthesized on the rolling soles, standing on both, the weight passed to the right foot
-        # over the standing phase (synthesis.start).
-        table, q0 = with_synthesized_start(design, table, rolling_start())
-        assert table.start is not None
-        t0 = table.start.motion.time_s
-        v0 = table.desired(t0)[1]
-        sides = [Side.RIGHT, Side.LEFT]
-    elif config.start == "standing":
-        initiation = GaitInitiation(first_stance_s=config.first_stance_s, step_m=config.first_step_m,
-                                    first_swing_s=min(GaitInitiation.first_swing_s, config.first_stance_s))
-        table, q0 = with_planned_start(design, table, config.flat_foot_gait, initiation)
+    if config.start == "standing":
+        if config.foot == "rolling":
+            # Synthesized on the rolling soles, standing on both, the weight passed to the right
+            # foot over the standing phase (synthesis.start).
+            table, q0 = with_synthesized_start(design, table, rolling_start())
+            sides = [Side.RIGHT, Side.LEFT]
+        else:
+            swing_s = min(GaitInitiation.first_swing_s, config.first_stance_s)
+            initiation = GaitInitiation(first_stance_s=config.first_stance_s, step_m=config.first_step_m,
+                                        first_swing_s=swing_s)
+            table, q0 = with_planned_start(design, table, config.flat_foot_gait, initiation)
+            # Both soles on the ground, the body's weight on the right: the left foot, unloaded, is
+            # the first to lift (a sagittal model shifts weight by the load split alone, no sway).
+            sides = [Side.RIGHT]
         assert table.start is not None
         t0 = table.start.motion.time_s
         v0 = table.desired(t0)[1]  # within a step of rest
-        # Both soles on the ground, the body's weight on the right: the left foot, unloaded, is
-        # the first to lift (a sagittal model shifts weight by the load split alone, no sway).
-        sides = [Side.RIGHT]
     else:
         q0, v0, _ = truth.desired(t0)
         # On the controller's ZOH-consistent reference (walk_controller's module docstring).
