@@ -441,8 +441,8 @@ def _noise(parts: WalkParts, n: int) -> FloatArray:
     if sc.angle_noise_rad == 0.0 and sc.rate_noise_rad_s == 0.0:
         return np.zeros((n + 1, 2, _NQ))
     z = np.random.default_rng(sc.seed).standard_normal((n + 1, 2, _NQ))
-    # One pass over the draws, each by its row's noise: the sensor's products (noise × normal).
-    z *= np.repeat([[sc.angle_noise_rad], [sc.rate_noise_rad_s]], _NQ, axis=1)
+    # One pass over the draws, each by its row's noise (broadcast): the sensor's products (noise × normal).
+    z *= np.array([[sc.angle_noise_rad], [sc.rate_noise_rad_s]])
     return z
 
 
