@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 import sagittal as sg
-from sagittal.control.mass_calibration import SCALE_RANGE, MassCalibrated, PadWeighing
+from sagittal.control.mass_calibration import REST_WEIGHING_S, SCALE_RANGE, MassCalibrated, PadWeighing
 from sagittal.control.tracking import leg_joint_errors
 from sagittal.sim.walk_record import WalkRecord
-from sagittal.sim.walk_setup import WalkConfig, run_walk
+from sagittal.sim.walk_setup import WalkConfig, run_walk, walk_parts
 
 
 def _pads(right_N: float, left_N: float) -> np.ndarray:
@@ -31,6 +31,22 @@ def test_the_weighing_is_the_mean_load_over_a_cycle_once_a_cycle_is_read() -> No
     for bad in ({"model_weight_N": 0.0, "window_steps": 3}, {"model_weight_N": 600.0, "window_steps": 0}):
         with pytest.raises(sg.errors.ParameterError):
             PadWeighing(**bad)  # type: ignore[arg-type]
+
+
+def test_a_walk_from_rest_is_weighed_on_its_first_steps_then_over_each_cycle() -> None:
+    weighing = PadWeighing(model_weight_N=600.0, window_steps=4, rest_steps=2)
+    loads = [(300.0, 250.0), (280.0, 270.0), (900.0, 0.0), (0.0, 500.0), (500.0, 0.0)]
+    scales = [weighing.update(_pads(*x)) for x in loads]
+    assert scales[0] == 1.0
+    assert scales[1] == scales[2] == pytest.approx(550.0 / 600.0)  # at rest; held until a cycle is read
+    assert scales[3] == pytest.approx((550 + 550 + 900 + 500) / 4 / 600.0)
+    assert scales[4] == pytest.approx((550 + 900 + 500 + 500) / 4 / 600.0)
+    weighing.reset()
+    assert weighing.update(_pads(900.0, 0.0)) == 1.0
+    assert weighing.update(_pads(900.0, 0.0)) == pytest.approx(1.5)  # weighed at rest again
+    for bad in (-1, 5, 1.5):
+        with pytest.raises(sg.errors.ParameterError, match="rest_steps"):
+            PadWeighing(model_weight_N=600.0, window_steps=4, rest_steps=bad)  # type: ignore[arg-type]
 
 
 def test_the_wrapped_controller_reads_pads_and_answers_in_its_models_units() -> None:
@@ -76,3 +92,11 @@ def test_calibrated_the_paper_scenario_tracks_closer_and_keeps_the_trunk_in_its_
     assert trunk <= 0.5 and trunk < trunk_paper, (trunk, trunk_paper)
     with pytest.raises(sg.errors.ParameterError, match="calibrate_mass"):
         WalkConfig(calibrate_mass=True, controller="pid")
+
+
+def test_a_walk_from_standing_weighs_the_body_at_rest_and_a_walk_from_single_support_over_a_cycle() -> None:
+    for start, rest_s in (("standing", REST_WEIGHING_S), ("single_support", 0.0)):
+        config = WalkConfig(start=start, calibrate_mass=True, cycles=1)
+        controller = walk_parts(config).controller
+        assert isinstance(controller, MassCalibrated)
+        assert controller.weighing.rest_steps == round(rest_s / config.dt_s)

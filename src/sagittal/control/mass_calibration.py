@@ -20,8 +20,12 @@ pads it reads divided by ŝ, its torques multiplied by ŝ — which is the same 
 the calibrated model, without designing it again. An error that is not uniform is corrected in
 its total only.
 
-Before a whole cycle has been read ŝ = 1 (the model as given). ŝ is held within
-[:data:`SCALE_RANGE`]: a body that falls puts no weight on its pads, and its walk has ended.
+Before a whole cycle has been read ŝ = 1 (the model as given), unless the walk starts from
+standing at rest: a body at rest carries its weight on its pads, so ŝ is then read from the
+first :data:`REST_WEIGHING_S` of the start (the plan's centre of mass barely moves: the mean
+load is m g plus m ẏ / T, ẏ the vertical velocity after those T seconds), until a whole cycle
+has been read. ŝ is held within [:data:`SCALE_RANGE`]: a body that falls puts no weight on its
+pads, and its walk has ended.
 """
 
 from __future__ import annotations
@@ -34,11 +38,16 @@ import numpy as np
 from sagittal.conventions import Configuration, FloatArray
 from sagittal.errors import ParameterError
 
-__all__ = ["SCALE_RANGE", "MassCalibrated", "PadWeighing"]
+__all__ = ["REST_WEIGHING_S", "SCALE_RANGE", "MassCalibrated", "PadWeighing"]
 
 #: The body's mass over the model's, as estimated, is held within this range (a controller's model
 #: 0.5 … 2 times the body; WalkConfig.mass_mismatch spans −0.5 … +1).
 SCALE_RANGE = (0.5, 2.0)
+#: The weighing at rest of a start from standing [s]. Measured on a rolling start from standing
+#: (its contacts spread: scripts/standing_start_study.py) under the paper's scenario, the body
+#: 1/1.1 = 0.9091 of the model: ŝ = 0.9135 over 0.3 s, 0.9308 over 0.1 s (the first steps'
+#: transient, the controller's 10 % excess of torque against the body at rest, weighs in).
+REST_WEIGHING_S = 0.3
 
 
 @dataclass
@@ -51,10 +60,14 @@ class PadWeighing:
         The controller's model's weight, total mass × g [N].
     window_steps : int
         One gait cycle in control steps: the mean is over the last this many steps.
+    rest_steps : int
+        A walk from rest: once this many steps are read (at most ``window_steps``), ŝ is their
+        mean until a whole window is read (module docstring); 0: no weighing at rest.
     """
 
     model_weight_N: float
     window_steps: int
+    rest_steps: int = 0
     scale: float = field(init=False, default=1.0)
 
     def __post_init__(self) -> None:
@@ -62,6 +75,9 @@ class PadWeighing:
             raise ParameterError("model_weight_N", self.model_weight_N, "a weight > 0 N")
         if not (isinstance(self.window_steps, int) and self.window_steps >= 1):
             raise ParameterError("window_steps", self.window_steps, "a whole number of steps >= 1")
+        if not (isinstance(self.rest_steps, int) and 0 <= self.rest_steps <= self.window_steps):
+            raise ParameterError("rest_steps", self.rest_steps,
+                                 f"a whole number of steps in 0 … window_steps ({self.window_steps})")
         self.reset()
 
     def reset(self) -> None:
@@ -74,8 +90,9 @@ class PadWeighing:
         """Read the step's pads, (right, left) × (Fx, Fy) (2, 2) [N]; ŝ after it."""
         self._loads[self._read % self.window_steps] = float(pads[0, 1] + pads[1, 1])
         self._read += 1
-        if self._read >= self.window_steps:
-            estimate = float(self._loads.mean()) / self.model_weight_N
+        read = self.window_steps if self._read >= self.window_steps else self.rest_steps
+        if self._read >= self.window_steps or self._read == self.rest_steps > 0:
+            estimate = float(self._loads[:read].mean()) / self.model_weight_N
             self.scale = float(np.clip(estimate, *SCALE_RANGE))
         return self.scale
 

@@ -54,7 +54,7 @@ import tomli_w
 from sagittal.control.arm_servo import arm_servo_gains
 from sagittal.control.cycle_table import CycleTable, DesiredMotion, SampledMotion
 from sagittal.control.estimation import ComplementaryFilter
-from sagittal.control.mass_calibration import MassCalibrated, PadWeighing
+from sagittal.control.mass_calibration import REST_WEIGHING_S, MassCalibrated, PadWeighing
 from sagittal.control.nominal_sources import CausalNominal, ExactNominal, MsipNominal, check_nominal
 from sagittal.control.support_limits import SupportLimits
 from sagittal.control.synthesized_table import synthesized_cycle_table, with_synthesized_start
@@ -886,7 +886,10 @@ def _controller(config: WalkConfig, design: FullModel, table: CycleTable, dt: fl
                                      if config.arms == "unmodelled" else None))
     if not config.calibrate_mass:
         return scheme
-    weighing = PadWeighing(design.total_mass_kg * design.gravity_m_s2, round(table.motion.period_s / dt))
+    window = round(table.motion.period_s / dt)
+    # A start from standing is at rest: the pads weigh the body before it walks.
+    rest = min(window, round(REST_WEIGHING_S / dt)) if config.start == "standing" else 0
+    weighing = PadWeighing(design.total_mass_kg * design.gravity_m_s2, window, rest)
     return MassCalibrated(scheme, weighing)
 
 
