@@ -117,8 +117,46 @@ def test_bad_settings_are_refused() -> None:
     problem = default_start_problem()
     for name, bad in (("standing_s", 0.0), ("knee_bend_rad", 0.0), ("first_step_s", math.nan),
                       ("standing_tilt_rad", 0.0), ("standing_tilt_rad", math.inf),
-                      ("intervals", (4, 4, 4)), ("first_step_m", (0.5, 0.4))):
+                      ("intervals", (4, 4, 4)), ("first_step_m", (0.5, 0.4)), ("standing_spread_m", -0.01),
+                      ("standing_margin_m", math.nan), ("spread_s", 1.0)):
         with pytest.raises(sg.errors.ParameterError, match=name):
             dataclasses.replace(problem, **{name: bad})
     with pytest.raises(sg.errors.ParameterError, match="heel_strike_m_s"):
         StartProblem(dataclasses.replace(problem.gait_problem, heel_strike_m_s=0.0), problem.gait)
+
+
+def test_the_standing_support_rows_measure_the_contacts_distance_and_the_centre_of_pressure(start) -> None:  # type: ignore[no-untyped-def]
+    """The spread and margin rows (StartProblem's notes), built on the shipped start's points:
+    each spread row is x_L − x_R (bounded below by the ramp), the contact points' x by the numpy
+    model's lowest sole point; the shipped plan's contacts, at most 13 mm apart, break them."""
+    pytest.importorskip("casadi")
+    import casadi as ca
+
+    from sagittal.conventions import Side
+    from sagittal.model.contact import lowest_sole_point
+    from sagittal.synthesis.start import _StartTranscription
+
+    gait, _, model = start
+    spread, margin = 0.08, 0.015
+    problem = dataclasses.replace(default_start_problem(), standing_spread_m=spread, standing_margin_m=margin)
+    tr = _StartTranscription(problem)
+    default = _StartTranscription(default_start_problem()).support_rows
+    assert default.stop == default.start  # none by default
+    g = np.asarray(ca.Function("g", [ca.vertcat(*tr.x)], [ca.vertcat(*tr.g)])(tr.guess_from(gait))).ravel()
+    rows, bounds = g[tr.support_rows], np.concatenate(tr.lbg)[tr.support_rows]
+    standing = np.flatnonzero(np.array([p == "standing" for p in gait.phase]))
+    k = 0
+    for j in standing[1:]:
+        t = gait.time_s[j]
+        x_r, x_l = (lowest_sole_point(model, gait.q[:, j], side)[0][0] for side in (Side.RIGHT, Side.LEFT))
+        assert rows[k] == pytest.approx(x_l - x_r, abs=1e-9)
+        assert bounds[k] == pytest.approx(spread * min(1.0, t / problem.spread_s))
+        k += 1
+        if problem.spread_s <= t <= problem.standing_s - problem.unload_s:
+            fy = gait.forces[:, 1, j] / tr.weight
+            for f in fy[::-1]:  # the left's row first
+                assert rows[k] == pytest.approx(f * (x_l - x_r) - margin * fy.sum(), abs=1e-9)
+                assert bounds[k] == 0.0
+                k += 1
+    assert k == rows.size
+    assert (rows - bounds).min() < -0.07  # the shipped plan's contacts meet while standing

@@ -17,11 +17,12 @@ schedule, the plastic heel strike), as one transient of four phases on the start
    chain (the legs' vertical rows vanish: the load split between them is set by nothing), as
    :func:`~sagittal.inverse.gait_initiation.standing_pose` says for flat feet; the default
    10° is the flat start's. While standing, both feet stay within ``standing_tilt_rad`` of flat
-   and the left foot's load never rises: it leaves unloaded at the phase's end. A rolling sole's
-   centre of pressure is its contact point, so the body starts to fall forward by the feet rocking
-   back onto their heels; unbounded, the solve rocks them 31° toe-up and hands the weight from
-   one foot to the other and back (the walk on that plan falls at 1.9 s, its left foot lifting
-   early); at 6° and a monotone unloading over 1.2 s the walk from it completes undisturbed
+   and the left foot's load never rises: it leaves unloaded at the phase's end (optionally the
+   contacts kept apart and the centre of pressure off both: :class:`StartProblem`'s notes). A
+   rolling sole's centre of pressure is its contact point, so the body starts to fall forward by
+   the feet rocking back onto their heels; unbounded, the solve rocks them 31° toe-up and hands
+   the weight from one foot to the other and back (the walk on that plan falls at 1.9 s, its left
+   foot lifting early); at 6° and a monotone unloading over 1.2 s the walk from it completes undisturbed
    (tests/sim/test_walk.py).
 2. **first step** (``first_step_s``): single support on the right foot; the left swings and
    lands ``first_step_m`` ahead (a decision variable within its bounds) in the periodic gait's
@@ -136,9 +137,34 @@ class StartProblem:
         The standing knees' flexion [rad] (> 0: bent).
     standing_tilt_rad : float
         While standing, the bound on either foot's angle from flat [rad].
+    standing_spread_m : float
+        While standing, the least distance the left foot's contact point keeps ahead of the
+        right's [m], ramped from 0 at t = 0 (flat feet: one point) over ``spread_s``; 0: no rows.
+        The right foot rolls back onto its heel arc, the left forward onto its toe arc (its heel
+        rising, as a human's swing heel does before its toe off). See :class:`StartProblem`'s
+        notes for why.
+    standing_margin_m : float
+        From ``spread_s`` until ``unload_s`` before the standing phase's end, the least distance
+        of the centre of pressure from either contact point [m] (0: no rows); in the last
+        ``unload_s`` the left foot unloads.
+    spread_s, unload_s : float
+        The spread's ramp and the left foot's unloading at the end of standing [s].
     first_step_m : (float, float)
         Bounds of the first step's length, the left foot's footprint ahead of the right [m].
     weights : StartWeights
+
+    Notes
+    -----
+    Two rolling contacts carry four force components, of which the motion sets three (the net
+    force and moment); the fourth, free, is the horizontal squeeze. So the vertical split follows
+    the centre of pressure: F_yL / F_y = (CoP − x_R) / (x_L − x_R). Any joint torque error δτ
+    changes the body's angular momentum rate and moves the centre of pressure by about
+    δτ / (m g). Measured on the shipped start under the paper's scenario: 0.1° of angle noise
+    drives the stance hip's corrections by ±5 N·m, ±9 mm of centre of pressure, while the
+    shipped plan's contacts (6° of tilt) lie 0–13 mm apart (0.7–0.9 s: the same point), so the
+    split flips and a foot leaves 0.19 s into the standing phase. ``standing_spread_m`` and
+    ``standing_margin_m`` keep the contacts apart and the centre of pressure away from both;
+    the README has the walks measured on such plans.
     """
 
     gait_problem: GaitProblem
@@ -148,13 +174,19 @@ class StartProblem:
     intervals: tuple[int, int, int, int] = (24, 20, 6, 24)
     knee_bend_rad: float = math.radians(10.0)
     standing_tilt_rad: float = math.radians(6.0)
+    standing_spread_m: float = 0.0
+    standing_margin_m: float = 0.0
+    spread_s: float = 0.3
+    unload_s: float = 0.3
     first_step_m: tuple[float, float] = (0.2, 0.707)
     weights: StartWeights = field(default_factory=StartWeights)
 
     def __post_init__(self) -> None:
         for name, lo, hi in (("standing_s", 0.1, 5.0), ("first_step_s", 0.2, 2.0),
                              ("knee_bend_rad", math.radians(1.0), math.radians(60.0)),
-                             ("standing_tilt_rad", math.radians(0.5), math.radians(45.0))):
+                             ("standing_tilt_rad", math.radians(0.5), math.radians(45.0)),
+                             ("standing_spread_m", 0.0, 0.3), ("standing_margin_m", 0.0, 0.1),
+                             ("spread_s", 0.01, 5.0), ("unload_s", 0.0, 5.0)):
             value = getattr(self, name)
             if isinstance(value, bool) or not (isinstance(value, int | float) and math.isfinite(value)
                                                and lo <= value <= hi):
@@ -166,6 +198,9 @@ class StartProblem:
         if not (math.isfinite(lo) and math.isfinite(hi) and 0.0 < lo < hi <= self.gait.stride_length_m):
             raise ParameterError("first_step_m", self.first_step_m,
                                  f"bounds 0 < low < high ≤ the stride ({self.gait.stride_length_m:g} m)")
+        if self.spread_s + self.unload_s > self.standing_s:
+            raise ParameterError("spread_s", self.spread_s,
+                                 f"spread_s + unload_s ≤ standing_s ({self.standing_s:g} s)")
         if not self.gait_problem.heel_strike_m_s > 0.0:
             raise ParameterError("gait_problem.heel_strike_m_s", self.gait_problem.heel_strike_m_s,
                                  "> 0: the start joins a gait with a plastic heel strike")
@@ -313,6 +348,28 @@ class _StartTranscription(_Transcription):
                 self._rows(self.cm.foot_angle(ph.q[:, j], side), -tilt, tilt)
         for j in range(ph.times.size - 1):
             self._ge(ph.lam["left"][1, j] - ph.lam["left"][1, j + 1])
+        self._standing_support(ph)
+
+    def _standing_support(self, ph: _PhaseVars) -> None:
+        """While standing (:class:`StartProblem`'s notes): the left foot's contact point at least
+        ``standing_spread_m`` ahead of the right's (ramped over ``spread_s``), and between
+        ``spread_s`` and ``unload_s`` before the end the centre of pressure at least
+        ``standing_margin_m`` from either contact point: F_y,side (x_L − x_R) ≥ margin F_y."""
+        start = self.start
+        spread, margin = start.standing_spread_m, start.standing_margin_m
+        first = sum(g.shape[0] for g in self.g)
+        for j in range(1, ph.times.size):
+            t = float(ph.times[j])
+            q, v = ph.q[:, j], ph.v[:, j]
+            apart = self.cm.contact(q, v, "left")[3] - self.cm.contact(q, v, "right")[3]
+            if spread > 0.0:
+                self._ge(apart, spread * min(1.0, t / start.spread_s))
+            if margin > 0.0 and start.spread_s <= t <= start.standing_s - start.unload_s:
+                left, right = ph.lam["left"][1, j], ph.lam["right"][1, j]
+                for side in (left, right):
+                    self._ge(side * apart - margin * (left + right))
+        #: The rows of the spread and the margin in g (the spread's first at each point).
+        self.support_rows = slice(first, sum(g.shape[0] for g in self.g))
 
     def _steps(self, phases: list[_PhaseVars], step: Any) -> None:
         """The junctions: the left foot's lift-off, its swing and heel strike ``step`` ahead, the
@@ -392,15 +449,47 @@ class _StartTranscription(_Transcription):
         values["heel_strike.v"] = values["second_double.v"][:, :1]
         return self.pack(values)
 
+    def guess_from(self, start: StartGait) -> FloatArray:
+        """x₀ from a stored start on the same phases and intervals (:func:`solve_start`)."""
+        values = self.unpack(self.initial_guess())
+        values.update(_stored_values(self, start))
+        return self.pack(values)
+
+
+def _stored_values(tr: _StartTranscription, start: StartGait) -> dict[str, FloatArray]:
+    """``start``'s points as ``tr``'s decision variables (forces in body weights)."""
+    values: dict[str, FloatArray] = {}
+    for ph in tr.phases:
+        rows = np.flatnonzero(np.asarray(start.phase) == ph.name)
+        if rows.size != ph.times.size:
+            raise ParameterError("warm_start", f"{rows.size} points in {ph.name}",
+                                 f"{ph.times.size}: the problem's intervals")
+        for key, points in (("q", start.q), ("v", start.v), ("a", start.a), ("tau", start.tau)):
+            values[f"{ph.name}.{key}"] = points[:, rows]
+        for f, side in enumerate(("right", "left")):
+            if side in ph.feet:
+                values[f"{ph.name}.force_{side}"] = start.forces[f][:, rows] / tr.weight
+    meta = start.metadata["start"]
+    values["first_step_m"] = np.array([[float(meta["first_step_m"])]])
+    impulse = np.asarray(meta["first_heel_strike_impulse_N_s"], dtype=float).reshape(4, 1)
+    values["heel_strike.impulse"] = impulse / tr.weight
+    values["heel_strike.v"] = values["second_double.v"][:, :1]
+    return values
+
 
 def solve_start(problem: StartProblem | None = None, *, max_iterations: int = 1000,
-                print_level: int = 0) -> StartSolution:
-    """Solve the start (module docstring) with IPOPT from :meth:`_StartTranscription.initial_guess`.
+                print_level: int = 0, warm_start: StartGait | None = None) -> StartSolution:
+    """Solve the start (module docstring) with IPOPT from :meth:`_StartTranscription.initial_guess`
+    or from a stored start.
 
     Parameters
     ----------
     problem : StartProblem, optional
         Default :func:`default_start_problem`.
+    warm_start : StartGait, optional
+        A start on the same phases and intervals (e.g. the shipped one,
+        :func:`~sagittal.synthesis.start_folder.rolling_start`) to start from instead of the
+        cold guess: its points, forces, first step and heel strike.
     max_iterations : int
         Per solve of the sole-branch schedule.
     print_level : int
@@ -413,8 +502,9 @@ def solve_start(problem: StartProblem | None = None, *, max_iterations: int = 10
     """
     problem = problem or default_start_problem()
     tr = _StartTranscription(problem)
+    guess = tr.initial_guess if warm_start is None else (lambda: tr.guess_from(warm_start))
     sol, stats, passes, solve_s, build_s, terms, values = solve_transcription(
-        tr, lambda: (tr.initial_guess(), {}), max_iterations, print_level, free_first=True)
+        tr, lambda: (guess(), {}), max_iterations, print_level, free_first=True)
     step = float(values["first_step_m"].ravel()[0])
     phases = []
     for ph in tr.phases:

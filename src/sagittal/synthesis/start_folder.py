@@ -47,6 +47,8 @@ def _metadata(solution: StartSolution, gait_name: str) -> dict[str, Any]:
         "format": START_FORMAT,
         "start": {"duration_s": p.duration_s, "standing_s": p.standing_s, "first_step_s": p.first_step_s,
                   "first_step_m": solution.first_step_m, "knee_bend_rad": p.knee_bend_rad,
+                  "standing_tilt_rad": p.standing_tilt_rad, "standing_spread_m": p.standing_spread_m,
+                  "standing_margin_m": p.standing_margin_m, "spread_s": p.spread_s, "unload_s": p.unload_s,
                   "first_heel_strike_impulse_N_s": [float(x) for x in solution.impulse],
                   "join": {"gait": gait_name, "event": "right_heel_strike", "time_s": p.duration_s,
                            "footprint_m": solution.first_step_m}},
