@@ -49,6 +49,25 @@ def test_a_walk_from_rest_is_weighed_on_its_first_steps_then_over_each_cycle() -
             PadWeighing(model_weight_N=600.0, window_steps=4, rest_steps=bad)  # type: ignore[arg-type]
 
 
+def test_the_momentum_correction_weighs_a_body_that_moves() -> None:
+    """A body of 50 kg on a 60 kg model whose centre of mass bobs, v_y = A sin ωt: over a window
+    the pads' mean is m g + m Δv_y / T; with v_y given the estimate is m / M (to a step's change
+    of v_y over the window), without it not."""
+    dt, g, mass, model = 1e-3, 9.81, 50.0, 60.0
+    t = np.arange(1, 1001) * dt
+    vy = 0.2 * np.sin(9.0 * t)
+    load = mass * (g + 0.2 * 9.0 * np.cos(9.0 * t))
+    corrected = PadWeighing(model * g, window_steps=700, rest_steps=300, step_s=dt, gravity_m_s2=g)
+    plain = PadWeighing(model * g, window_steps=700, rest_steps=300, step_s=dt, gravity_m_s2=g)
+    got = [(corrected.update(_pads(f, 0.0), v), plain.update(_pads(f, 0.0)))
+           for f, v in zip(load, vy, strict=True)]
+    for k in (299, 699, 999):  # at rest's end, a whole window, later
+        assert got[k][0] == pytest.approx(mass / model, rel=2e-3)
+    assert abs(got[299][1] - mass / model) > 0.02  # the mean load alone, over a bob
+    with pytest.raises(sg.errors.ParameterError, match="step_s"):
+        PadWeighing(600.0, 4, step_s=0.0)
+
+
 def test_the_wrapped_controller_reads_pads_and_answers_in_its_models_units() -> None:
     seen = []
 

@@ -67,3 +67,27 @@ def test_a_foot_alone_reads_its_own_torques(tabled) -> None:  # type: ignore[no-
     alone = table.nominal_torque(t, "right_support")
     np.testing.assert_allclose(alone, table.start.single["right_support"][:, 100], atol=1e-9)
     assert np.abs(alone - own).max() > 1.0  # the left leg's share of the weight moves to the right's
+
+
+def test_a_hold_before_the_start_stands_still_on_the_starts_first_state(tabled) -> None:  # type: ignore[no-untyped-def]
+    """``hold_s``: the standing state held, at rest, with the start's first torques, for at least
+    ``hold_s`` (whole samples), then the start as without the hold, on the same join."""
+    model, table, q0 = tabled
+    held, q0_held = with_synthesized_start(model, synthesized_cycle_table(model, heel_strike_gait(), 1e-3),
+                                           rolling_start(), hold_s=0.3)
+    assert held.start is not None and table.start is not None
+    step = table.start.motion.spacing_s
+    q, v, a = held.desired_motion.start_states
+    q_plain = table.desired_motion.start_states[0]
+    n = q.shape[1] - q_plain.shape[1]
+    assert 0.3 <= n * step < 0.3 + step
+    np.testing.assert_allclose(q0_held, q0, atol=1e-12)
+    assert np.abs(q[:, :n + 1] - q0[:, None]).max() < 1e-12  # still until the start's t = 0
+    assert np.abs(v[:, :n + 1]).max() < 1e-9 and np.abs(a[:, :n + 1]).max() < 1e-6  # (made consistent)
+    assert np.abs(held.start.tau[:, :n + 1] - table.start.tau[:, :1]).max() < 1e-12
+    np.testing.assert_allclose(q[:, n:], q_plain, atol=1e-12)  # then the start itself
+    np.testing.assert_allclose(held.start.tau[:, n:], table.start.tau, atol=1e-12)
+    assert held.start.phase[:n] == (table.start.phase[0],) * n
+    end, end_plain = (t.start.motion.time_s + t.start.motion.duration_s for t in (held, table))
+    assert end == pytest.approx(end_plain)  # the same join
+    assert held.start.motion.time_s == pytest.approx(table.start.motion.time_s - n * step)

@@ -10,7 +10,10 @@ paper's scenario"). Calibrated: right ankle 0.39–0.47°, left 0.36–0.43°, k
 error within −0.40 … +0.10°; over the seeds 0–29 the worst ankle is 0.52°, the worst knee 0.22°.
 
 The body's weight is what the pads carry on average: over a whole gait cycle the vertical ground
-force's mean is m g (the centre of mass's vertical momentum returns). :class:`PadWeighing`
+force's mean is m g (the centre of mass's vertical momentum returns). Over any window of T
+seconds it is m g + m Δv_y / T, Δv_y the change of the centre of mass's vertical velocity; with
+v_y given (from the measured state on the model, whose centre of mass a uniform error leaves
+where it is), :class:`PadWeighing` divides by that instead, exact whatever the motion. :class:`PadWeighing`
 keeps that mean over the last cycle, and the scale ŝ = mean / (model mass · g) is the body's mass
 over the model's. For a uniform error the model scaled by ŝ is the body: its inverse dynamics,
 contact forces and torque weights all scale with the masses, so its LQR gains do too (the gains
@@ -30,6 +33,7 @@ pads, and its walk has ended.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -63,11 +67,16 @@ class PadWeighing:
     rest_steps : int
         A walk from rest: once this many steps are read (at most ``window_steps``), ŝ is their
         mean until a whole window is read (module docstring); 0: no weighing at rest.
+    step_s : float
+        The control step [s], which the momentum correction needs (:meth:`update`'s ``com_vy``).
+    gravity_m_s2 : float
     """
 
     model_weight_N: float
     window_steps: int
     rest_steps: int = 0
+    step_s: float = 1e-3
+    gravity_m_s2: float = 9.81
     scale: float = field(init=False, default=1.0)
 
     def __post_init__(self) -> None:
@@ -75,6 +84,9 @@ class PadWeighing:
             raise ParameterError("model_weight_N", self.model_weight_N, "a weight > 0 N")
         if not (isinstance(self.window_steps, int) and self.window_steps >= 1):
             raise ParameterError("window_steps", self.window_steps, "a whole number of steps >= 1")
+        for name in ("step_s", "gravity_m_s2"):
+            if not (np.isfinite(getattr(self, name)) and getattr(self, name) > 0.0):
+                raise ParameterError(name, getattr(self, name), "a number > 0")
         if not (isinstance(self.rest_steps, int) and 0 <= self.rest_steps <= self.window_steps):
             raise ParameterError("rest_steps", self.rest_steps,
                                  f"a whole number of steps in 0 … window_steps ({self.window_steps})")
@@ -83,17 +95,27 @@ class PadWeighing:
     def reset(self) -> None:
         """Forget what was read: ŝ = 1 until a whole window has been read again."""
         self._loads = np.zeros(self.window_steps)
+        self._vy = np.zeros(self.window_steps)
         self._read = 0
         self.scale = 1.0
 
-    def update(self, pads: FloatArray) -> float:
-        """Read the step's pads, (right, left) × (Fx, Fy) (2, 2) [N]; ŝ after it."""
-        self._loads[self._read % self.window_steps] = float(pads[0, 1] + pads[1, 1])
+    def update(self, pads: FloatArray, com_vy: float | None = None) -> float:
+        """Read the step's pads, (right, left) × (Fx, Fy) (2, 2) [N], and optionally the centre
+        of mass's vertical velocity ``com_vy`` [m/s] at the same time, for the momentum
+        correction (module docstring: Δv_y from the window's oldest read to its newest, exact to
+        a step; None: the mean load alone); ŝ after it."""
+        newest = self._read % self.window_steps
+        self._loads[newest] = float(pads[0, 1] + pads[1, 1])
+        self._vy[newest] = 0.0 if com_vy is None else float(com_vy)
         self._read += 1
-        read = self.window_steps if self._read >= self.window_steps else self.rest_steps
-        if self._read >= self.window_steps or self._read == self.rest_steps > 0:
-            estimate = float(self._loads[:read].mean()) / self.model_weight_N
-            self.scale = float(np.clip(estimate, *SCALE_RANGE))
+        if self._read >= self.window_steps:
+            read, change = self._loads, self._vy[newest] - self._vy[self._read % self.window_steps]
+        elif self._read == self.rest_steps > 0:
+            read, change = self._loads[:self.rest_steps], self._vy[newest] - self._vy[0]
+        else:
+            return self.scale
+        weight = self.model_weight_N * (1.0 + change / (self.gravity_m_s2 * read.size * self.step_s))
+        self.scale = float(np.clip(float(read.mean()) / weight, *SCALE_RANGE))
         return self.scale
 
 
@@ -109,10 +131,14 @@ class MassCalibrated:
         :data:`~sagittal.sim.walk.WalkControllerFn` with a model, e.g. the scheduled
         :class:`~sagittal.control.walk_controller.WalkController`).
     weighing : PadWeighing
+    com_vy : callable, optional
+        ``com_vy(q, v) -> float``: the centre of mass's vertical velocity [m/s] at the state the
+        controller is given, for the weighing's momentum correction (None: the mean load alone).
     """
 
     controller: Any
     weighing: PadWeighing
+    com_vy: Callable[[FloatArray, FloatArray], float] | None = None
 
     @property
     def phase_offset_s(self) -> float:
@@ -134,6 +160,9 @@ class MassCalibrated:
     def __call__(self, t: float, q: FloatArray, v: FloatArray, configuration: str | Configuration,
                  pads: FloatArray | None = None) -> tuple[FloatArray, FloatArray]:
         """(τ, τ_nom) (10,) [N·m] at t, as the wrapped controller's on its scaled model."""
-        s = self.weighing.update(pads) if pads is not None else self.weighing.scale
+        if pads is None:
+            s = self.weighing.scale
+        else:
+            s = self.weighing.update(pads, None if self.com_vy is None else self.com_vy(q, v))
         tau, tau_nom = self.controller(t, q, v, configuration, None if pads is None else pads / s)
         return s * tau, s * tau_nom

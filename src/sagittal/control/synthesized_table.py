@@ -185,13 +185,15 @@ def synthesized_cycle_table(model: FullModel, gait: SynthesizedGait, dt: float) 
     return CycleTable(motion, NominalTorques(tau, single, rates, np.zeros((model.nq, samples)), {}))
 
 
-def with_synthesized_start(model: FullModel, table: CycleTable, start: StartGait
+def with_synthesized_start(model: FullModel, table: CycleTable, start: StartGait, hold_s: float = 0.0
                            ) -> tuple[CycleTable, FloatArray]:
     """The table with a synthesized start from standing (:mod:`sagittal.synthesis.start`) on
     ``model`` (the controller's), and the standing state q (13,) on the gait's footprints.
 
     The start joins the table's gait at its right heel strike k T, the first one at least the
-    start's duration D after the gait clock's 0; the start begins at k T − D and is moved forward
+    start's duration D plus ``hold_s`` after the gait clock's 0. It begins with ``hold_s`` [s] of
+    its standing state held (at rest, its first torques and forces: the pads weigh the body then,
+    :mod:`~sagittal.control.mass_calibration`), then the start from k T − D, moved forward
     so that its right foot lands on the cycle's footprint there. It is tabled on samples the
     cycle's spacing apart from its standing (rest, exactly) to its last before the strike: its
     (q, q̇) and q̈ made exact on the contacts as planned, with the torques nearest the start's
@@ -202,15 +204,17 @@ def with_synthesized_start(model: FullModel, table: CycleTable, start: StartGait
     cycle = table.motion
     T, step = cycle.period_s, cycle.period_s / cycle.samples
     duration = start.duration_s
-    join = math.ceil(duration / T - 1e-9) * T
+    hold = math.ceil(hold_s / step - 1e-9)  # samples held before the start's t = 0
+    join = math.ceil((duration + hold * step) / T - 1e-9) * T
     begin = join - duration
     # The gait's right foot rolls on x₀ = 0 from t = 0, on k strides at k T; the start's lands a
     # half stride ahead of its left footprint.
     shift = cycle.stride_m * round(join / T) - (start.footprint_m + 0.5 * cycle.stride_m)
-    times = np.arange(math.ceil(duration / step - 1e-9)) * step  # the start's clock, last before the strike
-    q, v, a = start.motion(times)
+    # The start's clock (the hold's times < 0 read its standing state), last before the strike.
+    times = np.arange(-hold, math.ceil(duration / step - 1e-9)) * step
+    q, v, a = start.motion(np.maximum(times, 0.0))
     columns, phase, leading = [], [], []
-    for j, t in enumerate(times):
+    for j, t in enumerate(np.maximum(times, 0.0)):
         feet = start.feet(float(t))
         tau, lam = start.torques_and_forces(float(t), feet)
         columns.append(consistent_torques(model, q[:, j], v[:, j], a[:, j], feet, tau, lam))

@@ -809,7 +809,9 @@ def _start(config: WalkConfig, plant: FullModel, design: FullModel, table: Cycle
         if config.foot == "rolling":
             # Synthesized on the rolling soles, standing on both, the weight passed to the right
             # foot over the standing phase (synthesis.start).
-            table, q0 = with_synthesized_start(design, table, rolling_start())
+            # With the mass calibration, the body first stands still while its pads weigh it.
+            hold_s = REST_WEIGHING_S if config.calibrate_mass else 0.0
+            table, q0 = with_synthesized_start(design, table, rolling_start(), hold_s)
             sides = [Side.RIGHT, Side.LEFT]
         else:
             swing_s = min(GaitInitiation.first_swing_s, config.first_stance_s)
@@ -889,8 +891,12 @@ def _controller(config: WalkConfig, design: FullModel, table: CycleTable, dt: fl
     window = round(table.motion.period_s / dt)
     # A start from standing is at rest: the pads weigh the body before it walks.
     rest = min(window, round(REST_WEIGHING_S / dt)) if config.start == "standing" else 0
-    weighing = PadWeighing(design.total_mass_kg * design.gravity_m_s2, window, rest)
-    return MassCalibrated(scheme, weighing)
+    weighing = PadWeighing(design.total_mass_kg * design.gravity_m_s2, window, rest, dt, design.gravity_m_s2)
+
+    def com_vy(q: np.ndarray, v: np.ndarray) -> float:
+        return float(design.center_of_mass_velocity(q, v)[1])
+
+    return MassCalibrated(scheme, weighing, com_vy)
 
 
 def _nominal_source(config: WalkConfig, design: FullModel, table: CycleTable, dt: float
