@@ -118,7 +118,7 @@ def test_bad_settings_are_refused() -> None:
     for name, bad in (("standing_s", 0.0), ("knee_bend_rad", 0.0), ("first_step_s", math.nan),
                       ("standing_tilt_rad", 0.0), ("standing_tilt_rad", math.inf),
                       ("intervals", (4, 4, 4)), ("first_step_m", (0.5, 0.4)), ("standing_spread_m", -0.01),
-                      ("standing_margin_m", math.nan), ("spread_s", 1.0)):
+                      ("standing_margin_m", math.nan), ("spread_s", 1.0), ("stance_tilt_rad", 1.0)):
         with pytest.raises(sg.errors.ParameterError, match=name):
             dataclasses.replace(problem, **{name: bad})
     with pytest.raises(sg.errors.ParameterError, match="heel_strike_m_s"):

@@ -137,6 +137,9 @@ class StartProblem:
         The standing knees' flexion [rad] (> 0: bent).
     standing_tilt_rad : float
         While standing, the bound on either foot's angle from flat [rad].
+    stance_tilt_rad : float, optional
+        While standing, a tighter bound on the right foot's angle [rad] (None:
+        ``standing_tilt_rad``): the first step, on that foot, has to roll back what it tilted.
     standing_spread_m : float
         While standing, the least distance the left foot's contact point keeps ahead of the
         right's [m], ramped from 0 at t = 0 (flat feet: one point) over ``spread_s``; 0: no rows.
@@ -174,6 +177,7 @@ class StartProblem:
     intervals: tuple[int, int, int, int] = (24, 20, 6, 24)
     knee_bend_rad: float = math.radians(10.0)
     standing_tilt_rad: float = math.radians(6.0)
+    stance_tilt_rad: float | None = None
     standing_spread_m: float = 0.0
     standing_margin_m: float = 0.0
     spread_s: float = 0.3
@@ -198,6 +202,11 @@ class StartProblem:
         if not (math.isfinite(lo) and math.isfinite(hi) and 0.0 < lo < hi <= self.gait.stride_length_m):
             raise ParameterError("first_step_m", self.first_step_m,
                                  f"bounds 0 < low < high ≤ the stride ({self.gait.stride_length_m:g} m)")
+        stance = self.stance_tilt_rad
+        if stance is not None and (isinstance(stance, bool) or not isinstance(stance, int | float)
+                                   or not math.radians(0.5) <= stance <= self.standing_tilt_rad):
+            raise ParameterError("stance_tilt_rad", stance,
+                                 f"None or in [{math.radians(0.5):.4g}, {self.standing_tilt_rad:g}] rad")
         if self.spread_s + self.unload_s > self.standing_s:
             raise ParameterError("spread_s", self.spread_s,
                                  f"spread_s + unload_s ≤ standing_s ({self.standing_s:g} s)")
@@ -329,7 +338,8 @@ class _StartTranscription(_Transcription):
         """At t = 0: at rest and in equilibrium, trunk upright, arms hanging, the legs alike with
         the knees bent by ``knee_bend_rad``, the right foot on its reference (the left's is then
         implied); the pose term on the hips and ankles. At every point: both feet within
-        ``standing_tilt_rad`` of flat, the left foot's normal force not rising."""
+        ``standing_tilt_rad`` of flat (the right within ``stance_tilt_rad`` if set), the left foot's
+        normal force not rising."""
         q = ph.q[:, 0]
         self._eq(ph.v[:, 0])
         self._eq(ph.a[:, 0])
@@ -342,9 +352,10 @@ class _StartTranscription(_Transcription):
         self._eq(pos)
         deg2 = math.radians(2.0)
         cost["pose"] += self.start.weights.pose * ((q[3] / deg2) ** 2 + (q[5] / deg2) ** 2) / 2.0
-        tilt = self.start.standing_tilt_rad
+        both = self.start.standing_tilt_rad
+        right = both if self.start.stance_tilt_rad is None else self.start.stance_tilt_rad
         for j in range(ph.times.size):
-            for side in ("right", "left"):
+            for side, tilt in (("right", right), ("left", both)):
                 self._rows(self.cm.foot_angle(ph.q[:, j], side), -tilt, tilt)
         for j in range(ph.times.size - 1):
             self._ge(ph.lam["left"][1, j] - ph.lam["left"][1, j + 1])
