@@ -33,7 +33,6 @@ pads, and its walk has ended.
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -41,6 +40,7 @@ import numpy as np
 
 from sagittal.conventions import Configuration, FloatArray
 from sagittal.errors import ParameterError
+from sagittal.model.planar import PlanarModel
 
 __all__ = ["REST_WEIGHING_S", "SCALE_RANGE", "MassCalibrated", "PadWeighing"]
 
@@ -131,14 +131,14 @@ class MassCalibrated:
         :data:`~sagittal.sim.walk.WalkControllerFn` with a model, e.g. the scheduled
         :class:`~sagittal.control.walk_controller.WalkController`).
     weighing : PadWeighing
-    com_vy : callable, optional
-        ``com_vy(q, v) -> float``: the centre of mass's vertical velocity [m/s] at the state the
-        controller is given, for the weighing's momentum correction (None: the mean load alone).
+    model : PlanarModel, optional
+        The controller's model: the weighing's momentum correction reads the centre of mass's
+        vertical velocity on it at the state the controller is given (None: the mean load alone).
     """
 
     controller: Any
     weighing: PadWeighing
-    com_vy: Callable[[FloatArray, FloatArray], float] | None = None
+    model: PlanarModel | None = None
 
     @property
     def phase_offset_s(self) -> float:
@@ -163,6 +163,7 @@ class MassCalibrated:
         if pads is None:
             s = self.weighing.scale
         else:
-            s = self.weighing.update(pads, None if self.com_vy is None else self.com_vy(q, v))
+            vy = None if self.model is None else float(self.model.center_of_mass_velocity(q, v)[1])
+            s = self.weighing.update(pads, vy)
         tau, tau_nom = self.controller(t, q, v, configuration, None if pads is None else pads / s)
         return s * tau, s * tau_nom

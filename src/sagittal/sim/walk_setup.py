@@ -892,11 +892,7 @@ def _controller(config: WalkConfig, design: FullModel, table: CycleTable, dt: fl
     # A start from standing is at rest: the pads weigh the body before it walks.
     rest = min(window, round(REST_WEIGHING_S / dt)) if config.start == "standing" else 0
     weighing = PadWeighing(design.total_mass_kg * design.gravity_m_s2, window, rest, dt, design.gravity_m_s2)
-
-    def com_vy(q: np.ndarray, v: np.ndarray) -> float:
-        return float(design.center_of_mass_velocity(q, v)[1])
-
-    return MassCalibrated(scheme, weighing, com_vy)
+    return MassCalibrated(scheme, weighing, design)
 
 
 def _nominal_source(config: WalkConfig, design: FullModel, table: CycleTable, dt: float
