@@ -96,8 +96,8 @@ def _from_cycle_3(record: WalkRecord) -> tuple[float, float]:
 def test_calibrated_the_paper_scenario_tracks_closer_and_keeps_the_trunk_in_its_band() -> None:
     """The paper's scenario (the defaults), 4 cycles: the ankle closer, and the trunk within its
     ±0.5° band and closer than the paper's controller keeps it. Measured over 10 cycles, noise
-    seeds 0–9, from cycle 3: right ankle 0.39–0.47°, left 0.36–0.43°, knees 0.17–0.20°, trunk
-    error within −0.40 … +0.10°; the paper's controller alone 1.34–1.39°, 1.38–1.41°,
+    seeds 0–9, from cycle 3: right ankle 0.40–0.47°, left 0.37–0.43°, knees 0.17–0.20°, trunk
+    error within −0.39 … +0.10°; the paper's controller alone 1.34–1.39°, 1.38–1.41°,
     0.42–0.44° and −0.53 … +0.47°."""
     calibrated = run_walk(WalkConfig(cycles=4, calibrate_mass=True))
     paper = run_walk(WalkConfig(cycles=4))

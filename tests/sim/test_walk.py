@@ -252,3 +252,38 @@ def test_the_landing_foot_pad_reads_the_impact(monkeypatch: pytest.MonkeyPatch) 
     for e in strikes:
         pads = seen[round(e.time_s, 9)]
         assert pads[0 if e.side == "right" else 1, 1] > 0.05 * weight, (e, pads)
+
+
+def test_the_paper_scenario_from_standing_walks_on_a_spread_start_weighed_at_rest(monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    """A start with the feet rolled apart while standing (scripts/data/spread_start, its provenance
+    beside it) under the paper's scenario, calibrated: it stands still while the pads weigh it by
+    momentum, then lifts, lands and joins the gait on the plan's times. Measured over 10 cycles
+    (scripts/standing_start_study.py): COMPLETED, ankle RMS 0.39/0.38°, knee 0.17/0.17° from the
+    join's third cycle; uncalibrated the right foot leaves while standing; without the hold the
+    first strike lands 105 ms late."""
+    from pathlib import Path
+    from unittest import mock
+
+    from sagittal.control.mass_calibration import REST_WEIGHING_S
+    from sagittal.sim import walk_setup
+    from sagittal.synthesis.start_folder import load_start
+
+    monkeypatch.setenv("SAGITTAL_SETUP_CACHE", "off")  # not the shipped start's set-up
+    plan = load_start(Path(__file__).resolve().parents[2] / "scripts" / "data" / "spread_start")
+    with mock.patch.object(walk_setup, "rolling_start", lambda: plan):
+        record = run_walk(WalkConfig(start="standing", calibrate_mass=True, cycles=3, engine="python"))
+    assert record.status == "COMPLETED", record.reason
+    estimate = record.metrics["mass_calibration"]
+    assert estimate["estimated_mass_kg"] == pytest.approx(estimate["body_mass_kg"], rel=0.005)
+    t0 = record.time_s[0] + REST_WEIGHING_S  # the plan's t = 0, after the hold (to a sample)
+    phases = plan.metadata["phases"]
+    lift, first, join = (t0 + phases[0]["end_s"], t0 + phases[1]["end_s"], t0 + plan.duration_s)
+    events = [(e.kind, e.side, e.time_s) for e in record.events if e.kind in ("toe_off", "heel_strike")]
+    assert events[0][:2] == ("toe_off", "left") and abs(events[0][2] - lift) < 0.01  # measured: 1 ms
+    assert events[1][:2] == ("heel_strike", "left") and abs(events[1][2] - first) < 0.01  # 0 ms
+    strike = next(e for e in events[2:] if e[:2] == ("heel_strike", "right"))
+    assert abs(strike[2] - join) < 0.01  # measured: 1 ms early
+    errors = np.degrees(np.abs(record.q[3:9] - record.q_desired[3:9]))
+    assert errors[:, record.time_s < t0 + 0.1].max() < 1.5  # the hold on the heavy model: 1.12° at its end
+    standing = (record.time_s > t0 + 0.1) & (record.time_s < lift)
+    assert errors[:, standing].max() < 0.3  # weighed: measured 0.16°

@@ -6,8 +6,8 @@ bias at their finite, delay-limited gain. Measured on the rolling walk, 10 cycle
 scenario, noise seeds 0–9, RMS from cycle 3: uncalibrated, right ankle 1.34–1.39°, left
 1.38–1.41°, trunk error within −0.53 … +0.47°, against 0.29° of ankle RMS with the delay, the
 noise and the unmodelled arms alone; the bandwidth the delay allows bounds it (README, "The
-paper's scenario"). Calibrated: right ankle 0.39–0.47°, left 0.36–0.43°, knees 0.17–0.20°, trunk
-error within −0.40 … +0.10°; over the seeds 0–29 the worst ankle is 0.52°, the worst knee 0.22°.
+paper's scenario"). Calibrated: right ankle 0.40–0.47°, left 0.37–0.43°, knees 0.17–0.20°, trunk
+error within −0.39 … +0.10°; over the seeds 0–29 the worst ankle is 0.50°, the worst knee 0.22°.
 
 The body's weight is what the pads carry on average: over a whole gait cycle the vertical ground
 force's mean is m g (the centre of mass's vertical momentum returns). Over any window of T

@@ -353,12 +353,14 @@ class WalkConfig:
     calibrate_mass : bool
         Scheduled controller (beyond the paper): its model scaled to the body's weight as the
         pads read it over the last gait cycle (:mod:`~sagittal.control.mass_calibration`), from
-        the second cycle on; the record's ``metrics.mass_calibration`` holds the last estimate
-        (``scale``, ``model_mass_kg``, ``estimated_mass_kg``, ``body_mass_kg``). It runs on the
-        Python loop (``engine = "python"``). Measured, the paper's scenario, 10 cycles, noise
-        seeds 0–9, RMS from cycle 3: right ankle 0.39–0.47°, left 0.36–0.43°, trunk error within
-        −0.40 … +0.10° (without: 1.34–1.39°, 1.38–1.41°, −0.53 … +0.47°). Off (default): the
-        paper's controller.
+        the second cycle on; a start from standing first stands still for
+        :data:`~sagittal.control.mass_calibration.REST_WEIGHING_S` while the pads weigh it (rolling
+        feet: the start table's hold). The record's ``metrics.mass_calibration`` holds the last
+        estimate (``scale``, ``model_mass_kg``, ``estimated_mass_kg``, ``body_mass_kg``). It runs
+        on the Python loop (``engine = "python"``). Measured, the paper's scenario, 10 cycles,
+        noise seeds 0–9, RMS from cycle 3: right ankle 0.40–0.47°, left 0.37–0.43°, trunk error
+        within −0.39 … +0.10° (without: 1.34–1.39°, 1.38–1.41°, −0.53 … +0.47°). Off (default):
+        the paper's controller.
     nominal : str
         The scheduled controller's nominal torques (:mod:`sagittal.control.nominal_sources`):
         ``"exact"`` (default: the inverse plant tabled along the known gait), ``"causal"`` (the
