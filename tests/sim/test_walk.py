@@ -258,9 +258,10 @@ def test_the_paper_scenario_from_standing_walks_on_a_spread_start_weighed_at_res
     """A start with the feet rolled apart while standing (scripts/data/spread_start, its provenance
     beside it) under the paper's scenario, calibrated: it stands still while the pads weigh it by
     momentum, then lifts, lands and joins the gait on the plan's times. Measured over 10 cycles
-    (scripts/standing_start_study.py): COMPLETED, ankle RMS 0.39/0.38°, knee 0.17/0.17° from the
-    join's third cycle; uncalibrated the right foot leaves while standing; without the hold the
-    first strike lands 105 ms late."""
+    (scripts/standing_start_study.py, noise seed 0): COMPLETED, ankle RMS 0.39/0.38°, knee
+    0.17/0.17° from the join's third cycle; of the seeds 1–6 only seed 5 completes, the others
+    diverge after the join (README); uncalibrated the right foot leaves while standing; without
+    the hold the first strike lands 105 ms late."""
     from pathlib import Path
     from unittest import mock
 
