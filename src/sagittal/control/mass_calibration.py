@@ -11,24 +11,22 @@ error within −0.39 … +0.10°; over the seeds 0–29 the worst ankle is 0.50�
 
 The body's weight is what the pads carry on average: over a whole gait cycle the vertical ground
 force's mean is m g (the centre of mass's vertical momentum returns). Over any window of T
-seconds it is m g + m Δv_y / T, Δv_y the change of the centre of mass's vertical velocity; with
-v_y given (from the measured state on the model, whose centre of mass a uniform error leaves
-where it is), :class:`PadWeighing` divides by that instead, exact whatever the motion. :class:`PadWeighing`
-keeps that mean over the last cycle, and the scale ŝ = mean / (model mass · g) is the body's mass
-over the model's. For a uniform error the model scaled by ŝ is the body: its inverse dynamics,
-contact forces and torque weights all scale with the masses, so its LQR gains do too (the gains
-of a Bryson-weighted design on masses × ŝ are ŝ × the model's), and the impact map does not
-change. :class:`MassCalibrated` therefore runs the controller as it is, in its model's units — the
-pads it reads divided by ŝ, its torques multiplied by ŝ — which is the same controller designed on
-the calibrated model, without designing it again. An error that is not uniform is corrected in
-its total only.
+seconds it is m g + m Δv_y / T, Δv_y the change of the centre of mass's vertical velocity.
+:class:`PadWeighing` keeps the mean over the last cycle, and the scale ŝ = mean / (model mass ·
+(g + Δv_y / T)) is the body's mass over the model's; with v_y given (from the measured state on
+the model, whose centre of mass a uniform error leaves where it is) it is exact whatever the
+motion, without it Δv_y is taken as 0. For a uniform error the model scaled by ŝ is the body:
+its inverse dynamics, contact forces and torque weights all scale with the masses, so its LQR
+gains do too (the gains of a Bryson-weighted design on masses × ŝ are ŝ × the model's), and the
+impact map does not change. :class:`MassCalibrated` therefore runs the controller as it is, in
+its model's units — the pads it reads divided by ŝ, its torques multiplied by ŝ — which is the
+same controller designed on the calibrated model, without designing it again. An error that is
+not uniform is corrected in its total only.
 
 Before a whole cycle has been read ŝ = 1 (the model as given), unless the walk starts from
-standing at rest: a body at rest carries its weight on its pads, so ŝ is then read from the
-first :data:`REST_WEIGHING_S` of the start (the plan's centre of mass barely moves: the mean
-load is m g plus m ẏ / T, ẏ the vertical velocity after those T seconds), until a whole cycle
-has been read. ŝ is held within [:data:`SCALE_RANGE`]: a body that falls puts no weight on its
-pads, and its walk has ended.
+standing at rest: ŝ is then read the same way from the first :data:`REST_WEIGHING_S` of the
+start, until a whole cycle has been read. ŝ is held within [:data:`SCALE_RANGE`]: a body that
+falls puts no weight on its pads, and its walk has ended.
 """
 
 from __future__ import annotations
@@ -47,10 +45,10 @@ __all__ = ["REST_WEIGHING_S", "SCALE_RANGE", "MassCalibrated", "PadWeighing"]
 #: The body's mass over the model's, as estimated, is held within this range (a controller's model
 #: 0.5 … 2 times the body; WalkConfig.mass_mismatch spans −0.5 … +1).
 SCALE_RANGE = (0.5, 2.0)
-#: The weighing at rest of a start from standing [s]. Measured on a rolling start from standing
-#: (its contacts spread: scripts/standing_start_study.py) under the paper's scenario, the body
-#: 1/1.1 = 0.9091 of the model: ŝ = 0.9135 over 0.3 s, 0.9308 over 0.1 s (the first steps'
-#: transient, the controller's 10 % excess of torque against the body at rest, weighs in).
+#: The weighing at rest of a start from standing [s] (on rolling feet a hold before the start).
+#: Measured on scripts/data/spread_start under the paper's scenario, the body 1/1.1 = 0.9091 of
+#: the model: ŝ = 0.9129 after the hold, 0.9095 over the later cycles; without the hold the
+#: first 0.3 s run on the heavy model and the first strike lands 105 ms late.
 REST_WEIGHING_S = 0.3
 
 
@@ -65,8 +63,8 @@ class PadWeighing:
     window_steps : int
         One gait cycle in control steps: the mean is over the last this many steps.
     rest_steps : int
-        A walk from rest: once this many steps are read (at most ``window_steps``), ŝ is their
-        mean until a whole window is read (module docstring); 0: no weighing at rest.
+        A walk from rest: once this many steps are read (at most ``window_steps``), ŝ is read
+        from them until a whole window is read (module docstring); 0: no weighing at rest.
     step_s : float
         The control step [s], which the momentum correction needs (:meth:`update`'s ``com_vy``).
     gravity_m_s2 : float

@@ -212,9 +212,10 @@ def with_synthesized_start(model: FullModel, table: CycleTable, start: StartGait
     shift = cycle.stride_m * round(join / T) - (start.footprint_m + 0.5 * cycle.stride_m)
     # The start's clock (the hold's times < 0 read its standing state), last before the strike.
     times = np.arange(-hold, math.ceil(duration / step - 1e-9)) * step
-    q, v, a = start.motion(np.maximum(times, 0.0))
+    clock = np.maximum(times, 0.0)
+    q, v, a = start.motion(clock)
     columns, phase, leading = [], [], []
-    for j, t in enumerate(np.maximum(times, 0.0)):
+    for j, t in enumerate(clock):
         feet = start.feet(float(t))
         tau, lam = start.torques_and_forces(float(t), feet)
         columns.append(consistent_torques(model, q[:, j], v[:, j], a[:, j], feet, tau, lam))
